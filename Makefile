@@ -1,0 +1,35 @@
+# boms: the two commands that matter are `make run` and `make test`.
+BUILD    ?= build
+JOBS     ?= $(shell nproc)
+CMAKE_FLAGS ?=
+BOMS     := $(BUILD)/bin/boms
+
+.PHONY: all deps configure build run test bench test-sanitize clean
+
+all: build
+
+deps:
+	@./scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 \
+	  || { cat $(BUILD).configure.log; exit 1; }
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+# The main job on its embedded default.
+run: build
+	$(BOMS) select demo
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(BUILD)/bench/bench_select
+
+test-sanitize:
+	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DBOMS_SANITIZE=ON -DBOMS_BUILD_BENCH=OFF"
+
+clean:
+	rm -rf $(BUILD) build-sanitize *.configure.log

@@ -1,0 +1,24 @@
+// Options shared by every subcommand, and the registration of subcommands.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+namespace boms::cli {
+
+struct GlobalOptions {
+  std::uint64_t seed = 0;        // --seed: root of every random stream
+  int threads = 0;               // --threads: 0 = the per-component default
+  bool quiet = false;            // --quiet: no progress display, warnings only
+  std::string log_level = "info";
+  bool json = false;             // --json where supported
+};
+
+GlobalOptions& globals();
+void add_global_options(CLI::App& app);
+void apply_global_options();
+
+void register_select(CLI::App& app);
+
+}  // namespace boms::cli

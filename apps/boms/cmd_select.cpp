@@ -1,0 +1,81 @@
+// `boms select ...`: the selection core on its own.
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "cli_common.hpp"
+#include "core/progress.hpp"
+#include "core/rng.hpp"
+#include "select/presets.hpp"
+#include "select/synthetic.hpp"
+
+namespace boms::cli {
+
+namespace {
+
+struct DemoOptions {
+  int candidates = 150;
+  int iterations = 20;
+  int episodes = 5;
+  int trials = 20;
+  int dim = 2;
+  double noise = 300.0;
+  std::string preset = "paper";
+};
+
+void run_demo(const DemoOptions& o) {
+  using namespace boms::select;
+  BomsConfig cfg = preset(o.preset);
+  core::Rng root(globals().seed);
+  std::vector<double> boms_sum(o.iterations, 0.0), rand_sum(o.iterations, 0.0);
+  core::Progress progress("select demo", o.trials, "trials");
+  for (int k = 0; k < o.trials; ++k) {
+    core::Rng prng = root.derive("problem", k);
+    SyntheticProblem p = SyntheticProblem::make(o.candidates, o.dim, o.noise, prng);
+    BomsSelector b(p.n(), cfg, root.derive("boms", k));
+    RandomSelector r(p.n(), root.derive("random", k));
+    core::Rng eb = root.derive("eval", k), er = root.derive("eval", k);  // same noise stream for both
+    auto rb = run_trial(b, p, p.distances, o.iterations, o.episodes, eb);
+    auto rr = run_trial(r, p, p.distances, o.iterations, o.episodes, er);
+    for (int t = 0; t < o.iterations; ++t) {
+      boms_sum[t] += rb[t];
+      rand_sum[t] += rr[t];
+    }
+    progress.advance();
+  }
+  progress.finish();
+  std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates, o.dim);
+  std::printf("episode noise std %.0f, %d episodes per evaluation, %d trials, preset '%s', seed %llu.\n",
+              o.noise, o.episodes, o.trials, o.preset.c_str(), (unsigned long long)globals().seed);
+  std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
+  std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
+  for (int t = 0; t < o.iterations; ++t)
+    std::printf("%4d  %12.1f  %12.1f\n", t + 1, boms_sum[t] / o.trials, rand_sum[t] / o.trials);
+}
+
+}  // namespace
+
+void register_select(CLI::App& app) {
+  auto* sel = app.add_subcommand("select", "The selection core: GP, kernels, acquisitions, ask/tell");
+  sel->require_subcommand(1);
+  auto o = std::make_shared<DemoOptions>();
+  auto* demo = sel->add_subcommand("demo", "BOMS vs Random on a synthetic candidate set, regret per iteration");
+  demo->add_option("--candidates,-N", o->candidates, "Number of candidates")->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  demo->add_option("--T", o->iterations, "Selection iterations per trial")->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  demo->add_option("--episodes,-K", o->episodes, "Episodes per evaluation")->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  demo->add_option("--trials", o->trials, "Independent trials")->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  demo->add_option("--dim", o->dim, "Dimension of the hidden embedding")->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  demo->add_option("--noise", o->noise, "Std of one episode return")->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  demo->add_option("--preset", o->preset, "BOMS preset: paper or tuned")
+      ->check(CLI::IsMember(select::preset_names()))
+      ->capture_default_str();
+  demo->callback([o] { run_demo(*o); });
+}
+
+}  // namespace boms::cli

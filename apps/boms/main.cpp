@@ -1,0 +1,27 @@
+// boms: active model selection for offline model-based RL (BOMS, UAI 2025).
+#include <cstdio>
+#include <exception>
+
+#include "cli_common.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"boms: Bayesian-optimization model selection for offline model-based RL"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "boms 0.1.0");
+  boms::cli::add_global_options(app);
+  boms::cli::register_select(app);
+  app.parse_complete_callback([] { boms::cli::apply_global_options(); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const boms::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

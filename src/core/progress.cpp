@@ -1,0 +1,62 @@
+#include "core/progress.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "core/log.hpp"
+
+namespace boms::core {
+
+Progress::Progress(std::string label, std::int64_t total, std::string unit)
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      enabled_(!quiet() && isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+Progress::~Progress() {
+  if (!finished_) finish();
+}
+
+void Progress::advance(std::int64_t n) {
+  done_ += n;
+  draw(false);
+}
+void Progress::set(std::int64_t done) {
+  done_ = done;
+  draw(false);
+}
+void Progress::note(const std::string& s) { note_ = s; }
+
+std::string Progress::format_seconds(double s) {
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  else if (s >= 60) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%.1fs", s);
+  return buf;
+}
+
+void Progress::draw(bool force) {
+  if (!enabled_) return;
+  auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(200)) return;
+  last_draw_ = now;
+  double el = std::chrono::duration<double>(now - start_).count();
+  double rate = el > 0 ? done_ / el : 0.0;
+  std::string eta = (rate > 0 && total_ > 0) ? format_seconds((total_ - done_) / rate) : "?";
+  std::fprintf(stderr, "\r\033[K%s  %lld/%lld %s  %.3g %s/s  elapsed %s  ETA %s  %s", label_.c_str(),
+               (long long)done_, (long long)total_, unit_.c_str(), rate, unit_.c_str(),
+               format_seconds(el).c_str(), eta.c_str(), note_.c_str());
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  finished_ = true;
+  if (!enabled_) return;
+  draw(true);
+  std::fprintf(stderr, "\n");
+}
+
+}  // namespace boms::core

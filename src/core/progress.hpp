@@ -1,0 +1,32 @@
+// A progress display for long loops: "label  k/n  rate/s  ETA" on one stderr
+// line, redrawn at most a few times per second. Silent when stderr is not a
+// terminal or when --quiet was given, so logs and CI output stay clean.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace boms::core {
+
+class Progress {
+ public:
+  Progress(std::string label, std::int64_t total, std::string unit = "it");
+  ~Progress();
+  void advance(std::int64_t n = 1);  // n more units done
+  void set(std::int64_t done);       // absolute count
+  void note(const std::string& s);   // short status text shown after the counters
+  void finish();                     // final line (only when enabled)
+  bool enabled() const { return enabled_; }
+  // Formats seconds as "1h02m", "3m05s" or "12.3s".
+  static std::string format_seconds(double s);
+
+ private:
+  void draw(bool force);
+  std::string label_, unit_, note_;
+  std::int64_t total_, done_ = 0;
+  bool enabled_, finished_ = false;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+};
+
+}  // namespace boms::core

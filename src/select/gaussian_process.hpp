@@ -1,0 +1,87 @@
+// Gaussian process over a finite candidate set 0..N-1 whose covariances come
+// from model distances. A "point" is an evaluated candidate; when a candidate
+// becomes a point the caller supplies its distance row d(M_i, M_j), j = 0..N-1.
+// Covariance between point p and candidate j uses row p; between two points
+// it uses the symmetric value (d(i,j) + d(j,i)) / 2. Self-distance is 0.
+//
+// The Cholesky factor of K_tt + diag(noise) is extended in O(t^2 + tN) when a
+// point is added and nothing else changed; a change of kernel or noise
+// refactors in O(t^3 + t^2 N). Posterior mean and variance of all N candidates
+// follow in O(tN). Everything is in double precision and in the caller's
+// (standardized) units.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "select/kernel.hpp"
+
+namespace boms::select {
+
+// Cholesky with jitter retries: no jitter first, then jitter * mean(diag) for
+// jitter = 1e-8, 1e-7, 1e-6; then NumericalError naming the smallest eigenvalue.
+// Returns the lower factor and sets *used_jitter (absolute amount added).
+Eigen::MatrixXd cholesky_with_jitter(const Eigen::MatrixXd& a, double* used_jitter,
+                                     const char* what = "kernel matrix");
+
+class GaussianProcess {
+ public:
+  explicit GaussianProcess(int n_candidates, Kernel kernel = {});
+
+  int n_candidates() const { return n_; }
+  int n_points() const { return static_cast<int>(points_.size()); }  // t
+  const std::vector<int>& points() const { return points_; }           // candidate of each point
+  int point_of(int candidate) const;                                   // -1 when not a point
+
+  // Changing the kernel or the noise invalidates the factor (refactor on next use).
+  void set_kernel(const Kernel& k);
+  const Kernel& kernel() const { return kernel_; }
+  void set_noise(const Eigen::VectorXd& noise);  // per point, variance, same units as targets
+  void set_targets(const Eigen::VectorXd& y);    // per point
+  const Eigen::VectorXd& noise() const { return noise_; }
+  const Eigen::VectorXd& targets() const { return y_; }
+
+  // Makes `candidate` a point. row: d(candidate, j) for all j (finite, >= 0).
+  void add_point(int candidate, const Eigen::VectorXd& row, double y, double noise);
+
+  // Distance used for the covariance between point p and candidate j.
+  double distance(int p, int j) const { return dx_(p, j); }
+  const Eigen::MatrixXd& distances() const { return dx_; }  // t x N
+  const Eigen::MatrixXd& raw_rows() const { return rows_; }  // t x N, as supplied
+
+  const Eigen::VectorXd& mean();      // posterior mean of f for all N
+  const Eigen::VectorXd& variance();  // posterior variance of f for all N (>= 0)
+  // Posterior covariance between the points and all candidates (t x N).
+  Eigen::MatrixXd cross_covariance();
+  // L^{-1} K(points, all), t x N: the prior-to-posterior reduction factors.
+  const Eigen::MatrixXd& whitened_cross();
+  // Log marginal likelihood of the targets under the current kernel and noise.
+  double log_marginal_likelihood();
+
+  double jitter() const { return jitter_; }          // absolute jitter in the current factor
+  int refactor_count() const { return refactors_; }  // full factorizations so far
+  int extend_count() const { return extends_; }      // incremental extensions so far
+
+ private:
+  void ensure_factor();
+  void refactor();
+  void ensure_weights();
+
+  int n_;
+  Kernel kernel_;
+  std::vector<int> points_;
+  std::vector<int> point_index_;  // candidate -> point or -1
+  Eigen::MatrixXd rows_;          // t x N raw rows
+  Eigen::MatrixXd dx_;            // t x N distances used (symmetric among points)
+  Eigen::VectorXd y_, noise_;
+  Eigen::MatrixXd L_;   // t x t lower factor of K_tt + diag(noise) + jitter I
+  Eigen::MatrixXd V_;   // t x N, L^{-1} K_tN
+  Eigen::VectorXd sq_;  // N, column squared norms of V
+  Eigen::VectorXd w_;   // t, L^{-1} y
+  Eigen::VectorXd mean_, var_;
+  bool factor_ok_ = true, weights_ok_ = true, mean_ok_ = false, var_ok_ = false;
+  double jitter_ = 0.0;
+  int refactors_ = 0, extends_ = 0;
+};
+
+}  // namespace boms::select

@@ -1,0 +1,65 @@
+#include "select/presets.hpp"
+
+#include "core/error.hpp"
+
+namespace boms::select {
+
+std::vector<std::string> preset_names() { return {"paper", "tuned"}; }
+
+BomsConfig preset(const std::string& name) {
+  BomsConfig c;
+  if (name == "paper") {
+    c.kernel = KernelType::rbf;
+    c.lengthscale_mode = LengthscaleMode::median;
+    c.lengthscale = 1.0;
+    c.noise_mode = NoiseMode::fixed;
+    c.noise_floor = 1e-4;
+    c.acquisition.type = AcquisitionType::ucb;
+    c.acquisition.delta = 0.1;
+    c.acquisition.beta_scale = 1.0;
+    c.recommend = RecommendMode::best_observed;
+    c.allow_repeats = true;
+    return c;
+  }
+  if (name == "tuned") {
+    c.kernel = KernelType::rbf;
+    c.lengthscale_mode = LengthscaleMode::median;
+    c.lengthscale = 1.0;
+    c.noise_mode = NoiseMode::known;
+    c.noise_floor = 1e-3;
+    c.acquisition.type = AcquisitionType::ucb;
+    c.acquisition.beta_scale = 0.2;  // Srinivas et al.'s experiments scale beta_t down by 5
+    c.recommend = RecommendMode::posterior_mean;
+    c.allow_repeats = false;
+    return c;
+  }
+  throw InputError("preset", "one of paper, tuned", "'" + name + "'");
+}
+
+BomsConfig config_from_toml(const core::Config& t, const std::string& base) {
+  BomsConfig c = preset(t.get("preset", base));
+  c.kernel = parse_kernel_type(t.get("kernel", to_string(c.kernel)));
+  c.lengthscale_mode = parse_lengthscale_mode(t.get("lengthscale_mode", to_string(c.lengthscale_mode)));
+  c.lengthscale = t.get("lengthscale", c.lengthscale);
+  c.outputscale = t.get("outputscale", c.outputscale);
+  c.noise_mode = parse_noise_mode(t.get("noise", to_string(c.noise_mode)));
+  c.noise_floor = t.get("noise_floor", c.noise_floor);
+  c.acquisition.type = parse_acquisition_type(t.get("acquisition", to_string(c.acquisition.type)));
+  c.acquisition.delta = t.get("delta", c.acquisition.delta);
+  c.acquisition.beta_scale = t.get("beta_scale", c.acquisition.beta_scale);
+  c.acquisition.ucb_coef = t.get("ucb_coef", c.acquisition.ucb_coef);
+  c.acquisition.nei_samples = t.get("nei_samples", c.acquisition.nei_samples);
+  c.recommend = parse_recommend_mode(t.get("recommend", to_string(c.recommend)));
+  c.allow_repeats = t.get("allow_repeats", c.allow_repeats);
+  c.fit.restarts = t.get("fit_restarts", c.fit.restarts);
+  require(c.lengthscale > 0, t.source() + ": select.lengthscale", "> 0", std::to_string(c.lengthscale));
+  require(c.outputscale > 0, t.source() + ": select.outputscale", "> 0", std::to_string(c.outputscale));
+  require(c.noise_floor >= 0, t.source() + ": select.noise_floor", ">= 0", std::to_string(c.noise_floor));
+  require(c.acquisition.delta > 0 && c.acquisition.delta < 1, t.source() + ": select.delta", "in (0, 1)",
+          std::to_string(c.acquisition.delta));
+  require(c.acquisition.nei_samples > 0, t.source() + ": select.nei_samples", "> 0",
+          std::to_string(c.acquisition.nei_samples));
+  return c;
+}
+
+}  // namespace boms::select

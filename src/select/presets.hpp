@@ -1,0 +1,24 @@
+// Named BOMS configurations, and reading a [select] table of a TOML profile.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "select/selector.hpp"
+
+namespace boms::select {
+
+// "paper": zero mean (standardized returns), RBF on the distance, median
+//          lengthscale, noise floor 1e-4, GP-UCB with Srinivas' beta_t,
+//          recommend the best observed return (Algorithm 1).
+// "tuned": our best settings, chosen by measurement (docs/SELECTION.md).
+BomsConfig preset(const std::string& name);
+std::vector<std::string> preset_names();
+
+// Starts from preset `base` (or the table's own `preset` key) and applies the
+// keys of `table`; unknown keys are errors (checked by the caller's
+// Config::check_all_used()).
+BomsConfig config_from_toml(const core::Config& table, const std::string& base = "paper");
+
+}  // namespace boms::select

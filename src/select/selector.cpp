@@ -1,0 +1,278 @@
+#include "select/selector.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+
+namespace boms::select {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+Evaluation Evaluation::from_returns(std::vector<double> returns) {
+  Evaluation e;
+  e.episodes = static_cast<int>(returns.size());
+  require(!returns.empty(), "evaluation", "at least one episode return", "none");
+  for (std::size_t k = 0; k < returns.size(); ++k)
+    require(std::isfinite(returns[k]), "evaluation return " + std::to_string(k), "a finite number",
+            std::to_string(returns[k]));
+  double m = std::accumulate(returns.begin(), returns.end(), 0.0) / returns.size();
+  e.mean = m;
+  if (returns.size() >= 2) {
+    double ss = 0;
+    for (double r : returns) ss += (r - m) * (r - m);
+    double var = ss / (returns.size() - 1);
+    e.sem = std::sqrt(var / returns.size());
+  }
+  e.returns = std::move(returns);
+  return e;
+}
+
+Evaluation Evaluation::from_mean_sem(double mean, double sem) {
+  require(std::isfinite(mean), "evaluation mean", "a finite number", std::to_string(mean));
+  require(std::isfinite(sem) && sem >= 0, "evaluation sem", "a finite number >= 0", std::to_string(sem));
+  Evaluation e;
+  e.mean = mean;
+  e.sem = sem;
+  e.episodes = 1;
+  return e;
+}
+
+double CandidateRecord::mean() const {
+  if (all_sem_known && precision > 0 && std::isfinite(precision)) return weighted / precision;
+  return episodes > 0 ? sum / episodes : NAN;
+}
+
+std::optional<double> CandidateRecord::variance() const {
+  if (all_sem_known && precision > 0 && std::isfinite(precision)) return 1.0 / precision;
+  return std::nullopt;
+}
+
+RecommendMode parse_recommend_mode(const std::string& s) {
+  if (s == "best_observed") return RecommendMode::best_observed;
+  if (s == "posterior_mean") return RecommendMode::posterior_mean;
+  throw InputError("recommend", "one of best_observed, posterior_mean", "'" + s + "'");
+}
+std::string to_string(RecommendMode m) {
+  return m == RecommendMode::best_observed ? "best_observed" : "posterior_mean";
+}
+LengthscaleMode parse_lengthscale_mode(const std::string& s) {
+  if (s == "fixed") return LengthscaleMode::fixed;
+  if (s == "median") return LengthscaleMode::median;
+  if (s == "fitted") return LengthscaleMode::fitted;
+  throw InputError("lengthscale", "one of fixed, median, fitted", "'" + s + "'");
+}
+NoiseMode parse_noise_mode(const std::string& s) {
+  if (s == "fixed") return NoiseMode::fixed;
+  if (s == "known") return NoiseMode::known;
+  throw InputError("noise", "one of fixed, known", "'" + s + "'");
+}
+std::string to_string(LengthscaleMode m) {
+  return m == LengthscaleMode::fixed ? "fixed" : m == LengthscaleMode::median ? "median" : "fitted";
+}
+std::string to_string(NoiseMode m) { return m == NoiseMode::fixed ? "fixed" : "known"; }
+
+// ---------------------------------------------------------------- Selector
+
+Selector::Selector(int n) : n_(n), records_(n > 0 ? n : 0) {
+  require(n > 0, "selector", "at least one candidate", std::to_string(n));
+}
+
+int Selector::ask() {
+  if (!pending_) pending_ = choose();
+  return *pending_;
+}
+
+void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
+  require(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
+  require(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c), "a finite number",
+          std::to_string(e.mean));
+  for (std::size_t k = 0; k < e.returns.size(); ++k)
+    if (!std::isfinite(e.returns[k]))
+      throw InputError("tell: return " + std::to_string(k) + " of candidate " + std::to_string(c), "a finite number",
+                       std::to_string(e.returns[k]));
+  if (e.sem)
+    require(std::isfinite(*e.sem) && *e.sem >= 0, "tell: sem of candidate " + std::to_string(c),
+            "a finite number >= 0", std::to_string(*e.sem));
+  require(e.episodes >= 1, "tell: episodes of candidate " + std::to_string(c), ">= 1", std::to_string(e.episodes));
+  if (row) {
+    require(row->size() == n_, "tell: distance row of candidate " + std::to_string(c),
+            std::to_string(n_) + " entries", std::to_string(row->size()));
+    for (int j = 0; j < n_; ++j)
+      if (!(std::isfinite((*row)[j]) && (*row)[j] >= 0))
+        throw InputError("tell: distance row of candidate " + std::to_string(c), "finite distances >= 0",
+                         "entry " + std::to_string(j) + " = " + std::to_string((*row)[j]));
+  } else if (needs_row(c)) {
+    throw InputError("tell: candidate " + std::to_string(c), "its distance row d(M_i, M_j) for all j",
+                     "no row (first evaluation of this candidate)");
+  }
+  CandidateRecord& r = records_[c];
+  r.tells++;
+  r.episodes += e.episodes;
+  r.sum += e.mean * e.episodes;
+  if (e.sem && *e.sem > 0) {
+    r.precision += 1.0 / (*e.sem * *e.sem);
+    r.weighted += e.mean / (*e.sem * *e.sem);
+  } else {
+    r.all_sem_known = false;
+  }
+  r.returns.insert(r.returns.end(), e.returns.begin(), e.returns.end());
+  history_.push_back(c);
+  ++n_tells_;
+  pending_.reset();
+  on_tell(c, e, row);
+}
+
+Recommendation Selector::best_observed() const {
+  Recommendation rec;
+  for (int j = 0; j < n_; ++j) {
+    if (records_[j].tells == 0) continue;
+    double m = records_[j].mean();
+    if (rec.candidate < 0 || m > rec.observed_mean) {
+      rec.candidate = j;
+      rec.observed_mean = m;
+    }
+  }
+  return rec;
+}
+
+// ---------------------------------------------------------------- BOMS
+
+BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<MatrixXd> full)
+    : Selector(n), cfg_(cfg), rng_(std::move(rng)), full_(std::move(full)), gp_(n) {
+  if (full_) {
+    require(full_->rows() == n && full_->cols() == n, "full distance matrix",
+            std::to_string(n) + "x" + std::to_string(n),
+            std::to_string(full_->rows()) + "x" + std::to_string(full_->cols()));
+    require(full_->allFinite() && (full_->array() >= 0).all(), "full distance matrix", "finite entries >= 0",
+            "a negative or non-finite entry");
+  }
+  require(cfg_.noise_floor >= 0 && std::isfinite(cfg_.noise_floor), "noise_floor", "a finite value >= 0",
+          std::to_string(cfg_.noise_floor));
+  require(cfg_.lengthscale > 0, "lengthscale", "> 0", std::to_string(cfg_.lengthscale));
+  require(cfg_.outputscale > 0, "outputscale", "> 0", std::to_string(cfg_.outputscale));
+}
+
+bool BomsSelector::needs_row(int c) const { return !full_ && gp_.point_of(c) < 0; }
+
+int BomsSelector::choose() {
+  if (n_tells() == 0) return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
+  VectorXd scores =
+      acquisition_scores(cfg_.acquisition, gp_, n_tells() + 1, full_ ? &*full_ : nullptr, rng_);
+  std::vector<bool> allowed;
+  if (!cfg_.allow_repeats && gp_.n_points() < n_) {
+    allowed.assign(n_, true);
+    for (int c : gp_.points()) allowed[c] = false;
+  }
+  return argmax(scores, rng_, allowed);
+}
+
+void BomsSelector::on_tell(int c, const Evaluation&, const VectorXd* row) {
+  if (gp_.point_of(c) < 0) {
+    VectorXd r = row ? *row : VectorXd(full_->row(c).transpose());
+    // Targets and noise are set right after in update_model.
+    gp_.add_point(c, r, 0.0, cfg_.noise_floor);
+  }
+  update_model();
+}
+
+void BomsSelector::update_model() {
+  const auto& pts = gp_.points();
+  const int t = static_cast<int>(pts.size());
+  VectorXd m(t);
+  for (int p = 0; p < t; ++p) m[p] = records()[pts[p]].mean();
+  y_mean_ = m.mean();
+  y_std_ = 1.0;
+  if (t >= 2) {
+    double sd = std::sqrt((m.array() - y_mean_).square().sum() / (t - 1));
+    if (sd >= 1e-8) y_std_ = sd;
+  }
+  VectorXd y = (m.array() - y_mean_) / y_std_;
+  VectorXd noise(t);
+  for (int p = 0; p < t; ++p) {
+    const CandidateRecord& r = records()[pts[p]];
+    auto v = r.variance();
+    if (cfg_.noise_mode == NoiseMode::known && v)
+      noise[p] = std::max(cfg_.noise_floor, *v / (y_std_ * y_std_));
+    else
+      noise[p] = cfg_.noise_floor / r.tells;
+  }
+  Kernel k;
+  k.type = cfg_.kernel;
+  k.outputscale = cfg_.outputscale;
+  k.lengthscale = cfg_.lengthscale;
+  if (cfg_.lengthscale_mode != LengthscaleMode::fixed) {
+    double med = median_distance(gp_.raw_rows(), pts);
+    k.lengthscale = cfg_.lengthscale * med;
+  }
+  if (cfg_.lengthscale_mode == LengthscaleMode::fitted && t >= 3) {
+    MatrixXd dtt(t, t);
+    for (int q = 0; q < t; ++q) dtt.col(q) = gp_.distances().col(pts[q]);
+    FitOptions opt = cfg_.fit;
+    opt.lengthscale.center = k.lengthscale;
+    opt.fit_noise = cfg_.noise_mode == NoiseMode::fixed;
+    VectorXd known = opt.fit_noise ? VectorXd::Zero(t) : noise;
+    core::Rng fit_rng = rng_.derive("fit", n_tells());
+    FitResult fr = fit_hyperparameters(k, cfg_.noise_floor, dtt, y, known, opt, fit_rng);
+    k = fr.kernel;
+    if (opt.fit_noise) noise.setConstant(std::max(fr.noise, cfg_.noise_floor));
+  }
+  gp_.set_kernel(k);
+  gp_.set_noise(noise);
+  gp_.set_targets(y);
+}
+
+PosteriorSummary BomsSelector::posterior() {
+  PosteriorSummary s;
+  s.mean = (gp_.mean().array() * y_std_ + y_mean_).matrix();
+  s.sd = (gp_.variance().array().sqrt() * y_std_).matrix();
+  return s;
+}
+
+Recommendation BomsSelector::recommend() const {
+  Recommendation rec = best_observed();
+  if (rec.candidate < 0) return rec;
+  auto& gp = const_cast<GaussianProcess&>(gp_);  // lazily cached posterior
+  const VectorXd& mu = gp.mean();
+  if (cfg_.recommend == RecommendMode::posterior_mean) {
+    int best = -1;
+    for (int c : gp.points())
+      if (best < 0 || mu[c] > mu[best]) best = c;
+    rec.candidate = best;
+    rec.observed_mean = records()[best].mean();
+  }
+  rec.posterior_mean = mu[rec.candidate] * y_std_ + y_mean_;
+  return rec;
+}
+
+// ---------------------------------------------------------------- Random
+
+RandomSelector::RandomSelector(int n, core::Rng rng) : Selector(n), rng_(std::move(rng)) {
+  order_ = rng_.permutation(n);
+}
+
+int RandomSelector::choose() {
+  for (int c : order_)
+    if (records()[c].tells == 0) return c;
+  return order_[rng_.integer(0, n_ - 1)];  // all evaluated: repeat uniformly
+}
+
+// ---------------------------------------------------------------- ScoreRanked
+
+ScoreRankedSelector::ScoreRankedSelector(std::string name, VectorXd scores)
+    : Selector(static_cast<int>(scores.size())), name_(std::move(name)), scores_(std::move(scores)) {
+  for (int j = 0; j < scores_.size(); ++j)
+    require(std::isfinite(scores_[j]), name_ + " score of candidate " + std::to_string(j), "a finite number",
+            std::to_string(scores_[j]));
+  scores_.maxCoeff(&top_);
+}
+
+Recommendation ScoreRankedSelector::recommend() const {
+  Recommendation rec;
+  rec.candidate = top_;
+  if (records()[top_].tells > 0) rec.observed_mean = records()[top_].mean();
+  return rec;
+}
+
+}  // namespace boms::select

@@ -1,0 +1,180 @@
+// One ask/tell interface for every model-selection strategy.
+//
+//   int i = selector.ask();                 // same answer until the next tell
+//   selector.tell(i, Evaluation::from_returns({...}), &row);
+//   Recommendation r = selector.recommend();
+//
+// Candidates are indices 0..N-1. BOMS needs the distance row d(M_i, .) the
+// first time candidate i is told, unless it was built with the full N x N
+// distance matrix.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "select/acquisition.hpp"
+#include "select/gaussian_process.hpp"
+#include "select/hyperparameters.hpp"
+
+namespace boms::select {
+
+// The result of evaluating one candidate online.
+struct Evaluation {
+  std::vector<double> returns;  // episode returns one by one (may be empty when mean/sem given)
+  double mean = 0.0;            // mean return
+  std::optional<double> sem;    // standard error of the mean, when known
+  int episodes = 0;             // episodes behind the mean
+
+  // From K episode returns; sem = sample std / sqrt(K) when K >= 2.
+  static Evaluation from_returns(std::vector<double> returns);
+  // From a mean and its standard error (Ax-style); episodes counted as 1.
+  static Evaluation from_mean_sem(double mean, double sem);
+};
+
+struct Recommendation {
+  int candidate = -1;             // -1 before any evaluation
+  double observed_mean = NAN;     // mean of all returns observed for it
+  double posterior_mean = NAN;    // GP posterior mean (raw units), NaN for non-GP selectors
+};
+
+// What a selector knows about one candidate after its tells.
+struct CandidateRecord {
+  int tells = 0;
+  int episodes = 0;
+  double sum = 0.0;                  // sum of episode means weighted by episodes
+  double precision = 0.0;            // sum of 1/sem^2 (when all sems known)
+  double weighted = 0.0;             // sum of mean/sem^2
+  bool all_sem_known = true;
+  std::vector<double> returns;       // every episode return seen
+  double mean() const;               // pooled mean
+  std::optional<double> variance() const;  // variance of the pooled mean, when known
+};
+
+enum class RecommendMode { best_observed, posterior_mean };
+RecommendMode parse_recommend_mode(const std::string& s);  // best_observed | posterior_mean
+std::string to_string(RecommendMode m);
+
+class Selector {
+ public:
+  explicit Selector(int n_candidates);
+  virtual ~Selector() = default;
+  virtual std::string name() const = 0;
+  // The next candidate to evaluate. Asking again before a tell gives the same answer.
+  int ask();
+  // Records an evaluation. Validates index, values and row before changing any state.
+  void tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row = nullptr);
+  virtual Recommendation recommend() const = 0;
+  // True when tell(candidate) must come with a distance row.
+  virtual bool needs_row(int candidate) const { return false; }
+  // False for selectors that choose without online evaluations (Validation, OPE).
+  virtual bool spends_budget() const { return true; }
+
+  int n_candidates() const { return n_; }
+  int n_tells() const { return n_tells_; }
+  const std::vector<CandidateRecord>& records() const { return records_; }
+  const std::vector<int>& history() const { return history_; }  // told candidates in order
+  std::optional<int> pending() const { return pending_; }
+
+ protected:
+  virtual int choose() = 0;
+  virtual void on_tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row) {}
+  Recommendation best_observed() const;
+  int n_;
+
+ private:
+  std::vector<CandidateRecord> records_;
+  std::vector<int> history_;
+  std::optional<int> pending_;
+  int n_tells_ = 0;
+};
+
+enum class LengthscaleMode { fixed, median, fitted };
+enum class NoiseMode { fixed, known };
+LengthscaleMode parse_lengthscale_mode(const std::string& s);  // fixed | median | fitted
+NoiseMode parse_noise_mode(const std::string& s);              // fixed | known
+std::string to_string(LengthscaleMode m);
+std::string to_string(NoiseMode m);
+
+struct BomsConfig {
+  KernelType kernel = KernelType::rbf;
+  LengthscaleMode lengthscale_mode = LengthscaleMode::median;
+  double lengthscale = 1.0;        // fixed mode: the value; median/fitted: multiplier / prior centre factor
+  double outputscale = 1.0;        // prior variance in standardized units (fitted mode: start)
+  NoiseMode noise_mode = NoiseMode::fixed;
+  double noise_floor = 1e-4;       // standardized units; fixed mode: noise per single tell
+  AcquisitionConfig acquisition;
+  RecommendMode recommend = RecommendMode::best_observed;
+  bool allow_repeats = true;       // may ask for an already evaluated candidate
+  FitOptions fit;                  // fitted mode
+};
+
+// The posterior of one candidate in raw return units.
+struct PosteriorSummary {
+  Eigen::VectorXd mean, sd;  // N each
+};
+
+class BomsSelector : public Selector {
+ public:
+  // full_distances: optional N x N matrix; when given, rows come from it.
+  BomsSelector(int n_candidates, BomsConfig cfg, core::Rng rng,
+               std::optional<Eigen::MatrixXd> full_distances = std::nullopt);
+  std::string name() const override { return "BOMS"; }
+  Recommendation recommend() const override;
+  bool needs_row(int candidate) const override;
+  PosteriorSummary posterior();  // raw units, all N
+  GaussianProcess& gp() { return gp_; }
+  const BomsConfig& config() const { return cfg_; }
+  double y_mean() const { return y_mean_; }  // standardization of the points' means
+  double y_std() const { return y_std_; }
+
+ protected:
+  int choose() override;
+  void on_tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row) override;
+
+ private:
+  void update_model();
+  BomsConfig cfg_;
+  core::Rng rng_;
+  std::optional<Eigen::MatrixXd> full_;
+  GaussianProcess gp_;
+  double y_mean_ = 0.0, y_std_ = 1.0;
+};
+
+// Uniform random choice without replacement; recommends the best observed.
+class RandomSelector : public Selector {
+ public:
+  RandomSelector(int n_candidates, core::Rng rng);
+  std::string name() const override { return "Random"; }
+  Recommendation recommend() const override { return best_observed(); }
+
+ protected:
+  int choose() override;
+
+ private:
+  core::Rng rng_;
+  std::vector<int> order_;
+};
+
+// Picks by a supplied score (validation: -holdout MSE; OPE: FQE value) and
+// spends no online budget: ask and recommend both give the top-scored candidate.
+class ScoreRankedSelector : public Selector {
+ public:
+  ScoreRankedSelector(std::string name, Eigen::VectorXd scores);
+  std::string name() const override { return name_; }
+  Recommendation recommend() const override;
+  bool spends_budget() const override { return false; }
+
+ protected:
+  int choose() override { return top_; }
+
+ private:
+  std::string name_;
+  Eigen::VectorXd scores_;
+  int top_;
+};
+
+}  // namespace boms::select

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# boms_test(NAME SOURCES... LIBS...): one test program per module.
+function(boms_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE BOMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             BOMS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+boms_test(test_core SOURCES test_core.cpp LIBS boms_core)
+boms_test(test_select SOURCES test_gaussian_process.cpp test_acquisition.cpp test_selector.cpp
+          test_hyperparameters.cpp LIBS boms_select)

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "core/rng.hpp"
+
+using namespace boms;
+
+TEST(Error, MessageSaysWhereExpectedFound) {
+  InputError e("file.toml: key 'x'", "a number", "a string");
+  EXPECT_STREQ(e.what(), "file.toml: key 'x': expected a number, found a string");
+  EXPECT_EQ(e.where(), "file.toml: key 'x'");
+  EXPECT_THROW(require(false, "w", "e", "f"), InputError);
+  EXPECT_NO_THROW(require(true, "w", "e", "f"));
+}
+
+TEST(Rng, SameSeedSameStreamDifferentNamesDiffer) {
+  core::Rng a(42), b(42);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a.next_u64(), b.next_u64());
+  core::Rng x = core::Rng(42).derive("boms"), y = core::Rng(42).derive("boms"), z = core::Rng(42).derive("random");
+  EXPECT_EQ(x.next_u64(), y.next_u64());
+  EXPECT_NE(core::Rng(42).derive("boms").next_u64(), z.next_u64());
+  EXPECT_NE(core::Rng(42).derive("t", 0).next_u64(), core::Rng(42).derive("t", 1).next_u64());
+  // Deriving does not advance the parent.
+  core::Rng p(7), q(7);
+  (void)p.derive("child");
+  EXPECT_EQ(p.next_u64(), q.next_u64());
+}
+
+TEST(Rng, PermutationIsAPermutation) {
+  core::Rng r(3);
+  auto p = r.permutation(100);
+  std::set<int> s(p.begin(), p.end());
+  EXPECT_EQ(s.size(), 100u);
+  EXPECT_EQ(*s.begin(), 0);
+  EXPECT_EQ(*s.rbegin(), 99);
+  double m = 0;
+  for (int i = 0; i < 10000; ++i) m += r.uniform(2.0, 4.0);
+  EXPECT_NEAR(m / 10000, 3.0, 0.05);
+}
+
+TEST(Config, ReadsTypedValuesAndSections) {
+  auto c = core::Config::parse("a = 1.5\nb = 3\nname = \"x\"\nflag = true\nv = [1, 2.5]\n[sec]\nk = 7\n", "t.toml");
+  EXPECT_DOUBLE_EQ(c.get("a", 0.0), 1.5);
+  EXPECT_DOUBLE_EQ(c.get("b", 0.0), 3.0);  // integers read as numbers
+  EXPECT_EQ(c.get("b", 0), 3);
+  EXPECT_EQ(c.get("name", "y"), "x");
+  EXPECT_EQ(c.get("flag", false), true);
+  EXPECT_EQ(c.get("v", std::vector<double>{}), (std::vector<double>{1, 2.5}));
+  EXPECT_EQ(c.get("missing", 9), 9);
+  EXPECT_EQ(c.section("sec").get("k", 0), 7);
+  EXPECT_NO_THROW(c.check_all_used());
+}
+
+TEST(Config, RejectsUnknownKeysWithTheirName) {
+  auto c = core::Config::parse("a = 1\n[sec]\nk = 7\ntypo = 2\n", "p.toml");
+  c.get("a", 0);
+  c.section("sec").get("k", 0);
+  try {
+    c.check_all_used();
+    FAIL() << "unknown key accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sec.typo"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("p.toml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, WrongTypeAndSyntaxErrorsAreClear) {
+  auto c = core::Config::parse("a = \"text\"\n", "p.toml");
+  try {
+    c.get("a", 1.0);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a number, found a string"), std::string::npos) << e.what();
+  }
+  try {
+    core::Config::parse("a = = 1\n", "bad.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:1:"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(core::Config::load_file("/nonexistent/x.toml"), IoError);
+}
+
+TEST(Progress, SilentWithoutTerminalAndFormatsTime) {
+  core::Progress p("x", 10);  // ctest runs with stderr not a terminal
+  EXPECT_FALSE(p.enabled());
+  EXPECT_EQ(core::Progress::format_seconds(12.34), "12.3s");
+  EXPECT_EQ(core::Progress::format_seconds(185), "3m05s");
+  EXPECT_EQ(core::Progress::format_seconds(3720), "1h02m");
+}

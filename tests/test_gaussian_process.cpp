@@ -1,0 +1,159 @@
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "select/gaussian_process.hpp"
+#include "select_test_util.hpp"
+
+using namespace boms;
+using namespace boms::select;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+struct Problem {
+  MatrixXd rows;
+  std::vector<int> points;
+  VectorXd y, noise;
+  Kernel kernel;
+};
+
+Problem random_problem(std::uint64_t seed, int n, int t, KernelType type) {
+  core::Rng rng(seed);
+  Problem p;
+  p.rows = test::random_rows(n, rng);
+  auto perm = rng.permutation(n);
+  p.points.assign(perm.begin(), perm.begin() + t);
+  p.y.resize(t);
+  p.noise.resize(t);
+  for (int i = 0; i < t; ++i) {
+    p.y[i] = rng.normal();
+    p.noise[i] = rng.uniform(1e-3, 0.1);
+  }
+  p.kernel.type = type;
+  p.kernel.lengthscale = rng.uniform(0.2, 0.8);
+  p.kernel.outputscale = rng.uniform(0.5, 2.0);
+  return p;
+}
+
+}  // namespace
+
+class GpClosedForm : public ::testing::TestWithParam<std::tuple<int, KernelType>> {};
+
+TEST_P(GpClosedForm, PosteriorEqualsDenseComputation) {
+  auto [seed, type] = GetParam();
+  Problem p = random_problem(seed, 40, 12, type);
+  GaussianProcess gp(40, p.kernel);
+  for (int i = 0; i < 12; ++i) gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+  auto d = test::dense_posterior(p.kernel, p.rows, p.points, p.y, p.noise);
+  EXPECT_LT((gp.mean() - d.mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((gp.variance() - d.var).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(gp.jitter(), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(RandomProblems, GpClosedForm,
+                         ::testing::Combine(::testing::Range(1, 6),
+                                            ::testing::Values(KernelType::rbf, KernelType::matern12)));
+
+TEST(GaussianProcess, IncrementalUpdateEqualsRefitFromScratch) {
+  Problem p = random_problem(11, 60, 20, KernelType::rbf);
+  GaussianProcess inc(60, p.kernel);
+  for (int i = 0; i < 20; ++i) {
+    inc.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+    inc.set_targets(p.y.head(i + 1));
+    inc.mean();  // forces the factor, so the next add extends it
+    inc.variance();
+  }
+  EXPECT_EQ(inc.refactor_count(), 1);  // only for the first point
+  EXPECT_EQ(inc.extend_count(), 19);
+  GaussianProcess scratch(60, p.kernel);
+  for (int i = 0; i < 20; ++i)
+    scratch.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+  EXPECT_LT((inc.mean() - scratch.mean()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((inc.variance() - scratch.variance()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(inc.log_marginal_likelihood(), scratch.log_marginal_likelihood(), 1e-9);
+  // Changing the noise refactors and still agrees with the dense formula.
+  VectorXd noise2 = p.noise * 2.0;
+  inc.set_noise(noise2);
+  auto d = test::dense_posterior(p.kernel, p.rows, p.points, p.y, noise2);
+  EXPECT_LT((inc.mean() - d.mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(inc.refactor_count(), 2);
+}
+
+TEST(GaussianProcess, SymmetrizesDistancesBetweenPoints) {
+  MatrixXd rows(3, 3);
+  rows << 0, 1.0, 2.0, 3.0, 0, 1.0, 2.0, 1.0, 0;
+  GaussianProcess gp(3);
+  gp.add_point(0, rows.row(0).transpose(), 0.0, 1e-4);
+  EXPECT_DOUBLE_EQ(gp.distance(0, 1), 1.0);  // row value while 1 is not a point
+  gp.add_point(1, rows.row(1).transpose(), 0.0, 1e-4);
+  EXPECT_DOUBLE_EQ(gp.distance(0, 1), 2.0);  // (1 + 3) / 2
+  EXPECT_DOUBLE_EQ(gp.distance(1, 0), 2.0);
+  EXPECT_DOUBLE_EQ(gp.distance(1, 1), 0.0);
+}
+
+TEST(GaussianProcess, LogMarginalLikelihoodMatchesClosedForm) {
+  Problem p = random_problem(5, 20, 6, KernelType::rbf);
+  GaussianProcess gp(20, p.kernel);
+  for (int i = 0; i < 6; ++i) gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+  MatrixXd k(6, 6);
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) k(a, b) = p.kernel(test::used_distance(p.rows, p.points, a, p.points[b]));
+  k.diagonal() += p.noise;
+  double lml = -0.5 * p.y.dot(k.inverse() * p.y) - 0.5 * std::log(k.determinant()) - 3.0 * std::log(2 * M_PI);
+  EXPECT_NEAR(gp.log_marginal_likelihood(), lml, 1e-9);
+}
+
+TEST(Cholesky, JitterRescuesRankDeficientMatrix) {
+  // Two identical candidates (distance 0) and no noise: K_tt is singular.
+  GaussianProcess gp(3);
+  VectorXd r0(3), r1(3);
+  r0 << 0, 0, 1;
+  r1 << 0, 0, 1;
+  gp.add_point(0, r0, 1.0, 0.0);
+  gp.add_point(1, r1, 1.0, 0.0);
+  VectorXd noise = VectorXd::Zero(2);
+  gp.set_noise(noise);
+  EXPECT_NO_THROW(gp.mean());
+  EXPECT_GT(gp.jitter(), 0.0);
+  EXPECT_LE(gp.jitter(), 1e-6);
+  EXPECT_NEAR(gp.mean()[0], 1.0, 1e-4);
+}
+
+TEST(Cholesky, ClearlyNonPsdFailsWithClearError) {
+  MatrixXd a(3, 3);
+  a << 1, 1, 0, 1, 1, 1, 0, 1, 1;  // smallest eigenvalue 1 - sqrt(2)
+  try {
+    cholesky_with_jitter(a, nullptr);
+    FAIL() << "non-PSD matrix accepted";
+  } catch (const NumericalError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("positive definite"), std::string::npos) << m;
+    EXPECT_NE(m.find("smallest eigenvalue -0.41"), std::string::npos) << m;
+  }
+  // The same through the GP: distances d(0,1) = d(1,2) = 0, d(0,2) large.
+  MatrixXd rows(3, 3);
+  rows << 0, 0, 50, 0, 0, 0, 50, 0, 0;
+  GaussianProcess gp(3);
+  for (int i = 0; i < 3; ++i) gp.add_point(i, rows.row(i).transpose(), 0.0, 0.0);
+  EXPECT_THROW(gp.mean(), NumericalError);
+}
+
+TEST(GaussianProcess, RejectsBadInput) {
+  GaussianProcess gp(4);
+  VectorXd ok = VectorXd::Ones(4), short_row = VectorXd::Ones(3), nan_row = VectorXd::Ones(4);
+  nan_row[2] = NAN;
+  EXPECT_THROW(gp.add_point(4, ok, 0, 0), InputError);
+  EXPECT_THROW(gp.add_point(-1, ok, 0, 0), InputError);
+  EXPECT_THROW(gp.add_point(0, short_row, 0, 0), InputError);
+  EXPECT_THROW(gp.add_point(0, nan_row, 0, 0), InputError);
+  VectorXd neg = ok;
+  neg[1] = -1;
+  EXPECT_THROW(gp.add_point(0, neg, 0, 0), InputError);
+  gp.add_point(0, ok, 0, 0);
+  EXPECT_THROW(gp.add_point(0, ok, 0, 0), InputError);  // already a point
+  EXPECT_THROW(gp.set_noise(VectorXd::Ones(2)), InputError);
+  Kernel bad;
+  bad.lengthscale = 0;
+  EXPECT_THROW(gp.set_kernel(bad), InputError);
+}

@@ -1,0 +1,194 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "select/presets.hpp"
+#include "select/synthetic.hpp"
+
+using namespace boms;
+using namespace boms::select;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+// Mean regret at T over `trials` seeded synthetic problems.
+double mean_regret(const std::string& who, int T, int trials, bool shuffled) {
+  double total = 0;
+  for (int k = 0; k < trials; ++k) {
+    core::Rng root(1000 + k);
+    core::Rng prng = root.derive("problem");
+    SyntheticProblem p = SyntheticProblem::make(150, 2, 300.0, prng);
+    core::Rng srng = root.derive("shuffle");
+    MatrixXd d = shuffled ? p.shuffled_distances(srng) : p.distances;
+    core::Rng er = root.derive("eval");
+    std::vector<double> r;
+    if (who == "boms") {
+      BomsSelector s(p.n(), preset("paper"), root.derive("sel"));
+      r = run_trial(s, p, d, T, 5, er);
+    } else {
+      RandomSelector s(p.n(), root.derive("sel"));
+      r = run_trial(s, p, d, T, 5, er);
+    }
+    total += r.back();
+  }
+  return total / trials;
+}
+
+VectorXd ones(int n) { return VectorXd::Ones(n); }
+
+}  // namespace
+
+TEST(Boms, BeatsRandomOnSyntheticProblemAndShuffledDistancesDoNot) {
+  const double margin = 100.0;  // in return units; returns span [0, 3000]
+  double boms = mean_regret("boms", 10, 50, false);
+  double random = mean_regret("random", 10, 50, false);
+  double broken = mean_regret("boms", 10, 50, true);
+  std::printf("mean regret at T=10 over 50 trials: BOMS %.1f, Random %.1f, BOMS on shuffled distances %.1f\n", boms,
+              random, broken);
+  EXPECT_LT(boms, random - margin);
+  EXPECT_GT(broken, random - margin) << "a kernel without information must not pass the same bar";
+}
+
+TEST(Boms, FirstPickIsUniformAndAskIsStableUntilTell) {
+  std::set<int> firsts;
+  for (int s = 0; s < 60; ++s) {
+    BomsSelector b(10, preset("paper"), core::Rng(s));
+    int a = b.ask();
+    EXPECT_EQ(b.ask(), a);
+    firsts.insert(a);
+  }
+  EXPECT_GE(firsts.size(), 8u);  // 60 draws from 10 hit nearly all of them
+}
+
+TEST(Boms, RejectsBadTellsWithClearErrors) {
+  BomsSelector b(5, preset("paper"), core::Rng(1));
+  VectorXd row = ones(5), short_row = ones(4);
+  auto e = Evaluation::from_returns({1.0, 2.0});
+  EXPECT_THROW(b.tell(5, e, &row), InputError);
+  EXPECT_THROW(b.tell(-1, e, &row), InputError);
+  EXPECT_THROW(b.tell(0, e, &short_row), InputError);
+  try {
+    b.tell(0, e, nullptr);
+    FAIL();
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("distance row"), std::string::npos) << err.what();
+  }
+  EXPECT_THROW(Evaluation::from_returns({1.0, NAN}), InputError);
+  EXPECT_THROW(Evaluation::from_returns({INFINITY}), InputError);
+  EXPECT_THROW(Evaluation::from_returns({}), InputError);
+  Evaluation bad;
+  bad.mean = NAN;
+  bad.episodes = 1;
+  EXPECT_THROW(b.tell(0, bad, &row), InputError);
+  VectorXd nan_row = ones(5);
+  nan_row[3] = NAN;
+  EXPECT_THROW(b.tell(0, e, &nan_row), InputError);
+  EXPECT_EQ(b.n_tells(), 0);  // nothing was recorded by the failed tells
+  EXPECT_NO_THROW(b.tell(0, e, &row));
+  EXPECT_EQ(b.n_tells(), 1);
+}
+
+TEST(Boms, RepeatedPicksMergeIntoOnePoint) {
+  BomsConfig cfg = preset("paper");
+  cfg.noise_mode = NoiseMode::known;
+  cfg.lengthscale_mode = LengthscaleMode::fixed;
+  cfg.lengthscale = 0.1;  // candidates 0 and 1 nearly independent
+  BomsSelector b(4, cfg, core::Rng(1));
+  VectorXd r0(4), r1(4);
+  r0 << 0, 1, 2, 3;
+  r1 << 1, 0, 1, 2;
+  b.tell(0, Evaluation::from_returns({10, 12}), &r0);
+  b.tell(1, Evaluation::from_returns({0, 2}), &r1);
+  double v_before = b.gp().noise()[0];
+  b.tell(0, Evaluation::from_returns({10, 12}), nullptr);  // repeat: no row needed
+  EXPECT_EQ(b.gp().n_points(), 2);
+  EXPECT_EQ(b.records()[0].tells, 2);
+  EXPECT_EQ(b.records()[0].episodes, 4);
+  EXPECT_DOUBLE_EQ(b.records()[0].mean(), 11.0);
+  EXPECT_NEAR(b.gp().noise()[0], v_before / 2, 1e-12);  // two equal-precision tells halve the variance
+  auto post = b.posterior();
+  EXPECT_NEAR(post.mean[0], 11.0, 0.2);
+  EXPECT_NEAR(post.mean[1], 1.0, 0.2);
+  EXPECT_EQ(b.recommend().candidate, 0);
+}
+
+TEST(Boms, FullDistanceMatrixSuppliesRows) {
+  core::Rng rng(2);
+  SyntheticProblem p = SyntheticProblem::make(20, 2, 0.0, rng);
+  BomsConfig cfg = preset("paper");
+  cfg.acquisition.type = AcquisitionType::thompson;
+  BomsSelector b(20, cfg, core::Rng(3), p.distances);
+  for (int t = 0; t < 5; ++t) {
+    int c = b.ask();
+    EXPECT_FALSE(b.needs_row(c));
+    b.tell(c, p.evaluate(c, 1, rng));
+  }
+  EXPECT_EQ(b.n_tells(), 5);
+}
+
+TEST(Boms, PosteriorMeanRecommendationAmongEvaluated) {
+  BomsConfig cfg = preset("paper");
+  cfg.recommend = RecommendMode::posterior_mean;
+  cfg.noise_floor = 0.5;  // heavy smoothing: the lucky single draw is discounted
+  BomsSelector b(3, cfg, core::Rng(1));
+  VectorXd r0(3), r1(3), r2(3);
+  r0 << 0, 0.01, 5;
+  r1 << 0.01, 0, 5;
+  r2 << 5, 5, 0;
+  b.tell(0, Evaluation::from_mean_sem(100, 1), &r0);
+  b.tell(1, Evaluation::from_mean_sem(90, 1), &r1);
+  b.tell(1, Evaluation::from_mean_sem(90, 1), nullptr);
+  b.tell(2, Evaluation::from_mean_sem(0, 1), &r2);
+  Recommendation rec = b.recommend();
+  EXPECT_TRUE(rec.candidate == 0 || rec.candidate == 1);
+  EXPECT_TRUE(std::isfinite(rec.posterior_mean));
+  BomsSelector best(3, preset("paper"), core::Rng(1));
+  best.tell(0, Evaluation::from_mean_sem(100, 1), &r0);
+  best.tell(1, Evaluation::from_mean_sem(90, 1), &r1);
+  EXPECT_EQ(best.recommend().candidate, 0);
+  EXPECT_DOUBLE_EQ(best.recommend().observed_mean, 100.0);
+}
+
+TEST(RandomSelector, UniformWithoutReplacement) {
+  RandomSelector r(20, core::Rng(9));
+  std::set<int> seen;
+  for (int t = 0; t < 20; ++t) {
+    int c = r.ask();
+    EXPECT_TRUE(seen.insert(c).second) << "repeated " << c;
+    r.tell(c, Evaluation::from_returns({double(c)}));
+  }
+  EXPECT_EQ(r.recommend().candidate, 19);
+}
+
+TEST(ScoreRanked, PicksTopScoreAndSpendsNoBudget) {
+  VectorXd s(4);
+  s << 0.1, 3.0, -1.0, 2.0;
+  ScoreRankedSelector v("Validation", s);
+  EXPECT_EQ(v.ask(), 1);
+  EXPECT_EQ(v.recommend().candidate, 1);
+  EXPECT_FALSE(v.spends_budget());
+  VectorXd bad = s;
+  bad[2] = NAN;
+  EXPECT_THROW(ScoreRankedSelector("OPE", bad), InputError);
+}
+
+TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
+  BomsConfig p = preset("paper");
+  EXPECT_EQ(p.kernel, KernelType::rbf);
+  EXPECT_EQ(p.acquisition.type, AcquisitionType::ucb);
+  EXPECT_EQ(p.recommend, RecommendMode::best_observed);
+  EXPECT_THROW(preset("fancy"), InputError);
+  auto cfg = core::Config::parse("[select]\npreset = \"paper\"\nkernel = \"matern12\"\nucb_coef = 5\n", "x.toml");
+  BomsConfig c = config_from_toml(cfg.section("select"));
+  EXPECT_EQ(c.kernel, KernelType::matern12);
+  EXPECT_DOUBLE_EQ(c.acquisition.ucb_coef, 5.0);
+  EXPECT_NO_THROW(cfg.check_all_used());
+  auto bad = core::Config::parse("[select]\nkernle = \"rbf\"\n", "y.toml");
+  config_from_toml(bad.section("select"));
+  EXPECT_THROW(bad.check_all_used(), ConfigError);
+  auto badv = core::Config::parse("[select]\nacquisition = \"pi\"\n", "z.toml");
+  EXPECT_THROW(config_from_toml(badv.section("select")), InputError);
+}
