@@ -32,7 +32,7 @@ include(cmake/boms_layer.cmake)
 
 add_subdirectory(src/core)
 add_subdirectory(src/select)
-#add_subdirectory(src/envs)
+add_subdirectory(src/envs)
 add_subdirectory(apps/boms)
 
 if(BOMS_BUILD_TESTS)

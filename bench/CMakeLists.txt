@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_select bench_select.cpp)
 target_link_libraries(bench_select PRIVATE boms_select benchmark::benchmark)
+add_executable(bench_envs bench_envs.cpp)
+target_link_libraries(bench_envs PRIVATE boms_envs benchmark::benchmark)

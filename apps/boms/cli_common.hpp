@@ -20,5 +20,6 @@ void add_global_options(CLI::App& app);
 void apply_global_options();
 
 void register_select(CLI::App& app);
+void register_env(CLI::App& app);
 
 }  // namespace boms::cli

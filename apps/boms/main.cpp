@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "boms 0.1.0");
   boms::cli::add_global_options(app);
   boms::cli::register_select(app);
+  boms::cli::register_env(app);
   app.parse_complete_callback([] { boms::cli::apply_global_options(); });
   try {
     app.parse(argc, argv);

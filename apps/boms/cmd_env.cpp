@@ -1,0 +1,86 @@
+// `boms env ...`: the MuJoCo tasks.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "envs/env.hpp"
+#include "envs/vec_env.hpp"
+
+namespace boms::cli {
+
+namespace {
+
+struct EnvOptions {
+  std::string task = "hopper";
+  std::string policy = "random";
+  int episodes = 10;
+  bool json = false;
+};
+
+void env_info(const EnvOptions& o) {
+  const auto& spec = envs::task_spec(o.task);
+  auto model = envs::Model::load(spec);
+  auto names = model->body_names();
+  auto masses = model->body_masses();
+  double total = 0;
+  for (double m : masses) total += m;
+  if (o.json) {
+    nlohmann::json j = {{"task", spec.name},        {"obs_dim", spec.obs_dim},     {"act_dim", spec.act_dim},
+                        {"dt", model->dt()},         {"frame_skip", spec.frame_skip}, {"nq", model->nq()},
+                        {"nv", model->nv()},         {"max_episode_steps", spec.max_episode_steps},
+                        {"total_mass", total},       {"asset", envs::asset_path(spec.asset)}};
+    for (std::size_t b = 0; b < names.size(); ++b) j["body_mass"][names[b]] = masses[b];
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("task %s (%s)\n", spec.name.c_str(), envs::asset_path(spec.asset).c_str());
+  std::printf("obs_dim %d  act_dim %d  nq %d  nv %d\n", spec.obs_dim, spec.act_dim, model->nq(), model->nv());
+  std::printf("dt %.4f s (timestep %.4f x frame_skip %d), episodes truncated at %d steps\n", model->dt(),
+              model->dt() / spec.frame_skip, spec.frame_skip, spec.max_episode_steps);
+  std::printf("compiled body masses (kg):\n");
+  for (std::size_t b = 0; b < names.size(); ++b) std::printf("  %-12s %8.4f\n", names[b].c_str(), masses[b]);
+  std::printf("  %-12s %8.4f\n", "total", total);
+}
+
+void env_rollout(const EnvOptions& o) {
+  const auto& spec = envs::task_spec(o.task);
+  auto model = envs::Model::load(spec);
+  std::uint64_t seed = globals().seed;
+  envs::EpisodeStats st = envs::run_episodes(model, envs::random_policy(seed ^ 0x5eedULL), o.episodes, seed);
+  if (o.json) {
+    nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"seed", seed},
+                        {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("%s, policy %s, %d episodes, seed %llu\n", spec.name.c_str(), o.policy.c_str(), o.episodes,
+              (unsigned long long)seed);
+  std::printf("%8s  %12s  %8s  %s\n", "episode", "return", "length", "ended by");
+  for (int k = 0; k < o.episodes; ++k)
+    std::printf("%8d  %12.2f  %8d  %s\n", k, st.returns[k], st.lengths[k],
+                st.terminated[k] ? "termination" : "truncation");
+  std::printf("mean return %.2f (D4RL normalized %.2f)\n", st.mean_return(),
+              envs::normalized_score(spec.id, st.mean_return()));
+}
+
+}  // namespace
+
+void register_env(CLI::App& app) {
+  auto* env = app.add_subcommand("env", "MuJoCo tasks: hopper, walker2d, halfcheetah");
+  env->require_subcommand(1);
+  auto o = std::make_shared<EnvOptions>();
+  auto* info = env->add_subcommand("info", "Dimensions, dt and compiled masses of a task");
+  info->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
+  info->add_flag("--json", o->json, "Print JSON");
+  info->callback([o] { env_info(*o); });
+  auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
+  roll->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
+  roll->add_option("--policy", o->policy, "Policy to run")->check(CLI::IsMember({"random"}))->capture_default_str();
+  roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
+  roll->add_flag("--json", o->json, "Print JSON");
+  roll->callback([o] { env_rollout(*o); });
+}
+
+}  // namespace boms::cli
