@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(boms VERSION 0.1.0 LANGUAGES CXX)
+project(boms VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,12 +27,16 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Torch REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 include(cmake/boms_layer.cmake)
 
 add_subdirectory(src/core)
 add_subdirectory(src/select)
 add_subdirectory(src/envs)
+add_subdirectory(src/nn)
+add_subdirectory(src/rl)
 add_subdirectory(apps/boms)
 
 if(BOMS_BUILD_TESTS)

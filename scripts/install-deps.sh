@@ -13,6 +13,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-h5py            # tests write D4RL files with h5py
+  python3-torch                         # the PyTorch-Python reference of the benchmarks
+  libhdf5-dev hdf5-tools
 )
 
 missing=()

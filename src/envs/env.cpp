@@ -64,11 +64,11 @@ std::shared_ptr<const Model> Model::load_file(const TaskSpec& spec, const std::s
   char err[1024] = {0};
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
   if (!m) throw InputError(path, "a valid MJCF model for task " + spec.name, std::string("MuJoCo error: ") + err);
-  if (m->nu != spec.act_dim || m->nq - 1 != spec.obs_dim - m->nv) {
+  if (m->nu != spec.act_dim || m->nq - spec.obs_qpos_skip != spec.obs_dim - m->nv) {
     std::string found = "nq=" + std::to_string(m->nq) + " nv=" + std::to_string(m->nv) + " nu=" + std::to_string(m->nu);
     mj_deleteModel(m);
     throw InputError(path, "a model with " + std::to_string(spec.act_dim) + " actuators and obs_dim " +
-                               std::to_string(spec.obs_dim) + " = (nq - 1) + nv",
+                               std::to_string(spec.obs_dim) + " = (nq - " + std::to_string(spec.obs_qpos_skip) + ") + nv",
                      found);
   }
   auto model = std::shared_ptr<Model>(new Model());
@@ -118,8 +118,9 @@ std::vector<double> Env::reset(core::Rng& rng) {
     for (int i = 0; i < m->nq; ++i) d_->qpos[i] = m->qpos0[i] + rng.uniform(-0.1, 0.1);
     for (int i = 0; i < m->nv; ++i) d_->qvel[i] = 0.1 * rng.normal();
   } else {
-    for (int i = 0; i < m->nq; ++i) d_->qpos[i] = m->qpos0[i] + rng.uniform(-0.005, 0.005);
-    for (int i = 0; i < m->nv; ++i) d_->qvel[i] = rng.uniform(-0.005, 0.005);
+    const double r = spec().reset_noise;
+    for (int i = 0; i < m->nq; ++i) d_->qpos[i] = m->qpos0[i] + rng.uniform(-r, r);
+    for (int i = 0; i < m->nv; ++i) d_->qvel[i] = rng.uniform(-r, r);
   }
   mj_forward(m, d_);
   steps_ = 0;
@@ -130,7 +131,7 @@ std::vector<double> Env::reset(core::Rng& rng) {
 void Env::observe_into(double* obs) const {
   const mjModel* m = model_->raw();
   int k = 0;
-  for (int i = 1; i < m->nq; ++i) obs[k++] = d_->qpos[i];
+  for (int i = spec().obs_qpos_skip; i < m->nq; ++i) obs[k++] = d_->qpos[i];
   double clip = spec().qvel_clip;
   for (int i = 0; i < m->nv; ++i) {
     double v = d_->qvel[i];

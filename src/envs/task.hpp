@@ -7,7 +7,7 @@
 
 namespace boms::envs {
 
-enum class TaskId { hopper, walker2d, halfcheetah };
+enum class TaskId { hopper, walker2d, halfcheetah, inverted_pendulum };
 
 struct TaskSpec {
   TaskId id;
@@ -21,12 +21,15 @@ struct TaskSpec {
   double healthy_reward;     // 0 for halfcheetah
   double qvel_clip;          // 0: no clipping in the observation
   int max_episode_steps;     // truncation (not termination)
+  int obs_qpos_skip;         // leading qpos entries left out of the observation (x position)
+  double reset_noise;        // uniform(-r, r) on qpos and qvel (halfcheetah: its own rule)
   double d4rl_random_score;  // references of the D4RL normalized score
   double d4rl_expert_score;
 };
 
-// The spec of a task by name ("hopper", "walker2d", "halfcheetah"; also
-// "half_cheetah"); an unknown name is an InputError listing the known ones.
+// The spec of a task by name ("hopper", "walker2d", "halfcheetah", also
+// "half_cheetah"; "inverted_pendulum", a small task for tests); an unknown
+// name is an InputError listing the known ones.
 const TaskSpec& task_spec(const std::string& name);
 const TaskSpec& task_spec(TaskId id);
 std::vector<std::string> task_names();

@@ -1,0 +1,10 @@
+
+boms_layer(nn
+  SOURCES layers.cpp serialize.cpp threads.cpp
+  DEPS boms_core torch)
+target_link_libraries(boms_nn PUBLIC openblas)
+target_precompile_headers(boms_nn PRIVATE torch_pch.hpp)
+# Other torch targets reuse this PCH (same flags), so <torch/torch.h> is parsed once.
+function(boms_torch_pch target)
+  target_precompile_headers(${target} REUSE_FROM boms_nn)
+endfunction()

@@ -1,0 +1,3 @@
+// Precompiled header for every target that includes LibTorch.
+#pragma once
+#include <torch/torch.h>

@@ -1,0 +1,66 @@
+// SAC trained online in the true environment (behavior policies, tests).
+// Evaluates every eval_every steps with deterministic actions, writes the
+// learning curve as CSV, saves the actor at every evaluation, and
+// checkpoints everything (networks, optimizers, replay buffer, step count)
+// so an interrupted run resumes from its last checkpoint.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "rl/sac.hpp"
+
+namespace boms::rl {
+
+struct OnlineSacConfig {
+  SacConfig sac;
+  std::int64_t total_steps = 1000000;
+  std::int64_t start_steps = 10000;     // uniform random actions before this many steps
+  std::int64_t update_after = 1000;     // no updates before this many steps
+  std::int64_t buffer_size = 1000000;
+  std::int64_t eval_every = 10000;
+  int eval_episodes = 5;
+  std::int64_t checkpoint_every = 50000;
+};
+OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConfig base = {});
+
+struct EvalPoint {
+  std::int64_t step = 0;
+  double mean_return = 0, std_return = 0, normalized = 0;
+  double wall_seconds = 0;
+  double alpha = 0, critic_loss = 0;
+};
+
+class OnlineSacTrainer {
+ public:
+  // out_dir: where curve.csv, policies/step_<N>.pt and checkpoint/ go ("" = nowhere).
+  OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed, std::string out_dir = "");
+  // Trains up to total_steps (resuming if out_dir holds a checkpoint); returns the curve.
+  std::vector<EvalPoint> run(const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step = {});
+  Sac& sac() { return sac_; }
+  std::int64_t step() const { return step_; }
+  bool resumed() const { return resumed_; }
+
+ private:
+  EvalPoint evaluate(double wall);
+  void write_checkpoint();
+  bool try_resume();
+  std::string task_;
+  OnlineSacConfig cfg_;
+  std::uint64_t seed_;
+  std::string out_;
+  Sac sac_;
+  ReplayBuffer buffer_;
+  std::vector<EvalPoint> curve_;
+  std::int64_t step_ = 0;
+  double wall_offset_ = 0;
+  bool resumed_ = false;
+};
+
+std::vector<EvalPoint> read_curve_csv(const std::string& path);
+void write_curve_csv(const std::string& path, const std::vector<EvalPoint>& curve);
+
+}  // namespace boms::rl

@@ -1,0 +1,106 @@
+#include "rl/replay_buffer.hpp"
+
+#include "core/error.hpp"
+#include "nn/serialize.hpp"
+
+namespace boms::rl {
+
+Batch concat(const Batch& a, const Batch& b) {
+  return {torch::cat({a.obs, b.obs}), torch::cat({a.act, b.act}), torch::cat({a.rew, b.rew}),
+          torch::cat({a.next_obs, b.next_obs}), torch::cat({a.done, b.done})};
+}
+
+ReplayBuffer::ReplayBuffer(std::int64_t cap, int od, int ad) : capacity_(cap), obs_dim_(od), act_dim_(ad) {
+  require(cap > 0, "ReplayBuffer", "capacity > 0", std::to_string(cap));
+  obs_ = torch::zeros({cap, od});
+  act_ = torch::zeros({cap, ad});
+  rew_ = torch::zeros({cap, 1});
+  next_obs_ = torch::zeros({cap, od});
+  done_ = torch::zeros({cap, 1});
+}
+
+void ReplayBuffer::add(const double* o, const double* a, double r, const double* no, bool terminal) {
+  float* po = obs_.data_ptr<float>() + next_ * obs_dim_;
+  float* pn = next_obs_.data_ptr<float>() + next_ * obs_dim_;
+  float* pa = act_.data_ptr<float>() + next_ * act_dim_;
+  for (int i = 0; i < obs_dim_; ++i) {
+    po[i] = static_cast<float>(o[i]);
+    pn[i] = static_cast<float>(no[i]);
+  }
+  for (int i = 0; i < act_dim_; ++i) pa[i] = static_cast<float>(a[i]);
+  rew_.data_ptr<float>()[next_] = static_cast<float>(r);
+  done_.data_ptr<float>()[next_] = terminal ? 1.0f : 0.0f;
+  next_ = (next_ + 1) % capacity_;
+  size_ = std::min(size_ + 1, capacity_);
+}
+
+void ReplayBuffer::add_batch(const Batch& b) {
+  const std::int64_t n = b.obs.size(0);
+  if (n == 0) return;
+  if (n >= capacity_) {  // keep the last `capacity` rows
+    auto tail = [&](const torch::Tensor& t) { return t.narrow(0, n - capacity_, capacity_); };
+    obs_.copy_(tail(b.obs));
+    act_.copy_(tail(b.act));
+    rew_.copy_(tail(b.rew));
+    next_obs_.copy_(tail(b.next_obs));
+    done_.copy_(tail(b.done));
+    size_ = capacity_;
+    next_ = 0;
+    return;
+  }
+  std::int64_t first = std::min(n, capacity_ - next_);
+  auto put = [&](torch::Tensor& dst, const torch::Tensor& src) {
+    dst.narrow(0, next_, first).copy_(src.narrow(0, 0, first));
+    if (first < n) dst.narrow(0, 0, n - first).copy_(src.narrow(0, first, n - first));
+  };
+  put(obs_, b.obs);
+  put(act_, b.act);
+  put(rew_, b.rew);
+  put(next_obs_, b.next_obs);
+  put(done_, b.done);
+  next_ = (next_ + n) % capacity_;
+  size_ = std::min(size_ + n, capacity_);
+}
+
+Batch ReplayBuffer::sample(int b, torch::Generator& gen) const {
+  require(size_ > 0, "ReplayBuffer::sample", "a non-empty buffer", "0 transitions");
+  auto idx = torch::randint(size_, {b}, gen, torch::kLong);
+  return {obs_.index_select(0, idx), act_.index_select(0, idx), rew_.index_select(0, idx),
+          next_obs_.index_select(0, idx), done_.index_select(0, idx)};
+}
+
+Batch ReplayBuffer::all() const {
+  return {obs_.narrow(0, 0, size_), act_.narrow(0, 0, size_), rew_.narrow(0, 0, size_),
+          next_obs_.narrow(0, 0, size_), done_.narrow(0, 0, size_)};
+}
+
+void ReplayBuffer::save(const std::string& path) const {
+  nn::save_tensors({{"obs", obs_.narrow(0, 0, size_)},
+                    {"act", act_.narrow(0, 0, size_)},
+                    {"rew", rew_.narrow(0, 0, size_)},
+                    {"next_obs", next_obs_.narrow(0, 0, size_)},
+                    {"done", done_.narrow(0, 0, size_)},
+                    {"cursor", torch::tensor({next_, capacity_}, torch::kLong)}},
+                   path);
+}
+
+void ReplayBuffer::load(const std::string& path) {
+  auto t = nn::load_tensors(path);
+  for (const char* k : {"obs", "act", "rew", "next_obs", "done", "cursor"})
+    if (!t.count(k)) throw InputError(path, std::string("a replay buffer with tensor '") + k + "'", "it missing");
+  auto n = t["obs"].size(0);
+  if (t["obs"].size(1) != obs_dim_ || t["act"].size(1) != act_dim_ || n > capacity_)
+    throw InputError(path, "a replay buffer with obs_dim " + std::to_string(obs_dim_) + ", act_dim " +
+                               std::to_string(act_dim_) + " and at most " + std::to_string(capacity_) + " rows",
+                     "obs_dim " + std::to_string(t["obs"].size(1)) + ", act_dim " + std::to_string(t["act"].size(1)) +
+                         ", " + std::to_string(n) + " rows");
+  obs_.narrow(0, 0, n).copy_(t["obs"]);
+  act_.narrow(0, 0, n).copy_(t["act"]);
+  rew_.narrow(0, 0, n).copy_(t["rew"]);
+  next_obs_.narrow(0, 0, n).copy_(t["next_obs"]);
+  done_.narrow(0, 0, n).copy_(t["done"]);
+  size_ = n;
+  next_ = t["cursor"][0].item<std::int64_t>() % capacity_;
+}
+
+}  // namespace boms::rl

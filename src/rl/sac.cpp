@@ -1,0 +1,172 @@
+#include "rl/sac.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "nn/serialize.hpp"
+
+namespace boms::rl {
+
+SacConfig sac_config_from_toml(const core::Config& t, SacConfig c) {
+  std::vector<double> h(c.hidden.begin(), c.hidden.end());
+  h = t.get("hidden", h);
+  c.hidden.clear();
+  for (double x : h) {
+    require(x >= 1 && x == std::floor(x), t.source() + ": sac.hidden", "positive integers", std::to_string(x));
+    c.hidden.push_back(static_cast<int>(x));
+  }
+  c.gamma = t.get("gamma", c.gamma);
+  c.tau = t.get("tau", c.tau);
+  c.actor_lr = t.get("actor_lr", c.actor_lr);
+  c.critic_lr = t.get("critic_lr", c.critic_lr);
+  c.alpha_lr = t.get("alpha_lr", c.alpha_lr);
+  c.init_alpha = t.get("init_alpha", c.init_alpha);
+  c.auto_alpha = t.get("auto_alpha", c.auto_alpha);
+  c.target_entropy = t.get("target_entropy", c.target_entropy);
+  c.cosine_steps = t.get("cosine_steps", c.cosine_steps);
+  c.batch_size = t.get("batch_size", c.batch_size);
+  require(c.gamma > 0 && c.gamma < 1, t.source() + ": sac.gamma", "in (0, 1)", std::to_string(c.gamma));
+  require(c.tau > 0 && c.tau <= 1, t.source() + ": sac.tau", "in (0, 1]", std::to_string(c.tau));
+  require(c.batch_size > 0, t.source() + ": sac.batch_size", "> 0", std::to_string(c.batch_size));
+  return c;
+}
+
+Sac::Sac(int od, int ad, SacConfig cfg, std::uint64_t seed)
+    : obs_dim_(od), act_dim_(ad), cfg_(std::move(cfg)), gen_(nn::make_generator(seed)) {
+  if (cfg_.target_entropy == 0) cfg_.target_entropy = -double(ad);
+  actor_ = nn::TanhGaussianActor(od, ad, cfg_.hidden);
+  critic_ = nn::TwinCritic(od, ad, cfg_.hidden);
+  critic_target_ = nn::TwinCritic(od, ad, cfg_.hidden);
+  actor_->reset(gen_);
+  critic_->reset(gen_);
+  nn::hard_update(*critic_target_, *critic_);
+  for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
+  log_alpha_ = torch::full({1}, std::log(cfg_.init_alpha)).set_requires_grad(true);
+  actor_params_ = actor_->parameters();
+  actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params_, torch::optim::AdamOptions(cfg_.actor_lr));
+  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
+  alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+                                                    torch::optim::AdamOptions(cfg_.alpha_lr));
+}
+
+double Sac::alpha() const { return std::exp(log_alpha_.item<double>()); }
+
+torch::Tensor Sac::critic_target(const Batch& b) {
+  torch::NoGradGuard ng;
+  auto s = actor_->sample(b.next_obs, gen_);
+  auto q = critic_target_->forward(b.next_obs, s.action);  // [2, B, 1]
+  auto qmin = std::get<0>(q.min(0)) - log_alpha_.exp() * s.log_prob;
+  return b.rew + cfg_.gamma * (1.0 - b.done) * qmin;
+}
+
+SacStats Sac::update(const Batch& b) {
+  SacStats st;
+  // Critic: both Q networks regress onto the soft Bellman target.
+  auto target = critic_target(b);
+  auto q = critic_->forward(b.obs, b.act);
+  auto critic_loss = (q - target.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2}).sum();
+  critic_opt_->zero_grad();
+  critic_loss.backward();
+  critic_opt_->step();
+
+  // Actor: maximize min Q - alpha log pi. Gradients only w.r.t. the actor.
+  if (cfg_.cosine_steps > 0) {
+    double frac = std::min(1.0, double(updates_) / double(cfg_.cosine_steps));
+    double lr = cfg_.actor_lr * 0.5 * (1.0 + std::cos(M_PI * frac));
+    for (auto& g : actor_opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+  }
+  auto s = actor_->sample(b.obs, gen_);
+  auto qpi = std::get<0>(critic_->forward(b.obs, s.action).min(0));
+  auto alpha = log_alpha_.exp().detach();
+  auto actor_loss = (alpha * s.log_prob - qpi).mean();
+  auto grads = torch::autograd::grad({actor_loss}, actor_params_);
+  for (std::size_t i = 0; i < actor_params_.size(); ++i) actor_params_[i].mutable_grad() = grads[i];
+  actor_opt_->step();
+
+  // Temperature: keep the policy entropy near the target.
+  if (cfg_.auto_alpha) {
+    auto alpha_loss = -(log_alpha_ * (s.log_prob.detach() + cfg_.target_entropy)).mean();
+    alpha_opt_->zero_grad();
+    alpha_loss.backward();
+    alpha_opt_->step();
+    st.alpha_loss = alpha_loss.item<double>();
+  }
+  nn::soft_update(*critic_target_, *critic_, cfg_.tau);
+  ++updates_;
+  st.critic_loss = critic_loss.item<double>();
+  st.actor_loss = actor_loss.item<double>();
+  st.alpha = alpha.item<double>();
+  st.q_mean = qpi.mean().item<double>();
+  st.entropy = -s.log_prob.mean().item<double>();
+  return st;
+}
+
+torch::Tensor Sac::act(const torch::Tensor& obs, bool det) {
+  torch::NoGradGuard ng;
+  return det ? actor_->deterministic(obs) : actor_->sample(obs, gen_).action;
+}
+
+std::vector<double> Sac::act(const std::vector<double>& obs, bool det) {
+  auto t = torch::from_blob(const_cast<double*>(obs.data()), {1, (long)obs.size()}, torch::kDouble).to(torch::kFloat);
+  auto a = act(t, det).to(torch::kDouble).contiguous();
+  return std::vector<double>(a.data_ptr<double>(), a.data_ptr<double>() + act_dim_);
+}
+
+void Sac::save_actor(const std::string& path, const std::map<std::string, std::string>& meta) const {
+  auto m = meta;
+  m["obs_dim"] = std::to_string(obs_dim_);
+  m["act_dim"] = std::to_string(act_dim_);
+  std::string h;
+  for (int x : cfg_.hidden) h += (h.empty() ? "" : ",") + std::to_string(x);
+  m["hidden"] = h;
+  nn::save_module(*actor_, path, m);
+}
+
+void Sac::save_checkpoint(const std::string& dir) const {
+  std::filesystem::create_directories(dir);
+  nn::save_module(*actor_, dir + "/actor.pt");
+  nn::save_module(*critic_, dir + "/critic.pt");
+  nn::save_module(*critic_target_, dir + "/critic_target.pt");
+  auto save_opt = [&](const torch::optim::Adam& o, const std::string& name) {
+    torch::serialize::OutputArchive ar;
+    o.save(ar);
+    ar.save_to(dir + "/" + name + ".tmp");
+    std::filesystem::rename(dir + "/" + name + ".tmp", dir + "/" + name);
+  };
+  save_opt(*actor_opt_, "actor_opt.pt");
+  save_opt(*critic_opt_, "critic_opt.pt");
+  save_opt(*alpha_opt_, "alpha_opt.pt");
+  nn::save_tensors({{"log_alpha", log_alpha_}, {"updates", torch::tensor({updates_}, torch::kLong)},
+                    {"gen_state", gen_.get_state()}},
+                   dir + "/sac_state.pt");
+}
+
+void Sac::load_checkpoint(const std::string& dir) {
+  nn::load_module(*actor_, dir + "/actor.pt");
+  nn::load_module(*critic_, dir + "/critic.pt");
+  nn::load_module(*critic_target_, dir + "/critic_target.pt");
+  auto load_opt = [&](torch::optim::Adam& o, const std::string& name) {
+    torch::serialize::InputArchive ar;
+    ar.load_from(dir + "/" + name);
+    o.load(ar);
+  };
+  load_opt(*actor_opt_, "actor_opt.pt");
+  load_opt(*critic_opt_, "critic_opt.pt");
+  load_opt(*alpha_opt_, "alpha_opt.pt");
+  auto t = nn::load_tensors(dir + "/sac_state.pt");
+  {
+    torch::NoGradGuard ng;
+    log_alpha_.copy_(t.at("log_alpha"));
+  }
+  updates_ = t.at("updates")[0].item<std::int64_t>();
+  gen_.set_state(t.at("gen_state"));
+}
+
+nn::TanhGaussianActor load_actor(const std::string& path, int od, int ad, std::vector<int> hidden) {
+  nn::TanhGaussianActor a(od, ad, hidden);
+  nn::load_module(*a, path);
+  return a;
+}
+
+}  // namespace boms::rl

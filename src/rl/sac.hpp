@@ -1,0 +1,81 @@
+// Soft Actor-Critic (Haarnoja et al. 2018) with automatic entropy temperature.
+// One update() consumes one batch; where batches come from (online replay,
+// MOPO's real/model mix, RAMBO) is the caller's business, so MOPO and RAMBO
+// extend SAC by feeding it batches instead of copying it.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "nn/layers.hpp"
+#include "rl/replay_buffer.hpp"
+
+namespace boms::rl {
+
+struct SacConfig {
+  std::vector<int> hidden{256, 256};  // actor and each critic
+  double gamma = 0.99;
+  double tau = 0.005;          // soft target update every step
+  double actor_lr = 1e-4;
+  double critic_lr = 3e-4;
+  double alpha_lr = 1e-4;
+  double init_alpha = 1.0;
+  bool auto_alpha = true;
+  double target_entropy = 0;   // 0: -act_dim
+  std::int64_t cosine_steps = 0;  // > 0: actor lr cosine-annealed to 0 over this many updates
+  int batch_size = 256;
+};
+
+// Reads the keys of a [sac] table over the defaults in `base`.
+SacConfig sac_config_from_toml(const core::Config& t, SacConfig base = {});
+
+struct SacStats {
+  double critic_loss = 0, actor_loss = 0, alpha = 0, alpha_loss = 0, q_mean = 0, entropy = 0;
+};
+
+class Sac {
+ public:
+  Sac(int obs_dim, int act_dim, SacConfig cfg, std::uint64_t seed);
+  SacStats update(const Batch& b);
+  // Actions for a batch of observations ([B, od] float32) as [B, ad].
+  torch::Tensor act(const torch::Tensor& obs, bool deterministic);
+  std::vector<double> act(const std::vector<double>& obs, bool deterministic);
+
+  // Policy only (actor), for evaluation and datasets.
+  void save_actor(const std::string& path, const std::map<std::string, std::string>& meta = {}) const;
+  // Everything needed to continue training: networks, targets, temperature, optimizers, update count.
+  void save_checkpoint(const std::string& dir) const;
+  void load_checkpoint(const std::string& dir);
+
+  nn::TanhGaussianActor& actor() { return actor_; }
+  nn::TwinCritic& critic() { return critic_; }
+  const SacConfig& config() const { return cfg_; }
+  std::int64_t updates() const { return updates_; }
+  double alpha() const;
+  torch::Generator& generator() { return gen_; }
+  int obs_dim() const { return obs_dim_; }
+  int act_dim() const { return act_dim_; }
+
+  // Hooks for extensions: the critic target for a batch (no grad).
+  torch::Tensor critic_target(const Batch& b);
+
+ private:
+  int obs_dim_, act_dim_;
+  SacConfig cfg_;
+  torch::Generator gen_;
+  nn::TanhGaussianActor actor_{nullptr};
+  nn::TwinCritic critic_{nullptr}, critic_target_{nullptr};
+  torch::Tensor log_alpha_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
+  std::vector<torch::Tensor> actor_params_;
+  std::int64_t updates_ = 0;
+};
+
+// Loads an actor saved by save_actor (shape-checked); obs/act dims from the file's metadata.
+nn::TanhGaussianActor load_actor(const std::string& path, int obs_dim, int act_dim, std::vector<int> hidden = {256, 256});
+
+}  // namespace boms::rl
