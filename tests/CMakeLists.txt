@@ -17,3 +17,5 @@ boms_test(test_select SOURCES test_gaussian_process.cpp test_acquisition.cpp tes
 boms_test(test_envs SOURCES test_envs.cpp LIBS boms_envs)
 boms_test(test_sac SOURCES test_sac.cpp LIBS boms_rl)
 boms_torch_pch(test_sac)
+boms_test(test_data SOURCES test_data.cpp LIBS boms_rl boms_data)
+boms_torch_pch(test_data)

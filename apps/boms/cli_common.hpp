@@ -22,5 +22,6 @@ void apply_global_options();
 void register_select(CLI::App& app);
 void register_env(CLI::App& app);
 void register_behavior(CLI::App& app);
+void register_data(CLI::App& app);
 
 }  // namespace boms::cli

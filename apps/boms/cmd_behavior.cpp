@@ -5,11 +5,16 @@
 
 #include "cli_common.hpp"
 #include "core/config.hpp"
+#include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
+#include "rl/behavior.hpp"
 #include "rl/online_sac.hpp"
+
+#include <nlohmann/json.hpp>
+#include <fstream>
 
 namespace boms::cli {
 
@@ -57,6 +62,35 @@ void behavior_train(const BehaviorOptions& o) {
               out.c_str());
 }
 
+void behavior_export(const BehaviorOptions& o) {
+  const auto& spec = envs::task_spec(o.task);
+  std::string run = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
+  auto curve = rl::read_curve_csv(run + "/curve.csv");
+  auto choice = rl::choose_behavior_checkpoints(curve, run + "/curve.csv");
+  std::string to = o.config.empty() ? "assets/behavior" : o.config;
+  std::filesystem::create_directories(to);
+  auto copy = [&](const rl::EvalPoint& e, const std::string& kind) {
+    std::string src = run + "/policies/step_" + std::to_string(e.step) + ".pt";
+    std::string dst = to + "/" + spec.name + "-" + kind + ".pt";
+    if (!std::filesystem::exists(src)) throw IoError(src, "the saved policy of that evaluation", "no such file");
+    std::filesystem::copy_file(src, dst, std::filesystem::copy_options::overwrite_existing);
+  };
+  copy(choice.expert, "expert");
+  copy(choice.medium, "medium");
+  std::filesystem::copy_file(run + "/curve.csv", to + "/" + spec.name + "-curve.csv",
+                             std::filesystem::copy_options::overwrite_existing);
+  auto point = [&](const rl::EvalPoint& e) {
+    return nlohmann::json{{"step", e.step}, {"mean_return", e.mean_return}, {"std_return", e.std_return},
+                          {"normalized_score", e.normalized}, {"wall_seconds", e.wall_seconds}};
+  };
+  nlohmann::json j = {{"task", spec.name}, {"expert", point(choice.expert)}, {"medium", point(choice.medium)},
+                      {"trained_steps", curve.back().step}, {"eval_episodes_per_point", "see configs/behavior.toml"}};
+  std::ofstream(to + "/" + spec.name + ".json") << j.dump(2) << "\n";
+  std::printf("%s: expert step %lld return %.1f (normalized %.1f); medium step %lld return %.1f (normalized %.1f)\n",
+              spec.name.c_str(), (long long)choice.expert.step, choice.expert.mean_return, choice.expert.normalized,
+              (long long)choice.medium.step, choice.medium.mean_return, choice.medium.normalized);
+}
+
 }  // namespace
 
 void register_behavior(CLI::App& app) {
@@ -72,6 +106,11 @@ void register_behavior(CLI::App& app) {
   t->add_option("--eval-episodes", o->eval_episodes, "Deterministic episodes per evaluation")->check(CLI::PositiveNumber);
   t->add_option("--width", o->width, "Hidden width of actor and critics (2 layers)")->check(CLI::PositiveNumber);
   t->callback([o] { behavior_train(*o); });
+  auto* e = b->add_subcommand("export", "Pick expert (best evaluation) and medium (closest to 1/3 of it) from a run");
+  e->add_option("task", o->task, "Task of the run")->required();
+  e->add_option("--run", o->out, "Run directory (default runs/behavior-TASK)");
+  e->add_option("--to", o->config, "Destination (default assets/behavior)");
+  e->callback([o] { behavior_export(*o); });
 }
 
 }  // namespace boms::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   boms::cli::register_select(app);
   boms::cli::register_env(app);
   boms::cli::register_behavior(app);
+  boms::cli::register_data(app);
   app.parse_complete_callback([] { boms::cli::apply_global_options(); });
   try {
     app.parse(argc, argv);

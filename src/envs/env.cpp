@@ -52,7 +52,7 @@ std::string asset_path(const std::string& file) {
     if (fs::exists(p / file)) return fs::weakly_canonical(p / file).string();
     tried += (tried.empty() ? "" : ", ") + (p / file).string();
   }
-  throw IoError("asset " + file, "an MJCF file (set BOMS_ASSETS to the assets folder)", "none at: " + tried);
+  throw IoError("asset " + file, "an asset file (set BOMS_ASSETS to the assets folder)", "none at: " + tried);
 }
 
 // ----------------------------------------------------------------- Model

@@ -109,3 +109,10 @@ std::map<std::string, torch::Tensor> load_tensors(const std::string& path) {
 }
 
 }  // namespace boms::nn
+
+namespace boms::nn {
+std::map<std::string, std::string> read_metadata(const std::string& path) {
+  torch::nn::Module empty;
+  return load_module(empty, path);
+}
+}  // namespace boms::nn

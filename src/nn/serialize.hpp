@@ -22,3 +22,8 @@ void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::stri
 std::map<std::string, torch::Tensor> load_tensors(const std::string& path);
 
 }  // namespace boms::nn
+
+namespace boms::nn {
+// The metadata strings of a file written by save_module, without loading weights.
+std::map<std::string, std::string> read_metadata(const std::string& path);
+}  // namespace boms::nn

@@ -1,0 +1,50 @@
+#include "rl/behavior.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "envs/env.hpp"
+#include "nn/serialize.hpp"
+
+namespace boms::rl {
+
+BehaviorChoice choose_behavior_checkpoints(const std::vector<EvalPoint>& curve, const std::string& where) {
+  require(curve.size() >= 2, where, "a learning curve with at least two evaluations",
+          std::to_string(curve.size()) + " evaluations");
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < curve.size(); ++k)
+    if (curve[k].mean_return >= curve[best].mean_return) best = k;
+  require(best > 0, where, "a run whose best evaluation is not its first", "the first evaluation is the best");
+  double target = curve[best].mean_return / 3.0;
+  std::size_t med = 0;
+  for (std::size_t k = 0; k < best; ++k)
+    if (std::abs(curve[k].mean_return - target) < std::abs(curve[med].mean_return - target)) med = k;
+  return {curve[best], curve[med]};
+}
+
+nn::TanhGaussianActor load_actor_file(const std::string& path, int od, int ad) {
+  auto meta = nn::read_metadata(path);
+  if (meta.count("obs_dim") && std::stoi(meta["obs_dim"]) != od)
+    throw InputError(path, "an actor for observations of width " + std::to_string(od), "width " + meta["obs_dim"]);
+  if (meta.count("act_dim") && std::stoi(meta["act_dim"]) != ad)
+    throw InputError(path, "an actor for actions of width " + std::to_string(ad), "width " + meta["act_dim"]);
+  std::vector<int> hidden{256, 256};
+  if (meta.count("hidden")) {
+    hidden.clear();
+    std::stringstream ss(meta["hidden"]);
+    std::string x;
+    while (std::getline(ss, x, ',')) hidden.push_back(std::stoi(x));
+  }
+  nn::TanhGaussianActor a(od, ad, hidden);
+  nn::load_module(*a, path);
+  return a;
+}
+
+nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::string& kind) {
+  const auto& spec = envs::task_spec(task);
+  require(kind == "medium" || kind == "expert", "behavior policy kind", "medium or expert", "'" + kind + "'");
+  return load_actor_file(envs::asset_path("behavior/" + spec.name + "-" + kind + ".pt"), spec.obs_dim, spec.act_dim);
+}
+
+}  // namespace boms::rl

@@ -1,0 +1,233 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "data/paths.hpp"
+#include "envs/vec_env.hpp"
+#include "rl/collect.hpp"
+
+using namespace boms;
+using namespace boms::data;
+
+namespace {
+std::string tmp(const std::string& name) {
+  auto dir = std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "data";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+Dataset small(int n, bool infos = true) {
+  Dataset d;
+  d.obs_dim = 3;
+  d.act_dim = 2;
+  core::Rng rng(1);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      d.observations.push_back(float(rng.normal()));
+      d.next_observations.push_back(float(rng.normal()));
+    }
+    for (int k = 0; k < 2; ++k) d.actions.push_back(float(rng.uniform(-1, 1)));
+    d.rewards.push_back(float(i));
+    d.terminals.push_back(i % 7 == 6);
+    d.timeouts.push_back(i % 5 == 4 && i % 7 != 6);
+  }
+  if (infos) {
+    d.nq = 4;
+    d.nv = 3;
+    for (int i = 0; i < n * 4; ++i) d.qpos.push_back(float(i));
+    for (int i = 0; i < n * 3; ++i) d.qvel.push_back(float(-i));
+  }
+  d.metadata["task"] = "hopper";
+  return d;
+}
+
+int python(const std::string& script) {
+  std::string path = tmp("make.py");
+  std::ofstream(path) << script;
+  return std::system(("/usr/bin/python3 " + path).c_str());
+}
+
+void expect_error(const std::string& path, const std::string& fragment) {
+  try {
+    read_d4rl(path);
+    FAIL() << "accepted " << path;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+}  // namespace
+
+TEST(D4rlHdf5, RoundTripIsExact) {
+  Dataset d = small(50);
+  std::string p = tmp("roundtrip.hdf5");
+  write_d4rl(p, d);
+  Dataset r = read_d4rl(p);
+  EXPECT_EQ(r.obs_dim, 3);
+  EXPECT_EQ(r.act_dim, 2);
+  EXPECT_EQ(r.observations, d.observations);
+  EXPECT_EQ(r.next_observations, d.next_observations);
+  EXPECT_EQ(r.actions, d.actions);
+  EXPECT_EQ(r.rewards, d.rewards);
+  EXPECT_EQ(r.terminals, d.terminals);
+  EXPECT_EQ(r.timeouts, d.timeouts);
+  EXPECT_EQ(r.qpos, d.qpos);
+  EXPECT_EQ(r.qvel, d.qvel);
+  EXPECT_EQ(r.metadata.at("task"), "hopper");
+}
+
+TEST(D4rlHdf5, ReadsFileWrittenByH5pyInD4rlLayout) {
+  std::string p = tmp("h5py.hdf5");
+  int rc = python("import h5py, numpy as np\n"
+                  "n = 1000\n"
+                  "rng = np.random.default_rng(0)\n"
+                  "with h5py.File('" + p + "', 'w') as f:\n"
+                  "  f['observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
+                  "  f['next_observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
+                  "  f['actions'] = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)\n"
+                  "  f['rewards'] = np.ones((n, 1), dtype=np.float32)\n"  // [N, 1] as some D4RL files
+                  "  t = np.zeros(n, dtype=bool); t[99] = True; t[499] = True\n"
+                  "  o = np.zeros(n, dtype=bool); o[299] = True; o[799] = True; o[999] = True\n"
+                  "  f['terminals'] = t\n"
+                  "  f['timeouts'] = o\n"
+                  "  f['infos/qpos'] = np.zeros((n, 6), dtype=np.float32)\n"
+                  "  f['infos/qvel'] = np.zeros((n, 6), dtype=np.float32)\n"
+                  "  f['metadata/algorithm'] = 'SAC'\n");
+  ASSERT_EQ(rc, 0) << "python3-h5py must be installed (scripts/install-deps.sh)";
+  Dataset d = read_d4rl(p);
+  EXPECT_EQ(d.size(), 1000);
+  EXPECT_EQ(d.obs_dim, 11);
+  EXPECT_EQ(d.act_dim, 3);
+  EXPECT_EQ(d.nq, 6);
+  int terms = 0, outs = 0;
+  for (auto t : d.terminals) terms += t;
+  for (auto t : d.timeouts) outs += t;
+  EXPECT_EQ(terms, 2);
+  EXPECT_EQ(outs, 3);
+  EXPECT_NO_THROW(check_dims(d, 11, 3, p, "hopper"));
+  EXPECT_THROW(check_dims(d, 17, 6, p, "walker2d"), InputError);
+  auto s = summarize(d);
+  EXPECT_EQ(s.episodes, 5);
+  EXPECT_EQ(s.terminated, 2);
+  Dataset q = qlearning_view(d);
+  EXPECT_EQ(q.size(), 997);  // the three timeout transitions dropped
+  int qterms = 0;
+  for (auto t : q.terminals) qterms += t;
+  EXPECT_EQ(qterms, 2);      // terminals kept
+}
+
+TEST(D4rlHdf5, AcceptsFloatFlagsAndMissingTimeouts) {
+  std::string p = tmp("float_flags.hdf5");
+  ASSERT_EQ(python("import h5py, numpy as np\n"
+                   "with h5py.File('" + p + "', 'w') as f:\n"
+                   "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                   "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+                   "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                   "  f['rewards'] = np.zeros(10, np.float64)\n"
+                   "  f['terminals'] = np.array([0,0,1,0,0,0,0,0,0,1], np.float32)\n"),
+            0);
+  Dataset d = read_d4rl(p);
+  EXPECT_EQ(d.terminals[2], 1);
+  EXPECT_EQ(d.terminals[9], 1);
+  EXPECT_EQ(d.timeouts.size(), 10u);
+  EXPECT_FALSE(d.has_infos());
+}
+
+TEST(D4rlHdf5, MalformedFilesGetClearErrors) {
+  auto make = [&](const std::string& name, const std::string& body) {
+    std::string p = tmp(name);
+    std::string script = "import h5py, numpy as np\nwith h5py.File('" + p + "', 'w') as f:\n" + body;
+    EXPECT_EQ(python(script), 0) << name;
+    return p;
+  };
+  const std::string ok =
+      "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+      "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+      "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+      "  f['terminals'] = np.zeros(10, bool)\n";
+  expect_error(make("no_rewards.hdf5", ok), "dataset 'rewards'");
+  expect_error(make("short_actions.hdf5",
+                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['actions'] = np.zeros((9, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  f['terminals'] = np.zeros(10, bool)\n"),
+               "actions: expected 10 rows (as many as rewards), found 9 rows");
+  expect_error(make("nan.hdf5", ok + "  r = np.zeros(10, np.float32); r[4] = np.nan\n  f['rewards'] = r\n"),
+               "rewards row 4");
+  expect_error(make("inf_obs.hdf5",
+                    "  o = np.zeros((10, 3), np.float32); o[2, 1] = np.inf\n"
+                    "  f['observations'] = o\n"
+                    "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  f['terminals'] = np.zeros(10, bool)\n"),
+               "observations row 2 column 1");
+  expect_error(make("rewards_2d.hdf5", ok + "  f['rewards'] = np.zeros((10, 2), np.float32)\n"),
+               "shape [N] or [N, 1]");
+  expect_error(make("bad_terminal.hdf5",
+                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  f['terminals'] = np.full(10, 0.5, np.float32)\n"),
+               "expected 0 or 1");
+  expect_error(make("next_dims.hdf5",
+                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['next_observations'] = np.zeros((10, 4), np.float32)\n"
+                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  f['terminals'] = np.zeros(10, bool)\n"),
+               "next_observations: expected 3 columns");
+  std::string notes = tmp("not_hdf5.hdf5");
+  std::ofstream(notes) << "hello";
+  expect_error(notes, "expected an HDF5 file");
+  // A truncated copy of a good file.
+  std::string good = tmp("good_big.hdf5");
+  write_d4rl(good, small(5000));
+  std::string cut = tmp("truncated.hdf5");
+  {
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  EXPECT_THROW(read_d4rl(cut), Error);
+  expect_error(tmp("does_not_exist.hdf5"), "no such file");
+}
+
+TEST(Dataset, SummaryAndNames) {
+  Dataset d = small(35, false);
+  auto s = summarize(d);
+  // Ends at i = 4, 6, 9, 13, 14(timeout), 19, 20, 24, 27, 29, 34: terminals every 7th, timeouts every 5th.
+  EXPECT_EQ(s.terminated, 5);
+  EXPECT_GT(s.episodes, s.terminated);
+  EXPECT_EQ(parse_dataset_name("hopper-medium-replay").kind, "medium-replay");
+  EXPECT_EQ(parse_dataset_name("hopper-medium-replay").task, "hopper");
+  EXPECT_EQ(parse_dataset_name("walker2d-medium").kind, "medium");
+  EXPECT_EQ(parse_dataset_name("halfcheetah-medium-expert").kind, "medium-expert");
+  EXPECT_THROW(parse_dataset_name("hopper-bad"), InputError);
+}
+
+TEST(Collect, EpisodesAreContiguousWithInfosAndTimeouts) {
+  auto d = rl::collect_dataset("hopper", envs::random_policy(3), 3000, 5, 4);
+  ASSERT_EQ(d.size(), 3000);
+  ASSERT_TRUE(d.has_infos());
+  d.validate("collected");
+  int boundaries = 0;
+  for (std::int64_t i = 0; i + 1 < d.size(); ++i) {
+    bool end = d.terminals[i] || d.timeouts[i];
+    bool chained = true;
+    for (int k = 0; k < 11; ++k) chained &= d.next_observations[i * 11 + k] == d.observations[(i + 1) * 11 + k];
+    if (!end) EXPECT_TRUE(chained) << "row " << i;  // within an episode, s'_i = s_{i+1}
+    boundaries += end;
+    // The observation is qpos[1:] of the recorded state.
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(d.observations[i * 11 + k], d.qpos[i * 6 + k + 1]);
+  }
+  EXPECT_GT(boundaries, 50);  // random hopper episodes last ~20 steps
+  std::string p = tmp("collected.hdf5");
+  write_d4rl(p, d);
+  EXPECT_EQ(read_d4rl(p).size(), 3000);
+}
