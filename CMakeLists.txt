@@ -37,6 +37,7 @@ add_subdirectory(src/select)
 add_subdirectory(src/envs)
 add_subdirectory(src/data)
 add_subdirectory(src/nn)
+add_subdirectory(src/dynamics)
 add_subdirectory(src/rl)
 add_subdirectory(apps/boms)
 

@@ -1,0 +1,240 @@
+#include "dynamics/probabilistic_ensemble.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+
+namespace boms::dynamics {
+
+EnsembleConfig ensemble_config_from_toml(const core::Config& t, EnsembleConfig c) {
+  c.members = t.get("members", c.members);
+  c.elites = t.get("elites", c.elites);
+  std::vector<double> h(c.hidden.begin(), c.hidden.end());
+  h = t.get("hidden", h);
+  c.hidden.assign(h.begin(), h.end());
+  c.weight_decay = t.get("weight_decay", c.weight_decay);
+  c.lr = t.get("lr", c.lr);
+  c.batch_size = t.get("batch_size", c.batch_size);
+  c.holdout_ratio = t.get("holdout_ratio", c.holdout_ratio);
+  c.holdout_cap = t.get("holdout_cap", c.holdout_cap);
+  c.improvement = t.get("improvement", c.improvement);
+  c.patience = t.get("patience", c.patience);
+  c.max_epochs = t.get("max_epochs", c.max_epochs);
+  c.min_epochs = t.get("min_epochs", c.min_epochs);
+  c.logvar_coef = t.get("logvar_coef", c.logvar_coef);
+  const std::string w = t.source() + ": dynamics.";
+  require(c.members >= 1, w + "members", ">= 1", std::to_string(c.members));
+  require(c.elites >= 1 && c.elites <= c.members, w + "elites", "in [1, members]", std::to_string(c.elites));
+  require(!c.hidden.empty(), w + "hidden", "at least one layer", "none");
+  require(c.weight_decay.size() == c.hidden.size() + 1, w + "weight_decay",
+          std::to_string(c.hidden.size() + 1) + " values (one per layer)", std::to_string(c.weight_decay.size()));
+  require(c.holdout_ratio > 0 && c.holdout_ratio < 1, w + "holdout_ratio", "in (0, 1)", std::to_string(c.holdout_ratio));
+  return c;
+}
+
+ProbabilisticEnsembleImpl::ProbabilisticEnsembleImpl(int od, int ad, const EnsembleConfig& cfg)
+    : obs_dim(od), act_dim(ad), members(cfg.members), weight_decay(cfg.weight_decay) {
+  int in = od + ad, out = od + 1, prev = in;
+  std::vector<int> widths = cfg.hidden;
+  widths.push_back(2 * out);
+  for (std::size_t l = 0; l < widths.size(); ++l) {
+    layers.push_back(register_module("l" + std::to_string(l), nn::EnsembleLinear(members, prev, widths[l])));
+    prev = widths[l];
+  }
+  max_logvar = register_parameter("max_logvar", torch::full({1, 1, out}, 0.5));
+  min_logvar = register_parameter("min_logvar", torch::full({1, 1, out}, -10.0));
+  scaler_mean = register_buffer("scaler_mean", torch::zeros({in}));
+  scaler_std = register_buffer("scaler_std", torch::ones({in}));
+  std::vector<std::int64_t> e(std::min(cfg.elites, cfg.members));
+  std::iota(e.begin(), e.end(), 0);
+  elite_index = register_buffer("elite_index", torch::tensor(e, torch::kLong));
+}
+
+void ProbabilisticEnsembleImpl::reset(torch::Generator& gen) {
+  for (auto& l : layers) l->reset_truncated_normal(gen);
+}
+
+std::pair<torch::Tensor, torch::Tensor> ProbabilisticEnsembleImpl::forward(torch::Tensor x) {
+  if (x.dim() == 2) x = x.unsqueeze(0).expand({members, x.size(0), x.size(1)});
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    x = layers[l]->forward(x);
+    if (l + 1 < layers.size()) x = torch::silu(x);
+  }
+  const int out = obs_dim + 1;
+  auto mean = x.narrow(2, 0, out);
+  auto logvar = x.narrow(2, out, out);
+  logvar = max_logvar - torch::softplus(max_logvar - logvar);
+  logvar = min_logvar + torch::softplus(logvar - min_logvar);
+  return {mean, logvar};
+}
+
+torch::Tensor ProbabilisticEnsembleImpl::standardize(const torch::Tensor& in) const {
+  return (in - scaler_mean) / scaler_std;
+}
+
+void ProbabilisticEnsembleImpl::set_scaler(const torch::Tensor& mean, const torch::Tensor& std) {
+  torch::NoGradGuard ng;
+  scaler_mean.copy_(mean);
+  scaler_std.copy_(torch::where(std < 1e-12, torch::ones_like(std), std));
+}
+
+void ProbabilisticEnsembleImpl::set_elites(const std::vector<int>& e) {
+  std::vector<std::int64_t> v(e.begin(), e.end());
+  torch::NoGradGuard ng;
+  require(static_cast<std::int64_t>(v.size()) == elite_index.size(0), "set_elites",
+          std::to_string(elite_index.size(0)) + " elites", std::to_string(v.size()));
+  elite_index.copy_(torch::tensor(v, torch::kLong));
+}
+
+std::vector<int> ProbabilisticEnsembleImpl::elites() const {
+  std::vector<int> e;
+  for (int i = 0; i < elite_index.size(0); ++i) e.push_back(static_cast<int>(elite_index[i].item<std::int64_t>()));
+  return e;
+}
+
+torch::Tensor ProbabilisticEnsembleImpl::decay_loss() const {
+  torch::Tensor total = torch::zeros({});
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    total = total + 0.5 * weight_decay[l] * layers[l]->weight.pow(2).sum();
+  return total;
+}
+
+std::pair<torch::Tensor, torch::Tensor> ProbabilisticEnsembleImpl::predict_members(const torch::Tensor& obs,
+                                                                                   const torch::Tensor& act) {
+  return forward(standardize(torch::cat({obs, act}, 1)));
+}
+
+ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Tensor& obs, const torch::Tensor& act,
+                                                                torch::Generator& gen, bool with_penalty) {
+  torch::NoGradGuard ng;
+  auto [mean, logvar] = predict_members(obs, act);
+  auto std = (0.5 * logvar).exp();
+  const auto b = obs.size(0);
+  auto pick = elite_index.index_select(0, torch::randint(elite_index.size(0), {b}, gen, torch::kLong));
+  auto rows = torch::arange(b, torch::kLong);
+  auto m = mean.index({pick, rows}), s = std.index({pick, rows});  // [B, out]
+  auto sample = m + s * torch::randn(m.sizes(), gen, m.options());
+  Step st;
+  st.next_obs = obs + sample.narrow(1, 0, obs_dim);
+  st.reward = sample.narrow(1, obs_dim, 1);
+  if (with_penalty) st.penalty = std::get<0>(std.norm(2, {2}).max(0)).unsqueeze(1);
+  return st;
+}
+
+ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::mean_step(const torch::Tensor& obs, const torch::Tensor& act) {
+  torch::NoGradGuard ng;
+  auto [mean, logvar] = predict_members(obs, act);
+  auto m = mean.index_select(0, elite_index).mean(0);
+  Step st;
+  st.next_obs = obs + m.narrow(1, 0, obs_dim);
+  st.reward = m.narrow(1, obs_dim, 1);
+  st.penalty = std::get<0>((0.5 * logvar).exp().norm(2, {2}).max(0)).unsqueeze(1);
+  return st;
+}
+
+// ------------------------------------------------------------ stop rule, elites
+
+StopRule::StopRule(int members, double improvement, int patience)
+    : best_(members, INFINITY), improvement_(improvement), patience_(patience) {}
+
+bool StopRule::update(const std::vector<double>& losses) {
+  bool improved = false;
+  for (std::size_t k = 0; k < best_.size(); ++k) {
+    double rel = std::isfinite(best_[k]) ? (best_[k] - losses[k]) / best_[k] : INFINITY;
+    if (rel > improvement_) {
+      best_[k] = losses[k];
+      improved = true;
+    }
+  }
+  since_ = improved ? 0 : since_ + 1;
+  return since_ >= patience_;
+}
+
+std::vector<int> choose_elites(const std::vector<double>& mse, int elites) {
+  std::vector<int> idx(mse.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return mse[a] < mse[b]; });
+  idx.resize(std::min<std::size_t>(elites, idx.size()));
+  return idx;
+}
+
+// ------------------------------------------------------------ training
+
+TrainingArrays training_arrays(const data::Dataset& d) {
+  const auto n = d.size();
+  auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
+  auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat).clone();
+  auto next = torch::from_blob(const_cast<float*>(d.next_observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
+  auto rew = torch::from_blob(const_cast<float*>(d.rewards.data()), {n, 1}, torch::kFloat).clone();
+  return {torch::cat({obs, act}, 1), torch::cat({next - obs, rew}, 1)};
+}
+
+ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
+                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch) {
+  require(d.size() >= 10, "train_ensemble", "a dataset of at least 10 transitions", std::to_string(d.size()));
+  auto gen = nn::make_generator(seed);
+  ProbabilisticEnsemble model(d.obs_dim, d.act_dim, cfg);
+  model->reset(gen);
+  auto arrays = training_arrays(d);
+  const std::int64_t n = arrays.inputs.size(0);
+  std::int64_t n_hold = std::min<std::int64_t>(static_cast<std::int64_t>(cfg.holdout_ratio * n), cfg.holdout_cap);
+  n_hold = std::max<std::int64_t>(n_hold, 1);
+  auto perm = torch::randperm(n, gen, torch::kLong);
+  auto hold_idx = perm.narrow(0, 0, n_hold), train_idx = perm.narrow(0, n_hold, n - n_hold);
+  auto x_train = arrays.inputs.index_select(0, train_idx), y_train = arrays.targets.index_select(0, train_idx);
+  auto x_hold = arrays.inputs.index_select(0, hold_idx), y_hold = arrays.targets.index_select(0, hold_idx);
+  model->set_scaler(x_train.mean(0), x_train.std(0, false));
+  x_train = model->standardize(x_train);
+  x_hold = model->standardize(x_hold);
+  const std::int64_t n_train = x_train.size(0), K = cfg.members, B = cfg.batch_size;
+  auto boot = torch::randint(n_train, {K, n_train}, gen, torch::kLong);  // a bootstrap per member
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
+  StopRule stop(cfg.members, cfg.improvement, cfg.patience);
+  for (int epoch = 1;; ++epoch) {
+    model->train();
+    // Shuffle each member's bootstrap.
+    auto order = torch::argsort(torch::rand({K, n_train}, gen), /*dim=*/1, /*descending=*/false);
+    auto idx = torch::gather(boot, 1, order);
+    double loss_sum = 0;
+    int batches = 0;
+    for (std::int64_t s = 0; s < n_train; s += B) {
+      auto bi = idx.narrow(1, s, std::min(B, n_train - s));  // [K, b]
+      auto flat = bi.reshape({-1});
+      auto xb = x_train.index_select(0, flat).view({K, bi.size(1), -1});
+      auto yb = y_train.index_select(0, flat).view({K, bi.size(1), -1});
+      auto [mean, logvar] = model->forward(xb);
+      auto inv_var = (-logvar).exp();
+      auto mse_loss = ((mean - yb).pow(2) * inv_var).mean(torch::IntArrayRef{1, 2});
+      auto var_loss = logvar.mean(torch::IntArrayRef{1, 2});
+      auto loss = (mse_loss + var_loss).sum() + cfg.logvar_coef * (model->max_logvar.sum() - model->min_logvar.sum()) +
+                  model->decay_loss();
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      loss_sum += loss.item<double>();
+      ++batches;
+    }
+    EpochReport rep;
+    rep.epoch = epoch;
+    rep.train_loss = loss_sum / std::max(batches, 1);
+    {
+      torch::NoGradGuard ng;
+      model->eval();
+      auto [mean, logvar] = model->forward(x_hold);
+      auto mse = (mean - y_hold.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2});
+      for (int k = 0; k < K; ++k) rep.holdout_mse.push_back(mse[k].item<double>());
+    }
+    auto elites = choose_elites(rep.holdout_mse, cfg.elites);
+    model->set_elites(elites);
+    for (int e : elites) rep.elite_holdout_mse += rep.holdout_mse[e] / elites.size();
+    bool s = stop.update(rep.holdout_mse);
+    rep.stop = (s && epoch >= cfg.min_epochs) || (cfg.max_epochs > 0 && epoch >= cfg.max_epochs);
+    if (on_epoch) on_epoch(rep, model);
+    if (rep.stop) break;
+  }
+  return model;
+}
+
+}  // namespace boms::dynamics

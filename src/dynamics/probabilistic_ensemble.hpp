@@ -1,0 +1,106 @@
+// MOPO's probabilistic dynamics ensemble: K Gaussian MLPs trained together
+// (one batched matmul per layer for all members), each on its own bootstrap
+// of the training split. Inputs [obs, act] are standardized; targets are
+// [next_obs - obs, reward] (reward last, as OfflineRL-Kit).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "data/dataset.hpp"
+#include "nn/layers.hpp"
+
+namespace boms::dynamics {
+
+struct EnsembleConfig {
+  int members = 7;
+  int elites = 5;
+  std::vector<int> hidden{200, 200, 200, 200};
+  std::vector<double> weight_decay{2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4};  // per layer, last = output
+  double lr = 1e-3;
+  int batch_size = 256;
+  double holdout_ratio = 0.2;
+  int holdout_cap = 1000;
+  double improvement = 0.01;  // a member improved when (best - current) / best > this
+  int patience = 5;           // stop when no member improved for this many epochs
+  int max_epochs = 0;         // 0: no cap
+  int min_epochs = 0;         // train at least this many epochs (candidate sets need enough of them)
+  double logvar_coef = 0.01;  // weight of (sum max_logvar - sum min_logvar)
+};
+EnsembleConfig ensemble_config_from_toml(const core::Config& t, EnsembleConfig base = {});
+
+struct ProbabilisticEnsembleImpl : torch::nn::Module {
+  ProbabilisticEnsembleImpl(int obs_dim, int act_dim, const EnsembleConfig& cfg);
+
+  // Raw network: standardized inputs [K, B, in] or [B, in] -> mean, logvar [K, B, out].
+  std::pair<torch::Tensor, torch::Tensor> forward(torch::Tensor inputs);
+  // obs [B, od], act [B, ad] -> per-member mean and logvar of [delta obs, reward], [K, B, od + 1].
+  std::pair<torch::Tensor, torch::Tensor> predict_members(const torch::Tensor& obs, const torch::Tensor& act);
+  struct Step {
+    torch::Tensor next_obs;  // [B, od]
+    torch::Tensor reward;    // [B, 1]
+    torch::Tensor penalty;   // [B, 1]: max over members of ||std|| (MOPO's aleatoric uncertainty)
+  };
+  // One sampled step: a random elite per sample, a Gaussian draw from it.
+  Step step(const torch::Tensor& obs, const torch::Tensor& act, torch::Generator& gen, bool with_penalty = true);
+  // Mean prediction of the elites' mean, for tests and deterministic use.
+  Step mean_step(const torch::Tensor& obs, const torch::Tensor& act);
+  void set_scaler(const torch::Tensor& mean, const torch::Tensor& std);
+  torch::Tensor standardize(const torch::Tensor& inputs) const;
+  void set_elites(const std::vector<int>& e);
+  std::vector<int> elites() const;
+  // Weight-decay term 0.5 * sum_l wd_l ||W_l||^2.
+  torch::Tensor decay_loss() const;
+  void reset(torch::Generator& gen);
+
+  int obs_dim, act_dim, members;
+  std::vector<double> weight_decay;
+  std::vector<nn::EnsembleLinear> layers;
+  torch::Tensor max_logvar, min_logvar;  // [1, 1, out], learned soft bounds
+  torch::Tensor scaler_mean, scaler_std, elite_index;  // buffers
+};
+TORCH_MODULE(ProbabilisticEnsemble);
+
+struct EpochReport {
+  int epoch = 0;
+  double train_loss = 0;
+  std::vector<double> holdout_mse;  // per member, mean prediction
+  double elite_holdout_mse = 0;     // mean over the current elites
+  bool stop = false;
+};
+
+// The stop rule on its own, so it can be tested on scripted losses.
+class StopRule {
+ public:
+  StopRule(int members, double improvement, int patience);
+  // Feeds one epoch of per-member holdout losses; true when training should stop.
+  bool update(const std::vector<double>& losses);
+  int epochs_since_improvement() const { return since_; }
+  const std::vector<double>& best() const { return best_; }
+
+ private:
+  std::vector<double> best_;
+  double improvement_;
+  int patience_, since_ = 0;
+};
+
+// Members with the lowest holdout MSE, best first.
+std::vector<int> choose_elites(const std::vector<double>& holdout_mse, int elites);
+
+// Trains an ensemble on a dataset (D4RL qlearning view). on_epoch is called
+// after each epoch with the model in its post-epoch state (to save candidates).
+ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
+                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch);
+
+// Inputs/targets of a dataset as tensors.
+struct TrainingArrays {
+  torch::Tensor inputs, targets;  // [N, od + ad], [N, od + 1]
+};
+TrainingArrays training_arrays(const data::Dataset& d);
+
+}  // namespace boms::dynamics

@@ -1,0 +1,96 @@
+#include "rl/fqe.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace boms::rl {
+
+FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig c) {
+  std::vector<double> h(c.hidden.begin(), c.hidden.end());
+  h = t.get("hidden", h);
+  c.hidden.assign(h.begin(), h.end());
+  c.lr = t.get("lr", c.lr);
+  c.weight_decay = t.get("weight_decay", c.weight_decay);
+  c.batch_size = t.get("batch_size", c.batch_size);
+  c.gamma = t.get("gamma", c.gamma);
+  c.tau = t.get("tau", c.tau);
+  c.updates = t.get("updates", c.updates);
+  require(c.updates > 0, t.source() + ": fqe.updates", "> 0", std::to_string(c.updates));
+  return c;
+}
+
+std::vector<std::int64_t> initial_state_rows(const data::Dataset& d) {
+  std::vector<std::int64_t> rows;
+  if (d.size() == 0) return rows;
+  rows.push_back(0);
+  for (std::int64_t i = 0; i + 1 < d.size(); ++i)
+    if (d.terminals[i] || d.timeouts[i]) rows.push_back(i + 1);
+  return rows;
+}
+
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, const FqeConfig& cfg, std::uint64_t seed) {
+  require(d.size() > 1, "FQE dataset", "at least two transitions", std::to_string(d.size()));
+  auto gen = nn::make_generator(seed);
+  const auto n = d.size();
+  auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
+    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
+  };
+  auto obs = f(d.observations, n, d.obs_dim), next = f(d.next_observations, n, d.obs_dim);
+  auto act = f(d.actions, n, d.act_dim), rew = f(d.rewards, n, 1);
+  std::vector<float> term(d.terminals.begin(), d.terminals.end());
+  auto done = f(term, n, 1);
+  // Transitions at timeouts have a next state from a reset: not used as targets.
+  std::vector<std::int64_t> keep;
+  for (std::int64_t i = 0; i < n; ++i)
+    if (!d.timeouts[i]) keep.push_back(i);
+  auto keep_t = torch::tensor(keep, torch::kLong);
+  auto o_mean = obs.mean(0), o_std = obs.std(0, false).clamp_min(1e-6);
+  double r_std = rew.std().item<double>();
+  double r_scale = r_std > 1e-6 ? r_std : 1.0;  // constant rewards (e.g. alive bonus only): no scaling
+  auto norm = [&](const torch::Tensor& x) { return (x - o_mean) / o_std; };
+  torch::Tensor pi_next, pi_init, init_obs;
+  {
+    torch::NoGradGuard ng;
+    policy->eval();
+    pi_next = policy->deterministic(next);
+    auto init_rows = initial_state_rows(d);
+    init_obs = obs.index_select(0, torch::tensor(init_rows, torch::kLong));
+    pi_init = policy->deterministic(init_obs);
+  }
+  auto x = norm(obs).index_select(0, keep_t), a = act.index_select(0, keep_t);
+  auto xn = norm(next).index_select(0, keep_t), an = pi_next.index_select(0, keep_t);
+  auto r = (rew / r_scale).index_select(0, keep_t), dn = done.index_select(0, keep_t);
+  // Q of a terminating episode lies between min(0, r_min) / (1 - gamma) and max(0, r_max) / (1 - gamma).
+  const double rmin = std::min(0.0, r.min().item<double>()) / (1 - cfg.gamma);
+  const double rmax = std::max(0.0, r.max().item<double>()) / (1 - cfg.gamma);
+  nn::Mlp q(d.obs_dim + d.act_dim, cfg.hidden, 1), q_target(d.obs_dim + d.act_dim, cfg.hidden, 1);
+  q->reset(gen);
+  nn::hard_update(*q_target, *q);
+  torch::optim::AdamW opt(q->parameters(), torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  const auto m = x.size(0);
+  FqeResult res;
+  for (std::int64_t u = 0; u < cfg.updates; ++u) {
+    auto idx = torch::randint(m, {cfg.batch_size}, gen, torch::kLong);
+    torch::Tensor target;
+    {
+      torch::NoGradGuard ng;
+      auto qn = q_target->forward(torch::cat({xn.index_select(0, idx), an.index_select(0, idx)}, 1));
+      target = (r.index_select(0, idx) + cfg.gamma * (1 - dn.index_select(0, idx)) * qn).clamp(rmin, rmax);
+    }
+    auto pred = q->forward(torch::cat({x.index_select(0, idx), a.index_select(0, idx)}, 1));
+    auto loss = (pred - target).pow(2).mean();
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+    nn::soft_update(*q_target, *q, cfg.tau);
+    if (u + 1 == cfg.updates) res.final_loss = loss.item<double>();
+  }
+  torch::NoGradGuard ng;
+  auto v = q->forward(torch::cat({norm(init_obs), pi_init}, 1));
+  res.estimate = v.mean().item<double>() * r_scale;
+  res.initial_states = static_cast<int>(init_obs.size(0));
+  return res;
+}
+
+}  // namespace boms::rl

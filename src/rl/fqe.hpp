@@ -1,0 +1,42 @@
+// Fitted Q Evaluation (Le et al. 2019), the paper's OPE baseline: fit Q^pi on
+// the offline data with targets r + gamma (1 - terminal) Q_target(s', pi(s')),
+// then estimate J = mean over the dataset's initial states of Q(s0, pi(s0)).
+// States are normalized and rewards scaled by their std (by 1 when constant);
+// targets are clipped to [min(0, r_min), max(0, r_max)] / (1 - gamma) (the 0
+// because episodes terminate). The estimate is returned in the original
+// reward units, as a discounted return.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/config.hpp"
+#include "data/dataset.hpp"
+#include "nn/layers.hpp"
+
+namespace boms::rl {
+
+struct FqeConfig {
+  std::vector<int> hidden{256, 256};
+  double lr = 3e-4;
+  double weight_decay = 1e-5;  // AdamW
+  int batch_size = 256;
+  double gamma = 0.99;
+  double tau = 0.005;
+  std::int64_t updates = 250000;  // the reference code runs up to 1e6
+};
+FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
+
+struct FqeResult {
+  double estimate = 0;      // discounted return, reward units
+  int initial_states = 0;
+  double final_loss = 0;
+};
+
+// `policy`: deterministic actions (tanh of the mean) of this actor are evaluated.
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, const FqeConfig& cfg, std::uint64_t seed);
+
+// Indices of episode starts: row 0 and every row after a terminal or timeout.
+std::vector<std::int64_t> initial_state_rows(const data::Dataset& d);
+
+}  // namespace boms::rl

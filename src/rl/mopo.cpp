@@ -1,0 +1,132 @@
+#include "rl/mopo.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "envs/task.hpp"
+
+namespace boms::rl {
+
+MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
+  c.sac = sac_config_from_toml(t.section("sac"), c.sac);
+  c.epochs = t.get("epochs", c.epochs);
+  c.steps_per_epoch = t.get("steps_per_epoch", c.steps_per_epoch);
+  c.rollout_freq = t.get("rollout_freq", c.rollout_freq);
+  c.rollout_batch = t.get("rollout_batch", c.rollout_batch);
+  c.rollout_length = t.get("rollout_length", c.rollout_length);
+  c.penalty_coef = t.get("penalty_coef", c.penalty_coef);
+  c.real_ratio = t.get("real_ratio", c.real_ratio);
+  c.model_retain_epochs = t.get("model_retain_epochs", c.model_retain_epochs);
+  const std::string w = t.source() + ": mopo.";
+  require(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
+  require(c.rollout_length > 0, w + "rollout_length", "> 0", std::to_string(c.rollout_length));
+  require(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]", std::to_string(c.real_ratio));
+  require(c.penalty_coef >= 0, w + "penalty_coef", ">= 0", std::to_string(c.penalty_coef));
+  return c;
+}
+
+std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind) {
+  struct Row {
+    const char *task, *kind;
+    int h;
+    double lambda;
+  };
+  static const Row rows[] = {
+      {"halfcheetah", "medium", 5, 0.5}, {"halfcheetah", "medium-replay", 5, 0.5}, {"halfcheetah", "medium-expert", 5, 2.5},
+      {"hopper", "medium", 5, 5.0},      {"hopper", "medium-replay", 5, 2.5},      {"hopper", "medium-expert", 5, 5.0},
+      {"walker2d", "medium", 5, 0.5},    {"walker2d", "medium-replay", 1, 2.5},    {"walker2d", "medium-expert", 1, 2.5},
+  };
+  for (const auto& r : rows)
+    if (task == r.task && kind == r.kind) return {r.h, r.lambda};
+  throw InputError("MOPO defaults", "a D4RL task/kind of the spec's table (hopper, walker2d, halfcheetah x medium, "
+                                    "medium-replay, medium-expert)",
+                   "'" + task + "-" + kind + "'");
+}
+
+namespace {
+Batch to_batch(const data::Dataset& d) {
+  const auto n = d.size();
+  auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
+    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
+  };
+  std::vector<float> done(d.terminals.begin(), d.terminals.end());
+  return {f(d.observations, n, d.obs_dim), f(d.actions, n, d.act_dim), f(d.rewards, n, 1),
+          f(d.next_observations, n, d.obs_dim), f(done, n, 1)};
+}
+}  // namespace
+
+Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
+           std::uint64_t seed)
+    : task_(task),
+      cfg_(cfg),
+      model_(std::move(model)),
+      sac_(d.obs_dim, d.act_dim, [&] {
+        SacConfig s = cfg.sac;
+        if (s.cosine_steps == 0) s.cosine_steps = static_cast<std::int64_t>(cfg.epochs) * cfg.steps_per_epoch;
+        return s;
+      }(), seed),
+      real_(std::max<std::int64_t>(d.size(), 1), d.obs_dim, d.act_dim),
+      fake_(std::max<std::int64_t>(static_cast<std::int64_t>(cfg.rollout_batch) * cfg.rollout_length *
+                                       cfg.model_retain_epochs, 1),
+            d.obs_dim, d.act_dim) {
+  require(d.size() > 0, "MOPO dataset", "at least one transition", "none");
+  real_.add_batch(to_batch(d));
+  model_->eval();
+}
+
+void Mopo::rollout() {
+  torch::NoGradGuard ng;
+  auto& gen = sac_.generator();
+  auto obs = real_.sample(cfg_.rollout_batch, gen).obs;
+  const auto id = envs::task_spec(task_).id;
+  double pen_sum = 0, rew_sum = 0;
+  std::int64_t rows = 0, alive_rows = 0;
+  for (int h = 0; h < cfg_.rollout_length && obs.size(0) > 0; ++h) {
+    auto act = sac_.actor()->sample(obs, gen).action;
+    auto st = model_->step(obs, act, gen, true);
+    auto next = st.next_obs.contiguous();
+    const auto b = next.size(0);
+    auto done = torch::zeros({b, 1});
+    float* dp = done.data_ptr<float>();
+    const float* p = next.data_ptr<float>();
+    std::vector<double> row(next.size(1));
+    for (std::int64_t i = 0; i < b; ++i) {
+      for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
+      if (envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) dp[i] = 1.0f;
+    }
+    auto r = st.reward - cfg_.penalty_coef * st.penalty;
+    fake_.add_batch({obs, act, r, next, done});
+    pen_sum += st.penalty.sum().item<double>();
+    rew_sum += st.reward.sum().item<double>();
+    rows += b;
+    auto alive = (done.squeeze(1) < 0.5).nonzero().squeeze(1);
+    alive_rows += alive.size(0);
+    obs = next.index_select(0, alive);
+  }
+  stats_.mean_penalty = rows ? pen_sum / rows : 0;
+  stats_.mean_model_reward = rows ? rew_sum / rows : 0;
+  stats_.rollout_survival = rows ? double(alive_rows) / rows : 0;
+}
+
+void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch) {
+  const int real_b = static_cast<int>(std::lround(cfg_.sac.batch_size * cfg_.real_ratio));
+  const int fake_b = cfg_.sac.batch_size - real_b;
+  std::int64_t step = 0;
+  for (int epoch = 1; epoch <= cfg_.epochs; ++epoch) {
+    for (int s = 0; s < cfg_.steps_per_epoch; ++s, ++step) {
+      if (step % cfg_.rollout_freq == 0) rollout();
+      Batch b;
+      if (real_b > 0 && fake_b > 0 && fake_.size() > 0)
+        b = concat(real_.sample(real_b, sac_.generator()), fake_.sample(fake_b, sac_.generator()));
+      else if (fake_b > 0 && fake_.size() > 0)
+        b = fake_.sample(cfg_.sac.batch_size, sac_.generator());
+      else
+        b = real_.sample(cfg_.sac.batch_size, sac_.generator());
+      sac_.update(b);
+    }
+    stats_.updates = sac_.updates();
+    if (on_epoch) on_epoch(epoch, stats_);
+  }
+}
+
+}  // namespace boms::rl

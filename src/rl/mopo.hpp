@@ -1,0 +1,61 @@
+// MOPO (Yu et al. 2020): SAC on a learned model with an uncertainty-penalized
+// reward r - lambda * max_k ||std_k(s, a)||. Every rollout_freq updates,
+// rollout_batch start states from the data are rolled h steps with the
+// current policy and stopped by the task's termination function; batches mix
+// real_ratio real transitions with model transitions.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/config.hpp"
+#include "data/dataset.hpp"
+#include "dynamics/probabilistic_ensemble.hpp"
+#include "rl/sac.hpp"
+
+namespace boms::rl {
+
+struct MopoConfig {
+  SacConfig sac;
+  int epochs = 3000;
+  int steps_per_epoch = 1000;
+  int rollout_freq = 1000;
+  int rollout_batch = 50000;
+  int rollout_length = 5;       // h
+  double penalty_coef = 1.0;    // lambda
+  double real_ratio = 0.05;
+  int model_retain_epochs = 5;  // model buffer keeps this many rollout batches
+};
+MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
+// OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
+std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
+
+struct MopoStats {
+  std::int64_t updates = 0;
+  double mean_penalty = 0;       // over the last rollout
+  double mean_model_reward = 0;  // unpenalized, last rollout
+  double rollout_survival = 0;   // fraction of rollout rows not terminated
+};
+
+class Mopo {
+ public:
+  // dataset: the qlearning view (timeouts dropped).
+  Mopo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
+       std::uint64_t seed);
+  // Runs all epochs; on_epoch(epoch, stats) after each.
+  void train(const std::function<void(int, const MopoStats&)>& on_epoch = {});
+  Sac& sac() { return sac_; }
+  const MopoStats& stats() const { return stats_; }
+
+ private:
+  void rollout();
+  std::string task_;
+  MopoConfig cfg_;
+  dynamics::ProbabilisticEnsemble model_;
+  Sac sac_;
+  ReplayBuffer real_, fake_;
+  MopoStats stats_;
+};
+
+}  // namespace boms::rl

@@ -1,0 +1,82 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dynamics/probabilistic_ensemble.hpp"
+#include "nn/threads.hpp"
+#include "rl/collect.hpp"
+#include "rl/fqe.hpp"
+#include "rl/mopo.hpp"
+#include "rl/policy.hpp"
+
+using namespace boms;
+
+TEST(Mopo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
+  nn::set_threads(1);
+  // Behavior: uniform random actions (the pole falls after ~5 steps).
+  auto raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
+  double behavior = data::summarize(raw).mean_return;
+  auto d = data::qlearning_view(raw);
+  dynamics::EnsembleConfig ec;
+  ec.members = 5;
+  ec.elites = 3;
+  ec.hidden = {64, 64};
+  ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
+  ec.max_epochs = 30;
+  auto model = dynamics::train_ensemble(d, ec, 3, {});
+  rl::MopoConfig mc;
+  mc.sac.hidden = {64, 64};
+  mc.sac.actor_lr = 3e-4;
+  mc.epochs = 12;
+  mc.steps_per_epoch = 500;
+  mc.rollout_freq = 250;
+  mc.rollout_batch = 2000;
+  mc.rollout_length = 5;
+  mc.penalty_coef = 1.0;
+  rl::Mopo mopo("inverted_pendulum", d, model, mc, 4);
+  mopo.train();
+  auto eval = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
+                                 rl::actor_policy(mopo.sac().actor(), true), 10, 5);
+  std::printf("behavior (random) %.1f, MOPO %.1f\n", behavior, eval.mean_return());
+  EXPECT_GT(eval.mean_return(), 3.0 * behavior);
+}
+
+TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
+  nn::set_threads(1);
+  nn::TanhGaussianActor actor(4, 1, std::vector<int>{32, 32});
+  auto g = nn::make_generator(11);
+  actor->reset(g);
+  auto det = rl::actor_policy(actor, true);
+  // Data from the evaluated policy with small exploration noise (coverage of its own actions).
+  auto noise = std::make_shared<core::Rng>(3);
+  envs::BatchPolicy behavior = [&](const envs::RowMatrix& obs, envs::RowMatrix& act) {
+    det(obs, act);
+    for (int i = 0; i < act.rows(); ++i) act(i, 0) = std::clamp(act(i, 0) + 0.1 * noise->normal(), -1.0, 1.0);
+  };
+  auto raw = rl::collect_dataset("inverted_pendulum", behavior, 20000, 7, 10);
+  rl::FqeConfig fc;
+  fc.hidden = {64, 64};
+  fc.updates = 6000;
+  auto est = rl::fqe_estimate(raw, actor, fc, 1);
+  // Monte-Carlo discounted return of the deterministic policy from the same reset distribution.
+  envs::VecEnv vec("inverted_pendulum", 200);
+  auto obs = vec.reset(9);
+  envs::RowMatrix act(200, 1);
+  envs::VecStep s;
+  std::vector<double> ret(200, 0.0), disc(200, 1.0);
+  while (vec.any_active()) {
+    det(obs, act);
+    vec.step(act, s);
+    for (int i = 0; i < 200; ++i)
+      if (s.stepped[i]) {
+        ret[i] += disc[i] * s.reward[i];
+        disc[i] *= 0.99;
+      }
+    obs = s.obs;
+  }
+  double mc = 0;
+  for (double r : ret) mc += r / 200;
+  std::printf("FQE %.2f vs Monte-Carlo %.2f (%d initial states)\n", est.estimate, mc, est.initial_states);
+  // 15%: FQE fits a function approximator on finite data from a noisier behavior policy.
+  EXPECT_NEAR(est.estimate, mc, 0.15 * mc);
+}
