@@ -39,6 +39,7 @@ add_subdirectory(src/data)
 add_subdirectory(src/nn)
 add_subdirectory(src/dynamics)
 add_subdirectory(src/rl)
+add_subdirectory(src/distance)
 add_subdirectory(apps/boms)
 
 if(BOMS_BUILD_TESTS)

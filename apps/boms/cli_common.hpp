@@ -23,5 +23,6 @@ void register_select(CLI::App& app);
 void register_env(CLI::App& app);
 void register_behavior(CLI::App& app);
 void register_data(CLI::App& app);
+void register_dynamics(CLI::App& app);
 
 }  // namespace boms::cli

@@ -1,0 +1,89 @@
+// Model-induced distances (the paper's eq. (distance)):
+//   d(M_t, M) = mean over states s of ||s1' - s2'|| + alpha |r_t(s, a) - r(s, a)|,
+// s from the offline data, a ~ pi_t(s), s1' ~ M_t(s, a), s2' ~ M(s, a).
+// One-step samples use common random numbers: every model draws its elite
+// from the same uniform number and its Gaussian sample from the same normal
+// numbers, so d(M, M) = 0 exactly and differences come from the models alone.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "dynamics/probabilistic_ensemble.hpp"
+#include "nn/layers.hpp"
+
+namespace boms::distance {
+
+enum class DistanceKind {
+  paper,  // mean of norms (the paper)
+  rms,    // sqrt of the mean of squared differences of the stacked [s', alpha r]: Euclidean, so RBF is PSD
+};
+
+struct DistanceConfig {
+  DistanceKind kind = DistanceKind::paper;
+  double alpha = 1.0;       // weight of the reward difference
+  int rollout_length = 1;   // l: 1 = one-step (the paper); > 1 = multi-step ablation
+  int chunk = 16;           // candidates per batched pass (memory bound)
+};
+
+// All candidates' networks stacked into one ensemble of N * K members, so a
+// distance row is a few batched passes instead of N separate ones.
+class StackedModels {
+ public:
+  explicit StackedModels(const std::vector<dynamics::ProbabilisticEnsemble>& models);
+  int size() const { return n_; }
+  int members() const { return k_; }
+  // Predictions of models [first, first + count) at (obs, act) [S, od], [S, ad]:
+  // mean and logvar [count, K, S, od + 1].
+  std::pair<torch::Tensor, torch::Tensor> predict(int first, int count, const torch::Tensor& obs,
+                                                  const torch::Tensor& act) const;
+  const torch::Tensor& elites() const { return elites_; }  // [N, E]
+
+ private:
+  int n_, k_, od_, ad_;
+  std::vector<torch::Tensor> w_, b_;  // per layer [N*K, in, out], [N*K, 1, out]
+  torch::Tensor max_lv_, min_lv_;     // [N, 1, 1, out]
+  torch::Tensor mean_, std_;          // [N, 1, in]
+  torch::Tensor elites_;              // [N, E]
+};
+
+// Shared random numbers for one row: u [S] uniform (elite choice), eps [S, od + 1].
+struct CommonNoise {
+  torch::Tensor u, eps;
+  static CommonNoise draw(int states, int out_dim, torch::Generator& gen);
+};
+
+// One sampled step of models [first, first+count) with common noise:
+// next obs [count, S, od] and reward [count, S].
+std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int first, int count,
+                                                    const torch::Tensor& obs, const torch::Tensor& act,
+                                                    const CommonNoise& noise);
+
+// The row d(M_selected, M_j) for all j. `actions_of` maps states to pi_t's actions.
+Eigen::VectorXd distance_row(const StackedModels& models, int selected, const torch::Tensor& states,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                             const DistanceConfig& cfg, std::uint64_t seed);
+
+// The same distance between two single models, without stacking (reference
+// for tests and for callers with only two models).
+double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b, const torch::Tensor& states,
+                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, const DistanceConfig& cfg,
+                     std::uint64_t seed);
+
+// Weight/bias distance (the paper's "Weight Bias" ablation): L2 norm of the
+// difference of all flattened parameters.
+double weight_distance(const dynamics::ProbabilisticEnsemble& a, const dynamics::ProbabilisticEnsemble& b);
+
+// Actions from an actor: stochastic draws (pi_t(s), the paper) with a fixed generator.
+std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor, std::uint64_t seed);
+// Uniform random actions in [-1, 1] (the "Exploratory Policy" ablation).
+std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, std::uint64_t seed);
+
+// Fraction of negative eigenvalues mass: min eigenvalue of the RBF kernel
+// matrix exp(-D^2 / 2 l^2) of a symmetric distance matrix (negative = not PSD).
+double min_kernel_eigenvalue(const Eigen::MatrixXd& distances, double lengthscale);
+
+}  // namespace boms::distance

@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include "distance/model_distance.hpp"
+
+using namespace boms;
+using namespace boms::distance;
+
+namespace {
+std::vector<dynamics::ProbabilisticEnsemble> random_models(int n, std::uint64_t seed) {
+  dynamics::EnsembleConfig c;
+  c.members = 3;
+  c.elites = 2;
+  c.hidden = {32, 32};
+  c.weight_decay = {0, 0, 0};
+  std::vector<dynamics::ProbabilisticEnsemble> v;
+  for (int i = 0; i < n; ++i) {
+    dynamics::ProbabilisticEnsemble m(4, 2, c);
+    auto g = nn::make_generator(seed + i);
+    m->reset(g);
+    m->set_scaler(torch::randn({6}, g) * 0.1, torch::rand({6}, g) + 0.5);
+    m->set_elites(i % 2 ? std::vector<int>{2, 0} : std::vector<int>{0, 1});
+    v.push_back(m);
+  }
+  return v;
+}
+}  // namespace
+
+TEST(Distance, SelfIsZeroOthersPositiveAndBatchedRowEqualsPairLoop) {
+  auto models = random_models(7, 10);
+  StackedModels stacked(models);
+  auto g = nn::make_generator(1);
+  auto states = torch::randn({200, 4}, g);
+  nn::TanhGaussianActor pi(4, 2, std::vector<int>{16});
+  pi->reset(g);
+  auto actions = actor_actions(pi, 5);
+  for (auto kind : {DistanceKind::paper, DistanceKind::rms})
+    for (int l : {1, 3}) {
+      DistanceConfig cfg;
+      cfg.kind = kind;
+      cfg.rollout_length = l;
+      cfg.chunk = 3;  // several chunks
+      auto row = distance_row(stacked, 2, states, actions, cfg, 42);
+      EXPECT_EQ(row[2], 0.0);
+      for (int j = 0; j < 7; ++j) {
+        double ref = pair_distance(models[2], models[j], states, actions, cfg, 42);
+        EXPECT_NEAR(row[j], ref, 1e-4 * (1 + ref)) << "kind " << int(kind) << " l " << l << " j " << j;
+        if (j != 2) EXPECT_GT(row[j], 1e-3);
+      }
+      EXPECT_NEAR(pair_distance(models[4], models[4], states, actions, cfg, 42), 0.0, 1e-12);
+    }
+}
+
+TEST(Distance, AlphaWeightsTheRewardTermAndRmsIsEuclidean) {
+  auto models = random_models(5, 20);
+  StackedModels stacked(models);
+  auto g = nn::make_generator(2);
+  auto states = torch::randn({100, 4}, g);
+  auto actions = uniform_actions(2, 3);
+  DistanceConfig a0, a10;
+  a0.alpha = 0.0;
+  a10.alpha = 10.0;
+  auto r0 = distance_row(stacked, 0, states, actions, a0, 1);
+  auto r10 = distance_row(stacked, 0, states, actions, a10, 1);
+  for (int j = 1; j < 5; ++j) EXPECT_GT(r10[j], r0[j]);
+  // RMS distances of stacked predictions embed in Euclidean space: the RBF kernel matrix is PSD.
+  DistanceConfig rms;
+  rms.kind = DistanceKind::rms;
+  Eigen::MatrixXd d(5, 5);
+  for (int i = 0; i < 5; ++i) d.row(i) = distance_row(stacked, i, states, actions, rms, 1).transpose();
+  EXPECT_LT((d - d.transpose()).cwiseAbs().maxCoeff(), 1e-4);  // same noise, same actions: symmetric
+  for (double l : {0.1, 1.0, 10.0}) EXPECT_GT(min_kernel_eigenvalue(d, l), -1e-8);
+}
+
+TEST(Distance, WeightDistance) {
+  auto models = random_models(2, 30);
+  EXPECT_EQ(weight_distance(models[0], models[0]), 0.0);
+  EXPECT_GT(weight_distance(models[0], models[1]), 0.1);
+}
