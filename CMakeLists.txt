@@ -40,6 +40,7 @@ add_subdirectory(src/nn)
 add_subdirectory(src/dynamics)
 add_subdirectory(src/rl)
 add_subdirectory(src/distance)
+add_subdirectory(src/loop)
 add_subdirectory(apps/boms)
 
 if(BOMS_BUILD_TESTS)

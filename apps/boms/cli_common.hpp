@@ -24,5 +24,6 @@ void register_env(CLI::App& app);
 void register_behavior(CLI::App& app);
 void register_data(CLI::App& app);
 void register_dynamics(CLI::App& app);
+void register_run(CLI::App& app);
 
 }  // namespace boms::cli

@@ -17,6 +17,7 @@
 #include "nn/threads.hpp"
 #include "rl/behavior.hpp"
 #include "rl/collect.hpp"
+#include "rl/datasets.hpp"
 #include "rl/policy.hpp"
 #include "rl/replay_buffer.hpp"
 
@@ -32,109 +33,19 @@ struct DataOptions {
   bool force = false, json = false;
 };
 
-std::string dataset_path(const std::string& dir, const std::string& name, std::int64_t size) {
-  std::string suffix = size == 1000000 ? "" : "-" + std::to_string(size);
-  return dir + "/" + name + suffix + ".hdf5";
-}
-
-data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size, std::uint64_t seed) {
-  envs::BatchPolicy policy;
-  if (kind == "random") {
-    policy = envs::random_policy(seed ^ 0xabcdefULL);
-  } else {
-    auto gen = std::make_shared<torch::Generator>(nn::make_generator(seed ^ 0x1234ULL));
-    policy = rl::actor_policy(rl::load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
-  }
-  core::Progress progress("data " + task + "-" + kind, size, "transitions");
-  auto d = rl::collect_dataset(task, policy, size, seed, 10, [&](std::int64_t n) { progress.set(n); });
-  progress.finish();
-  return d;
-}
-
-// Episode boundaries of a sequential single-env buffer: where next_obs[i] != obs[i+1].
-data::Dataset from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
-  auto b = buf.all();
-  rows = std::min<std::int64_t>(rows, b.obs.size(0));
-  data::Dataset d;
-  d.obs_dim = buf.obs_dim();
-  d.act_dim = buf.act_dim();
-  auto obs = b.obs.narrow(0, 0, rows).contiguous(), nobs = b.next_obs.narrow(0, 0, rows).contiguous();
-  auto act = b.act.narrow(0, 0, rows).contiguous(), rew = b.rew.narrow(0, 0, rows).contiguous();
-  auto done = b.done.narrow(0, 0, rows).contiguous();
-  d.observations.assign(obs.data_ptr<float>(), obs.data_ptr<float>() + obs.numel());
-  d.next_observations.assign(nobs.data_ptr<float>(), nobs.data_ptr<float>() + nobs.numel());
-  d.actions.assign(act.data_ptr<float>(), act.data_ptr<float>() + act.numel());
-  d.rewards.assign(rew.data_ptr<float>(), rew.data_ptr<float>() + rew.numel());
-  d.terminals.resize(rows);
-  d.timeouts.resize(rows);
-  for (std::int64_t i = 0; i < rows; ++i) {
-    d.terminals[i] = done.data_ptr<float>()[i] > 0.5f;
-    bool boundary = true;
-    if (i + 1 < rows) {
-      boundary = false;
-      for (int k = 0; k < d.obs_dim; ++k)
-        if (nobs.data_ptr<float>()[i * d.obs_dim + k] != obs.data_ptr<float>()[(i + 1) * d.obs_dim + k]) boundary = true;
-    }
-    d.timeouts[i] = boundary && !d.terminals[i];
-  }
-  d.metadata["task"] = task;
-  return d;
-}
-
-data::Dataset make_dataset(const DataOptions& o, const data::DatasetName& n, const std::string& dir);
-
-data::Dataset load_or_make(const DataOptions& o, const std::string& task, const std::string& kind,
-                           const std::string& dir) {
-  std::string path = dataset_path(dir, task + "-" + kind, o.size);
-  if (!o.force && fs::exists(path)) return data::read_d4rl(path);
-  auto d = make_dataset(o, {task, kind}, dir);
-  data::write_d4rl(path, d);
-  return d;
-}
-
-data::Dataset make_dataset(const DataOptions& o, const data::DatasetName& n, const std::string& dir) {
-  const auto& spec = envs::task_spec(n.task);
-  std::uint64_t seed = core::Rng(globals().seed).derive("data-" + n.kind).seed();
-  data::Dataset d;
-  if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
-    d = collect_with(spec.name, n.kind, o.size, seed);
-  } else if (n.kind == "medium-expert") {
-    d = load_or_make(o, spec.name, "medium", dir);
-    d.append(load_or_make(o, spec.name, "expert", dir));
-  } else {  // medium-replay: the behavior run's replay buffer up to the medium checkpoint
-    std::string run = o.run.empty() ? "runs/behavior-" + spec.name : o.run;
-    std::string info = envs::asset_path("behavior/" + spec.name + ".json");
-    nlohmann::json j;
-    std::ifstream(info) >> j;
-    std::int64_t medium_step = j.at("medium").at("step").get<std::int64_t>();
-    std::string buf_path = run + "/checkpoint/buffer.pt";
-    if (!fs::exists(buf_path))
-      throw IoError(buf_path, "the replay buffer of the behavior run (medium-replay is rebuilt from it)",
-                    "no such file; re-run: boms --seed 0 --threads 1 behavior train " + spec.name +
-                        " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " + run);
-    auto t = nn::load_tensors(buf_path);
-    rl::ReplayBuffer full(std::max<std::int64_t>(t.at("obs").size(0), 1), spec.obs_dim, spec.act_dim);
-    full.load(buf_path);
-    d = from_replay(full, medium_step, spec.name);
-  }
-  d.metadata["task"] = spec.name;
-  d.metadata["kind"] = n.kind;
-  d.metadata["generator"] = "boms data make " + spec.name + "-" + n.kind;
-  return d;
-}
-
 void data_make(const DataOptions& o) {
   nn::set_threads(globals().threads);
   auto n = data::parse_dataset_name(o.name);
   const auto& spec = envs::task_spec(n.task);
   std::string dir = o.data_dir.empty() ? data::default_data_dir() : o.data_dir;
   fs::create_directories(dir);
-  std::string path = dataset_path(dir, spec.name + "-" + n.kind, o.size);
+  std::string path = rl::dataset_path(dir, spec.name + "-" + n.kind, o.size);
   if (fs::exists(path) && !o.force) {
     std::printf("%s (cached; --force rebuilds)\n", path.c_str());
     return;
   }
-  auto d = make_dataset(o, {spec.name, n.kind}, dir);
+  rl::DatasetRequest req{spec.name, n.kind, o.size, globals().seed, dir, o.run, o.force};
+  auto d = rl::make_dataset(req);
   data::write_d4rl(path, d);
   auto s = data::summarize(d);
   std::printf("%s: %lld transitions, %d episodes, mean return %.1f (normalized %.1f)\n", path.c_str(),

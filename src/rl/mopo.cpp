@@ -19,9 +19,8 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
   c.model_retain_epochs = t.get("model_retain_epochs", c.model_retain_epochs);
   const std::string w = t.source() + ": mopo.";
   require(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
-  require(c.rollout_length > 0, w + "rollout_length", "> 0", std::to_string(c.rollout_length));
+  require(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)", std::to_string(c.rollout_length));
   require(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]", std::to_string(c.real_ratio));
-  require(c.penalty_coef >= 0, w + "penalty_coef", ">= 0", std::to_string(c.penalty_coef));
   return c;
 }
 
@@ -70,6 +69,8 @@ Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::Probabilis
                                        cfg.model_retain_epochs, 1),
             d.obs_dim, d.act_dim) {
   require(d.size() > 0, "MOPO dataset", "at least one transition", "none");
+  require(cfg.rollout_length > 0, "MOPO rollout_length", "> 0", std::to_string(cfg.rollout_length));
+  require(cfg.penalty_coef >= 0, "MOPO penalty_coef", ">= 0", std::to_string(cfg.penalty_coef));
   real_.add_batch(to_batch(d));
   model_->eval();
 }

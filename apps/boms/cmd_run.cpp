@@ -1,0 +1,49 @@
+// `boms run`: the live BOMS loop end to end (the main job).
+#include <cstdio>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "envs/task.hpp"
+#include "loop/boms_run.hpp"
+#include "nn/threads.hpp"
+
+namespace boms::cli {
+
+void register_run(CLI::App& app) {
+  auto o = std::make_shared<loop::RunOptions>();
+  auto* run = app.add_subcommand("run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
+  run->add_option("--task", o->task, "hopper, walker2d or halfcheetah")->capture_default_str();
+  run->add_option("--kind", o->kind, "Dataset kind: medium, medium-replay, medium-expert, expert, random")
+      ->check(CLI::IsMember({"random", "medium", "medium-replay", "expert", "medium-expert"}))
+      ->capture_default_str();
+  run->add_option("--profile", o->profile, "tiny, quick, small, paper, or a .toml path")->capture_default_str();
+  run->add_option("--T", o->iterations, "Selection iterations (default: the profile's)")->check(CLI::Range(1, 100000));
+  run->add_option("--episodes,-K", o->episodes, "Episodes per evaluation (default: the profile's)")
+      ->check(CLI::Range(1, 100000));
+  run->add_option("--dataset", o->dataset_file, "A D4RL .hdf5 file instead of making the dataset");
+  run->add_option("--candidates", o->manifest, "A candidate manifest (bring your own checkpoints)");
+  run->add_option("--name", o->name, "Run folder name under --runs-dir (default TASK-KIND-PROFILE-sSEED)");
+  run->add_option("--runs-dir", o->runs_dir, "Where run folders go")->capture_default_str();
+  run->add_option("--data-dir", o->data_dir, "Dataset cache");
+  run->add_flag("--resume", o->resume, "Continue an interrupted run from its last completed iteration");
+  run->add_flag("!--no-baselines", o->baselines, "Skip the Validation and OPE picks of the report");
+  run->callback([o] {
+    nn::set_threads(globals().threads);
+    o->seed = globals().seed;
+    auto r = loop::run_boms(*o);
+    std::printf("\nBOMS on %s-%s: %d candidates, %d iterations\n", o->task.c_str(), o->kind.c_str(), r.candidates,
+                r.iterations);
+    std::printf("  chosen candidate %d: online return %.1f (D4RL normalized %.1f)\n", r.chosen, r.chosen_return,
+                r.chosen_normalized);
+    std::printf("  budget: %lld transitions (%.2f%% of the dataset)\n", (long long)r.budget_transitions, r.budget_percent);
+    if (r.validation_pick >= 0)
+      std::printf("  Validation would pick %d: return %.1f; OPE (FQE) would pick %d: return %.1f (not charged)\n",
+                  r.validation_pick, r.validation_return, r.ope_pick, r.ope_return);
+    std::printf("  time: dataset %.0fs, dynamics %.0fs, policies %.0fs, evaluation %.0fs, distances %.0fs, baselines %.0fs\n",
+                r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
+                r.seconds_baselines);
+    std::printf("  %s/report.md, iterations.jsonl, summary.json, returns.png\n", r.dir.c_str());
+  });
+}
+
+}  // namespace boms::cli

@@ -1,0 +1,309 @@
+#include "loop/boms_run.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/progress.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "distance/model_distance.hpp"
+#include "dynamics/candidate_training.hpp"
+#include "envs/task.hpp"
+#include "loop/evaluator.hpp"
+#include "loop/policy_cache.hpp"
+#include "loop/profile.hpp"
+#include "rl/datasets.hpp"
+#include "rl/fqe.hpp"
+#include "select/selector.hpp"
+
+namespace boms::loop {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Appends one line and makes it durable before returning.
+void append_line(const std::string& path, const std::string& line) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw IoError(path, "a writable run log", "cannot open");
+  std::string l = line + "\n";
+  if (::write(fd, l.data(), l.size()) != static_cast<ssize_t>(l.size())) {
+    ::close(fd);
+    throw IoError(path, "a complete write", "a short write (disk full?)");
+  }
+  ::fsync(fd);
+  ::close(fd);
+}
+
+std::vector<json> read_records(const std::string& path) {
+  std::vector<json> out;
+  std::ifstream f(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty()) continue;
+    try {
+      out.push_back(json::parse(line));
+    } catch (const json::parse_error&) {
+      // A torn last line (killed mid-write) is dropped; anything else is corruption.
+      if (f.peek() == EOF) {
+        spdlog::warn("{}:{}: incomplete last record ignored", path, n);
+        break;
+      }
+      throw InputError(path + ":" + std::to_string(n), "a JSON record per line", "unparsable text");
+    }
+  }
+  return out;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+
+void write_plot(const std::string& dir) {
+  // matplotlib from Debian (python3-matplotlib); the run is complete without it.
+  std::string script = dir + "/plot.py";
+  std::ofstream(script) << R"PY(import json, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+recs = [json.loads(l) for l in open(sys.argv[1] + "/iterations.jsonl") if l.strip()]
+t = [r["t"] for r in recs]
+obs = [r["mean_return"] for r in recs]
+best = [max(obs[: i + 1]) for i in range(len(obs))]
+fig, ax = plt.subplots(figsize=(6, 4))
+ax.plot(t, obs, "o", label="observed return (mean of K episodes)")
+ax.step(t, best, where="post", label="running best")
+ax.set_xlabel("iteration t")
+ax.set_ylabel("return")
+ax.set_title(sys.argv[2])
+ax.legend()
+fig.tight_layout()
+fig.savefig(sys.argv[1] + "/returns.png", dpi=120)
+)PY";
+  std::string cmd = "/usr/bin/python3 " + script + " '" + dir + "' 'BOMS' > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) spdlog::warn("plot not written (needs /usr/bin/python3 with python3-matplotlib)");
+}
+
+}  // namespace
+
+RunReport run_boms(const RunOptions& o) {
+  const auto& spec = envs::task_spec(o.task);
+  Profile p = load_profile(o.profile);
+  const int T = o.iterations > 0 ? o.iterations : p.iterations;
+  const int K = o.episodes > 0 ? o.episodes : p.episodes;
+  std::string name = o.name.empty() ? spec.name + "-" + o.kind + "-" + p.name + "-s" + std::to_string(o.seed) : o.name;
+  std::string dir = o.runs_dir + "/" + name;
+  std::string log_path = dir + "/iterations.jsonl";
+  if (fs::exists(log_path) && !o.resume)
+    throw InputError("run folder " + dir, "a new run (or --resume to continue it)", "an existing run log " + log_path);
+  fs::create_directories(dir);
+  RunReport rep;
+  rep.dir = dir;
+  json cfg = {{"task", spec.name}, {"kind", o.kind}, {"profile", p.name}, {"profile_file", p.source}, {"T", T},
+              {"episodes", K}, {"seed", o.seed}, {"dataset_file", o.dataset_file}, {"manifest", o.manifest}};
+  std::ofstream(dir + "/config.json") << cfg.dump(2) << "\n";
+  fs::copy_file(p.source, dir + "/profile.toml", fs::copy_options::overwrite_existing);
+
+  // Dataset.
+  auto t0 = std::chrono::steady_clock::now();
+  std::string dataset_path = o.dataset_file;
+  if (dataset_path.empty())
+    dataset_path = rl::ensure_dataset({spec.name, o.kind, p.data_size, o.seed, o.data_dir, "", false});
+  data::Dataset raw = data::read_d4rl(dataset_path);
+  data::check_dims(raw, spec.obs_dim, spec.act_dim, dataset_path, spec.name);
+  data::Dataset q = data::qlearning_view(raw);
+  rep.seconds_dataset = since(t0);
+  spdlog::info("dataset {}: {} transitions", dataset_path, raw.size());
+
+  // Candidates.
+  t0 = std::chrono::steady_clock::now();
+  dynamics::CandidateSet set = o.manifest.empty()
+                                   ? dynamics::train_candidates(raw, spec.name, dataset_path, p.dynamics, p.seeds,
+                                                                p.keep_last, o.seed, dir + "/candidates")
+                                   : dynamics::CandidateSet::load(o.manifest);
+  if (set.obs_dim != spec.obs_dim || set.act_dim != spec.act_dim)
+    throw InputError(o.manifest, "candidates for task " + spec.name, "dims " + std::to_string(set.obs_dim) + "/" +
+                                                                          std::to_string(set.act_dim));
+  const int N = set.size();
+  rep.candidates = N;
+  std::vector<dynamics::ProbabilisticEnsemble> models;
+  for (int i = 0; i < N; ++i) models.push_back(set.load_model(i));
+  distance::StackedModels stacked(models);
+  rep.seconds_dynamics = since(t0);
+  spdlog::info("{} candidates ({} seeds x last {})", N, p.seeds, p.keep_last);
+
+  // Distance states: sampled once from the offline data.
+  auto gen = nn::make_generator(core::Rng(o.seed).derive("distance-states").seed());
+  auto idx = torch::randint(q.size(), {p.distance_states}, gen, torch::kLong);
+  auto all_obs = torch::from_blob(q.observations.data(), {q.size(), q.obs_dim}, torch::kFloat);
+  auto states = all_obs.index_select(0, idx).clone();
+  distance::DistanceConfig dcfg;
+  dcfg.alpha = p.distance_alpha;
+
+  PolicyCache cache(dir + "/policies", set, q, mopo_for(p, spec.name, o.kind), o.seed);
+  OnlineEvaluator evaluator(spec.name, K, o.seed);
+  select::BomsSelector sel(N, p.select, core::Rng(o.seed).derive("select"));
+
+  // Resume: replay the recorded iterations (ask, then tell what was recorded).
+  auto records = o.resume ? read_records(log_path) : std::vector<json>{};
+  for (const auto& r : records) {
+    int c = r.at("candidate").get<int>();
+    int asked = sel.ask();
+    if (asked != c) spdlog::warn("resume: the selector now asks {} where the record has {}; using the record", asked, c);
+    auto row_v = r.at("row").get<std::vector<double>>();
+    Eigen::VectorXd row = Eigen::Map<Eigen::VectorXd>(row_v.data(), row_v.size());
+    sel.tell(c, select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>()),
+             sel.needs_row(c) ? &row : nullptr);
+    evaluator.charge(r.at("transitions").get<std::int64_t>());
+  }
+  if (!records.empty()) spdlog::info("resumed {} after iteration {}", dir, records.size());
+
+  core::Progress progress("boms run " + name, T, "iterations");
+  progress.set(static_cast<std::int64_t>(records.size()));
+  for (int t = static_cast<int>(records.size()) + 1; t <= T; ++t) {
+    auto ti = std::chrono::steady_clock::now();
+    int c = sel.ask();
+    auto tp = std::chrono::steady_clock::now();
+    auto policy = cache.get_or_train(c);
+    rep.seconds_policies += since(tp);
+    auto te = std::chrono::steady_clock::now();
+    OnlineResult res = evaluator.evaluate(policy, static_cast<std::uint64_t>(t));
+    evaluator.charge(res.transitions);
+    rep.seconds_evaluation += since(te);
+    auto td = std::chrono::steady_clock::now();
+    std::uint64_t dseed = core::Rng(o.seed).derive("distance", t).seed();
+    Eigen::VectorXd row = distance::distance_row(stacked, c, states, distance::actor_actions(policy, dseed), dcfg, dseed);
+    rep.seconds_distance += since(td);
+    auto e = select::Evaluation::from_returns(res.returns);
+    sel.tell(c, e, sel.needs_row(c) ? &row : nullptr);
+    auto post = sel.posterior();
+    auto rec = sel.recommend();
+    int argmax_mu = 0;
+    post.mean.maxCoeff(&argmax_mu);
+    json r = {{"t", t},
+              {"candidate", c},
+              {"seed", set.candidates[c].seed},
+              {"epoch", set.candidates[c].epoch},
+              {"returns", res.returns},
+              {"mean_return", e.mean},
+              {"sem", e.sem ? *e.sem : 0.0},
+              {"transitions", res.transitions},
+              {"budget_transitions", evaluator.budget_transitions()},
+              {"budget_percent", 100.0 * evaluator.budget_transitions() / raw.size()},
+              {"posterior", {{"mean", post.mean[c]}, {"sd", post.sd[c]}, {"argmax_mean", argmax_mu},
+                             {"max_mean", post.mean.maxCoeff()}, {"max_sd", post.sd.maxCoeff()}}},
+              {"recommended", rec.candidate},
+              {"recommended_observed_mean", rec.observed_mean},
+              {"row", std::vector<double>(row.data(), row.data() + row.size())},
+              {"seconds", since(ti)}};
+    append_line(log_path, r.dump());
+    progress.set(t);
+    char note[128];
+    std::snprintf(note, sizeof note, "t=%d candidate %d return %.1f best %.1f", t, c, e.mean, rec.observed_mean);
+    progress.note(note);
+    spdlog::info("{}", note);
+  }
+  progress.finish();
+
+  auto rec = sel.recommend();
+  rep.iterations = T;
+  rep.chosen = rec.candidate;
+  rep.chosen_return = rec.observed_mean;
+  rep.chosen_normalized = envs::normalized_score(spec.id, rec.observed_mean);
+  rep.budget_transitions = evaluator.budget_transitions();
+  rep.budget_percent = 100.0 * rep.budget_transitions / raw.size();
+
+  // Baselines, evaluated for the report only (not charged to BOMS).
+  json fqe_json = json::object();
+  if (o.baselines) {
+    auto tb = std::chrono::steady_clock::now();
+    int val = 0;
+    for (int i = 1; i < N; ++i)
+      if (set.candidates[i].holdout_mse < set.candidates[val].holdout_mse) val = i;
+    rep.validation_pick = val;
+    rep.validation_return = mean_of(evaluator.evaluate(cache.get_or_train(val), 1000000).returns);
+    std::string fqe_path = dir + "/fqe.json";
+    if (fs::exists(fqe_path)) std::ifstream(fqe_path) >> fqe_json;
+    int ope = -1;
+    double best_v = -INFINITY;
+    core::Progress pb("OPE (FQE) over candidates", N, "candidates");
+    for (int i = 0; i < N; ++i) {
+      std::string key = set.candidates[i].hash;
+      if (!fqe_json.contains(key)) {
+        auto est = rl::fqe_estimate(q, cache.get_or_train(i), p.fqe, o.seed);
+        fqe_json[key] = est.estimate;
+        std::ofstream(fqe_path) << fqe_json.dump(2) << "\n";
+      }
+      double v = fqe_json[key].get<double>();
+      if (v > best_v) {
+        best_v = v;
+        ope = i;
+      }
+      pb.set(i + 1);
+    }
+    pb.finish();
+    rep.ope_pick = ope;
+    rep.ope_return = mean_of(evaluator.evaluate(cache.get_or_train(ope), 2000000).returns);
+    rep.seconds_baselines = since(tb);
+  }
+
+  // Report.
+  auto norm = [&](double r) { return envs::normalized_score(spec.id, r); };
+  json summary = {{"task", spec.name}, {"kind", o.kind}, {"profile", p.name}, {"candidates", N}, {"T", T},
+                  {"episodes", K}, {"chosen", rep.chosen}, {"chosen_return", rep.chosen_return},
+                  {"chosen_normalized", rep.chosen_normalized}, {"budget_transitions", rep.budget_transitions},
+                  {"budget_percent", rep.budget_percent}, {"dataset", dataset_path},
+                  {"seconds", {{"dataset", rep.seconds_dataset}, {"dynamics", rep.seconds_dynamics},
+                               {"policies", rep.seconds_policies}, {"evaluation", rep.seconds_evaluation},
+                               {"distance", rep.seconds_distance}, {"baselines", rep.seconds_baselines}}}};
+  if (o.baselines)
+    summary["baselines"] = {{"validation", {{"candidate", rep.validation_pick}, {"return", rep.validation_return},
+                                            {"normalized", norm(rep.validation_return)}}},
+                            {"ope", {{"candidate", rep.ope_pick}, {"return", rep.ope_return},
+                                     {"normalized", norm(rep.ope_return)}}}};
+  std::ofstream(dir + "/summary.json") << summary.dump(2) << "\n";
+  std::ofstream md(dir + "/report.md");
+  md << "# BOMS run " << name << "\n\n";
+  md << "Task " << spec.name << "-" << o.kind << ", profile " << p.name << ", seed " << o.seed << ", " << N
+     << " candidates, T = " << T << ", K = " << K << " episodes per evaluation.\n\n";
+  md << "Reproduce: `boms --seed " << o.seed << " run --task " << spec.name << " --profile " << p.name << " --T " << T
+     << " --episodes " << K << "`\n\n";
+  md << "| selection | candidate | seed/epoch | online return | normalized |\n|---|---|---|---|---|\n";
+  auto row = [&](const char* who, int c, double r) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "| %s | %d | %d/%d | %.1f | %.1f |\n", who, c, set.candidates[c].seed,
+                  set.candidates[c].epoch, r, norm(r));
+    md << buf;
+  };
+  row("BOMS (best observed)", rep.chosen, rep.chosen_return);
+  if (o.baselines) {
+    row("Validation (lowest holdout MSE)", rep.validation_pick, rep.validation_return);
+    row("OPE (highest FQE)", rep.ope_pick, rep.ope_return);
+  }
+  md << "\nOnline budget: " << rep.budget_transitions << " transitions (" << rep.budget_percent
+     << "% of the offline dataset). Baseline picks are evaluated for this report and not charged.\n\n";
+  md << "Iterations: iterations.jsonl. Plot: returns.png.\n";
+  md.close();
+  write_plot(dir);
+  return rep;
+}
+
+}  // namespace boms::loop

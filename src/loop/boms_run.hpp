@@ -1,0 +1,45 @@
+// The live BOMS loop (Algorithm 1) end to end: dataset -> candidates ->
+// for t = 1..T: ask, train the candidate's MOPO policy (cached), evaluate it
+// online for K episodes, compute its distance row, tell -> recommendation,
+// and what Validation and OPE would have picked (evaluated for the report,
+// not charged to BOMS). Everything lands in runs/<name>/.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace boms::loop {
+
+struct RunOptions {
+  std::string task = "hopper";
+  std::string kind = "medium";
+  std::string profile = "quick";
+  int iterations = 0;          // T; 0: the profile's
+  int episodes = 0;            // K; 0: the profile's
+  std::uint64_t seed = 0;
+  std::string dataset_file;    // a D4RL .hdf5 instead of making one
+  std::string manifest;        // bring your own candidates
+  std::string name;            // run folder name (default TASK-KIND-PROFILE-sSEED)
+  std::string runs_dir = "runs";
+  std::string data_dir;
+  bool resume = false;
+  bool baselines = true;       // Validation and OPE picks for the report
+};
+
+struct RunReport {
+  std::string dir;
+  int candidates = 0, iterations = 0;
+  int chosen = -1;
+  double chosen_return = 0, chosen_normalized = 0;
+  std::int64_t budget_transitions = 0;
+  double budget_percent = 0;
+  int validation_pick = -1, ope_pick = -1;
+  double validation_return = 0, ope_return = 0;
+  double seconds_dataset = 0, seconds_dynamics = 0, seconds_policies = 0, seconds_evaluation = 0,
+         seconds_distance = 0, seconds_baselines = 0;
+};
+
+RunReport run_boms(const RunOptions& o);
+
+}  // namespace boms::loop

@@ -1,0 +1,20 @@
+#include "loop/evaluator.hpp"
+
+#include "core/rng.hpp"
+#include "rl/policy.hpp"
+
+namespace boms::loop {
+
+OnlineEvaluator::OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed)
+    : model_(envs::Model::load(envs::task_spec(task))), episodes_(episodes), seed_(seed) {}
+
+OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor policy, std::uint64_t index) {
+  auto st = envs::run_episodes(model_, rl::actor_policy(policy, true), episodes_,
+                               core::Rng(seed_).derive("evaluation", index).seed());
+  OnlineResult r;
+  r.returns = st.returns;
+  for (int l : st.lengths) r.transitions += l;
+  return r;
+}
+
+}  // namespace boms::loop

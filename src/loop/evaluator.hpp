@@ -1,0 +1,34 @@
+// Online evaluation in the true environment: K episodes of the deterministic
+// policy, returns kept one by one; the budget counted in transitions.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "envs/vec_env.hpp"
+#include "nn/layers.hpp"
+
+namespace boms::loop {
+
+struct OnlineResult {
+  std::vector<double> returns;
+  std::int64_t transitions = 0;
+};
+
+class OnlineEvaluator {
+ public:
+  OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed);
+  // Evaluation number `index` uses its own seeds (reproducible, different per call).
+  OnlineResult evaluate(nn::TanhGaussianActor policy, std::uint64_t index);
+  std::int64_t budget_transitions() const { return spent_; }  // charged evaluations only
+  void charge(std::int64_t transitions) { spent_ += transitions; }
+
+ private:
+  std::shared_ptr<const envs::Model> model_;
+  int episodes_;
+  std::uint64_t seed_;
+  std::int64_t spent_ = 0;
+};
+
+}  // namespace boms::loop

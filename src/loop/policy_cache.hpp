@@ -1,0 +1,40 @@
+// MOPO policies per candidate, trained only when a selector picks the
+// candidate, stored on disk keyed by the candidate's content hash and a hash
+// of the MOPO configuration, so a restarted run reuses them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "data/dataset.hpp"
+#include "dynamics/candidates.hpp"
+#include "nn/layers.hpp"
+#include "rl/mopo.hpp"
+
+namespace boms::loop {
+
+class PolicyCache {
+ public:
+  PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning, rl::MopoConfig cfg,
+              std::uint64_t seed);
+  bool has(int candidate) const;
+  // Loads the cached policy or trains it (MOPO on the candidate), then caches it.
+  nn::TanhGaussianActor get_or_train(int candidate);
+  std::string path(int candidate) const;
+  int trained() const { return trained_; }      // policies trained by this process
+  double train_seconds() const { return seconds_; }
+
+ private:
+  std::string dir_, cfg_hash_;
+  const dynamics::CandidateSet& set_;
+  const data::Dataset& data_;
+  rl::MopoConfig cfg_;
+  std::uint64_t seed_;
+  int trained_ = 0;
+  double seconds_ = 0;
+};
+
+// A stable text of every MOPO setting, hashed (FNV-1a 64, hex).
+std::string mopo_config_hash(const rl::MopoConfig& c);
+
+}  // namespace boms::loop

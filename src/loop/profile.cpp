@@ -1,0 +1,80 @@
+#include "loop/profile.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "select/presets.hpp"
+
+#ifndef BOMS_SOURCE_CONFIGS
+#define BOMS_SOURCE_CONFIGS ""
+#endif
+
+namespace boms::loop {
+
+namespace fs = std::filesystem;
+
+std::string profile_path(const std::string& name) {
+  if (name.find('/') != std::string::npos || name.ends_with(".toml")) return name;
+  std::vector<fs::path> dirs;
+  if (const char* e = std::getenv("BOMS_CONFIGS")) dirs.emplace_back(e);
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    dirs.push_back(exe.parent_path() / ".." / "configs");
+    dirs.push_back(exe.parent_path() / ".." / "share" / "boms" / "configs");
+  }
+  dirs.emplace_back(BOMS_SOURCE_CONFIGS);
+  std::string tried;
+  for (const auto& d : dirs) {
+    fs::path p = d / "profiles" / (name + ".toml");
+    if (fs::exists(p)) return fs::weakly_canonical(p).string();
+    tried += (tried.empty() ? "" : ", ") + p.string();
+  }
+  throw IoError("profile '" + name + "'", "one of tiny, quick, small, paper (or a path to a .toml)", "none at: " + tried);
+}
+
+Profile load_profile(const std::string& name_or_path) {
+  std::string path = profile_path(name_or_path);
+  auto c = core::Config::load_file(path);
+  Profile p;
+  p.name = fs::path(path).stem().string();
+  p.source = path;
+  p.data_size = c.section("data").get("size", p.data_size);
+  p.dynamics = dynamics::ensemble_config_from_toml(c.section("dynamics"), p.dynamics);
+  auto cand = c.section("candidates");
+  p.seeds = cand.get("seeds", p.seeds);
+  p.keep_last = cand.get("keep_last", p.keep_last);
+  p.mopo.rollout_length = 0;
+  p.mopo.penalty_coef = -1;
+  p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);
+  p.fqe = rl::fqe_config_from_toml(c.section("fqe"), p.fqe);
+  auto dist = c.section("distance");
+  p.distance_states = dist.get("states", p.distance_states);
+  p.distance_alpha = dist.get("alpha", p.distance_alpha);
+  auto run = c.section("run");
+  p.iterations = run.get("T", p.iterations);
+  p.episodes = run.get("episodes", p.episodes);
+  p.select = select::config_from_toml(c.section("select"));
+  c.check_all_used();
+  require(p.data_size > 0, path + ": data.size", "> 0", std::to_string(p.data_size));
+  require(p.seeds > 0 && p.keep_last > 0, path + ": candidates", "seeds > 0 and keep_last > 0",
+          std::to_string(p.seeds) + ", " + std::to_string(p.keep_last));
+  require(p.iterations > 0 && p.episodes > 0, path + ": run", "T > 0 and episodes > 0",
+          std::to_string(p.iterations) + ", " + std::to_string(p.episodes));
+  require(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
+  return p;
+}
+
+rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind) {
+  rl::MopoConfig m = p.mopo;
+  if (m.rollout_length <= 0 || m.penalty_coef < 0) {
+    auto [h, lambda] = rl::mopo_defaults(task, kind);
+    if (m.rollout_length <= 0) m.rollout_length = h;
+    if (m.penalty_coef < 0) m.penalty_coef = lambda;
+  }
+  return m;
+}
+
+}  // namespace boms::loop

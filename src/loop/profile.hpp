@@ -1,0 +1,35 @@
+// A profile: every size and step count of the pipeline, read from
+// configs/profiles/<name>.toml (unknown keys are errors).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "dynamics/probabilistic_ensemble.hpp"
+#include "rl/fqe.hpp"
+#include "rl/mopo.hpp"
+#include "select/selector.hpp"
+
+namespace boms::loop {
+
+struct Profile {
+  std::string name, source;      // "quick", the file it came from
+  std::int64_t data_size = 1000000;
+  dynamics::EnsembleConfig dynamics;
+  int seeds = 3, keep_last = 50;
+  rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
+  rl::FqeConfig fqe;
+  int distance_states = 1000;
+  double distance_alpha = 1.0;
+  int iterations = 20;           // T
+  int episodes = 5;              // K
+  select::BomsConfig select;
+};
+
+// Finds configs/profiles/<name>.toml ($BOMS_CONFIGS, <exe>/../configs, the source tree).
+std::string profile_path(const std::string& name);
+Profile load_profile(const std::string& name_or_path);
+// Fills the task/kind defaults (h, lambda) where the profile leaves them open.
+rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind);
+
+}  // namespace boms::loop

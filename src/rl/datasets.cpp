@@ -1,0 +1,125 @@
+#include "rl/datasets.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "data/paths.hpp"
+#include "envs/task.hpp"
+#include "nn/serialize.hpp"
+#include "rl/behavior.hpp"
+#include "rl/collect.hpp"
+#include "rl/policy.hpp"
+
+namespace boms::rl {
+
+namespace fs = std::filesystem;
+
+std::string dataset_path(const std::string& dir, const std::string& name, std::int64_t size) {
+  std::string suffix = size == 1000000 ? "" : "-" + std::to_string(size);
+  return dir + "/" + name + suffix + ".hdf5";
+}
+
+namespace {
+data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size, std::uint64_t seed) {
+  envs::BatchPolicy policy;
+  if (kind == "random") {
+    policy = envs::random_policy(seed ^ 0xabcdefULL);
+  } else {
+    auto gen = std::make_shared<torch::Generator>(nn::make_generator(seed ^ 0x1234ULL));
+    policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
+  }
+  core::Progress progress("data " + task + "-" + kind, size, "transitions");
+  auto d = collect_dataset(task, policy, size, seed, 10, [&](std::int64_t n) { progress.set(n); });
+  progress.finish();
+  return d;
+}
+
+}  // namespace
+
+// Episode boundaries of a sequential single-env buffer: where next_obs[i] != obs[i+1].
+data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
+  auto b = buf.all();
+  rows = std::min<std::int64_t>(rows, b.obs.size(0));
+  data::Dataset d;
+  d.obs_dim = buf.obs_dim();
+  d.act_dim = buf.act_dim();
+  auto obs = b.obs.narrow(0, 0, rows).contiguous(), nobs = b.next_obs.narrow(0, 0, rows).contiguous();
+  auto act = b.act.narrow(0, 0, rows).contiguous(), rew = b.rew.narrow(0, 0, rows).contiguous();
+  auto done = b.done.narrow(0, 0, rows).contiguous();
+  d.observations.assign(obs.data_ptr<float>(), obs.data_ptr<float>() + obs.numel());
+  d.next_observations.assign(nobs.data_ptr<float>(), nobs.data_ptr<float>() + nobs.numel());
+  d.actions.assign(act.data_ptr<float>(), act.data_ptr<float>() + act.numel());
+  d.rewards.assign(rew.data_ptr<float>(), rew.data_ptr<float>() + rew.numel());
+  d.terminals.resize(rows);
+  d.timeouts.resize(rows);
+  for (std::int64_t i = 0; i < rows; ++i) {
+    d.terminals[i] = done.data_ptr<float>()[i] > 0.5f;
+    bool boundary = true;
+    if (i + 1 < rows) {
+      boundary = false;
+      for (int k = 0; k < d.obs_dim; ++k)
+        if (nobs.data_ptr<float>()[i * d.obs_dim + k] != obs.data_ptr<float>()[(i + 1) * d.obs_dim + k]) boundary = true;
+    }
+    d.timeouts[i] = boundary && !d.terminals[i];
+  }
+  d.metadata["task"] = task;
+  return d;
+}
+
+
+data::Dataset load_or_make(const DatasetRequest& r, const std::string& kind) {
+  DatasetRequest part = r;
+  part.kind = kind;
+  std::string path = ensure_dataset(part);
+  return data::read_d4rl(path);
+}
+
+data::Dataset make_dataset(const DatasetRequest& r) {
+  const auto& spec = envs::task_spec(r.task);
+  struct { std::string kind; } n{r.kind};
+  std::uint64_t seed = core::Rng(r.seed).derive("data-" + n.kind).seed();
+  data::Dataset d;
+  if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
+    d = collect_with(spec.name, n.kind, r.size, seed);
+  } else if (n.kind == "medium-expert") {
+    d = load_or_make(r, "medium");
+    d.append(load_or_make(r, "expert"));
+  } else {  // medium-replay: the behavior run's replay buffer up to the medium checkpoint
+    std::string run = r.run_dir.empty() ? "runs/behavior-" + spec.name : r.run_dir;
+    std::string info = envs::asset_path("behavior/" + spec.name + ".json");
+    nlohmann::json j;
+    std::ifstream(info) >> j;
+    std::int64_t medium_step = j.at("medium").at("step").get<std::int64_t>();
+    std::string buf_path = run + "/checkpoint/buffer.pt";
+    if (!fs::exists(buf_path))
+      throw IoError(buf_path, "the replay buffer of the behavior run (medium-replay is rebuilt from it)",
+                    "no such file; re-run: boms --seed 0 --threads 1 behavior train " + spec.name +
+                        " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " + run);
+    auto t = nn::load_tensors(buf_path);
+    ReplayBuffer full(std::max<std::int64_t>(t.at("obs").size(0), 1), spec.obs_dim, spec.act_dim);
+    full.load(buf_path);
+    d = dataset_from_replay(full, medium_step, spec.name);
+  }
+  d.metadata["task"] = spec.name;
+  d.metadata["kind"] = n.kind;
+  d.metadata["generator"] = "boms data make " + spec.name + "-" + n.kind;
+  return d;
+}
+
+std::string ensure_dataset(const DatasetRequest& r) {
+  const auto& spec = envs::task_spec(r.task);
+  std::string dir = r.data_dir.empty() ? data::default_data_dir() : r.data_dir;
+  fs::create_directories(dir);
+  std::string path = dataset_path(dir, spec.name + "-" + r.kind, r.size);
+  if (fs::exists(path) && !r.force) return path;
+  auto d = make_dataset(r);
+  data::write_d4rl(path, d);
+  return path;
+}
+
+}  // namespace boms::rl
