@@ -18,9 +18,9 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on its embedded default.
+# The main job on its embedded default: BOMS on hopper-medium, quick profile (~10 min on 2 cores).
 run: build
-	$(BOMS) select demo
+	$(BOMS) run
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-h5py            # tests write D4RL files with h5py
   python3-torch                         # the PyTorch-Python reference of the benchmarks
+  python3-matplotlib                    # the returns plot of boms run
   libhdf5-dev hdf5-tools
 )
 

@@ -1,0 +1,156 @@
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/error.hpp"
+#include "loop/boms_run.hpp"
+#include "loop/profile.hpp"
+#include "nn/threads.hpp"
+
+using namespace boms;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+std::string root() {
+  auto p = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "loop";
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::vector<json> records(const std::string& dir) {
+  std::vector<json> out;
+  std::ifstream f(dir + "/iterations.jsonl");
+  std::string line;
+  while (std::getline(f, line))
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+loop::RunOptions tiny(const std::string& name) {
+  loop::RunOptions o;
+  o.profile = "tiny";
+  o.name = name;
+  o.runs_dir = root() + "/runs";
+  o.data_dir = root() + "/data";
+  fs::remove_all(o.runs_dir + "/" + name);
+  return o;
+}
+}  // namespace
+
+TEST(Profiles, AllProfilesLoadWithStrictKeys) {
+  for (const char* p : {"tiny", "quick", "small", "paper"}) {
+    auto prof = loop::load_profile(p);
+    EXPECT_GT(prof.iterations, 0) << p;
+  }
+  auto paper = loop::load_profile("paper");
+  EXPECT_EQ(paper.seeds * paper.keep_last, 150);  // the paper's candidate set
+  EXPECT_EQ(paper.dynamics.members, 7);
+  EXPECT_EQ(paper.dynamics.elites, 5);
+  EXPECT_EQ(loop::mopo_for(paper, "hopper", "medium").penalty_coef, 5.0);
+  EXPECT_EQ(loop::mopo_for(paper, "walker2d", "medium-replay").rollout_length, 1);
+  std::string bad = root() + "/bad.toml";
+  std::ofstream(bad) << "[run]\nT = 3\nepisodez = 2\n";
+  try {
+    loop::load_profile(bad);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.episodez"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loop::load_profile("nonexistent-profile"), IoError);
+}
+
+TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {
+  nn::set_threads(1);
+  auto o = tiny("complete");
+  auto rep = loop::run_boms(o);
+  auto recs = records(rep.dir);
+  ASSERT_EQ(static_cast<int>(recs.size()), rep.iterations);
+  std::int64_t budget = 0;
+  double best = -1e300;
+  for (std::size_t k = 0; k < recs.size(); ++k) {
+    const auto& r = recs[k];
+    EXPECT_EQ(r.at("t").get<int>(), static_cast<int>(k) + 1);
+    int c = r.at("candidate").get<int>();
+    EXPECT_GE(c, 0);
+    EXPECT_LT(c, rep.candidates);
+    auto returns = r.at("returns").get<std::vector<double>>();
+    EXPECT_EQ(static_cast<int>(returns.size()), loop::load_profile("tiny").episodes);
+    double m = 0;
+    for (double x : returns) m += x / returns.size();
+    EXPECT_NEAR(r.at("mean_return").get<double>(), m, 1e-9);
+    budget += r.at("transitions").get<std::int64_t>();
+    EXPECT_EQ(r.at("budget_transitions").get<std::int64_t>(), budget);
+    auto row = r.at("row").get<std::vector<double>>();
+    EXPECT_EQ(static_cast<int>(row.size()), rep.candidates);
+    EXPECT_EQ(row[c], 0.0);
+    for (std::size_t j = 0; j < row.size(); ++j)
+      if (static_cast<int>(j) != c) EXPECT_GT(row[j], 0.0);
+    EXPECT_TRUE(r.at("posterior").contains("mean"));
+    EXPECT_TRUE(r.at("posterior").contains("sd"));
+    best = std::max(best, m);
+    EXPECT_NEAR(r.at("recommended_observed_mean").get<double>(), best, 1e-6);  // paper preset: best observed
+  }
+  EXPECT_EQ(rep.budget_transitions, budget);
+  EXPECT_NEAR(rep.chosen_return, best, 1e-6);
+  EXPECT_TRUE(fs::exists(rep.dir + "/report.md"));
+  EXPECT_TRUE(fs::exists(rep.dir + "/summary.json"));
+  EXPECT_TRUE(fs::exists(rep.dir + "/config.json"));
+  EXPECT_GE(rep.validation_pick, 0);
+  EXPECT_GE(rep.ope_pick, 0);
+  // A second run into the same folder without --resume is refused.
+  EXPECT_THROW(loop::run_boms([&] { auto p = o; return p; }()), InputError);
+}
+
+TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
+  nn::set_threads(1);
+  auto o = tiny("resume");
+  o.baselines = false;
+  o.iterations = 4;
+  // Kill a child process running the loop after it has logged two iterations.
+  pid_t pid = fork();
+  if (pid == 0) {
+    loop::RunOptions slow = o;
+    slow.iterations = 1000;  // longer than we wait: the parent kills it
+    try {
+      loop::run_boms(slow);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  std::string log = o.runs_dir + "/" + o.name + "/iterations.jsonl";
+  for (int i = 0; i < 600; ++i) {
+    usleep(100000);
+    if (fs::exists(log) && records(o.runs_dir + "/" + o.name).size() >= 2) break;
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  auto before = records(o.runs_dir + "/" + o.name);
+  ASSERT_GE(before.size(), 2u);
+  std::set<std::string> policies_before;
+  for (auto& e : fs::directory_iterator(o.runs_dir + "/" + o.name + "/policies"))
+    policies_before.insert(e.path().filename().string() + std::to_string(fs::last_write_time(e).time_since_epoch().count()));
+  int done = static_cast<int>(before.size());
+  o.resume = true;
+  o.iterations = done + 2;
+  auto rep = loop::run_boms(o);
+  auto after = records(rep.dir);
+  ASSERT_EQ(static_cast<int>(after.size()), done + 2);
+  for (int k = 0; k < done; ++k) EXPECT_EQ(after[k].dump(), before[k].dump());  // kept as they were
+  EXPECT_EQ(after[done].at("t").get<int>(), done + 1);
+  EXPECT_EQ(after[done].at("budget_transitions").get<std::int64_t>(),
+            before.back().at("budget_transitions").get<std::int64_t>() + after[done].at("transitions").get<std::int64_t>());
+  // Policies of the candidates evaluated before the kill were reused, not retrained (files untouched).
+  int untouched = 0;
+  for (auto& e : fs::directory_iterator(o.runs_dir + "/" + o.name + "/policies"))
+    untouched += policies_before.count(e.path().filename().string() +
+                                       std::to_string(fs::last_write_time(e).time_since_epoch().count()));
+  EXPECT_GE(untouched, static_cast<int>(policies_before.size()));
+}
