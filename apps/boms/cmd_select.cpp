@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "core/config.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "select/presets.hpp"
@@ -21,11 +22,19 @@ struct DemoOptions {
   int dim = 2;
   double noise = 300.0;
   std::string preset = "paper";
+  std::string config;  // TOML with a [select] table
 };
 
 void run_demo(const DemoOptions& o) {
   using namespace boms::select;
   BomsConfig cfg = preset(o.preset);
+  std::string label = o.preset;
+  if (!o.config.empty()) {
+    auto c = core::Config::load_file(o.config);
+    cfg = config_from_toml(c.section("select"), o.preset);
+    c.check_all_used();
+    label = o.config;
+  }
   core::Rng root(globals().seed);
   std::vector<double> boms_sum(o.iterations, 0.0), rand_sum(o.iterations, 0.0);
   core::Progress progress("select demo", o.trials, "trials");
@@ -46,7 +55,7 @@ void run_demo(const DemoOptions& o) {
   progress.finish();
   std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates, o.dim);
   std::printf("episode noise std %.0f, %d episodes per evaluation, %d trials, preset '%s', seed %llu.\n",
-              o.noise, o.episodes, o.trials, o.preset.c_str(), (unsigned long long)globals().seed);
+              o.noise, o.episodes, o.trials, label.c_str(), (unsigned long long)globals().seed);
   std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
   std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
   for (int t = 0; t < o.iterations; ++t)
@@ -75,6 +84,7 @@ void register_select(CLI::App& app) {
   demo->add_option("--preset", o->preset, "BOMS preset: paper or tuned")
       ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
+  demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");
   demo->callback([o] { run_demo(*o); });
 }
 

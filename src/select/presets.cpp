@@ -22,13 +22,10 @@ BomsConfig preset(const std::string& name) {
     return c;
   }
   if (name == "tuned") {
-    c.kernel = KernelType::rbf;
-    c.lengthscale_mode = LengthscaleMode::median;
-    c.lengthscale = 1.0;
-    c.noise_mode = NoiseMode::known;
-    c.noise_floor = 1e-3;
-    c.acquisition.type = AcquisitionType::ucb;
-    c.acquisition.beta_scale = 0.2;  // Srinivas et al.'s experiments scale beta_t down by 5
+    // The paper's model, plus two changes measured in docs/SELECTION.md: recommend
+    // the argmax of the posterior mean among evaluated candidates (robust to a lucky
+    // K-episode mean), and never spend budget re-evaluating a candidate.
+    c = preset("paper");
     c.recommend = RecommendMode::posterior_mean;
     c.allow_repeats = false;
     return c;
