@@ -27,6 +27,13 @@ test: build
 
 bench: build
 	$(BUILD)/bench/bench_select
+	$(BUILD)/bench/bench_envs
+	$(BUILD)/bench/bench_sac
+	/usr/bin/python3 bench/sac_reference.py --threads 1
+	MALLOC_MMAP_THRESHOLD_=268435456 MALLOC_TRIM_THRESHOLD_=536870912 /usr/bin/python3 bench/sac_reference.py --threads 1 --flush-denormal
+	$(BUILD)/bench/bench_dynamics
+	/usr/bin/python3 bench/ensemble_reference.py --threads 1
+	MALLOC_MMAP_THRESHOLD_=268435456 MALLOC_TRIM_THRESHOLD_=536870912 /usr/bin/python3 bench/ensemble_reference.py --threads 1 --flush-denormal
 
 test-sanitize:
 	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DBOMS_SANITIZE=ON -DBOMS_BUILD_BENCH=OFF"

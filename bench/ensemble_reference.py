@@ -52,8 +52,10 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--seconds", type=float, default=3.0)
+    p.add_argument("--flush-denormal", action="store_true", help="what boms does (nn/threads.cpp)")
     a = p.parse_args()
     torch.set_num_threads(a.threads)
+    torch.set_flush_denormal(a.flush_denormal)
     torch.manual_seed(0)
     k, b, od, ad = 7, 256, 17, 6
     m = EnsembleDynamics(od + ad, od + 1, k)

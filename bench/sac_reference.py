@@ -97,8 +97,10 @@ def main():
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--widths", type=int, nargs="+", default=[64, 128, 256])
     p.add_argument("--seconds", type=float, default=3.0)
+    p.add_argument("--flush-denormal", action="store_true", help="what boms does (nn/threads.cpp)")
     args = p.parse_args()
     torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(args.flush_denormal)
     torch.manual_seed(0)
     n, od, ad, b = 10000, 17, 6, 256
     data = (torch.randn(n, od), torch.rand(n, ad) * 2 - 1, torch.randn(n, 1), torch.randn(n, od), torch.zeros(n, 1))
