@@ -25,5 +25,6 @@ void register_behavior(CLI::App& app);
 void register_data(CLI::App& app);
 void register_dynamics(CLI::App& app);
 void register_run(CLI::App& app);
+void register_mopo(CLI::App& app);
 
 }  // namespace boms::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   boms::cli::register_data(app);
   boms::cli::register_dynamics(app);
   boms::cli::register_run(app);
+  boms::cli::register_mopo(app);
   app.parse_complete_callback([] { boms::cli::apply_global_options(); });
   try {
     app.parse(argc, argv);
