@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
 
@@ -33,13 +34,8 @@ FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, con
   require(d.size() > 1, "FQE dataset", "at least two transitions", std::to_string(d.size()));
   auto gen = nn::make_generator(seed);
   const auto n = d.size();
-  auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
-    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
-  };
-  auto obs = f(d.observations, n, d.obs_dim), next = f(d.next_observations, n, d.obs_dim);
-  auto act = f(d.actions, n, d.act_dim), rew = f(d.rewards, n, 1);
-  std::vector<float> term(d.terminals.begin(), d.terminals.end());
-  auto done = f(term, n, 1);
+  Batch all = dataset_batch(d);
+  auto obs = all.obs, next = all.next_obs, act = all.act, rew = all.rew, done = all.done;
   // Transitions at timeouts have a next state from a reset: not used as targets.
   std::vector<std::int64_t> keep;
   for (std::int64_t i = 0; i < n; ++i)

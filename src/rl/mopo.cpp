@@ -42,17 +42,6 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
                    "'" + task + "-" + kind + "'");
 }
 
-namespace {
-Batch to_batch(const data::Dataset& d) {
-  const auto n = d.size();
-  auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
-    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
-  };
-  std::vector<float> done(d.terminals.begin(), d.terminals.end());
-  return {f(d.observations, n, d.obs_dim), f(d.actions, n, d.act_dim), f(d.rewards, n, 1),
-          f(d.next_observations, n, d.obs_dim), f(done, n, 1)};
-}
-}  // namespace
 
 Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
            std::uint64_t seed)
@@ -71,7 +60,7 @@ Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::Probabilis
   require(d.size() > 0, "MOPO dataset", "at least one transition", "none");
   require(cfg.rollout_length > 0, "MOPO rollout_length", "> 0", std::to_string(cfg.rollout_length));
   require(cfg.penalty_coef >= 0, "MOPO penalty_coef", ">= 0", std::to_string(cfg.penalty_coef));
-  real_.add_batch(to_batch(d));
+  real_.add_batch(dataset_batch(d));
   model_->eval();
 }
 

@@ -10,6 +10,16 @@ Batch concat(const Batch& a, const Batch& b) {
           torch::cat({a.next_obs, b.next_obs}), torch::cat({a.done, b.done})};
 }
 
+Batch dataset_batch(const data::Dataset& d) {
+  const auto n = d.size();
+  auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
+    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
+  };
+  std::vector<float> done(d.terminals.begin(), d.terminals.end());
+  return {f(d.observations, n, d.obs_dim), f(d.actions, n, d.act_dim), f(d.rewards, n, 1),
+          f(d.next_observations, n, d.obs_dim), f(done, n, 1)};
+}
+
 ReplayBuffer::ReplayBuffer(std::int64_t cap, int od, int ad) : capacity_(cap), obs_dim_(od), act_dim_(ad) {
   require(cap > 0, "ReplayBuffer", "capacity > 0", std::to_string(cap));
   obs_ = torch::zeros({cap, od});

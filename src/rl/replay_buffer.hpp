@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 
+#include "data/dataset.hpp"
+
 namespace boms::rl {
 
 struct Batch {
@@ -16,6 +18,8 @@ struct Batch {
 
 // Concatenates batches row-wise (MOPO's real/model mixing).
 Batch concat(const Batch& a, const Batch& b);
+// Every transition of a dataset as one batch (done = terminals; timeouts are not terminal).
+Batch dataset_batch(const data::Dataset& d);
 
 class ReplayBuffer {
  public:
