@@ -18,9 +18,10 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on its embedded default: BOMS on hopper-medium, quick profile (~10 min on 2 cores).
+# The main job on its embedded default: BOMS on hopper-medium, quick profile (~5-10 min on 2 cores).
+# --resume: a second `make run` continues (or just re-reports) runs/hopper-medium-quick-s0.
 run: build
-	$(BOMS) run
+	$(BOMS) run --resume
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

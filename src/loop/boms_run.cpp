@@ -98,7 +98,8 @@ ax.legend()
 fig.tight_layout()
 fig.savefig(sys.argv[1] + "/returns.png", dpi=120)
 )PY";
-  std::string cmd = "/usr/bin/python3 " + script + " '" + dir + "' 'BOMS' > /dev/null 2>&1";
+  std::string title = "BOMS: " + fs::path(dir).filename().string();
+  std::string cmd = "/usr/bin/python3 " + script + " '" + dir + "' '" + title + "' > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) spdlog::warn("plot not written (needs /usr/bin/python3 with python3-matplotlib)");
 }
 
