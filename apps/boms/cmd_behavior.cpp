@@ -24,6 +24,8 @@ struct BehaviorOptions {
   std::string task;
   std::string out;
   std::string config;
+  std::string run_dir;  // export: the run to read
+  std::string to;       // export: destination folder
   std::int64_t steps = 0;
   std::int64_t eval_every = 0;
   int eval_episodes = 0;
@@ -64,10 +66,10 @@ void behavior_train(const BehaviorOptions& o) {
 
 void behavior_export(const BehaviorOptions& o) {
   const auto& spec = envs::task_spec(o.task);
-  std::string run = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
+  std::string run = o.run_dir.empty() ? "runs/behavior-" + spec.name : o.run_dir;
   auto curve = rl::read_curve_csv(run + "/curve.csv");
   auto choice = rl::choose_behavior_checkpoints(curve, run + "/curve.csv");
-  std::string to = o.config.empty() ? "assets/behavior" : o.config;
+  std::string to = o.to.empty() ? "assets/behavior" : o.to;
   std::filesystem::create_directories(to);
   auto copy = [&](const rl::EvalPoint& e, const std::string& kind) {
     std::string src = run + "/policies/step_" + std::to_string(e.step) + ".pt";
@@ -108,8 +110,8 @@ void register_behavior(CLI::App& app) {
   t->callback([o] { behavior_train(*o); });
   auto* e = b->add_subcommand("export", "Pick expert (best evaluation) and medium (closest to 1/3 of it) from a run");
   e->add_option("task", o->task, "Task of the run")->required();
-  e->add_option("--run", o->out, "Run directory (default runs/behavior-TASK)");
-  e->add_option("--to", o->config, "Destination (default assets/behavior)");
+  e->add_option("--run", o->run_dir, "Run directory (default runs/behavior-TASK)");
+  e->add_option("--to", o->to, "Destination (default assets/behavior)");
   e->callback([o] { behavior_export(*o); });
 }
 

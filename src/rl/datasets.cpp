@@ -100,9 +100,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
       throw IoError(buf_path, "the replay buffer of the behavior run (medium-replay is rebuilt from it)",
                     "no such file; re-run: boms --seed 0 --threads 1 behavior train " + spec.name +
                         " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " + run);
-    auto t = nn::load_tensors(buf_path);
-    ReplayBuffer full(std::max<std::int64_t>(t.at("obs").size(0), 1), spec.obs_dim, spec.act_dim);
-    full.load(buf_path);
+    ReplayBuffer full = ReplayBuffer::from_file(buf_path, spec.obs_dim, spec.act_dim);
     d = dataset_from_replay(full, medium_step, spec.name);
   }
   d.metadata["task"] = spec.name;

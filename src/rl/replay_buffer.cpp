@@ -94,8 +94,17 @@ void ReplayBuffer::save(const std::string& path) const {
                    path);
 }
 
-void ReplayBuffer::load(const std::string& path) {
+ReplayBuffer ReplayBuffer::from_file(const std::string& path, int od, int ad) {
   auto t = nn::load_tensors(path);
+  if (!t.count("obs")) throw InputError(path, "a replay buffer with tensor 'obs'", "it missing");
+  ReplayBuffer b(std::max<std::int64_t>(t.at("obs").size(0), 1), od, ad);
+  b.load_tensors_(t, path);
+  return b;
+}
+
+void ReplayBuffer::load(const std::string& path) { load_tensors_(nn::load_tensors(path), path); }
+
+void ReplayBuffer::load_tensors_(std::map<std::string, torch::Tensor> t, const std::string& path) {
   for (const char* k : {"obs", "act", "rew", "next_obs", "done", "cursor"})
     if (!t.count(k)) throw InputError(path, std::string("a replay buffer with tensor '") + k + "'", "it missing");
   auto n = t["obs"].size(0);

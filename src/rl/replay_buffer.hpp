@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "data/dataset.hpp"
@@ -36,9 +37,12 @@ class ReplayBuffer {
   int act_dim() const { return act_dim_; }
   void save(const std::string& path) const;
   void load(const std::string& path);  // shapes must match
+  // A buffer sized to the file's rows, read once.
+  static ReplayBuffer from_file(const std::string& path, int obs_dim, int act_dim);
   void clear() { size_ = next_ = 0; }
 
  private:
+  void load_tensors_(std::map<std::string, torch::Tensor> t, const std::string& path);
   std::int64_t capacity_, size_ = 0, next_ = 0;
   int obs_dim_, act_dim_;
   torch::Tensor obs_, act_, rew_, next_obs_, done_;
