@@ -139,15 +139,15 @@ TEST(Candidates, ManifestRoundTripHashAndDimsChecked) {
   auto r = CandidateSet::load((dir / "manifest.json").string());
   ASSERT_EQ(r.size(), 1);
   EXPECT_EQ(r.candidates[0].epoch, 7);
-  EXPECT_NO_THROW(r.load_model(0));
-  EXPECT_THROW(r.load_model(1), InputError);
+  EXPECT_NO_THROW(load_model(r, 0));
+  EXPECT_THROW(load_model(r, 1), InputError);
   // A changed file is refused by its hash.
   {
     std::ofstream f((dir / "a.pt").string(), std::ios::app | std::ios::binary);
     f << "x";
   }
   try {
-    r.load_model(0);
+    load_model(r, 0);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("content hash"), std::string::npos) << e.what();

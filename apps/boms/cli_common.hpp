@@ -20,6 +20,7 @@ void add_global_options(CLI::App& app);
 void apply_global_options();
 
 void register_select(CLI::App& app);
+void register_select_session(CLI::App* select);  // init, next, tell, status, best
 void register_env(CLI::App& app);
 void register_behavior(CLI::App& app);
 void register_data(CLI::App& app);

@@ -44,7 +44,7 @@ void register_mopo(CLI::App& app) {
     auto p = loop::load_profile(o->profile);
     auto cfg = loop::mopo_for(p, set.task, o->kind);
     if (o->epochs > 0) cfg.epochs = o->epochs;
-    rl::Mopo mopo(set.task, q, set.load_model(o->index), cfg, globals().seed);
+    rl::Mopo mopo(set.task, q, dynamics::load_model(set, o->index), cfg, globals().seed);
     auto model = envs::Model::load(envs::task_spec(set.task));
     std::printf("epoch,updates,mean_return,penalty,rollout_survival\n");
     mopo.train([&](int epoch, const rl::MopoStats& st) {

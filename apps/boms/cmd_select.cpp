@@ -86,6 +86,7 @@ void register_select(CLI::App& app) {
       ->capture_default_str();
   demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");
   demo->callback([o] { run_demo(*o); });
+  register_select_session(sel);
 }
 
 }  // namespace boms::cli

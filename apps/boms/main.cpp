@@ -4,6 +4,7 @@
 
 #include "cli_common.hpp"
 #include "core/error.hpp"
+#include "session/session.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"boms: Bayesian-optimization model selection for offline model-based RL"};
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const boms::session::DuplicateTell& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;  // distinct, so scripts retrying a tell can treat it as "already recorded"
   } catch (const boms::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "data/dataset.hpp"
 #include "distance/model_distance.hpp"
 #include "dynamics/candidate_training.hpp"
 #include "envs/task.hpp"
@@ -146,7 +148,7 @@ RunReport run_boms(const RunOptions& o) {
   const int N = set.size();
   rep.candidates = N;
   std::vector<dynamics::ProbabilisticEnsemble> models;
-  for (int i = 0; i < N; ++i) models.push_back(set.load_model(i));
+  for (int i = 0; i < N; ++i) models.push_back(dynamics::load_model(set, i));
   distance::StackedModels stacked(models);
   rep.seconds_dynamics = since(t0);
   spdlog::info("{} candidates ({} seeds x last {})", N, p.seeds, p.keep_last);
@@ -266,6 +268,78 @@ RunReport run_boms(const RunOptions& o) {
     rep.seconds_baselines = since(tb);
   }
 
+  // Oracle: every candidate's true return and the full distance matrices
+  // (for regret, the spread of the candidate set and the PSD check).
+  json oracle = json::object();
+  if (o.oracle) {
+    const std::string opath = dir + "/oracle.json";
+    if (fs::exists(opath)) std::ifstream(opath) >> oracle;
+    auto save = [&] {
+      std::ofstream(opath + ".tmp") << oracle.dump(1) << "\n";
+      fs::rename(opath + ".tmp", opath);
+    };
+    core::Progress po("oracle: every candidate online", N, "candidates");
+    for (int i = 0; i < N; ++i) {
+      const std::string key = set.candidates[i].hash;
+      if (!oracle["returns"].contains(key)) {
+        auto res = evaluator.evaluate(cache.get_or_train(i), 3000000 + static_cast<std::uint64_t>(i));
+        oracle["returns"][key] = {{"candidate", i}, {"returns", res.returns}, {"mean", mean_of(res.returns)}};
+        save();
+      }
+      po.set(i + 1);
+    }
+    po.finish();
+    for (const char* kind : {"paper", "rms"}) {
+      if (oracle.contains(std::string("matrix_") + kind)) continue;
+      distance::DistanceConfig kc = dcfg;
+      kc.kind = std::string(kind) == "paper" ? distance::DistanceKind::paper : distance::DistanceKind::rms;
+      std::vector<std::vector<double>> m;
+      for (int i = 0; i < N; ++i) {
+        std::uint64_t dseed = core::Rng(o.seed).derive("oracle-distance", i).seed();
+        Eigen::VectorXd r = distance::distance_row(stacked, i, states, distance::actor_actions(cache.get_or_train(i), dseed),
+                                                   kc, dseed);
+        m.emplace_back(r.data(), r.data() + r.size());
+      }
+      oracle[std::string("matrix_") + kind] = m;
+      save();
+    }
+    std::vector<double> means(N);
+    for (int i = 0; i < N; ++i) means[i] = oracle["returns"][set.candidates[i].hash]["mean"].get<double>();
+    std::vector<double> sorted = means;
+    std::sort(sorted.begin(), sorted.end());
+    const double behavior = data::summarize(raw).mean_return;
+    oracle["spread"] = {{"best", sorted.back()}, {"median", sorted[N / 2]}, {"worst", sorted.front()},
+                        {"dataset_mean_episode_return", behavior}};
+    // PSD check: the RBF kernel of the symmetrized matrix at the median lengthscale (and 0.5x, 2x).
+    for (const char* kind : {"paper", "rms"}) {
+      auto v = oracle[std::string("matrix_") + kind].get<std::vector<std::vector<double>>>();
+      Eigen::MatrixXd D(N, N);
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j) D(i, j) = v[i][j];
+      Eigen::MatrixXd S = 0.5 * (D + D.transpose());
+      std::vector<double> off;
+      for (int i = 0; i < N; ++i)
+        for (int j = i + 1; j < N; ++j) off.push_back(S(i, j));
+      std::sort(off.begin(), off.end());
+      const double med = off.empty() ? 1.0 : off[off.size() / 2];
+      json e = json::object();
+      for (double f : {0.5, 1.0, 2.0})
+        e[std::to_string(f).substr(0, 3) + "x_median"] = distance::min_kernel_eigenvalue(D, f * med);
+      e["median_distance"] = med;
+      e["asymmetry_max"] = (D - D.transpose()).cwiseAbs().maxCoeff();
+      oracle[std::string("min_kernel_eigenvalue_") + kind] = e;
+    }
+    save();
+    std::ofstream csv(dir + "/oracle.csv");
+    csv << "candidate,seed,epoch,holdout_mse,fqe,mean_return\n";
+    for (int i = 0; i < N; ++i) {
+      const auto& cd = set.candidates[i];
+      csv << i << "," << cd.seed << "," << cd.epoch << "," << cd.holdout_mse << ","
+          << (fqe_json.contains(cd.hash) ? std::to_string(fqe_json[cd.hash].get<double>()) : std::string("")) << ","
+          << means[i] << "\n";
+    }
+  }
+
   // Report.
   auto norm = [&](double r) { return envs::normalized_score(spec.id, r); };
   json summary = {{"task", spec.name}, {"kind", o.kind}, {"profile", p.name}, {"candidates", N}, {"T", T},
@@ -280,6 +354,10 @@ RunReport run_boms(const RunOptions& o) {
                                             {"normalized", norm(rep.validation_return)}}},
                             {"ope", {{"candidate", rep.ope_pick}, {"return", rep.ope_return},
                                      {"normalized", norm(rep.ope_return)}}}};
+  if (o.oracle)
+    summary["oracle"] = {{"spread", oracle["spread"]},
+                         {"min_kernel_eigenvalue_paper", oracle["min_kernel_eigenvalue_paper"]},
+                         {"min_kernel_eigenvalue_rms", oracle["min_kernel_eigenvalue_rms"]}};
   std::ofstream(dir + "/summary.json") << summary.dump(2) << "\n";
   std::ofstream md(dir + "/report.md");
   md << "# BOMS run " << name << "\n\n";
@@ -298,6 +376,25 @@ RunReport run_boms(const RunOptions& o) {
   if (o.baselines) {
     row("Validation (lowest holdout MSE)", rep.validation_pick, rep.validation_return);
     row("OPE (highest FQE)", rep.ope_pick, rep.ope_return);
+  }
+  if (o.oracle) {
+    const auto& sp = oracle["spread"];
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "\nOracle (every candidate's policy, %d episodes each; oracle.csv): best %.1f, median %.1f, worst "
+                  "%.1f; the dataset's mean episode return %.1f. Regret of the picks above: BOMS %.1f",
+                  K, sp["best"].get<double>(), sp["median"].get<double>(), sp["worst"].get<double>(),
+                  sp["dataset_mean_episode_return"].get<double>(), sp["best"].get<double>() - rep.chosen_return);
+    md << buf;
+    if (o.baselines) {
+      std::snprintf(buf, sizeof buf, ", Validation %.1f, OPE %.1f", sp["best"].get<double>() - rep.validation_return,
+                    sp["best"].get<double>() - rep.ope_return);
+      md << buf;
+    }
+    md << " (returns are noisy K-episode means).\n\nMinimum eigenvalue of the RBF kernel matrix of the full "
+          "distance matrix (symmetrized), at the median distance as lengthscale: paper distance "
+       << oracle["min_kernel_eigenvalue_paper"]["1.0x_median"].get<double>() << ", RMS distance "
+       << oracle["min_kernel_eigenvalue_rms"]["1.0x_median"].get<double>() << " (negative: not PSD).\n";
   }
   md << "\nOnline budget: " << rep.budget_transitions << " transitions (" << rep.budget_percent
      << "% of the offline dataset). Baseline picks are evaluated for this report and not charged.\n\n";

@@ -25,6 +25,8 @@ struct RunOptions {
   std::string data_dir;
   bool resume = false;
   bool baselines = true;       // Validation and OPE picks for the report
+  bool oracle = false;         // also evaluate every candidate online and compute the full
+                               // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
 };
 
 struct RunReport {

@@ -44,7 +44,7 @@ nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   std::string p = path(i);
   if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
   auto t0 = std::chrono::steady_clock::now();
-  auto model = set_.load_model(i);
+  auto model = dynamics::load_model(set_, i);
   rl::Mopo mopo(set_.task, data_, model, cfg_, seed_ ^ std::hash<std::string>{}(set_.candidates[i].hash));
   mopo.train();
   mopo.sac().save_actor(p, {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash}, {"mopo_config", cfg_hash_}});

@@ -84,6 +84,12 @@ int Selector::ask() {
   return *pending_;
 }
 
+void Selector::restore_pending(int c) {
+  require(c >= 0 && c < n_, "restore_pending: candidate", "an index in [0, " + std::to_string(n_) + ")",
+          std::to_string(c));
+  pending_ = c;
+}
+
 void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
   require(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
   require(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c), "a finite number",

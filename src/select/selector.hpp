@@ -78,6 +78,8 @@ class Selector {
   const std::vector<CandidateRecord>& records() const { return records_; }
   const std::vector<int>& history() const { return history_; }  // told candidates in order
   std::optional<int> pending() const { return pending_; }
+  // Journal replay: makes c the pending answer of ask() (as recorded earlier).
+  void restore_pending(int candidate);
 
  protected:
   virtual int choose() = 0;

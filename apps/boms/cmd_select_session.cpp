@@ -1,0 +1,348 @@
+// `boms select init|next|tell|status|best`: BOMS as a crash-safe ask/tell
+// service for evaluations done outside boms (session/session.hpp).
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "distance/model_distance.hpp"
+#include "dynamics/candidates.hpp"
+#include "loop/policy_cache.hpp"
+#include "loop/profile.hpp"
+#include "nn/threads.hpp"
+#include "select/presets.hpp"
+#include "session/session.hpp"
+
+namespace boms::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using session::Journal;
+using session::Session;
+
+std::string read_text(const std::string& path, const std::string& what) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path, what, "no such file or unreadable");
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+std::vector<double> parse_list(const std::string& s, const std::string& where) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < tok.size() && tok[used] == ' ') ++used;
+    if (tok.empty() || used != tok.size())
+      throw InputError(where + " entry " + std::to_string(v.size()), "a number", "'" + tok + "'");
+    if (!std::isfinite(x)) throw InputError(where + " entry " + std::to_string(v.size()), "a finite number", tok);
+    v.push_back(x);
+  }
+  if (v.empty()) throw InputError(where, "comma-separated numbers, e.g. 1012.5,998.1", "'" + s + "'");
+  return v;
+}
+
+// Everything a model-driven session needs to make distance rows and policies.
+struct ModelContext {
+  dynamics::CandidateSet set;
+  data::Dataset q;
+  loop::Profile profile;
+  std::string kind;
+  std::unique_ptr<loop::PolicyCache> cache;
+  std::uint64_t seed = 0;
+};
+
+std::unique_ptr<ModelContext> model_context(const Session& s) {
+  const json& p = s.init().at("provenance");
+  if (!p.is_object() || !p.contains("manifest") || p.value("distances", "") != "model") return nullptr;
+  nn::set_threads(globals().threads);
+  auto m = std::make_unique<ModelContext>();
+  m->set = dynamics::CandidateSet::load(p.at("manifest").get<std::string>());
+  if (m->set.size() != s.n())
+    throw InputError(p.at("manifest").get<std::string>(), std::to_string(s.n()) + " candidates (as at init)",
+                     std::to_string(m->set.size()) + ": the manifest changed");
+  const std::string dataset = p.at("dataset").get<std::string>();
+  data::Dataset raw = data::read_d4rl(dataset);
+  m->q = data::qlearning_view(raw);
+  m->profile = loop::load_profile(p.at("profile").get<std::string>());
+  m->kind = p.at("kind").get<std::string>();
+  m->seed = s.init().at("seed").get<std::uint64_t>();
+  m->cache = std::make_unique<loop::PolicyCache>((fs::path(s.dir()) / "policies").string(), m->set, m->q,
+                                                 loop::mopo_for(m->profile, m->set.task, m->kind), m->seed);
+  return m;
+}
+
+Eigen::VectorXd model_row(ModelContext& m, int c, std::int64_t seq) {
+  std::vector<dynamics::ProbabilisticEnsemble> models;
+  for (int i = 0; i < m.set.size(); ++i) models.push_back(dynamics::load_model(m.set, i));
+  distance::StackedModels stacked(models);
+  auto gen = nn::make_generator(core::Rng(m.seed).derive("distance-states").seed());
+  auto idx = torch::randint(m.q.size(), {m.profile.distance_states}, gen, torch::kLong);
+  auto all = torch::from_blob(m.q.observations.data(), {m.q.size(), m.q.obs_dim}, torch::kFloat);
+  auto states = all.index_select(0, idx).clone();
+  distance::DistanceConfig cfg;
+  cfg.alpha = m.profile.distance_alpha;
+  const std::uint64_t dseed = core::Rng(m.seed).derive("distance", static_cast<std::uint64_t>(seq)).seed();
+  return distance::distance_row(stacked, c, states, distance::actor_actions(m.cache->get_or_train(c), dseed), cfg, dseed);
+}
+
+void print_json(const json& j) { std::printf("%s\n", j.dump(2).c_str()); }
+
+struct InitOptions {
+  std::string dir, manifest, distances, preset = "paper", config, profile = "quick", kind = "medium";
+  int n = 0;
+  std::int64_t dataset_transitions = 0;
+  std::optional<std::uint64_t> seed;
+  bool json = false;
+};
+
+void run_init(const InitOptions& o) {
+  session::SessionSpec spec;
+  spec.preset = o.preset;
+  spec.seed = o.seed ? *o.seed : globals().seed;
+  if (!o.config.empty()) spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
+  if (!o.manifest.empty()) {
+    auto set = dynamics::CandidateSet::load(o.manifest);
+    if (o.n && o.n != set.size())
+      throw InputError("--n", std::to_string(set.size()) + " (the manifest's candidates) or nothing", std::to_string(o.n));
+    spec.n = set.size();
+    spec.provenance["manifest"] = fs::absolute(o.manifest).string();
+    spec.provenance["manifest_hash"] = dynamics::file_hash(o.manifest);
+    spec.provenance["task"] = set.task;
+    spec.provenance["dataset"] = set.dataset;
+    spec.provenance["profile"] = o.profile;
+    spec.provenance["kind"] = o.kind;
+  } else {
+    if (o.n <= 0) throw InputError("select init", "--candidates MANIFEST or --n N", "neither");
+    spec.n = o.n;
+  }
+  if (o.dataset_transitions > 0) spec.provenance["dataset_transitions"] = o.dataset_transitions;
+  if (!o.distances.empty()) {
+    spec.distances_text = read_text(o.distances, "a distance file");
+    spec.distances = session::parse_distances(spec.distances_text, o.distances, spec.n);
+    spec.provenance["distances"] = "file";
+    spec.provenance["distances_source"] = fs::absolute(o.distances).string();
+  } else if (!o.manifest.empty()) {
+    spec.provenance["distances"] = "model";  // rows from the models and each candidate's MOPO policy
+    if (!fs::exists(spec.provenance["dataset"].get<std::string>()))
+      throw InputError(o.manifest + ": dataset", "the dataset the candidates were trained on (for distance rows)",
+                       "'" + spec.provenance["dataset"].get<std::string>() + "' does not exist");
+    (void)loop::load_profile(o.profile);
+  } else {
+    spec.provenance["distances"] = "tell";  // every first tell brings its row
+  }
+  Session::create(o.dir, spec);
+  if (o.json) {
+    print_json({{"session", o.dir}, {"candidates", spec.n}, {"distances", spec.provenance["distances"]},
+                {"preset", spec.preset}, {"seed", spec.seed}});
+  } else {
+    std::printf("session %s: %d candidates, preset %s, seed %llu, distances from %s\n", o.dir.c_str(), spec.n,
+                spec.preset.c_str(), (unsigned long long)spec.seed, spec.provenance["distances"].get<std::string>().c_str());
+    std::printf("next: boms select next %s\n", o.dir.c_str());
+  }
+}
+
+json candidate_info(const Session& s, int c) {
+  json j = {{"candidate", c}};
+  const json& p = s.init().at("provenance");
+  if (p.is_object() && p.contains("manifest")) {
+    try {
+      auto set = dynamics::CandidateSet::load(p.at("manifest").get<std::string>());
+      if (c < set.size())
+        j.update({{"seed", set.candidates[c].seed}, {"epoch", set.candidates[c].epoch}, {"file", set.path(c)},
+                  {"holdout_mse", set.candidates[c].holdout_mse}});
+    } catch (const Error&) {
+    }
+  }
+  return j;
+}
+
+void run_next(const std::string& dir, bool want_policy, bool as_json) {
+  auto s = Session::open(dir, Journal::Mode::write);
+  const int c = s.next();
+  json j = candidate_info(s, c);
+  j["tells_so_far"] = s.selector().n_tells();
+  if (want_policy) {
+    auto m = model_context(s);
+    if (!m) throw InputError("next --policy", "a session made from a manifest without --distances", "another kind");
+    m->cache->get_or_train(c);
+    j["policy"] = m->cache->path(c);
+  }
+  if (as_json) return print_json(j);
+  std::printf("%d\n", c);
+  if (j.contains("seed"))
+    std::printf("# candidate %d: seed %d, epoch %d, %s\n", c, j["seed"].get<int>(), j["epoch"].get<int>(),
+                j["file"].get<std::string>().c_str());
+  if (j.contains("policy")) std::printf("# policy: %s\n", j["policy"].get<std::string>().c_str());
+}
+
+struct TellOptions {
+  std::string dir, returns, row, id;
+  int candidate = -1;
+  std::optional<double> mean, sem;
+  int episodes = 1;
+  std::int64_t transitions = 0;
+  bool json = false;
+};
+
+void run_tell(const TellOptions& o) {
+  session::TellInput in;
+  in.candidate = o.candidate;
+  if (!o.returns.empty() && (o.mean || o.sem)) throw InputError("tell", "--returns or --mean/--sem", "both");
+  if (!o.returns.empty()) {
+    in.evaluation = select::Evaluation::from_returns(parse_list(o.returns, "--returns"));
+  } else if (o.mean && o.sem) {
+    in.evaluation = select::Evaluation::from_mean_sem(*o.mean, *o.sem);
+    in.evaluation.episodes = o.episodes;
+  } else {
+    throw InputError("tell", "--returns r1,r2,... or both --mean M and --sem S", "neither");
+  }
+  if (!o.id.empty()) in.id = o.id;
+  in.transitions = o.transitions;
+  auto s = Session::open(o.dir, Journal::Mode::write);
+  require(o.candidate >= 0 && o.candidate < s.n(), "--candidate", "an index in [0, " + std::to_string(s.n()) + ")",
+          std::to_string(o.candidate));
+  if (!o.row.empty()) {
+    auto d = session::parse_distances(read_text(o.row, "a distance row file"), o.row, s.n());
+    if (d.rows.count(o.candidate)) in.row = d.rows.at(o.candidate);
+    else throw InputError(o.row, "a line '" + std::to_string(o.candidate) + ": d0 d1 ...' for the told candidate",
+                          "no row for candidate " + std::to_string(o.candidate));
+  } else if (s.needs_row(o.candidate)) {
+    auto m = model_context(s);
+    if (!m)
+      throw InputError("tell: candidate " + std::to_string(o.candidate),
+                       "--row FILE (its distances d(M_i, .) to every candidate; first evaluation)", "none");
+    in.row = model_row(*m, o.candidate, static_cast<std::int64_t>(s.selector().n_tells()));
+  }
+  auto told = s.tell(in);
+  json j = {{"recorded", true}, {"record", told.seq + 1}, {"id", told.id}, {"candidate", told.candidate},
+            {"mean", in.evaluation.mean}, {"tells", s.selector().n_tells()}};
+  if (o.json) return print_json(j);
+  std::printf("recorded evaluation %s of candidate %d (mean %.4g; %d tells in the session)\n", told.id.c_str(),
+              told.candidate, in.evaluation.mean, s.selector().n_tells());
+}
+
+void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
+  auto s = Session::open(dir, Journal::Mode::read);
+  json j = s.summary();
+  if (best_only) {
+    json b = j["best"].is_null() ? json{{"candidate", nullptr}} : j["best"];
+    if (!j["best"].is_null()) b.update(candidate_info(s, j["best"]["candidate"].get<int>()));
+    b["tells"] = j["tells"];
+    b["episodes"] = j["episodes"];
+    b["transitions"] = j["transitions"];
+    if (as_json) return print_json(b);
+    if (j["best"].is_null()) {
+      std::printf("no evaluations yet\n");
+      return;
+    }
+    std::printf("%d\n# observed mean %.4g, posterior mean %.4g (rule %s) after %d tells, %lld episodes\n",
+                b["candidate"].get<int>(), b["observed_mean"].get<double>(), b["posterior_mean"].get<double>(),
+                b["rule"].get<std::string>().c_str(), j["tells"].get<int>(), j["episodes"].get<long long>());
+    return;
+  }
+  if (as_json) return print_json(j);
+  std::printf("session %s: %d candidates, %d tells, %lld episodes, %lld transitions", dir.c_str(), s.n(),
+              j["tells"].get<int>(), j["episodes"].get<long long>(), j["transitions"].get<long long>());
+  if (j.contains("budget_percent_of_dataset"))
+    std::printf(" (%.3f%% of the dataset)", j["budget_percent_of_dataset"].get<double>());
+  std::printf("\n");
+  if (!j["pending"].is_null()) std::printf("asked, awaiting its evaluation: candidate %d\n", j["pending"].get<int>());
+  if (j.contains("ignored_tail")) std::printf("warning: the journal's last record is ignored: %s\n",
+                                              j["ignored_tail"].get<std::string>().c_str());
+  if (j["best"].is_null()) {
+    std::printf("no evaluations yet\n");
+    return;
+  }
+  std::printf("recommended: candidate %d (observed mean %.4g)\n\n", j["best"]["candidate"].get<int>(),
+              j["best"]["observed_mean"].get<double>());
+  std::vector<json> rows(j["posterior"].begin(), j["posterior"].end());
+  std::stable_sort(rows.begin(), rows.end(), [](const json& a, const json& b) {
+    return a["posterior_mean"].get<double>() > b["posterior_mean"].get<double>();
+  });
+  std::printf("%9s  %14s  %12s  %5s  %14s\n", "candidate", "posterior mean", "posterior sd", "tells", "observed mean");
+  int unevaluated = 0;
+  for (const auto& r : rows) {
+    if (r["tells"].get<int>() == 0 && unevaluated++ >= top) continue;
+    char obs[32] = "-";
+    if (r.contains("observed_mean")) std::snprintf(obs, sizeof obs, "%.4g", r["observed_mean"].get<double>());
+    std::printf("%9d  %14.4g  %12.4g  %5d  %14s\n", r["candidate"].get<int>(), r["posterior_mean"].get<double>(),
+                r["posterior_sd"].get<double>(), r["tells"].get<int>(), obs);
+  }
+}
+
+}  // namespace
+
+void register_select_session(CLI::App* sel) {
+  auto io = std::make_shared<InitOptions>();
+  auto* init = sel->add_subcommand("init", "Start a crash-safe ask/tell session in folder SESSION");
+  init->add_option("session", io->dir, "Session folder (created)")->required();
+  init->add_option("--candidates", io->manifest, "Candidate manifest (N and, without --distances, model distances)");
+  init->add_option("--n", io->n, "Number of candidates (without a manifest)")->check(CLI::Range(1, 100000));
+  init->add_option("--distances", io->distances, "Distance file: an N x N matrix or rows 'i: d0 d1 ...'");
+  init->add_option("--preset", io->preset, "BOMS preset")->check(CLI::IsMember(select::preset_names()))
+      ->capture_default_str();
+  init->add_option("--config", io->config, "TOML file with a [select] table (over --preset)");
+  init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)");
+  init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")->capture_default_str();
+  init->add_option("--kind", io->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
+  init->add_option("--dataset-transitions", io->dataset_transitions, "Offline dataset size, to report the budget in %")
+      ->check(CLI::PositiveNumber);
+  init->add_flag("--json", io->json, "Machine-readable output");
+  init->callback([io] { run_init(*io); });
+
+  auto nd = std::make_shared<std::string>();
+  auto np = std::make_shared<bool>(false);
+  auto nj = std::make_shared<bool>(false);
+  auto* next = sel->add_subcommand("next", "The candidate to evaluate next (the same until a tell)");
+  next->add_option("session", *nd, "Session folder")->required();
+  next->add_flag("--policy", *np, "Model sessions: train (or load) its MOPO policy and print the file to deploy");
+  next->add_flag("--json", *nj, "Machine-readable output");
+  next->callback([nd, np, nj] { run_next(*nd, *np, *nj); });
+
+  auto to = std::make_shared<TellOptions>();
+  auto* tell = sel->add_subcommand("tell", "Record an evaluation (fsynced before it says so)");
+  tell->add_option("session", to->dir, "Session folder")->required();
+  tell->add_option("--candidate", to->candidate, "Candidate index")->required();
+  tell->add_option("--returns", to->returns, "Episode returns, comma-separated");
+  tell->add_option("--mean", to->mean, "Mean return (with --sem)");
+  tell->add_option("--sem", to->sem, "Standard error of the mean (with --mean)");
+  tell->add_option("--episodes", to->episodes, "Episodes behind --mean")->check(CLI::Range(1, 1 << 30));
+  tell->add_option("--transitions", to->transitions, "Environment steps this evaluation used (budget)")
+      ->check(CLI::NonNegativeNumber);
+  tell->add_option("--id", to->id, "Evaluation id (default: from candidate and values); a repeated id is refused");
+  tell->add_option("--row", to->row, "Distance row file 'i: d0 d1 ...' for this candidate's first tell");
+  tell->add_flag("--json", to->json, "Machine-readable output");
+  tell->callback([to] { run_tell(*to); });
+
+  for (bool best : {false, true}) {
+    auto d = std::make_shared<std::string>();
+    auto j = std::make_shared<bool>(false);
+    auto top = std::make_shared<int>(10);
+    auto* c = sel->add_subcommand(best ? "best" : "status",
+                                  best ? "The recommended candidate so far"
+                                       : "Posterior table, recommendation and budget spent");
+    c->add_option("session", *d, "Session folder")->required();
+    c->add_flag("--json", *j, "Machine-readable output (every candidate)");
+    if (!best) c->add_option("--top", *top, "Unevaluated candidates to list, by posterior mean")->capture_default_str();
+    c->callback([d, j, top, best] { run_status(*d, best, *j, *top); });
+  }
+}
+
+}  // namespace boms::cli

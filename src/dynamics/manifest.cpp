@@ -1,0 +1,147 @@
+#include "dynamics/manifest.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "core/error.hpp"
+
+namespace boms::dynamics {
+
+namespace fs = std::filesystem;
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "a readable candidate file", "cannot open");
+  std::uint64_t h = 1469598103934665603ULL;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::string CandidateSet::path(int i) const { return (fs::path(dir) / candidates.at(i).file).string(); }
+
+void CandidateSet::save(const std::string& p) {
+  nlohmann::json j;
+  j["format"] = "boms-candidates-1";
+  j["task"] = task;
+  j["dataset"] = dataset;
+  j["obs_dim"] = obs_dim;
+  j["act_dim"] = act_dim;
+  j["model"] = {{"members", model.members}, {"elites", model.elites}, {"hidden", model.hidden}};
+  for (const auto& c : candidates)
+    j["candidates"].push_back(
+        {{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file}, {"hash", c.hash}});
+  std::string tmp = p + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw IoError(p, "a writable manifest path", "cannot open");
+    f << j.dump(2) << "\n";
+  }
+  fs::rename(tmp, p);
+  dir = fs::path(p).parent_path().string();
+}
+
+CandidateSet CandidateSet::load(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw IoError(p, "a candidate manifest (JSON)", "no such file or unreadable");
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  CandidateSet s = parse(text, p);
+  s.dir = fs::path(p).parent_path().string();
+  return s;
+}
+
+CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) {
+  using nlohmann::json;
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(p, "valid JSON", std::string("a parse error: ") + e.what());
+  }
+  auto kind = [](const json& v) { return std::string(v.type_name()); };
+  auto field = [&](const json& o, const std::string& key, const std::string& where) -> const json& {
+    if (!o.is_object()) throw InputError(p + ": " + where, "a JSON object", kind(o));
+    if (!o.contains(key)) throw InputError(p + ": " + where, "a field '" + key + "'", "none");
+    return o.at(key);
+  };
+  auto integer = [&](const json& o, const std::string& key, const std::string& where, long lo, long hi) {
+    const json& v = field(o, key, where);
+    if (!v.is_number_integer())
+      throw InputError(p + ": " + where + "." + key, "an integer", kind(v) + " " + v.dump());
+    long x = v.is_number_unsigned() ? (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi) ? hi + 1 : v.get<long>())
+                                    : v.get<long>();
+    if (x < lo || x > hi)
+      throw InputError(p + ": " + where + "." + key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+                       v.dump());
+    return static_cast<int>(x);
+  };
+  auto string = [&](const json& o, const std::string& key, const std::string& where) {
+    const json& v = field(o, key, where);
+    if (!v.is_string()) throw InputError(p + ": " + where + "." + key, "a string", kind(v));
+    return v.get<std::string>();
+  };
+  CandidateSet s;
+  if (!j.is_object()) throw InputError(p, "a JSON object (a boms candidate manifest)", kind(j));
+  if (j.contains("format")) {
+    const json& f = j.at("format");
+    if (!f.is_string() || f.get<std::string>() != "boms-candidates-1")
+      throw InputError(p + ": format", "\"boms-candidates-1\"", f.dump());
+  }
+  s.task = string(j, "task", "manifest");
+  if (j.contains("dataset")) s.dataset = string(j, "dataset", "manifest");
+  s.obs_dim = integer(j, "obs_dim", "manifest", 1, 100000);
+  s.act_dim = integer(j, "act_dim", "manifest", 1, 100000);
+  const json& m = field(j, "model", "manifest");
+  s.model.members = integer(m, "members", "model", 1, 1000);
+  s.model.elites = integer(m, "elites", "model", 1, 1000);
+  if (s.model.elites > s.model.members)
+    throw InputError(p + ": model.elites", "at most members (" + std::to_string(s.model.members) + ")",
+                     std::to_string(s.model.elites));
+  const json& hidden = field(m, "hidden", "model");
+  if (!hidden.is_array() || hidden.empty() || hidden.size() > 64)
+    throw InputError(p + ": model.hidden", "an array of 1 to 64 layer widths", kind(hidden) + " " + hidden.dump());
+  s.model.hidden.clear();
+  for (std::size_t l = 0; l < hidden.size(); ++l) {
+    if (!hidden[l].is_number_integer() || hidden[l].get<long>() < 1 || hidden[l].get<long>() > 100000)
+      throw InputError(p + ": model.hidden[" + std::to_string(l) + "]", "an integer width in [1, 100000]",
+                       hidden[l].dump());
+    s.model.hidden.push_back(hidden[l].get<int>());
+  }
+  s.model.weight_decay.assign(s.model.hidden.size() + 1, 0.0);
+  const json& list = field(j, "candidates", "manifest");
+  if (!list.is_array() || list.empty())
+    throw InputError(p + ": candidates", "a non-empty array", kind(list) + (list.is_array() ? " (empty)" : ""));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string w = "candidates[" + std::to_string(i) + "]";
+    Candidate c;
+    c.seed = integer(list[i], "seed", w, 0, 1 << 30);
+    c.epoch = integer(list[i], "epoch", w, 0, 1 << 30);
+    const json& mse = field(list[i], "holdout_mse", w);
+    if (!mse.is_number() || !std::isfinite(mse.get<double>()) || mse.get<double>() < 0)
+      throw InputError(p + ": " + w + ".holdout_mse", "a finite number >= 0", mse.dump());
+    c.holdout_mse = mse.get<double>();
+    c.file = string(list[i], "file", w);
+    if (c.file.empty() || fs::path(c.file).is_absolute())
+      throw InputError(p + ": " + w + ".file", "a non-empty path relative to the manifest's folder", "'" + c.file + "'");
+    c.hash = string(list[i], "hash", w);
+    if (c.hash.size() != 16 || c.hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+      throw InputError(p + ": " + w + ".hash", "16 lowercase hex digits (FNV-1a 64)", "'" + c.hash + "'");
+    s.candidates.push_back(c);
+  }
+  return s;
+}
+
+}  // namespace boms::dynamics

@@ -1,0 +1,289 @@
+#include "session/journal.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdlib>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include <spdlog/spdlog.h>
+
+namespace boms::session {
+
+namespace {
+
+constexpr std::string_view kCrcKey = ",\"crc32\":\"";
+constexpr std::size_t kCrcSuffix = kCrcKey.size() + 8 + 2;  // ,"crc32":"XXXXXXXX"}
+
+std::array<std::uint32_t, 256> make_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+
+FaultHook& hook() {
+  static FaultHook h;
+  return h;
+}
+
+double& lock_timeout() {
+  static double t = [] {
+    const char* e = std::getenv("BOMS_LOCK_TIMEOUT");
+    char* end = nullptr;
+    double v = e ? std::strtod(e, &end) : 600.0;
+    return (e && (end == e || !(v >= 0))) ? 600.0 : v;
+  }();
+  return t;
+}
+
+std::string errno_text() { return std::strerror(errno); }
+
+std::string hex8(std::uint32_t v) {
+  char b[9];
+  std::snprintf(b, sizeof b, "%08x", v);
+  return b;
+}
+
+// Checks one line (without its newline); returns the body or a reason.
+bool decode_line(std::string_view line, nlohmann::json& body, std::string& reason) {
+  if (line.size() < kCrcSuffix + 2 || line.front() != '{') {
+    reason = "not a journal record (too short or not a JSON object)";
+    return false;
+  }
+  std::string_view tail = line.substr(line.size() - kCrcSuffix);
+  if (tail.substr(0, kCrcKey.size()) != kCrcKey || tail.substr(kCrcSuffix - 2) != "\"}") {
+    reason = "no \"crc32\" field at the end of the record";
+    return false;
+  }
+  std::string text(line.substr(0, line.size() - kCrcSuffix));
+  text += '}';
+  std::string want(tail.substr(kCrcKey.size(), 8));
+  std::string got = hex8(crc32(text));
+  if (want != got) {
+    reason = "checksum mismatch (record says " + want + ", its text gives " + got + ")";
+    return false;
+  }
+  try {
+    body = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    reason = std::string("checksum matches but the JSON does not parse: ") + e.what();
+    return false;
+  }
+  if (!body.is_object() || !body.contains("seq") || !body["seq"].is_number_integer()) {
+    reason = "a record without an integer \"seq\"";
+    return false;
+  }
+  return true;
+}
+
+void fsync_dir(const std::string& file) {
+  auto dir = std::filesystem::path(file).parent_path();
+  int d = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (d >= 0) {
+    ::fsync(d);
+    ::close(d);
+  }
+}
+
+void write_all(int fd, const std::string& s, const std::string& path) {
+  std::size_t done = 0;
+  while (done < s.size()) {
+    ssize_t w = ::write(fd, s.data() + done, s.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw IoError(path, "a writable journal", "write failed: " + errno_text());
+    }
+    done += static_cast<std::size_t>(w);
+  }
+}
+
+}  // namespace
+
+std::uint32_t crc32(std::string_view bytes) {
+  static const auto table = make_table();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+std::string encode_record(const nlohmann::json& body) {
+  if (!body.is_object() || !body.contains("seq")) throw InputError("journal record", "an object with seq", body.dump());
+  std::string text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict);
+  std::string line = text.substr(0, text.size() - 1);
+  line += kCrcKey;
+  line += hex8(crc32(text));
+  line += "\"}\n";
+  return line;
+}
+
+JournalContents parse_journal(std::string_view bytes, const std::string& source) {
+  JournalContents c;
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  while (pos < bytes.size()) {
+    ++line_no;
+    std::size_t nl = bytes.find('\n', pos);
+    const bool last = nl == std::string_view::npos || nl + 1 == bytes.size();
+    if (nl == std::string_view::npos) {
+      c.tail = {true, static_cast<std::int64_t>(pos), static_cast<std::int64_t>(bytes.size() - pos),
+                "line " + std::to_string(line_no) + " is torn (no newline: a write was cut off)"};
+      return c;
+    }
+    std::string_view line = bytes.substr(pos, nl - pos);
+    nlohmann::json body;
+    std::string reason;
+    bool ok = decode_line(line, body, reason);
+    if (ok && body["seq"].get<std::int64_t>() != static_cast<std::int64_t>(c.records.size())) {
+      ok = false;
+      reason = "seq " + body["seq"].dump() + " out of order (expected " + std::to_string(c.records.size()) + ")";
+    }
+    if (!ok) {
+      if (last) {
+        c.tail = {true, static_cast<std::int64_t>(pos), static_cast<std::int64_t>(nl + 1 - pos),
+                  "line " + std::to_string(line_no) + ": " + reason};
+        return c;
+      }
+      throw IoError(source + ":" + std::to_string(line_no),
+                    "an intact journal record (only the last line may be torn)",
+                    reason + "; the journal is corrupted before its end, so later records cannot be trusted");
+    }
+    JournalRecord r;
+    r.seq = static_cast<std::int64_t>(c.records.size());
+    r.body = std::move(body);
+    r.offset = static_cast<std::int64_t>(pos);
+    r.length = static_cast<std::int64_t>(nl + 1 - pos);
+    c.records.push_back(std::move(r));
+    pos = nl + 1;
+    c.good_bytes = static_cast<std::int64_t>(pos);
+  }
+  return c;
+}
+
+void set_lock_timeout(double s) { lock_timeout() = s; }
+
+void set_fault_hook(FaultHook h) { hook() = std::move(h); }
+
+Journal::Journal(std::string path, int fd, Mode mode) : path_(std::move(path)), fd_(fd), mode_(mode) {}
+
+Journal::Journal(Journal&& o) noexcept
+    : path_(std::move(o.path_)), fd_(o.fd_), mode_(o.mode_), contents_(std::move(o.contents_)) {
+  o.fd_ = -1;
+}
+
+Journal::~Journal() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
+Journal Journal::open(const std::string& path, Mode mode) {
+  int fd = ::open(path.c_str(), (mode == Mode::write ? O_RDWR : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) throw IoError(path, "an existing session journal", "cannot open: " + errno_text());
+  Journal j(path, fd, mode);
+  const int op = (mode == Mode::write ? LOCK_EX : LOCK_SH) | LOCK_NB;
+  const auto start = std::chrono::steady_clock::now();
+  bool told = false;
+  while (::flock(fd, op) != 0) {
+    if (errno != EWOULDBLOCK && errno != EINTR)
+      throw IoError(path, "a lockable journal", "flock failed: " + errno_text());
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited >= lock_timeout())
+      throw IoError(path, "the session's lock within " + std::to_string(lock_timeout()) + " s",
+                    "still locked by another boms process (or another open in this one)");
+    if (!told && waited > 1.0) {
+      spdlog::info("{}: waiting for another boms process to finish with this session", path);
+      told = true;
+    }
+    ::usleep(2000);
+  }
+  j.read_all();
+  return j;
+}
+
+Journal Journal::create(const std::string& path, nlohmann::json first) {
+  int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(path, "a new journal file", "cannot create: " + errno_text());
+  Journal j(path, fd, Mode::write);
+  if (::flock(fd, LOCK_EX) != 0) throw IoError(path, "a lockable journal", "flock failed: " + errno_text());
+  j.append(std::move(first));
+  fsync_dir(path);
+  return j;
+}
+
+void Journal::read_all() {
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw IoError(path_, "a readable journal", "fstat failed: " + errno_text());
+  std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    ssize_t r = ::pread(fd_, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) throw IoError(path_, "a readable journal", "read failed: " + errno_text());
+    done += static_cast<std::size_t>(r);
+  }
+  contents_ = parse_journal(bytes, path_);
+  if (contents_.tail.bad)
+    spdlog::warn("{}: the last record is ignored: {}{}", path_, contents_.tail.reason,
+                 mode_ == Mode::write ? " (it is moved aside before the next write)" : "");
+}
+
+void Journal::drop_bad_tail() {
+  const auto& t = contents_.tail;
+  std::string bytes(static_cast<std::size_t>(t.length), '\0');
+  ssize_t r = ::pread(fd_, bytes.data(), bytes.size(), static_cast<off_t>(t.offset));
+  if (r != static_cast<ssize_t>(bytes.size())) throw IoError(path_, "a readable journal tail", "read failed");
+  const std::string aside = path_ + ".bad-" + std::to_string(t.offset);
+  int a = ::open(aside.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (a < 0) throw IoError(aside, "a writable file for the bad journal tail", errno_text());
+  write_all(a, bytes, aside);
+  ::fsync(a);
+  ::close(a);
+  if (::ftruncate(fd_, static_cast<off_t>(contents_.good_bytes)) != 0)
+    throw IoError(path_, "a journal that can be truncated", errno_text());
+  ::fsync(fd_);
+  spdlog::warn("{}", path_ + ": moved the bad last record to " + aside);
+  contents_.tail = {};
+}
+
+const JournalRecord& Journal::append(nlohmann::json body) {
+  if (mode_ != Mode::write) throw IoError(path_, "a journal opened for writing", "read-only");
+  if (contents_.tail.bad) drop_bad_tail();
+  body["seq"] = static_cast<std::int64_t>(contents_.records.size());
+  std::string line = encode_record(body);
+  auto& h = hook();
+  if (h) h(FaultPoint::before_write, line);
+  const off_t at = static_cast<off_t>(contents_.good_bytes);
+  if (::lseek(fd_, at, SEEK_SET) < 0) throw IoError(path_, "a seekable journal", errno_text());
+  if (h) {
+    std::string half = line.substr(0, line.size() / 2);
+    write_all(fd_, half, path_);
+    h(FaultPoint::mid_write, line);
+    write_all(fd_, line.substr(half.size()), path_);
+  } else {
+    write_all(fd_, line, path_);
+  }
+  if (h) h(FaultPoint::after_write, line);
+  if (::fsync(fd_) != 0) throw IoError(path_, "a journal that can be synced to disk", "fsync failed: " + errno_text());
+  if (h) h(FaultPoint::after_fsync, line);
+  JournalRecord r;
+  r.seq = static_cast<std::int64_t>(contents_.records.size());
+  body.erase("crc32");
+  r.body = std::move(body);
+  r.offset = at;
+  r.length = static_cast<std::int64_t>(line.size());
+  contents_.records.push_back(std::move(r));
+  contents_.good_bytes += static_cast<std::int64_t>(line.size());
+  return contents_.records.back();
+}
+
+}  // namespace boms::session

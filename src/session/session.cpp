@@ -1,0 +1,351 @@
+#include "session/session.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <spdlog/spdlog.h>
+
+#include "core/config.hpp"
+#include "core/rng.hpp"
+#include "select/presets.hpp"
+
+namespace boms::session {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string now_utc() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+std::string hex8(std::uint32_t v) {
+  char b[9];
+  std::snprintf(b, sizeof b, "%08x", v);
+  return b;
+}
+
+std::string read_text(const std::string& path, const std::string& what) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path, what, "no such file or unreadable");
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+void write_file_synced(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(tmp, "a writable file", "cannot create");
+  std::size_t done = 0;
+  while (done < text.size()) {
+    ssize_t w = ::write(fd, text.data() + done, text.size() - done);
+    if (w < 0) {
+      ::close(fd);
+      throw IoError(tmp, "a writable file", "write failed");
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  ::fsync(fd);
+  ::close(fd);
+  fs::rename(tmp, path);
+}
+
+select::BomsConfig config_of(const std::string& preset, const std::string& toml, const std::string& source) {
+  if (toml.empty()) return select::preset(preset);
+  auto c = core::Config::parse(toml, source);
+  auto cfg = select::config_from_toml(c.section("select"), preset);
+  c.check_all_used();
+  return cfg;
+}
+
+// Typed access to a journal record's fields; errors name the record.
+struct Fields {
+  const json& j;
+  std::string where;
+  const json& at(const std::string& k) const {
+    if (!j.contains(k)) throw IoError(where, "a field '" + k + "'", "none");
+    return j.at(k);
+  }
+  std::int64_t integer(const std::string& k, std::int64_t lo, std::int64_t hi) const {
+    const json& v = at(k);
+    if (!v.is_number_integer() || v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi)
+      throw IoError(where + "." + k, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v.dump());
+    return v.get<std::int64_t>();
+  }
+  double number(const std::string& k) const {
+    const json& v = at(k);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw IoError(where + "." + k, "a finite number", v.dump());
+    return v.get<double>();
+  }
+  std::string string(const std::string& k) const {
+    const json& v = at(k);
+    if (!v.is_string()) throw IoError(where + "." + k, "a string", v.dump());
+    return v.get<std::string>();
+  }
+  std::vector<double> numbers(const std::string& k) const {
+    const json& v = at(k);
+    if (!v.is_array()) throw IoError(where + "." + k, "an array of numbers", v.dump().substr(0, 80));
+    std::vector<double> out;
+    for (const auto& x : v) {
+      if (!x.is_number() || !std::isfinite(x.get<double>()))
+        throw IoError(where + "." + k, "finite numbers", x.dump());
+      out.push_back(x.get<double>());
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::string evaluation_id(int c, const select::Evaluation& e, std::int64_t transitions) {
+  json j;
+  j["candidate"] = c;
+  if (!e.returns.empty()) {
+    j["returns"] = e.returns;
+  } else {
+    j["mean"] = e.mean;
+    j["sem"] = e.sem.value_or(0.0);
+  }
+  j["transitions"] = transitions;
+  return "auto-" + hex8(crc32(j.dump()));
+}
+
+void Session::create(const std::string& dir, const SessionSpec& spec) {
+  require(spec.n >= 1 && spec.n <= 100000, "select init: candidates", "1 to 100000", std::to_string(spec.n));
+  const std::string jpath = (fs::path(dir) / kJournal).string();
+  if (fs::exists(jpath))
+    throw InputError(dir, "a folder without a session (init never overwrites one)", "an existing " + std::string(kJournal));
+  // Validate everything before the first byte is written.
+  (void)config_of(spec.preset, spec.config_toml, "select init --config");
+  if (spec.distances)
+    require(spec.distances->n == spec.n, "select init: distances", std::to_string(spec.n) + " candidates",
+            std::to_string(spec.distances->n));
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError(dir, "a folder that can be created", ec.message());
+  json init;
+  init["type"] = "init";
+  init["format"] = kFormat;
+  init["n"] = spec.n;
+  init["preset"] = spec.preset;
+  init["config_toml"] = spec.config_toml;
+  init["seed"] = spec.seed;
+  init["created"] = now_utc();
+  init["provenance"] = spec.provenance;
+  if (spec.distances) {
+    const std::string dpath = (fs::path(dir) / kDistances).string();
+    write_file_synced(dpath, spec.distances_text);
+    init["distances"] = {{"file", kDistances},
+                         {"crc32", hex8(crc32(spec.distances_text))},
+                         {"form", spec.distances->full ? "matrix" : "rows"}};
+  } else {
+    init["distances"] = nullptr;
+  }
+  Journal::create(jpath, init);
+}
+
+Session::Session(std::string dir, Journal j) : dir_(std::move(dir)), journal_(std::move(j)) {}
+
+Session Session::open(const std::string& dir, Journal::Mode mode) {
+  const std::string jpath = (fs::path(dir) / kJournal).string();
+  if (!fs::exists(jpath))
+    throw IoError(dir, "a session folder (made by `boms select init`)", "no " + std::string(kJournal));
+  Session s(dir, Journal::open(jpath, mode));
+  s.replay();
+  return s;
+}
+
+void Session::replay() {
+  const auto& recs = journal_.contents().records;
+  const std::string jpath = journal_.path();
+  if (recs.empty())
+    throw IoError(jpath, "an init record first", journal_.contents().tail.bad ? "only a torn record (init was cut off: "
+                                                                                "delete the folder and init again)"
+                                                                              : "an empty journal");
+  Fields init{recs[0].body, jpath + ":1"};
+  if (init.string("type") != "init") throw IoError(jpath + ":1", "an init record", "type '" + init.string("type") + "'");
+  if (init.string("format") != kFormat)
+    throw IoError(jpath + ":1", std::string("format ") + kFormat, "'" + init.string("format") + "'");
+  const int n = static_cast<int>(init.integer("n", 1, 100000));
+  const json& seedv = init.at("seed");
+  if (!seedv.is_number_unsigned() && !(seedv.is_number_integer() && seedv.get<std::int64_t>() >= 0))
+    throw IoError(jpath + ":1.seed", "an integer >= 0", seedv.dump());
+  const std::uint64_t seed = seedv.get<std::uint64_t>();
+  select::BomsConfig cfg;
+  try {
+    cfg = config_of(init.string("preset"), init.string("config_toml"), jpath + ":1 config_toml");
+  } catch (const Error& e) {
+    throw IoError(jpath + ":1", "a valid selector configuration", e.what());
+  }
+  std::optional<Eigen::MatrixXd> full;
+  const json& dist = init.at("distances");
+  if (!dist.is_null()) {
+    Fields d{dist, jpath + ":1.distances"};
+    const std::string file = (fs::path(dir_) / kDistances).string();
+    const std::string text = read_text(file, "the session's distance file");
+    if (hex8(crc32(text)) != d.string("crc32"))
+      throw IoError(file, "checksum " + d.string("crc32") + " (from the init record)",
+                    "checksum " + hex8(crc32(text)) + ": the file changed after init");
+    DistanceInput in = parse_distances(text, file, n);
+    full = std::move(in.full);
+    file_rows_ = std::move(in.rows);
+  }
+  selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
+  for (std::size_t k = 1; k < recs.size(); ++k) {
+    Fields r{recs[k].body, jpath + ":" + std::to_string(k + 1)};
+    const std::string type = r.string("type");
+    if (type == "ask") {
+      const int c = static_cast<int>(r.integer("candidate", 0, n - 1));
+      const int again = selector_->ask();
+      if (again != c) {
+        spdlog::warn("{}: recorded ask {} but this build asks {}; keeping the recorded one", r.where, c, again);
+        selector_->restore_pending(c);
+      }
+    } else if (type == "tell") {
+      try {
+        apply_tell(recs[k].body, static_cast<std::int64_t>(k));
+      } catch (const IoError&) {
+        throw;
+      } catch (const Error& e) {
+        throw IoError(r.where, "a tell record this selector accepts", e.what());
+      }
+    } else {
+      throw IoError(r.where, "a record of type ask or tell", "type '" + type + "'");
+    }
+  }
+}
+
+void Session::apply_tell(const json& rec, std::int64_t seq) {
+  const std::string where = journal_.path() + ":" + std::to_string(seq + 1);
+  Fields r{rec, where};
+  const int c = static_cast<int>(r.integer("candidate", 0, n() - 1));
+  const std::string id = r.string("id");
+  if (ids_.count(id)) throw IoError(where, "a new evaluation id", "'" + id + "', already at record " + std::to_string(ids_[id] + 1));
+  select::Evaluation e;
+  if (rec.contains("returns")) {
+    e = select::Evaluation::from_returns(r.numbers("returns"));
+  } else {
+    e = select::Evaluation::from_mean_sem(r.number("mean"), r.number("sem"));
+    e.episodes = static_cast<int>(r.integer("episodes", 1, 1 << 30));
+  }
+  const std::int64_t transitions = r.integer("transitions", 0, std::int64_t(1) << 50);
+  std::optional<Eigen::VectorXd> row;
+  if (rec.contains("row")) {
+    auto v = r.numbers("row");
+    row = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    check_row(*row, c, n(), where + ".row");
+  } else if (auto it = file_rows_.find(c); it != file_rows_.end()) {
+    row = it->second;
+  }
+  selector_->tell(c, e, row ? &*row : nullptr);
+  ids_[id] = seq;
+  episodes_ += e.episodes;
+  transitions_ += transitions;
+}
+
+bool Session::needs_row(int c) const {
+  return selector_->needs_row(c) && !file_rows_.count(c);
+}
+
+int Session::next() {
+  if (auto p = selector_->pending()) return *p;
+  const int c = selector_->ask();
+  json rec;
+  rec["type"] = "ask";
+  rec["candidate"] = c;
+  rec["time"] = now_utc();
+  journal_.append(rec);
+  return c;
+}
+
+Told Session::tell(const TellInput& in) {
+  require(in.candidate >= 0 && in.candidate < n(), "tell: candidate", "an index in [0, " + std::to_string(n()) + ")",
+          std::to_string(in.candidate));
+  require(in.transitions >= 0, "tell: transitions", ">= 0", std::to_string(in.transitions));
+  const std::string id = in.id ? *in.id : evaluation_id(in.candidate, in.evaluation, in.transitions);
+  require(!id.empty() && id.size() <= 200, "tell: --id", "1 to 200 characters", std::to_string(id.size()));
+  if (auto it = ids_.find(id); it != ids_.end())
+    throw DuplicateTell("tell: candidate " + std::to_string(in.candidate),
+                        "a new evaluation (nothing was written)",
+                        "evaluation id '" + id + "' already recorded at journal record " + std::to_string(it->second + 1) +
+                            (in.id ? "" : " (same candidate and values; give --id to tell a distinct evaluation)"));
+  json rec;
+  rec["type"] = "tell";
+  rec["candidate"] = in.candidate;
+  rec["id"] = id;
+  if (!in.evaluation.returns.empty()) {
+    rec["returns"] = in.evaluation.returns;
+  } else {
+    rec["mean"] = in.evaluation.mean;
+    rec["sem"] = in.evaluation.sem.value_or(0.0);
+    rec["episodes"] = in.evaluation.episodes;
+  }
+  rec["transitions"] = in.transitions;
+  const bool need = needs_row(in.candidate);
+  if (need) {
+    if (!in.row)
+      throw InputError("tell: candidate " + std::to_string(in.candidate),
+                       "its distance row d(M_i, .) (first evaluation, and the session has no row for it): --row FILE",
+                       "none");
+    check_row(*in.row, in.candidate, n(), "tell: --row");
+    rec["row"] = std::vector<double>(in.row->data(), in.row->data() + in.row->size());
+  } else if (in.row) {
+    spdlog::warn("tell: candidate {} already has its distance row; the given row is not used", in.candidate);
+  }
+  rec["time"] = now_utc();
+  // Apply first (it validates and may fail numerically), then make it durable.
+  const std::int64_t seq = static_cast<std::int64_t>(journal_.contents().records.size());
+  apply_tell(rec, seq);
+  journal_.append(rec);
+  return {seq, id, in.candidate};
+}
+
+json Session::summary() {
+  json s;
+  s["session"] = dir_;
+  s["candidates"] = n();
+  s["tells"] = selector_->n_tells();
+  s["episodes"] = episodes_;
+  s["transitions"] = transitions_;
+  s["preset"] = init().at("preset");
+  if (auto p = selector_->pending()) s["pending"] = *p; else s["pending"] = nullptr;
+  const auto& prov = init().at("provenance");
+  if (prov.is_object() && prov.contains("dataset_transitions") && prov["dataset_transitions"].is_number() &&
+      prov["dataset_transitions"].get<double>() > 0)
+    s["budget_percent_of_dataset"] = 100.0 * transitions_ / prov["dataset_transitions"].get<double>();
+  json table = json::array();
+  if (selector_->n_tells() > 0) {
+    auto post = selector_->posterior();
+    for (int c = 0; c < n(); ++c) {
+      const auto& r = selector_->records()[c];
+      json row = {{"candidate", c}, {"posterior_mean", post.mean[c]}, {"posterior_sd", post.sd[c]}, {"tells", r.tells}};
+      if (r.tells > 0) {
+        row["observed_mean"] = r.mean();
+        row["episodes"] = r.episodes;
+      }
+      table.push_back(row);
+    }
+    auto rec = selector_->recommend();
+    s["best"] = {{"candidate", rec.candidate}, {"observed_mean", rec.observed_mean}, {"posterior_mean", rec.posterior_mean},
+                 {"rule", select::to_string(selector_->config().recommend)}};
+  } else {
+    s["best"] = nullptr;
+  }
+  s["posterior"] = table;
+  if (tail().bad) s["ignored_tail"] = tail().reason;
+  return s;
+}
+
+}  // namespace boms::session

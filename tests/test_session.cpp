@@ -1,0 +1,391 @@
+// The crash-safe selection session: journal format, torn/corrupted records,
+// replay, duplicate tells, crash injection (hundreds of killed writers) and
+// concurrent writers.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include "core/error.hpp"
+#include "select/presets.hpp"
+#include "session/session.hpp"
+
+using namespace boms;
+using namespace boms::session;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  auto d = fs::temp_directory_path() / ("boms-session-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d.string();
+}
+
+std::string read(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+void write(const std::string& p, const std::string& s) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f << s;
+}
+
+// Points on a line: d(i, j) = |i - j| / n; returns peak at candidate 2n/3.
+std::string line_matrix(int n) {
+  std::string s = "# test matrix\n";
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) s += (j ? ", " : "") + std::to_string(std::abs(i - j) / double(n));
+    s += "\n";
+  }
+  return s;
+}
+double true_return(int c, int n) { return 1000.0 - 3000.0 * std::pow((c - 2.0 * n / 3) / n, 2); }
+
+SessionSpec matrix_spec(int n, std::uint64_t seed = 7) {
+  SessionSpec s;
+  s.n = n;
+  s.seed = seed;
+  s.distances_text = line_matrix(n);
+  s.distances = parse_distances(s.distances_text, "test", n);
+  return s;
+}
+
+TellInput tell_of(int c, std::vector<double> returns, std::optional<std::string> id = std::nullopt) {
+  TellInput t;
+  t.candidate = c;
+  t.evaluation = select::Evaluation::from_returns(std::move(returns));
+  t.id = std::move(id);
+  t.transitions = 1000;
+  return t;
+}
+
+}  // namespace
+
+TEST(Journal, RecordsRoundTripWithChecksums) {
+  std::string bytes;
+  for (int i = 0; i < 5; ++i) bytes += encode_record({{"seq", i}, {"type", "tell"}, {"x", 0.1 * i}, {"s", "a\"b\n"}});
+  auto c = parse_journal(bytes, "mem");
+  ASSERT_EQ(c.records.size(), 5u);
+  EXPECT_FALSE(c.tail.bad);
+  EXPECT_EQ(c.good_bytes, static_cast<std::int64_t>(bytes.size()));
+  EXPECT_DOUBLE_EQ(c.records[3].body["x"].get<double>(), 0.3);
+  EXPECT_EQ(c.records[4].body["s"], "a\"b\n");
+  EXPECT_FALSE(c.records[0].body.contains("crc32"));
+  EXPECT_EQ(crc32("123456789"), 0xCBF43926u);  // the standard CRC-32 check value
+}
+
+TEST(Journal, EveryTruncationOfTheLastRecordIsATornTailNeverUsed) {
+  std::string head;
+  for (int i = 0; i < 3; ++i) head += encode_record({{"seq", i}, {"v", i}});
+  std::string last = encode_record({{"seq", 3}, {"v", 3}});
+  for (std::size_t cut = 1; cut < last.size(); ++cut) {
+    auto c = parse_journal(head + last.substr(0, cut), "mem");
+    ASSERT_EQ(c.records.size(), 3u) << "cut " << cut;
+    EXPECT_TRUE(c.tail.bad);
+    EXPECT_EQ(c.good_bytes, static_cast<std::int64_t>(head.size()));
+  }
+}
+
+TEST(Journal, EveryFlippedByteIsDetected) {
+  std::string head = encode_record({{"seq", 0}, {"v", "init"}});
+  std::string last = encode_record({{"seq", 1}, {"returns", {1.5, 2.5}}, {"candidate", 4}});
+  for (std::size_t k = 0; k + 1 < last.size(); ++k) {  // (the newline is the record boundary)
+    std::string bad = last;
+    bad[k] = static_cast<char>(bad[k] ^ 0x04);
+    auto c = parse_journal(head + bad, "mem");
+    EXPECT_EQ(c.records.size(), 1u) << "byte " << k;
+    EXPECT_TRUE(c.tail.bad) << "byte " << k;
+    // The same damage before the end is an error, not a silent skip.
+    EXPECT_THROW(parse_journal(head + bad + encode_record({{"seq", 2}}), "mem"), IoError) << "byte " << k;
+  }
+}
+
+TEST(Journal, MissingOrReorderedRecordsAreErrors) {
+  std::string a = encode_record({{"seq", 0}}), b = encode_record({{"seq", 1}}), c = encode_record({{"seq", 2}});
+  EXPECT_THROW(parse_journal(a + c + b, "mem"), IoError);
+  try {
+    parse_journal(a + c + encode_record({{"seq", 3}}), "j.jsonl");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("j.jsonl:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("out of order"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DistanceFile, MatrixAndRowForms) {
+  auto m = parse_distances("# c\n0, 1 2\n1 0 3 # tail\n\n2,3,0\n", "m");
+  ASSERT_TRUE(m.full);
+  EXPECT_EQ(m.n, 3);
+  EXPECT_DOUBLE_EQ((*m.full)(1, 2), 3.0);
+  auto r = parse_distances("2: 0.5 1 0\n0: 0 1 2\n", "r");
+  EXPECT_FALSE(r.full);
+  EXPECT_EQ(r.rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.rows.at(2)[0], 0.5);
+  EXPECT_THROW(parse_distances("0 1\n1 0\n", "m", 3), InputError);  // manifest says 3
+  EXPECT_THROW(parse_distances("0 1\n1 nan\n", "m"), InputError);
+  EXPECT_THROW(parse_distances("0 -1\n1 0\n", "m"), InputError);
+  EXPECT_THROW(parse_distances("0 1\n1 0.5\n", "m"), InputError);  // d(i, i) != 0
+  EXPECT_THROW(parse_distances("0 1\n1: 1 0\n", "m"), InputError);  // mixed forms
+  EXPECT_THROW(parse_distances("0: 0 1\n0: 0 1\n", "m"), InputError);  // duplicate row
+  EXPECT_THROW(parse_distances("\n# nothing\n", "m"), InputError);
+}
+
+TEST(Session, NextIsStableAcrossCallsAndProcessesUntilATell) {
+  const std::string dir = temp_dir("stable");
+  Session::create(dir, matrix_spec(20));
+  int first;
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    first = s.next();
+    EXPECT_EQ(s.next(), first);
+  }
+  int second;
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    EXPECT_EQ(s.next(), first);  // a new process gives the same answer
+    s.tell(tell_of(first, {true_return(first, 20), true_return(first, 20) + 5}));
+    second = s.next();
+  }
+  auto again = Session::open(dir, Journal::Mode::read);
+  EXPECT_EQ(again.pending(), second);
+  EXPECT_THROW(Session::create(dir, matrix_spec(20)), InputError);  // never overwrites
+  fs::remove_all(dir);
+}
+
+TEST(Session, ASecondWriterWaitsForTheLockThenTimesOutClearly) {
+  const std::string dir = temp_dir("lock");
+  Session::create(dir, matrix_spec(5));
+  auto holder = Session::open(dir, Journal::Mode::write);
+  set_lock_timeout(0.2);
+  try {
+    Session::open(dir, Journal::Mode::read);
+    FAIL() << "opened a session another writer holds";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("locked"), std::string::npos) << e.what();
+  }
+  set_lock_timeout(600);
+  fs::remove_all(dir);
+}
+
+TEST(Session, ReplayReproducesTheInMemorySelectorExactly) {
+  const int n = 25;
+  const std::string dir = temp_dir("replay");
+  Session::create(dir, matrix_spec(n, 11));
+  auto spec = matrix_spec(n, 11);
+  select::BomsSelector ref(n, select::preset("paper"), core::Rng(11).derive("select"), spec.distances->full);
+  for (int t = 0; t < 8; ++t) {
+    auto s = Session::open(dir, Journal::Mode::write);
+    int c = s.next();
+    ASSERT_EQ(c, ref.ask()) << "iteration " << t;
+    std::vector<double> r{true_return(c, n) + t, true_return(c, n) - t - 1};
+    s.tell(tell_of(c, r));
+    ref.tell(c, select::Evaluation::from_returns(r));
+  }
+  auto s = Session::open(dir, Journal::Mode::read);
+  auto a = s.selector().posterior(), b = ref.posterior();
+  EXPECT_EQ((a.mean - b.mean).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((a.sd - b.sd).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(s.episodes(), 16);
+  EXPECT_EQ(s.transitions(), 8000);
+  auto sum = s.summary();
+  EXPECT_EQ(sum["tells"], 8);
+  EXPECT_EQ(sum["best"]["candidate"], ref.recommend().candidate);
+  fs::remove_all(dir);
+}
+
+TEST(Session, DuplicateTellsAreRefusedAndWriteNothing) {
+  const std::string dir = temp_dir("dup");
+  Session::create(dir, matrix_spec(10));
+  auto s = Session::open(dir, Journal::Mode::write);
+  s.tell(tell_of(3, {10, 12}));
+  const auto size = fs::file_size(fs::path(dir) / Session::kJournal);
+  EXPECT_THROW(s.tell(tell_of(3, {10, 12})), DuplicateTell);
+  EXPECT_EQ(fs::file_size(fs::path(dir) / Session::kJournal), size);
+  s.tell(tell_of(3, {10, 12}, "second-run"));  // distinct by id
+  EXPECT_THROW(s.tell(tell_of(4, {1, 2}, "second-run")), DuplicateTell);
+  EXPECT_EQ(s.selector().records()[3].tells, 2);
+  fs::remove_all(dir);
+}
+
+TEST(Session, RowsComeFromTheFileOrTheTellAndAreJournaled) {
+  const std::string dir = temp_dir("rows");
+  SessionSpec spec;
+  spec.n = 4;
+  spec.distances_text = "1: 1 0 1 2\n";
+  spec.distances = parse_distances(spec.distances_text, "t", 4);
+  Session::create(dir, spec);
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    EXPECT_FALSE(s.needs_row(1));
+    EXPECT_TRUE(s.needs_row(2));
+    s.tell(tell_of(1, {5.0}));
+    EXPECT_THROW(s.tell(tell_of(2, {7.0})), InputError);  // no row for 2
+    auto t = tell_of(2, {7.0});
+    t.row = Eigen::Vector4d(2, 1, 0, 1);
+    s.tell(t);
+  }
+  auto s = Session::open(dir, Journal::Mode::read);
+  EXPECT_EQ(s.selector().n_tells(), 2);
+  EXPECT_NEAR(s.selector().posterior().mean[2], 7.0, 0.05);  // the row told with candidate 2 was replayed
+  EXPECT_NEAR(s.selector().posterior().mean[1], 5.0, 0.05);
+  // A changed distance file is detected.
+  write((fs::path(dir) / Session::kDistances).string(), "1: 1 0 1 3\n");
+  EXPECT_THROW(Session::open(dir, Journal::Mode::read), IoError);
+  fs::remove_all(dir);
+}
+
+TEST(Session, TornLastRecordIsReportedIgnoredAndMovedAside) {
+  const std::string dir = temp_dir("torn");
+  Session::create(dir, matrix_spec(10));
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    s.tell(tell_of(1, {1, 2}));
+    s.tell(tell_of(2, {3, 4}));
+  }
+  const std::string jp = (fs::path(dir) / Session::kJournal).string();
+  std::string bytes = read(jp);
+  write(jp, bytes.substr(0, bytes.size() - 17));  // cut the last tell
+  {
+    auto s = Session::open(dir, Journal::Mode::read);
+    EXPECT_TRUE(s.tail().bad);
+    EXPECT_EQ(s.selector().n_tells(), 1);
+  }
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    s.tell(tell_of(2, {3, 4}));  // the user re-tells it: accepted, the torn one was never used
+  }
+  auto s = Session::open(dir, Journal::Mode::read);
+  EXPECT_FALSE(s.tail().bad);
+  EXPECT_EQ(s.selector().n_tells(), 2);
+  bool aside = false;
+  for (auto& e : fs::directory_iterator(dir)) aside |= e.path().filename().string().rfind("journal.jsonl.bad-", 0) == 0;
+  EXPECT_TRUE(aside);
+  fs::remove_all(dir);
+}
+
+// Kill the writer at random points, hundreds of times: inside the journal
+// writer (before the write, with half a line written, after the write but
+// before fsync, after fsync but before the acknowledgment) and by SIGKILL
+// from outside at random moments. After each death: reopen, every
+// acknowledged evaluation is there, and the session continues.
+TEST(Session, CrashInjectionLosesNoAcknowledgedEvaluation) {
+  const int n = 30, rounds = 300;
+  const std::string dir = temp_dir("crash");
+  Session::create(dir, matrix_spec(n, 3));
+  std::mt19937_64 rng(2026);
+  std::set<std::string> acked;
+  int killed_inside = 0, killed_outside = 0, torn_seen = 0;
+  for (int round = 0; round < rounds; ++round) {
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    const bool outside = round % 3 == 2;
+    const std::uint64_t child_seed = rng();
+    pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(fds[0]);
+      std::mt19937_64 r(child_seed);
+      if (!outside)
+        set_fault_hook([&r](FaultPoint, const std::string&) {
+          if (r() % 7 == 0) ::_exit(9);  // die here, mid-operation
+        });
+      try {
+        auto s = Session::open(dir, Journal::Mode::write);
+        for (int k = 0; k < 20; ++k) {
+          int c = s.next();
+          std::string id = "r" + std::to_string(round) + "-" + std::to_string(k);
+          s.tell(tell_of(c, {true_return(c, n) + k, true_return(c, n) - k}, id));
+          std::string ack = id + "\n";  // acknowledged only after tell returned
+          if (::write(fds[1], ack.data(), ack.size()) < 0) ::_exit(3);
+        }
+      } catch (...) {
+        ::_exit(4);
+      }
+      ::_exit(0);
+    }
+    ::close(fds[1]);
+    if (outside) {
+      ::usleep(static_cast<useconds_t>(rng() % 20000));
+      ::kill(pid, SIGKILL);
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_FALSE(WIFEXITED(status) && (WEXITSTATUS(status) == 3 || WEXITSTATUS(status) == 4))
+        << "child failed with " << WEXITSTATUS(status);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 9) ++killed_inside;
+    if (WIFSIGNALED(status)) ++killed_outside;
+    std::string buf;
+    char tmp[4096];
+    for (ssize_t got; (got = ::read(fds[0], tmp, sizeof tmp)) > 0;) buf.append(tmp, got);
+    ::close(fds[0]);
+    for (std::size_t p = 0, q; (q = buf.find('\n', p)) != std::string::npos; p = q + 1) acked.insert(buf.substr(p, q - p));
+    // Reopen and check.
+    auto s = Session::open(dir, Journal::Mode::write);
+    torn_seen += s.tail().bad;
+    std::set<std::string> present;
+    auto contents = parse_journal(read((fs::path(dir) / Session::kJournal).string()), "journal");
+    for (const auto& rec : contents.records)
+      if (rec.body["type"] == "tell") present.insert(rec.body["id"].get<std::string>());
+    for (const auto& id : acked) ASSERT_TRUE(present.count(id)) << "acknowledged evaluation " << id << " lost in round " << round;
+    ASSERT_EQ(static_cast<std::size_t>(s.selector().n_tells()), present.size());
+    // ...and the session continues.
+    int c = s.next();
+    s.tell(tell_of(c, {true_return(c, n)}, "parent-" + std::to_string(round)));
+    acked.insert("parent-" + std::to_string(round));
+  }
+  RecordProperty("killed_inside", killed_inside);
+  RecordProperty("killed_outside", killed_outside);
+  std::printf("crash injection: %d rounds, %d killed inside the writer, %d by SIGKILL, %d torn tails, %zu acked\n",
+              rounds, killed_inside, killed_outside, torn_seen, acked.size());
+  EXPECT_GT(killed_inside, 100);
+  EXPECT_GT(killed_outside, 20);
+  EXPECT_GT(torn_seen, 10);
+  fs::remove_all(dir);
+}
+
+TEST(Session, ParallelTellsSerializeNoneLostOrDuplicated) {
+  const int n = 40, writers = 6, each = 15;
+  const std::string dir = temp_dir("concurrent");
+  Session::create(dir, matrix_spec(n, 5));
+  std::vector<pid_t> pids;
+  for (int w = 0; w < writers; ++w) {
+    pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      try {
+        for (int k = 0; k < each; ++k) {
+          auto s = Session::open(dir, Journal::Mode::write);  // one command per tell, like the CLI
+          int c = (w * each + k) % n;
+          s.tell(tell_of(c, {true_return(c, n) + w, true_return(c, n) + k}, "w" + std::to_string(w) + "-" + std::to_string(k)));
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "writer %d: %s\n", w, e.what());
+        ::_exit(1);
+      }
+      ::_exit(0);
+    }
+    pids.push_back(pid);
+  }
+  for (pid_t p : pids) {
+    int st = 0;
+    ::waitpid(p, &st, 0);
+    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  }
+  auto s = Session::open(dir, Journal::Mode::read);
+  EXPECT_FALSE(s.tail().bad);
+  EXPECT_EQ(s.selector().n_tells(), writers * each);
+  std::set<std::string> ids;
+  for (const auto& r : parse_journal(read((fs::path(dir) / Session::kJournal).string()), "j").records)
+    if (r.body["type"] == "tell") {
+      EXPECT_TRUE(ids.insert(r.body["id"].get<std::string>()).second);
+    }
+  EXPECT_EQ(ids.size(), static_cast<std::size_t>(writers * each));
+  fs::remove_all(dir);
+}
