@@ -28,3 +28,8 @@ boms_torch_pch(test_distance)
 boms_test(test_loop SOURCES test_loop.cpp LIBS boms_loop)
 boms_torch_pch(test_loop)
 boms_test(test_session SOURCES test_session.cpp LIBS boms_session)
+
+# The bad-input corpus (tests/data/bad): every case a clear error, exit 2 (3 for duplicates).
+add_test(NAME BadInputs.Corpus
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bad_inputs.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(BadInputs.Corpus PROPERTIES LABELS bad_inputs TIMEOUT 600)

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "nn/serialize.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -113,6 +114,21 @@ void register_behavior(CLI::App& app) {
   e->add_option("--run", o->run_dir, "Run directory (default runs/behavior-TASK)");
   e->add_option("--to", o->to, "Destination (default assets/behavior)");
   e->callback([o] { behavior_export(*o); });
+
+  auto files = std::make_shared<std::vector<std::string>>();
+  auto* rs = b->add_subcommand("reseal", "Re-save actor files with a tensor checksum (files written before boms 0.2)");
+  rs->add_option("files", *files, "Actor files (.pt)")->required();
+  rs->callback([files] {
+    nn::set_threads(globals().threads);
+    for (const auto& f : *files) {
+      auto meta = nn::read_metadata(f);
+      for (const char* k : {"obs_dim", "act_dim"})
+        if (!meta.count(k)) throw InputError(f, std::string("an actor file with metadata '") + k + "'", "none");
+      auto actor = rl::load_actor_file(f, std::stoi(meta["obs_dim"]), std::stoi(meta["act_dim"]));
+      nn::save_module(*actor, f, meta);
+      std::printf("resealed %s\n", f.c_str());
+    }
+  });
 }
 
 }  // namespace boms::cli

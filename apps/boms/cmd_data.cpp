@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct DataOptions {
-  std::string name, file, data_dir, run;
+  std::string name, file, data_dir, run, task;
   std::int64_t size = 1000000;
   bool force = false, json = false;
 };
@@ -54,8 +54,12 @@ void data_make(const DataOptions& o) {
 
 void data_info(const DataOptions& o) {
   auto d = data::read_d4rl(o.file);
+  if (!o.task.empty()) {
+    const auto& spec = envs::task_spec(o.task);
+    data::check_dims(d, spec.obs_dim, spec.act_dim, o.file, spec.name);
+  }
   auto s = data::summarize(d);
-  std::string task = d.metadata.count("task") ? d.metadata.at("task") : "";
+  std::string task = !o.task.empty() ? o.task : d.metadata.count("task") ? d.metadata.at("task") : "";
   double norm = NAN;
   if (!task.empty()) {
     try {
@@ -99,6 +103,7 @@ void register_data(CLI::App& app) {
   make->callback([o] { data_make(*o); });
   auto* info = data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");
   info->add_option("file", o->file, "A D4RL-format .hdf5 file")->required();
+  info->add_option("--task", o->task, "Check the file's dims against this task (hopper, walker2d, halfcheetah)");
   info->add_flag("--json", o->json, "Print JSON");
   info->callback([o] { data_info(*o); });
 }

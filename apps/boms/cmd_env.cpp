@@ -7,6 +7,9 @@
 #include "cli_common.hpp"
 #include "envs/env.hpp"
 #include "envs/vec_env.hpp"
+#include "nn/threads.hpp"
+#include "rl/behavior.hpp"
+#include "rl/policy.hpp"
 
 namespace boms::cli {
 
@@ -48,7 +51,14 @@ void env_rollout(const EnvOptions& o) {
   const auto& spec = envs::task_spec(o.task);
   auto model = envs::Model::load(spec);
   std::uint64_t seed = globals().seed;
-  envs::EpisodeStats st = envs::run_episodes(model, envs::random_policy(seed ^ 0x5eedULL), o.episodes, seed);
+  envs::BatchPolicy policy;
+  if (o.policy == "random") {
+    policy = envs::random_policy(seed ^ 0x5eedULL);
+  } else {
+    nn::set_threads(globals().threads);
+    policy = rl::actor_policy(rl::load_actor_file(o.policy, spec.obs_dim, spec.act_dim), /*deterministic=*/true);
+  }
+  envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {
     nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"seed", seed},
                         {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
@@ -77,7 +87,8 @@ void register_env(CLI::App& app) {
   info->callback([o] { env_info(*o); });
   auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
   roll->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
-  roll->add_option("--policy", o->policy, "Policy to run")->check(CLI::IsMember({"random"}))->capture_default_str();
+  roll->add_option("--policy", o->policy, "Policy to run: random, or an actor file (.pt) saved by boms (deterministic)")
+      ->capture_default_str();
   roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
   roll->add_flag("--json", o->json, "Print JSON");
   roll->callback([o] { env_rollout(*o); });

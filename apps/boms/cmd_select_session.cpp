@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
@@ -116,7 +117,12 @@ void run_init(const InitOptions& o) {
   session::SessionSpec spec;
   spec.preset = o.preset;
   spec.seed = o.seed ? *o.seed : globals().seed;
-  if (!o.config.empty()) spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
+  if (!o.config.empty()) {
+    spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
+    auto c = core::Config::parse(spec.config_toml, o.config);  // errors name the file
+    (void)select::config_from_toml(c.section("select"), o.preset);
+    c.check_all_used();
+  }
   if (!o.manifest.empty()) {
     auto set = dynamics::CandidateSet::load(o.manifest);
     if (o.n && o.n != set.size())

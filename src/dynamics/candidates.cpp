@@ -23,7 +23,7 @@ ProbabilisticEnsemble load_model(const CandidateSet& set, int i) {
     throw InputError(f, "content hash " + set.candidates[i].hash + " (from the manifest)", "hash " + h + " (file changed?)");
   ProbabilisticEnsemble m(set.obs_dim, set.act_dim, set.model);
   auto meta = nn::load_module(*m, f);
-  if (meta.count("obs_dim") && std::stoi(meta["obs_dim"]) != set.obs_dim)
+  if (meta.count("obs_dim") && meta["obs_dim"] != std::to_string(set.obs_dim))
     throw InputError(f, "a model with obs_dim " + std::to_string(set.obs_dim), "obs_dim " + meta["obs_dim"]);
   m->eval();
   return m;

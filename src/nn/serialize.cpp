@@ -1,10 +1,14 @@
 #include "nn/serialize.hpp"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "core/error.hpp"
 
 namespace boms::nn {
+
+std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, const std::string& path);
+std::map<std::string, torch::Tensor> load_tensors_unchecked(const std::string& path);
 
 namespace {
 std::string shape_str(const torch::Tensor& t) {
@@ -35,7 +39,33 @@ torch::serialize::InputArchive open(const std::string& path) {
 }
 }  // namespace
 
-void save_module(const torch::nn::Module& m, const std::string& path, const std::map<std::string, std::string>& meta) {
+// FNV-1a 64 over every parameter and buffer (name, then bytes): saved in the
+// metadata, checked on load. The torch archive's own CRCs are not verified by
+// LibTorch 1.13, so flipped bytes would otherwise load silently.
+std::string tensor_checksum(const torch::nn::Module& m) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* p, std::size_t n) {
+    auto b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ULL;
+    }
+  };
+  auto add = [&](const std::string& key, const torch::Tensor& t) {
+    mix(key.data(), key.size());
+    auto c = t.detach().to(torch::kCPU).contiguous();
+    mix(c.data_ptr(), c.numel() * c.element_size());
+  };
+  for (const auto& p : m.named_parameters()) add("p/" + p.key(), p.value());
+  for (const auto& b : m.named_buffers()) add("b/" + b.key(), b.value());
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+void save_module(const torch::nn::Module& m, const std::string& path, const std::map<std::string, std::string>& meta_in) {
+  auto meta = meta_in;
+  meta["tensors_fnv1a"] = tensor_checksum(m);
   torch::serialize::OutputArchive ar;
   for (const auto& p : m.named_parameters()) ar.write("p/" + p.key(), p.value().detach());
   for (const auto& b : m.named_buffers()) ar.write("b/" + b.key(), b.value());
@@ -48,7 +78,26 @@ void save_module(const torch::nn::Module& m, const std::string& path, const std:
   atomic_save(ar, path);
 }
 
+namespace {
+std::string first_line(const c10::Error& e) {
+  std::string s = e.what_without_backtrace();
+  return s.substr(0, s.find('\n'));
+}
+void check_finite(const torch::Tensor& t, const std::string& path, const std::string& key) {
+  if (t.is_floating_point() && t.numel() > 0 && !torch::isfinite(t).all().item<bool>())
+    throw InputError(path + ": tensor '" + key + "'", "finite values", "NaN or inf");
+}
+}  // namespace
+
 std::map<std::string, std::string> load_module(torch::nn::Module& m, const std::string& path) {
+  try {
+    return load_module_unchecked(m, path);
+  } catch (const c10::Error& e) {
+    throw InputError(path, "a boms weights file (torch archive)", "corrupted data (" + first_line(e) + ")");
+  }
+}
+
+std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, const std::string& path) {
   auto ar = open(path);
   torch::NoGradGuard ng;
   auto load_one = [&](const std::string& key, torch::Tensor& dst) {
@@ -57,6 +106,7 @@ std::map<std::string, std::string> load_module(torch::nn::Module& m, const std::
       throw InputError(path + ": tensor '" + key.substr(2) + "'", "present with shape " + shape_str(dst), "missing");
     if (!t.sizes().equals(dst.sizes()))
       throw InputError(path + ": tensor '" + key.substr(2) + "'", "shape " + shape_str(dst), "shape " + shape_str(t));
+    check_finite(t, path, key.substr(2));
     dst.copy_(t);
   };
   for (auto& p : m.named_parameters()) load_one("p/" + p.key(), p.value());
@@ -75,6 +125,13 @@ std::map<std::string, std::string> load_module(torch::nn::Module& m, const std::
       }
     }
   }
+  const bool has_tensors = !m.named_parameters().is_empty() || !m.named_buffers().is_empty();
+  if (has_tensors && meta.count("tensors_fnv1a")) {
+    const std::string got = tensor_checksum(m);
+    if (got != meta["tensors_fnv1a"])
+      throw InputError(path, "tensors matching the file's checksum " + meta["tensors_fnv1a"],
+                       "checksum " + got + " (the file is corrupted)");
+  }
   return meta;
 }
 
@@ -90,6 +147,14 @@ void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::stri
 }
 
 std::map<std::string, torch::Tensor> load_tensors(const std::string& path) {
+  try {
+    return load_tensors_unchecked(path);
+  } catch (const c10::Error& e) {
+    throw InputError(path, "a boms tensor file (torch archive)", "corrupted data (" + first_line(e) + ")");
+  }
+}
+
+std::map<std::string, torch::Tensor> load_tensors_unchecked(const std::string& path) {
   auto ar = open(path);
   c10::IValue keys;
   if (!ar.try_read("keys", keys)) throw InputError(path, "a boms tensor file with a key list", "no key list");
@@ -99,6 +164,7 @@ std::map<std::string, torch::Tensor> load_tensors(const std::string& path) {
     if (c == '\n') {
       torch::Tensor t;
       if (!ar.try_read("t/" + k, t)) throw InputError(path + ": tensor '" + k + "'", "present", "missing");
+      check_finite(t, path, k);
       out[k] = t;
       k.clear();
     } else {

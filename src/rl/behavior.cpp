@@ -23,18 +23,35 @@ BehaviorChoice choose_behavior_checkpoints(const std::vector<EvalPoint>& curve, 
   return {curve[best], curve[med]};
 }
 
+namespace {
+int meta_int(const std::string& v, const std::string& where) {
+  std::size_t used = 0;
+  int x = 0;
+  try {
+    x = std::stoi(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || x < 1 || x > 1000000)
+    throw InputError(where, "a positive integer", "'" + v + "'");
+  return x;
+}
+}  // namespace
+
 nn::TanhGaussianActor load_actor_file(const std::string& path, int od, int ad) {
   auto meta = nn::read_metadata(path);
-  if (meta.count("obs_dim") && std::stoi(meta["obs_dim"]) != od)
+  if (meta.count("obs_dim") && meta_int(meta["obs_dim"], path + ": metadata obs_dim") != od)
     throw InputError(path, "an actor for observations of width " + std::to_string(od), "width " + meta["obs_dim"]);
-  if (meta.count("act_dim") && std::stoi(meta["act_dim"]) != ad)
+  if (meta.count("act_dim") && meta_int(meta["act_dim"], path + ": metadata act_dim") != ad)
     throw InputError(path, "an actor for actions of width " + std::to_string(ad), "width " + meta["act_dim"]);
   std::vector<int> hidden{256, 256};
   if (meta.count("hidden")) {
     hidden.clear();
     std::stringstream ss(meta["hidden"]);
     std::string x;
-    while (std::getline(ss, x, ',')) hidden.push_back(std::stoi(x));
+    while (std::getline(ss, x, ',')) hidden.push_back(meta_int(x, path + ": metadata hidden"));
+    if (hidden.empty() || hidden.size() > 64)
+      throw InputError(path + ": metadata hidden", "1 to 64 layer widths", "'" + meta["hidden"] + "'");
   }
   nn::TanhGaussianActor a(od, ad, hidden);
   nn::load_module(*a, path);
