@@ -4,7 +4,7 @@ JOBS     ?= $(shell nproc)
 CMAKE_FLAGS ?=
 BOMS     := $(BUILD)/bin/boms
 
-.PHONY: all deps configure build run test bench test-sanitize clean
+.PHONY: all deps configure build run test bench test-sanitize fuzz clean
 
 all: build
 
@@ -39,5 +39,25 @@ bench: build
 test-sanitize:
 	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DBOMS_SANITIZE=ON -DBOMS_BUILD_BENCH=OFF"
 
+# libFuzzer (clang) on the readers of user input: journal, manifest, config,
+# distance file. Each runs FUZZ_SECONDS on a copy of its committed seed corpus
+# (fuzz/corpus/TARGET); crashes land in build-fuzz/crashes/ and fail the target.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := journal manifest config distances
+fuzz:
+	@./scripts/install-deps.sh --fuzz
+	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBOMS_FUZZ=ON \
+	  > build-fuzz.configure.log 2>&1 || { cat build-fuzz.configure.log; exit 1; }
+	@cmake --build build-fuzz -j $(JOBS)
+	@mkdir -p build-fuzz/crashes
+	@for t in $(FUZZ_TARGETS); do \
+	  rm -rf build-fuzz/work/$$t && mkdir -p build-fuzz/work/$$t && cp fuzz/corpus/$$t/* build-fuzz/work/$$t/; \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  build-fuzz/fuzz/fuzz_$$t build-fuzz/work/$$t -max_total_time=$(FUZZ_SECONDS) -max_len=8192 \
+	    -artifact_prefix=build-fuzz/crashes/$$t- -print_final_stats=1 2> build-fuzz/fuzz_$$t.log \
+	    || { tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
+	  grep -E "stat::number_of_executed_units|cov:" build-fuzz/fuzz_$$t.log | tail -2; \
+	done
+
 clean:
-	rm -rf $(BUILD) build-sanitize *.configure.log
+	rm -rf $(BUILD) build-sanitize build-fuzz *.configure.log

@@ -17,6 +17,10 @@ packages=(
   python3-matplotlib                    # the returns plot of boms run
   libhdf5-dev hdf5-tools
 )
+# `make fuzz` (scripts/install-deps.sh --fuzz): clang with libFuzzer.
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -68,7 +68,7 @@ CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) 
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw InputError(p, "valid JSON", std::string("a parse error: ") + e.what());
   }
   auto kind = [](const json& v) { return std::string(v.type_name()); };

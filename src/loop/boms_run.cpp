@@ -61,7 +61,7 @@ std::vector<json> read_records(const std::string& path) {
     if (line.empty()) continue;
     try {
       out.push_back(json::parse(line));
-    } catch (const json::parse_error&) {
+    } catch (const json::exception&) {
       // A torn last line (killed mid-write) is dropped; anything else is corruption.
       if (f.peek() == EOF) {
         spdlog::warn("{}:{}: incomplete last record ignored", path, n);

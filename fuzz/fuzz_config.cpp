@@ -1,0 +1,22 @@
+// Fuzzes the strict TOML config reader with the [select] and [dynamics]
+// tables boms reads from profiles: values or a boms::Error.
+#include <cstdint>
+#include <string>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "dynamics/ensemble_config.hpp"
+#include "select/presets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    auto c = boms::core::Config::parse(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
+    (void)boms::select::config_from_toml(c.section("select"), "paper");
+    (void)boms::dynamics::ensemble_config_from_toml(c.section("dynamics"));
+    (void)c.get("name", std::string());
+    (void)c.section("run").get("T", 10);
+    c.check_all_used();
+  } catch (const boms::Error&) {
+  }
+  return 0;
+}
