@@ -7,6 +7,7 @@
 #include "rl/collect.hpp"
 #include "rl/fqe.hpp"
 #include "rl/mopo.hpp"
+#include "rl/rambo.hpp"
 #include "rl/policy.hpp"
 
 using namespace boms;
@@ -79,4 +80,83 @@ TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
   std::printf("FQE %.2f vs Monte-Carlo %.2f (%d initial states)\n", est.estimate, mc, est.initial_states);
   // 15%: FQE fits a function approximator on finite data from a noisier behavior policy.
   EXPECT_NEAR(est.estimate, mc, 0.15 * mc);
+}
+
+namespace {
+struct PendulumSetup {
+  data::Dataset raw, d;
+  double behavior = 0;
+  dynamics::ProbabilisticEnsemble model{nullptr};
+};
+PendulumSetup pendulum_setup() {
+  PendulumSetup s;
+  s.raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
+  s.behavior = data::summarize(s.raw).mean_return;
+  s.d = data::qlearning_view(s.raw);
+  dynamics::EnsembleConfig ec;
+  ec.members = 5;
+  ec.elites = 3;
+  ec.hidden = {64, 64};
+  ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
+  ec.max_epochs = 30;
+  s.model = dynamics::train_ensemble(s.d, ec, 3, {});
+  return s;
+}
+rl::RamboConfig pendulum_rambo(double adv_weight) {
+  rl::RamboConfig rc = rl::rambo_defaults("inverted_pendulum", "medium");
+  rc.policy.sac.hidden = {64, 64};
+  rc.policy.sac.actor_lr = 3e-4;
+  rc.policy.epochs = 12;
+  rc.policy.steps_per_epoch = 500;
+  rc.policy.rollout_batch = 2000;
+  rc.bc_epochs = 2;
+  rc.adv_every = 1000;
+  rc.adv_steps = 100;
+  rc.adv_weight = adv_weight;
+  return rc;
+}
+}  // namespace
+
+// The adversarial phase lowers the model's advantage-weighted log-likelihood
+// (it makes high-advantage transitions less likely), which the supervised
+// term alone does not do.
+TEST(Rambo, AdversarialPhaseLowersTheLikelihoodOfHighAdvantageTransitions) {
+  nn::set_threads(1);
+  auto s = pendulum_setup();
+  double change[2];
+  for (int k = 0; k < 2; ++k) {
+    auto model = dynamics::ProbabilisticEnsemble(s.model->obs_dim, s.model->act_dim, [] {
+      dynamics::EnsembleConfig ec;
+      ec.members = 5;
+      ec.elites = 3;
+      ec.hidden = {64, 64};
+      ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
+      return ec;
+    }());
+    {  // a copy of the trained model, so both runs start equal
+      torch::NoGradGuard ng;
+      auto src = s.model->named_parameters(), dst = model->named_parameters();
+      for (auto& p : dst) p.value().copy_(src[p.key()]);
+      auto sb = s.model->named_buffers(), db = model->named_buffers();
+      for (auto& b : db) b.value().copy_(sb[b.key()]);
+    }
+    rl::Rambo rambo("inverted_pendulum", s.d, model, pendulum_rambo(k == 0 ? 0.0 : 10.0), 9);
+    auto st = rambo.adversarial_phase();
+    change[k] = st.weighted_logp_end - st.weighted_logp;
+    std::printf("adv_weight %.1f: weighted log p %.4f -> %.4f, supervised loss %.3f\n", k == 0 ? 0.0 : 10.0,
+                st.weighted_logp, st.weighted_logp_end, st.sl_loss);
+  }
+  EXPECT_LT(change[1], -0.5);             // clearly lowered with the adversarial term
+  EXPECT_LT(change[1], change[0] - 0.5);  // by more than the supervised term alone moves it
+}
+
+TEST(Rambo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
+  nn::set_threads(1);
+  auto s = pendulum_setup();
+  rl::Rambo rambo("inverted_pendulum", s.d, s.model, pendulum_rambo(3e-4), 4);
+  rambo.train();
+  auto eval = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
+                                 rl::actor_policy(rambo.sac().actor(), true), 10, 5);
+  std::printf("behavior (random) %.1f, RAMBO %.1f\n", s.behavior, eval.mean_return());
+  EXPECT_GT(eval.mean_return(), 3.0 * s.behavior);
 }

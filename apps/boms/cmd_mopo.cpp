@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "core/error.hpp"
 #include "core/log.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidates.hpp"
@@ -11,6 +12,9 @@
 #include "nn/threads.hpp"
 #include "rl/mopo.hpp"
 #include "rl/policy.hpp"
+#include "rl/rambo.hpp"
+
+#include <filesystem>
 
 namespace boms::cli {
 
@@ -18,7 +22,84 @@ namespace {
 struct MopoOptions {
   std::string manifest, dataset, profile = "quick", kind = "medium", out;
   int index = 0, epochs = 0, eval_every = 5, eval_episodes = 5;
+  int save_every = 0, adv_every = 0, adv_steps = -1, bc_epochs = -1;
 };
+
+// `boms rambo train`: RAMBO from one candidate; the adversarially trained
+// model and its policy are saved every --save-every epochs as candidates of a
+// new manifest (OUT/manifest.json), so `boms run --candidates` runs BOMS on RAMBO.
+void rambo_train(const MopoOptions& o) {
+  namespace fs = std::filesystem;
+  nn::set_threads(globals().threads);
+  require(!o.out.empty(), "rambo train --out", "a folder for the candidates", "none");
+  auto set = dynamics::CandidateSet::load(o.manifest);
+  auto raw = data::read_d4rl(o.dataset);
+  data::check_dims(raw, set.obs_dim, set.act_dim, o.dataset, set.task);
+  auto q = data::qlearning_view(raw);
+  auto p = loop::load_profile(o.profile);
+  rl::RamboConfig cfg = rl::rambo_defaults(set.task, o.kind);
+  const auto d = cfg.policy;
+  cfg.policy = p.mopo;  // the profile's SAC sizes and step counts, RAMBO's rollout settings
+  cfg.policy.real_ratio = d.real_ratio;
+  cfg.policy.rollout_freq = d.rollout_freq;
+  cfg.policy.rollout_length = d.rollout_length;
+  cfg.policy.penalty_coef = 0;
+  if (o.epochs > 0) cfg.policy.epochs = o.epochs;
+  if (o.adv_every > 0) cfg.adv_every = o.adv_every;
+  if (o.adv_steps >= 0) cfg.adv_steps = o.adv_steps;
+  if (o.bc_epochs >= 0) cfg.bc_epochs = o.bc_epochs;
+  const int save_every = o.save_every > 0 ? o.save_every : std::max(1, cfg.policy.epochs / 10);
+  auto model = dynamics::load_model(set, o.index);
+  rl::Rambo rambo(set.task, q, model, cfg, globals().seed);
+  fs::create_directories(o.out);
+  dynamics::CandidateSet out;
+  out.task = set.task;
+  out.dataset = set.dataset.empty() ? o.dataset : set.dataset;
+  out.obs_dim = set.obs_dim;
+  out.act_dim = set.act_dim;
+  out.model = set.model;
+  auto env = envs::Model::load(envs::task_spec(set.task));
+  // Holdout MSE of a saved model: its elites' mean prediction on 1000 dataset transitions.
+  auto gen = nn::make_generator(globals().seed ^ 0x77);
+  auto idx = torch::randint(q.size(), {std::min<std::int64_t>(1000, q.size())}, gen, torch::kLong);
+  auto take = [&](const std::vector<float>& v, int w) {
+    return torch::from_blob(const_cast<float*>(v.data()), {q.size(), w}, torch::kFloat).index_select(0, idx);
+  };
+  auto ho = take(q.observations, q.obs_dim), ha = take(q.actions, q.act_dim), hn = take(q.next_observations, q.obs_dim);
+  auto hr = torch::from_blob(q.rewards.data(), {q.size(), 1}, torch::kFloat).index_select(0, idx);
+  std::printf("epoch,updates,mean_return,adv_loss,sl_loss,weighted_logp_change\n");
+  rambo.train([&](int epoch, const rl::MopoStats& st, const rl::RamboAdvStats& a) {
+    if (epoch % save_every == 0 || epoch == cfg.policy.epochs) {
+      char name[64];
+      std::snprintf(name, sizeof name, "epoch_%04d.pt", epoch);
+      char pol[64];
+      std::snprintf(pol, sizeof pol, "policy_%04d.pt", epoch);
+      double mse;
+      {
+        torch::NoGradGuard ng;
+        auto s = rambo.model()->mean_step(ho, ha);
+        mse = torch::cat({s.next_obs - hn, s.reward - hr}, 1).pow(2).mean().item<double>();
+      }
+      dynamics::save_candidate(rambo.model(), (fs::path(o.out) / name).string(), set.candidates[o.index].seed, epoch, mse);
+      rambo.sac().save_actor((fs::path(o.out) / pol).string(), {{"task", set.task}, {"rambo_epoch", std::to_string(epoch)}});
+      dynamics::Candidate c;
+      c.seed = set.candidates[o.index].seed;
+      c.epoch = epoch;
+      c.holdout_mse = mse;
+      c.file = name;
+      c.hash = dynamics::file_hash((fs::path(o.out) / name).string());
+      c.policy = pol;
+      out.candidates.push_back(c);
+      out.save((fs::path(o.out) / "manifest.json").string());
+    }
+    if (epoch % o.eval_every && epoch != cfg.policy.epochs) return;
+    auto ev = envs::run_episodes(env, rl::actor_policy(rambo.sac().actor(), true), o.eval_episodes, 1000 + epoch);
+    std::printf("%d,%lld,%.1f,%.3g,%.4f,%.4f\n", epoch, (long long)st.updates, ev.mean_return(), a.adv_loss, a.sl_loss,
+                a.weighted_logp_end - a.weighted_logp);
+    std::fflush(stdout);
+  });
+  spdlog::info("{} RAMBO candidates in {}/manifest.json", out.size(), o.out);
+}
 }  // namespace
 
 void register_mopo(CLI::App& app) {
@@ -56,6 +137,29 @@ void register_mopo(CLI::App& app) {
     });
     if (!o->out.empty()) mopo.sac().save_actor(o->out, {{"task", set.task}});
   });
+
+  auto* r = app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");
+  r->require_subcommand(1);
+  auto ro = std::make_shared<MopoOptions>();
+  auto* rt = r->add_subcommand("train", "RAMBO from candidate INDEX; saves model + policy pairs as a new candidate set");
+  rt->add_option("--candidates", ro->manifest, "Manifest of the pretrained ensemble(s)")->required();
+  rt->add_option("--index", ro->index, "Candidate to start from")->capture_default_str();
+  rt->add_option("--dataset", ro->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  rt->add_option("--profile", ro->profile, "Profile for SAC sizes and step counts")->capture_default_str();
+  rt->add_option("--kind", ro->kind, "Dataset kind, for RAMBO's adversarial weight")->capture_default_str();
+  rt->add_option("--epochs", ro->epochs, "Override the profile's epochs")->check(CLI::NonNegativeNumber);
+  rt->add_option("--save-every", ro->save_every, "Epochs between saved candidates (default: epochs / 10)")
+      ->check(CLI::PositiveNumber);
+  rt->add_option("--adv-every", ro->adv_every, "Policy updates between adversarial phases (default 1000)")
+      ->check(CLI::PositiveNumber);
+  rt->add_option("--adv-steps", ro->adv_steps, "Model steps per adversarial phase (default 1000)")
+      ->check(CLI::NonNegativeNumber);
+  rt->add_option("--bc-epochs", ro->bc_epochs, "Behavior-cloning epochs before training (default 50)")
+      ->check(CLI::NonNegativeNumber);
+  rt->add_option("--eval-every", ro->eval_every, "Epochs between evaluations")->check(CLI::PositiveNumber)->capture_default_str();
+  rt->add_option("--eval-episodes", ro->eval_episodes, "Episodes per evaluation")->check(CLI::PositiveNumber)->capture_default_str();
+  rt->add_option("--out", ro->out, "Folder for the RAMBO candidates (manifest.json, epoch_*.pt, policy_*.pt)")->required();
+  rt->callback([ro] { rambo_train(*ro); });
 }
 
 }  // namespace boms::cli

@@ -7,7 +7,10 @@ namespace boms::dynamics {
 
 void save_candidate(ProbabilisticEnsemble& m, const std::string& path, int seed, int epoch, double mse) {
   std::string e;
-  for (int x : m->elites()) e += (e.empty() ? "" : ",") + std::to_string(x);
+  for (int x : m->elites()) {
+    if (!e.empty()) e += ',';
+    e += std::to_string(x);
+  }
   nn::save_module(*m, path,
                   {{"seed", std::to_string(seed)}, {"epoch", std::to_string(epoch)},
                    {"holdout_mse", std::to_string(mse)}, {"elites", e},

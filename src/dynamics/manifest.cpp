@@ -32,6 +32,10 @@ std::string file_hash(const std::string& path) {
 }
 
 std::string CandidateSet::path(int i) const { return (fs::path(dir) / candidates.at(i).file).string(); }
+std::string CandidateSet::policy_path(int i) const {
+  const auto& p = candidates.at(i).policy;
+  return p.empty() ? std::string() : (fs::path(dir) / p).string();
+}
 
 void CandidateSet::save(const std::string& p) {
   nlohmann::json j;
@@ -43,7 +47,11 @@ void CandidateSet::save(const std::string& p) {
   j["model"] = {{"members", model.members}, {"elites", model.elites}, {"hidden", model.hidden}};
   for (const auto& c : candidates)
     j["candidates"].push_back(
-        {{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file}, {"hash", c.hash}});
+        c.policy.empty()
+            ? nlohmann::json{{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file},
+                             {"hash", c.hash}}
+            : nlohmann::json{{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file},
+                             {"hash", c.hash}, {"policy", c.policy}});
   std::string tmp = p + ".tmp";
   {
     std::ofstream f(tmp);
@@ -139,6 +147,12 @@ CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) 
     c.hash = string(list[i], "hash", w);
     if (c.hash.size() != 16 || c.hash.find_first_not_of("0123456789abcdef") != std::string::npos)
       throw InputError(p + ": " + w + ".hash", "16 lowercase hex digits (FNV-1a 64)", "'" + c.hash + "'");
+    if (list[i].contains("policy")) {
+      c.policy = string(list[i], "policy", w);
+      if (c.policy.empty() || fs::path(c.policy).is_absolute())
+        throw InputError(p + ": " + w + ".policy", "a non-empty path relative to the manifest's folder",
+                         "'" + c.policy + "'");
+    }
     s.candidates.push_back(c);
   }
   return s;

@@ -18,6 +18,7 @@ struct Candidate {
   double holdout_mse = 0;  // mean over the elites, at that epoch
   std::string file;        // relative to the manifest's folder
   std::string hash;        // FNV-1a 64 of the file's bytes, hex
+  std::string policy;      // optional: the policy that goes with this model (RAMBO), relative path
 };
 
 struct CandidateSet {
@@ -35,6 +36,7 @@ struct CandidateSet {
   static CandidateSet parse(const std::string& text, const std::string& source);
   void save(const std::string& manifest_path);  // atomic
   std::string path(int i) const;
+  std::string policy_path(int i) const;  // "" when the candidate has no policy of its own
 };
 
 std::string file_hash(const std::string& path);  // FNV-1a 64-bit, 16 hex digits

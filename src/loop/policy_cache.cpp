@@ -1,5 +1,7 @@
 #include "loop/policy_cache.hpp"
 
+#include "core/error.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <sstream>
@@ -35,6 +37,7 @@ PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, con
 }
 
 std::string PolicyCache::path(int i) const {
+  if (!set_.candidates.at(i).policy.empty()) return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
   return dir_ + "/" + set_.candidates.at(i).hash + "-" + cfg_hash_ + ".pt";
 }
 
@@ -43,6 +46,8 @@ bool PolicyCache::has(int i) const { return fs::exists(path(i)); }
 nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   std::string p = path(i);
   if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
+  if (!set_.candidates.at(i).policy.empty())
+    throw IoError(p, "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
   auto t0 = std::chrono::steady_clock::now();
   auto model = dynamics::load_model(set_, i);
   rl::Mopo mopo(set_.task, data_, model, cfg_, seed_ ^ std::hash<std::string>{}(set_.candidates[i].hash));

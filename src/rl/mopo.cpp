@@ -43,6 +43,21 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
 }
 
 
+torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs) {
+  const auto id = envs::task_spec(task).id;
+  auto next = next_obs.contiguous();
+  const auto b = next.size(0);
+  auto done = torch::zeros({b, 1});
+  float* dp = done.data_ptr<float>();
+  const float* p = next.data_ptr<float>();
+  std::vector<double> row(next.size(1));
+  for (std::int64_t i = 0; i < b; ++i) {
+    for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
+    if (envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) dp[i] = 1.0f;
+  }
+  return done;
+}
+
 Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
            std::uint64_t seed)
     : task_(task),
@@ -60,6 +75,7 @@ Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::Probabilis
   require(d.size() > 0, "MOPO dataset", "at least one transition", "none");
   require(cfg.rollout_length > 0, "MOPO rollout_length", "> 0", std::to_string(cfg.rollout_length));
   require(cfg.penalty_coef >= 0, "MOPO penalty_coef", ">= 0", std::to_string(cfg.penalty_coef));
+  require(cfg.rollout_freq > 0, "MOPO rollout_freq", "> 0", std::to_string(cfg.rollout_freq));
   real_.add_batch(dataset_batch(d));
   model_->eval();
 }
@@ -68,7 +84,6 @@ void Mopo::rollout() {
   torch::NoGradGuard ng;
   auto& gen = sac_.generator();
   auto obs = real_.sample(cfg_.rollout_batch, gen).obs;
-  const auto id = envs::task_spec(task_).id;
   double pen_sum = 0, rew_sum = 0;
   std::int64_t rows = 0, alive_rows = 0;
   for (int h = 0; h < cfg_.rollout_length && obs.size(0) > 0; ++h) {
@@ -76,14 +91,7 @@ void Mopo::rollout() {
     auto st = model_->step(obs, act, gen, true);
     auto next = st.next_obs.contiguous();
     const auto b = next.size(0);
-    auto done = torch::zeros({b, 1});
-    float* dp = done.data_ptr<float>();
-    const float* p = next.data_ptr<float>();
-    std::vector<double> row(next.size(1));
-    for (std::int64_t i = 0; i < b; ++i) {
-      for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
-      if (envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) dp[i] = 1.0f;
-    }
+    auto done = terminal_flags(task_, next);
     auto r = st.reward - cfg_.penalty_coef * st.penalty;
     fake_.add_batch({obs, act, r, next, done});
     pen_sum += st.penalty.sum().item<double>();
@@ -98,12 +106,14 @@ void Mopo::rollout() {
   stats_.rollout_survival = rows ? double(alive_rows) / rows : 0;
 }
 
-void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch) {
+void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch,
+                 const std::function<void(std::int64_t)>& before_update) {
   const int real_b = static_cast<int>(std::lround(cfg_.sac.batch_size * cfg_.real_ratio));
   const int fake_b = cfg_.sac.batch_size - real_b;
   std::int64_t step = 0;
   for (int epoch = 1; epoch <= cfg_.epochs; ++epoch) {
     for (int s = 0; s < cfg_.steps_per_epoch; ++s, ++step) {
+      if (before_update) before_update(step);
       if (step % cfg_.rollout_freq == 0) rollout();
       Batch b;
       if (real_b > 0 && fake_b > 0 && fake_.size() > 0)

@@ -31,6 +31,9 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
 // OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
 std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
 
+// 1 where the task's termination function ends an episode at next_obs [B, od], else 0: [B, 1].
+torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs);
+
 struct MopoStats {
   std::int64_t updates = 0;
   double mean_penalty = 0;       // over the last rollout
@@ -43,8 +46,10 @@ class Mopo {
   // dataset: the qlearning view (timeouts dropped).
   Mopo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
        std::uint64_t seed);
-  // Runs all epochs; on_epoch(epoch, stats) after each.
-  void train(const std::function<void(int, const MopoStats&)>& on_epoch = {});
+  // Runs all epochs; on_epoch(epoch, stats) after each; before_update(step)
+  // before every SAC update (RAMBO's adversarial phases hook in here).
+  void train(const std::function<void(int, const MopoStats&)>& on_epoch = {},
+             const std::function<void(std::int64_t)>& before_update = {});
   Sac& sac() { return sac_; }
   const MopoStats& stats() const { return stats_; }
 

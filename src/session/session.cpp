@@ -189,6 +189,8 @@ void Session::replay() {
   } catch (const Error& e) {
     throw IoError(jpath + ":1", "a valid selector configuration", e.what());
   }
+  if (!init.at("provenance").is_object())
+    throw IoError(jpath + ":1.provenance", "an object", init.at("provenance").dump().substr(0, 80));
   std::optional<Eigen::MatrixXd> full;
   const json& dist = init.at("distances");
   if (!dist.is_null()) {
@@ -319,9 +321,9 @@ json Session::summary() {
   s["tells"] = selector_->n_tells();
   s["episodes"] = episodes_;
   s["transitions"] = transitions_;
-  s["preset"] = init().at("preset");
+  s["preset"] = init().value("preset", "");
   if (auto p = selector_->pending()) s["pending"] = *p; else s["pending"] = nullptr;
-  const auto& prov = init().at("provenance");
+  const json prov = init().value("provenance", json::object());
   if (prov.is_object() && prov.contains("dataset_transitions") && prov["dataset_transitions"].is_number() &&
       prov["dataset_transitions"].get<double>() > 0)
     s["budget_percent_of_dataset"] = 100.0 * transitions_ / prov["dataset_transitions"].get<double>();

@@ -1,0 +1,175 @@
+#include "rl/rambo.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "rl/replay_buffer.hpp"
+
+namespace boms::rl {
+
+RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig c) {
+  c.policy = mopo_config_from_toml(t, c.policy);
+  c.bc_epochs = t.get("bc_epochs", c.bc_epochs);
+  c.bc_lr = t.get("bc_lr", c.bc_lr);
+  c.bc_batch = t.get("bc_batch", c.bc_batch);
+  c.adv_every = t.get("adv_every", c.adv_every);
+  c.adv_steps = t.get("adv_steps", c.adv_steps);
+  c.adv_batch = t.get("adv_batch", c.adv_batch);
+  c.adv_lr = t.get("adv_lr", c.adv_lr);
+  c.adv_weight = t.get("adv_weight", c.adv_weight);
+  c.logvar_coef = t.get("logvar_coef", c.logvar_coef);
+  const std::string w = t.source() + ": rambo.";
+  require(c.bc_epochs >= 0, w + "bc_epochs", ">= 0", std::to_string(c.bc_epochs));
+  require(c.adv_every > 0, w + "adv_every", "> 0", std::to_string(c.adv_every));
+  require(c.adv_steps >= 0, w + "adv_steps", ">= 0", std::to_string(c.adv_steps));
+  require(c.adv_batch > 0 && c.bc_batch > 0, w + "adv_batch/bc_batch", "> 0", "a value <= 0");
+  require(c.adv_lr > 0 && c.bc_lr > 0, w + "adv_lr/bc_lr", "> 0", "a value <= 0");
+  return c;
+}
+
+double rambo_adv_weight(const std::string& task, const std::string& kind) {
+  if ((task == "halfcheetah" || task == "hopper") && (kind == "medium" || kind == "medium-replay")) return 3e-4;
+  if (task == "walker2d" && kind == "medium-expert") return 3e-4;
+  return 0.0;
+}
+
+RamboConfig rambo_defaults(const std::string& task, const std::string& kind) {
+  RamboConfig c;
+  c.policy.real_ratio = 0.5;
+  c.policy.rollout_freq = 250;
+  c.policy.rollout_length = (task == "walker2d" && kind == "medium-expert") ? 2 : 5;
+  c.policy.penalty_coef = 0.0;
+  c.policy.epochs = 2000;
+  c.adv_weight = rambo_adv_weight(task, kind);
+  return c;
+}
+
+Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, RamboConfig cfg,
+             std::uint64_t seed)
+    : task_(task),
+      cfg_([&] {
+        cfg.policy.penalty_coef = 0.0;  // RAMBO's pessimism comes from the adversarial model
+        return cfg;
+      }()),
+      data_(d),
+      model_(model),
+      mopo_(task, d, model, cfg_.policy, seed),
+      gen_(nn::make_generator(seed ^ 0xA5A5A5A5ULL)) {
+  require(cfg_.adv_weight >= 0, "RAMBO adv_weight", ">= 0 (set it, or use rambo_defaults)",
+          std::to_string(cfg_.adv_weight));
+  model_opt_ = std::make_unique<torch::optim::Adam>(model_->parameters(), torch::optim::AdamOptions(cfg_.adv_lr));
+}
+
+double Rambo::pretrain_bc() {
+  auto& actor = sac().actor();
+  torch::optim::Adam opt(actor->parameters(), torch::optim::AdamOptions(cfg_.bc_lr));
+  const auto n = data_.size();
+  auto obs = torch::from_blob(const_cast<float*>(data_.observations.data()), {n, data_.obs_dim}, torch::kFloat);
+  auto act = torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat)
+                 .clamp(-1 + 1e-4, 1 - 1e-4);
+  double last = 0;
+  for (int e = 0; e < cfg_.bc_epochs; ++e) {
+    auto perm = torch::randperm(n, gen_, torch::kLong);
+    double sum = 0;
+    int batches = 0;
+    for (std::int64_t s = 0; s < n; s += cfg_.bc_batch) {
+      auto idx = perm.narrow(0, s, std::min<std::int64_t>(cfg_.bc_batch, n - s));
+      auto loss = -actor->log_prob(obs.index_select(0, idx), act.index_select(0, idx)).mean();
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      sum += loss.item<double>();
+      ++batches;
+    }
+    last = sum / std::max(batches, 1);
+  }
+  return last;
+}
+
+RamboAdvStats Rambo::adversarial_phase() {
+  RamboAdvStats st;
+  if (cfg_.adv_steps == 0) return st;
+  auto& m = *model_;
+  auto& actor = sac().actor();
+  auto& critic = sac().critic();
+  const int od = m.obs_dim, E = static_cast<int>(m.elite_index.size(0));
+  const double gamma = cfg_.policy.sac.gamma;
+  const auto n = data_.size();
+  auto all_obs = torch::from_blob(const_cast<float*>(data_.observations.data()), {n, od}, torch::kFloat);
+  auto all_act = torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat);
+  auto all_next = torch::from_blob(const_cast<float*>(data_.next_observations.data()), {n, od}, torch::kFloat);
+  auto all_rew = torch::from_blob(const_cast<float*>(data_.rewards.data()), {n, 1}, torch::kFloat);
+  const double log2pi = std::log(2 * M_PI);
+
+  // Weighted log-likelihood of (obs, act) -> sample under the elites (log of the mean likelihood).
+  auto weighted_logp = [&](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& sample,
+                           const torch::Tensor& adv) {
+    auto [mean, logvar] = m.predict_members(obs, act);  // [K, B, out]
+    auto me = mean.index_select(0, m.elite_index), lve = logvar.index_select(0, m.elite_index);
+    auto lp = -0.5 * (((sample.unsqueeze(0) - me).pow(2) * (-lve).exp()) + lve + log2pi).sum(2);  // [E, B]
+    auto logp = torch::logsumexp(lp, 0) - std::log(static_cast<double>(E));                   // [B]
+    return (logp * adv).mean();
+  };
+
+  torch::Tensor first_obs, first_act, first_sample, first_adv;
+  for (int step = 0; step < cfg_.adv_steps; ++step) {
+    torch::Tensor obs, act, sample, adv;
+    {
+      torch::NoGradGuard ng;
+      auto idx = torch::randint(n, {cfg_.adv_batch}, gen_, torch::kLong);
+      obs = all_obs.index_select(0, idx);
+      act = actor->sample(obs, gen_).action;
+      auto [mean, logvar] = m.predict_members(obs, act);
+      const auto b = obs.size(0);
+      auto pick = m.elite_index.index_select(0, torch::randint(E, {b}, gen_, torch::kLong));
+      auto rows = torch::arange(b, torch::kLong);
+      auto mu = mean.index({pick, rows}), sd = (0.5 * logvar.index({pick, rows})).exp();
+      sample = mu + sd * torch::randn(mu.sizes(), gen_, mu.options());
+      auto next = obs + sample.narrow(1, 0, od);
+      auto rew = sample.narrow(1, od, 1);
+      auto done = terminal_flags(task_, next);
+      auto next_act = actor->sample(next, gen_).action;
+      auto q_next = std::get<0>(critic->forward(next, next_act).min(0));  // [B, 1]
+      auto q = std::get<0>(critic->forward(obs, act).min(0));
+      adv = (rew + gamma * (1 - done) * q_next - q).squeeze(1);
+      adv = (adv - adv.mean()) / (adv.std() + 1e-6);
+    }
+    if (step == 0) {
+      first_obs = obs, first_act = act, first_sample = sample, first_adv = adv;
+      torch::NoGradGuard ng;
+      st.weighted_logp = weighted_logp(obs, act, sample, adv).item<double>();
+    }
+    auto adv_loss = cfg_.adv_weight * weighted_logp(obs, act, sample, adv);
+    // Supervised Gaussian NLL on a real batch (all members), as in model training.
+    auto ridx = torch::randint(n, {cfg_.adv_batch}, gen_, torch::kLong);
+    auto ro = all_obs.index_select(0, ridx), ra = all_act.index_select(0, ridx);
+    auto target = torch::cat({all_next.index_select(0, ridx) - ro, all_rew.index_select(0, ridx)}, 1);
+    auto [mean, logvar] = m.predict_members(ro, ra);
+    auto sl = (((mean - target.unsqueeze(0)).pow(2) * (-logvar).exp()).mean(torch::IntArrayRef{1, 2}) +
+               logvar.mean(torch::IntArrayRef{1, 2}))
+                  .sum() +
+              cfg_.logvar_coef * (m.max_logvar.sum() - m.min_logvar.sum()) + m.decay_loss();
+    auto loss = adv_loss + sl;
+    model_opt_->zero_grad();
+    loss.backward();
+    model_opt_->step();
+    st.adv_loss = adv_loss.item<double>();
+    st.sl_loss = sl.item<double>();
+  }
+  {
+    torch::NoGradGuard ng;
+    st.weighted_logp_end = weighted_logp(first_obs, first_act, first_sample, first_adv).item<double>();
+  }
+  last_ = st;
+  return st;
+}
+
+void Rambo::train(const std::function<void(int, const MopoStats&, const RamboAdvStats&)>& on_epoch) {
+  if (cfg_.bc_epochs > 0) pretrain_bc();
+  mopo_.train([&](int epoch, const MopoStats& s) { if (on_epoch) on_epoch(epoch, s, last_); },
+              [&](std::int64_t step) {
+                if (step > 0 && step % cfg_.adv_every == 0) adversarial_phase();
+              });
+}
+
+}  // namespace boms::rl
