@@ -7,6 +7,8 @@
 #include "distance/model_distance.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/threads.hpp"
+#include "rl/mopo.hpp"
+#include "rl/rambo.hpp"
 
 using namespace boms;
 
@@ -67,4 +69,69 @@ static void BM_Sgemm(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n * state.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Sgemm)->Args({256, 1})->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond);
+// MOPO policy training, updates per second including its model rollouts
+// (amortized): hopper dims, a 7 x 3 x 200 ensemble, 50,000 dataset states.
+// Args: SAC width, rollout_freq, rollout_batch, threads; (128, 250, 10000) is
+// the `small` profile, (256, 1000, 50000) the paper's. RAMBO (arg 4 = 1) adds
+// its adversarial phases (1000 model steps every 1000 updates).
+static void BM_OfflinePolicyTraining(benchmark::State& state) {
+  nn::set_threads(static_cast<int>(state.range(3)));
+  const int od = 11, ad = 3, n = 50000, updates = 1000;
+  auto g = nn::make_generator(5);
+  data::Dataset d;
+  d.obs_dim = od;
+  d.act_dim = ad;
+  auto rnd = [&](int w) {
+    auto t = torch::randn({n, w}, g).contiguous();
+    return std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+  };
+  d.observations = rnd(od);
+  d.next_observations = rnd(od);
+  d.actions = rnd(ad);
+  for (auto& a : d.actions) a = std::tanh(a);
+  d.rewards = rnd(1);
+  d.terminals.assign(n, 0);
+  d.timeouts.assign(n, 0);
+  for (auto& o : d.observations) o = 0.1f * o;  // healthy hopper-like states: z near 1.25 below
+  for (int i = 0; i < n; ++i) d.observations[i * od] += 1.25f;
+  dynamics::EnsembleConfig ec;
+  ec.hidden = {200, 200, 200};
+  ec.weight_decay = {2.5e-5, 5e-5, 7.5e-5, 1e-4};
+  dynamics::ProbabilisticEnsemble model(od, ad, ec);
+  model->reset(g);
+  rl::MopoConfig mc;
+  mc.sac.hidden = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
+  mc.epochs = 1;
+  mc.steps_per_epoch = updates;
+  mc.rollout_freq = static_cast<int>(state.range(1));
+  mc.rollout_batch = static_cast<int>(state.range(2));
+  mc.rollout_length = 5;
+  mc.penalty_coef = 1.0;
+  const bool rambo = state.range(4) != 0;
+  for (auto _ : state) {
+    if (rambo) {
+      rl::RamboConfig rc;
+      rc.policy = mc;
+      rc.policy.real_ratio = 0.5;
+      rc.bc_epochs = 0;
+      rc.adv_weight = 3e-4;
+      rl::Rambo r("hopper", d, model, rc, 1);
+      r.train();
+      r.adversarial_phase();  // the phase that falls on update 1000
+    } else {
+      rl::Mopo m("hopper", d, model, mc, 1);
+      m.train();
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * updates);  // policy updates
+}
+BENCHMARK(BM_OfflinePolicyTraining)
+    ->ArgNames({"width", "rollout_freq", "rollout_batch", "threads", "rambo"})
+    ->Args({128, 250, 10000, 1, 0})
+    ->Args({256, 1000, 50000, 1, 0})
+    ->Args({256, 1000, 50000, 2, 0})
+    ->Args({256, 1000, 50000, 1, 1})
+    ->Iterations(2)
+    ->Unit(benchmark::kSecond);
+
 BENCHMARK_MAIN();
