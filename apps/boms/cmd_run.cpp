@@ -27,6 +27,11 @@ void register_run(CLI::App& app) {
   run->add_option("--data-dir", o->data_dir, "Dataset cache");
   run->add_flag("--resume", o->resume, "Continue an interrupted run from its last completed iteration");
   run->add_flag("!--no-baselines", o->baselines, "Skip the Validation and OPE picks of the report");
+  run->add_option("--distance-policy", o->distance_policy,
+                  "Distance actions: current (pi_t, BOMS) or a fixed-policy ablation: model-based, model-free, "
+                  "uniform (10 rollouts x 100 steps per model), weights (weight/bias distance)")
+      ->check(CLI::IsMember({"current", "model-based", "model-free", "uniform", "weights"}))
+      ->capture_default_str();
   run->add_flag("--oracle", o->oracle,
                 "Also evaluate every candidate's policy online and compute the full N x N distance matrices "
                 "(for regret and the spread of true returns; not charged to BOMS)");

@@ -1,5 +1,7 @@
 #include "distance/model_distance.hpp"
 
+#include "envs/task.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -207,6 +209,47 @@ std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, 
     auto gen = nn::make_generator(seed);
     return torch::rand({obs.size(0), act_dim}, gen) * 2 - 1;
   };
+}
+
+torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const torch::Tensor& starts,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
+                             const std::string& task, std::uint64_t seed) {
+  torch::NoGradGuard ng;
+  require(steps > 0, "rollout_states: steps", "> 0", std::to_string(steps));
+  const auto id = envs::task_spec(task).id;
+  auto gen = nn::make_generator(seed);
+  auto model = m;  // shared module; step() does not change it
+  std::vector<torch::Tensor> visited;
+  auto obs = starts.clone();
+  for (int t = 0; t < steps && obs.size(0) > 0; ++t) {
+    visited.push_back(obs);
+    auto st = model->step(obs, actions_of(obs), gen, false);
+    auto next = st.next_obs.contiguous();
+    std::vector<std::int64_t> alive;
+    std::vector<double> row(next.size(1));
+    const float* p = next.data_ptr<float>();
+    for (std::int64_t i = 0; i < next.size(0); ++i) {
+      for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
+      if (!envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) alive.push_back(i);
+    }
+    obs = next.index_select(0, torch::tensor(alive, torch::kLong));
+  }
+  return torch::cat(visited, 0);
+}
+
+Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
+                                    const StackedModels& stacked, const torch::Tensor& starts,
+                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
+                                    const std::string& task, const DistanceConfig& cfg, std::uint64_t seed) {
+  const int n = stacked.size();
+  require(static_cast<int>(models.size()) == n, "fixed_policy_matrix", std::to_string(n) + " models",
+          std::to_string(models.size()));
+  Eigen::MatrixXd d(n, n);
+  for (int i = 0; i < n; ++i) {
+    auto states = rollout_states(models[i], starts, actions_of, steps, task, seed + 7919 * static_cast<std::uint64_t>(i));
+    d.row(i) = distance_row(stacked, i, states, actions_of, cfg, seed + i).transpose();
+  }
+  return d;
 }
 
 double min_kernel_eigenvalue(const Eigen::MatrixXd& d, double l) {

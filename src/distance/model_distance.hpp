@@ -82,6 +82,22 @@ std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussia
 // Uniform random actions in [-1, 1] (the "Exploratory Policy" ablation).
 std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, std::uint64_t seed);
 
+// States visited by starts.size(0) trajectories of up to `steps` steps in model
+// m (sampled steps, a random elite per row) under actions_of, each trajectory
+// stopped by the task's termination: the "10 trajectories x 100 steps" of the
+// paper's fixed-policy ablations. Returns [<= trajectories * steps, od].
+torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const torch::Tensor& starts,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
+                             const std::string& task, std::uint64_t seed);
+
+// The full N x N matrix under one fixed policy (Model-based / Model-free /
+// Exploratory Policy ablations): row i compares every model with M_i on the
+// states of rollouts in M_i under that policy.
+Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
+                                    const StackedModels& stacked, const torch::Tensor& starts,
+                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
+                                    const std::string& task, const DistanceConfig& cfg, std::uint64_t seed);
+
 // Fraction of negative eigenvalues mass: min eigenvalue of the RBF kernel
 // matrix exp(-D^2 / 2 l^2) of a symmetric distance matrix (negative = not PSD).
 double min_kernel_eigenvalue(const Eigen::MatrixXd& distances, double lengthscale);

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <optional>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -25,6 +27,8 @@
 #include "loop/profile.hpp"
 #include "rl/datasets.hpp"
 #include "rl/fqe.hpp"
+#include "rl/mopo.hpp"
+#include "rl/behavior.hpp"
 #include "select/selector.hpp"
 
 namespace boms::loop {
@@ -112,7 +116,9 @@ RunReport run_boms(const RunOptions& o) {
   Profile p = load_profile(o.profile);
   const int T = o.iterations > 0 ? o.iterations : p.iterations;
   const int K = o.episodes > 0 ? o.episodes : p.episodes;
-  std::string name = o.name.empty() ? spec.name + "-" + o.kind + "-" + p.name + "-s" + std::to_string(o.seed) : o.name;
+  std::string name = o.name.empty() ? spec.name + "-" + o.kind + "-" + p.name + "-s" + std::to_string(o.seed) +
+                                          (o.distance_policy == "current" ? "" : "-" + o.distance_policy)
+                                    : o.name;
   std::string dir = o.runs_dir + "/" + name;
   std::string log_path = dir + "/iterations.jsonl";
   if (fs::exists(log_path) && !o.resume)
@@ -121,7 +127,8 @@ RunReport run_boms(const RunOptions& o) {
   RunReport rep;
   rep.dir = dir;
   json cfg = {{"task", spec.name}, {"kind", o.kind}, {"profile", p.name}, {"profile_file", p.source}, {"T", T},
-              {"episodes", K}, {"seed", o.seed}, {"dataset_file", o.dataset_file}, {"manifest", o.manifest}};
+              {"episodes", K}, {"seed", o.seed}, {"dataset_file", o.dataset_file}, {"manifest", o.manifest},
+              {"distance_policy", o.distance_policy}};
   std::ofstream(dir + "/config.json") << cfg.dump(2) << "\n";
   fs::copy_file(p.source, dir + "/profile.toml", fs::copy_options::overwrite_existing);
 
@@ -163,7 +170,46 @@ RunReport run_boms(const RunOptions& o) {
 
   PolicyCache cache(dir + "/policies", set, q, mopo_for(p, spec.name, o.kind), o.seed);
   OnlineEvaluator evaluator(spec.name, K, o.seed);
-  select::BomsSelector sel(N, p.select, core::Rng(o.seed).derive("select"));
+
+  // Fixed-policy distance ablations: the whole matrix before the first iteration.
+  std::optional<Eigen::MatrixXd> full;
+  if (o.distance_policy != "current") {
+    auto td = std::chrono::steady_clock::now();
+    const std::uint64_t fseed = core::Rng(o.seed).derive("fixed-policy-distance").seed();
+    auto sgen = nn::make_generator(fseed);
+    auto starts = all_obs.index_select(0, torch::randint(q.size(), {10}, sgen, torch::kLong)).clone();
+    std::function<torch::Tensor(const torch::Tensor&)> actions;
+    if (o.distance_policy == "model-based") {
+      int val = 0;
+      for (int i = 1; i < N; ++i)
+        if (set.candidates[i].holdout_mse < set.candidates[val].holdout_mse) val = i;
+      actions = distance::actor_actions(cache.get_or_train(val), fseed);
+    } else if (o.distance_policy == "model-free") {
+      const std::string mf = dir + "/policies/model-free.pt";
+      rl::MopoConfig mc = mopo_for(p, spec.name, o.kind);
+      if (!fs::exists(mf)) {
+        auto sac = rl::offline_sac(q, mc.sac, static_cast<std::int64_t>(mc.epochs) * mc.steps_per_epoch, fseed);
+        sac.save_actor(mf, {{"task", spec.name}, {"policy", "model-free SAC on the dataset"}});
+      }
+      actions = distance::actor_actions(rl::load_actor_file(mf, spec.obs_dim, spec.act_dim), fseed);
+    } else if (o.distance_policy == "uniform") {
+      actions = distance::uniform_actions(spec.act_dim, fseed);
+    } else if (o.distance_policy != "weights") {
+      throw InputError("--distance-policy", "one of current, model-based, model-free, uniform, weights",
+                       "'" + o.distance_policy + "'");
+    }
+    if (o.distance_policy == "weights") {
+      Eigen::MatrixXd w(N, N);
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j) w(i, j) = i == j ? 0.0 : distance::weight_distance(models[i], models[j]);
+      full = w;
+    } else {
+      full = distance::fixed_policy_matrix(models, stacked, starts, actions, 100, spec.name, dcfg, fseed);
+    }
+    rep.seconds_distance += since(td);
+    spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", o.distance_policy, N, N, since(td));
+  }
+  select::BomsSelector sel(N, p.select, core::Rng(o.seed).derive("select"), full);
 
   // Resume: replay the recorded iterations (ask, then tell what was recorded).
   auto records = o.resume ? read_records(log_path) : std::vector<json>{};
@@ -193,7 +239,8 @@ RunReport run_boms(const RunOptions& o) {
     rep.seconds_evaluation += since(te);
     auto td = std::chrono::steady_clock::now();
     std::uint64_t dseed = core::Rng(o.seed).derive("distance", t).seed();
-    Eigen::VectorXd row = distance::distance_row(stacked, c, states, distance::actor_actions(policy, dseed), dcfg, dseed);
+    Eigen::VectorXd row = full ? Eigen::VectorXd(full->row(c).transpose())
+                               : distance::distance_row(stacked, c, states, distance::actor_actions(policy, dseed), dcfg, dseed);
     rep.seconds_distance += since(td);
     auto e = select::Evaluation::from_returns(res.returns);
     sel.tell(c, e, sel.needs_row(c) ? &row : nullptr);

@@ -25,6 +25,12 @@ struct RunOptions {
   std::string data_dir;
   bool resume = false;
   bool baselines = true;       // Validation and OPE picks for the report
+  // Actions (and states) of the distance: "current" = pi_t, the paper's BOMS;
+  // fixed-policy ablations, each a full N x N matrix up front: "model-based"
+  // (the MOPO policy of the lowest-holdout-MSE candidate), "model-free" (SAC on
+  // the dataset alone), "uniform" (random actions), on 10 rollouts x 100 steps
+  // in each M_i; and "weights" (weight/bias distance).
+  std::string distance_policy = "current";
   bool oracle = false;         // also evaluate every candidate online and compute the full
                                // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
 };

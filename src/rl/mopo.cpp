@@ -58,6 +58,16 @@ torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_
   return done;
 }
 
+Sac offline_sac(const data::Dataset& d, SacConfig cfg, std::int64_t updates, std::uint64_t seed) {
+  require(d.size() > 0, "offline SAC dataset", "at least one transition", "none");
+  if (cfg.cosine_steps == 0) cfg.cosine_steps = updates;
+  Sac sac(d.obs_dim, d.act_dim, cfg, seed);
+  ReplayBuffer real(d.size(), d.obs_dim, d.act_dim);
+  real.add_batch(dataset_batch(d));
+  for (std::int64_t u = 0; u < updates; ++u) sac.update(real.sample(cfg.batch_size, sac.generator()));
+  return sac;
+}
+
 Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
            std::uint64_t seed)
     : task_(task),

@@ -31,6 +31,10 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
 // OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
 std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
 
+// SAC on the dataset alone (no model): the "Model-free Policy" of the paper's
+// distance ablations. `updates` SAC updates on batches of real transitions.
+Sac offline_sac(const data::Dataset& dataset, SacConfig cfg, std::int64_t updates, std::uint64_t seed);
+
 // 1 where the task's termination function ends an episode at next_obs [B, od], else 0: [B, 1].
 torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs);
 
