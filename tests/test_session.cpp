@@ -317,8 +317,10 @@ TEST(Session, CrashInjectionLosesNoAcknowledgedEvaluation) {
     }
     int status = 0;
     ::waitpid(pid, &status, 0);
-    ASSERT_FALSE(WIFEXITED(status) && (WEXITSTATUS(status) == 3 || WEXITSTATUS(status) == 4))
-        << "child failed with " << WEXITSTATUS(status);
+    // Only three endings are expected: finished (0), died at an injected point (9), SIGKILLed.
+    const bool expected_end = (WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 9)) ||
+                              (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    ASSERT_TRUE(expected_end) << "child ended with status " << status << " in round " << round;
     if (WIFEXITED(status) && WEXITSTATUS(status) == 9) ++killed_inside;
     if (WIFSIGNALED(status)) ++killed_outside;
     std::string buf;

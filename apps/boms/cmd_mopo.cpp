@@ -8,6 +8,7 @@
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
+#include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
 #include "rl/mopo.hpp"
@@ -136,6 +137,40 @@ void register_mopo(CLI::App& app) {
       std::fflush(stdout);
     });
     if (!o->out.empty()) mopo.sac().save_actor(o->out, {{"task", set.task}});
+  });
+
+  // `boms policies train`: fill a run's policy cache ahead of time, e.g. from
+  // several processes at once (each skips policies already cached), so the
+  // expensive part (one MOPO policy per candidate) uses every core.
+  struct CacheOptions {
+    std::string manifest, dataset, profile = "quick", kind = "medium", cache;
+    bool reverse = false;
+  };
+  auto co = std::make_shared<CacheOptions>();
+  auto* pol = app.add_subcommand("policies", "MOPO policies of a candidate set, cached as boms run caches them");
+  pol->require_subcommand(1);
+  auto* pt = pol->add_subcommand("train", "Train every candidate's MOPO policy missing from a cache folder");
+  pt->add_option("--candidates", co->manifest, "Candidate manifest")->required();
+  pt->add_option("--dataset", co->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  pt->add_option("--profile", co->profile, "Profile for the MOPO settings (as the run's)")->capture_default_str();
+  pt->add_option("--kind", co->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
+  pt->add_option("--cache", co->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
+  pt->add_flag("--reverse", co->reverse, "Go from the last candidate to the first (a second process)");
+  pt->callback([co] {
+    nn::set_threads(globals().threads);
+    auto set = dynamics::CandidateSet::load(co->manifest);
+    auto raw = data::read_d4rl(co->dataset);
+    data::check_dims(raw, set.obs_dim, set.act_dim, co->dataset, set.task);
+    auto q = data::qlearning_view(raw);
+    auto p = loop::load_profile(co->profile);
+    loop::PolicyCache cache(co->cache, set, q, loop::mopo_for(p, set.task, co->kind), globals().seed);
+    for (int k = 0; k < set.size(); ++k) {
+      const int i = co->reverse ? set.size() - 1 - k : k;
+      if (cache.has(i)) continue;
+      cache.get_or_train(i);
+      std::printf("candidate %d: %s\n", i, cache.path(i).c_str());
+      std::fflush(stdout);
+    }
   });
 
   auto* r = app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");

@@ -1,6 +1,7 @@
 #include "nn/serialize.hpp"
 
 #include <cstdio>
+#include <unistd.h>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -18,7 +19,8 @@ std::string shape_str(const torch::Tensor& t) {
 }
 
 void atomic_save(torch::serialize::OutputArchive& ar, const std::string& path) {
-  std::string tmp = path + ".tmp";
+  // A per-process temporary name: processes filling one cache never share it.
+  std::string tmp = path + ".tmp" + std::to_string(::getpid());
   try {
     ar.save_to(tmp);
   } catch (const c10::Error& e) {
