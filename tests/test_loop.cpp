@@ -7,10 +7,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "core/error.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "dynamics/manifest.hpp"
 #include "loop/boms_run.hpp"
+#include "loop/policy_cache.hpp"
+#include "rl/behavior.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
 
@@ -153,4 +158,68 @@ TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
     untouched += policies_before.count(e.path().filename().string() +
                                        std::to_string(fs::last_write_time(e).time_since_epoch().count()));
   EXPECT_GE(untouched, static_cast<int>(policies_before.size()));
+}
+
+// The fixed-policy ablation gives a full matrix up front (each candidate's
+// row is the same in every record), and --oracle evaluates every candidate:
+// spread ordered, one CSV row per candidate, the RMS kernel PSD.
+TEST(BomsRun, FixedPolicyDistancesAndOracle) {
+  nn::set_threads(1);
+  auto o = tiny("oracle-uniform");
+  o.distance_policy = "uniform";
+  o.oracle = true;
+  o.baselines = false;
+  auto rep = loop::run_boms(o);
+  auto recs = records(rep.dir);
+  ASSERT_FALSE(recs.empty());
+  std::map<int, std::vector<double>> rows;
+  for (const auto& r : recs) {
+    int c = r.at("candidate").get<int>();
+    auto row = r.at("row").get<std::vector<double>>();
+    EXPECT_EQ(row[c], 0.0);
+    if (rows.count(c)) EXPECT_EQ(rows[c], row);
+    rows[c] = row;
+  }
+  json s;
+  std::ifstream(rep.dir + "/summary.json") >> s;
+  const auto& sp = s.at("oracle").at("spread");
+  EXPECT_GE(sp.at("best").get<double>(), sp.at("median").get<double>());
+  EXPECT_GE(sp.at("median").get<double>(), sp.at("worst").get<double>());
+  EXPECT_LE(rep.chosen_return, sp.at("best").get<double>() + 1e-9);
+  EXPECT_GT(s.at("oracle").at("min_kernel_eigenvalue_rms").at("1.0x_median").get<double>(), -1e-8);
+  std::ifstream csv(rep.dir + "/oracle.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, rep.candidates + 1);  // header + one per candidate
+}
+
+// Candidates that bring their own policy (RAMBO) are used as they are.
+TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
+  nn::set_threads(1);
+  auto o = tiny("own-policy");
+  o.iterations = 1;
+  o.baselines = false;
+  auto rep = loop::run_boms(o);
+  auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
+  // Any cached policy becomes every candidate's own policy.
+  std::string cached;
+  for (auto& e : fs::directory_iterator(rep.dir + "/policies")) cached = e.path().string();
+  ASSERT_FALSE(cached.empty());
+  fs::copy_file(cached, rep.dir + "/candidates/own.pt", fs::copy_options::overwrite_existing);
+  for (auto& c : set.candidates) c.policy = "own.pt";
+  set.save(rep.dir + "/candidates/own.json");
+  auto own = dynamics::CandidateSet::load(rep.dir + "/candidates/own.json");
+  auto d = data::qlearning_view(data::read_d4rl(set.dataset));
+  auto p = loop::load_profile("tiny");
+  loop::PolicyCache cache(rep.dir + "/own-cache", own, d, loop::mopo_for(p, own.task, "medium"), 0);
+  for (int i = 0; i < own.size(); ++i) {
+    EXPECT_EQ(cache.path(i), rep.dir + "/candidates/own.pt");
+    EXPECT_TRUE(cache.has(i));
+  }
+  auto a = cache.get_or_train(own.size() - 1);
+  EXPECT_EQ(cache.trained(), 0);
+  auto b = rl::load_actor_file(cached, own.obs_dim, own.act_dim);
+  auto pa = a->parameters(), pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k]));
 }
