@@ -8,6 +8,7 @@
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
+#include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
@@ -15,7 +16,9 @@
 #include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 namespace boms::cli {
 
@@ -128,12 +131,14 @@ void register_mopo(CLI::App& app) {
     if (o->epochs > 0) cfg.epochs = o->epochs;
     rl::Mopo mopo(set.task, q, dynamics::load_model(set, o->index), cfg, globals().seed);
     auto model = envs::Model::load(envs::task_spec(set.task));
-    std::printf("epoch,updates,mean_return,penalty,rollout_survival\n");
+    std::printf("epoch,updates,mean_return,mean_length,penalty,model_reward,rollout_survival,q_mean,alpha\n");
     mopo.train([&](int epoch, const rl::MopoStats& st) {
       if (epoch % o->eval_every && epoch != cfg.epochs) return;
       auto ev = envs::run_episodes(model, rl::actor_policy(mopo.sac().actor(), true), o->eval_episodes, 1000 + epoch);
-      std::printf("%d,%lld,%.1f,%.4f,%.3f\n", epoch, (long long)st.updates, ev.mean_return(), st.mean_penalty,
-                  st.rollout_survival);
+      double len = 0;
+      for (int l : ev.lengths) len += double(l) / ev.lengths.size();
+      std::printf("%d,%lld,%.1f,%.1f,%.4f,%.4f,%.3f,%.2f,%.4f\n", epoch, (long long)st.updates, ev.mean_return(), len,
+                  st.mean_penalty, st.mean_model_reward, st.rollout_survival, st.q_mean, st.alpha);
       std::fflush(stdout);
     });
     if (!o->out.empty()) mopo.sac().save_actor(o->out, {{"task", set.task}});
@@ -171,6 +176,55 @@ void register_mopo(CLI::App& app) {
       std::printf("candidate %d: %s\n", i, cache.path(i).c_str());
       std::fflush(stdout);
     }
+  });
+
+  struct EvalOptions {
+    std::string manifest, dataset, profile = "quick", kind = "medium", cache, out;
+    int episodes = 5;
+  };
+  auto eo = std::make_shared<EvalOptions>();
+  auto* pe = pol->add_subcommand("eval", "Evaluate every cached policy online: the true spread of a candidate set");
+  pe->add_option("--candidates", eo->manifest, "Candidate manifest")->required();
+  pe->add_option("--dataset", eo->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  pe->add_option("--profile", eo->profile, "Profile of the cached MOPO policies")->capture_default_str();
+  pe->add_option("--kind", eo->kind, "Dataset kind of the cached MOPO policies")->capture_default_str();
+  pe->add_option("--cache", eo->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
+  pe->add_option("--episodes", eo->episodes, "Episodes per policy")->check(CLI::Range(1, 10000))->capture_default_str();
+  pe->add_option("--out", eo->out, "Write the table as CSV here");
+  pe->callback([eo] {
+    nn::set_threads(globals().threads);
+    auto set = dynamics::CandidateSet::load(eo->manifest);
+    auto raw = data::read_d4rl(eo->dataset);
+    data::check_dims(raw, set.obs_dim, set.act_dim, eo->dataset, set.task);
+    auto q = data::qlearning_view(raw);
+    auto p = loop::load_profile(eo->profile);
+    loop::PolicyCache cache(eo->cache, set, q, loop::mopo_for(p, set.task, eo->kind), globals().seed);
+    loop::OnlineEvaluator ev(set.task, eo->episodes, globals().seed);
+    std::string csv = "candidate,seed,epoch,holdout_mse,mean_return,returns\n";
+    std::vector<double> means;
+    for (int i = 0; i < set.size(); ++i) {
+      if (!cache.has(i)) continue;
+      auto r = ev.evaluate(cache.get_or_train(i), 3000000 + static_cast<std::uint64_t>(i));
+      double m = 0;
+      std::string rs;
+      for (double x : r.returns) {
+        m += x / r.returns.size();
+        rs += (rs.empty() ? "" : " ") + std::to_string(x);
+      }
+      means.push_back(m);
+      char line[256];
+      std::snprintf(line, sizeof line, "%d,%d,%d,%.6g,%.2f,%s\n", i, set.candidates[i].seed, set.candidates[i].epoch,
+                    set.candidates[i].holdout_mse, m, rs.c_str());
+      csv += line;
+    }
+    std::printf("%s", csv.c_str());
+    if (!eo->out.empty()) std::ofstream(eo->out) << csv;
+    if (means.empty()) throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");
+    std::sort(means.begin(), means.end());
+    std::printf("# %zu of %d candidates have a policy: best %.1f, median %.1f, worst %.1f; dataset mean episode "
+                "return %.1f\n",
+                means.size(), set.size(), means.back(), means[means.size() / 2], means.front(),
+                data::summarize(raw).mean_return);
   });
 
   auto* r = app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");

@@ -132,7 +132,9 @@ void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch,
         b = fake_.sample(cfg_.sac.batch_size, sac_.generator());
       else
         b = real_.sample(cfg_.sac.batch_size, sac_.generator());
-      sac_.update(b);
+      const SacStats ss = sac_.update(b);
+      stats_.q_mean = ss.q_mean;
+      stats_.alpha = ss.alpha;
     }
     stats_.updates = sac_.updates();
     if (on_epoch) on_epoch(epoch, stats_);

@@ -43,6 +43,8 @@ struct MopoStats {
   double mean_penalty = 0;       // over the last rollout
   double mean_model_reward = 0;  // unpenalized, last rollout
   double rollout_survival = 0;   // fraction of rollout rows not terminated
+  double q_mean = 0;             // mean Q(s, a) of the last SAC batch (diagnostic: blow-up = model exploitation)
+  double alpha = 0;              // SAC temperature after the last update
 };
 
 class Mopo {
