@@ -33,3 +33,6 @@ boms_test(test_session SOURCES test_session.cpp LIBS boms_session)
 add_test(NAME BadInputs.Corpus
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bad_inputs.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
 set_tests_properties(BadInputs.Corpus PROPERTIES LABELS bad_inputs TIMEOUT 600)
+add_test(NAME SelectCli.ModelDistancesEndToEnd
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/select_cli.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(SelectCli.ModelDistancesEndToEnd PROPERTIES LABELS select_cli TIMEOUT 600)

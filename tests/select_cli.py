@@ -1,0 +1,45 @@
+#!/usr/bin/python3
+"""End-to-end `boms select` on model distances: candidates from
+`boms dynamics train` on tests/data/hopper-tiny.hdf5, a session from their
+manifest (rows from the models and each candidate's MOPO policy, tiny
+profile), next --policy, tells, duplicate refusal, status/best --json, and a
+reopen that gives the same state. Usage: select_cli.py BOMS SOURCE_DIR"""
+import json, os, subprocess, sys, tempfile
+
+boms, root = sys.argv[1], sys.argv[2]
+tmp = tempfile.mkdtemp(prefix="boms-select-cli-")
+
+def run(*args, rc=0):
+    r = subprocess.run([boms, "--quiet"] + list(args), capture_output=True, text=True, timeout=600)
+    assert r.returncode == rc, "%s: exit %d (wanted %d)\n%s%s" % (args, r.returncode, rc, r.stdout, r.stderr)
+    return r.stdout
+
+data = os.path.join(root, "tests", "data", "hopper-tiny.hdf5")
+cfg = os.path.join(root, "configs", "profiles", "tiny.toml")
+cand = os.path.join(tmp, "cand")
+run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "2", "--keep-last", "2",
+    "--config", cfg, "--out", cand)
+manifest = os.path.join(cand, "manifest.json")
+assert len(json.load(open(manifest))["candidates"]) == 4
+s = os.path.join(tmp, "session")
+run("select", "init", s, "--candidates", manifest, "--profile", "tiny", "--seed", "5")
+first = json.loads(run("select", "next", s, "--policy", "--json"))
+assert os.path.exists(first["policy"]), first
+assert json.loads(run("select", "next", s, "--json"))["candidate"] == first["candidate"]  # stable
+told = []
+for k in range(3):
+    c = json.loads(run("select", "next", s, "--json"))["candidate"]
+    out = json.loads(run("select", "tell", s, "--candidate", str(c), "--returns", "%d,%d" % (10 + k, 12 + k),
+                         "--transitions", "200", "--json"))
+    assert out["recorded"] and out["candidate"] == c
+    told.append(c)
+run("select", "tell", s, "--candidate", str(told[-1]), "--returns", "12,14", "--transitions", "200", rc=3)
+st = json.loads(run("select", "status", s, "--json"))
+assert st["tells"] == 3 and st["episodes"] == 6 and st["transitions"] == 600, st
+assert len(st["posterior"]) == 4
+rows = [l for l in open(os.path.join(s, "journal.jsonl")) if '"type":"tell"' in l]
+assert any('"row":' in l for l in rows)  # rows computed from the models were journaled
+best = json.loads(run("select", "best", s, "--json"))
+assert best["candidate"] in told and best["observed_mean"] == max(11.0, 12.0, 13.0), best
+assert json.loads(run("select", "status", s, "--json")) == st  # reopening gives the same state
+print("select CLI on model distances: %d candidates, told %s, best %d" % (4, told, best["candidate"]))
