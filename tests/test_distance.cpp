@@ -98,7 +98,9 @@ TEST(Distance, FixedPolicyRolloutsStopAtTerminationAndFillTheMatrix) {
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(d(i, i), 0.0);
     for (int j = 0; j < 4; ++j)
-      if (j != i) EXPECT_GT(d(i, j), 0.0);
+      if (j != i) {
+        EXPECT_GT(d(i, j), 0.0);
+      }
   }
   auto s2 = rollout_states(models[2], starts, actions, 100, "inverted_pendulum", 77 + 7919 * 2);
   auto row2 = distance_row(stacked, 2, s2, actions, cfg, 77 + 2);

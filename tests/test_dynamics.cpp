@@ -134,7 +134,7 @@ TEST(Candidates, ManifestRoundTripHashAndDimsChecked) {
   s.obs_dim = 3;
   s.act_dim = 2;
   s.model = c;
-  s.candidates.push_back({0, 7, 0.25, "a.pt", file_hash((dir / "a.pt").string())});
+  s.candidates.push_back({0, 7, 0.25, "a.pt", file_hash((dir / "a.pt").string()), ""});
   s.save((dir / "manifest.json").string());
   auto r = CandidateSet::load((dir / "manifest.json").string());
   ASSERT_EQ(r.size(), 1);

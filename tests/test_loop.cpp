@@ -97,7 +97,9 @@ TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {
     EXPECT_EQ(static_cast<int>(row.size()), rep.candidates);
     EXPECT_EQ(row[c], 0.0);
     for (std::size_t j = 0; j < row.size(); ++j)
-      if (static_cast<int>(j) != c) EXPECT_GT(row[j], 0.0);
+      if (static_cast<int>(j) != c) {
+        EXPECT_GT(row[j], 0.0);
+      }
     EXPECT_TRUE(r.at("posterior").contains("mean"));
     EXPECT_TRUE(r.at("posterior").contains("sd"));
     best = std::max(best, m);
@@ -177,7 +179,9 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
     int c = r.at("candidate").get<int>();
     auto row = r.at("row").get<std::vector<double>>();
     EXPECT_EQ(row[c], 0.0);
-    if (rows.count(c)) EXPECT_EQ(rows[c], row);
+    if (rows.count(c)) {
+      EXPECT_EQ(rows[c], row);
+    }
     rows[c] = row;
   }
   json s;
