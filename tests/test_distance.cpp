@@ -44,7 +44,9 @@ TEST(Distance, SelfIsZeroOthersPositiveAndBatchedRowEqualsPairLoop) {
       for (int j = 0; j < 7; ++j) {
         double ref = pair_distance(models[2], models[j], states, actions, cfg, 42);
         EXPECT_NEAR(row[j], ref, 1e-4 * (1 + ref)) << "kind " << int(kind) << " l " << l << " j " << j;
-        if (j != 2) EXPECT_GT(row[j], 1e-3);
+        if (j != 2) {
+          EXPECT_GT(row[j], 1e-3);
+        }
       }
       EXPECT_NEAR(pair_distance(models[4], models[4], states, actions, cfg, 42), 0.0, 1e-12);
     }
