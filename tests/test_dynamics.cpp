@@ -157,3 +157,21 @@ TEST(Candidates, ManifestRoundTripHashAndDimsChecked) {
   std::ofstream((dir / "junk.json").string()) << "{not json";
   EXPECT_THROW(CandidateSet::load((dir / "junk.json").string()), InputError);
 }
+
+// The upper log-variance bound: learned (the spec) it drifts down under the
+// bound term; with learn_max_logvar = false it stays at its initial 0.5 while
+// the rest trains as before.
+TEST(Ensemble, UpperLogVarianceBoundCanBeHeldFixed) {
+  nn::set_threads(1);
+  auto d = linear_system(3000, 4);
+  auto cfg = small_config();
+  cfg.max_epochs = 15;
+  cfg.min_epochs = 15;
+  auto learned = train_ensemble(d, cfg, 5, {});
+  cfg.learn_max_logvar = false;
+  auto fixed = train_ensemble(d, cfg, 5, {});
+  EXPECT_LT(learned->max_logvar.max().item<double>(), 0.5 - 0.02);  // ~1e-3 (Adam lr) per step
+  EXPECT_EQ(fixed->max_logvar.min().item<double>(), 0.5);
+  EXPECT_EQ(fixed->max_logvar.max().item<double>(), 0.5);
+  EXPECT_NE(fixed->min_logvar.max().item<double>(), -10.0);  // the lower bound still learns
+}

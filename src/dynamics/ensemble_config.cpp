@@ -22,6 +22,7 @@ EnsembleConfig ensemble_config_from_toml(const core::Config& t, EnsembleConfig c
   c.max_epochs = t.get("max_epochs", c.max_epochs);
   c.min_epochs = t.get("min_epochs", c.min_epochs);
   c.logvar_coef = t.get("logvar_coef", c.logvar_coef);
+  c.learn_max_logvar = t.get("learn_max_logvar", c.learn_max_logvar);
   const std::string w = t.source() + ": dynamics.";
   require(c.members >= 1, w + "members", ">= 1", std::to_string(c.members));
   require(c.elites >= 1 && c.elites <= c.members, w + "elites", "in [1, members]", std::to_string(c.elites));

@@ -22,6 +22,10 @@ struct EnsembleConfig {
   int max_epochs = 0;         // 0: no cap
   int min_epochs = 0;         // train at least this many epochs (candidate sets need enough of them)
   double logvar_coef = 0.01;  // weight of (sum max_logvar - sum min_logvar)
+  // false: the upper log-variance bound stays at its initial 0.5 (Adam turns the
+  // bound term's small constant gradient into a steady downward drift that can
+  // pin variances at the lower bound; docs/PROFILES.md).
+  bool learn_max_logvar = true;
 };
 EnsembleConfig ensemble_config_from_toml(const core::Config& t, EnsembleConfig base = {});
 

@@ -165,7 +165,11 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   x_hold = model->standardize(x_hold);
   const std::int64_t n_train = x_train.size(0), K = cfg.members, B = cfg.batch_size;
   auto boot = torch::randint(n_train, {K, n_train}, gen, torch::kLong);  // a bootstrap per member
-  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
+  if (!cfg.learn_max_logvar) model->max_logvar.set_requires_grad(false);
+  std::vector<torch::Tensor> params;
+  for (auto& q : model->parameters())
+    if (q.requires_grad()) params.push_back(q);
+  torch::optim::Adam opt(params, torch::optim::AdamOptions(cfg.lr));
   StopRule stop(cfg.members, cfg.improvement, cfg.patience);
   for (int epoch = 1;; ++epoch) {
     model->train();
