@@ -20,6 +20,7 @@ std::string mopo_config_hash(const rl::MopoConfig& c) {
     << ' ' << c.penalty_coef << ' ' << c.real_ratio << ' ' << c.model_retain_epochs << ' ' << c.sac.gamma << ' '
     << c.sac.tau << ' ' << c.sac.actor_lr << ' ' << c.sac.critic_lr << ' ' << c.sac.alpha_lr << ' ' << c.sac.batch_size;
   for (int h : c.sac.hidden) s << " h" << h;
+  if (c.penalty_kind != "aleatoric") s << " pk " << c.penalty_kind;  // (default keeps earlier cache keys)
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char ch : s.str()) {
     h ^= ch;

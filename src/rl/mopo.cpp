@@ -15,12 +15,15 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
   c.rollout_batch = t.get("rollout_batch", c.rollout_batch);
   c.rollout_length = t.get("rollout_length", c.rollout_length);
   c.penalty_coef = t.get("penalty_coef", c.penalty_coef);
+  c.penalty_kind = t.get("penalty_kind", c.penalty_kind);
   c.real_ratio = t.get("real_ratio", c.real_ratio);
   c.model_retain_epochs = t.get("model_retain_epochs", c.model_retain_epochs);
   const std::string w = t.source() + ": mopo.";
   require(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
   require(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)", std::to_string(c.rollout_length));
   require(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]", std::to_string(c.real_ratio));
+  require(c.penalty_kind == "aleatoric" || c.penalty_kind == "pairwise_diff" || c.penalty_kind == "ensemble_std",
+          w + "penalty_kind", "aleatoric, pairwise_diff or ensemble_std", "'" + c.penalty_kind + "'");
   return c;
 }
 
@@ -98,7 +101,12 @@ void Mopo::rollout() {
   std::int64_t rows = 0, alive_rows = 0;
   for (int h = 0; h < cfg_.rollout_length && obs.size(0) > 0; ++h) {
     auto act = sac_.actor()->sample(obs, gen).action;
-    auto st = model_->step(obs, act, gen, true);
+    auto st = model_->step(obs, act, gen, cfg_.penalty_kind == "aleatoric");
+    if (cfg_.penalty_kind != "aleatoric") {
+      auto [mean, logvar] = model_->predict_members(obs, act);
+      st.penalty = dynamics::ProbabilisticEnsembleImpl::penalty_of(cfg_.penalty_kind, mean, (0.5 * logvar).exp(),
+                                                                   model_->obs_dim);
+    }
     auto next = st.next_obs.contiguous();
     const auto b = next.size(0);
     auto done = terminal_flags(task_, next);

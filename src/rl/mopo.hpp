@@ -24,6 +24,7 @@ struct MopoConfig {
   int rollout_batch = 50000;
   int rollout_length = 5;       // h
   double penalty_coef = 1.0;    // lambda
+  std::string penalty_kind = "aleatoric";  // see ProbabilisticEnsembleImpl::penalty_of
   double real_ratio = 0.05;
   int model_retain_epochs = 5;  // model buffer keeps this many rollout batches
 };
