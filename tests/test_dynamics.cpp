@@ -175,3 +175,32 @@ TEST(Ensemble, UpperLogVarianceBoundCanBeHeldFixed) {
   EXPECT_EQ(fixed->max_logvar.max().item<double>(), 0.5);
   EXPECT_NE(fixed->min_logvar.max().item<double>(), -10.0);  // the lower bound still learns
 }
+
+// The other uncertainty measures, against a loop over members by hand.
+TEST(Ensemble, PairwiseDiffAndEnsembleStdPenaltiesByHand) {
+  auto g = nn::make_generator(3);
+  const int K = 4, B = 5, od = 3;
+  auto mean = torch::randn({K, B, od + 1}, g), std = torch::rand({K, B, od + 1}, g);
+  auto pd = ProbabilisticEnsembleImpl::penalty_of("pairwise_diff", mean, std, od);
+  auto es = ProbabilisticEnsembleImpl::penalty_of("ensemble_std", mean, std, od);
+  auto al = ProbabilisticEnsembleImpl::penalty_of("aleatoric", mean, std, od);
+  for (int b = 0; b < B; ++b) {
+    double best = 0, alea = 0;
+    for (int i = 0; i < K; ++i) {
+      alea = std::max(alea, std[i][b].norm().item<double>());
+      for (int j = 0; j < K; ++j)
+        best = std::max(best, (mean[i][b].narrow(0, 0, od) - mean[j][b].narrow(0, 0, od)).norm().item<double>());
+    }
+    double var = 0;
+    for (int d = 0; d < od; ++d) {
+      double m = 0, s = 0;
+      for (int i = 0; i < K; ++i) m += mean[i][b][d].item<double>() / K;
+      for (int i = 0; i < K; ++i) s += std::pow(mean[i][b][d].item<double>() - m, 2) / K;
+      var += s;
+    }
+    EXPECT_NEAR(pd[b][0].item<double>(), best, 1e-5);
+    EXPECT_NEAR(es[b][0].item<double>(), std::sqrt(var), 1e-5);
+    EXPECT_NEAR(al[b][0].item<double>(), alea, 1e-5);
+  }
+  EXPECT_THROW(ProbabilisticEnsembleImpl::penalty_of("epistemic", mean, std, od), InputError);
+}
