@@ -12,19 +12,51 @@
 
 using namespace boms;
 
-TEST(Mopo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
-  nn::set_threads(1);
-  // Behavior: uniform random actions (the pole falls after ~5 steps).
-  auto raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
-  double behavior = data::summarize(raw).mean_return;
-  auto d = data::qlearning_view(raw);
+namespace {
+struct PendulumSetup {
+  data::Dataset raw, d;
+  double behavior = 0;
+  dynamics::ProbabilisticEnsemble model{nullptr};
+};
+dynamics::EnsembleConfig pendulum_ensemble() {
   dynamics::EnsembleConfig ec;
   ec.members = 5;
   ec.elites = 3;
   ec.hidden = {64, 64};
   ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
   ec.max_epochs = 30;
-  auto model = dynamics::train_ensemble(d, ec, 3, {});
+  return ec;
+}
+PendulumSetup pendulum_setup() {
+  PendulumSetup s;
+  s.raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
+  s.behavior = data::summarize(s.raw).mean_return;
+  s.d = data::qlearning_view(s.raw);
+  s.model = dynamics::train_ensemble(s.d, pendulum_ensemble(), 3, {});
+  return s;
+}
+rl::RamboConfig pendulum_rambo(double adv_weight) {
+  rl::RamboConfig rc = rl::rambo_defaults("inverted_pendulum", "medium");
+  rc.policy.sac.hidden = {64, 64};
+  rc.policy.sac.actor_lr = 3e-4;
+  rc.policy.epochs = 12;
+  rc.policy.steps_per_epoch = 500;
+  rc.policy.rollout_batch = 2000;
+  rc.bc_epochs = 2;
+  rc.adv_every = 1000;
+  rc.adv_steps = 100;
+  rc.adv_weight = adv_weight;
+  return rc;
+}
+}  // namespace
+
+TEST(Mopo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
+  nn::set_threads(1);
+  // Behavior: uniform random actions (the pole falls after ~5 steps).
+  auto s = pendulum_setup();
+  const double behavior = s.behavior;
+  auto& d = s.d;
+  auto model = s.model;
   rl::MopoConfig mc;
   mc.sac.hidden = {64, 64};
   mc.sac.actor_lr = 3e-4;
@@ -82,40 +114,6 @@ TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
   EXPECT_NEAR(est.estimate, mc, 0.15 * mc);
 }
 
-namespace {
-struct PendulumSetup {
-  data::Dataset raw, d;
-  double behavior = 0;
-  dynamics::ProbabilisticEnsemble model{nullptr};
-};
-PendulumSetup pendulum_setup() {
-  PendulumSetup s;
-  s.raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
-  s.behavior = data::summarize(s.raw).mean_return;
-  s.d = data::qlearning_view(s.raw);
-  dynamics::EnsembleConfig ec;
-  ec.members = 5;
-  ec.elites = 3;
-  ec.hidden = {64, 64};
-  ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
-  ec.max_epochs = 30;
-  s.model = dynamics::train_ensemble(s.d, ec, 3, {});
-  return s;
-}
-rl::RamboConfig pendulum_rambo(double adv_weight) {
-  rl::RamboConfig rc = rl::rambo_defaults("inverted_pendulum", "medium");
-  rc.policy.sac.hidden = {64, 64};
-  rc.policy.sac.actor_lr = 3e-4;
-  rc.policy.epochs = 12;
-  rc.policy.steps_per_epoch = 500;
-  rc.policy.rollout_batch = 2000;
-  rc.bc_epochs = 2;
-  rc.adv_every = 1000;
-  rc.adv_steps = 100;
-  rc.adv_weight = adv_weight;
-  return rc;
-}
-}  // namespace
 
 // The adversarial phase lowers the model's advantage-weighted log-likelihood
 // (it makes high-advantage transitions less likely), which the supervised
@@ -125,14 +123,7 @@ TEST(Rambo, AdversarialPhaseLowersTheLikelihoodOfHighAdvantageTransitions) {
   auto s = pendulum_setup();
   double change[2];
   for (int k = 0; k < 2; ++k) {
-    auto model = dynamics::ProbabilisticEnsemble(s.model->obs_dim, s.model->act_dim, [] {
-      dynamics::EnsembleConfig ec;
-      ec.members = 5;
-      ec.elites = 3;
-      ec.hidden = {64, 64};
-      ec.weight_decay = {2.5e-5, 5e-5, 1e-4};
-      return ec;
-    }());
+    auto model = dynamics::ProbabilisticEnsemble(s.model->obs_dim, s.model->act_dim, pendulum_ensemble());
     {  // a copy of the trained model, so both runs start equal
       torch::NoGradGuard ng;
       auto src = s.model->named_parameters(), dst = model->named_parameters();

@@ -29,18 +29,34 @@ struct MopoOptions {
   int save_every = 0, adv_every = 0, adv_steps = -1, bc_epochs = -1;
 };
 
+// What every command here starts from: the candidate set, its dataset (dims
+// checked, raw and the qlearning view) and a profile.
+struct Inputs {
+  dynamics::CandidateSet set;
+  data::Dataset raw, q;
+  loop::Profile profile;
+};
+Inputs load_inputs(const std::string& manifest, const std::string& dataset, const std::string& profile) {
+  nn::set_threads(globals().threads);
+  Inputs in;
+  in.set = dynamics::CandidateSet::load(manifest);
+  in.raw = data::read_d4rl(dataset);
+  data::check_dims(in.raw, in.set.obs_dim, in.set.act_dim, dataset, in.set.task);
+  in.q = data::qlearning_view(in.raw);
+  in.profile = loop::load_profile(profile);
+  return in;
+}
+
 // `boms rambo train`: RAMBO from one candidate; the adversarially trained
 // model and its policy are saved every --save-every epochs as candidates of a
 // new manifest (OUT/manifest.json), so `boms run --candidates` runs BOMS on RAMBO.
 void rambo_train(const MopoOptions& o) {
   namespace fs = std::filesystem;
-  nn::set_threads(globals().threads);
   require(!o.out.empty(), "rambo train --out", "a folder for the candidates", "none");
-  auto set = dynamics::CandidateSet::load(o.manifest);
-  auto raw = data::read_d4rl(o.dataset);
-  data::check_dims(raw, set.obs_dim, set.act_dim, o.dataset, set.task);
-  auto q = data::qlearning_view(raw);
-  auto p = loop::load_profile(o.profile);
+  auto in = load_inputs(o.manifest, o.dataset, o.profile);
+  auto& set = in.set;
+  auto& q = in.q;
+  auto& p = in.profile;
   rl::RamboConfig cfg = rl::rambo_defaults(set.task, o.kind);
   const auto d = cfg.policy;
   cfg.policy = p.mopo;  // the profile's SAC sizes and step counts, RAMBO's rollout settings
@@ -121,12 +137,10 @@ void register_mopo(CLI::App& app) {
   t->add_option("--eval-episodes", o->eval_episodes, "Episodes per evaluation")->check(CLI::PositiveNumber)->capture_default_str();
   t->add_option("--out", o->out, "Save the final actor here");
   t->callback([o] {
-    nn::set_threads(globals().threads);
-    auto set = dynamics::CandidateSet::load(o->manifest);
-    auto raw = data::read_d4rl(o->dataset);
-    data::check_dims(raw, set.obs_dim, set.act_dim, o->dataset, set.task);
-    auto q = data::qlearning_view(raw);
-    auto p = loop::load_profile(o->profile);
+    auto in = load_inputs(o->manifest, o->dataset, o->profile);
+    auto& set = in.set;
+    auto& q = in.q;
+    auto& p = in.profile;
     auto cfg = loop::mopo_for(p, set.task, o->kind);
     if (o->epochs > 0) cfg.epochs = o->epochs;
     rl::Mopo mopo(set.task, q, dynamics::load_model(set, o->index), cfg, globals().seed);
@@ -162,12 +176,10 @@ void register_mopo(CLI::App& app) {
   pt->add_option("--cache", co->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
   pt->add_flag("--reverse", co->reverse, "Go from the last candidate to the first (a second process)");
   pt->callback([co] {
-    nn::set_threads(globals().threads);
-    auto set = dynamics::CandidateSet::load(co->manifest);
-    auto raw = data::read_d4rl(co->dataset);
-    data::check_dims(raw, set.obs_dim, set.act_dim, co->dataset, set.task);
-    auto q = data::qlearning_view(raw);
-    auto p = loop::load_profile(co->profile);
+    auto in = load_inputs(co->manifest, co->dataset, co->profile);
+    auto& set = in.set;
+    auto& q = in.q;
+    auto& p = in.profile;
     loop::PolicyCache cache(co->cache, set, q, loop::mopo_for(p, set.task, co->kind), globals().seed);
     for (int k = 0; k < set.size(); ++k) {
       const int i = co->reverse ? set.size() - 1 - k : k;
@@ -192,12 +204,11 @@ void register_mopo(CLI::App& app) {
   pe->add_option("--episodes", eo->episodes, "Episodes per policy")->check(CLI::Range(1, 10000))->capture_default_str();
   pe->add_option("--out", eo->out, "Write the table as CSV here");
   pe->callback([eo] {
-    nn::set_threads(globals().threads);
-    auto set = dynamics::CandidateSet::load(eo->manifest);
-    auto raw = data::read_d4rl(eo->dataset);
-    data::check_dims(raw, set.obs_dim, set.act_dim, eo->dataset, set.task);
-    auto q = data::qlearning_view(raw);
-    auto p = loop::load_profile(eo->profile);
+    auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
+    auto& set = in.set;
+    auto& raw = in.raw;
+    auto& q = in.q;
+    auto& p = in.profile;
     loop::PolicyCache cache(eo->cache, set, q, loop::mopo_for(p, set.task, eo->kind), globals().seed);
     loop::OnlineEvaluator ev(set.task, eo->episodes, globals().seed);
     std::string csv = "candidate,seed,epoch,holdout_mse,mean_return,returns\n";
