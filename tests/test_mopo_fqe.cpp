@@ -6,6 +6,7 @@
 #include "nn/threads.hpp"
 #include "rl/collect.hpp"
 #include "rl/fqe.hpp"
+#include "rl/model_check.hpp"
 #include "rl/mopo.hpp"
 #include "rl/rambo.hpp"
 #include "rl/policy.hpp"
@@ -150,4 +151,42 @@ TEST(Rambo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
                                  rl::actor_policy(rambo.sac().actor(), true), 10, 5);
   std::printf("behavior (random) %.1f, RAMBO %.1f\n", s.behavior, eval.mean_return());
   EXPECT_GT(eval.mean_return(), 3.0 * s.behavior);
+}
+
+TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
+  nn::set_threads(1);
+  auto s = pendulum_setup();
+  // An untrained actor: its deterministic actions topple the pole within a few dozen steps.
+  nn::TanhGaussianActor actor(4, 1, std::vector<int>{32, 32});
+  auto g = nn::make_generator(21);
+  actor->reset(g);
+  const int episodes = 10, horizon = 3;
+  auto c = rl::check_model("inverted_pendulum", s.model, actor, s.d, episodes, horizon, 7);
+  ASSERT_EQ(c.rmse_policy.size(), 5u);  // 4 delta obs + reward
+  EXPECT_EQ(c.real_terminals, episodes);  // every episode ends by a fall, none by the 1000-step limit
+  EXPECT_NEAR(c.mean_length * episodes, double(c.transitions), 1e-9);
+  // Each fall lies in `horizon` windows (fewer at an episode's start).
+  EXPECT_LE(c.windows_real_fall, std::int64_t(horizon) * episodes);
+  EXPECT_GE(c.windows_real_fall, c.real_terminals);
+  EXPECT_LE(c.windows_model_fall, c.windows_real_fall);
+  // A model trained on random-action data knows where the pole falls.
+  EXPECT_GE(c.caught_terminals, episodes - 1);
+  EXPECT_GE(double(c.windows_model_fall), 0.8 * double(c.windows_real_fall));
+  EXPECT_LE(double(c.false_terminals), 0.05 * double(c.transitions - c.real_terminals));
+  // The same architecture untrained (same input scaling and elites) is far off.
+  dynamics::ProbabilisticEnsemble fresh(4, 1, pendulum_ensemble());
+  auto g2 = nn::make_generator(22);
+  fresh->reset(g2);
+  fresh->set_scaler(s.model->scaler_mean, s.model->scaler_std);
+  fresh->set_elites(s.model->elites());
+  auto u = rl::check_model("inverted_pendulum", fresh, actor, s.d, episodes, horizon, 7);
+  EXPECT_EQ(u.transitions, c.transitions);  // same seeds, same real episodes
+  double trained = 0, untrained = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    trained += c.rmse_data[k];
+    untrained += u.rmse_data[k];
+  }
+  std::printf("RMSE on data: trained %.4f, untrained %.4f; falls caught %lld/%lld\n", trained, untrained,
+              (long long)c.caught_terminals, (long long)c.real_terminals);
+  EXPECT_LT(5 * trained, untrained);
 }

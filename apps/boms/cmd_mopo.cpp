@@ -1,4 +1,6 @@
 // `boms mopo train`: MOPO on one candidate, with periodic online evaluation.
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <memory>
 
@@ -12,7 +14,9 @@
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
+#include "rl/model_check.hpp"
 #include "rl/mopo.hpp"
+#include "rl/behavior.hpp"
 #include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 
@@ -156,6 +160,71 @@ void register_mopo(CLI::App& app) {
       std::fflush(stdout);
     });
     if (!o->out.empty()) mopo.sac().save_actor(o->out, {{"task", set.task}});
+  });
+
+  // `boms mopo check`: does candidate INDEX know the states a policy visits?
+  struct CheckOptions {
+    std::string manifest, dataset, policy, cache, profile = "quick", kind = "medium";
+    int index = 0, episodes = 5, horizon = 5;
+    bool json = false;
+  };
+  auto ck = std::make_shared<CheckOptions>();
+  auto* c = m->add_subcommand("check", "Run a policy for real and compare candidate INDEX's predictions with what happened");
+  c->add_option("--candidates", ck->manifest, "Candidate manifest")->required();
+  c->add_option("--index", ck->index, "Candidate index")->capture_default_str();
+  c->add_option("--dataset", ck->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  c->add_option("--policy", ck->policy, "Actor file (default: the candidate's policy in --cache)");
+  c->add_option("--cache", ck->cache, "Policy cache folder, e.g. runs/NAME/policies");
+  c->add_option("--profile", ck->profile, "Profile of the cached policy")->capture_default_str();
+  c->add_option("--kind", ck->kind, "Dataset kind of the cached policy")->capture_default_str();
+  c->add_option("--episodes", ck->episodes, "Real episodes")->check(CLI::Range(1, 1000))->capture_default_str();
+  c->add_option("--horizon", ck->horizon, "Open-loop window (steps)")->check(CLI::Range(1, 1000))->capture_default_str();
+  c->add_flag("--json", ck->json, "JSON output");
+  c->callback([ck] {
+    auto in = load_inputs(ck->manifest, ck->dataset, ck->profile);
+    auto& set = in.set;
+    require(ck->index >= 0 && ck->index < set.size(), ck->manifest + ": --index", "in [0, " + std::to_string(set.size()) + ")",
+            std::to_string(ck->index));
+    std::string pf = ck->policy;
+    if (pf.empty()) {
+      if (ck->cache.empty()) throw InputError("boms mopo check", "--policy FILE or --cache DIR", "neither");
+      loop::PolicyCache cache(ck->cache, set, in.q, loop::mopo_for(in.profile, set.task, ck->kind), globals().seed);
+      if (!cache.has(ck->index))
+        throw InputError(ck->cache, "a cached policy for candidate " + std::to_string(ck->index) + " (profile " +
+                                        ck->profile + ")", "none: " + cache.path(ck->index));
+      pf = cache.path(ck->index);
+    }
+    auto actor = rl::load_actor_file(pf, set.obs_dim, set.act_dim);
+    auto model = dynamics::load_model(set, ck->index);
+    auto r = rl::check_model(set.task, model, actor, in.q, ck->episodes, ck->horizon, globals().seed);
+    if (ck->json) {
+      nlohmann::json j = {{"candidate", ck->index}, {"policy", pf}, {"episodes", r.episodes}, {"horizon", r.horizon},
+                          {"mean_return", r.mean_return}, {"mean_length", r.mean_length},
+                          {"transitions", r.transitions}, {"rmse_policy", r.rmse_policy}, {"rmse_data", r.rmse_data},
+                          {"penalty_policy", r.penalty_policy}, {"penalty_data", r.penalty_data},
+                          {"reward_real", r.reward_real}, {"reward_model", r.reward_model},
+                          {"real_terminals", r.real_terminals}, {"caught_terminals", r.caught_terminals},
+                          {"false_terminals", r.false_terminals}, {"windows", r.windows},
+                          {"windows_real_fall", r.windows_real_fall}, {"windows_model_fall", r.windows_model_fall},
+                          {"windows_model_fall_no_real", r.windows_model_fall_no_real}};
+      std::printf("%s\n", j.dump(2).c_str());
+      return;
+    }
+    std::printf("candidate %d, policy %s: %d episodes, mean return %.1f, mean length %.1f (%lld transitions)\n",
+                ck->index, pf.c_str(), r.episodes, r.mean_return, r.mean_length, (long long)r.transitions);
+    std::printf("%-10s %14s %14s\n", "output", "RMSE policy", "RMSE dataset");
+    for (std::size_t k = 0; k < r.rmse_policy.size(); ++k) {
+      std::string name = k + 1 == r.rmse_policy.size() ? "reward" : "obs[" + std::to_string(k) + "]";
+      std::printf("%-10s %14.4f %14.4f\n", name.c_str(), r.rmse_policy[k], r.rmse_data[k]);
+    }
+    std::printf("penalty (max_k ||std_k||): policy %.4f, dataset %.4f\n", r.penalty_policy, r.penalty_data);
+    std::printf("reward per step on the policy's transitions: real %.3f, model %.3f\n", r.reward_real, r.reward_model);
+    std::printf("one step: %lld real terminations, %lld flagged by the model; %lld false flags\n",
+                (long long)r.real_terminals, (long long)r.caught_terminals, (long long)r.false_terminals);
+    std::printf("%d steps open loop: %lld windows, %lld with a real termination, %lld of them also in the model; "
+                "%lld model terminations without a real one\n",
+                r.horizon, (long long)r.windows, (long long)r.windows_real_fall, (long long)r.windows_model_fall,
+                (long long)r.windows_model_fall_no_real);
   });
 
   // `boms policies train`: fill a run's policy cache ahead of time, e.g. from

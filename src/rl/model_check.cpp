@@ -1,0 +1,125 @@
+#include "rl/model_check.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "envs/env.hpp"
+#include "rl/mopo.hpp"
+
+namespace boms::rl {
+
+namespace {
+torch::Tensor rows_of(const std::vector<std::vector<double>>& v) {
+  const auto n = static_cast<std::int64_t>(v.size()), k = static_cast<std::int64_t>(v.empty() ? 0 : v[0].size());
+  auto t = torch::empty({n, k});
+  float* p = t.data_ptr<float>();
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::int64_t j = 0; j < k; ++j) p[i * k + j] = static_cast<float>(v[i][j]);
+  return t;
+}
+std::vector<double> column_rmse(const torch::Tensor& err) {
+  auto r = err.pow(2).mean(0).sqrt().contiguous();
+  return std::vector<double>(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
+}
+}  // namespace
+
+ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
+                       const data::Dataset& d, int episodes, int horizon, std::uint64_t seed) {
+  require(episodes > 0, "model check episodes", "> 0", std::to_string(episodes));
+  require(horizon > 0, "model check horizon", "> 0", std::to_string(horizon));
+  require(d.size() > 0, "model check dataset", "at least one transition", "none");
+  torch::NoGradGuard ng;
+  model->eval();
+  actor->eval();
+  envs::Env env(task);
+  require(env.obs_dim() == model->obs_dim && env.act_dim() == model->act_dim, "model check",
+          "a model of " + task + "'s dimensions", "obs " + std::to_string(model->obs_dim));
+  ModelCheck c;
+  c.episodes = episodes;
+  c.horizon = horizon;
+  const int od = env.obs_dim(), ad = env.act_dim();
+  std::vector<torch::Tensor> errs, pens, rr, rm;
+  double ret_sum = 0, len_sum = 0;
+  for (int e = 0; e < episodes; ++e) {
+    std::vector<std::vector<double>> obs, act, next;
+    std::vector<double> rew;
+    std::vector<bool> term;
+    auto o = env.reset(seed + static_cast<std::uint64_t>(e));
+    double ret = 0;
+    while (true) {
+      auto a_t = actor->deterministic(rows_of({o})).contiguous();
+      std::vector<double> a(a_t.data_ptr<float>(), a_t.data_ptr<float>() + ad);
+      auto r = env.step(a);
+      obs.push_back(o);
+      act.push_back(a);
+      next.push_back(r.obs);
+      rew.push_back(r.reward);
+      term.push_back(r.terminated);
+      ret += r.reward;
+      o = r.obs;
+      if (r.terminated || r.truncated) break;
+    }
+    ret_sum += ret;
+    len_sum += static_cast<double>(obs.size());
+    auto O = rows_of(obs), A = rows_of(act), N = rows_of(next);
+    auto R = torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble).to(torch::kFloat);
+    auto st = model->mean_step(O, A);
+    errs.push_back(torch::cat({st.next_obs - N, st.reward - R}, 1));
+    pens.push_back(st.penalty);
+    rr.push_back(R);
+    rm.push_back(st.reward);
+    auto flags = terminal_flags(task, st.next_obs);
+    const auto T = static_cast<std::int64_t>(obs.size());
+    for (std::int64_t t = 0; t < T; ++t) {
+      const bool f = flags[t][0].item<float>() > 0.5f;
+      if (term[t]) {
+        ++c.real_terminals;
+        if (f) ++c.caught_terminals;
+      } else if (f) {
+        ++c.false_terminals;
+      }
+    }
+    // Open loop: from every state, replay the real actions for h steps in the model.
+    for (std::int64_t t = 0; t < T; ++t) {
+      const std::int64_t end = std::min<std::int64_t>(T, t + horizon);
+      bool real_fall = false;
+      for (std::int64_t u = t; u < end; ++u) real_fall = real_fall || term[u];
+      if (end - t < horizon && !real_fall) continue;  // window cut by truncation: not informative
+      ++c.windows;
+      auto s = O.narrow(0, t, 1);
+      bool model_fall = false;
+      for (std::int64_t u = t; u < end && !model_fall; ++u) {
+        s = model->mean_step(s, A.narrow(0, u, 1)).next_obs;
+        model_fall = terminal_flags(task, s)[0][0].item<float>() > 0.5f;
+      }
+      if (real_fall) {
+        ++c.windows_real_fall;
+        if (model_fall) ++c.windows_model_fall;
+      } else if (model_fall) {
+        ++c.windows_model_fall_no_real;
+      }
+    }
+  }
+  c.mean_return = ret_sum / episodes;
+  c.mean_length = len_sum / episodes;
+  auto err = torch::cat(errs, 0);
+  c.transitions = err.size(0);
+  c.rmse_policy = column_rmse(err);
+  c.penalty_policy = torch::cat(pens, 0).mean().item<double>();
+  c.reward_real = torch::cat(rr, 0).mean().item<double>();
+  c.reward_model = torch::cat(rm, 0).mean().item<double>();
+  // A fixed sample of dataset transitions for comparison.
+  const std::int64_t n = std::min<std::int64_t>(d.size(), 5000);
+  auto gen = at::detail::createCPUGenerator(seed ^ 0xc4ecULL);
+  auto idx = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, n);
+  auto all = [&](const std::vector<float>& v, int k) {
+    return torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx);
+  };
+  auto dO = all(d.observations, od), dA = all(d.actions, ad), dN = all(d.next_observations, od), dR = all(d.rewards, 1);
+  auto dst = model->mean_step(dO, dA);
+  c.rmse_data = column_rmse(torch::cat({dst.next_obs - dN, dst.reward - dR}, 1));
+  c.penalty_data = dst.penalty.mean().item<double>();
+  return c;
+}
+
+}  // namespace boms::rl
