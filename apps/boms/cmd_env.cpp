@@ -19,7 +19,7 @@ struct EnvOptions {
   std::string task = "hopper";
   std::string policy = "random";
   int episodes = 10;
-  bool json = false;
+  bool json = false, stochastic = false;
 };
 
 void env_info(const EnvOptions& o) {
@@ -56,11 +56,12 @@ void env_rollout(const EnvOptions& o) {
     policy = envs::random_policy(seed ^ 0x5eedULL);
   } else {
     nn::set_threads(globals().threads);
-    policy = rl::actor_policy(rl::load_actor_file(o.policy, spec.obs_dim, spec.act_dim), /*deterministic=*/true);
+    policy = rl::actor_policy(rl::load_actor_file(o.policy, spec.obs_dim, spec.act_dim), /*deterministic=*/!o.stochastic,
+                             std::make_shared<torch::Generator>(nn::make_generator(seed ^ 0xac7ULL)));
   }
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {
-    nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"seed", seed},
+    nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"stochastic", o.stochastic}, {"seed", seed},
                         {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -87,9 +88,10 @@ void register_env(CLI::App& app) {
   info->callback([o] { env_info(*o); });
   auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
   roll->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
-  roll->add_option("--policy", o->policy, "Policy to run: random, or an actor file (.pt) saved by boms (deterministic)")
+  roll->add_option("--policy", o->policy, "Policy to run: random, or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
       ->capture_default_str();
   roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
+  roll->add_flag("--stochastic", o->stochastic, "Sample the actor's actions instead of tanh(mean)");
   roll->add_flag("--json", o->json, "Print JSON");
   roll->callback([o] { env_rollout(*o); });
 }

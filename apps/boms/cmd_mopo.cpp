@@ -206,7 +206,9 @@ void register_mopo(CLI::App& app) {
                           {"real_terminals", r.real_terminals}, {"caught_terminals", r.caught_terminals},
                           {"false_terminals", r.false_terminals}, {"windows", r.windows},
                           {"windows_real_fall", r.windows_real_fall}, {"windows_model_fall", r.windows_model_fall},
-                          {"windows_model_fall_no_real", r.windows_model_fall_no_real}};
+                          {"windows_model_fall_no_real", r.windows_model_fall_no_real},
+                          {"real_lengths", r.real_lengths}, {"model_lengths", r.model_lengths},
+                          {"real_returns", r.real_returns}, {"model_returns", r.model_returns}};
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
@@ -225,6 +227,11 @@ void register_mopo(CLI::App& app) {
                 "%lld model terminations without a real one\n",
                 r.horizon, (long long)r.windows, (long long)r.windows_real_fall, (long long)r.windows_model_fall,
                 (long long)r.windows_model_fall_no_real);
+    std::printf("closed loop from each episode's first state (model length capped at real + 100):\n");
+    std::printf("%8s %12s %12s %12s %12s\n", "episode", "real length", "model length", "real return", "model return");
+    for (std::size_t e = 0; e < r.real_lengths.size(); ++e)
+      std::printf("%8zu %12d %12d %12.1f %12.1f\n", e, r.real_lengths[e], r.model_lengths[e], r.real_returns[e],
+                  r.model_returns[e]);
   });
 
   // `boms policies train`: fill a run's policy cache ahead of time, e.g. from
@@ -303,7 +310,9 @@ void register_mopo(CLI::App& app) {
     std::sort(means.begin(), means.end());
     std::printf("# %zu of %d candidates have a policy: best %.1f, median %.1f, worst %.1f; dataset mean episode "
                 "return %.1f\n",
-                means.size(), set.size(), means.back(), means[means.size() / 2], means.front(),
+                means.size(), set.size(), means.back(),
+                means.size() % 2 ? means[means.size() / 2] : 0.5 * (means[means.size() / 2 - 1] + means[means.size() / 2]),
+                means.front(),
                 data::summarize(raw).mean_return);
   });
 

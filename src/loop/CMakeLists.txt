@@ -3,7 +3,7 @@ boms_layer(loop
   DEPS boms_distance boms_rl boms_select boms_dynamics boms_envs boms_data boms_core nlohmann_json::nlohmann_json)
 target_compile_definitions(boms_loop PRIVATE BOMS_SOURCE_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 boms_torch_pch(boms_loop)
-add_custom_target(boms_configs ALL
-  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/configs ${PROJECT_BINARY_DIR}/configs)
-add_dependencies(boms_loop boms_configs)
+# No copy in the build tree: a build's binaries read configs/ of the source
+# tree (BOMS_SOURCE_CONFIGS), so an edited profile takes effect without a rebuild.
+file(REMOVE_RECURSE ${PROJECT_BINARY_DIR}/configs)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/ DESTINATION share/boms/configs)

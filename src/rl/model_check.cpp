@@ -60,6 +60,23 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
       if (r.terminated || r.truncated) break;
     }
     ret_sum += ret;
+    c.real_lengths.push_back(static_cast<int>(obs.size()));
+    c.real_returns.push_back(ret);
+    {
+      const int cap = std::min<int>(env.spec().max_episode_steps, static_cast<int>(obs.size()) + 100);
+      auto s = rows_of({obs.front()});
+      double mret = 0;
+      int len = 0;
+      while (len < cap) {
+        auto st = model->mean_step(s, actor->deterministic(s));
+        mret += st.reward.item<double>();
+        ++len;
+        s = st.next_obs;
+        if (terminal_flags(task, s)[0][0].item<float>() > 0.5f) break;
+      }
+      c.model_lengths.push_back(len);
+      c.model_returns.push_back(mret);
+    }
     len_sum += static_cast<double>(obs.size());
     auto O = rows_of(obs), A = rows_of(act), N = rows_of(next);
     auto R = torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble).to(torch::kFloat);

@@ -31,6 +31,12 @@ struct ModelCheck {
   // h steps open loop from each real state: windows in which the real episode
   // terminates, and how many of them the model's rollout terminates too.
   std::int64_t windows = 0, windows_real_fall = 0, windows_model_fall = 0, windows_model_fall_no_real = 0;
+  // Closed loop: each episode replayed from its first state inside the model
+  // (mean prediction, the policy's deterministic actions) until the
+  // termination function fires or the real length + 100 steps (or the time
+  // limit) is reached; the model's episode lengths and returns next to the real ones.
+  std::vector<int> real_lengths, model_lengths;
+  std::vector<double> real_returns, model_returns;
 };
 
 ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
