@@ -161,7 +161,8 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   auto g = nn::make_generator(21);
   actor->reset(g);
   const int episodes = 10, horizon = 3;
-  auto c = rl::check_model("inverted_pendulum", s.model, actor, s.d, episodes, horizon, 7);
+  ASSERT_TRUE(s.raw.has_infos());
+  auto c = rl::check_model("inverted_pendulum", s.model, actor, s.raw, episodes, horizon, 7);
   ASSERT_EQ(c.rmse_policy.size(), 5u);  // 4 delta obs + reward
   EXPECT_EQ(c.real_terminals, episodes);  // every episode ends by a fall, none by the 1000-step limit
   EXPECT_NEAR(c.mean_length * episodes, double(c.transitions), 1e-9);
@@ -173,13 +174,25 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   EXPECT_GE(c.caught_terminals, episodes - 1);
   EXPECT_GE(double(c.windows_model_fall), 0.8 * double(c.windows_real_fall));
   EXPECT_LE(double(c.false_terminals), 0.05 * double(c.transitions - c.real_terminals));
+  // Closed loop from each first state: the model's episodes end by a fall too, near the real length.
+  ASSERT_EQ(c.model_lengths.size(), std::size_t(episodes));
+  for (int e = 0; e < episodes; ++e) {
+    EXPECT_LT(c.model_lengths[e], c.real_lengths[e] + 100) << "episode " << e << " never fell in the model";
+    EXPECT_NEAR(c.model_lengths[e], c.real_lengths[e], 0.5 * c.real_lengths[e] + 2) << "episode " << e;
+  }
+  // Started from dataset states (set_state from infos/qpos, qvel), the same actor also falls.
+  ASSERT_EQ(c.from_data_lengths.size(), 20u);
+  for (int l : c.from_data_lengths) {
+    EXPECT_GE(l, 1);
+    EXPECT_LT(l, c.from_data_cap);
+  }
   // The same architecture untrained (same input scaling and elites) is far off.
   dynamics::ProbabilisticEnsemble fresh(4, 1, pendulum_ensemble());
   auto g2 = nn::make_generator(22);
   fresh->reset(g2);
   fresh->set_scaler(s.model->scaler_mean, s.model->scaler_std);
   fresh->set_elites(s.model->elites());
-  auto u = rl::check_model("inverted_pendulum", fresh, actor, s.d, episodes, horizon, 7);
+  auto u = rl::check_model("inverted_pendulum", fresh, actor, s.raw, episodes, horizon, 7);
   EXPECT_EQ(u.transitions, c.transitions);  // same seeds, same real episodes
   double trained = 0, untrained = 0;
   for (std::size_t k = 0; k < 4; ++k) {

@@ -196,7 +196,7 @@ void register_mopo(CLI::App& app) {
     }
     auto actor = rl::load_actor_file(pf, set.obs_dim, set.act_dim);
     auto model = dynamics::load_model(set, ck->index);
-    auto r = rl::check_model(set.task, model, actor, in.q, ck->episodes, ck->horizon, globals().seed);
+    auto r = rl::check_model(set.task, model, actor, in.raw, ck->episodes, ck->horizon, globals().seed);
     if (ck->json) {
       nlohmann::json j = {{"candidate", ck->index}, {"policy", pf}, {"episodes", r.episodes}, {"horizon", r.horizon},
                           {"mean_return", r.mean_return}, {"mean_length", r.mean_length},
@@ -208,7 +208,8 @@ void register_mopo(CLI::App& app) {
                           {"windows_real_fall", r.windows_real_fall}, {"windows_model_fall", r.windows_model_fall},
                           {"windows_model_fall_no_real", r.windows_model_fall_no_real},
                           {"real_lengths", r.real_lengths}, {"model_lengths", r.model_lengths},
-                          {"real_returns", r.real_returns}, {"model_returns", r.model_returns}};
+                          {"real_returns", r.real_returns}, {"model_returns", r.model_returns},
+                          {"from_data_cap", r.from_data_cap}, {"from_data_lengths", r.from_data_lengths}};
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
@@ -232,6 +233,16 @@ void register_mopo(CLI::App& app) {
     for (std::size_t e = 0; e < r.real_lengths.size(); ++e)
       std::printf("%8zu %12d %12d %12.1f %12.1f\n", e, r.real_lengths[e], r.model_lengths[e], r.real_returns[e],
                   r.model_returns[e]);
+    if (!r.from_data_lengths.empty()) {
+      int full = 0;
+      std::string ls;
+      for (int l : r.from_data_lengths) {
+        full += l >= r.from_data_cap;
+        ls += " " + std::to_string(l);
+      }
+      std::printf("real episodes started from %zu dataset states: %d of them reach %d steps; lengths%s\n",
+                  r.from_data_lengths.size(), full, r.from_data_cap, ls.c_str());
+    }
   });
 
   // `boms policies train`: fill a run's policy cache ahead of time, e.g. from

@@ -136,6 +136,26 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   auto dst = model->mean_step(dO, dA);
   c.rmse_data = column_rmse(torch::cat({dst.next_obs - dN, dst.reward - dR}, 1));
   c.penalty_data = dst.penalty.mean().item<double>();
+  if (d.has_infos()) {
+    auto pick = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, std::min<std::int64_t>(d.size(), 20));
+    for (std::int64_t k = 0; k < pick.size(0); ++k) {
+      const std::int64_t i = pick[k].item<std::int64_t>();
+      env.reset(seed + 100000 + static_cast<std::uint64_t>(k));
+      env.set_state(std::span<const double>(std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
+                    std::span<const double>(std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
+      auto o = env.observe();
+      int len = 0;
+      while (len < c.from_data_cap) {
+        auto a_t = actor->deterministic(rows_of({o})).contiguous();
+        std::vector<double> a(a_t.data_ptr<float>(), a_t.data_ptr<float>() + ad);
+        auto r = env.step(a);
+        ++len;
+        o = r.obs;
+        if (r.terminated || r.truncated) break;
+      }
+      c.from_data_lengths.push_back(len);
+    }
+  }
   return c;
 }
 

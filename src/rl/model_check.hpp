@@ -37,6 +37,12 @@ struct ModelCheck {
   // limit) is reached; the model's episode lengths and returns next to the real ones.
   std::vector<int> real_lengths, model_lengths;
   std::vector<double> real_returns, model_returns;
+  // The policy in the real environment started from dataset states instead
+  // of reset states (needs infos/qpos, infos/qvel): steps until termination,
+  // capped at `from_data_cap`. Tells a policy that cannot start from rest
+  // (rare in the data) from one that cannot keep going.
+  int from_data_cap = 300;
+  std::vector<int> from_data_lengths;
 };
 
 ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
