@@ -36,3 +36,5 @@ set_tests_properties(BadInputs.Corpus PROPERTIES LABELS bad_inputs TIMEOUT 600)
 add_test(NAME SelectCli.ModelDistancesEndToEnd
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/select_cli.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
 set_tests_properties(SelectCli.ModelDistancesEndToEnd PROPERTIES LABELS select_cli TIMEOUT 600)
+add_test(NAME DiagnosticsCli.RolloutAndModelCheck
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/diagnostics_cli.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,52 @@
+#!/usr/bin/python3
+"""The diagnostic commands end to end: `boms env rollout --stochastic`
+(sampled actions differ from tanh(mean), deterministic runs repeat) and
+`boms mopo check` on candidates trained from tests/data/hopper-tiny.hdf5
+(counts consistent, one closed-loop replay per episode, JSON and text
+agree, clear errors). Usage: diagnostics_cli.py BOMS SOURCE_DIR"""
+import json, os, subprocess, sys, tempfile
+
+boms, root = sys.argv[1], sys.argv[2]
+tmp = tempfile.mkdtemp(prefix="boms-diag-cli-")
+
+def run(*args, rc=0):
+    r = subprocess.run([boms, "--quiet"] + list(args), capture_output=True, text=True, timeout=600)
+    assert r.returncode == rc, "%s: exit %d (wanted %d)\n%s%s" % (args, r.returncode, rc, r.stdout, r.stderr)
+    return r.stdout + r.stderr
+
+policy = os.path.join(root, "assets", "behavior", "hopper-medium.pt")
+det = json.loads(run("env", "rollout", "hopper", "--policy", policy, "-n", "3", "--json"))
+det2 = json.loads(run("env", "rollout", "hopper", "--policy", policy, "-n", "3", "--json"))
+sto = json.loads(run("env", "rollout", "hopper", "--policy", policy, "-n", "3", "--json", "--stochastic"))
+assert det["returns"] == det2["returns"], (det, det2)  # same seed, deterministic actions: same episodes
+assert not det["stochastic"] and sto["stochastic"]
+assert sto["returns"] != det["returns"], (sto, det)  # sampled actions change the episodes
+assert all(r > 0 for r in det["returns"] + sto["returns"])
+
+data = os.path.join(root, "tests", "data", "hopper-tiny.hdf5")
+cfg = os.path.join(root, "configs", "profiles", "tiny.toml")
+cand = os.path.join(tmp, "cand")
+run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "1", "--keep-last", "1",
+    "--config", cfg, "--out", cand)
+manifest = os.path.join(cand, "manifest.json")
+c = json.loads(run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset", data, "--policy", policy,
+                   "--episodes", "2", "--horizon", "4", "--json"))
+assert c["episodes"] == 2 and c["horizon"] == 4
+assert len(c["rmse_policy"]) == 12 and len(c["rmse_data"]) == 12  # 11 delta obs + reward
+assert c["transitions"] == sum(c["real_lengths"]), c
+assert len(c["model_lengths"]) == 2 and all(1 <= m <= r + 100 for m, r in zip(c["model_lengths"], c["real_lengths"]))
+assert 0 <= c["caught_terminals"] <= c["real_terminals"] <= 2
+assert c["windows_model_fall"] <= c["windows_real_fall"] <= c["windows"]
+assert abs(sum(c["real_returns"]) / 2 - c["mean_return"]) < 1e-6 * max(1.0, abs(c["mean_return"]))
+if c["from_data_lengths"]:
+    assert all(1 <= l <= c["from_data_cap"] for l in c["from_data_lengths"])
+text = run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset", data, "--policy", policy,
+           "--episodes", "2", "--horizon", "4")
+assert "mean return %.1f" % c["mean_return"] in text, text
+out = run("mopo", "check", "--candidates", manifest, "--index", "5", "--dataset", data, "--policy", policy, rc=2)
+assert "--index" in out and "[0, 1)" in out, out
+out = run("mopo", "check", "--candidates", manifest, "--dataset", data, rc=2)
+assert "--policy FILE or --cache DIR" in out, out
+print("diagnostics CLI: rollout returns det %s sto %s; check: %d transitions, falls %d/%d, model lengths %s vs %s" % (
+    det["returns"], sto["returns"], c["transitions"], c["caught_terminals"], c["real_terminals"],
+    c["model_lengths"], c["real_lengths"]))
