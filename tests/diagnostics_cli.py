@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""The diagnostic commands end to end: `boms env rollout --stochastic`
+"""The diagnostic commands end to end, and two `policies train` processes
+sharing a cache: `boms env rollout --stochastic`
 (sampled actions differ from tanh(mean), deterministic runs repeat) and
 `boms mopo check` on candidates trained from tests/data/hopper-tiny.hdf5
 (counts consistent, one closed-loop replay per episode, JSON and text
@@ -26,7 +27,7 @@ assert all(r > 0 for r in det["returns"] + sto["returns"])
 data = os.path.join(root, "tests", "data", "hopper-tiny.hdf5")
 cfg = os.path.join(root, "configs", "profiles", "tiny.toml")
 cand = os.path.join(tmp, "cand")
-run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "1", "--keep-last", "1",
+run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "2", "--keep-last", "2",
     "--config", cfg, "--out", cand)
 manifest = os.path.join(cand, "manifest.json")
 c = json.loads(run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset", data, "--policy", policy,
@@ -44,9 +45,26 @@ text = run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset
            "--episodes", "2", "--horizon", "4")
 assert "mean return %.1f" % c["mean_return"] in text, text
 out = run("mopo", "check", "--candidates", manifest, "--index", "5", "--dataset", data, "--policy", policy, rc=2)
-assert "--index" in out and "[0, 1)" in out, out
+assert "--index" in out and "[0, 4)" in out, out
 out = run("mopo", "check", "--candidates", manifest, "--dataset", data, rc=2)
 assert "--policy FILE or --cache DIR" in out, out
+
+# Two `policies train` processes on one cache, both going forward: each
+# candidate's policy is trained exactly once (claims), nothing left behind.
+cache = os.path.join(tmp, "cache")
+cmd = [boms, "--quiet", "policies", "train", "--candidates", manifest, "--dataset", data, "--profile", "tiny",
+       "--cache", cache]
+procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+outs = [p.communicate(timeout=600) for p in procs]
+assert all(p.returncode == 0 for p in procs), outs
+trained = [[l for l in o.splitlines() if l.startswith("candidate ")] for o, _ in outs]
+assert sum(len(t) for t in trained) == 4, trained
+assert len(set(trained[0]) & set(trained[1])) == 0, trained
+files = sorted(os.listdir(cache))
+assert len([f for f in files if f.endswith(".pt")]) == 4 and not [f for f in files if f.endswith(".claim")], files
+again = run("policies", "train", "--candidates", manifest, "--dataset", data, "--profile", "tiny", "--cache", cache)
+assert "candidate " not in again, again  # all cached: nothing trained
+print("policies train x2: trained %d + %d" % (len(trained[0]), len(trained[1])))
 print("diagnostics CLI: rollout returns det %s sto %s; check: %d transitions, falls %d/%d, model lengths %s vs %s" % (
     det["returns"], sto["returns"], c["transitions"], c["caught_terminals"], c["real_terminals"],
     c["model_lengths"], c["real_lengths"]))

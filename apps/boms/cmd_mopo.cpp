@@ -270,8 +270,7 @@ void register_mopo(CLI::App& app) {
     loop::PolicyCache cache(co->cache, set, q, loop::mopo_for(p, set.task, co->kind), globals().seed);
     for (int k = 0; k < set.size(); ++k) {
       const int i = co->reverse ? set.size() - 1 - k : k;
-      if (cache.has(i)) continue;
-      cache.get_or_train(i);
+      if (!cache.train_unless_claimed(i)) continue;  // cached, or another process is on it
       std::printf("candidate %d: %s\n", i, cache.path(i).c_str());
       std::fflush(stdout);
     }

@@ -3,6 +3,10 @@
 #include "core/error.hpp"
 
 #include <chrono>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <filesystem>
 #include <sstream>
 
@@ -60,6 +64,31 @@ nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   spdlog::info("candidate {} (seed {}, epoch {}): MOPO policy trained in {:.1f}s, penalty {:.3f}", i,
                set_.candidates[i].seed, set_.candidates[i].epoch, s, mopo.stats().mean_penalty);
   return mopo.sac().actor();
+}
+
+bool PolicyCache::train_unless_claimed(int i) {
+  if (has(i)) return false;
+  const std::string claim = path(i) + ".claim";
+  const int fd = ::open(claim.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(claim, "a claim file next to the policy", std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // another process is training it
+    ::close(fd);
+    return false;
+  }
+  bool trained = false;
+  try {
+    if (!has(i)) {  // it may have finished between has() and the claim
+      get_or_train(i);
+      trained = true;
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove(claim, ec);  // (a process that opens it now trains nothing: has() is true)
+  ::close(fd);
+  return trained;
 }
 
 }  // namespace boms::loop

@@ -21,6 +21,11 @@ class PolicyCache {
   // Loads the cached policy or trains it (MOPO on the candidate), then caches it.
   nn::TanhGaussianActor get_or_train(int candidate);
   std::string path(int candidate) const;
+  // For several processes filling one cache: trains the candidate's policy
+  // unless it is cached or another process holds its claim (an flock on
+  // PATH.claim, released by the kernel if that process dies). Returns true
+  // when this process trained it.
+  bool train_unless_claimed(int candidate);
   int trained() const { return trained_; }      // policies trained by this process
   double train_seconds() const { return seconds_; }
 
