@@ -41,6 +41,7 @@ assert c["windows_model_fall"] <= c["windows_real_fall"] <= c["windows"]
 assert abs(sum(c["real_returns"]) / 2 - c["mean_return"]) < 1e-6 * max(1.0, abs(c["mean_return"]))
 if c["from_data_lengths"]:
     assert all(1 <= l <= c["from_data_cap"] for l in c["from_data_lengths"])
+    assert len(c["from_data_returns"]) == len(c["from_data_lengths"])
 text = run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset", data, "--policy", policy,
            "--episodes", "2", "--horizon", "4")
 assert "mean return %.1f" % c["mean_return"] in text, text

@@ -209,7 +209,8 @@ void register_mopo(CLI::App& app) {
                           {"windows_model_fall_no_real", r.windows_model_fall_no_real},
                           {"real_lengths", r.real_lengths}, {"model_lengths", r.model_lengths},
                           {"real_returns", r.real_returns}, {"model_returns", r.model_returns},
-                          {"from_data_cap", r.from_data_cap}, {"from_data_lengths", r.from_data_lengths}};
+                          {"from_data_cap", r.from_data_cap}, {"from_data_lengths", r.from_data_lengths},
+                          {"from_data_returns", r.from_data_returns}};
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
@@ -236,12 +237,22 @@ void register_mopo(CLI::App& app) {
     if (!r.from_data_lengths.empty()) {
       int full = 0;
       std::string ls;
-      for (int l : r.from_data_lengths) {
-        full += l >= r.from_data_cap;
-        ls += " " + std::to_string(l);
+      double per_step = 0, steps = 0;
+      for (std::size_t k = 0; k < r.from_data_lengths.size(); ++k) {
+        full += r.from_data_lengths[k] >= r.from_data_cap;
+        ls += " " + std::to_string(r.from_data_lengths[k]);
+        per_step += r.from_data_returns[k];
+        steps += r.from_data_lengths[k];
+      }
+      double reset_steps = 0, reset_ret = 0;
+      for (std::size_t e = 0; e < r.real_lengths.size(); ++e) {
+        reset_steps += r.real_lengths[e];
+        reset_ret += r.real_returns[e];
       }
       std::printf("real episodes started from %zu dataset states: %d of them reach %d steps; lengths%s\n",
                   r.from_data_lengths.size(), full, r.from_data_cap, ls.c_str());
+      std::printf("real reward per step: %.3f from dataset states, %.3f from reset states\n", per_step / steps,
+                  reset_ret / reset_steps);
     }
   });
 

@@ -145,15 +145,18 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
                     std::span<const double>(std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
       auto o = env.observe();
       int len = 0;
+      double ret = 0;
       while (len < c.from_data_cap) {
         auto a_t = actor->deterministic(rows_of({o})).contiguous();
         std::vector<double> a(a_t.data_ptr<float>(), a_t.data_ptr<float>() + ad);
         auto r = env.step(a);
         ++len;
+        ret += r.reward;
         o = r.obs;
         if (r.terminated || r.truncated) break;
       }
       c.from_data_lengths.push_back(len);
+      c.from_data_returns.push_back(ret);
     }
   }
   return c;

@@ -43,6 +43,7 @@ struct ModelCheck {
   // (rare in the data) from one that cannot keep going.
   int from_data_cap = 300;
   std::vector<int> from_data_lengths;
+  std::vector<double> from_data_returns;  // summed real reward over those steps
 };
 
 ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
