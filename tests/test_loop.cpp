@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -226,4 +229,67 @@ TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
   auto pa = a->parameters(), pb = b->parameters();
   ASSERT_EQ(pa.size(), pb.size());
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k]));
+}
+
+// A process that finds another one training the same policy (its claim held)
+// waits, then uses that policy instead of training its own; if the other one
+// dies without a result, it trains the policy itself.
+TEST(PolicyCache, WaitsForAnotherProcessTrainingTheSamePolicy) {
+  nn::set_threads(1);
+  auto o = tiny("claims");
+  o.iterations = 1;
+  o.baselines = false;
+  auto rep = loop::run_boms(o);
+  auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
+  auto d = data::qlearning_view(data::read_d4rl(set.dataset));
+  auto cfg = loop::mopo_for(loop::load_profile("tiny"), set.task, "medium");
+  const std::string dir = rep.dir + "/claims-cache";
+  loop::PolicyCache donor(rep.dir + "/donor-cache", set, d, cfg, 0);
+  donor.get_or_train(0);
+  ASSERT_EQ(donor.trained(), 1);
+
+  for (bool holder_delivers : {true, false}) {
+    fs::remove_all(dir);
+    loop::PolicyCache cache(dir, set, d, cfg, 0);
+    const std::string claim = cache.path(0) + ".claim", target = cache.path(0), tmp = target + ".tmp-child";
+    std::ifstream in(donor.path(0), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(bytes.empty());
+    // The "other process": a child that takes the claim, holds it 1.5 s, then
+    // either puts the donor's policy in place (write + rename, as a save does)
+    // or dies without one. Only system calls after fork.
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int fd = ::open(claim.c_str(), O_CREAT | O_RDWR, 0644);
+      if (fd < 0 || ::flock(fd, LOCK_EX) != 0) ::_exit(1);
+      if (::write(ready[1], "x", 1) != 1) ::_exit(1);
+      ::usleep(1500 * 1000);
+      if (holder_delivers) {
+        int out = ::open(tmp.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+        if (out < 0 || ::write(out, bytes.data(), bytes.size()) != static_cast<ssize_t>(bytes.size())) ::_exit(1);
+        ::close(out);
+        if (::rename(tmp.c_str(), target.c_str()) != 0) ::_exit(1);
+      }
+      ::_exit(0);  // the kernel releases the lock
+    }
+    char c;
+    ASSERT_EQ(::read(ready[0], &c, 1), 1);
+    ::close(ready[0]);
+    ::close(ready[1]);
+    EXPECT_FALSE(cache.train_unless_claimed(0));  // claimed: skipped, not waited for
+    EXPECT_EQ(cache.trained(), 0);
+    auto t0 = std::chrono::steady_clock::now();
+    cache.get_or_train(0);  // waits for the claim
+    double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    EXPECT_GE(waited, 1.0) << "did not wait for the claim";
+    EXPECT_EQ(cache.trained(), holder_delivers ? 0 : 1);
+    EXPECT_TRUE(cache.has(0));
+    EXPECT_FALSE(cache.train_unless_claimed(0));  // cached now
+  }
 }

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 
 #include <chrono>
+#include <cerrno>
 #include <cstring>
 #include <fcntl.h>
 #include <sys/file.h>
@@ -48,11 +49,53 @@ std::string PolicyCache::path(int i) const {
 
 bool PolicyCache::has(int i) const { return fs::exists(path(i)); }
 
+namespace {
+// An flock on PATH.claim: held while one process trains a candidate's policy.
+// The kernel releases it when the holder dies, so a crash leaves no stale claim.
+class Claim {
+ public:
+  Claim(std::string path, bool wait) : path_(std::move(path)) {
+    fd_ = ::open(path_.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError(path_, "a claim file next to the policy (writable cache folder)", std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+      held_ = true;
+    } else if (wait) {
+      spdlog::info("waiting for another process that is training this policy ({})", path_);
+      while (::flock(fd_, LOCK_EX) != 0)
+        if (errno != EINTR) throw IoError(path_, "a lock on the claim file", std::strerror(errno));
+      held_ = true;
+    }
+  }
+  ~Claim() {
+    if (held_) {
+      std::error_code ec;
+      fs::remove(path_, ec);  // the policy file exists or training failed; either way the claim is over
+    }
+    ::close(fd_);
+  }
+  Claim(const Claim&) = delete;
+  Claim& operator=(const Claim&) = delete;
+  bool held() const { return held_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  bool held_ = false;
+};
+}  // namespace
+
 nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   std::string p = path(i);
   if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
   if (!set_.candidates.at(i).policy.empty())
     throw IoError(p, "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+  Claim claim(p + ".claim", /*wait=*/true);  // another process may be training it right now
+  if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
+  return train(i);
+}
+
+nn::TanhGaussianActor PolicyCache::train(int i) {
+  const std::string p = path(i);
   auto t0 = std::chrono::steady_clock::now();
   auto model = dynamics::load_model(set_, i);
   rl::Mopo mopo(set_.task, data_, model, cfg_, seed_ ^ std::hash<std::string>{}(set_.candidates[i].hash));
@@ -68,27 +111,12 @@ nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
 
 bool PolicyCache::train_unless_claimed(int i) {
   if (has(i)) return false;
-  const std::string claim = path(i) + ".claim";
-  const int fd = ::open(claim.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(claim, "a claim file next to the policy", std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // another process is training it
-    ::close(fd);
-    return false;
-  }
-  bool trained = false;
-  try {
-    if (!has(i)) {  // it may have finished between has() and the claim
-      get_or_train(i);
-      trained = true;
-    }
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove(claim, ec);  // (a process that opens it now trains nothing: has() is true)
-  ::close(fd);
-  return trained;
+  if (!set_.candidates.at(i).policy.empty())
+    throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+  Claim claim(path(i) + ".claim", /*wait=*/false);
+  if (!claim.held() || has(i)) return false;  // another process is on it, or it finished meanwhile
+  train(i);
+  return true;
 }
 
 }  // namespace boms::loop

@@ -18,7 +18,9 @@ class PolicyCache {
   PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning, rl::MopoConfig cfg,
               std::uint64_t seed);
   bool has(int candidate) const;
-  // Loads the cached policy or trains it (MOPO on the candidate), then caches it.
+  // Loads the cached policy or trains it (MOPO on the candidate), then caches
+  // it. If another process holds the candidate's claim (it is training that
+  // policy), waits for it and loads its result instead of training twice.
   nn::TanhGaussianActor get_or_train(int candidate);
   std::string path(int candidate) const;
   // For several processes filling one cache: trains the candidate's policy
@@ -30,6 +32,7 @@ class PolicyCache {
   double train_seconds() const { return seconds_; }
 
  private:
+  nn::TanhGaussianActor train(int candidate);  // MOPO + save; the caller holds the claim
   std::string dir_, cfg_hash_;
   const dynamics::CandidateSet& set_;
   const data::Dataset& data_;
