@@ -145,8 +145,9 @@ TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
   auto before = records(o.runs_dir + "/" + o.name);
   ASSERT_GE(before.size(), 2u);
   std::set<std::string> policies_before;
+  // (.pt only: a policy the kill interrupted leaves its unlocked .claim file behind, harmlessly)
   for (auto& e : fs::directory_iterator(o.runs_dir + "/" + o.name + "/policies"))
-    policies_before.insert(e.path().filename().string() + std::to_string(fs::last_write_time(e).time_since_epoch().count()));
+    if (e.path().extension() == ".pt") policies_before.insert(e.path().filename().string() + std::to_string(fs::last_write_time(e).time_since_epoch().count()));
   int done = static_cast<int>(before.size());
   o.resume = true;
   o.iterations = done + 2;
@@ -210,7 +211,8 @@ TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
   auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
   // Any cached policy becomes every candidate's own policy.
   std::string cached;
-  for (auto& e : fs::directory_iterator(rep.dir + "/policies")) cached = e.path().string();
+  for (auto& e : fs::directory_iterator(rep.dir + "/policies"))
+    if (e.path().extension() == ".pt") cached = e.path().string();
   ASSERT_FALSE(cached.empty());
   fs::copy_file(cached, rep.dir + "/candidates/own.pt", fs::copy_options::overwrite_existing);
   for (auto& c : set.candidates) c.policy = "own.pt";
