@@ -147,3 +147,26 @@ TEST(OnlineSac, ResumesFromCheckpointWithoutLosingSteps) {
   auto reread = rl::read_curve_csv(dir + "/curve.csv");
   EXPECT_EQ(reread.size(), 3u);
 }
+
+TEST(OnlineSac, CurveCsvWithBadCellsIsRejectedWithItsLine) {
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/boms-curve-csv";
+  std::filesystem::create_directories(dir);
+  const std::string header = "step,mean_return,std_return,mean_length,episodes_done,seconds,updates\n";
+  const std::string good = "600,10.5,1.0,20,3,1.5,500\n";
+  {
+    std::ofstream(dir + "/ok.csv") << header << good << "1200,11,1,20,6,3.0,1100\r\n";
+    auto c = rl::read_curve_csv(dir + "/ok.csv");
+    ASSERT_EQ(c.size(), 2u);  // a CRLF line end is fine
+    EXPECT_EQ(c[1].step, 1200);
+  }
+  for (const char* bad : {"1200,11abc,1,20,6,3.0,1100\n", "1200,,1,20,6,3.0,1100\n", "1200,11,1,20,6,3.0\n"}) {
+    std::ofstream(dir + "/bad.csv") << header << good << bad;
+    try {
+      rl::read_curve_csv(dir + "/bad.csv");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
+}

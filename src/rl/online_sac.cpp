@@ -58,11 +58,17 @@ std::vector<EvalPoint> read_curve_csv(const std::string& path) {
     std::string cell;
     std::vector<double> v;
     while (std::getline(ss, cell, ',')) {
+      if (!cell.empty() && cell.back() == '\r') cell.pop_back();
+      std::size_t used = 0;
+      double x = 0;
       try {
-        v.push_back(std::stod(cell));
+        x = std::stod(cell, &used);
       } catch (...) {
-        throw InputError(path + ":" + std::to_string(lineno), "numbers", "'" + cell + "'");
+        used = 0;
       }
+      if (used == 0 || used != cell.size())  // "12abc" is not a number either
+        throw InputError(path + ":" + std::to_string(lineno), "numbers", "'" + cell + "'");
+      v.push_back(x);
     }
     if (v.size() != 7) throw InputError(path + ":" + std::to_string(lineno), "7 columns", std::to_string(v.size()));
     out.push_back({static_cast<std::int64_t>(v[0]), v[1], v[2], v[3], v[4], v[5], v[6]});
