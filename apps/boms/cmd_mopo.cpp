@@ -328,13 +328,10 @@ void register_mopo(CLI::App& app) {
     std::printf("%s", csv.c_str());
     if (!eo->out.empty()) std::ofstream(eo->out) << csv;
     if (means.empty()) throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");
-    std::sort(means.begin(), means.end());
+    const auto sp = loop::spread_of(means);
     std::printf("# %zu of %d candidates have a policy: best %.1f, median %.1f, worst %.1f; dataset mean episode "
                 "return %.1f\n",
-                means.size(), set.size(), means.back(),
-                means.size() % 2 ? means[means.size() / 2] : 0.5 * (means[means.size() / 2 - 1] + means[means.size() / 2]),
-                means.front(),
-                data::summarize(raw).mean_return);
+                means.size(), set.size(), sp.best, sp.median, sp.worst, data::summarize(raw).mean_return);
   });
 
   auto* r = app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");

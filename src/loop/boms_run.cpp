@@ -352,10 +352,9 @@ RunReport run_boms(const RunOptions& o) {
     }
     std::vector<double> means(N);
     for (int i = 0; i < N; ++i) means[i] = oracle["returns"][set.candidates[i].hash]["mean"].get<double>();
-    std::vector<double> sorted = means;
-    std::sort(sorted.begin(), sorted.end());
+    const Spread sp = spread_of(means);
     const double behavior = data::summarize(raw).mean_return;
-    oracle["spread"] = {{"best", sorted.back()}, {"median", sorted[N / 2]}, {"worst", sorted.front()},
+    oracle["spread"] = {{"best", sp.best}, {"median", sp.median}, {"worst", sp.worst},
                         {"dataset_mean_episode_return", behavior}};
     // PSD check: the RBF kernel of the symmetrized matrix at the median lengthscale (and 0.5x, 2x).
     for (const char* kind : {"paper", "rms"}) {

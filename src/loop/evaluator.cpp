@@ -1,9 +1,19 @@
 #include "loop/evaluator.hpp"
 
+#include <algorithm>
+
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "rl/policy.hpp"
 
 namespace boms::loop {
+
+Spread spread_of(std::vector<double> r) {
+  require(!r.empty(), "spread of returns", "at least one return", "none");
+  std::sort(r.begin(), r.end());
+  const std::size_t n = r.size();
+  return {r.back(), n % 2 ? r[n / 2] : 0.5 * (r[n / 2 - 1] + r[n / 2]), r.front()};
+}
 
 OnlineEvaluator::OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed)
     : model_(envs::Model::load(envs::task_spec(task))), episodes_(episodes), seed_(seed) {}

@@ -16,6 +16,14 @@ struct OnlineResult {
   std::int64_t transitions = 0;
 };
 
+// Best, median (mean of the middle two for an even count) and worst of the
+// true returns of a candidate set: the "spread" of oracle.json and
+// `boms policies eval`. InputError for an empty set.
+struct Spread {
+  double best = 0, median = 0, worst = 0;
+};
+Spread spread_of(std::vector<double> returns);
+
 class OnlineEvaluator {
  public:
   OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed);
