@@ -17,6 +17,7 @@
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/manifest.hpp"
 #include "loop/boms_run.hpp"
+#include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "rl/behavior.hpp"
 #include "loop/profile.hpp"
@@ -201,28 +202,43 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
   EXPECT_EQ(lines, rep.candidates + 1);  // header + one per candidate
 }
 
+// A tiny run (one iteration, no baselines) for its candidate set; the
+// dataset's qlearning view and the tiny MOPO settings, as a PolicyCache needs.
+struct TinyCandidates {
+  std::string dir;
+  dynamics::CandidateSet set;
+  data::Dataset d;
+  rl::MopoConfig cfg;
+};
+TinyCandidates tiny_candidates(const std::string& name) {
+  auto o = tiny(name);
+  o.iterations = 1;
+  o.baselines = false;
+  TinyCandidates t;
+  t.dir = loop::run_boms(o).dir;
+  t.set = dynamics::CandidateSet::load(t.dir + "/candidates/manifest.json");
+  t.d = data::qlearning_view(data::read_d4rl(t.set.dataset));
+  t.cfg = loop::mopo_for(loop::load_profile("tiny"), t.set.task, "medium");
+  return t;
+}
+
 // Candidates that bring their own policy (RAMBO) are used as they are.
 TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
   nn::set_threads(1);
-  auto o = tiny("own-policy");
-  o.iterations = 1;
-  o.baselines = false;
-  auto rep = loop::run_boms(o);
-  auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
+  auto t = tiny_candidates("own-policy");
+  auto& set = t.set;
   // Any cached policy becomes every candidate's own policy.
   std::string cached;
-  for (auto& e : fs::directory_iterator(rep.dir + "/policies"))
+  for (auto& e : fs::directory_iterator(t.dir + "/policies"))
     if (e.path().extension() == ".pt") cached = e.path().string();
   ASSERT_FALSE(cached.empty());
-  fs::copy_file(cached, rep.dir + "/candidates/own.pt", fs::copy_options::overwrite_existing);
+  fs::copy_file(cached, t.dir + "/candidates/own.pt", fs::copy_options::overwrite_existing);
   for (auto& c : set.candidates) c.policy = "own.pt";
-  set.save(rep.dir + "/candidates/own.json");
-  auto own = dynamics::CandidateSet::load(rep.dir + "/candidates/own.json");
-  auto d = data::qlearning_view(data::read_d4rl(set.dataset));
-  auto p = loop::load_profile("tiny");
-  loop::PolicyCache cache(rep.dir + "/own-cache", own, d, loop::mopo_for(p, own.task, "medium"), 0);
+  set.save(t.dir + "/candidates/own.json");
+  auto own = dynamics::CandidateSet::load(t.dir + "/candidates/own.json");
+  loop::PolicyCache cache(t.dir + "/own-cache", own, t.d, t.cfg, 0);
   for (int i = 0; i < own.size(); ++i) {
-    EXPECT_EQ(cache.path(i), rep.dir + "/candidates/own.pt");
+    EXPECT_EQ(cache.path(i), t.dir + "/candidates/own.pt");
     EXPECT_TRUE(cache.has(i));
   }
   auto a = cache.get_or_train(own.size() - 1);
@@ -238,23 +254,22 @@ TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
 // dies without a result, it trains the policy itself.
 TEST(PolicyCache, WaitsForAnotherProcessTrainingTheSamePolicy) {
   nn::set_threads(1);
-  auto o = tiny("claims");
-  o.iterations = 1;
-  o.baselines = false;
-  auto rep = loop::run_boms(o);
-  auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
-  auto d = data::qlearning_view(data::read_d4rl(set.dataset));
-  auto cfg = loop::mopo_for(loop::load_profile("tiny"), set.task, "medium");
-  const std::string dir = rep.dir + "/claims-cache";
-  loop::PolicyCache donor(rep.dir + "/donor-cache", set, d, cfg, 0);
-  donor.get_or_train(0);
-  ASSERT_EQ(donor.trained(), 1);
+  auto t = tiny_candidates("claims");
+  auto& set = t.set;
+  auto& d = t.d;
+  auto& cfg = t.cfg;
+  const std::string dir = t.dir + "/claims-cache";
+  // The run's own cache holds the policy of the candidate it evaluated: the donor.
+  loop::PolicyCache donor(t.dir + "/policies", set, d, cfg, 0);
+  int k = 0;
+  while (k < set.size() && !donor.has(k)) ++k;
+  ASSERT_LT(k, set.size());
 
   for (bool holder_delivers : {true, false}) {
     fs::remove_all(dir);
     loop::PolicyCache cache(dir, set, d, cfg, 0);
-    const std::string claim = cache.path(0) + ".claim", target = cache.path(0), tmp = target + ".tmp-child";
-    std::ifstream in(donor.path(0), std::ios::binary);
+    const std::string claim = cache.path(k) + ".claim", target = cache.path(k), tmp = target + ".tmp-child";
+    std::ifstream in(donor.path(k), std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ASSERT_FALSE(bytes.empty());
     // The "other process": a child that takes the claim, holds it 1.5 s, then
@@ -281,17 +296,29 @@ TEST(PolicyCache, WaitsForAnotherProcessTrainingTheSamePolicy) {
     ASSERT_EQ(::read(ready[0], &c, 1), 1);
     ::close(ready[0]);
     ::close(ready[1]);
-    EXPECT_FALSE(cache.train_unless_claimed(0));  // claimed: skipped, not waited for
+    EXPECT_FALSE(cache.train_unless_claimed(k));  // claimed: skipped, not waited for
     EXPECT_EQ(cache.trained(), 0);
     auto t0 = std::chrono::steady_clock::now();
-    cache.get_or_train(0);  // waits for the claim
+    cache.get_or_train(k);  // waits for the claim
     double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     int status = 0;
     ::waitpid(pid, &status, 0);
     EXPECT_EQ(WEXITSTATUS(status), 0);
     EXPECT_GE(waited, 1.0) << "did not wait for the claim";
     EXPECT_EQ(cache.trained(), holder_delivers ? 0 : 1);
-    EXPECT_TRUE(cache.has(0));
-    EXPECT_FALSE(cache.train_unless_claimed(0));  // cached now
+    EXPECT_TRUE(cache.has(k));
+    EXPECT_FALSE(cache.train_unless_claimed(k));  // cached now
   }
+}
+
+TEST(Spread, BestMedianWorstWithTheMiddleTwoAveragedForAnEvenCount) {
+  auto odd = loop::spread_of({5.0, 1.0, 3.0});
+  EXPECT_EQ(odd.best, 5.0);
+  EXPECT_EQ(odd.median, 3.0);
+  EXPECT_EQ(odd.worst, 1.0);
+  auto even = loop::spread_of({4.0, 1.0, 10.0, 2.0});
+  EXPECT_EQ(even.median, 3.0);  // (2 + 4) / 2, not the upper middle 4
+  EXPECT_EQ(even.best, 10.0);
+  EXPECT_EQ(loop::spread_of({7.0}).median, 7.0);
+  EXPECT_THROW(loop::spread_of({}), InputError);
 }
