@@ -84,11 +84,15 @@ class Claim {
 };
 }  // namespace
 
+void PolicyCache::require_trainable(int i) const {
+  if (!set_.candidates.at(i).policy.empty())  // it brings its own policy (RAMBO), which is missing
+    throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+}
+
 nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   std::string p = path(i);
   if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
-  if (!set_.candidates.at(i).policy.empty())
-    throw IoError(p, "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+  require_trainable(i);
   Claim claim(p + ".claim", /*wait=*/true);  // another process may be training it right now
   if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
   return train(i);
@@ -111,8 +115,7 @@ nn::TanhGaussianActor PolicyCache::train(int i) {
 
 bool PolicyCache::train_unless_claimed(int i) {
   if (has(i)) return false;
-  if (!set_.candidates.at(i).policy.empty())
-    throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+  require_trainable(i);
   Claim claim(path(i) + ".claim", /*wait=*/false);
   if (!claim.held() || has(i)) return false;  // another process is on it, or it finished meanwhile
   train(i);

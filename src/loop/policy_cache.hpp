@@ -33,6 +33,7 @@ class PolicyCache {
 
  private:
   nn::TanhGaussianActor train(int candidate);  // MOPO + save; the caller holds the claim
+  void require_trainable(int candidate) const;  // IoError for a missing policy the manifest names
   std::string dir_, cfg_hash_;
   const dynamics::CandidateSet& set_;
   const data::Dataset& data_;
