@@ -33,11 +33,17 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   actor->eval();
   envs::Env env(task);
   require(env.obs_dim() == model->obs_dim && env.act_dim() == model->act_dim, "model check",
-          "a model of " + task + "'s dimensions", "obs " + std::to_string(model->obs_dim));
+          "a model of " + task + "'s dimensions (obs " + std::to_string(env.obs_dim()) + ", act " +
+              std::to_string(env.act_dim()) + ")",
+          "obs " + std::to_string(model->obs_dim) + ", act " + std::to_string(model->act_dim));
   ModelCheck c;
   c.episodes = episodes;
   c.horizon = horizon;
   const int od = env.obs_dim(), ad = env.act_dim();
+  auto act_of = [&](const std::vector<double>& o) {  // the policy's deterministic action for one state
+    auto a = actor->deterministic(rows_of({o})).contiguous();
+    return std::vector<double>(a.data_ptr<float>(), a.data_ptr<float>() + ad);
+  };
   std::vector<torch::Tensor> errs, pens, rr, rm;
   double ret_sum = 0, len_sum = 0;
   for (int e = 0; e < episodes; ++e) {
@@ -47,8 +53,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     auto o = env.reset(seed + static_cast<std::uint64_t>(e));
     double ret = 0;
     while (true) {
-      auto a_t = actor->deterministic(rows_of({o})).contiguous();
-      std::vector<double> a(a_t.data_ptr<float>(), a_t.data_ptr<float>() + ad);
+      auto a = act_of(o);
       auto r = env.step(a);
       obs.push_back(o);
       act.push_back(a);
@@ -147,9 +152,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
       int len = 0;
       double ret = 0;
       while (len < c.from_data_cap) {
-        auto a_t = actor->deterministic(rows_of({o})).contiguous();
-        std::vector<double> a(a_t.data_ptr<float>(), a_t.data_ptr<float>() + ad);
-        auto r = env.step(a);
+        auto r = env.step(act_of(o));
         ++len;
         ret += r.reward;
         o = r.obs;
