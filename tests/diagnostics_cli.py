@@ -7,13 +7,15 @@ sharing a cache: `boms env rollout --stochastic`
 agree, clear errors). Usage: diagnostics_cli.py BOMS SOURCE_DIR"""
 import json, os, subprocess, sys, tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_util import runner, tiny_candidates
+
 boms, root = sys.argv[1], sys.argv[2]
 tmp = tempfile.mkdtemp(prefix="boms-diag-cli-")
 
+_run = runner(boms)
 def run(*args, rc=0):
-    r = subprocess.run([boms, "--quiet"] + list(args), capture_output=True, text=True, timeout=600)
-    assert r.returncode == rc, "%s: exit %d (wanted %d)\n%s%s" % (args, r.returncode, rc, r.stdout, r.stderr)
-    return r.stdout + r.stderr
+    return _run(*args, rc=rc, stderr_too=True)  # error messages are checked too
 
 policy = os.path.join(root, "assets", "behavior", "hopper-medium.pt")
 det = json.loads(run("env", "rollout", "hopper", "--policy", policy, "-n", "3", "--json"))
@@ -24,12 +26,7 @@ assert not det["stochastic"] and sto["stochastic"]
 assert sto["returns"] != det["returns"], (sto, det)  # sampled actions change the episodes
 assert all(r > 0 for r in det["returns"] + sto["returns"])
 
-data = os.path.join(root, "tests", "data", "hopper-tiny.hdf5")
-cfg = os.path.join(root, "configs", "profiles", "tiny.toml")
-cand = os.path.join(tmp, "cand")
-run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "2", "--keep-last", "2",
-    "--config", cfg, "--out", cand)
-manifest = os.path.join(cand, "manifest.json")
+data, manifest = tiny_candidates(run, root, tmp)
 c = json.loads(run("mopo", "check", "--candidates", manifest, "--index", "0", "--dataset", data, "--policy", policy,
                    "--episodes", "2", "--horizon", "4", "--json"))
 assert c["episodes"] == 2 and c["horizon"] == 4

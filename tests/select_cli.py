@@ -4,22 +4,17 @@
 manifest (rows from the models and each candidate's MOPO policy, tiny
 profile), next --policy, tells, duplicate refusal, status/best --json, and a
 reopen that gives the same state. Usage: select_cli.py BOMS SOURCE_DIR"""
-import json, os, subprocess, sys, tempfile
+import json, os, sys, tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_util import runner, tiny_candidates
 
 boms, root = sys.argv[1], sys.argv[2]
 tmp = tempfile.mkdtemp(prefix="boms-select-cli-")
 
-def run(*args, rc=0):
-    r = subprocess.run([boms, "--quiet"] + list(args), capture_output=True, text=True, timeout=600)
-    assert r.returncode == rc, "%s: exit %d (wanted %d)\n%s%s" % (args, r.returncode, rc, r.stdout, r.stderr)
-    return r.stdout
+run = runner(boms)
 
-data = os.path.join(root, "tests", "data", "hopper-tiny.hdf5")
-cfg = os.path.join(root, "configs", "profiles", "tiny.toml")
-cand = os.path.join(tmp, "cand")
-run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "2", "--keep-last", "2",
-    "--config", cfg, "--out", cand)
-manifest = os.path.join(cand, "manifest.json")
+data, manifest = tiny_candidates(run, root, tmp)
 assert len(json.load(open(manifest))["candidates"]) == 4
 s = os.path.join(tmp, "session")
 run("select", "init", s, "--candidates", manifest, "--profile", "tiny", "--seed", "5")
