@@ -58,6 +58,7 @@ add_subdirectory(src/rl)
 add_subdirectory(src/distance)
 add_subdirectory(src/loop)
 add_subdirectory(apps/boms)
+add_subdirectory(python)
 
 if(BOMS_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,7 @@ JOBS     ?= $(shell nproc)
 CMAKE_FLAGS ?=
 BOMS     := $(BUILD)/bin/boms
 
-.PHONY: all deps configure build run test bench test-sanitize fuzz clean
+.PHONY: all deps configure build run test bench python test-sanitize fuzz clean
 
 all: build
 
@@ -26,11 +26,19 @@ run: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The Python module boms_select, installed for /usr/bin/python3 (user site-packages).
+python: build
+	@test -n "$$(ls $(BUILD)/python/boms_select*.so 2>/dev/null)" \
+	  || { echo "boms_select was not built: install pybind11-dev and python3-dev (scripts/install-deps.sh)"; exit 1; }
+	@site=$$(/usr/bin/python3 -m site --user-site) && mkdir -p "$$site" && cp $(BUILD)/python/boms_select*.so "$$site/" \
+	  && echo "installed boms_select into $$site" && cd / && /usr/bin/python3 -c "import boms_select"
+
 bench: build
 	$(BUILD)/bench/bench_select
 	$(BUILD)/bench/bench_envs
 	$(BUILD)/bench/bench_sac
 	$(BUILD)/bench/bench_stacked
+	PYTHONPATH=$(BUILD)/python OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/python_select.py
 	/usr/bin/python3 bench/sac_reference.py --threads 1
 	MALLOC_MMAP_THRESHOLD_=268435456 MALLOC_TRIM_THRESHOLD_=536870912 /usr/bin/python3 bench/sac_reference.py --threads 1 --flush-denormal
 	$(BUILD)/bench/bench_dynamics

@@ -16,6 +16,8 @@ packages=(
   python3-torch                         # the PyTorch-Python reference of the benchmarks
   python3-matplotlib                    # the returns plot of boms run
   python3-scipy                         # scripts/curve_stats.py (ICC intervals)
+  pybind11-dev python3-dev              # the Python module boms_select (built only when present)
+  python3-sklearn                       # bench/python_select.py: the scikit-learn GP it is measured against
   libhdf5-dev hdf5-tools
 )
 # `make fuzz` (scripts/install-deps.sh --fuzz): clang with libFuzzer.

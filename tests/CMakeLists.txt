@@ -30,6 +30,7 @@ boms_torch_pch(test_distance)
 boms_test(test_loop SOURCES test_loop.cpp LIBS boms_loop)
 boms_torch_pch(test_loop)
 boms_test(test_session SOURCES test_session.cpp LIBS boms_session)
+boms_test(test_batch SOURCES test_batch.cpp LIBS boms_session boms_select)
 
 # The bad-input corpus (tests/data/bad): every case a clear error, exit 2 (3 for duplicates).
 add_test(NAME BadInputs.Corpus
@@ -43,3 +44,9 @@ add_test(NAME DiagnosticsCli.RolloutAndModelCheck
 add_test(NAME CliOptions.GlobalOptionsInEitherPosition
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/cli_options.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
 set_tests_properties(CliOptions.GlobalOptionsInEitherPosition PROPERTIES LABELS cli_options TIMEOUT 300)
+if(BOMS_PYTHON_MODULE)
+  add_test(NAME PythonModule.SessionsPosteriorErrorsBatches
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python_module.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(PythonModule.SessionsPosteriorErrorsBatches PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()

@@ -194,3 +194,20 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   auto badr = core::Config::parse("[select]\nlengthscale = -1.0\n", "r.toml");
   EXPECT_THROW(config_from_toml(badr.section("select")), ConfigError);
 }
+
+TEST(Boms, MedianLengthscaleIsTheMedianOfTheToldRows) {
+  // The selector keeps the rows' entries sorted as points arrive; the result
+  // must be median_distance() over the raw rows at every step.
+  core::Rng rng(21);
+  SyntheticProblem p = SyntheticProblem::make(60, 3, 100.0, rng);
+  BomsConfig cfg = preset("paper");
+  cfg.lengthscale = 1.5;  // the multiplier
+  BomsSelector b(60, cfg, core::Rng(4));
+  for (int t = 0; t < 15; ++t) {
+    const int c = b.ask();
+    VectorXd row = p.distances.row(c).transpose();
+    b.tell(c, p.evaluate(c, 2, rng), b.needs_row(c) ? &row : nullptr);
+    EXPECT_DOUBLE_EQ(b.gp().kernel().lengthscale, 1.5 * median_distance(b.gp().raw_rows(), b.gp().points()))
+        << "after tell " << t;
+  }
+}

@@ -5,6 +5,7 @@
 
 #include "cli_common.hpp"
 #include "core/config.hpp"
+#include "core/error.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "select/presets.hpp"
@@ -20,6 +21,7 @@ struct DemoOptions {
   int episodes = 5;
   int trials = 20;
   int dim = 2;
+  int batch = 1;  // candidates per round
   double noise = 300.0;
   std::string preset = "paper";
   std::string config;  // TOML with a [select] table
@@ -44,8 +46,8 @@ void run_demo(const DemoOptions& o) {
     BomsSelector b(p.n(), cfg, root.derive("boms", k));
     RandomSelector r(p.n(), root.derive("random", k));
     core::Rng eb = root.derive("eval", k), er = root.derive("eval", k);  // same noise stream for both
-    auto rb = run_trial(b, p, p.distances, o.iterations, o.episodes, eb);
-    auto rr = run_trial(r, p, p.distances, o.iterations, o.episodes, er);
+    auto rb = run_batch_trial(b, p, p.distances, o.iterations, o.batch, o.episodes, eb);
+    auto rr = run_batch_trial(r, p, p.distances, o.iterations, o.batch, o.episodes, er);
     for (int t = 0; t < o.iterations; ++t) {
       boms_sum[t] += rb[t];
       rand_sum[t] += rr[t];
@@ -56,10 +58,21 @@ void run_demo(const DemoOptions& o) {
   std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates, o.dim);
   std::printf("episode noise std %.0f, %d episodes per evaluation, %d trials, preset '%s', seed %llu.\n",
               o.noise, o.episodes, o.trials, label.c_str(), (unsigned long long)globals().seed);
-  std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
-  std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
-  for (int t = 0; t < o.iterations; ++t)
-    std::printf("%4d  %12.1f  %12.1f\n", t + 1, boms_sum[t] / o.trials, rand_sum[t] / o.trials);
+  if (o.batch == 1) {
+    std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
+    std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
+  } else {
+    std::printf("Batches of %d (kriging believer), told together; mean inference regret after round t\n", o.batch);
+    std::printf("(evaluations = %d t):\n\n", o.batch);
+    std::printf("%4s  %11s  %12s  %12s\n", "t", "evaluations", "BOMS", "Random");
+  }
+  for (int t = 0; t < o.iterations; ++t) {
+    if (o.batch == 1)
+      std::printf("%4d  %12.1f  %12.1f\n", t + 1, boms_sum[t] / o.trials, rand_sum[t] / o.trials);
+    else
+      std::printf("%4d  %11d  %12.1f  %12.1f\n", t + 1, (t + 1) * o.batch, boms_sum[t] / o.trials,
+                  rand_sum[t] / o.trials);
+  }
 }
 
 }  // namespace
@@ -71,11 +84,14 @@ void register_select(CLI::App& app) {
   auto* demo = sel->add_subcommand("demo", "BOMS vs Random on a synthetic candidate set, regret per iteration");
   demo->add_option("--candidates,-N", o->candidates, "Number of candidates")->check(CLI::Range(2, 100000))
       ->capture_default_str();
-  demo->add_option("--T", o->iterations, "Selection iterations per trial")->check(CLI::Range(1, 10000))
+  demo->add_option("--T", o->iterations, "Selection iterations (rounds, with --batch) per trial")->check(CLI::Range(1, 10000))
       ->capture_default_str();
   demo->add_option("--episodes,-K", o->episodes, "Episodes per evaluation")->check(CLI::Range(1, 10000))
       ->capture_default_str();
   demo->add_option("--trials", o->trials, "Independent trials")->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  demo->add_option("--batch,-q", o->batch, "Candidates asked and evaluated per round (batch selection)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   demo->add_option("--dim", o->dim, "Dimension of the hidden embedding")->check(CLI::Range(1, 100))
       ->capture_default_str();
@@ -85,7 +101,11 @@ void register_select(CLI::App& app) {
       ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");
-  demo->callback([o] { run_demo(*o); });
+  demo->callback([o] {
+    require(o->batch <= o->candidates, "--batch", "at most --candidates (" + std::to_string(o->candidates) + ")",
+            std::to_string(o->batch));
+    run_demo(*o);
+  });
   register_select_session(sel);
 }
 

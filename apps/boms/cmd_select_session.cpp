@@ -179,23 +179,37 @@ json candidate_info(const Session& s, int c) {
   return j;
 }
 
-void run_next(const std::string& dir, bool want_policy, bool as_json) {
+void run_next(const std::string& dir, bool want_policy, bool as_json, int batch) {
   auto s = Session::open(dir, Journal::Mode::write);
-  const int c = s.next();
-  json j = candidate_info(s, c);
-  j["tells_so_far"] = s.selector().n_tells();
+  const std::vector<int> cs = s.next_batch(batch);
+  std::unique_ptr<ModelContext> m;
   if (want_policy) {
-    auto m = model_context(s);
+    m = model_context(s);
     if (!m) throw InputError("next --policy", "a session made from a manifest without --distances", "another kind");
-    m->cache->get_or_train(c);
-    j["policy"] = m->cache->path(c);
   }
-  if (as_json) return print_json(j);
-  std::printf("%d\n", c);
-  if (j.contains("seed"))
-    std::printf("# candidate %d: seed %d, epoch %d, %s\n", c, j["seed"].get<int>(), j["epoch"].get<int>(),
-                j["file"].get<std::string>().c_str());
-  if (j.contains("policy")) std::printf("# policy: %s\n", j["policy"].get<std::string>().c_str());
+  json all = json::array();
+  for (int c : cs) {
+    json j = candidate_info(s, c);
+    if (m) {
+      m->cache->get_or_train(c);
+      j["policy"] = m->cache->path(c);
+    }
+    all.push_back(j);
+  }
+  if (as_json) {
+    json j = all.front();
+    j["tells_so_far"] = s.selector().n_tells();
+    if (batch > 1) j["batch"] = all;
+    return print_json(j);
+  }
+  for (const json& j : all) {
+    const int c = j["candidate"].get<int>();
+    std::printf("%d\n", c);
+    if (j.contains("seed"))
+      std::printf("# candidate %d: seed %d, epoch %d, %s\n", c, j["seed"].get<int>(), j["epoch"].get<int>(),
+                  j["file"].get<std::string>().c_str());
+    if (j.contains("policy")) std::printf("# policy: %s\n", j["policy"].get<std::string>().c_str());
+  }
 }
 
 struct TellOptions {
@@ -269,7 +283,13 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
   if (j.contains("budget_percent_of_dataset"))
     std::printf(" (%.3f%% of the dataset)", j["budget_percent_of_dataset"].get<double>());
   std::printf("\n");
-  if (!j["pending"].is_null()) std::printf("asked, awaiting its evaluation: candidate %d\n", j["pending"].get<int>());
+  if (j["pending_all"].size() == 1) {
+    std::printf("asked, awaiting its evaluation: candidate %d\n", j["pending"].get<int>());
+  } else if (j["pending_all"].size() > 1) {
+    std::printf("handed out, awaiting their evaluations: candidates");
+    for (const auto& c : j["pending_all"]) std::printf(" %d", c.get<int>());
+    std::printf("\n");
+  }
   if (j.contains("ignored_tail")) std::printf("warning: the journal's last record is ignored: %s\n",
                                               j["ignored_tail"].get<std::string>().c_str());
   if (j["best"].is_null()) {
@@ -319,8 +339,12 @@ void register_select_session(CLI::App* sel) {
   auto* next = sel->add_subcommand("next", "The candidate to evaluate next (the same until a tell)");
   next->add_option("session", *nd, "Session folder")->required();
   next->add_flag("--policy", *np, "Model sessions: train (or load) its MOPO policy and print the file to deploy");
+  auto nb = std::make_shared<int>(1);
+  next->add_option("--batch", *nb, "Hand out this many distinct candidates to evaluate in parallel (pending ones first)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   next->add_flag("--json", *nj, "Machine-readable output");
-  next->callback([nd, np, nj] { run_next(*nd, *np, *nj); });
+  next->callback([nd, np, nj, nb] { run_next(*nd, *np, *nj, *nb); });
 
   auto to = std::make_shared<TellOptions>();
   auto* tell = sel->add_subcommand("tell", "Record an evaluation (fsynced before it says so)");

@@ -50,6 +50,13 @@ void Config::mark(const std::string& key) const { shared_->used.insert(prefix_ +
 
 bool Config::has(const std::string& key) const { return table_ && table_->contains(key); }
 
+std::string Config::toml_text() const {
+  if (!table_) return "";
+  std::ostringstream out;
+  out << toml::toml_formatter(*table_);
+  return out.str();
+}
+
 namespace {
 const char* type_name(const toml::node& n) {
   switch (n.type()) {

@@ -36,6 +36,8 @@ class Config {
   std::vector<double> get(const std::string& key, const std::vector<double>& fallback) const;
   // The sub-table [key] (empty Config when absent).
   Config section(const std::string& key) const;
+  // This table as TOML text (its keys only; marks nothing as used).
+  std::string toml_text() const;
   // Throws ConfigError naming the first key that nobody read.
   void check_all_used() const;
   const std::string& source() const { return source_; }

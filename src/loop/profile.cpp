@@ -58,6 +58,7 @@ Profile load_profile(const std::string& name_or_path) {
   p.episodes = run.get("episodes", p.episodes);
   p.policy_batch = run.get("policy_batch", p.policy_batch);
   p.select = select::config_from_toml(c.section("select"));
+  p.select_toml = "[select]\n" + c.section("select").toml_text() + "\n";
   c.check_all_used();
   require_config(p.data_size > 0, path + ": data.size", "> 0", std::to_string(p.data_size));
   require_config(p.seeds > 0 && p.keep_last > 0, path + ": candidates", "seeds > 0 and keep_last > 0",

@@ -28,6 +28,7 @@ struct Profile {
   // (PolicyCache::train_batch_unless_claimed). 1: one at a time.
   int policy_batch = 1;
   select::BomsConfig select;
+  std::string select_toml;       // the profile's [select] table as TOML text ("[select]\n..."), for sessions
 };
 
 // Finds configs/profiles/<name>.toml ($BOMS_CONFIGS, <exe>/../configs, the source tree).

@@ -35,7 +35,7 @@ MatrixXd cholesky_with_jitter(const MatrixXd& a, double* used_jitter, const char
 
 GaussianProcess::GaussianProcess(int n_candidates, Kernel kernel)
     : n_(n_candidates), kernel_(kernel), point_index_(n_candidates, -1) {
-  require(n_candidates > 0, "GaussianProcess", "at least one candidate", std::to_string(n_candidates));
+  BOMS_REQUIRE(n_candidates > 0, "GaussianProcess", "at least one candidate", std::to_string(n_candidates));
   rows_.resize(0, n_);
   dx_.resize(0, n_);
   V_.resize(0, n_);
@@ -48,9 +48,9 @@ int GaussianProcess::point_of(int candidate) const {
 }
 
 void GaussianProcess::set_kernel(const Kernel& k) {
-  require(k.lengthscale > 0 && std::isfinite(k.lengthscale), "kernel lengthscale", "a finite value > 0",
+  BOMS_REQUIRE(k.lengthscale > 0 && std::isfinite(k.lengthscale), "kernel lengthscale", "a finite value > 0",
           std::to_string(k.lengthscale));
-  require(k.outputscale > 0 && std::isfinite(k.outputscale), "kernel outputscale", "a finite value > 0",
+  BOMS_REQUIRE(k.outputscale > 0 && std::isfinite(k.outputscale), "kernel outputscale", "a finite value > 0",
           std::to_string(k.outputscale));
   if (k == kernel_) return;
   kernel_ = k;
@@ -58,9 +58,9 @@ void GaussianProcess::set_kernel(const Kernel& k) {
 }
 
 void GaussianProcess::set_noise(const VectorXd& noise) {
-  require(noise.size() == n_points(), "GaussianProcess::set_noise",
+  BOMS_REQUIRE(noise.size() == n_points(), "GaussianProcess::set_noise",
           std::to_string(n_points()) + " values (one per point)", std::to_string(noise.size()));
-  require(noise.allFinite() && (noise.array() >= 0).all(), "GaussianProcess::set_noise",
+  BOMS_REQUIRE(noise.allFinite() && (noise.array() >= 0).all(), "GaussianProcess::set_noise",
           "finite variances >= 0", "a negative or non-finite value");
   if (noise.size() == noise_.size() && noise == noise_) return;
   noise_ = noise;
@@ -68,9 +68,9 @@ void GaussianProcess::set_noise(const VectorXd& noise) {
 }
 
 void GaussianProcess::set_targets(const VectorXd& y) {
-  require(y.size() == n_points(), "GaussianProcess::set_targets",
+  BOMS_REQUIRE(y.size() == n_points(), "GaussianProcess::set_targets",
           std::to_string(n_points()) + " values (one per point)", std::to_string(y.size()));
-  require(y.allFinite(), "GaussianProcess::set_targets", "finite targets", "NaN or inf");
+  BOMS_REQUIRE(y.allFinite(), "GaussianProcess::set_targets", "finite targets", "NaN or inf");
   y_ = y;
   weights_ok_ = false;
   mean_ok_ = false;
@@ -78,17 +78,17 @@ void GaussianProcess::set_targets(const VectorXd& y) {
 
 void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noise) {
   auto where = [c] { return "distance row of candidate " + std::to_string(c); };
-  require(c >= 0 && c < n_, "GaussianProcess::add_point", "a candidate index in [0, " + std::to_string(n_) + ")",
+  BOMS_REQUIRE(c >= 0 && c < n_, "GaussianProcess::add_point", "a candidate index in [0, " + std::to_string(n_) + ")",
           std::to_string(c));
-  require(point_index_[c] < 0, "GaussianProcess::add_point", "a candidate that is not yet a point",
+  BOMS_REQUIRE(point_index_[c] < 0, "GaussianProcess::add_point", "a candidate that is not yet a point",
           "candidate " + std::to_string(c) + " already added");
   if (row.size() != n_)
     throw InputError(where(), std::to_string(n_) + " entries", std::to_string(row.size()));
   for (int j = 0; j < n_; ++j)
     if (!(std::isfinite(row[j]) && row[j] >= 0))
       throw InputError(where(), "finite distances >= 0", "entry " + std::to_string(j) + " = " + std::to_string(row[j]));
-  require(std::isfinite(y), "GaussianProcess::add_point", "a finite target", std::to_string(y));
-  require(std::isfinite(noise) && noise >= 0, "GaussianProcess::add_point", "a finite noise variance >= 0",
+  BOMS_REQUIRE(std::isfinite(y), "GaussianProcess::add_point", "a finite target", std::to_string(y));
+  BOMS_REQUIRE(std::isfinite(noise) && noise >= 0, "GaussianProcess::add_point", "a finite noise variance >= 0",
           std::to_string(noise));
 
   const int t = n_points();

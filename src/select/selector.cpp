@@ -1,5 +1,6 @@
 #include "select/selector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -13,9 +14,9 @@ using Eigen::VectorXd;
 Evaluation Evaluation::from_returns(std::vector<double> returns) {
   Evaluation e;
   e.episodes = static_cast<int>(returns.size());
-  require(!returns.empty(), "evaluation", "at least one episode return", "none");
+  BOMS_REQUIRE(!returns.empty(), "evaluation", "at least one episode return", "none");
   for (std::size_t k = 0; k < returns.size(); ++k)
-    require(std::isfinite(returns[k]), "evaluation return " + std::to_string(k), "a finite number",
+    BOMS_REQUIRE(std::isfinite(returns[k]), "evaluation return " + std::to_string(k), "a finite number",
             std::to_string(returns[k]));
   double m = std::accumulate(returns.begin(), returns.end(), 0.0) / returns.size();
   e.mean = m;
@@ -30,8 +31,8 @@ Evaluation Evaluation::from_returns(std::vector<double> returns) {
 }
 
 Evaluation Evaluation::from_mean_sem(double mean, double sem) {
-  require(std::isfinite(mean), "evaluation mean", "a finite number", std::to_string(mean));
-  require(std::isfinite(sem) && sem >= 0, "evaluation sem", "a finite number >= 0", std::to_string(sem));
+  BOMS_REQUIRE(std::isfinite(mean), "evaluation mean", "a finite number", std::to_string(mean));
+  BOMS_REQUIRE(std::isfinite(sem) && sem >= 0, "evaluation sem", "a finite number >= 0", std::to_string(sem));
   Evaluation e;
   e.mean = mean;
   e.sem = sem;
@@ -76,34 +77,68 @@ std::string to_string(NoiseMode m) { return m == NoiseMode::fixed ? "fixed" : "k
 // ---------------------------------------------------------------- Selector
 
 Selector::Selector(int n) : n_(n), records_(n > 0 ? n : 0) {
-  require(n > 0, "selector", "at least one candidate", std::to_string(n));
+  BOMS_REQUIRE(n > 0, "selector", "at least one candidate", std::to_string(n));
 }
 
 int Selector::ask() {
-  if (!pending_) pending_ = choose();
-  return *pending_;
+  if (pending_.empty()) {
+    pending_ = {choose()};
+    pending_is_batch_ = false;
+  }
+  return pending_.front();
+}
+
+std::vector<int> Selector::ask_batch(int q) {
+  BOMS_REQUIRE(q >= 1 && q <= n_, "ask: batch size q", "1 to " + std::to_string(n_) + " (the number of candidates)",
+          std::to_string(q));
+  if (pending_.empty()) ask();
+  while (static_cast<int>(pending_.size()) < q) {
+    const int c = choose_batch_member(pending_);
+    if (c < 0 || c >= n_ || std::find(pending_.begin(), pending_.end(), c) != pending_.end())
+      throw NumericalError(name() + " batch", "a candidate not already pending", std::to_string(c));
+    pending_.push_back(c);
+    pending_is_batch_ = true;
+  }
+  return pending_;
+}
+
+int Selector::choose_batch_member(const std::vector<int>&) {
+  throw InputError(name() + " selector", "batch size 1 (it has no rule for batches)", "a batch");
 }
 
 void Selector::restore_pending(int c) {
-  require(c >= 0 && c < n_, "restore_pending: candidate", "an index in [0, " + std::to_string(n_) + ")",
+  BOMS_REQUIRE(c >= 0 && c < n_, "restore_pending: candidate", "an index in [0, " + std::to_string(n_) + ")",
           std::to_string(c));
-  pending_ = c;
+  pending_ = {c};
+  pending_is_batch_ = false;
+}
+
+void Selector::restore_pending_batch(const std::vector<int>& cs) {
+  BOMS_REQUIRE(!cs.empty(), "restore_pending_batch", "at least one candidate", "none");
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    BOMS_REQUIRE(cs[k] >= 0 && cs[k] < n_, "restore_pending_batch: candidate",
+            "an index in [0, " + std::to_string(n_) + ")", std::to_string(cs[k]));
+    BOMS_REQUIRE(std::find(cs.begin(), cs.begin() + k, cs[k]) == cs.begin() + k, "restore_pending_batch",
+            "distinct candidates", "candidate " + std::to_string(cs[k]) + " twice");
+  }
+  pending_ = cs;
+  pending_is_batch_ = cs.size() > 1;
 }
 
 void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
-  require(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
-  require(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c), "a finite number",
+  BOMS_REQUIRE(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
+  BOMS_REQUIRE(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c), "a finite number",
           std::to_string(e.mean));
   for (std::size_t k = 0; k < e.returns.size(); ++k)
     if (!std::isfinite(e.returns[k]))
       throw InputError("tell: return " + std::to_string(k) + " of candidate " + std::to_string(c), "a finite number",
                        std::to_string(e.returns[k]));
   if (e.sem)
-    require(std::isfinite(*e.sem) && *e.sem >= 0, "tell: sem of candidate " + std::to_string(c),
+    BOMS_REQUIRE(std::isfinite(*e.sem) && *e.sem >= 0, "tell: sem of candidate " + std::to_string(c),
             "a finite number >= 0", std::to_string(*e.sem));
-  require(e.episodes >= 1, "tell: episodes of candidate " + std::to_string(c), ">= 1", std::to_string(e.episodes));
+  BOMS_REQUIRE(e.episodes >= 1, "tell: episodes of candidate " + std::to_string(c), ">= 1", std::to_string(e.episodes));
   if (row) {
-    require(row->size() == n_, "tell: distance row of candidate " + std::to_string(c),
+    BOMS_REQUIRE(row->size() == n_, "tell: distance row of candidate " + std::to_string(c),
             std::to_string(n_) + " entries", std::to_string(row->size()));
     for (int j = 0; j < n_; ++j)
       if (!(std::isfinite((*row)[j]) && (*row)[j] >= 0))
@@ -126,7 +161,11 @@ void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
   r.returns.insert(r.returns.end(), e.returns.begin(), e.returns.end());
   history_.push_back(c);
   ++n_tells_;
-  pending_.reset();
+  // A tell resolves its pending entry. A single ask is re-planned after any
+  // tell; the other members of a handed-out batch stay handed out.
+  if (auto it = std::find(pending_.begin(), pending_.end(), c); it != pending_.end()) pending_.erase(it);
+  else if (!pending_is_batch_) pending_.clear();
+  if (pending_.empty()) pending_is_batch_ = false;
   on_tell(c, e, row);
 }
 
@@ -148,19 +187,37 @@ Recommendation Selector::best_observed() const {
 BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<MatrixXd> full)
     : Selector(n), cfg_(cfg), rng_(std::move(rng)), full_(std::move(full)), gp_(n) {
   if (full_) {
-    require(full_->rows() == n && full_->cols() == n, "full distance matrix",
+    BOMS_REQUIRE(full_->rows() == n && full_->cols() == n, "full distance matrix",
             std::to_string(n) + "x" + std::to_string(n),
             std::to_string(full_->rows()) + "x" + std::to_string(full_->cols()));
-    require(full_->allFinite() && (full_->array() >= 0).all(), "full distance matrix", "finite entries >= 0",
+    BOMS_REQUIRE(full_->allFinite() && (full_->array() >= 0).all(), "full distance matrix", "finite entries >= 0",
             "a negative or non-finite entry");
   }
-  require(cfg_.noise_floor >= 0 && std::isfinite(cfg_.noise_floor), "noise_floor", "a finite value >= 0",
+  BOMS_REQUIRE(cfg_.noise_floor >= 0 && std::isfinite(cfg_.noise_floor), "noise_floor", "a finite value >= 0",
           std::to_string(cfg_.noise_floor));
-  require(cfg_.lengthscale > 0, "lengthscale", "> 0", std::to_string(cfg_.lengthscale));
-  require(cfg_.outputscale > 0, "outputscale", "> 0", std::to_string(cfg_.outputscale));
+  BOMS_REQUIRE(cfg_.lengthscale > 0, "lengthscale", "> 0", std::to_string(cfg_.lengthscale));
+  BOMS_REQUIRE(cfg_.outputscale > 0, "outputscale", "> 0", std::to_string(cfg_.outputscale));
 }
 
-bool BomsSelector::needs_row(int c) const { return !full_ && gp_.point_of(c) < 0; }
+bool BomsSelector::needs_row(int c) const { return !full_ && gp_.point_of(c) < 0 && !provided_.count(c); }
+
+void BomsSelector::provide_row(int c, const VectorXd& row) {
+  BOMS_REQUIRE(c >= 0 && c < n_, "provide_row: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
+  BOMS_REQUIRE(row.size() == n_, "provide_row: distance row of candidate " + std::to_string(c),
+          std::to_string(n_) + " entries", std::to_string(row.size()));
+  for (int j = 0; j < n_; ++j)
+    if (!(std::isfinite(row[j]) && row[j] >= 0))
+      throw InputError("provide_row: distance row of candidate " + std::to_string(c), "finite distances >= 0",
+                       "entry " + std::to_string(j) + " = " + std::to_string(row[j]));
+  provided_[c] = row;
+}
+
+std::optional<VectorXd> BomsSelector::known_row(int c) const {
+  if (full_) return VectorXd(full_->row(c).transpose());
+  if (gp_.point_of(c) >= 0) return VectorXd(gp_.raw_rows().row(gp_.point_of(c)).transpose());
+  if (auto it = provided_.find(c); it != provided_.end()) return it->second;
+  return std::nullopt;
+}
 
 int BomsSelector::choose() {
   if (n_tells() == 0) return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
@@ -174,11 +231,54 @@ int BomsSelector::choose() {
   return argmax(scores, rng_, allowed);
 }
 
+int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
+  std::vector<bool> allowed(n_, true);
+  for (int c : pending) allowed[c] = false;
+  // Without evaluations the GP has no scale (lengthscale, standardization):
+  // the first batch is drawn at random, like Algorithm 1's first pick.
+  if (n_tells() == 0) {
+    std::vector<int> free;
+    for (int c = 0; c < n_; ++c)
+      if (allowed[c]) free.push_back(c);
+    return free[rng_.integer(0, static_cast<int>(free.size()) - 1)];
+  }
+  GaussianProcess fantasy = gp_;
+  for (int c : pending) {
+    auto row = known_row(c);
+    if (!row) continue;  // exclusion only
+    const double believed = fantasy.mean()[c];  // standardized posterior mean
+    if (int p = fantasy.point_of(c); p >= 0) {
+      if (cfg_.noise_floor <= 0) continue;  // a noiseless repeat adds nothing
+      VectorXd noise = fantasy.noise();
+      noise[p] = 1.0 / (1.0 / noise[p] + 1.0 / cfg_.noise_floor);
+      fantasy.set_noise(noise);
+    } else {
+      fantasy.add_point(c, *row, believed, cfg_.noise_floor);
+    }
+  }
+  if (!cfg_.allow_repeats) {
+    std::vector<bool> fresh = allowed;
+    for (int c : gp_.points()) fresh[c] = false;
+    if (std::find(fresh.begin(), fresh.end(), true) != fresh.end()) allowed = fresh;
+  }
+  const int t = n_tells() + 1 + static_cast<int>(pending.size());
+  VectorXd scores = acquisition_scores(cfg_.acquisition, fantasy, t, full_ ? &*full_ : nullptr, rng_);
+  return argmax(scores, rng_, allowed);
+}
+
 void BomsSelector::on_tell(int c, const Evaluation&, const VectorXd* row) {
   if (gp_.point_of(c) < 0) {
-    VectorXd r = row ? *row : VectorXd(full_->row(c).transpose());
+    VectorXd r = row ? *row : provided_.count(c) ? provided_.at(c) : VectorXd(full_->row(c).transpose());
     // Targets and noise are set right after in update_model.
     gp_.add_point(c, r, 0.0, cfg_.noise_floor);
+    std::vector<double> fresh;
+    fresh.reserve(r.size());
+    for (int j = 0; j < n_; ++j)
+      if (j != c && r[j] > 0) fresh.push_back(r[j]);
+    std::sort(fresh.begin(), fresh.end());
+    const auto mid = static_cast<std::ptrdiff_t>(sorted_distances_.size());
+    sorted_distances_.insert(sorted_distances_.end(), fresh.begin(), fresh.end());
+    std::inplace_merge(sorted_distances_.begin(), sorted_distances_.begin() + mid, sorted_distances_.end());
   }
   update_model();
 }
@@ -209,7 +309,8 @@ void BomsSelector::update_model() {
   k.outputscale = cfg_.outputscale;
   k.lengthscale = cfg_.lengthscale;
   if (cfg_.lengthscale_mode != LengthscaleMode::fixed) {
-    double med = median_distance(gp_.raw_rows(), pts);
+    // = median_distance(gp_.raw_rows(), pts), kept sorted as points arrive
+    const double med = sorted_distances_.empty() ? 1.0 : sorted_distances_[sorted_distances_.size() / 2];
     k.lengthscale = cfg_.lengthscale * med;
   }
   if (cfg_.lengthscale_mode == LengthscaleMode::fitted && t >= 3) {
@@ -264,12 +365,22 @@ int RandomSelector::choose() {
   return order_[rng_.integer(0, n_ - 1)];  // all evaluated: repeat uniformly
 }
 
+int RandomSelector::choose_batch_member(const std::vector<int>& pending) {
+  auto is_pending = [&](int c) { return std::find(pending.begin(), pending.end(), c) != pending.end(); };
+  for (int c : order_)
+    if (records()[c].tells == 0 && !is_pending(c)) return c;
+  std::vector<int> free;
+  for (int c : order_)
+    if (!is_pending(c)) free.push_back(c);
+  return free[rng_.integer(0, static_cast<int>(free.size()) - 1)];
+}
+
 // ---------------------------------------------------------------- ScoreRanked
 
 ScoreRankedSelector::ScoreRankedSelector(std::string name, VectorXd scores)
     : Selector(static_cast<int>(scores.size())), name_(std::move(name)), scores_(std::move(scores)) {
   for (int j = 0; j < scores_.size(); ++j)
-    require(std::isfinite(scores_[j]), name_ + " score of candidate " + std::to_string(j), "a finite number",
+    BOMS_REQUIRE(std::isfinite(scores_[j]), name_ + " score of candidate " + std::to_string(j), "a finite number",
             std::to_string(scores_[j]));
   scores_.maxCoeff(&top_);
 }

@@ -4,12 +4,17 @@
 //   selector.tell(i, Evaluation::from_returns({...}), &row);
 //   Recommendation r = selector.recommend();
 //
+// Batch selection (several evaluations in parallel): ask_batch(q) hands out q
+// distinct candidates; they stay pending until each is told, and a later
+// ask_batch(q) tops the pending set up to q again (asynchronous batches).
+//
 // Candidates are indices 0..N-1. BOMS needs the distance row d(M_i, .) the
 // first time candidate i is told, unless it was built with the full N x N
 // distance matrix.
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -65,6 +70,9 @@ class Selector {
   virtual std::string name() const = 0;
   // The next candidate to evaluate. Asking again before a tell gives the same answer.
   int ask();
+  // q distinct candidates to evaluate in parallel: the pending ones first, then
+  // new ones until q are pending (1 <= q <= N). A tell resolves one of them.
+  std::vector<int> ask_batch(int q);
   // Records an evaluation. Validates index, values and row before changing any state.
   void tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row = nullptr);
   virtual Recommendation recommend() const = 0;
@@ -77,12 +85,21 @@ class Selector {
   int n_tells() const { return n_tells_; }
   const std::vector<CandidateRecord>& records() const { return records_; }
   const std::vector<int>& history() const { return history_; }  // told candidates in order
-  std::optional<int> pending() const { return pending_; }
+  // The first pending candidate (the answer of ask()), if any.
+  std::optional<int> pending() const {
+    return pending_.empty() ? std::nullopt : std::optional<int>(pending_.front());
+  }
+  const std::vector<int>& pending_list() const { return pending_; }  // handed out, not yet told
   // Journal replay: makes c the pending answer of ask() (as recorded earlier).
   void restore_pending(int candidate);
+  // Journal replay of a batch: makes `candidates` (distinct) the pending batch.
+  void restore_pending_batch(const std::vector<int>& candidates);
 
  protected:
   virtual int choose() = 0;
+  // One more member of a batch, distinct from `pending` (never empty here).
+  // Selectors without a batch rule refuse batches.
+  virtual int choose_batch_member(const std::vector<int>& pending);
   virtual void on_tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row) {}
   Recommendation best_observed() const;
   int n_;
@@ -90,7 +107,8 @@ class Selector {
  private:
   std::vector<CandidateRecord> records_;
   std::vector<int> history_;
-  std::optional<int> pending_;
+  std::vector<int> pending_;
+  bool pending_is_batch_ = false;  // handed out by ask_batch: a tell of another candidate keeps them
   int n_tells_ = 0;
 };
 
@@ -127,6 +145,9 @@ class BomsSelector : public Selector {
   std::string name() const override { return "BOMS"; }
   Recommendation recommend() const override;
   bool needs_row(int candidate) const override;
+  // A row known before the candidate's first tell (a session's distance file):
+  // used for batch fantasies, and by the tell when it brings no row.
+  void provide_row(int candidate, const Eigen::VectorXd& row);
   PosteriorSummary posterior();  // raw units, all N
   GaussianProcess& gp() { return gp_; }
   const BomsConfig& config() const { return cfg_; }
@@ -135,13 +156,23 @@ class BomsSelector : public Selector {
 
  protected:
   int choose() override;
+  // Kriging believer: each pending candidate whose row is known joins a copy of
+  // the GP as a point observed at its posterior mean (the mean is unchanged,
+  // the variance near it shrinks), then the acquisition picks among the rest.
+  // A pending candidate without a known row is only excluded.
+  int choose_batch_member(const std::vector<int>& pending) override;
   void on_tell(int candidate, const Evaluation& e, const Eigen::VectorXd* row) override;
 
  private:
   void update_model();
+  std::optional<Eigen::VectorXd> known_row(int candidate) const;  // full matrix or provided row
   BomsConfig cfg_;
   core::Rng rng_;
   std::optional<Eigen::MatrixXd> full_;
+  std::map<int, Eigen::VectorXd> provided_;
+  // Every positive off-self entry of the points' raw rows, sorted: the median
+  // lengthscale is its middle element (median_distance, without re-sorting).
+  std::vector<double> sorted_distances_;
   GaussianProcess gp_;
   double y_mean_ = 0.0, y_std_ = 1.0;
 };
@@ -155,6 +186,7 @@ class RandomSelector : public Selector {
 
  protected:
   int choose() override;
+  int choose_batch_member(const std::vector<int>& pending) override;
 
  private:
   core::Rng rng_;

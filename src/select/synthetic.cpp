@@ -64,4 +64,21 @@ std::vector<double> run_trial(Selector& sel, const SyntheticProblem& p, const Ma
   return regret;
 }
 
+std::vector<double> run_batch_trial(Selector& sel, const SyntheticProblem& p, const MatrixXd& d, int rounds, int q,
+                                    int episodes, core::Rng& rng) {
+  if (q == 1) return run_trial(sel, p, d, rounds, episodes, rng);
+  std::vector<double> regret;
+  for (int t = 0; t < rounds; ++t) {
+    const std::vector<int> batch = sel.ask_batch(q);
+    std::vector<Evaluation> results;
+    for (int c : batch) results.push_back(p.evaluate(c, episodes, rng));  // "in parallel"
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      VectorXd row = d.row(batch[k]).transpose();
+      sel.tell(batch[k], results[k], sel.needs_row(batch[k]) ? &row : nullptr);
+    }
+    regret.push_back(p.regret(sel.recommend().candidate));
+  }
+  return regret;
+}
+
 }  // namespace boms::select

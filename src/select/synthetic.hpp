@@ -32,5 +32,10 @@ struct SyntheticProblem {
 // each iteration. `distances`: rows handed to the selector on each first tell.
 std::vector<double> run_trial(Selector& selector, const SyntheticProblem& problem,
                               const Eigen::MatrixXd& distances, int iterations, int episodes, core::Rng& rng);
+// Synchronous batches: each round asks q candidates (Selector::ask_batch),
+// evaluates all q, then tells them; the regret of the recommendation after
+// each round. q = 1 is run_trial.
+std::vector<double> run_batch_trial(Selector& selector, const SyntheticProblem& problem,
+                                    const Eigen::MatrixXd& distances, int rounds, int q, int episodes, core::Rng& rng);
 
 }  // namespace boms::select

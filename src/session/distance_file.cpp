@@ -1,6 +1,7 @@
 #include "session/distance_file.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -132,6 +133,20 @@ DistanceInput read_distances(const std::string& path, int expected_n) {
   if (!f) throw IoError(path, "a readable distance file", "no such file or unreadable");
   std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   return parse_distances(text, path, expected_n);
+}
+
+std::string format_matrix(const Eigen::MatrixXd& d, const std::string& writer) {
+  std::string s = "# " + std::to_string(d.rows()) + " x " + std::to_string(d.cols()) + " distance matrix written by " +
+                  writer + "\n";
+  char buf[40];
+  for (Eigen::Index i = 0; i < d.rows(); ++i) {
+    for (Eigen::Index j = 0; j < d.cols(); ++j) {
+      std::snprintf(buf, sizeof buf, "%s%.17g", j ? " " : "", d(i, j));
+      s += buf;
+    }
+    s += "\n";
+  }
+  return s;
 }
 
 }  // namespace boms::session

@@ -28,6 +28,9 @@ struct DistanceInput {
 // expected_n < 0: inferred from the file. Errors name source:line.
 DistanceInput parse_distances(std::string_view text, const std::string& source, int expected_n = -1);
 DistanceInput read_distances(const std::string& path, int expected_n = -1);
+// The matrix form of a distance file, every digit kept (%.17g: parses back to
+// the same doubles), with a comment line naming `writer`.
+std::string format_matrix(const Eigen::MatrixXd& d, const std::string& writer);
 // Checks one row (length n, finite, >= 0, zero at its own index).
 void check_row(const Eigen::VectorXd& row, int candidate, int n, const std::string& where);
 

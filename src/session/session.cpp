@@ -196,10 +196,13 @@ void Session::replay() {
     file_rows_ = std::move(in.rows);
   }
   selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
+  for (const auto& [c, row] : file_rows_) selector_->provide_row(c, row);
   for (std::size_t k = 1; k < recs.size(); ++k) {
     Fields r{recs[k].body, jpath + ":" + std::to_string(k + 1)};
     const std::string type = r.string("type");
-    if (type == "ask") {
+    if (type == "ask" && recs[k].body.contains("candidates")) {
+      replay_batch_ask(recs[k].body, r.where);
+    } else if (type == "ask") {
       const int c = static_cast<int>(r.integer("candidate", 0, n - 1));
       const int again = selector_->ask();
       if (again != c) {
@@ -218,6 +221,50 @@ void Session::replay() {
       throw IoError(r.where, "a record of type ask or tell", "type '" + type + "'");
     }
   }
+}
+
+void Session::replay_batch_ask(const json& rec, const std::string& where) {
+  Fields r{rec, where};
+  const int q = static_cast<int>(r.integer("q", 1, n()));
+  std::vector<int> recorded;
+  const json& v = r.at("candidates");
+  if (!v.is_array() || v.empty() || static_cast<int>(v.size()) > n())
+    throw IoError(r.where + ".candidates", "a list of 1 to " + std::to_string(n()) + " candidates", v.dump().substr(0, 80));
+  for (const auto& x : v) {
+    if (!x.is_number_integer() || x.get<std::int64_t>() < 0 || x.get<std::int64_t>() >= n())
+      throw IoError(r.where + ".candidates", "indices in [0, " + std::to_string(n()) + ")", x.dump());
+    recorded.push_back(x.get<int>());
+  }
+  std::vector<int> again;
+  try {
+    again = selector_->ask_batch(q);
+  } catch (const Error& e) {
+    throw IoError(r.where, "a batch ask this selector can replay", e.what());
+  }
+  if (again != recorded) {
+    spdlog::warn("{}: recorded batch differs from the one this build asks; keeping the recorded one", r.where);
+    try {
+      selector_->restore_pending_batch(recorded);
+    } catch (const Error& e) {
+      throw IoError(r.where, "a batch of distinct candidates", e.what());
+    }
+  }
+}
+
+std::vector<int> Session::next_batch(int q) {
+  require(q >= 1 && q <= n(), "next --batch", "1 to " + std::to_string(n()) + " (the number of candidates)",
+          std::to_string(q));
+  if (q == 1) return {next()};
+  const std::vector<int> before = selector_->pending_list();
+  if (static_cast<int>(before.size()) >= q) return before;
+  const std::vector<int> batch = selector_->ask_batch(q);
+  json rec;
+  rec["type"] = "ask";
+  rec["candidates"] = batch;
+  rec["q"] = q;
+  rec["time"] = now_utc();
+  journal_.append(rec);
+  return batch;
 }
 
 void Session::apply_tell(const json& rec, std::int64_t seq) {
@@ -297,12 +344,23 @@ Told Session::tell(const TellInput& in) {
   } else if (in.row) {
     spdlog::warn("tell: candidate {} already has its distance row; the given row is not used", in.candidate);
   }
+  if (!in.note.is_null()) {
+    require(in.note.is_object(), "tell: note", "a JSON object", in.note.dump().substr(0, 60));
+    rec["note"] = in.note;
+  }
   rec["time"] = now_utc();
   // Apply first (it validates and may fail numerically), then make it durable.
   const std::int64_t seq = static_cast<std::int64_t>(journal_.contents().records.size());
   apply_tell(rec, seq);
   journal_.append(rec);
   return {seq, id, in.candidate};
+}
+
+std::vector<json> Session::tells() const {
+  std::vector<json> out;
+  for (const auto& r : journal_.contents().records)
+    if (r.body.value("type", "") == "tell") out.push_back(r.body);
+  return out;
 }
 
 json Session::summary() {
@@ -314,6 +372,7 @@ json Session::summary() {
   s["transitions"] = transitions_;
   s["preset"] = init().value("preset", "");
   if (auto p = selector_->pending()) s["pending"] = *p; else s["pending"] = nullptr;
+  s["pending_all"] = selector_->pending_list();  // a batch handed out and not yet told
   const json prov = init().value("provenance", json::object());
   if (prov.is_object() && prov.contains("dataset_transitions") && prov["dataset_transitions"].is_number() &&
       prov["dataset_transitions"].get<double>() > 0)

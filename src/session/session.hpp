@@ -46,6 +46,8 @@ struct TellInput {
   std::optional<std::string> id;       // default: derived from candidate and values
   std::optional<Eigen::VectorXd> row;  // d(M_candidate, .) when the session lacks it
   std::int64_t transitions = 0;        // environment steps this evaluation took (budget)
+  nlohmann::json note;                 // optional object kept with the record, ignored by replay
+                                       // (`boms run`: iteration, posterior, timings)
 };
 
 struct Told {
@@ -72,10 +74,17 @@ class Session {
   std::optional<int> pending() const { return selector_->pending(); }
   // The next candidate to evaluate; the same until a tell. Journals the ask.
   int next();
+  // q distinct candidates to evaluate in parallel (select::Selector::ask_batch):
+  // the pending ones, topped up to q with new ones. Journals the new batch, so
+  // the handed-out evaluations survive a crash; each tell resolves one.
+  std::vector<int> next_batch(int q);
   // True when a tell of candidate c must bring its distance row.
   bool needs_row(int c) const;
   // Records an evaluation (validated first; refused with DuplicateTell when its id is known).
   Told tell(const TellInput& in);
+
+  // Every tell record's body in journal order (notes included).
+  std::vector<nlohmann::json> tells() const;
 
   select::BomsSelector& selector() { return *selector_; }
   const select::BomsSelector& selector() const { return *selector_; }
@@ -88,6 +97,7 @@ class Session {
   Session(std::string dir, Journal j);
   void replay();
   void apply_tell(const nlohmann::json& rec, std::int64_t seq);
+  void replay_batch_ask(const nlohmann::json& rec, const std::string& where);
   std::string dir_;
   Journal journal_;
   std::unique_ptr<select::BomsSelector> selector_;

@@ -35,3 +35,7 @@ write("journal_tell_out_of_range.jsonl", [lines[0], line(tell(1, 7, [1.0], "x", 
 write("journal_tell_nan_row.jsonl", [lines[0], '{"seq":1,"type":"tell","candidate":0,"id":"n","returns":[1.0],'
       '"transitions":0,"row":[0,NaN,1]}\n'])
 write("journal_not_json.jsonl", ["this is not a journal\n", "second line\n"])
+# Batch asks (select next --batch): a candidate twice, a candidate out of range.
+batch = lambda seq, cs: {"seq": seq, "type": "ask", "candidates": cs, "q": len(cs), "time": "2026-12-14T00:00:00Z"}
+write("journal_batch_duplicate.jsonl", [lines[0], line(batch(1, [1, 1]))])
+write("journal_batch_out_of_range.jsonl", [lines[0], line(batch(1, [0, 7]))])
