@@ -22,6 +22,7 @@
 #include "rl/behavior.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
+#include "session/session.hpp"
 
 using namespace boms;
 namespace fs = std::filesystem;
@@ -165,6 +166,54 @@ TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
     untouched += policies_before.count(e.path().filename().string() +
                                        std::to_string(fs::last_write_time(e).time_since_epoch().count()));
   EXPECT_GE(untouched, static_cast<int>(policies_before.size()));
+}
+
+// The run's state is its selection session: readable by `boms select`
+// (session::Session in read mode) while the run goes on, equal to the run's
+// report afterwards, and its journal replays to the recorded posterior.
+TEST(BomsRun, SessionIsTheRunsStateAndReadableWhileItRuns) {
+  nn::set_threads(1);
+  auto o = tiny("live-session");
+  o.baselines = false;
+  pid_t pid = fork();
+  if (pid == 0) {
+    loop::RunOptions slow = o;
+    slow.iterations = 1000;
+    try {
+      loop::run_boms(slow);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  const std::string sdir = o.runs_dir + "/" + o.name + "/session";
+  ::setenv("BOMS_LOCK_TIMEOUT", "5", 1);
+  int seen = 0;
+  for (int i = 0; i < 600 && seen < 2; ++i) {
+    usleep(100000);
+    if (!fs::exists(sdir + "/journal.jsonl")) continue;
+    auto s = session::Session::open(sdir, session::Journal::Mode::read);  // does not wait for the run to end
+    seen = s.selector().n_tells();
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  ASSERT_GE(seen, 2) << "the live run's session was not readable";
+  // Finish the run; its report is the session's recommendation.
+  o.resume = true;
+  o.iterations = seen + 1;
+  auto rep = loop::run_boms(o);
+  auto s = session::Session::open(sdir, session::Journal::Mode::read);
+  EXPECT_GE(s.selector().n_tells(), seen + 1);
+  EXPECT_EQ(s.selector().recommend().candidate, rep.chosen);
+  EXPECT_DOUBLE_EQ(s.selector().recommend().observed_mean, rep.chosen_return);
+  EXPECT_EQ(s.transitions(), rep.budget_transitions);
+  const auto tells = s.tells();
+  auto recs = records(rep.dir);
+  ASSERT_EQ(recs.size(), tells.size());
+  // The last note's posterior is the replayed selector's.
+  const int last = tells.back().at("candidate").get<int>();
+  EXPECT_NEAR(tells.back().at("note").at("posterior").at("mean").get<double>(), s.selector().posterior().mean[last],
+              1e-9);
+  EXPECT_EQ(s.init().at("provenance").at("distances").get<std::string>(), "model");
 }
 
 // The fixed-policy ablation gives a full matrix up front (each candidate's

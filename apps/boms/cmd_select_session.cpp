@@ -17,6 +17,7 @@
 #include "data/d4rl_hdf5.hpp"
 #include "distance/model_distance.hpp"
 #include "dynamics/candidates.hpp"
+#include "loop/distance_rows.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
@@ -63,6 +64,7 @@ struct ModelContext {
   loop::Profile profile;
   std::string kind;
   std::unique_ptr<loop::PolicyCache> cache;
+  std::unique_ptr<loop::DistanceRows> rows;
   std::uint64_t seed = 0;
 };
 
@@ -81,23 +83,18 @@ std::unique_ptr<ModelContext> model_context(const Session& s) {
   m->profile = loop::load_profile(p.at("profile").get<std::string>());
   m->kind = p.at("kind").get<std::string>();
   m->seed = s.init().at("seed").get<std::uint64_t>();
-  m->cache = std::make_unique<loop::PolicyCache>((fs::path(s.dir()) / "policies").string(), m->set, m->q,
+  // A `boms run` session keeps its policies in the run folder; a select session in its own.
+  const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
+                                                      : (fs::path(s.dir()) / "policies").string();
+  m->cache = std::make_unique<loop::PolicyCache>(policies, m->set, m->q,
                                                  loop::mopo_for(m->profile, m->set.task, m->kind), m->seed);
+  m->rows = std::make_unique<loop::DistanceRows>(m->set, m->q, m->profile.distance_states, m->profile.distance_alpha,
+                                                 m->seed);
   return m;
 }
 
 Eigen::VectorXd model_row(ModelContext& m, int c, std::int64_t seq) {
-  std::vector<dynamics::ProbabilisticEnsemble> models;
-  for (int i = 0; i < m.set.size(); ++i) models.push_back(dynamics::load_model(m.set, i));
-  distance::StackedModels stacked(models);
-  auto gen = nn::make_generator(core::Rng(m.seed).derive("distance-states").seed());
-  auto idx = torch::randint(m.q.size(), {m.profile.distance_states}, gen, torch::kLong);
-  auto all = torch::from_blob(m.q.observations.data(), {m.q.size(), m.q.obs_dim}, torch::kFloat);
-  auto states = all.index_select(0, idx).clone();
-  distance::DistanceConfig cfg;
-  cfg.alpha = m.profile.distance_alpha;
-  const std::uint64_t dseed = core::Rng(m.seed).derive("distance", static_cast<std::uint64_t>(seq)).seed();
-  return distance::distance_row(stacked, c, states, distance::actor_actions(m.cache->get_or_train(c), dseed), cfg, dseed);
+  return m.rows->row(c, m.cache->get_or_train(c), static_cast<std::uint64_t>(seq));
 }
 
 void print_json(const json& j) { std::printf("%s\n", j.dump(2).c_str()); }

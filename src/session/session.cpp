@@ -352,6 +352,11 @@ Told Session::tell(const TellInput& in) {
   // Apply first (it validates and may fail numerically), then make it durable.
   const std::int64_t seq = static_cast<std::int64_t>(journal_.contents().records.size());
   apply_tell(rec, seq);
+  if (in.annotate) {
+    json extra = in.annotate(*selector_);
+    if (!rec.contains("note")) rec["note"] = json::object();
+    rec["note"].update(extra);
+  }
   journal_.append(rec);
   return {seq, id, in.candidate};
 }

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -48,6 +49,9 @@ struct TellInput {
   std::int64_t transitions = 0;        // environment steps this evaluation took (budget)
   nlohmann::json note;                 // optional object kept with the record, ignored by replay
                                        // (`boms run`: iteration, posterior, timings)
+  // Optional: called after the evaluation is applied and before the record is
+  // written; its object joins the note (the posterior the tell produced).
+  std::function<nlohmann::json(select::BomsSelector&)> annotate;
 };
 
 struct Told {

@@ -1,0 +1,45 @@
+// The one source of BOMS distance rows d(M_c, .) from candidate models, used
+// by `boms run` and by model-backed `boms select` sessions: the candidates'
+// ensembles stacked once, the distance states drawn once from the offline
+// data (stream "distance-states" of the run seed), and each row under the
+// policy learned on M_c with the seed of its named stream ("distance", i).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "distance/model_distance.hpp"
+#include "dynamics/candidates.hpp"
+#include "nn/layers.hpp"
+
+namespace boms::loop {
+
+class DistanceRows {
+ public:
+  // qlearning: the offline data the states are drawn from; n_states of them.
+  DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& qlearning, int n_states, double alpha,
+               std::uint64_t seed);
+  // The paper's row: the distance between M_c and every M_j on the states,
+  // with actions from `policy` (pi_c), seeded by stream index `stream`.
+  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t stream) const;
+  // The same with another distance kind (the oracle's paper and RMS matrices).
+  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+                      distance::DistanceKind kind) const;
+
+  int n() const { return static_cast<int>(models_.size()); }
+  const std::vector<dynamics::ProbabilisticEnsemble>& models() const { return models_; }
+  const distance::StackedModels& stacked() const { return *stacked_; }
+  const distance::DistanceConfig& config() const { return cfg_; }
+
+ private:
+  std::vector<dynamics::ProbabilisticEnsemble> models_;
+  std::unique_ptr<distance::StackedModels> stacked_;
+  torch::Tensor states_;
+  distance::DistanceConfig cfg_;
+  std::uint64_t seed_;
+};
+
+}  // namespace boms::loop

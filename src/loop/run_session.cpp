@@ -1,0 +1,152 @@
+#include "loop/run_session.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/log.hpp"
+#include "core/progress.hpp"
+#include "dynamics/manifest.hpp"
+#include "session/distance_file.hpp"
+#include "session/session.hpp"
+
+namespace boms::loop {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using session::Journal;
+using session::Session;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
+
+session::SessionSpec run_session_spec(const RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
+  session::SessionSpec spec;
+  spec.n = c.n();
+  spec.preset = "paper";  // the profile's [select] table is over `paper`, as load_profile reads it
+  spec.config_toml = c.profile.select_toml;
+  spec.seed = c.options.seed;
+  const std::string manifest = c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
+  spec.provenance = {{"run", absolute(c.dir)},
+                     {"manifest", absolute(manifest)},
+                     {"manifest_hash", dynamics::file_hash(manifest)},
+                     {"task", c.spec->name},
+                     {"kind", c.options.kind},
+                     {"dataset", absolute(c.dataset_path)},
+                     {"dataset_transitions", c.raw.size()},
+                     {"profile", absolute(c.profile.source)},
+                     {"policies", absolute(c.dir + "/policies")},
+                     {"distance_policy", c.options.distance_policy},
+                     {"distances", full ? "file" : "model"}};
+  if (full) {
+    spec.distances_text = session::format_matrix(*full, "boms run --distance-policy " + c.options.distance_policy);
+    spec.distances = session::parse_distances(spec.distances_text, "the fixed-policy matrix", c.n());
+  }
+  return spec;
+}
+
+// The posterior after a tell, for its note and the iterations view.
+json posterior_note(select::BomsSelector& sel, int c) {
+  auto post = sel.posterior();
+  auto rec = sel.recommend();
+  int argmax_mu = 0;
+  post.mean.maxCoeff(&argmax_mu);
+  return {{"posterior", {{"mean", post.mean[c]}, {"sd", post.sd[c]}, {"argmax_mean", argmax_mu},
+                         {"max_mean", post.mean.maxCoeff()}, {"max_sd", post.sd.maxCoeff()}}},
+          {"recommended", rec.candidate},
+          {"recommended_observed_mean", rec.observed_mean}};
+}
+
+}  // namespace
+
+int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
+  if (!fs::exists(c.session_dir() + "/" + Session::kJournal)) Session::create(c.session_dir(), run_session_spec(c, full));
+  auto s = Session::open(c.session_dir(), Journal::Mode::read);
+  require(s.n() == c.n(), c.session_dir(), std::to_string(c.n()) + " candidates (this run's)", std::to_string(s.n()));
+  const int tells = s.selector().n_tells();
+  if (tells > 0) spdlog::info("resumed {} after iteration {}", c.dir, tells);
+  return tells;
+}
+
+void run_iteration(RunContext& c) {
+  auto ti = std::chrono::steady_clock::now();
+  int cand = -1, t = 0;
+  bool need_row = false;
+  {
+    auto s = Session::open(c.session_dir(), Journal::Mode::write);
+    cand = s.next();
+    t = s.selector().n_tells() + 1;
+    need_row = s.needs_row(cand);
+  }
+  auto tp = std::chrono::steady_clock::now();
+  auto policy = c.cache->get_or_train(cand);
+  c.report.seconds_policies += since(tp);
+  auto te = std::chrono::steady_clock::now();
+  OnlineResult res = c.evaluator->evaluate(policy, static_cast<std::uint64_t>(t));
+  c.report.seconds_evaluation += since(te);
+  session::TellInput in;
+  in.candidate = cand;
+  in.evaluation = select::Evaluation::from_returns(res.returns);
+  in.transitions = res.transitions;
+  in.id = "run-t" + std::to_string(t);
+  if (need_row) {
+    auto td = std::chrono::steady_clock::now();
+    in.row = c.rows->row(cand, policy, static_cast<std::uint64_t>(t));
+    c.report.seconds_distance += since(td);
+  }
+  in.note = {{"t", t}, {"seconds", since(ti)}};
+  in.annotate = [cand](select::BomsSelector& sel) { return posterior_note(sel, cand); };
+  double best = 0;
+  {
+    auto s = Session::open(c.session_dir(), Journal::Mode::write);
+    if (in.row && !s.needs_row(cand)) in.row.reset();  // another process told it meanwhile
+    s.tell(in);
+    best = s.selector().recommend().observed_mean;
+  }
+  write_iterations_view(c);
+  char note[128];
+  std::snprintf(note, sizeof note, "t=%d candidate %d return %.1f best %.1f", t, cand, in.evaluation.mean, best);
+  spdlog::info("{}", note);
+}
+
+void write_iterations_view(const RunContext& c) {
+  auto s = Session::open(c.session_dir(), Journal::Mode::read);
+  auto& gp = s.selector().gp();
+  std::int64_t budget = 0;
+  std::string text;
+  int t = 0;
+  for (const json& r : s.tells()) {
+    ++t;
+    const int cand = r.at("candidate").get<int>();
+    auto e = r.contains("returns") ? select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>())
+                                   : select::Evaluation::from_mean_sem(r.at("mean").get<double>(), r.at("sem").get<double>());
+    budget += r.at("transitions").get<std::int64_t>();
+    json v = {{"candidate", cand}, {"seed", c.set.candidates[cand].seed}, {"epoch", c.set.candidates[cand].epoch},
+              {"returns", e.returns}, {"mean_return", e.mean}, {"sem", e.sem.value_or(0.0)},
+              {"transitions", r.at("transitions")}, {"budget_transitions", budget},
+              {"budget_percent", 100.0 * budget / c.raw.size()}, {"id", r.at("id")}};
+    if (r.contains("note")) v.update(r.at("note"));
+    v["t"] = t;
+    // The row the GP holds for the candidate (its first tell's, or the session's distance file's).
+    const Eigen::VectorXd row = gp.raw_rows().row(gp.point_of(cand)).transpose();
+    v["row"] = std::vector<double>(row.data(), row.data() + row.size());
+    text += v.dump() + "\n";
+  }
+  const std::string path = c.dir + "/iterations.jsonl";
+  std::ofstream(path + ".tmp") << text;
+  fs::rename(path + ".tmp", path);
+}
+
+SessionResult session_result(const RunContext& c) {
+  auto s = Session::open(c.session_dir(), Journal::Mode::read);
+  return {s.selector().recommend(), s.transitions(), s.selector().n_tells()};
+}
+
+}  // namespace boms::loop
