@@ -66,8 +66,54 @@ json posterior_note(select::BomsSelector& sel, int c) {
 
 }  // namespace
 
+namespace {
+
+// A run folder of an older boms (iterations.jsonl, no session): its records
+// become the session's asks and tells, as its own resume replayed them.
+void import_old_log(const RunContext& c, const std::string& path) {
+  std::ifstream f(path);
+  auto s = Session::open(c.session_dir(), Journal::Mode::write);
+  int n = 0;
+  for (std::string line; std::getline(f, line);) {
+    ++n;
+    if (line.empty()) continue;
+    json r;
+    try {
+      r = json::parse(line);
+    } catch (const json::exception&) {
+      if (f.peek() == EOF) break;  // a torn last line: dropped, as the old resume did
+      throw InputError(path + ":" + std::to_string(n), "a JSON record per line", "unparsable text");
+    }
+    session::TellInput in;
+    in.candidate = r.at("candidate").get<int>();
+    if (const int asked = s.next(); asked != in.candidate) {
+      spdlog::warn("{}:{}: the selector now asks {} where the record has {}; using the record", path, n, asked,
+                   in.candidate);
+      s.selector().restore_pending(in.candidate);
+    }
+    in.evaluation = select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>());
+    in.transitions = r.at("transitions").get<std::int64_t>();
+    in.id = "run-t" + std::to_string(r.at("t").get<int>());
+    if (s.needs_row(in.candidate)) {
+      const auto row = r.at("row").get<std::vector<double>>();
+      require(static_cast<int>(row.size()) == c.n(), path + ":" + std::to_string(n) + ": row",
+              std::to_string(c.n()) + " distances", std::to_string(row.size()));
+      in.row = Eigen::Map<const Eigen::VectorXd>(row.data(), c.n());
+    }
+    in.note = {{"t", r.at("t")}, {"seconds", r.value("seconds", 0.0)}, {"imported_from", "iterations.jsonl"}};
+    in.annotate = [cand = in.candidate](select::BomsSelector& sel) { return posterior_note(sel, cand); };
+    s.tell(in);
+  }
+  spdlog::info("{}: {} iterations of an older boms imported into {}", path, s.selector().n_tells(), c.session_dir());
+}
+
+}  // namespace
+
 int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
-  if (!fs::exists(c.session_dir() + "/" + Session::kJournal)) Session::create(c.session_dir(), run_session_spec(c, full));
+  if (!fs::exists(c.session_dir() + "/" + Session::kJournal)) {
+    Session::create(c.session_dir(), run_session_spec(c, full));
+    if (fs::exists(c.dir + "/iterations.jsonl")) import_old_log(c, c.dir + "/iterations.jsonl");
+  }
   auto s = Session::open(c.session_dir(), Journal::Mode::read);
   require(s.n() == c.n(), c.session_dir(), std::to_string(c.n()) + " candidates (this run's)", std::to_string(s.n()));
   const int tells = s.selector().n_tells();

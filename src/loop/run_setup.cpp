@@ -54,9 +54,8 @@ void make_folder(RunContext& c) {
   const std::string journal = c.session_dir() + "/journal.jsonl", old_log = c.dir + "/iterations.jsonl";
   if (fs::exists(journal) && !c.options.resume)
     throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)", "an existing run " + journal);
-  if (!fs::exists(journal) && fs::exists(old_log))
-    throw InputError("run folder " + c.dir, "a run with its session (session/journal.jsonl)",
-                     "only iterations.jsonl: a run of an older boms; start a new one with another --name");
+  if (!fs::exists(journal) && fs::exists(old_log) && !c.options.resume)
+    throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)", "an existing run log " + old_log);
   fs::create_directories(c.dir);
   const RunOptions& o = c.options;
   json cfg = {{"task", c.spec->name}, {"kind", o.kind}, {"profile", c.profile.name},
