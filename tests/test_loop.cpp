@@ -406,6 +406,34 @@ TEST(PolicyCache, BatchTrainingEqualsSingleTrainingAndSkipsClaimed) {
     if (e.path().extension() == ".claim") EXPECT_EQ(e.path().string(), batch.path(1) + ".claim");
 }
 
+// The policy-learner seam: the cache trains through whatever learner it is
+// given, keys files by the learner's settings, and loads them back untrained.
+TEST(PolicyCache, TrainsThroughTheLearnerItIsGivenAndKeysByItsSettings) {
+  nn::set_threads(1);
+  auto t = tiny_candidates("learner");
+  auto prof = loop::load_profile("tiny");
+  auto mopo = loop::learner_for(prof, t.set.task, "medium");
+  prof.policy_method = "rambo";
+  auto rambo = loop::learner_for(prof, t.set.task, "medium");
+  EXPECT_EQ(mopo->method(), "mopo");
+  EXPECT_EQ(rambo->method(), "rambo");
+  const std::string dir = t.dir + "/learner-cache";
+  fs::remove_all(dir);
+  loop::PolicyCache by_mopo(dir, t.set, t.d, mopo, 5), by_rambo(dir, t.set, t.d, rambo, 5);
+  EXPECT_NE(by_mopo.path(0), by_rambo.path(0)) << "different learners, different cache keys";
+  // The MOPO learner keeps the cache keys of the MopoConfig constructor (earlier caches stay valid).
+  EXPECT_EQ(by_mopo.path(0), loop::PolicyCache(dir, t.set, t.d, t.cfg, 5).path(0));
+  by_rambo.get_or_train(0);
+  EXPECT_EQ(by_rambo.trained(), 1);
+  EXPECT_FALSE(by_mopo.has(0));
+  loop::PolicyCache again(dir, t.set, t.d, rambo, 5);
+  auto a = again.get_or_train(0);
+  EXPECT_EQ(again.trained(), 0) << "loaded, not trained";
+  EXPECT_TRUE(a->parameters().size() > 0);
+  prof.policy_method = "cql";
+  EXPECT_THROW(loop::learner_for(prof, t.set.task, "medium"), ConfigError);
+}
+
 TEST(BomsRun, ReproduceCommandKeepsEveryResultChangingOption) {
   loop::RunOptions o;
   o.seed = 3;

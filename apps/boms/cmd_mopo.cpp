@@ -62,13 +62,7 @@ void rambo_train(const MopoOptions& o) {
   auto& set = in.set;
   auto& q = in.q;
   auto& p = in.profile;
-  rl::RamboConfig cfg = rl::rambo_defaults(set.task, o.kind);
-  const auto d = cfg.policy;
-  cfg.policy = p.mopo;  // the profile's SAC sizes and step counts, RAMBO's rollout settings
-  cfg.policy.real_ratio = d.real_ratio;
-  cfg.policy.rollout_freq = d.rollout_freq;
-  cfg.policy.rollout_length = d.rollout_length;
-  cfg.policy.penalty_coef = 0;
+  rl::RamboConfig cfg = loop::rambo_for(p, set.task, o.kind);
   if (o.epochs > 0) cfg.policy.epochs = o.epochs;
   if (o.adv_every > 0) cfg.adv_every = o.adv_every;
   if (o.adv_steps >= 0) cfg.adv_steps = o.adv_steps;
@@ -192,7 +186,7 @@ void register_mopo(CLI::App& app) {
     std::string pf = ck->policy;
     if (pf.empty()) {
       if (ck->cache.empty()) throw InputError("boms mopo check", "--policy FILE or --cache DIR", "neither");
-      loop::PolicyCache cache(ck->cache, set, in.q, loop::mopo_for(in.profile, set.task, ck->kind), globals().seed);
+      loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind), globals().seed);
       if (!cache.has(ck->index))
         throw InputError(ck->cache, "a cached policy for candidate " + std::to_string(ck->index) + " (profile " +
                                         ck->profile + ")", "none: " + cache.path(ck->index));
@@ -285,7 +279,7 @@ void register_mopo(CLI::App& app) {
     auto& set = in.set;
     auto& q = in.q;
     auto& p = in.profile;
-    loop::PolicyCache cache(co->cache, set, q, loop::mopo_for(p, set.task, co->kind), globals().seed);
+    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), globals().seed);
     for (int k = 0; k < set.size(); k += co->batch) {
       std::vector<int> chunk;
       for (int j = k; j < std::min(set.size(), k + co->batch); ++j) chunk.push_back(co->reverse ? set.size() - 1 - j : j);
@@ -314,7 +308,7 @@ void register_mopo(CLI::App& app) {
     auto& raw = in.raw;
     auto& q = in.q;
     auto& p = in.profile;
-    loop::PolicyCache cache(eo->cache, set, q, loop::mopo_for(p, set.task, eo->kind), globals().seed);
+    loop::PolicyCache cache(eo->cache, set, q, loop::learner_for(p, set.task, eo->kind), globals().seed);
     loop::OnlineEvaluator ev(set.task, eo->episodes, globals().seed);
     std::string csv = "candidate,seed,epoch,holdout_mse,mean_return,returns\n";
     std::vector<double> means;

@@ -87,7 +87,7 @@ std::unique_ptr<ModelContext> model_context(const Session& s) {
   const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
                                                       : (fs::path(s.dir()) / "policies").string();
   m->cache = std::make_unique<loop::PolicyCache>(policies, m->set, m->q,
-                                                 loop::mopo_for(m->profile, m->set.task, m->kind), m->seed);
+                                                 loop::learner_for(m->profile, m->set.task, m->kind), m->seed);
   m->rows = std::make_unique<loop::DistanceRows>(m->set, m->q, m->profile.distance_states, m->profile.distance_alpha,
                                                  m->seed);
   return m;

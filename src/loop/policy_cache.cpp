@@ -17,34 +17,28 @@
 #include "core/log.hpp"
 #include "envs/task.hpp"
 #include "rl/behavior.hpp"
-#include "rl/stacked_mopo.hpp"
+#include "rl/sac.hpp"
 
 namespace boms::loop {
 
 namespace fs = std::filesystem;
 
-std::string mopo_config_hash(const rl::MopoConfig& c) {
-  std::ostringstream s;
-  s << c.epochs << ' ' << c.steps_per_epoch << ' ' << c.rollout_freq << ' ' << c.rollout_batch << ' ' << c.rollout_length
-    << ' ' << c.penalty_coef << ' ' << c.real_ratio << ' ' << c.model_retain_epochs << ' ' << c.sac.gamma << ' '
-    << c.sac.tau << ' ' << c.sac.actor_lr << ' ' << c.sac.critic_lr << ' ' << c.sac.alpha_lr << ' ' << c.sac.batch_size;
-  for (int h : c.sac.hidden) s << " h" << h;
-  // Non-default settings only, so the defaults keep earlier cache keys.
-  if (c.penalty_kind != "aleatoric") s << " pk " << c.penalty_kind;
-  if (c.sac.n_critics != 2) s << " nc " << c.sac.n_critics;
-  if (c.sac.eta != 0) s << " eta " << c.sac.eta;
-  return core::hex16(core::fnv1a(s.str()));
-}
+std::string mopo_config_hash(const rl::MopoConfig& c) { return core::hex16(core::fnv1a(rl::MopoLearner(c).settings())); }
 
 std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_hash) {
   return core::Rng(seed).derive("mopo-policy/" + candidate_hash).seed();
 }
 
-PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q, rl::MopoConfig cfg,
-                         std::uint64_t seed)
-    : dir_(std::move(dir)), cfg_hash_(mopo_config_hash(cfg)), set_(set), data_(q), cfg_(cfg), seed_(seed) {
+PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q,
+                         std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed)
+    : dir_(std::move(dir)), cfg_hash_(core::hex16(core::fnv1a(learner->settings()))), set_(set), data_(q),
+      learner_(std::move(learner)), seed_(seed) {
   fs::create_directories(dir_);
 }
+
+PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q, rl::MopoConfig cfg,
+                         std::uint64_t seed)
+    : PolicyCache(std::move(dir), set, q, std::make_shared<rl::MopoLearner>(std::move(cfg)), seed) {}
 
 std::string PolicyCache::path(int i) const {
   if (!set_.candidates.at(i).policy.empty()) return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
@@ -102,19 +96,23 @@ nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
   return train(i);
 }
 
+void PolicyCache::save(int i, const rl::LearnedPolicy& p) const {
+  rl::save_actor_module(p.actor, set_.obs_dim, set_.act_dim, p.hidden, path(i),
+                        {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash},
+                         {"method", learner_->method()}, {"mopo_config", cfg_hash_}});
+}
+
 nn::TanhGaussianActor PolicyCache::train(int i) {
-  const std::string p = path(i);
   auto t0 = std::chrono::steady_clock::now();
-  auto model = dynamics::load_model(set_, i);
-  rl::Mopo mopo(set_.task, data_, model, cfg_, mopo_policy_seed(seed_, set_.candidates[i].hash));
-  mopo.train();
-  mopo.sac().save_actor(p, {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash}, {"mopo_config", cfg_hash_}});
+  rl::LearnedPolicy p = learner_->train(set_.task, data_, dynamics::load_model(set_, i),
+                                        mopo_policy_seed(seed_, set_.candidates[i].hash));
+  save(i, p);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
   ++trained_;
-  spdlog::info("candidate {} (seed {}, epoch {}): MOPO policy trained in {:.1f}s, penalty {:.3f}", i,
-               set_.candidates[i].seed, set_.candidates[i].epoch, s, mopo.stats().mean_penalty);
-  return mopo.sac().actor();
+  spdlog::info("candidate {} (seed {}, epoch {}): {} policy trained in {:.1f}s, penalty {:.3f}", i,
+               set_.candidates[i].seed, set_.candidates[i].epoch, learner_->method(), s, p.mean_penalty);
+  return p.actor;
 }
 
 std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>& candidates) {
@@ -140,17 +138,13 @@ std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>&
     models.push_back(dynamics::load_model(set_, i));
     seeds.push_back(mopo_policy_seed(seed_, set_.candidates[i].hash));
   }
-  rl::StackedMopo mopo(set_.task, data_, models, cfg_, seeds);
-  mopo.train();
-  for (std::size_t k = 0; k < mine.size(); ++k) {
-    const int i = mine[k];
-    mopo.sac().save_actor(static_cast<int>(k), path(i),
-                          {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash}, {"mopo_config", cfg_hash_}});
-  }
+  auto learned = learner_->train_batch(set_.task, data_, std::move(models), seeds);
+  for (std::size_t k = 0; k < mine.size(); ++k) save(mine[k], learned[k]);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
   trained_ += static_cast<int>(mine.size());
-  spdlog::info("{} MOPO policies trained together in {:.1f}s ({:.1f}s each)", mine.size(), s, s / mine.size());
+  spdlog::info("{} {} policies trained together in {:.1f}s ({:.1f}s each)", mine.size(), learner_->method(), s,
+               s / mine.size());
   return mine;
 }
 

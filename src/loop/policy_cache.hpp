@@ -1,9 +1,11 @@
-// MOPO policies per candidate, trained only when a selector picks the
-// candidate, stored on disk keyed by the candidate's content hash and a hash
-// of the MOPO configuration, so a restarted run reuses them.
+// Policies per candidate (MOPO, RAMBO, ...: an rl::PolicyLearner), trained
+// only when a selector picks the candidate, stored on disk keyed by the
+// candidate's content hash and a hash of the learner's settings, so a
+// restarted run reuses them.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,13 +13,18 @@
 #include "dynamics/candidates.hpp"
 #include "nn/layers.hpp"
 #include "rl/mopo.hpp"
+#include "rl/policy_learner.hpp"
 
 namespace boms::loop {
 
 class PolicyCache {
  public:
+  PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning,
+              std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed);
+  // The MOPO learner with these settings.
   PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning, rl::MopoConfig cfg,
               std::uint64_t seed);
+  const rl::PolicyLearner& learner() const { return *learner_; }
   bool has(int candidate) const;
   // Loads the cached policy or trains it (MOPO on the candidate), then caches
   // it. If another process holds the candidate's claim (it is training that
@@ -38,23 +45,25 @@ class PolicyCache {
   double train_seconds() const { return seconds_; }
 
  private:
-  nn::TanhGaussianActor train(int candidate);  // MOPO + save; the caller holds the claim
+  nn::TanhGaussianActor train(int candidate);  // learn + save; the caller holds the claim
+  void save(int candidate, const rl::LearnedPolicy& p) const;
   void require_trainable(int candidate) const;  // IoError for a missing policy the manifest names
   std::string dir_, cfg_hash_;
   const dynamics::CandidateSet& set_;
   const data::Dataset& data_;
-  rl::MopoConfig cfg_;
+  std::shared_ptr<const rl::PolicyLearner> learner_;
   std::uint64_t seed_;
   int trained_ = 0;
   double seconds_ = 0;
 };
 
-// A stable text of every MOPO setting, hashed (FNV-1a 64, hex).
+// A stable text of every MOPO setting, hashed (FNV-1a 64, hex): the cache key
+// of MopoLearner's policies.
 std::string mopo_config_hash(const rl::MopoConfig& c);
 
-// The SAC seed of a candidate's MOPO policy under run seed `seed`: a named
-// core::Rng stream of the candidate's file hash, so the same candidate gets the
-// same policy in any manifest, on any standard library.
+// The seed of a candidate's policy under run seed `seed`: a named core::Rng
+// stream of the candidate's file hash, so the same candidate gets the same
+// policy in any manifest, on any standard library.
 std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_hash);
 
 }  // namespace boms::loop

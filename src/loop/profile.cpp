@@ -1,5 +1,7 @@
 #include "loop/profile.hpp"
 
+#include <algorithm>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -46,6 +48,7 @@ Profile load_profile(const std::string& name_or_path) {
   auto cand = c.section("candidates");
   p.seeds = cand.get("seeds", p.seeds);
   p.keep_last = cand.get("keep_last", p.keep_last);
+  p.policy_method = c.section("policy").get("method", p.policy_method);
   p.mopo.rollout_length = 0;
   p.mopo.penalty_coef = -1;
   p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);
@@ -66,6 +69,9 @@ Profile load_profile(const std::string& name_or_path) {
   require_config(p.iterations > 0 && p.episodes > 0, path + ": run", "T > 0 and episodes > 0",
           std::to_string(p.iterations) + ", " + std::to_string(p.episodes));
   require_config(p.policy_batch >= 1, path + ": run.policy_batch", ">= 1", std::to_string(p.policy_batch));
+  const auto methods = rl::policy_learner_names();
+  require_config(std::find(methods.begin(), methods.end(), p.policy_method) != methods.end(), path + ": policy.method",
+                 "one of mopo, rambo", "'" + p.policy_method + "'");
   require_config(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
   return p;
 }
@@ -78,6 +84,22 @@ rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::st
     if (m.penalty_coef < 0) m.penalty_coef = lambda;
   }
   return m;
+}
+
+rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind) {
+  rl::RamboConfig cfg = rl::rambo_defaults(task, kind);
+  const auto d = cfg.policy;
+  cfg.policy = p.mopo;  // the profile's SAC sizes and step counts, RAMBO's rollout settings
+  cfg.policy.real_ratio = d.real_ratio;
+  cfg.policy.rollout_freq = d.rollout_freq;
+  cfg.policy.rollout_length = d.rollout_length;
+  cfg.policy.penalty_coef = 0;
+  return cfg;
+}
+
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind) {
+  if (p.policy_method == "rambo") return rl::make_policy_learner("rambo", {}, rambo_for(p, task, kind));
+  return rl::make_policy_learner(p.policy_method, mopo_for(p, task, kind), {});
 }
 
 }  // namespace boms::loop

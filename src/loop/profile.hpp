@@ -3,11 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "rl/fqe.hpp"
 #include "rl/mopo.hpp"
+#include "rl/policy_learner.hpp"
+#include "rl/rambo.hpp"
 #include "select/selector.hpp"
 
 namespace boms::loop {
@@ -17,6 +20,7 @@ struct Profile {
   std::int64_t data_size = 1000000;
   dynamics::EnsembleConfig dynamics;
   int seeds = 3, keep_last = 50;
+  std::string policy_method = "mopo";  // [policy] method: the rl::PolicyLearner of the candidates' policies
   rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
   rl::FqeConfig fqe;
   int distance_states = 1000;
@@ -36,5 +40,10 @@ std::string profile_path(const std::string& name);
 Profile load_profile(const std::string& name_or_path);
 // Fills the task/kind defaults (h, lambda) where the profile leaves them open.
 rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind);
+// RAMBO's settings: its task/kind defaults (rollouts, real ratio, adversarial
+// weight) with the profile's SAC sizes and step counts.
+rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind);
+// The profile's policy learner ([policy] method) for this task and dataset kind.
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind);
 
 }  // namespace boms::loop

@@ -33,7 +33,7 @@ void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profil
   if (std::find(tasks.begin(), tasks.end(), spec.name) == tasks.end())
     throw InputError("--task", "a task with datasets and behavior policies (hopper, walker2d, halfcheetah)",
                      "'" + spec.name + "' (a task for `boms env` and the tests only)");
-  (void)mopo_for(p, spec.name, o.kind);  // MOPO's (h, lambda) for this task and kind
+  (void)learner_for(p, spec.name, o.kind);  // the learner and its task/kind defaults (MOPO: h, lambda)
   const std::vector<std::string> policies = {"current", "model-based", "model-free", "uniform", "weights"};
   if (std::find(policies.begin(), policies.end(), o.distance_policy) == policies.end())
     throw InputError("--distance-policy", "one of current, model-based, model-free, uniform, weights",
@@ -111,7 +111,7 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   load_data(*c);
   load_candidates(*c);
   c->cache = std::make_unique<PolicyCache>(c->dir + "/policies", c->set, c->q,
-                                           mopo_for(c->profile, c->spec->name, o.kind), o.seed);
+                                           learner_for(c->profile, c->spec->name, o.kind), o.seed);
   c->evaluator = std::make_unique<OnlineEvaluator>(c->spec->name, c->K, o.seed);
   return c;
 }
