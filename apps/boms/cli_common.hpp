@@ -28,5 +28,7 @@ void register_dynamics(CLI::App& app);
 void register_run(CLI::App& app);
 void register_mopo(CLI::App& app);
 void register_mopo_curves(CLI::App* mopo);
+void register_policies(CLI::App& app);
+void register_rambo(CLI::App& app);
 
 }  // namespace boms::cli

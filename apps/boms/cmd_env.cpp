@@ -56,8 +56,7 @@ void env_rollout(const EnvOptions& o) {
     policy = envs::random_policy(seed ^ 0x5eedULL);
   } else {
     nn::set_threads(globals().threads);
-    policy = rl::actor_policy(rl::load_actor_file(o.policy, spec.obs_dim, spec.act_dim), /*deterministic=*/!o.stochastic,
-                             std::make_shared<torch::Generator>(nn::make_generator(seed ^ 0xac7ULL)));
+    policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, seed ^ 0xac7ULL);
   }
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {

@@ -1,7 +1,5 @@
 // `boms select init|next|tell|status|best`: BOMS as a crash-safe ask/tell
 // service for evaluations done outside boms (session/session.hpp).
-#include <torch/torch.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -310,6 +308,27 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
   }
 }
 
+void run_repair(const std::string& dir, bool as_json) {
+  const std::string path = (fs::path(dir) / Session::kJournal).string();
+  auto r = session::repair_journal(path);
+  if (as_json) {
+    json bad = json::array();
+    for (const auto& b : r.bad)
+      bad.push_back({{"line", b.line}, {"offset", b.offset}, {"reason", b.reason}, {"moved_to", b.aside}});
+    return print_json({{"session", dir}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}});
+  }
+  if (r.bad.empty()) {
+    std::printf("%s: all %lld records intact, nothing to repair\n", path.c_str(), (long long)r.kept);
+    return;
+  }
+  for (const auto& b : r.bad)
+    std::printf("line %lld (byte %lld): %s -> moved to %s\n", (long long)b.line, (long long)b.offset, b.reason.c_str(),
+                b.aside.c_str());
+  std::printf("%s: %zu bad record(s) moved aside, %lld kept (%lld renumbered). Re-tell any evaluation the moved "
+              "records held.\n",
+              path.c_str(), r.bad.size(), (long long)r.kept, (long long)r.renumbered);
+}
+
 }  // namespace
 
 void register_select_session(CLI::App* sel) {
@@ -376,26 +395,7 @@ void register_select_session(CLI::App* sel) {
   auto* rep = sel->add_subcommand("repair", "Move a session's damaged journal records aside (each reported) and keep the rest");
   rep->add_option("session", *rd, "Session folder")->required();
   rep->add_flag("--json", *rj, "Machine-readable output");
-  rep->callback([rd, rj] {
-    const std::string path = (fs::path(*rd) / Session::kJournal).string();
-    auto r = session::repair_journal(path);
-    if (*rj) {
-      json bad = json::array();
-      for (const auto& b : r.bad)
-        bad.push_back({{"line", b.line}, {"offset", b.offset}, {"reason", b.reason}, {"moved_to", b.aside}});
-      return print_json({{"session", *rd}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}});
-    }
-    if (r.bad.empty()) {
-      std::printf("%s: all %lld records intact, nothing to repair\n", path.c_str(), (long long)r.kept);
-      return;
-    }
-    for (const auto& b : r.bad)
-      std::printf("line %lld (byte %lld): %s -> moved to %s\n", (long long)b.line, (long long)b.offset, b.reason.c_str(),
-                  b.aside.c_str());
-    std::printf("%s: %zu bad record(s) moved aside, %lld kept (%lld renumbered). Re-tell any evaluation the moved "
-                "records held.\n",
-                path.c_str(), r.bad.size(), (long long)r.kept, (long long)r.renumbered);
-  });
+  rep->callback([rd, rj] { run_repair(*rd, *rj); });
 }
 
 }  // namespace boms::cli

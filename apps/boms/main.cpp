@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   boms::cli::register_dynamics(app);
   boms::cli::register_run(app);
   boms::cli::register_mopo(app);
+  boms::cli::register_policies(app);
+  boms::cli::register_rambo(app);
   app.parse_complete_callback([] { boms::cli::apply_global_options(); });
   try {
     app.parse(argc, argv);

@@ -1,6 +1,6 @@
 boms_layer(loop
   SOURCES profile.cpp learning_curves.cpp policy_cache.cpp evaluator.cpp distance_rows.cpp run_setup.cpp
-          run_session.cpp baselines.cpp oracle.cpp report.cpp boms_run.cpp
+          run_session.cpp baselines.cpp oracle.cpp report.cpp boms_run.cpp rambo_candidates.cpp policy_eval.cpp
   DEPS boms_distance boms_rl boms_session boms_select boms_dynamics boms_envs boms_data boms_core nlohmann_json::nlohmann_json)
 target_compile_definitions(boms_loop PRIVATE BOMS_SOURCE_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 boms_torch_pch(boms_loop)

@@ -1,7 +1,9 @@
 // Turning a torch actor into a batch policy for the environments.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <string>
 
 #include "envs/vec_env.hpp"
 #include "nn/layers.hpp"
@@ -12,6 +14,11 @@ namespace boms::rl {
 // The generator is shared so repeated calls continue one random stream.
 envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool deterministic,
                                std::shared_ptr<torch::Generator> gen = nullptr);
+
+// The actor saved in `path` (Sac::save_actor) as a batch policy; stochastic
+// actions draw from a generator seeded with `seed`.
+envs::BatchPolicy actor_file_policy(const std::string& path, int obs_dim, int act_dim, bool deterministic,
+                                    std::uint64_t seed);
 
 // Row-major double matrix <-> float tensor.
 torch::Tensor to_tensor(const envs::RowMatrix& m);

@@ -1,0 +1,34 @@
+#include "loop/policy_eval.hpp"
+
+#include <cstdio>
+
+namespace boms::loop {
+
+std::vector<PolicyReturn> evaluate_cached_policies(PolicyCache& cache, const dynamics::CandidateSet& set,
+                                                   OnlineEvaluator& evaluator) {
+  std::vector<PolicyReturn> rows;
+  for (int i = 0; i < set.size(); ++i) {
+    if (!cache.has(i)) continue;
+    PolicyReturn r;
+    r.candidate = i;
+    r.returns = evaluator.evaluate(cache.get_or_train(i), 3000000 + static_cast<std::uint64_t>(i)).returns;
+    for (double x : r.returns) r.mean += x / r.returns.size();
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dynamics::CandidateSet& set) {
+  std::string csv = "candidate,seed,epoch,holdout_mse,mean_return,returns\n";
+  for (const auto& r : rows) {
+    std::string rs;
+    for (double x : r.returns) rs += (rs.empty() ? "" : " ") + std::to_string(x);
+    const auto& c = set.candidates[r.candidate];
+    char line[256];
+    std::snprintf(line, sizeof line, "%d,%d,%d,%.6g,%.2f,", r.candidate, c.seed, c.epoch, c.holdout_mse, r.mean);
+    csv += line + rs + "\n";
+  }
+  return csv;
+}
+
+}  // namespace boms::loop

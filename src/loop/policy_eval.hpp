@@ -1,0 +1,27 @@
+// `boms policies eval`: every cached policy of a candidate set evaluated
+// online (the true spread of the set), as a table and its CSV.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dynamics/manifest.hpp"
+#include "loop/evaluator.hpp"
+#include "loop/policy_cache.hpp"
+
+namespace boms::loop {
+
+struct PolicyReturn {
+  int candidate = -1;
+  std::vector<double> returns;
+  double mean = 0;
+};
+
+// Candidates without a cached policy are left out (nothing is trained).
+// Evaluation index 3e6 + i, as the oracle's.
+std::vector<PolicyReturn> evaluate_cached_policies(PolicyCache& cache, const dynamics::CandidateSet& set,
+                                                   OnlineEvaluator& evaluator);
+// candidate,seed,epoch,holdout_mse,mean_return,returns (space-separated)
+std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dynamics::CandidateSet& set);
+
+}  // namespace boms::loop

@@ -1,0 +1,32 @@
+// `boms rambo train`: RAMBO from one candidate, saving the adversarially
+// trained model and its policy every save_every epochs as the candidates of a
+// new set (OUT/manifest.json; each candidate brings its own policy), so
+// `boms run --candidates OUT/manifest.json` runs BOMS on RAMBO (the paper's
+// Table 4). Each saved model's holdout MSE: its elites' mean prediction on
+// 1,000 dataset transitions (a fixed sample).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "data/dataset.hpp"
+#include "dynamics/manifest.hpp"
+#include "rl/rambo.hpp"
+
+namespace boms::loop {
+
+struct RamboEpoch {
+  int epoch = 0;
+  std::int64_t updates = 0;
+  double mean_return = 0;  // online, deterministic policy (only on evaluation epochs)
+  rl::RamboAdvStats adv;
+};
+
+// on_eval: after each evaluation (every eval_every epochs and the last).
+dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index, const data::Dataset& q,
+                                              const rl::RamboConfig& cfg, const std::string& out, int save_every,
+                                              int eval_every, int eval_episodes, std::uint64_t seed,
+                                              const std::function<void(const RamboEpoch&)>& on_eval);
+
+}  // namespace boms::loop
