@@ -50,3 +50,23 @@ if(BOMS_PYTHON_MODULE)
   set_tests_properties(PythonModule.SessionsPosteriorErrorsBatches PROPERTIES LABELS python TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
+
+# The layer order, enforced by the build (cmake/boms_layer.cmake): a layer sees
+# only the headers of itself and the layers it links. Each probe is a file
+# compiled against boms_select alone; the upward and torch probes must fail
+# with "No such file", the downward one (the control) must build.
+foreach(probe upward torch_in_select downward)
+  add_library(layer_probe_${probe} OBJECT EXCLUDE_FROM_ALL layer_probes/${probe}.cpp)
+  target_link_libraries(layer_probe_${probe} PRIVATE boms_select)
+endforeach()
+add_test(NAME Layers.UpwardIncludeDoesNotCompile
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_upward)
+set_tests_properties(Layers.UpwardIncludeDoesNotCompile PROPERTIES LABELS layers
+                     PASS_REGULAR_EXPRESSION "loop/profile.hpp: No such file or directory")
+add_test(NAME Layers.SelectBuildsWithoutTorch
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_torch_in_select)
+set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers
+                     PASS_REGULAR_EXPRESSION "torch/torch.h: No such file or directory")
+add_test(NAME Layers.DownwardIncludeCompiles
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_downward)
+set_tests_properties(Layers.DownwardIncludeCompiles PROPERTIES LABELS layers)

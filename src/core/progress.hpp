@@ -9,6 +9,11 @@
 
 namespace boms::core {
 
+// Seconds elapsed since t0 (steady clock), for the timings runs report.
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 class Progress {
  public:
   Progress(std::string label, std::int64_t total, std::string unit = "it");

@@ -1,5 +1,5 @@
 # Torch-free: manifests and ensemble settings (read by `boms select` and the fuzz targets).
-boms_layer(manifest
+boms_layer(manifest DIR dynamics
   SOURCES ensemble_config.cpp manifest.cpp
   DEPS boms_core nlohmann_json::nlohmann_json)
 if(BOMS_FUZZ)

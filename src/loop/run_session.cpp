@@ -21,10 +21,6 @@ using session::Session;
 
 namespace {
 
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
 
 session::SessionSpec run_session_spec(const RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
@@ -133,10 +129,10 @@ void run_iteration(RunContext& c) {
   }
   auto tp = std::chrono::steady_clock::now();
   auto policy = c.cache->get_or_train(cand);
-  c.report.seconds_policies += since(tp);
+  c.report.seconds_policies += core::seconds_since(tp);
   auto te = std::chrono::steady_clock::now();
   OnlineResult res = c.evaluator->evaluate(policy, static_cast<std::uint64_t>(t));
-  c.report.seconds_evaluation += since(te);
+  c.report.seconds_evaluation += core::seconds_since(te);
   session::TellInput in;
   in.candidate = cand;
   in.evaluation = select::Evaluation::from_returns(res.returns);
@@ -145,9 +141,9 @@ void run_iteration(RunContext& c) {
   if (need_row) {
     auto td = std::chrono::steady_clock::now();
     in.row = c.rows->row(cand, policy, static_cast<std::uint64_t>(t));
-    c.report.seconds_distance += since(td);
+    c.report.seconds_distance += core::seconds_since(td);
   }
-  in.note = {{"t", t}, {"seconds", since(ti)}};
+  in.note = {{"t", t}, {"seconds", core::seconds_since(ti)}};
   in.annotate = [cand](select::BomsSelector& sel) { return posterior_note(sel, cand); };
   double best = 0;
   {

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidate_training.hpp"
@@ -22,10 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Fail fast: every setting is checked before the dataset, the ensembles or a policy is made.
 void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profile& p) {
@@ -74,7 +71,7 @@ void load_data(RunContext& c) {
   c.raw = data::read_d4rl(c.dataset_path);
   data::check_dims(c.raw, c.spec->obs_dim, c.spec->act_dim, c.dataset_path, c.spec->name);
   c.q = data::qlearning_view(c.raw);
-  c.report.seconds_dataset = since(t0);
+  c.report.seconds_dataset = core::seconds_since(t0);
   spdlog::info("dataset {}: {} transitions", c.dataset_path, c.raw.size());
 }
 
@@ -90,7 +87,7 @@ void load_candidates(RunContext& c) {
                      "dims " + std::to_string(c.set.obs_dim) + "/" + std::to_string(c.set.act_dim));
   c.rows = std::make_unique<DistanceRows>(c.set, c.q, p.distance_states, p.distance_alpha, o.seed);
   c.report.candidates = c.n();
-  c.report.seconds_dynamics = since(t0);
+  c.report.seconds_dynamics = core::seconds_since(t0);
   spdlog::info("{} candidates ({} seeds x last {})", c.n(), p.seeds, p.keep_last);
 }
 
@@ -153,9 +150,9 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
     full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100, c.spec->name,
                                          c.rows->config(), fseed);
   }
-  c.report.seconds_distance += since(t0);
+  c.report.seconds_distance += core::seconds_since(t0);
   spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", c.options.distance_policy, N, N,
-               since(t0));
+               core::seconds_since(t0));
   return full;
 }
 
