@@ -337,3 +337,27 @@ TEST(VecEnv, LockstepEqualsSingleEnvs) {
     }
   }
 }
+
+TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
+  // Registry order is TaskId order, and each entry carries its own rules.
+  for (auto id : {TaskId::hopper, TaskId::walker2d, TaskId::halfcheetah, TaskId::inverted_pendulum}) {
+    const TaskSpec& t = task_spec(id);
+    EXPECT_EQ(t.id, id);
+    EXPECT_EQ(&task_spec(t.name), &t);
+    EXPECT_NE(t.healthy, nullptr) << t.name;
+    EXPECT_NE(t.terminal_obs, nullptr) << t.name;
+  }
+  // The tasks with datasets are those with offline defaults; the test task has none.
+  EXPECT_EQ(task_names(), (std::vector<std::string>{"hopper", "walker2d", "halfcheetah"}));
+  EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
+  for (const auto& name : task_names())
+    for (const char* kind : {"medium", "medium-replay", "medium-expert"})
+      EXPECT_NE(task_spec(name).defaults(kind), nullptr) << name << "-" << kind;
+  // The spec's table (../shared/specs/offline-mbrl.md), read from the entries.
+  EXPECT_EQ(task_spec("hopper").defaults("medium")->mopo_lambda, 5.0);
+  EXPECT_EQ(task_spec("walker2d").defaults("medium-replay")->mopo_h, 1);
+  EXPECT_EQ(task_spec("halfcheetah").defaults("medium-expert")->mopo_lambda, 2.5);
+  EXPECT_EQ(task_spec("walker2d").defaults("medium-expert")->rambo_h, 2);
+  EXPECT_EQ(task_spec("hopper").defaults("random"), nullptr);
+  EXPECT_EQ(task_spec("half_cheetah").name, "halfcheetah");
+}

@@ -114,7 +114,7 @@ std::vector<double> Env::reset(std::uint64_t seed) {
 std::vector<double> Env::reset(core::Rng& rng) {
   const mjModel* m = model_->raw();
   mj_resetData(m, d_);
-  if (spec().id == TaskId::halfcheetah) {
+  if (spec().reset_rule == ResetRule::halfcheetah) {
     for (int i = 0; i < m->nq; ++i) d_->qpos[i] = m->qpos0[i] + rng.uniform(-0.1, 0.1);
     for (int i = 0; i < m->nv; ++i) d_->qvel[i] = 0.1 * rng.normal();
   } else {

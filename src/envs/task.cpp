@@ -3,70 +3,72 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "envs/tasks/tasks.hpp"
 
 namespace boms::envs {
 
 namespace {
-const TaskSpec kTasks[] = {
-    {TaskId::hopper, "hopper", "hopper.xml", 4, 11, 3, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3, -20.272305, 3234.3},
-    {TaskId::walker2d, "walker2d", "walker2d.xml", 4, 17, 6, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3, 1.629008, 4592.3},
-    {TaskId::halfcheetah, "halfcheetah", "half_cheetah.xml", 5, 17, 6, 1.0, 0.1, 0.0, 0.0, 1000, 1, 0.1,
-     -280.178953, 12135.0},
-    // Not a D4RL task: its score references are a random policy (~5) and the maximum (1000).
-    {TaskId::inverted_pendulum, "inverted_pendulum", "inverted_pendulum.xml", 2, 4, 1, 0.0, 0.0, 1.0, 0.0, 1000,
-     0, 0.01, 5.0, 1000.0},
-};
+
+// The registry: one line per task, in TaskId order.
+const std::vector<const TaskSpec*>& registry() {
+  static const std::vector<const TaskSpec*> all = {
+      &tasks::hopper(),
+      &tasks::walker2d(),
+      &tasks::halfcheetah(),
+      &tasks::inverted_pendulum(),
+  };
+  return all;
+}
+
+std::string known_list() {
+  std::string s;
+  for (const auto& n : task_names()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 }  // namespace
 
-const TaskSpec& task_spec(TaskId id) { return kTasks[static_cast<int>(id)]; }
+const OfflineDefaults* TaskSpec::defaults(const std::string& kind) const {
+  for (const auto& d : offline)
+    if (d.kind == kind) return &d;
+  return nullptr;
+}
+
+std::vector<std::string> TaskSpec::kinds() const {
+  std::vector<std::string> k;
+  for (const auto& d : offline) k.push_back(d.kind);
+  return k;
+}
+
+const TaskSpec& task_spec(TaskId id) {
+  const auto i = static_cast<std::size_t>(id);
+  require(i < registry().size(), "task id", "a registered task", std::to_string(i));
+  return *registry()[i];
+}
 
 const TaskSpec& task_spec(const std::string& name) {
-  for (const auto& t : kTasks)
-    if (t.name == name) return t;
-  if (name == "half_cheetah") return kTasks[2];
-  throw InputError("task", "one of hopper, walker2d, halfcheetah (inverted_pendulum: `boms env` and the tests only)",
+  for (const TaskSpec* t : registry())
+    if (t->name == name) return *t;
+  if (name == "half_cheetah") return tasks::halfcheetah();
+  throw InputError("task", "one of " + known_list() + " (inverted_pendulum: `boms env` and the tests only)",
                    "'" + name + "'");
 }
 
-std::vector<std::string> task_names() { return {"hopper", "walker2d", "halfcheetah"}; }
+std::vector<std::string> task_names() {
+  std::vector<std::string> names;
+  for (const TaskSpec* t : registry())
+    if (!t->offline.empty()) names.push_back(t->name);
+  return names;
+}
 
 bool is_healthy(TaskId id, const double* qpos, const double* qvel, int nq, int nv) {
-  switch (id) {
-    case TaskId::hopper: {
-      double z = qpos[1], angle = qpos[2];
-      for (int i = 2; i < nq; ++i)
-        if (!(std::abs(qpos[i]) < 100.0)) return false;  // also false for NaN
-      for (int i = 0; i < nv; ++i)
-        if (!(std::abs(qvel[i]) < 100.0)) return false;
-      return z > 0.7 && angle > -0.2 && angle < 0.2;
-    }
-    case TaskId::walker2d: {
-      double z = qpos[1], angle = qpos[2];
-      return z > 0.8 && z < 2.0 && angle > -1.0 && angle < 1.0;
-    }
-    case TaskId::halfcheetah: return true;
-    case TaskId::inverted_pendulum: return std::isfinite(qpos[0]) && std::isfinite(qpos[1]) && std::abs(qpos[1]) <= 0.2;
-  }
-  return true;
+  return task_spec(id).healthy(qpos, qvel, nq, nv);
 }
 
 bool is_terminal_obs(TaskId id, const double* obs, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(obs[i])) return true;
-  switch (id) {
-    case TaskId::hopper: {
-      for (int i = 1; i < n; ++i)
-        if (!(std::abs(obs[i]) < 100.0)) return true;
-      return !(obs[0] > 0.7 && std::abs(obs[1]) < 0.2);
-    }
-    case TaskId::walker2d: return !(obs[0] > 0.8 && obs[0] < 2.0 && obs[1] > -1.0 && obs[1] < 1.0);
-    case TaskId::halfcheetah:
-      for (int i = 0; i < n; ++i)
-        if (!(std::abs(obs[i]) < 100.0)) return true;
-      return false;
-    case TaskId::inverted_pendulum: return !(std::abs(obs[1]) <= 0.2);
-  }
-  return false;
+  return task_spec(id).terminal_obs(obs, n);
 }
 
 double normalized_score(TaskId id, double r) {

@@ -1,5 +1,9 @@
-// The locomotion tasks (Gymnasium v4 semantics): what is observed, rewarded
-// and terminated, and the termination function that model rollouts use.
+// The task registry: everything boms knows about a task, one file per task
+// in src/envs/tasks/ (its TaskSpec: dimensions, reward, health and
+// termination rules, reset rule, D4RL score references, and per dataset kind
+// the MOPO and RAMBO defaults), listed once in task.cpp. A new task is that
+// file, one line of the list, its MJCF in assets/ and its behavior policies
+// in assets/behavior/ (docs/ARCHITECTURE.md, "Adding things").
 #pragma once
 
 #include <string>
@@ -7,7 +11,22 @@
 
 namespace boms::envs {
 
+// The registry position of a task; the built-in ones by name.
 enum class TaskId { hopper, walker2d, halfcheetah, inverted_pendulum };
+
+// Offline-RL defaults for one D4RL dataset kind of a task.
+struct OfflineDefaults {
+  std::string kind;             // "medium", "medium-replay", "medium-expert", ...
+  int mopo_h = 5;               // MOPO rollout length and penalty (OfflineRL-Kit, D4RL v2)
+  double mopo_lambda = 1.0;
+  int rambo_h = 5;              // RAMBO rollout length and adversarial weight
+  double rambo_adv_weight = 0.0;
+};
+
+enum class ResetRule {
+  uniform,      // qpos0 + U(-r, r), qvel U(-r, r) (r = reset_noise)
+  halfcheetah,  // qpos0 + U(-0.1, 0.1), qvel 0.1 N(0, 1)
+};
 
 struct TaskSpec {
   TaskId id;
@@ -25,6 +44,15 @@ struct TaskSpec {
   double reset_noise;        // uniform(-r, r) on qpos and qvel (halfcheetah: its own rule)
   double d4rl_random_score;  // references of the D4RL normalized score
   double d4rl_expert_score;
+  ResetRule reset_rule = ResetRule::uniform;
+  // Health of the true state after a step (false: terminated).
+  bool (*healthy)(const double* qpos, const double* qvel, int nq, int nv) = nullptr;
+  // Termination from an observation alone (model rollouts).
+  bool (*terminal_obs)(const double* obs, int obs_dim) = nullptr;
+  std::vector<OfflineDefaults> offline;  // empty: a task without datasets (tests only)
+
+  const OfflineDefaults* defaults(const std::string& kind) const;  // nullptr for an unknown kind
+  std::vector<std::string> kinds() const;                          // the kinds of `offline`
 };
 
 // The spec of a task by name ("hopper", "walker2d", "halfcheetah", also
@@ -32,6 +60,7 @@ struct TaskSpec {
 // name is an InputError listing the known ones.
 const TaskSpec& task_spec(const std::string& name);
 const TaskSpec& task_spec(TaskId id);
+// The tasks with datasets (offline defaults), in registry order.
 std::vector<std::string> task_names();
 
 // Health of the true state (qpos, qvel), checked after each step. Unhealthy

@@ -28,23 +28,14 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
 }
 
 std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind) {
-  struct Row {
-    const char *task, *kind;
-    int h;
-    double lambda;
-  };
-  static const Row rows[] = {
-      {"halfcheetah", "medium", 5, 0.5}, {"halfcheetah", "medium-replay", 5, 0.5}, {"halfcheetah", "medium-expert", 5, 2.5},
-      {"hopper", "medium", 5, 5.0},      {"hopper", "medium-replay", 5, 2.5},      {"hopper", "medium-expert", 5, 5.0},
-      {"walker2d", "medium", 5, 0.5},    {"walker2d", "medium-replay", 1, 2.5},    {"walker2d", "medium-expert", 1, 2.5},
-  };
-  for (const auto& r : rows)
-    if (task == r.task && kind == r.kind) return {r.h, r.lambda};
-  throw InputError("MOPO defaults", "a D4RL task/kind of the spec's table (hopper, walker2d, halfcheetah x medium, "
-                                    "medium-replay, medium-expert)",
+  const auto& spec = envs::task_spec(task);
+  if (const auto* d = spec.defaults(kind)) return {d->mopo_h, d->mopo_lambda};
+  std::string kinds;
+  for (const auto& k : spec.kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+  throw InputError("MOPO defaults", "a dataset kind with (h, lambda) in the task's registry entry (" + spec.name +
+                                        ": " + (kinds.empty() ? "none, a task without datasets" : kinds) + ")",
                    "'" + task + "-" + kind + "'");
 }
-
 
 torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs) {
   const auto id = envs::task_spec(task).id;

@@ -1,5 +1,7 @@
 #include "rl/rambo.hpp"
 
+#include "envs/task.hpp"
+
 #include <cmath>
 
 #include "core/error.hpp"
@@ -28,16 +30,16 @@ RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig c) {
 }
 
 double rambo_adv_weight(const std::string& task, const std::string& kind) {
-  if ((task == "halfcheetah" || task == "hopper") && (kind == "medium" || kind == "medium-replay")) return 3e-4;
-  if (task == "walker2d" && kind == "medium-expert") return 3e-4;
-  return 0.0;
+  const auto* d = envs::task_spec(task).defaults(kind);
+  return d ? d->rambo_adv_weight : 0.0;
 }
 
 RamboConfig rambo_defaults(const std::string& task, const std::string& kind) {
   RamboConfig c;
   c.policy.real_ratio = 0.5;
   c.policy.rollout_freq = 250;
-  c.policy.rollout_length = (task == "walker2d" && kind == "medium-expert") ? 2 : 5;
+  const auto* d = envs::task_spec(task).defaults(kind);
+  c.policy.rollout_length = d ? d->rambo_h : 5;
   c.policy.penalty_coef = 0.0;
   c.policy.epochs = 2000;
   c.adv_weight = rambo_adv_weight(task, kind);
