@@ -39,6 +39,7 @@ bench: build
 	$(BUILD)/bench/bench_sac
 	$(BUILD)/bench/bench_stacked
 	PYTHONPATH=$(BUILD)/python OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/python_select.py
+	/usr/bin/python3 bench/select_process.py $(BUILD)/bin
 	/usr/bin/python3 bench/sac_reference.py --threads 1
 	MALLOC_MMAP_THRESHOLD_=268435456 MALLOC_TRIM_THRESHOLD_=536870912 /usr/bin/python3 bench/sac_reference.py --threads 1 --flush-denormal
 	$(BUILD)/bench/bench_dynamics

@@ -70,3 +70,8 @@ set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers
 add_test(NAME Layers.DownwardIncludeCompiles
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_downward)
 set_tests_properties(Layers.DownwardIncludeCompiles PROPERTIES LABELS layers)
+
+# The light `boms` runs distance-file sessions alone (no boms-full, no LibTorch).
+add_test(NAME LightSelect.DistanceSessionsRunWithoutTheFullBinary
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/light_select.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(LightSelect.DistanceSessionsRunWithoutTheFullBinary PROPERTIES LABELS light_select TIMEOUT 120)

@@ -1,6 +1,17 @@
-add_executable(boms main.cpp cli_common.cpp cmd_select.cpp cmd_select_session.cpp cmd_env.cpp cmd_behavior.cpp cmd_data.cpp cmd_dynamics.cpp cmd_run.cpp cmd_inputs.cpp cmd_mopo.cpp cmd_mopo_curves.cpp
-  cmd_policies.cpp cmd_rambo.cpp)
-target_link_libraries(boms PRIVATE boms_session boms_loop boms_rl boms_dynamics boms_data boms_select boms_envs boms_core CLI11::CLI11 nlohmann_json::nlohmann_json)
-boms_torch_pch(boms)
+# Two binaries: boms-full (every command; LibTorch, MuJoCo) and boms, the
+# entry point, which runs the selection service itself (no LibTorch, no
+# MuJoCo) and hands every other command to boms-full (light_main.cpp).
+set(BOMS_SELECT_CLI cli_common.cpp cmd_select.cpp cmd_select_session.cpp)
+add_executable(boms_full main.cpp ${BOMS_SELECT_CLI} cmd_select_models.cpp cmd_env.cpp cmd_behavior.cpp cmd_data.cpp
+  cmd_dynamics.cpp cmd_run.cpp cmd_inputs.cpp cmd_mopo.cpp cmd_mopo_curves.cpp cmd_policies.cpp cmd_rambo.cpp)
+target_link_libraries(boms_full PRIVATE boms_session boms_loop boms_rl boms_dynamics boms_data boms_select boms_envs
+  boms_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+boms_torch_pch(boms_full)
+set_target_properties(boms_full PROPERTIES OUTPUT_NAME boms-full RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(boms light_main.cpp ${BOMS_SELECT_CLI} light_models.cpp)
+target_link_libraries(boms PRIVATE boms_session boms_manifest boms_select boms_core CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 set_target_properties(boms PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-install(TARGETS boms RUNTIME DESTINATION bin)
+add_dependencies(boms boms_full)  # it hands most commands to boms-full
+install(TARGETS boms boms_full RUNTIME DESTINATION bin)

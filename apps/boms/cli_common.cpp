@@ -1,6 +1,12 @@
 #include "cli_common.hpp"
 
+#include <cstdio>
+#include <exception>
+
+#include "cmd_select_models.hpp"
+#include "core/error.hpp"
 #include "core/log.hpp"
+#include "session/session.hpp"
 
 namespace boms::cli {
 
@@ -25,6 +31,38 @@ void apply_global_options() {
   auto& g = globals();
   core::set_log_level(g.log_level);
   if (g.quiet) core::set_quiet(true);
+}
+
+void init_app(CLI::App& app) {
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "boms 0.1.0");
+  // Global options (--seed, --threads, ...) are accepted after the subcommand
+  // too: a subcommand passes an option it does not know up to its parent.
+  // Subcommands inherit this setting, so it is set before they are added.
+  app.fallthrough();
+  add_global_options(app);
+}
+
+int run_app(CLI::App& app, int argc, char** argv) {
+  app.parse_complete_callback([] { apply_global_options(); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help, the version, or the error
+    return rc == 0 ? 0 : 2;       // a bad command line is bad input: exit 2, as every other
+  } catch (const NeedsFullBinary&) {
+    throw;
+  } catch (const session::DuplicateTell& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;  // distinct, so scripts retrying a tell can treat it as "already recorded"
+  } catch (const Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace boms::cli

@@ -19,6 +19,12 @@ GlobalOptions& globals();
 void add_global_options(CLI::App& app);
 void apply_global_options();
 
+// Parses and runs; bad input exits 2 (a repeated tell 3), other failures 1.
+// NeedsFullBinary (cmd_select_models.hpp) passes through to the light main.
+int run_app(CLI::App& app, int argc, char** argv);
+// The top-level app both binaries start from (global options, fallthrough).
+void init_app(CLI::App& app);
+
 void register_select(CLI::App& app);
 void register_select_session(CLI::App* select);  // init, next, tell, status, best
 void register_env(CLI::App& app);

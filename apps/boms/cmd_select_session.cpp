@@ -1,5 +1,8 @@
-// `boms select init|next|tell|status|best`: BOMS as a crash-safe ask/tell
-// service for evaluations done outside boms (session/session.hpp).
+// `boms select init|next|tell|status|best|repair`: BOMS as a crash-safe
+// ask/tell service for evaluations done outside boms (session/session.hpp).
+// Torch-free: what needs models (rows from candidates, policies to deploy)
+// goes through cmd_select_models.hpp, which the light `boms` answers by
+// handing the command to boms-full.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,17 +11,12 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "cmd_select_models.hpp"
+#include "dynamics/manifest.hpp"
 #include "core/hash.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
-#include "data/d4rl_hdf5.hpp"
-#include "distance/model_distance.hpp"
-#include "dynamics/candidates.hpp"
-#include "loop/distance_rows.hpp"
-#include "loop/policy_cache.hpp"
-#include "loop/profile.hpp"
-#include "nn/threads.hpp"
 #include "select/presets.hpp"
 #include "session/session.hpp"
 
@@ -53,46 +51,6 @@ std::vector<double> parse_list(const std::string& s, const std::string& where) {
   }
   if (v.empty()) throw InputError(where, "comma-separated numbers, e.g. 1012.5,998.1", "'" + s + "'");
   return v;
-}
-
-// Everything a model-driven session needs to make distance rows and policies.
-struct ModelContext {
-  dynamics::CandidateSet set;
-  data::Dataset q;
-  loop::Profile profile;
-  std::string kind;
-  std::unique_ptr<loop::PolicyCache> cache;
-  std::unique_ptr<loop::DistanceRows> rows;
-  std::uint64_t seed = 0;
-};
-
-std::unique_ptr<ModelContext> model_context(const Session& s) {
-  const json& p = s.init().at("provenance");
-  if (!p.is_object() || !p.contains("manifest") || p.value("distances", "") != "model") return nullptr;
-  nn::set_threads(globals().threads);
-  auto m = std::make_unique<ModelContext>();
-  m->set = dynamics::CandidateSet::load(p.at("manifest").get<std::string>());
-  if (m->set.size() != s.n())
-    throw InputError(p.at("manifest").get<std::string>(), std::to_string(s.n()) + " candidates (as at init)",
-                     std::to_string(m->set.size()) + ": the manifest changed");
-  const std::string dataset = p.at("dataset").get<std::string>();
-  data::Dataset raw = data::read_d4rl(dataset);
-  m->q = data::qlearning_view(raw);
-  m->profile = loop::load_profile(p.at("profile").get<std::string>());
-  m->kind = p.at("kind").get<std::string>();
-  m->seed = s.init().at("seed").get<std::uint64_t>();
-  // A `boms run` session keeps its policies in the run folder; a select session in its own.
-  const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
-                                                      : (fs::path(s.dir()) / "policies").string();
-  m->cache = std::make_unique<loop::PolicyCache>(policies, m->set, m->q,
-                                                 loop::learner_for(m->profile, m->set.task, m->kind), m->seed);
-  m->rows = std::make_unique<loop::DistanceRows>(m->set, m->q, m->profile.distance_states, m->profile.distance_alpha,
-                                                 m->seed);
-  return m;
-}
-
-Eigen::VectorXd model_row(ModelContext& m, int c, std::int64_t seq) {
-  return m.rows->row(c, m.cache->get_or_train(c), static_cast<std::uint64_t>(seq));
 }
 
 void print_json(const json& j) { std::printf("%s\n", j.dump(2).c_str()); }
@@ -144,7 +102,7 @@ void run_init(const InitOptions& o) {
     if (!fs::exists(spec.provenance["dataset"].get<std::string>()))
       throw InputError(o.manifest + ": dataset", "the dataset the candidates were trained on (for distance rows)",
                        "'" + spec.provenance["dataset"].get<std::string>() + "' does not exist");
-    (void)loop::load_profile(o.profile);
+    check_model_profile(o.profile);
   } else {
     spec.provenance["distances"] = "tell";  // every first tell brings its row
   }
@@ -177,18 +135,15 @@ json candidate_info(const Session& s, int c) {
 void run_next(const std::string& dir, bool want_policy, bool as_json, int batch) {
   auto s = Session::open(dir, Journal::Mode::write);
   const std::vector<int> cs = s.next_batch(batch);
-  std::unique_ptr<ModelContext> m;
+  std::unique_ptr<ModelBackend> m;
   if (want_policy) {
-    m = model_context(s);
+    m = model_backend(s);
     if (!m) throw InputError("next --policy", "a session made from a manifest without --distances", "another kind");
   }
   json all = json::array();
   for (int c : cs) {
     json j = candidate_info(s, c);
-    if (m) {
-      m->cache->get_or_train(c);
-      j["policy"] = m->cache->path(c);
-    }
+    if (m) j["policy"] = m->policy_file(c);  // trained or loaded
     all.push_back(j);
   }
   if (as_json) {
@@ -239,11 +194,11 @@ void run_tell(const TellOptions& o) {
     else throw InputError(o.row, "a line '" + std::to_string(o.candidate) + ": d0 d1 ...' for the told candidate",
                           "no row for candidate " + std::to_string(o.candidate));
   } else if (s.needs_row(o.candidate)) {
-    auto m = model_context(s);
+    auto m = model_backend(s);
     if (!m)
       throw InputError("tell: candidate " + std::to_string(o.candidate),
                        "--row FILE (its distances d(M_i, .) to every candidate; first evaluation)", "none");
-    in.row = model_row(*m, o.candidate, static_cast<std::int64_t>(s.selector().n_tells()));
+    in.row = m->row(o.candidate, static_cast<std::uint64_t>(s.selector().n_tells()));
   }
   auto told = s.tell(in);
   json j = {{"recorded", true}, {"record", told.seq + 1}, {"id", told.id}, {"candidate", told.candidate},

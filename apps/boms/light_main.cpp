@@ -1,0 +1,51 @@
+// boms: the entry point. `boms select ...` on sessions that need no models
+// (distance files, rows told with --row) runs here, without LibTorch or
+// MuJoCo (a few ms per call instead of ~0.4 s); every other command, and a
+// select command that needs models, is handed unchanged (same argv) to
+// boms-full next to this binary.
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include "cli_common.hpp"
+#include "cmd_select_models.hpp"
+
+namespace {
+
+[[noreturn]] void exec_full(char** argv) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string full = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / "boms-full";
+  ::execv(full.c_str(), argv);
+  std::fprintf(stderr, "error: %s: expected the full boms binary next to boms, found: %s\n", full.c_str(),
+               std::strerror(errno));
+  std::_Exit(2);
+}
+
+// The first subcommand name on the command line ("" when there is none: --help, --version).
+std::string subcommand(int argc, char** argv) {
+  static const std::set<std::string> names = {"select", "run",  "env",      "behavior", "data",
+                                              "dynamics", "mopo", "policies", "rambo"};
+  for (int i = 1; i < argc; ++i)
+    if (names.count(argv[i])) return argv[i];
+  return "";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (subcommand(argc, argv) != "select") exec_full(argv);
+  CLI::App app{"boms select: the selection service (model-backed sessions run in boms-full)"};
+  boms::cli::init_app(app);
+  boms::cli::register_select(app);
+  try {
+    return boms::cli::run_app(app, argc, argv);
+  } catch (const boms::cli::NeedsFullBinary&) {
+    exec_full(argv);
+  }
+}
