@@ -20,3 +20,22 @@ def tiny_candidates(run, root, tmp):
     run("dynamics", "train", "--dataset", data, "--task", "hopper", "--seeds", "2", "--keep-last", "2",
         "--config", cfg, "--out", cand)
     return data, os.path.join(cand, "manifest.json")
+
+
+class Checks:
+    """Named checks that print ok/FAIL as they go; finish() exits 1 if any failed."""
+
+    def __init__(self):
+        self.failed = []
+
+    def __call__(self, cond, what):
+        print(("ok   " if cond else "FAIL ") + what)
+        if not cond:
+            self.failed.append(what)
+
+    def finish(self):
+        import sys
+        if self.failed:
+            print(f"{len(self.failed)} check(s) failed", file=sys.stderr)
+            sys.exit(1)
+        print("all checks passed")

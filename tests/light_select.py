@@ -10,16 +10,13 @@ import os
 import shutil
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_util import Checks  # noqa: E402
 import tempfile
 
 BOMS = sys.argv[1]
-FAILED = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        FAILED.append(what)
+check = Checks()
 
 
 def main():
@@ -55,10 +52,7 @@ def main():
         check("torch" not in libs and "mujoco" not in libs, "boms links neither LibTorch nor MuJoCo")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    if FAILED:
-        print(f"{len(FAILED)} check(s) failed", file=sys.stderr)
-        sys.exit(1)
-    print("all checks passed")
+    check.finish()
 
 
 if __name__ == "__main__":

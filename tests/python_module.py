@@ -16,6 +16,9 @@ import os
 import shutil
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_util import Checks  # noqa: E402
 import tempfile
 
 import numpy as np
@@ -23,13 +26,7 @@ import numpy as np
 import boms_select as bs
 
 BOMS = sys.argv[1]
-FAILED = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        FAILED.append(what)
+check = Checks()
 
 
 def cli(*args):
@@ -191,10 +188,7 @@ def main():
         cli_session_read_by_module(tmp)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    if FAILED:
-        print(f"{len(FAILED)} check(s) failed", file=sys.stderr)
-        sys.exit(1)
-    print("all checks passed")
+    check.finish()
 
 
 if __name__ == "__main__":
