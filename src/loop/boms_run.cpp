@@ -16,9 +16,6 @@
 
 namespace boms::loop {
 
-namespace fs = std::filesystem;
-using nlohmann::json;
-
 namespace {
 // A shell word for display: as it is when it is plain, else single-quoted.
 std::string shell_word(const std::string& s) {

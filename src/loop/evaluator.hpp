@@ -1,5 +1,6 @@
 // Online evaluation in the true environment: K episodes of the deterministic
-// policy, returns kept one by one; the budget counted in transitions.
+// policy, returns kept one by one, with the transitions they took (the
+// budget is counted by the run's session).
 #pragma once
 
 #include <cstdint>
@@ -29,14 +30,11 @@ class OnlineEvaluator {
   OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed);
   // Evaluation number `index` uses its own seeds (reproducible, different per call).
   OnlineResult evaluate(nn::TanhGaussianActor policy, std::uint64_t index);
-  std::int64_t budget_transitions() const { return spent_; }  // charged evaluations only
-  void charge(std::int64_t transitions) { spent_ += transitions; }
 
  private:
   std::shared_ptr<const envs::Model> model_;
   int episodes_;
   std::uint64_t seed_;
-  std::int64_t spent_ = 0;
 };
 
 }  // namespace boms::loop
