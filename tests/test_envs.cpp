@@ -351,13 +351,27 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
   EXPECT_EQ(task_names(), (std::vector<std::string>{"hopper", "walker2d", "halfcheetah"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
   for (const auto& name : task_names())
-    for (const char* kind : {"medium", "medium-replay", "medium-expert"})
+    for (const char* kind : {"medium", "medium-replay", "medium-expert", "random", "expert"})
       EXPECT_NE(task_spec(name).defaults(kind), nullptr) << name << "-" << kind;
   // The spec's table (../shared/specs/offline-mbrl.md), read from the entries.
   EXPECT_EQ(task_spec("hopper").defaults("medium")->mopo_lambda, 5.0);
   EXPECT_EQ(task_spec("walker2d").defaults("medium-replay")->mopo_h, 1);
   EXPECT_EQ(task_spec("halfcheetah").defaults("medium-expert")->mopo_lambda, 2.5);
   EXPECT_EQ(task_spec("walker2d").defaults("medium-expert")->rambo_h, 2);
-  EXPECT_EQ(task_spec("hopper").defaults("random"), nullptr);
+  // random: the MOPO authors' configs; expert: the medium-expert row, and each says so.
+  EXPECT_EQ(task_spec("walker2d").defaults("random")->mopo_h, 1);
+  EXPECT_EQ(task_spec("halfcheetah").defaults("random")->mopo_lambda, 0.5);
+  EXPECT_EQ(task_spec("hopper").defaults("random")->mopo_lambda, 1.0);
+  for (const auto& name : task_names()) {
+    const auto* e = task_spec(name).defaults("expert");
+    const auto* me = task_spec(name).defaults("medium-expert");
+    EXPECT_EQ(e->mopo_h, me->mopo_h) << name;
+    EXPECT_EQ(e->mopo_lambda, me->mopo_lambda) << name;
+    EXPECT_EQ(e->rambo_h, me->rambo_h) << name;
+    EXPECT_EQ(e->rambo_adv_weight, me->rambo_adv_weight) << name;
+    EXPECT_NE(std::string(e->source).find("medium-expert"), std::string::npos) << name;
+    EXPECT_NE(std::string(task_spec(name).defaults("random")->source).find("mopo"), std::string::npos) << name;
+  }
+  EXPECT_EQ(task_spec("hopper").defaults("medium-replay-v2"), nullptr);
   EXPECT_EQ(task_spec("half_cheetah").name, "halfcheetah");
 }

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/manifest.hpp"
+#include "envs/task.hpp"
 #include "loop/boms_run.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
@@ -477,6 +478,27 @@ TEST(BomsRun, HostileRunNameRunsNothing) {
     auto b = tiny("ok");
     b.name = bad;
     EXPECT_THROW(loop::run_boms(b), InputError) << bad;
+  }
+}
+
+// The random and expert kinds run end to end with their own offline defaults
+// (random: the MOPO authors' configs; expert: the medium-expert row), and the
+// summary says where those came from.
+TEST(BomsRun, RandomAndExpertKindsRunWithTheirOwnDefaults) {
+  nn::set_threads(1);
+  for (const char* kind : {"random", "expert"}) {
+    auto o = tiny(std::string("kind-") + kind);
+    o.kind = kind;
+    o.iterations = 1;
+    o.baselines = false;
+    loop::RunReport rep;
+    ASSERT_NO_THROW(rep = loop::run_boms(o)) << kind;
+    EXPECT_EQ(rep.iterations, 1) << kind;
+    std::ifstream in(rep.dir + "/summary.json");
+    const auto s = nlohmann::json::parse(in);
+    EXPECT_EQ(s.at("kind").get<std::string>(), kind);
+    EXPECT_EQ(s.at("offline_defaults_from").get<std::string>(), envs::task_spec("hopper").defaults(kind)->source);
+    EXPECT_NE(s.at("dataset").get<std::string>().find(std::string("hopper-") + kind), std::string::npos) << kind;
   }
 }
 

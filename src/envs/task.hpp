@@ -21,6 +21,8 @@ struct OfflineDefaults {
   double mopo_lambda = 1.0;
   int rambo_h = 5;              // RAMBO rollout length and adversarial weight
   double rambo_adv_weight = 0.0;
+  // Where (h, lambda) come from, shown in the run log and the report.
+  const char* source = "OfflineRL-Kit (shared/specs/offline-mbrl.md)";
 };
 
 enum class ResetRule {

@@ -20,6 +20,7 @@ json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle)
   json s = {{"task", c.spec->name}, {"kind", c.options.kind},  // with --dataset: the kind of MOPO's (h, lambda)
             {"dataset_label", c.options.dataset_file.empty() ? c.spec->name + "-" + c.options.kind
                                                              : fs::path(c.options.dataset_file).filename().string()},
+            {"offline_defaults_from", c.spec->defaults(c.options.kind) ? c.spec->defaults(c.options.kind)->source : ""},
             {"profile", c.profile.name}, {"candidates", c.n()}, {"T", c.T}, {"episodes", c.K},
             {"chosen", r.chosen}, {"chosen_return", r.chosen_return}, {"chosen_normalized", r.chosen_normalized},
             {"budget_transitions", r.budget_transitions}, {"budget_percent", r.budget_percent},

@@ -31,6 +31,9 @@ void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profil
     throw InputError("--task", "a task with datasets and behavior policies (hopper, walker2d, halfcheetah)",
                      "'" + spec.name + "' (a task for `boms env` and the tests only)");
   (void)learner_for(p, spec.name, o.kind);  // the learner and its task/kind defaults (MOPO: h, lambda)
+  if (const auto* d = spec.defaults(o.kind))
+    spdlog::info("{}-{} defaults: MOPO h = {}, lambda = {}; RAMBO h = {}, adversarial weight = {} (from {})",
+                 spec.name, o.kind, d->mopo_h, d->mopo_lambda, d->rambo_h, d->rambo_adv_weight, d->source);
   const std::vector<std::string> policies = {"current", "model-based", "model-free", "uniform", "weights"};
   if (std::find(policies.begin(), policies.end(), o.distance_policy) == policies.end())
     throw InputError("--distance-policy", "one of current, model-based, model-free, uniform, weights",

@@ -25,7 +25,8 @@ const TaskSpec& halfcheetah() {
     s.reset_rule = ResetRule::halfcheetah;
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;
-    s.offline = {{"medium", 5, 0.5, 5, 3e-4}, {"medium-replay", 5, 0.5, 5, 3e-4}, {"medium-expert", 5, 2.5, 5, 0.0}};
+    s.offline = {{"medium", 5, 0.5, 5, 3e-4}, {"medium-replay", 5, 0.5, 5, 3e-4}, {"medium-expert", 5, 2.5, 5, 0.0},
+                 {"random", 5, 0.5, 5, 0.0, kMopoRepo}, {"expert", 5, 2.5, 5, 0.0, kAsMediumExpert}};
     return s;
   }();
   return t;

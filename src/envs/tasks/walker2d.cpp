@@ -22,7 +22,8 @@ const TaskSpec& walker2d() {
                1.629008, 4592.3};
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;
-    s.offline = {{"medium", 5, 0.5, 5, 0.0}, {"medium-replay", 1, 2.5, 5, 0.0}, {"medium-expert", 1, 2.5, 2, 3e-4}};
+    s.offline = {{"medium", 5, 0.5, 5, 0.0}, {"medium-replay", 1, 2.5, 5, 0.0}, {"medium-expert", 1, 2.5, 2, 3e-4},
+                 {"random", 1, 1.0, 5, 0.0, kMopoRepo}, {"expert", 1, 2.5, 2, 3e-4, kAsMediumExpert}};
     return s;
   }();
   return t;
