@@ -70,6 +70,10 @@ set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers
 add_test(NAME Layers.DownwardIncludeCompiles
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_downward)
 set_tests_properties(Layers.DownwardIncludeCompiles PROPERTIES LABELS layers)
+# The command line (apps/) parses and calls the library; no apps/ file includes LibTorch.
+add_test(NAME Layers.AppsAreTorchFree
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/apps_torch_free.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layers.AppsAreTorchFree PROPERTIES LABELS layers TIMEOUT 300)
 
 # The light `boms` runs distance-file sessions alone (no boms-full, no LibTorch).
 add_test(NAME LightSelect.DistanceSessionsRunWithoutTheFullBinary

@@ -263,4 +263,14 @@ TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
   EXPECT_NE(da.actions, db.actions);                                    // different seeds, different data
   EXPECT_EQ(rl::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);  // cached
   EXPECT_EQ(data::read_d4rl(a).actions, da.actions);
+  EXPECT_EQ(da.metadata.at("protocol"), "2");
+  // A cached file of an older protocol (no "protocol" entry) is rebuilt, not served.
+  auto old = da;
+  old.metadata.erase("protocol");
+  old.actions.assign(old.actions.size(), 0.25f);
+  data::write_d4rl(a, old);
+  EXPECT_EQ(rl::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);
+  const auto rebuilt = data::read_d4rl(a);
+  EXPECT_EQ(rebuilt.actions, da.actions);
+  EXPECT_EQ(rebuilt.metadata.at("protocol"), "2");
 }

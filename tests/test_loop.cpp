@@ -21,7 +21,9 @@
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "rl/behavior.hpp"
+#include "rl/policy_learner.hpp"
 #include "loop/profile.hpp"
+#include "nn/layers.hpp"
 #include "nn/threads.hpp"
 #include "session/session.hpp"
 

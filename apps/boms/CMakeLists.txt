@@ -6,7 +6,7 @@ add_executable(boms_full main.cpp ${BOMS_SELECT_CLI} cmd_select_models.cpp cmd_e
   cmd_dynamics.cpp cmd_run.cpp cmd_inputs.cpp cmd_mopo.cpp cmd_mopo_curves.cpp cmd_policies.cpp cmd_rambo.cpp)
 target_link_libraries(boms_full PRIVATE boms_session boms_loop boms_rl boms_dynamics boms_data boms_select boms_envs
   boms_core CLI11::CLI11 nlohmann_json::nlohmann_json)
-boms_torch_pch(boms_full)
+# no LibTorch precompiled header: apps/ includes no LibTorch (test Layers.AppsAreTorchFree)
 set_target_properties(boms_full PROPERTIES OUTPUT_NAME boms-full RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(boms light_main.cpp ${BOMS_SELECT_CLI} light_models.cpp)

@@ -4,7 +4,6 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "nn/serialize.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -12,7 +11,6 @@
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
 #include "rl/behavior.hpp"
-#include "rl/online_sac.hpp"
 
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -48,9 +46,8 @@ void behavior_train(const BehaviorOptions& o) {
   const auto& spec = envs::task_spec(o.task);
   std::string out = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
   std::filesystem::create_directories(out);
-  rl::OnlineSacTrainer tr(spec.name, cfg, globals().seed, out);
   core::Progress progress("behavior " + spec.name, cfg.total_steps, "steps");
-  tr.run([&](std::int64_t step, const rl::EvalPoint* e) {
+  rl::train_behavior(spec.name, cfg, globals().seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
     progress.set(step);
     if (e) {
       char buf[160];
@@ -121,11 +118,7 @@ void register_behavior(CLI::App& app) {
   rs->callback([files] {
     nn::set_threads(globals().threads);
     for (const auto& f : *files) {
-      auto meta = nn::read_metadata(f);
-      for (const char* k : {"obs_dim", "act_dim"})
-        if (!meta.count(k)) throw InputError(f, std::string("an actor file with metadata '") + k + "'", "none");
-      auto actor = rl::load_actor_file(f, std::stoi(meta["obs_dim"]), std::stoi(meta["act_dim"]));
-      nn::save_module(*actor, f, meta);
+      rl::reseal_actor_file(f);
       std::printf("resealed %s\n", f.c_str());
     }
   });

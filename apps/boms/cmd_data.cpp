@@ -13,13 +13,8 @@
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
 #include "envs/task.hpp"
-#include "nn/serialize.hpp"
 #include "nn/threads.hpp"
-#include "rl/behavior.hpp"
-#include "rl/collect.hpp"
 #include "rl/datasets.hpp"
-#include "rl/policy.hpp"
-#include "rl/replay_buffer.hpp"
 
 namespace boms::cli {
 

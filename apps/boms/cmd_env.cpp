@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "core/rng.hpp"
 #include "envs/env.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/threads.hpp"
 #include "rl/behavior.hpp"
-#include "rl/policy.hpp"
 
 namespace boms::cli {
 
@@ -53,10 +53,10 @@ void env_rollout(const EnvOptions& o) {
   std::uint64_t seed = globals().seed;
   envs::BatchPolicy policy;
   if (o.policy == "random") {
-    policy = envs::random_policy(seed ^ 0x5eedULL);
+    policy = envs::random_policy(core::stream_seed(seed, "env-random-policy"));
   } else {
     nn::set_threads(globals().threads);
-    policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, seed ^ 0xac7ULL);
+    policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, core::stream_seed(seed, "env-policy-noise"));
   }
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {

@@ -9,14 +9,11 @@
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
-#include "dynamics/candidates.hpp"
-#include "envs/vec_env.hpp"
+#include "loop/learning_curves.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
-#include "rl/behavior.hpp"
+#include "nn/threads.hpp"
 #include "rl/model_check.hpp"
-#include "rl/mopo.hpp"
-#include "rl/policy.hpp"
 
 namespace boms::cli {
 
@@ -107,9 +104,7 @@ void run_check(const CheckOptions* ck) {
                                       ck->profile + ")", "none: " + cache.path(ck->index));
     pf = cache.path(ck->index);
   }
-  auto actor = rl::load_actor_file(pf, set.obs_dim, set.act_dim);
-  auto model = dynamics::load_model(set, ck->index);
-  auto r = rl::check_model(set.task, model, actor, in.raw, ck->episodes, ck->horizon, globals().seed);
+  auto r = rl::check_candidate_policy(set, ck->index, pf, in.raw, ck->episodes, ck->horizon, globals().seed);
   if (ck->json) return print_check_json(ck, pf, r);
   print_check(ck, pf, r);
 }
@@ -132,27 +127,21 @@ void register_mopo(CLI::App& app) {
   t->add_option("--eval-episodes", o->eval_episodes, "Episodes per evaluation")->check(CLI::PositiveNumber)->capture_default_str();
   t->add_option("--out", o->out, "Save the final actor here");
   t->callback([o] {
-    auto in = load_inputs(o->manifest, o->dataset, o->profile);
-    auto& set = in.set;
-    auto& q = in.q;
-    auto& p = in.profile;
-    auto cfg = loop::mopo_for(p, set.task, o->kind);
-    if (o->epochs > 0) cfg.epochs = o->epochs;
-    rl::Mopo mopo(set.task, q, dynamics::load_model(set, o->index), cfg, globals().seed);
-    auto model = envs::Model::load(envs::task_spec(set.task));
+    nn::set_threads(globals().threads);
+    loop::CurveOptions c;
+    c.manifest = o->manifest;
+    c.dataset = o->dataset;
+    c.profile = o->profile;
+    c.kind = o->kind;
+    c.epochs = o->epochs;
+    c.eval_every = o->eval_every;
+    c.eval_episodes = o->eval_episodes;
     std::printf("epoch,updates,mean_return,mean_length,penalty,model_reward,rollout_survival,q_mean,q_std,alpha,seconds\n");
-    const auto t0 = std::chrono::steady_clock::now();
-    mopo.train([&](int epoch, const rl::MopoStats& st) {
-      if (epoch % o->eval_every && epoch != cfg.epochs) return;
-      auto ev = envs::run_episodes(model, rl::actor_policy(mopo.sac().actor(), true), o->eval_episodes, 1000 + epoch);
-      double len = 0;
-      for (int l : ev.lengths) len += double(l) / ev.lengths.size();
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("%d,%lld,%.1f,%.1f,%.4f,%.4f,%.3f,%.2f,%.3f,%.4f,%.0f\n", epoch, (long long)st.updates, ev.mean_return(),
-                  len, st.mean_penalty, st.mean_model_reward, st.rollout_survival, st.q_mean, st.q_std, st.alpha, secs);
+    loop::mopo_train_curve(c, o->index, globals().seed, o->out, [](const loop::CurveRow& r) {
+      std::printf("%d,%lld,%.1f,%.1f,%.4f,%.4f,%.3f,%.2f,%.3f,%.4f,%.0f\n", r.epoch, (long long)r.updates, r.mean_return,
+                  r.mean_length, r.penalty, r.model_reward, r.survival, r.q_mean, r.q_std, r.alpha, r.seconds);
       std::fflush(stdout);
     });
-    if (!o->out.empty()) mopo.sac().save_actor(o->out, {{"task", set.task}});
   });
 
   // `boms mopo check`: does candidate INDEX know the states a policy visits?

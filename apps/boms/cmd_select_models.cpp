@@ -7,10 +7,7 @@
 
 #include "cli_common.hpp"
 #include "core/error.hpp"
-#include "data/d4rl_hdf5.hpp"
-#include "dynamics/manifest.hpp"
-#include "loop/distance_rows.hpp"
-#include "loop/policy_cache.hpp"
+#include "loop/candidate_rows.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
 
@@ -26,32 +23,18 @@ class Models : public ModelBackend {
   explicit Models(const session::Session& s) {
     const json& p = s.init().at("provenance");
     nn::set_threads(globals().threads);
-    set_ = dynamics::CandidateSet::load(p.at("manifest").get<std::string>());
-    if (set_.size() != s.n())
-      throw InputError(p.at("manifest").get<std::string>(), std::to_string(s.n()) + " candidates (as at init)",
-                       std::to_string(set_.size()) + ": the manifest changed");
-    q_ = data::qlearning_view(data::read_d4rl(p.at("dataset").get<std::string>()));
-    profile_ = loop::load_profile(p.at("profile").get<std::string>());
-    const std::uint64_t seed = s.init().at("seed").get<std::uint64_t>();
     // A `boms run` session keeps its policies in the run folder; a select session in its own.
     const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
                                                         : (fs::path(s.dir()) / "policies").string();
-    const std::string kind = p.at("kind").get<std::string>();
-    cache_ = std::make_unique<loop::PolicyCache>(policies, set_, q_, loop::learner_for(profile_, set_.task, kind), seed);
-    rows_ = std::make_unique<loop::DistanceRows>(set_, q_, profile_.distance_states, profile_.distance_alpha, seed);
+    rows_ = std::make_unique<loop::CandidateRows>(p.at("manifest").get<std::string>(), p.at("dataset").get<std::string>(),
+                                                  p.at("profile").get<std::string>(), p.at("kind").get<std::string>(),
+                                                  policies, s.init().at("seed").get<std::uint64_t>(), s.n());
   }
-  Eigen::VectorXd row(int c, std::uint64_t stream) override { return rows_->row(c, cache_->get_or_train(c), stream); }
-  std::string policy_file(int c) override {
-    cache_->get_or_train(c);
-    return cache_->path(c);
-  }
+  Eigen::VectorXd row(int c, std::uint64_t stream) override { return rows_->row(c, stream); }
+  std::string policy_file(int c) override { return rows_->policy_file(c); }
 
  private:
-  dynamics::CandidateSet set_;
-  data::Dataset q_;
-  loop::Profile profile_;
-  std::unique_ptr<loop::PolicyCache> cache_;
-  std::unique_ptr<loop::DistanceRows> rows_;
+  std::unique_ptr<loop::CandidateRows> rows_;
 };
 
 }  // namespace

@@ -25,6 +25,11 @@ Rng Rng::derive(std::string_view name, std::uint64_t index) const {
   return Rng(mix64(mix64(seed_ ^ hash_name(name)) + index));
 }
 
+std::uint64_t stream_seed(std::uint64_t seed, std::string_view name) { return Rng(seed).derive(name).seed(); }
+std::uint64_t stream_seed(std::uint64_t seed, std::string_view name, std::uint64_t index) {
+  return Rng(seed).derive(name, index).seed();
+}
+
 double Rng::uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(engine_); }
 double Rng::uniform(double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(engine_);

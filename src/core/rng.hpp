@@ -35,6 +35,12 @@ class Rng {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
+// The seed of a named child stream: Rng(seed).derive(name[, index]).seed().
+// Every component that hands a seed to another library (a torch generator, an
+// environment reset) takes it from here, never from arithmetic on the seed.
+std::uint64_t stream_seed(std::uint64_t seed, std::string_view name);
+std::uint64_t stream_seed(std::uint64_t seed, std::string_view name, std::uint64_t index);
+
 // SplitMix64 finalizer: a well-mixed 64-bit hash of x.
 std::uint64_t mix64(std::uint64_t x);
 

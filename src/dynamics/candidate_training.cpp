@@ -1,5 +1,7 @@
 #include "dynamics/candidate_training.hpp"
 
+#include "dynamics/candidates.hpp"
+
 #include <cstdio>
 #include <filesystem>
 

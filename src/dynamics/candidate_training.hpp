@@ -5,7 +5,8 @@
 #include <string>
 
 #include "data/dataset.hpp"
-#include "dynamics/candidates.hpp"
+#include "dynamics/ensemble_config.hpp"
+#include "dynamics/manifest.hpp"
 
 namespace boms::dynamics {
 

@@ -1,6 +1,11 @@
 #include "loop/distance_rows.hpp"
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
+#include "data/d4rl_hdf5.hpp"
+#include "loop/candidate_rows.hpp"
+#include "loop/policy_cache.hpp"
+#include "loop/profile.hpp"
 
 namespace boms::loop {
 
@@ -26,6 +31,40 @@ Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, st
   distance::DistanceConfig k = cfg_;
   k.kind = kind;
   return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, seed), k, seed);
+}
+
+struct CandidateRows::Impl {
+  dynamics::CandidateSet set;
+  data::Dataset q;
+  Profile profile;
+  std::unique_ptr<PolicyCache> cache;
+  std::unique_ptr<DistanceRows> rows;
+};
+
+CandidateRows::CandidateRows(const std::string& manifest, const std::string& dataset, const std::string& profile,
+                             const std::string& kind, const std::string& policies_dir, std::uint64_t seed,
+                             int expected_n)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.set = dynamics::CandidateSet::load(manifest);
+  if (m.set.size() != expected_n)
+    throw InputError(manifest, std::to_string(expected_n) + " candidates (as at init)",
+                     std::to_string(m.set.size()) + ": the manifest changed");
+  m.q = data::qlearning_view(data::read_d4rl(dataset));
+  m.profile = load_profile(profile);
+  m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind), seed);
+  m.rows = std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance_states, m.profile.distance_alpha, seed);
+}
+
+CandidateRows::~CandidateRows() = default;
+
+Eigen::VectorXd CandidateRows::row(int c, std::uint64_t stream) {
+  return impl_->rows->row(c, impl_->cache->get_or_train(c), stream);
+}
+
+std::string CandidateRows::policy_file(int c) {
+  impl_->cache->get_or_train(c);
+  return impl_->cache->path(c);
 }
 
 }  // namespace boms::loop

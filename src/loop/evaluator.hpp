@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "envs/vec_env.hpp"
-#include "nn/layers.hpp"
+#include "nn/fwd.hpp"
 
 namespace boms::loop {
 

@@ -7,12 +7,14 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
+#include "rl/mopo.hpp"
 #include "rl/policy.hpp"
 #include "rl/stacked_mopo.hpp"
 
@@ -22,15 +24,76 @@ std::string curve_actor_name(int candidate, std::uint64_t seed) {
   return "candidate_" + std::to_string(candidate) + "_seed_" + std::to_string(seed) + ".pt";
 }
 
+namespace {
+
+struct CurveInputs {
+  dynamics::CandidateSet set;
+  data::Dataset q;
+  rl::MopoConfig cfg;
+};
+
+CurveInputs load_curve_inputs(const CurveOptions& o) {
+  CurveInputs in;
+  in.set = dynamics::CandidateSet::load(o.manifest);
+  auto raw = data::read_d4rl(o.dataset);
+  data::check_dims(raw, in.set.obs_dim, in.set.act_dim, o.dataset, in.set.task);
+  in.q = data::qlearning_view(raw);
+  in.cfg = mopo_for(load_profile(o.profile), in.set.task, o.kind);
+  if (o.epochs > 0) in.cfg.epochs = o.epochs;
+  return in;
+}
+
+CurveRow curve_row(const envs::EpisodeStats& ev, const rl::MopoStats& st, int candidate, std::uint64_t seed, int epoch,
+                   double secs) {
+  CurveRow r;
+  r.candidate = candidate;
+  r.seed = seed;
+  r.epoch = epoch;
+  r.updates = st.updates;
+  r.mean_return = ev.mean_return();
+  double ss = 0, len = 0;
+  for (double x : ev.returns) ss += (x - r.mean_return) * (x - r.mean_return);
+  for (int l : ev.lengths) len += l;
+  r.std_return = ev.returns.size() > 1 ? std::sqrt(ss / (ev.returns.size() - 1)) : 0.0;
+  r.mean_length = len / ev.lengths.size();
+  r.penalty = st.mean_penalty;
+  r.model_reward = st.mean_model_reward;
+  r.survival = st.rollout_survival;
+  r.q_mean = st.q_mean;
+  r.q_std = st.q_std;
+  r.alpha = st.alpha;
+  r.seconds = secs;
+  return r;
+}
+
+}  // namespace
+
+std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::uint64_t seed, const std::string& out,
+                                       const std::function<void(const CurveRow&)>& on_row) {
+  auto in = load_curve_inputs(o);
+  require(index >= 0 && index < in.set.size(), o.manifest + ": --index", "in [0, " + std::to_string(in.set.size()) + ")",
+          std::to_string(index));
+  rl::Mopo mopo(in.set.task, in.q, dynamics::load_model(in.set, index), in.cfg, seed);
+  auto env = envs::Model::load(envs::task_spec(in.set.task));
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<CurveRow> rows;
+  mopo.train([&](int epoch, const rl::MopoStats& st) {
+    if (epoch % o.eval_every && epoch != in.cfg.epochs) return;
+    auto ev = envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(), true), o.eval_episodes, 1000 + epoch);
+    rows.push_back(curve_row(ev, st, index, seed, epoch, core::seconds_since(t0)));
+    if (on_row) on_row(rows.back());
+  });
+  if (!out.empty()) mopo.sac().save_actor(out, {{"task", in.set.task}});
+  return rows;
+}
+
 std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::function<void(const CurveRow&)>& on_row) {
   require(!o.candidates.empty() && !o.seeds.empty(), "mopo curves", "at least one candidate and one seed",
           std::to_string(o.candidates.size()) + " candidates, " + std::to_string(o.seeds.size()) + " seeds");
-  auto set = dynamics::CandidateSet::load(o.manifest);
-  auto raw = data::read_d4rl(o.dataset);
-  data::check_dims(raw, set.obs_dim, set.act_dim, o.dataset, set.task);
-  auto q = data::qlearning_view(raw);
-  auto cfg = mopo_for(load_profile(o.profile), set.task, o.kind);
-  if (o.epochs > 0) cfg.epochs = o.epochs;
+  auto in = load_curve_inputs(o);
+  const auto& set = in.set;
+  const auto& q = in.q;
+  const auto& cfg = in.cfg;
 
   struct Pair {
     int candidate;
@@ -63,24 +126,7 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::fun
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       auto ev = envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(static_cast<int>(p)), true), o.eval_episodes,
                                    1000 + epoch);
-      CurveRow r;
-      r.candidate = pairs[p].candidate;
-      r.seed = pairs[p].seed;
-      r.epoch = epoch;
-      r.updates = st[p].updates;
-      r.mean_return = ev.mean_return();
-      double ss = 0, len = 0;
-      for (double x : ev.returns) ss += (x - r.mean_return) * (x - r.mean_return);
-      for (int l : ev.lengths) len += l;
-      r.std_return = ev.returns.size() > 1 ? std::sqrt(ss / (ev.returns.size() - 1)) : 0.0;
-      r.mean_length = len / ev.lengths.size();
-      r.penalty = st[p].mean_penalty;
-      r.model_reward = st[p].mean_model_reward;
-      r.survival = st[p].rollout_survival;
-      r.q_mean = st[p].q_mean;
-      r.q_std = st[p].q_std;
-      r.alpha = st[p].alpha;
-      r.seconds = secs;
+      CurveRow r = curve_row(ev, st[p], pairs[p].candidate, pairs[p].seed, epoch, secs);
       rows.push_back(r);
       if (on_row) on_row(r);
     }

@@ -38,6 +38,11 @@ std::string curve_actor_name(int candidate, std::uint64_t seed);
 std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::function<void(const CurveRow&)>& on_row = {});
 
 // CSV header and row (the format `boms mopo curves` prints).
+// `boms mopo train`: one MOPO policy of candidate `index` (o.candidates and
+// o.seeds unused), SAC seeded with `seed` itself, evaluated every eval_every
+// epochs and at the end (episode seeds 1000 + epoch); `out` non-empty: the final actor.
+std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::uint64_t seed, const std::string& out,
+                                       const std::function<void(const CurveRow&)>& on_row = {});
 std::string curve_csv_header();
 std::string curve_csv_row(const CurveRow& r);
 

@@ -17,6 +17,9 @@
 #include "core/log.hpp"
 #include "envs/task.hpp"
 #include "rl/behavior.hpp"
+#include "dynamics/candidates.hpp"
+#include "nn/layers.hpp"
+#include "rl/policy_learner.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::loop {

@@ -10,10 +10,14 @@
 #include <vector>
 
 #include "data/dataset.hpp"
-#include "dynamics/candidates.hpp"
-#include "nn/layers.hpp"
-#include "rl/mopo.hpp"
-#include "rl/policy_learner.hpp"
+#include "dynamics/manifest.hpp"
+#include "nn/fwd.hpp"
+#include "rl/configs.hpp"
+
+namespace boms::rl {
+class PolicyLearner;    // rl/policy_learner.hpp
+struct LearnedPolicy;
+}  // namespace boms::rl
 
 namespace boms::loop {
 

@@ -2,6 +2,9 @@
 
 #include <cstdio>
 
+#include "loop/policy_cache.hpp"
+#include "nn/layers.hpp"
+
 namespace boms::loop {
 
 std::vector<PolicyReturn> evaluate_cached_policies(PolicyCache& cache, const dynamics::CandidateSet& set,

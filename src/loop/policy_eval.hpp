@@ -7,7 +7,10 @@
 
 #include "dynamics/manifest.hpp"
 #include "loop/evaluator.hpp"
-#include "loop/policy_cache.hpp"
+
+namespace boms::loop {
+class PolicyCache;  // loop/policy_cache.hpp
+}
 
 namespace boms::loop {
 

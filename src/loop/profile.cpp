@@ -7,6 +7,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "rl/policy_learner.hpp"
 #include "select/presets.hpp"
 
 #ifndef BOMS_SOURCE_CONFIGS

@@ -6,12 +6,13 @@
 #include <memory>
 #include <string>
 
-#include "dynamics/probabilistic_ensemble.hpp"
-#include "rl/fqe.hpp"
-#include "rl/mopo.hpp"
-#include "rl/policy_learner.hpp"
-#include "rl/rambo.hpp"
+#include "dynamics/ensemble_config.hpp"
+#include "rl/configs.hpp"
 #include "select/selector.hpp"
+
+namespace boms::rl {
+class PolicyLearner;  // rl/policy_learner.hpp
+}
 
 namespace boms::loop {
 

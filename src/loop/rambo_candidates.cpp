@@ -7,6 +7,7 @@
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
 #include "rl/policy.hpp"
+#include "rl/rambo.hpp"
 
 namespace boms::loop {
 

@@ -12,7 +12,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/manifest.hpp"
-#include "rl/rambo.hpp"
+#include "rl/configs.hpp"
 
 namespace boms::loop {
 

@@ -5,7 +5,9 @@
 
 #include "core/error.hpp"
 #include "envs/env.hpp"
+#include "nn/layers.hpp"
 #include "nn/serialize.hpp"
+#include "rl/online_sac.hpp"
 
 namespace boms::rl {
 
@@ -62,6 +64,21 @@ nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::st
   const auto& spec = envs::task_spec(task);
   require(kind == "medium" || kind == "expert", "behavior policy kind", "medium or expert", "'" + kind + "'");
   return load_actor_file(envs::asset_path("behavior/" + spec.name + "-" + kind + ".pt"), spec.obs_dim, spec.act_dim);
+}
+
+std::vector<EvalPoint> train_behavior(const std::string& task, const OnlineSacConfig& cfg, std::uint64_t seed,
+                                      const std::string& out_dir,
+                                      const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step) {
+  OnlineSacTrainer trainer(task, cfg, seed, out_dir);
+  return trainer.run(on_step);
+}
+
+void reseal_actor_file(const std::string& path) {
+  auto meta = nn::read_metadata(path);
+  for (const char* k : {"obs_dim", "act_dim"})
+    if (!meta.count(k)) throw InputError(path, std::string("an actor file with metadata '") + k + "'", "none");
+  auto actor = load_actor_file(path, std::stoi(meta["obs_dim"]), std::stoi(meta["act_dim"]));
+  nn::save_module(*actor, path, meta);
 }
 
 }  // namespace boms::rl

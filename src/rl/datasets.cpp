@@ -1,11 +1,15 @@
 #include "rl/datasets.hpp"
 
+#include "rl/replay_buffer.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/rng.hpp"
 #include "core/progress.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
@@ -19,6 +23,14 @@ namespace boms::rl {
 
 namespace fs = std::filesystem;
 
+namespace {
+// The dataset protocol's version, kept in every made file's metadata. 2: the
+// behavior policy's noise comes from the named stream "dataset-actions"
+// (session 6); 1 (no "protocol" entry): XOR constants on the seed. A cached
+// file of another version is rebuilt, so a cache never serves stale data.
+constexpr const char* kProtocol = "2";
+}  // namespace
+
 std::string dataset_path(const std::string& dir, const std::string& name, std::int64_t size, std::uint64_t seed) {
   std::string suffix = size == 1000000 ? "" : "-" + std::to_string(size);
   if (seed != 0) suffix += "-s" + std::to_string(seed);
@@ -29,9 +41,9 @@ namespace {
 data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size, std::uint64_t seed) {
   envs::BatchPolicy policy;
   if (kind == "random") {
-    policy = envs::random_policy(seed ^ 0xabcdefULL);
+    policy = envs::random_policy(core::stream_seed(seed, "dataset-actions"));
   } else {
-    auto gen = std::make_shared<torch::Generator>(nn::make_generator(seed ^ 0x1234ULL));
+    auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
     policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
   core::Progress progress("data " + task + "-" + kind, size, "transitions");
@@ -107,6 +119,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   d.metadata["task"] = spec.name;
   d.metadata["kind"] = n.kind;
   d.metadata["generator"] = "boms data make " + spec.name + "-" + n.kind;
+  d.metadata["protocol"] = kProtocol;
   return d;
 }
 
@@ -115,7 +128,13 @@ std::string ensure_dataset(const DatasetRequest& r) {
   std::string dir = r.data_dir.empty() ? data::default_data_dir() : r.data_dir;
   fs::create_directories(dir);
   std::string path = dataset_path(dir, spec.name + "-" + r.kind, r.size, r.seed);
-  if (fs::exists(path) && !r.force) return path;
+  if (fs::exists(path) && !r.force) {
+    const auto meta = data::read_d4rl(path).metadata;
+    const auto it = meta.find("protocol");
+    if (it != meta.end() && it->second == kProtocol) return path;
+    spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
+                 it == meta.end() ? "1" : it->second, kProtocol);
+  }
   auto d = make_dataset(r);
   data::write_d4rl(path, d);
   return path;

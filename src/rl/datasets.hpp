@@ -5,7 +5,10 @@
 #include <string>
 
 #include "data/dataset.hpp"
-#include "rl/replay_buffer.hpp"
+
+namespace boms::rl {
+class ReplayBuffer;  // rl/replay_buffer.hpp
+}
 
 namespace boms::rl {
 

@@ -11,21 +11,12 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "nn/layers.hpp"
 
 namespace boms::rl {
 
-struct FqeConfig {
-  std::vector<int> hidden{256, 256};
-  double lr = 3e-4;
-  double weight_decay = 1e-5;  // AdamW
-  int batch_size = 256;
-  double gamma = 0.99;
-  double tau = 0.005;
-  std::int64_t updates = 250000;  // the reference code runs up to 1e6
-};
-FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
 
 struct FqeResult {
   double estimate = 0;      // discounted return, reward units

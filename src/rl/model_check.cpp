@@ -3,7 +3,11 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "envs/env.hpp"
+#include "dynamics/candidates.hpp"
+#include "nn/layers.hpp"
+#include "rl/behavior.hpp"
 #include "rl/mopo.hpp"
 
 namespace boms::rl {
@@ -50,7 +54,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     std::vector<std::vector<double>> obs, act, next;
     std::vector<double> rew;
     std::vector<bool> term;
-    auto o = env.reset(seed + static_cast<std::uint64_t>(e));
+    auto o = env.reset(core::stream_seed(seed, "model-check-episode", static_cast<std::uint64_t>(e)));
     double ret = 0;
     while (true) {
       auto a = act_of(o);
@@ -132,7 +136,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   c.reward_model = torch::cat(rm, 0).mean().item<double>();
   // A fixed sample of dataset transitions for comparison.
   const std::int64_t n = std::min<std::int64_t>(d.size(), 5000);
-  auto gen = at::detail::createCPUGenerator(seed ^ 0xc4ecULL);
+  auto gen = at::detail::createCPUGenerator(core::stream_seed(seed, "model-check-sample"));
   auto idx = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, n);
   auto all = [&](const std::vector<float>& v, int k) {
     return torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx);
@@ -145,7 +149,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     auto pick = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, std::min<std::int64_t>(d.size(), 20));
     for (std::int64_t k = 0; k < pick.size(0); ++k) {
       const std::int64_t i = pick[k].item<std::int64_t>();
-      env.reset(seed + 100000 + static_cast<std::uint64_t>(k));
+      env.reset(core::stream_seed(seed, "model-check-from-data", static_cast<std::uint64_t>(k)));
       env.set_state(std::span<const double>(std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
                     std::span<const double>(std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
       auto o = env.observe();
@@ -163,6 +167,13 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     }
   }
   return c;
+}
+
+ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
+                                  const data::Dataset& d, int episodes, int horizon, std::uint64_t seed) {
+  auto actor = load_actor_file(policy_file, set.obs_dim, set.act_dim);
+  auto model = dynamics::load_model(set, index);
+  return check_model(set.task, model, actor, d, episodes, horizon, seed);
 }
 
 }  // namespace boms::rl

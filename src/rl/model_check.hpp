@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "data/dataset.hpp"
-#include "dynamics/probabilistic_ensemble.hpp"
-#include "nn/layers.hpp"
+#include "dynamics/manifest.hpp"
+#include "nn/fwd.hpp"
 
 namespace boms::rl {
 
@@ -48,5 +48,8 @@ struct ModelCheck {
 
 ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
                        const data::Dataset& d, int episodes, int horizon, std::uint64_t seed);
+// The same for candidate `index` of a set and the actor saved in `policy_file`.
+ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
+                                  const data::Dataset& d, int episodes, int horizon, std::uint64_t seed);
 
 }  // namespace boms::rl

@@ -10,27 +10,13 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::rl {
 
-struct MopoConfig {
-  SacConfig sac;
-  int epochs = 3000;
-  int steps_per_epoch = 1000;
-  int rollout_freq = 1000;
-  int rollout_batch = 50000;
-  int rollout_length = 5;       // h
-  double penalty_coef = 1.0;    // lambda
-  std::string penalty_kind = "aleatoric";  // see ProbabilisticEnsembleImpl::penalty_of
-  double real_ratio = 0.05;
-  int model_retain_epochs = 5;  // model buffer keeps this many rollout batches
-};
-MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
-// OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
-std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
 
 // SAC on the dataset alone (no model): the "Model-free Policy" of the paper's
 // distance ablations. `updates` SAC updates on batches of real transitions.

@@ -11,28 +11,13 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "rl/behavior.hpp"
+#include "rl/configs.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::rl {
 
-struct OnlineSacConfig {
-  SacConfig sac;
-  std::int64_t total_steps = 1000000;
-  std::int64_t start_steps = 10000;     // uniform random actions before this many steps
-  std::int64_t update_after = 1000;     // no updates before this many steps
-  std::int64_t buffer_size = 1000000;
-  std::int64_t eval_every = 10000;
-  int eval_episodes = 5;
-  std::int64_t checkpoint_every = 50000;
-};
-OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConfig base = {});
 
-struct EvalPoint {
-  std::int64_t step = 0;
-  double mean_return = 0, std_return = 0, normalized = 0;
-  double wall_seconds = 0;
-  double alpha = 0, critic_loss = 0;
-};
 
 class OnlineSacTrainer {
  public:
@@ -60,7 +45,5 @@ class OnlineSacTrainer {
   bool resumed_ = false;
 };
 
-std::vector<EvalPoint> read_curve_csv(const std::string& path);
-void write_curve_csv(const std::string& path, const std::vector<EvalPoint>& curve);
 
 }  // namespace boms::rl

@@ -15,10 +15,7 @@ namespace boms::rl {
 envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool deterministic,
                                std::shared_ptr<torch::Generator> gen = nullptr);
 
-// The actor saved in `path` (Sac::save_actor) as a batch policy; stochastic
-// actions draw from a generator seeded with `seed`.
-envs::BatchPolicy actor_file_policy(const std::string& path, int obs_dim, int act_dim, bool deterministic,
-                                    std::uint64_t seed);
+// actor_file_policy (an actor file as a batch policy) is declared in rl/behavior.hpp.
 
 // Row-major double matrix <-> float tensor.
 torch::Tensor to_tensor(const envs::RowMatrix& m);

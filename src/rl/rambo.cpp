@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
@@ -56,7 +57,7 @@ Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::Probabil
       data_(d),
       model_(model),
       mopo_(task, d, model, cfg_.policy, seed),
-      gen_(nn::make_generator(seed ^ 0xA5A5A5A5ULL)) {
+      gen_(nn::make_generator(core::stream_seed(seed, "rambo-adversary"))) {
   require(cfg_.adv_weight >= 0, "RAMBO adv_weight", ">= 0 (set it, or use rambo_defaults)",
           std::to_string(cfg_.adv_weight));
   model_opt_ = std::make_unique<torch::optim::Adam>(model_->parameters(), torch::optim::AdamOptions(cfg_.adv_lr));

@@ -12,37 +12,14 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "rl/mopo.hpp"
 
 namespace boms::rl {
 
-struct RamboConfig {
-  MopoConfig policy;           // SAC and rollouts (penalty_coef ignored: 0)
-  int bc_epochs = 50;          // behavior-cloning pretraining of the actor
-  double bc_lr = 1e-4;
-  int bc_batch = 256;
-  int adv_every = 1000;        // policy updates between adversarial model phases
-  int adv_steps = 1000;        // model gradient steps per phase
-  int adv_batch = 256;
-  double adv_lr = 3e-4;
-  double adv_weight = -1;      // < 0: the task/kind default (rambo_adv_weight)
-  double logvar_coef = 0.001;  // weight of the learned log-variance bounds in the supervised loss
-};
-RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig base = {});
-// RAMBO's policy defaults (real_ratio 0.5, rollouts every 250 updates, h = 5; 2 on walker2d-medium-expert).
-RamboConfig rambo_defaults(const std::string& task, const std::string& kind);
-// The spec's adversarial weight: 3e-4 for halfcheetah medium/medium-replay,
-// hopper medium/medium-replay, walker2d medium-expert; 0 elsewhere.
-double rambo_adv_weight(const std::string& task, const std::string& kind);
 
-struct RamboAdvStats {
-  double adv_loss = 0;        // adv_weight * mean(log p * normalized advantage), last step
-  double sl_loss = 0;         // supervised NLL on real data, last step
-  double weighted_logp = 0;   // mean(log p * normalized advantage), first step of the phase
-  double weighted_logp_end = 0;  // the same after the phase (on the same batch)
-};
 
 class Rambo {
  public:

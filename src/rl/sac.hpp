@@ -11,33 +11,12 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "rl/configs.hpp"
 #include "nn/layers.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
 
-struct SacConfig {
-  std::vector<int> hidden{256, 256};  // actor and each critic
-  double gamma = 0.99;
-  double tau = 0.005;          // soft target update every step
-  double actor_lr = 1e-4;
-  double critic_lr = 3e-4;
-  double alpha_lr = 1e-4;
-  double init_alpha = 1.0;
-  bool auto_alpha = true;
-  double target_entropy = 0;   // 0: -act_dim
-  std::int64_t cosine_steps = 0;  // > 0: actor lr cosine-annealed to 0 over this many updates
-  int batch_size = 256;
-  // Critic ensemble: n_critics Q networks, the Bellman target and the actor use
-  // the min over all of them (2: SAC's twin critics; 10: RAVL / EDAC).
-  int n_critics = 2;
-  // EDAC's diversity term: eta * mean over pairs of the cosine similarity of
-  // the members' action gradients dQ_k/da, added to the critic loss (0: off).
-  double eta = 0;
-};
-
-// Reads the keys of a [sac] table over the defaults in `base`.
-SacConfig sac_config_from_toml(const core::Config& t, SacConfig base = {});
 
 struct SacStats {
   double critic_loss = 0, actor_loss = 0, alpha = 0, alpha_loss = 0, q_mean = 0, entropy = 0;

@@ -1,0 +1,105 @@
+// The settings of the policy learners and of FQE, without LibTorch: profiles,
+// the CLI and cache keys read them; sac.hpp, mopo.hpp, rambo.hpp and fqe.hpp
+// hold the learners themselves.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/config.hpp"
+
+namespace boms::rl {
+
+struct SacConfig {
+  std::vector<int> hidden{256, 256};  // actor and each critic
+  double gamma = 0.99;
+  double tau = 0.005;          // soft target update every step
+  double actor_lr = 1e-4;
+  double critic_lr = 3e-4;
+  double alpha_lr = 1e-4;
+  double init_alpha = 1.0;
+  bool auto_alpha = true;
+  double target_entropy = 0;   // 0: -act_dim
+  std::int64_t cosine_steps = 0;  // > 0: actor lr cosine-annealed to 0 over this many updates
+  int batch_size = 256;
+  // Critic ensemble: n_critics Q networks, the Bellman target and the actor use
+  // the min over all of them (2: SAC's twin critics; 10: RAVL / EDAC).
+  int n_critics = 2;
+  // EDAC's diversity term: eta * mean over pairs of the cosine similarity of
+  // the members' action gradients dQ_k/da, added to the critic loss (0: off).
+  double eta = 0;
+};
+
+// Reads the keys of a [sac] table over the defaults in `base`.
+SacConfig sac_config_from_toml(const core::Config& t, SacConfig base = {});
+
+struct MopoConfig {
+  SacConfig sac;
+  int epochs = 3000;
+  int steps_per_epoch = 1000;
+  int rollout_freq = 1000;
+  int rollout_batch = 50000;
+  int rollout_length = 5;       // h
+  double penalty_coef = 1.0;    // lambda
+  std::string penalty_kind = "aleatoric";  // see ProbabilisticEnsembleImpl::penalty_of
+  double real_ratio = 0.05;
+  int model_retain_epochs = 5;  // model buffer keeps this many rollout batches
+};
+MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
+// OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
+std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
+
+struct RamboConfig {
+  MopoConfig policy;           // SAC and rollouts (penalty_coef ignored: 0)
+  int bc_epochs = 50;          // behavior-cloning pretraining of the actor
+  double bc_lr = 1e-4;
+  int bc_batch = 256;
+  int adv_every = 1000;        // policy updates between adversarial model phases
+  int adv_steps = 1000;        // model gradient steps per phase
+  int adv_batch = 256;
+  double adv_lr = 3e-4;
+  double adv_weight = -1;      // < 0: the task/kind default (rambo_adv_weight)
+  double logvar_coef = 0.001;  // weight of the learned log-variance bounds in the supervised loss
+};
+RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig base = {});
+// RAMBO's policy defaults (real_ratio 0.5, rollouts every 250 updates, h = 5; 2 on walker2d-medium-expert).
+RamboConfig rambo_defaults(const std::string& task, const std::string& kind);
+// The spec's adversarial weight: 3e-4 for halfcheetah medium/medium-replay,
+// hopper medium/medium-replay, walker2d medium-expert; 0 elsewhere.
+double rambo_adv_weight(const std::string& task, const std::string& kind);
+
+// Online SAC in the true environment (behavior policies).
+struct OnlineSacConfig {
+  SacConfig sac;
+  std::int64_t total_steps = 1000000;
+  std::int64_t start_steps = 10000;     // uniform random actions before this many steps
+  std::int64_t update_after = 1000;     // no updates before this many steps
+  std::int64_t buffer_size = 1000000;
+  std::int64_t eval_every = 10000;
+  int eval_episodes = 5;
+  std::int64_t checkpoint_every = 50000;
+};
+OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConfig base = {});
+
+// What one adversarial model phase did (RAMBO).
+struct RamboAdvStats {
+  double adv_loss = 0;        // adv_weight * mean(log p * normalized advantage), last step
+  double sl_loss = 0;         // supervised NLL on real data, last step
+  double weighted_logp = 0;   // mean(log p * normalized advantage), first step of the phase
+  double weighted_logp_end = 0;  // the same after the phase (on the same batch)
+};
+
+struct FqeConfig {
+  std::vector<int> hidden{256, 256};
+  double lr = 3e-4;
+  double weight_decay = 1e-5;  // AdamW
+  int batch_size = 256;
+  double gamma = 0.99;
+  double tau = 0.005;
+  std::int64_t updates = 250000;  // the reference code runs up to 1e6
+};
+FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
+
+}  // namespace boms::rl
