@@ -32,6 +32,17 @@ TEST(Rng, SameSeedSameStreamDifferentNamesDiffer) {
   EXPECT_EQ(p.next_u64(), q.next_u64());
 }
 
+// stream_seed is the seed of the named stream, so a seed handed to another
+// library (torch generator, environment reset) comes from the same derivation.
+TEST(Rng, StreamSeedIsTheNamedStreamsSeed) {
+  EXPECT_EQ(core::stream_seed(42, "dataset-actions"), core::Rng(42).derive("dataset-actions").seed());
+  EXPECT_EQ(core::stream_seed(42, "row", 3), core::Rng(42).derive("row", 3).seed());
+  EXPECT_NE(core::stream_seed(42, "row", 3), core::stream_seed(42, "row", 4));
+  EXPECT_NE(core::stream_seed(42, "a"), core::stream_seed(43, "a"));
+  EXPECT_NE(core::stream_seed(42, "a"), core::stream_seed(42, "b"));
+  EXPECT_NE(core::stream_seed(0, "a"), 0u);  // not the raw seed
+}
+
 TEST(Rng, PermutationIsAPermutation) {
   core::Rng r(3);
   auto p = r.permutation(100);

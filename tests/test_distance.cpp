@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "core/rng.hpp"
 #include "distance/model_distance.hpp"
 
 using namespace boms;
@@ -104,7 +105,9 @@ TEST(Distance, FixedPolicyRolloutsStopAtTerminationAndFillTheMatrix) {
         EXPECT_GT(d(i, j), 0.0);
       }
   }
-  auto s2 = rollout_states(models[2], starts, actions, 100, "inverted_pendulum", 77 + 7919 * 2);
-  auto row2 = distance_row(stacked, 2, s2, actions, cfg, 77 + 2);
+  // Row i: candidate i's rollouts and its row, each from its own named stream of the seed.
+  auto s2 = rollout_states(models[2], starts, actions, 100, "inverted_pendulum",
+                           core::stream_seed(77, "fixed-policy-rollout", 2));
+  auto row2 = distance_row(stacked, 2, s2, actions, cfg, core::stream_seed(77, "fixed-policy-row", 2));
   EXPECT_LT((d.row(2).transpose() - row2).cwiseAbs().maxCoeff(), 1e-12);
 }

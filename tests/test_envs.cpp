@@ -100,7 +100,7 @@ TEST(Termination, HopperThresholdsAreStrict) {
   e.reset(0);
   auto base_q = e.qpos(), base_v = e.qvel();
   auto healthy = [&](std::vector<double> q, std::vector<double> v) {
-    return is_healthy(TaskId::hopper, q.data(), v.data(), 6, 6);
+    return is_healthy(task_spec("hopper"), q.data(), v.data(), 6, 6);
   };
   auto q = base_q;
   q[1] = 0.7 + 1e-9;
@@ -125,22 +125,22 @@ TEST(Termination, HopperThresholdsAreStrict) {
   // Observation-based termination for model rollouts.
   std::vector<double> obs(11, 0.0);
   obs[0] = 1.0;
-  EXPECT_FALSE(is_terminal_obs(TaskId::hopper, obs.data(), 11));
+  EXPECT_FALSE(is_terminal_obs(task_spec("hopper"), obs.data(), 11));
   obs[0] = 0.7;
-  EXPECT_TRUE(is_terminal_obs(TaskId::hopper, obs.data(), 11));
+  EXPECT_TRUE(is_terminal_obs(task_spec("hopper"), obs.data(), 11));
   obs[0] = 1.0;
   obs[1] = 0.2;
-  EXPECT_TRUE(is_terminal_obs(TaskId::hopper, obs.data(), 11));
+  EXPECT_TRUE(is_terminal_obs(task_spec("hopper"), obs.data(), 11));
   obs[1] = 0.0;
   obs[7] = 100.0;
-  EXPECT_TRUE(is_terminal_obs(TaskId::hopper, obs.data(), 11));
+  EXPECT_TRUE(is_terminal_obs(task_spec("hopper"), obs.data(), 11));
   obs[7] = NAN;
-  EXPECT_TRUE(is_terminal_obs(TaskId::hopper, obs.data(), 11));
+  EXPECT_TRUE(is_terminal_obs(task_spec("hopper"), obs.data(), 11));
 }
 
 TEST(Termination, WalkerThresholdsAndCheetahNever) {
   std::vector<double> q(9, 0.0), v(9, 0.0);
-  auto h = [&] { return is_healthy(TaskId::walker2d, q.data(), v.data(), 9, 9); };
+  auto h = [&] { return is_healthy(task_spec("walker2d"), q.data(), v.data(), 9, 9); };
   q[1] = 1.25;
   EXPECT_TRUE(h());
   q[1] = 0.8;
@@ -160,18 +160,18 @@ TEST(Termination, WalkerThresholdsAndCheetahNever) {
   EXPECT_TRUE(h());
   std::vector<double> obs(17, 0.0);
   obs[0] = 1.25;
-  EXPECT_FALSE(is_terminal_obs(TaskId::walker2d, obs.data(), 17));
+  EXPECT_FALSE(is_terminal_obs(task_spec("walker2d"), obs.data(), 17));
   obs[1] = -1.0;
-  EXPECT_TRUE(is_terminal_obs(TaskId::walker2d, obs.data(), 17));
+  EXPECT_TRUE(is_terminal_obs(task_spec("walker2d"), obs.data(), 17));
   // Halfcheetah: never unhealthy, even upside down.
   q.assign(9, 0.0);
   q[1] = -5;
   q[2] = 3.14;
-  EXPECT_TRUE(is_healthy(TaskId::halfcheetah, q.data(), v.data(), 9, 9));
+  EXPECT_TRUE(is_healthy(task_spec("halfcheetah"), q.data(), v.data(), 9, 9));
   std::vector<double> co(17, 5.0);
-  EXPECT_FALSE(is_terminal_obs(TaskId::halfcheetah, co.data(), 17));
+  EXPECT_FALSE(is_terminal_obs(task_spec("halfcheetah"), co.data(), 17));
   co[3] = 100.0;
-  EXPECT_TRUE(is_terminal_obs(TaskId::halfcheetah, co.data(), 17));
+  EXPECT_TRUE(is_terminal_obs(task_spec("halfcheetah"), co.data(), 17));
 }
 
 TEST(Termination, StepTerminatesFromAnUnhealthyStateAndMatchesHealth) {
@@ -188,7 +188,7 @@ TEST(Termination, StepTerminatesFromAnUnhealthyStateAndMatchesHealth) {
   for (int t = 0; t < 50 && !e.done(); ++t) {
     StepResult s = e.step(std::vector<double>(3, 0.1));
     auto qq = e.qpos(), vv = e.qvel();
-    EXPECT_EQ(s.terminated, !is_healthy(TaskId::hopper, qq.data(), vv.data(), 6, 6));
+    EXPECT_EQ(s.terminated, !is_healthy(task_spec("hopper"), qq.data(), vv.data(), 6, 6));
   }
 }
 
@@ -339,16 +339,16 @@ TEST(VecEnv, LockstepEqualsSingleEnvs) {
 }
 
 TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
-  // Registry order is TaskId order, and each entry carries its own rules.
-  for (auto id : {TaskId::hopper, TaskId::walker2d, TaskId::halfcheetah, TaskId::inverted_pendulum}) {
-    const TaskSpec& t = task_spec(id);
-    EXPECT_EQ(t.id, id);
+  // Every file in src/envs/tasks/ is one registry entry (by name), with its own rules.
+  for (const char* name : {"halfcheetah", "hopper", "inverted_pendulum", "walker2d"}) {
+    const TaskSpec& t = task_spec(name);
+    EXPECT_EQ(t.name, name);
     EXPECT_EQ(&task_spec(t.name), &t);
     EXPECT_NE(t.healthy, nullptr) << t.name;
     EXPECT_NE(t.terminal_obs, nullptr) << t.name;
   }
   // The tasks with datasets are those with offline defaults; the test task has none.
-  EXPECT_EQ(task_names(), (std::vector<std::string>{"hopper", "walker2d", "halfcheetah"}));
+  EXPECT_EQ(task_names(), (std::vector<std::string>{"halfcheetah", "hopper", "walker2d"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
   for (const auto& name : task_names())
     for (const char* kind : {"medium", "medium-replay", "medium-expert", "random", "expert"})

@@ -98,7 +98,7 @@ void register_behavior(CLI::App& app) {
   b->require_subcommand(1);
   auto o = std::make_shared<BehaviorOptions>();
   auto* t = b->add_subcommand("train", "Train SAC online; evaluate, log a CSV curve, checkpoint, resume");
-  t->add_option("task", o->task, "hopper, walker2d, halfcheetah or inverted_pendulum")->required();
+  t->add_option("task", o->task, envs::name_list(envs::all_task_names()))->required();
   t->add_option("--out", o->out, "Output directory (default runs/behavior-TASK); an existing checkpoint resumes");
   t->add_option("--config", o->config, "TOML file with a [behavior] table (and [behavior.sac])");
   t->add_option("--steps", o->steps, "Total environment steps")->check(CLI::PositiveNumber);

@@ -44,7 +44,7 @@ void data_make(const DataOptions& o) {
   data::write_d4rl(path, d);
   auto s = data::summarize(d);
   std::printf("%s: %lld transitions, %d episodes, mean return %.1f (normalized %.1f)\n", path.c_str(),
-              (long long)s.transitions, s.episodes, s.mean_return, envs::normalized_score(spec.id, s.mean_return));
+              (long long)s.transitions, s.episodes, s.mean_return, envs::normalized_score(spec, s.mean_return));
 }
 
 void data_info(const DataOptions& o) {
@@ -76,7 +76,7 @@ void data_info(const DataOptions& o) {
   double norm = NAN;
   if (!task.empty()) {
     try {
-      norm = envs::normalized_score(envs::task_spec(task).id, s.mean_return);
+      norm = envs::normalized_score(envs::task_spec(task), s.mean_return);
     } catch (const InputError&) {
     }
   }
@@ -122,7 +122,7 @@ void register_data(CLI::App& app) {
   make->callback([o] { data_make(*o); });
   auto* info = data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");
   info->add_option("file", o->file, "A D4RL-format .hdf5 file")->required();
-  info->add_option("--task", o->task, "Check the file's dims against this task (hopper, walker2d, halfcheetah)");
+  info->add_option("--task", o->task, "Check the file's dims against this task (" + envs::name_list(envs::task_names()) + ")");
   info->add_flag("--json", o->json, "Print JSON");
   info->add_flag("--strict", o->strict, "Refuse actions outside the control range [-1, 1] (default: a warning)");
   info->callback([o] { data_info(*o); });

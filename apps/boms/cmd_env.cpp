@@ -72,13 +72,13 @@ void env_rollout(const EnvOptions& o) {
     std::printf("%8d  %12.2f  %8d  %s\n", k, st.returns[k], st.lengths[k],
                 st.terminated[k] ? "termination" : "truncation");
   std::printf("mean return %.2f (D4RL normalized %.2f)\n", st.mean_return(),
-              envs::normalized_score(spec.id, st.mean_return()));
+              envs::normalized_score(spec, st.mean_return()));
 }
 
 }  // namespace
 
 void register_env(CLI::App& app) {
-  auto* env = app.add_subcommand("env", "MuJoCo tasks: hopper, walker2d, halfcheetah");
+  auto* env = app.add_subcommand("env", "MuJoCo tasks: " + envs::name_list(envs::all_task_names()));
   env->require_subcommand(1);
   auto o = std::make_shared<EnvOptions>();
   auto* info = env->add_subcommand("info", "Dimensions, dt and compiled masses of a task");

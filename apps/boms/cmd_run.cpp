@@ -12,7 +12,7 @@ namespace boms::cli {
 void register_run(CLI::App& app) {
   auto o = std::make_shared<loop::RunOptions>();
   auto* run = app.add_subcommand("run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
-  run->add_option("--task", o->task, "hopper, walker2d or halfcheetah")->capture_default_str();
+  run->add_option("--task", o->task, envs::name_list(envs::task_names()))->capture_default_str();
   run->add_option("--kind", o->kind, "Dataset kind: medium, medium-replay, medium-expert, expert, random")
       ->check(CLI::IsMember({"random", "medium", "medium-replay", "expert", "medium-expert"}))
       ->capture_default_str();

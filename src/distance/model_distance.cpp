@@ -217,7 +217,7 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
                              const std::string& task, std::uint64_t seed) {
   torch::NoGradGuard ng;
   require(steps > 0, "rollout_states: steps", "> 0", std::to_string(steps));
-  const auto id = envs::task_spec(task).id;
+  const auto& id = envs::task_spec(task);
   auto gen = nn::make_generator(seed);
   auto model = m;  // shared module; step() does not change it
   std::vector<torch::Tensor> visited;

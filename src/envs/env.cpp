@@ -179,7 +179,7 @@ void Env::step_into(std::span<const double> a, StepResult& r) {
   r.info.reward_ctrl = -s.ctrl_cost_weight * ctrl;
   r.info.reward_healthy = s.healthy_reward;
   r.reward = r.info.reward_forward + r.info.reward_healthy + r.info.reward_ctrl;
-  r.terminated = !is_healthy(s.id, d_->qpos, d_->qvel, m->nq, m->nv);
+  r.terminated = !is_healthy(s, d_->qpos, d_->qvel, m->nq, m->nv);
   r.truncated = steps_ >= s.max_episode_steps;
   r.obs.resize(s.obs_dim);
   observe_into(r.obs.data());

@@ -3,28 +3,20 @@
 #include <cmath>
 
 #include "core/error.hpp"
-#include "envs/tasks/tasks.hpp"
+#include "envs/task_list.inc"  // generated from src/envs/tasks/*.cpp (src/envs/CMakeLists.txt)
 
 namespace boms::envs {
 
 namespace {
 
-// The registry: one line per task, in TaskId order.
+// The registry: every file in src/envs/tasks/, by name (BOMS_TASK_LIST is
+// generated at configure time, one entry per file).
 const std::vector<const TaskSpec*>& registry() {
-  static const std::vector<const TaskSpec*> all = {
-      &tasks::hopper(),
-      &tasks::walker2d(),
-      &tasks::halfcheetah(),
-      &tasks::inverted_pendulum(),
-  };
+  static const std::vector<const TaskSpec*> all = {BOMS_TASK_LIST};
   return all;
 }
 
-std::string known_list() {
-  std::string s;
-  for (const auto& n : task_names()) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
+std::string known_list() { return name_list(task_names()); }
 
 }  // namespace
 
@@ -40,18 +32,24 @@ std::vector<std::string> TaskSpec::kinds() const {
   return k;
 }
 
-const TaskSpec& task_spec(TaskId id) {
-  const auto i = static_cast<std::size_t>(id);
-  require(i < registry().size(), "task id", "a registered task", std::to_string(i));
-  return *registry()[i];
-}
-
 const TaskSpec& task_spec(const std::string& name) {
   for (const TaskSpec* t : registry())
     if (t->name == name) return *t;
-  if (name == "half_cheetah") return tasks::halfcheetah();
+  if (name == "half_cheetah") return task_spec("halfcheetah");
   throw InputError("task", "one of " + known_list() + " (inverted_pendulum: `boms env` and the tests only)",
                    "'" + name + "'");
+}
+
+std::vector<std::string> all_task_names() {
+  std::vector<std::string> names;
+  for (const TaskSpec* t : registry()) names.push_back(t->name);
+  return names;
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 std::vector<std::string> task_names() {
@@ -61,18 +59,17 @@ std::vector<std::string> task_names() {
   return names;
 }
 
-bool is_healthy(TaskId id, const double* qpos, const double* qvel, int nq, int nv) {
-  return task_spec(id).healthy(qpos, qvel, nq, nv);
+bool is_healthy(const TaskSpec& task, const double* qpos, const double* qvel, int nq, int nv) {
+  return task.healthy(qpos, qvel, nq, nv);
 }
 
-bool is_terminal_obs(TaskId id, const double* obs, int n) {
+bool is_terminal_obs(const TaskSpec& task, const double* obs, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(obs[i])) return true;
-  return task_spec(id).terminal_obs(obs, n);
+  return task.terminal_obs(obs, n);
 }
 
-double normalized_score(TaskId id, double r) {
-  const TaskSpec& t = task_spec(id);
+double normalized_score(const TaskSpec& t, double r) {
   return 100.0 * (r - t.d4rl_random_score) / (t.d4rl_expert_score - t.d4rl_random_score);
 }
 

@@ -11,9 +11,6 @@
 
 namespace boms::envs {
 
-// The registry position of a task; the built-in ones by name.
-enum class TaskId { hopper, walker2d, halfcheetah, inverted_pendulum };
-
 // Offline-RL defaults for one D4RL dataset kind of a task.
 struct OfflineDefaults {
   std::string kind;             // "medium", "medium-replay", "medium-expert", ...
@@ -31,7 +28,6 @@ enum class ResetRule {
 };
 
 struct TaskSpec {
-  TaskId id;
   std::string name;          // "hopper"
   std::string asset;         // "hopper.xml"
   int frame_skip;            // mj_step calls per env step
@@ -61,18 +57,21 @@ struct TaskSpec {
 // "half_cheetah"; "inverted_pendulum", a small task for tests); an unknown
 // name is an InputError listing the known ones.
 const TaskSpec& task_spec(const std::string& name);
-const TaskSpec& task_spec(TaskId id);
-// The tasks with datasets (offline defaults), in registry order.
+// The tasks with datasets (offline defaults), in registry order (by name).
 std::vector<std::string> task_names();
+// Every registered task, those without datasets too ("inverted_pendulum").
+std::vector<std::string> all_task_names();
+// Names joined with ", ", for help texts and messages.
+std::string name_list(const std::vector<std::string>& names);
 
 // Health of the true state (qpos, qvel), checked after each step. Unhealthy
 // terminates the episode (hopper, walker2d); halfcheetah is always healthy.
-bool is_healthy(TaskId id, const double* qpos, const double* qvel, int nq, int nv);
+bool is_healthy(const TaskSpec& task, const double* qpos, const double* qvel, int nq, int nv);
 
 // Termination from an observation alone, for rollouts in learned models.
-bool is_terminal_obs(TaskId id, const double* obs, int obs_dim);
+bool is_terminal_obs(const TaskSpec& task, const double* obs, int obs_dim);
 
 // D4RL normalized score: 100 * (R - random) / (expert - random).
-double normalized_score(TaskId id, double episode_return);
+double normalized_score(const TaskSpec& task, double episode_return);
 
 }  // namespace boms::envs

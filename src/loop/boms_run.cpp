@@ -59,7 +59,7 @@ RunReport run_boms(const RunOptions& o) {
   rep.iterations = r.tells;
   rep.chosen = r.recommendation.candidate;
   rep.chosen_return = r.recommendation.observed_mean;
-  rep.chosen_normalized = envs::normalized_score(c->spec->id, rep.chosen_return);
+  rep.chosen_normalized = envs::normalized_score(*c->spec, rep.chosen_return);
   rep.budget_transitions = r.transitions;
   rep.budget_percent = 100.0 * rep.budget_transitions / c->raw.size();
 

@@ -16,7 +16,7 @@ namespace {
 
 json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle) {
   const RunReport& r = c.report;
-  auto norm = [&](double x) { return envs::normalized_score(c.spec->id, x); };
+  auto norm = [&](double x) { return envs::normalized_score(*c.spec, x); };
   json s = {{"task", c.spec->name}, {"kind", c.options.kind},  // with --dataset: the kind of MOPO's (h, lambda)
             {"dataset_label", c.options.dataset_file.empty() ? c.spec->name + "-" + c.options.kind
                                                              : fs::path(c.options.dataset_file).filename().string()},
@@ -64,7 +64,7 @@ void oracle_lines(std::ofstream& md, const RunContext& c, const BaselinePicks* b
 
 void write_markdown(const RunContext& c, const BaselinePicks* b, const json* oracle) {
   std::ofstream md(c.dir + "/report.md");
-  auto norm = [&](double x) { return envs::normalized_score(c.spec->id, x); };
+  auto norm = [&](double x) { return envs::normalized_score(*c.spec, x); };
   md << "# BOMS run " << c.name << "\n\n";
   // A user's file is labelled by the file, not as data this run made by protocol.
   const std::string data_label = c.options.dataset_file.empty()

@@ -28,7 +28,7 @@ namespace {
 void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profile& p) {
   const auto tasks = envs::task_names();
   if (std::find(tasks.begin(), tasks.end(), spec.name) == tasks.end())
-    throw InputError("--task", "a task with datasets and behavior policies (hopper, walker2d, halfcheetah)",
+    throw InputError("--task", "a task with datasets and behavior policies (" + envs::name_list(tasks) + ")",
                      "'" + spec.name + "' (a task for `boms env` and the tests only)");
   (void)learner_for(p, spec.name, o.kind);  // the learner and its task/kind defaults (MOPO: h, lambda)
   if (const auto* d = spec.defaults(o.kind))

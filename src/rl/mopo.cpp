@@ -38,7 +38,7 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
 }
 
 torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs) {
-  const auto id = envs::task_spec(task).id;
+  const auto& id = envs::task_spec(task);
   auto next = next_obs.contiguous();
   const auto b = next.size(0);
   auto done = torch::zeros({b, 1});

@@ -95,7 +95,7 @@ EvalPoint OnlineSacTrainer::evaluate(double wall) {
   double ss = 0;
   for (double r : st.returns) ss += (r - e.mean_return) * (r - e.mean_return);
   e.std_return = std::sqrt(ss / st.returns.size());
-  e.normalized = envs::normalized_score(envs::task_spec(task_).id, e.mean_return);
+  e.normalized = envs::normalized_score(envs::task_spec(task_), e.mean_return);
   e.wall_seconds = wall;
   e.alpha = sac_.alpha();
   return e;

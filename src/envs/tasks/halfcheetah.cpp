@@ -20,7 +20,7 @@ bool terminal_obs(const double* obs, int n) {
 
 const TaskSpec& halfcheetah() {
   static const TaskSpec t = [] {
-    TaskSpec s{TaskId::halfcheetah, "halfcheetah", "half_cheetah.xml", 5, 17, 6, 1.0, 0.1, 0.0, 0.0, 1000, 1, 0.1,
+    TaskSpec s{"halfcheetah", "half_cheetah.xml", 5, 17, 6, 1.0, 0.1, 0.0, 0.0, 1000, 1, 0.1,
                -280.178953, 12135.0};
     s.reset_rule = ResetRule::halfcheetah;
     s.healthy = healthy;

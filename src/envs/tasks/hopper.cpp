@@ -27,7 +27,7 @@ bool terminal_obs(const double* obs, int n) {
 
 const TaskSpec& hopper() {
   static const TaskSpec t = [] {
-    TaskSpec s{TaskId::hopper, "hopper", "hopper.xml", 4, 11, 3, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3,
+    TaskSpec s{"hopper", "hopper.xml", 4, 11, 3, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3,
                -20.272305, 3234.3};
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;

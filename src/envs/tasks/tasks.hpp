@@ -1,4 +1,6 @@
-// One function per task file; task.cpp lists them (the registry).
+// What the task files share. Each file src/envs/tasks/NAME.cpp defines
+// `const TaskSpec& NAME()` in this namespace; the registry (task.cpp) lists
+// them through a header generated from the folder (src/envs/CMakeLists.txt).
 #pragma once
 
 #include "envs/task.hpp"
@@ -13,9 +15,5 @@ inline constexpr const char* kMopoRepo = "MOPO's configs (tianheyu927/mopo, exam
 // task's medium-expert row (the expert half is what that dataset adds).
 inline constexpr const char* kAsMediumExpert = "none published; boms uses the task's medium-expert row";
 
-const TaskSpec& hopper();
-const TaskSpec& walker2d();
-const TaskSpec& halfcheetah();
-const TaskSpec& inverted_pendulum();
 
 }  // namespace boms::envs::tasks

@@ -18,7 +18,7 @@ bool terminal_obs(const double* obs, int) { return !(obs[0] > 0.8 && obs[0] < 2.
 
 const TaskSpec& walker2d() {
   static const TaskSpec t = [] {
-    TaskSpec s{TaskId::walker2d, "walker2d", "walker2d.xml", 4, 17, 6, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3,
+    TaskSpec s{"walker2d", "walker2d.xml", 4, 17, 6, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3,
                1.629008, 4592.3};
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;
