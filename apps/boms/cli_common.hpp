@@ -36,5 +36,6 @@ void register_mopo(CLI::App& app);
 void register_mopo_curves(CLI::App* mopo);
 void register_policies(CLI::App& app);
 void register_rambo(CLI::App& app);
+void register_bench(CLI::App& app);  // bank replay (src/bank/)
 
 }  // namespace boms::cli

@@ -1,0 +1,58 @@
+// `boms bench --bank FILE...`: the paper's regret tables and the kernel's
+// premise, replayed from banks (src/bank/).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "bank/bank.hpp"
+#include "bank/tables.hpp"
+#include "cli_common.hpp"
+#include "core/error.hpp"
+
+namespace boms::cli {
+
+void register_bench(CLI::App& app) {
+  struct BenchCli {
+    std::vector<std::string> banks;
+    bank::BenchOptions o;
+    std::string out;
+  };
+  auto c = std::make_shared<BenchCli>();
+  auto* b = app.add_subcommand("bench", "Replay selection on banks: normalized regret tables (the paper's format) and "
+                                        "the kernel's premise");
+  b->add_option("--bank", c->banks, "Bank files (boms-bank/1 JSON), one per dataset")->required();
+  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, random, validation, ope")
+      ->delimiter(',')->default_str("boms,random,validation,ope");
+  b->add_option("--trials", c->o.trials, "Trials per method and bank")->check(CLI::Range(1, 100000))->capture_default_str();
+  b->add_option("--T", c->o.trial.T, "Evaluations per trial (the largest T column)")->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--K", c->o.trial.K, "Stored returns drawn (without replacement) per evaluation")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use")->capture_default_str();
+  b->add_option("--out", c->out, "Folder for regret.md, regret.csv, premise.md, premise.csv (default: print)");
+  b->callback([c] {
+    for (const auto& m : c->o.methods) {
+      const auto names = bank::method_names();
+      if (std::find(names.begin(), names.end(), m) == names.end())
+        throw InputError("--methods", "a list of boms, boms-tuned, random, validation, ope", "'" + m + "'");
+    }
+    c->o.seed = globals().seed;
+    std::vector<bank::Bank> banks;
+    for (const auto& f : c->banks) banks.push_back(bank::read_bank(f));
+    const auto t = bank::bench_tables(banks, c->o);
+    if (c->out.empty()) {
+      std::printf("%s\n%s", t.regret_md.c_str(), t.premise_md.c_str());
+      return;
+    }
+    std::filesystem::create_directories(c->out);
+    std::ofstream(c->out + "/regret.md") << t.regret_md;
+    std::ofstream(c->out + "/regret.csv") << t.regret_csv;
+    std::ofstream(c->out + "/premise.md") << t.premise_md;
+    std::ofstream(c->out + "/premise.csv") << t.premise_csv;
+    std::printf("%s\nwrote %s/{regret,premise}.{md,csv}\n", t.regret_md.c_str(), c->out.c_str());
+  });
+}
+
+}  // namespace boms::cli

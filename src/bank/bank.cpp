@@ -1,0 +1,158 @@
+#include "bank/bank.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+
+namespace boms::bank {
+
+namespace {
+
+using nlohmann::json;
+constexpr const char* kFormat = "boms-bank/1";
+
+const json& field(const json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(where + "." + key, "a field '" + std::string(key) + "'", "none");
+  return j.at(key);
+}
+
+std::string text_field(const json& j, const char* key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_string()) throw InputError(where + "." + key, "a string", v.dump());
+  return v.get<std::string>();
+}
+
+double finite_number(const json& v, const std::string& where) {
+  if (!v.is_number()) throw InputError(where, "a finite number", v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw InputError(where, "a finite number", v.dump());
+  return x;
+}
+
+BankCandidate read_candidate(const json& c, const std::string& where) {
+  BankCandidate b;
+  b.policy = text_field(c, "policy", where);
+  const json& r = field(c, "returns", where);
+  if (!r.is_array() || r.empty()) throw InputError(where + ".returns", "a non-empty array of episode returns", r.dump());
+  for (std::size_t k = 0; k < r.size(); ++k)
+    b.returns.push_back(finite_number(r[k], where + ".returns[" + std::to_string(k) + "]"));
+  b.holdout_mse = finite_number(field(c, "holdout_mse", where), where + ".holdout_mse");
+  if (b.holdout_mse < 0) throw InputError(where + ".holdout_mse", ">= 0", std::to_string(b.holdout_mse));
+  b.fqe = finite_number(field(c, "fqe", where), where + ".fqe");
+  return b;
+}
+
+Eigen::MatrixXd read_matrix(const json& m, int n, const std::string& where) {
+  if (!m.is_array() || static_cast<int>(m.size()) != n)
+    throw InputError(where, std::to_string(n) + " rows (one per candidate)", m.is_array() ? std::to_string(m.size()) : m.dump().substr(0, 40));
+  Eigen::MatrixXd d(n, n);
+  for (int i = 0; i < n; ++i) {
+    const std::string wi = where + "[" + std::to_string(i) + "]";
+    if (!m[i].is_array() || static_cast<int>(m[i].size()) != n)
+      throw InputError(wi, std::to_string(n) + " distances", m[i].is_array() ? std::to_string(m[i].size()) : m[i].dump().substr(0, 40));
+    for (int j = 0; j < n; ++j) {
+      d(i, j) = finite_number(m[i][j], wi + "[" + std::to_string(j) + "]");
+      if (d(i, j) < 0) throw InputError(wi + "[" + std::to_string(j) + "]", "a distance >= 0", std::to_string(d(i, j)));
+    }
+    if (d(i, i) != 0) throw InputError(wi + "[" + std::to_string(i) + "]", "0 (a model's distance to itself)", std::to_string(d(i, i)));
+  }
+  return d;
+}
+
+}  // namespace
+
+double BankCandidate::true_value() const {
+  return std::accumulate(returns.begin(), returns.end(), 0.0) / static_cast<double>(returns.size());
+}
+
+int Bank::best() const {
+  int b = 0;
+  for (int i = 1; i < n(); ++i)
+    if (candidates[i].true_value() > candidates[b].true_value()) b = i;
+  return b;
+}
+
+const Eigen::MatrixXd& Bank::distance(const std::string& variant, const std::string& where) const {
+  auto it = distances.find(variant);
+  if (it == distances.end()) {
+    std::string have;
+    for (const auto& [k, v] : distances) have += (have.empty() ? "" : ", ") + k;
+    throw InputError(where, "a distance variant of the bank " + dataset + " (" + have + ")", "'" + variant + "'");
+  }
+  return it->second;
+}
+
+Bank parse_bank(const std::string& text, const std::string& where) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(where, "a JSON bank file (" + std::string(kFormat) + ")", std::string("unparsable: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(where, "a JSON object", j.dump().substr(0, 40));
+  const std::string format = text_field(j, "format", where);
+  if (format != kFormat) throw InputError(where + ".format", std::string("'") + kFormat + "'", "'" + format + "'");
+  Bank b;
+  b.dataset = text_field(j, "dataset", where);
+  b.task = text_field(j, "task", where);
+  b.kind = text_field(j, "kind", where);
+  const json& bw = field(j, "built_with", where);
+  if (!bw.is_object()) throw InputError(where + ".built_with", "an object of strings", bw.dump().substr(0, 40));
+  for (const auto& [k, v] : bw.items()) {
+    if (!v.is_string()) throw InputError(where + ".built_with." + k, "a string", v.dump());
+    b.built_with[k] = v.get<std::string>();
+  }
+  const json& cs = field(j, "candidates", where);
+  if (!cs.is_array() || cs.size() < 2) throw InputError(where + ".candidates", "an array of at least 2 candidates", cs.dump().substr(0, 40));
+  for (std::size_t i = 0; i < cs.size(); ++i)
+    b.candidates.push_back(read_candidate(cs[i], where + ".candidates[" + std::to_string(i) + "]"));
+  const json& ds = field(j, "distances", where);
+  if (!ds.is_object() || ds.empty()) throw InputError(where + ".distances", "an object of N x N matrices, one per kernel variant", ds.dump().substr(0, 40));
+  for (const auto& [k, m] : ds.items()) b.distances[k] = read_matrix(m, b.n(), where + ".distances." + k);
+  return b;
+}
+
+Bank read_bank(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError("bank " + path, "a bank file", "no such file");
+  return parse_bank(core::read_text(path, "bank file"), "bank " + path);
+}
+
+std::string bank_json(const Bank& b) {
+  json j = {{"format", kFormat}, {"dataset", b.dataset}, {"task", b.task}, {"kind", b.kind}, {"built_with", b.built_with}};
+  json cs = json::array();
+  for (const auto& c : b.candidates)
+    cs.push_back({{"policy", c.policy}, {"returns", c.returns}, {"holdout_mse", c.holdout_mse}, {"fqe", c.fqe}});
+  j["candidates"] = cs;
+  json ds = json::object();
+  for (const auto& [k, d] : b.distances) {
+    json rows = json::array();
+    for (int i = 0; i < d.rows(); ++i) {
+      std::vector<double> r(d.cols());
+      for (int c = 0; c < d.cols(); ++c) r[c] = d(i, c);
+      rows.push_back(r);
+    }
+    ds[k] = rows;
+  }
+  j["distances"] = ds;
+  return j.dump(1) + "\n";
+}
+
+void write_bank(const std::string& path, const Bank& b) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw IoError(tmp, "a writable file", "cannot open");
+    out << bank_json(b);
+    if (!out) throw IoError(tmp, "a complete write", "write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace boms::bank

@@ -1,0 +1,42 @@
+// Benchmark banks: everything a selection method can observe about a candidate
+// set, computed once, so that selection can be replayed many times without
+// training or running a policy. One JSON file per dataset ("boms-bank/1"):
+// per candidate its policy reference, its evaluation-episode returns one by
+// one, its holdout MSE and FQE estimate, and N x N distance matrices, one per
+// kernel variant, row i computed under candidate i's own policy.
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace boms::bank {
+
+struct BankCandidate {
+  std::string policy;            // the policy file the returns came from (relative to the bank)
+  std::vector<double> returns;   // evaluation episodes, one by one
+  double holdout_mse = 0;        // the Validation baseline's score (lower is better)
+  double fqe = 0;                // the OPE baseline's estimate (higher is better)
+  double true_value() const;     // mean of all stored returns
+};
+
+struct Bank {
+  std::string dataset;           // label, e.g. "hopper-medium"
+  std::string task, kind;
+  std::map<std::string, std::string> built_with;  // profile, code version, command, ...
+  std::vector<BankCandidate> candidates;
+  std::map<std::string, Eigen::MatrixXd> distances;  // kernel variant -> N x N
+  int n() const { return static_cast<int>(candidates.size()); }
+  int best() const;              // the candidate with the highest true value
+  const Eigen::MatrixXd& distance(const std::string& variant, const std::string& where) const;
+};
+
+// Strict reader: a missing or malformed field is an InputError naming the file
+// and the field (e.g. "bank B.json: candidates[3].returns").
+Bank read_bank(const std::string& path);
+Bank parse_bank(const std::string& text, const std::string& where);
+std::string bank_json(const Bank& b);  // the file's text (read_bank(write) == b)
+void write_bank(const std::string& path, const Bank& b);  // atomic: temporary file, then rename
+
+}  // namespace boms::bank

@@ -1,0 +1,104 @@
+#include "bank/tables.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+#include "core/error.hpp"
+
+namespace boms::bank {
+
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+std::string method_label(const std::string& m) {
+  if (m == "boms") return "BOMS";
+  if (m == "boms-tuned") return "BOMS (tuned)";
+  if (m == "random") return "Random";
+  if (m == "validation") return "Validation";
+  if (m == "ope") return "OPE";
+  return m;
+}
+
+}  // namespace
+
+std::vector<int> table_columns(const BenchOptions& o) {
+  std::vector<int> at;
+  for (int t : o.at)
+    if (t >= 1 && t <= o.trial.T) at.push_back(t);
+  if (std::find(at.begin(), at.end(), o.trial.T) == at.end()) at.push_back(o.trial.T);
+  std::sort(at.begin(), at.end());
+  return at;
+}
+
+BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) {
+  require(!banks.empty(), "boms bench", "at least one --bank", "none");
+  require(!o.methods.empty(), "--methods", "at least one method", "none");
+  const auto at = table_columns(o);
+  BenchTables t;
+  // Header: budgeted methods x T, then the budget-free ones.
+  std::string head = "| dataset |", rule = "|---|";
+  for (const auto& m : o.methods) {
+    if (spends_budget(m)) {
+      for (int T : at) {
+        head += " " + method_label(m) + " T = " + std::to_string(T) + " |";
+        rule += "---|";
+      }
+    } else {
+      head += " " + method_label(m) + " |";
+      rule += "---|";
+    }
+  }
+  t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- std over " +
+                std::to_string(o.trials) + " trials, K = " + std::to_string(o.trial.K) + ", BOMS distance '" +
+                o.trial.variant + "'.\n\n" + head + "\n" + rule + "\n";
+  t.regret_csv = "dataset,method,T,mean,sd,trials\n";
+  std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
+  std::vector<std::string> keys;
+  for (const Bank& b : banks) {
+    std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
+    for (const auto& m : o.methods) {
+      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
+      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
+      for (std::size_t k = 0; k < cols.size(); ++k) {
+        line += " " + fmt("%.1f +- %.1f", cells[k].mean, cells[k].sd) + " |";
+        t.regret_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
+                        fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "\n";
+        const std::string key = m + "/" + std::to_string(cols[k]);
+        if (!column_means.count(key)) keys.push_back(key);
+        column_means[key].push_back(cells[k].mean);
+      }
+    }
+    t.regret_md += line + "\n";
+  }
+  if (banks.size() > 1) {
+    std::string line = "| mean over datasets |";
+    for (const auto& k : keys) {
+      const auto& v = column_means[k];
+      double s = 0;
+      for (double x : v) s += x;
+      line += " " + fmt("%.1f", s / v.size()) + " |";
+    }
+    t.regret_md += line + "\n";
+  }
+  t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
+                 "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
+                 " random relabellings of J.\n\n| dataset | distance | Spearman | shuffled | pairs |\n|---|---|---|---|---|\n";
+  t.premise_csv = "dataset,variant,spearman,shuffled,pairs\n";
+  for (const Bank& b : banks)
+    for (const auto& [variant, d] : b.distances) {
+      const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
+      t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
+                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " |\n";
+      t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
+                       std::to_string(p.pairs) + "\n";
+    }
+  return t;
+}
+
+}  // namespace boms::bank

@@ -1,0 +1,32 @@
+// The paper's tables from banks: normalized regret (rows: datasets; columns:
+// each budgeted method at T = 5, 10, 20, then Validation and OPE; cells: mean
+// +- std over trials) and the kernel's premise per bank and distance variant.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bank/bank.hpp"
+#include "bank/trials.hpp"
+
+namespace boms::bank {
+
+struct BenchOptions {
+  std::vector<std::string> methods{"boms", "random", "validation", "ope"};
+  int trials = 10;
+  TrialOptions trial;               // trial.T: the largest T; K; the BOMS methods' distance variant
+  std::vector<int> at{5, 10, 20};   // the T columns (those above trial.T are dropped, trial.T added)
+  std::uint64_t seed = 0;           // trial k uses stream ("bank-trial", k)
+  int shuffles = 100;               // for the premise's shuffled baseline
+};
+
+struct BenchTables {
+  std::string regret_md, regret_csv;    // normalized regret
+  std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
+};
+
+BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o);
+std::vector<int> table_columns(const BenchOptions& o);  // the T columns actually used
+
+}  // namespace boms::bank

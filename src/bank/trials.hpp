@@ -1,0 +1,54 @@
+// Replaying selection on banks (`boms bench --bank`): a trial runs a method for
+// T evaluations, each drawing K of the candidate's stored returns without
+// replacement; a candidate's true value is the mean of all its stored returns.
+// Regret after t evaluations = best true value - true value of the method's
+// recommendation then; normalized as in the paper: 0 is the best candidate,
+// 100 a return of 0 (100 * regret / best true value).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bank/bank.hpp"
+#include "select/selector.hpp"
+
+namespace boms::bank {
+
+// Methods: "boms" (preset paper), "boms-tuned" (preset tuned), "random",
+// "validation" (lowest holdout MSE) and "ope" (highest FQE estimate); the last
+// two spend no budget, so their regret is the same at every t.
+std::vector<std::string> method_names();
+bool spends_budget(const std::string& method);
+
+struct TrialOptions {
+  int T = 20;                      // evaluations
+  int K = 5;                       // stored returns drawn per evaluation
+  std::string variant = "paper";   // distance matrix of the bank used by the BOMS methods
+};
+
+// Regret after each of the T evaluations (t = 1..T), raw units.
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed);
+
+double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
+
+struct RegretCell {
+  double mean = 0, sd = 0;  // over trials, normalized
+  int trials = 0;
+};
+// Normalized regret at each T in `at` (or the budget-free value), over
+// `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).
+std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                         const std::vector<int>& at, int trials, std::uint64_t seed);
+
+// The kernel's premise for one distance variant: Spearman's rank correlation
+// between d(i, j) and |J_i - J_j| over all ordered pairs i != j, and the mean
+// of the same statistic over `shuffles` random relabellings of J.
+struct Premise {
+  double spearman = 0, shuffled = 0;
+  int pairs = 0;
+};
+Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed);
+double spearman(const std::vector<double>& x, const std::vector<double>& y);  // average ranks for ties
+
+}  // namespace boms::bank

@@ -1,0 +1,183 @@
+// Banks and their replay: regret bookkeeping on hand-made banks whose answers
+// are known, the premise statistic, and refusal of malformed bank files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "bank/bank.hpp"
+#include "bank/tables.hpp"
+#include "bank/trials.hpp"
+#include "core/error.hpp"
+
+using namespace boms;
+using namespace boms::bank;
+
+namespace {
+
+// Three candidates with true values 10, 0 and 5; Validation (lowest holdout
+// MSE) picks the worst, OPE (highest FQE) the middle one; the paper distance
+// is |J_i - J_j| / 10, the "flat" one is the same for every pair.
+Bank three() {
+  Bank b;
+  b.dataset = "hand-made";
+  b.task = "hopper";
+  b.kind = "medium";
+  b.built_with = {{"profile", "none"}, {"command", "tests/test_bank.cpp"}};
+  b.candidates = {{"p0.pt", {9, 10, 11}, 0.3, 1.0}, {"p1.pt", {-1, 0, 1}, 0.1, 2.0}, {"p2.pt", {4, 5, 6}, 0.2, 3.0}};
+  Eigen::MatrixXd d(3, 3), flat = Eigen::MatrixXd::Ones(3, 3);
+  const double J[3] = {10, 0, 5};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) d(i, j) = std::abs(J[i] - J[j]) / 10;
+  flat.diagonal().setZero();
+  b.distances = {{"paper", d}, {"flat", flat}};
+  return b;
+}
+
+std::string tmp(const std::string& name) {
+  auto dir = std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "bank";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+}  // namespace
+
+TEST(Bank, TrueValuesBestAndNormalization) {
+  const Bank b = three();
+  EXPECT_DOUBLE_EQ(b.candidates[0].true_value(), 10.0);
+  EXPECT_DOUBLE_EQ(b.candidates[1].true_value(), 0.0);
+  EXPECT_EQ(b.best(), 0);
+  EXPECT_DOUBLE_EQ(normalized_regret(b, 0.0), 0.0);    // the best candidate
+  EXPECT_DOUBLE_EQ(normalized_regret(b, 10.0), 100.0);  // a return of 0
+  EXPECT_DOUBLE_EQ(normalized_regret(b, 5.0), 50.0);
+}
+
+TEST(BankTrials, BudgetFreeBaselinesHaveTheirKnownRegretAtEveryT) {
+  const Bank b = three();
+  TrialOptions o;
+  o.T = 4;
+  o.K = 2;
+  EXPECT_EQ(run_trial(b, "validation", o, 1), std::vector<double>(4, 10.0));  // picks candidate 1
+  EXPECT_EQ(run_trial(b, "ope", o, 1), std::vector<double>(4, 5.0));          // picks candidate 2
+  const auto row = regret_table_row(b, "validation", o, {1, 4}, 3, 0);
+  EXPECT_DOUBLE_EQ(row[0].mean, 100.0);
+  EXPECT_DOUBLE_EQ(row[1].sd, 0.0);
+}
+
+TEST(BankTrials, RandomFindsTheBestOnceItHasSeenEveryCandidate) {
+  // K = 3 draws all stored returns of a candidate, so each observed mean is
+  // its true value and the best observed is the best candidate once all are seen.
+  const Bank b = three();
+  TrialOptions o;
+  o.T = 3;
+  o.K = 3;
+  for (std::uint64_t s = 0; s < 20; ++s) {
+    const auto r = run_trial(b, "random", o, s);
+    ASSERT_EQ(r.size(), 3u);
+    EXPECT_DOUBLE_EQ(r[2], 0.0) << s;
+    for (int t = 1; t < 3; ++t) EXPECT_LE(r[t], r[t - 1]) << s;  // best observed never gets worse here
+  }
+}
+
+TEST(BankTrials, BomsRegretIsBookkeptAgainstTheTrueValues) {
+  const Bank b = three();
+  TrialOptions o;
+  o.T = 6;
+  o.K = 3;
+  for (const char* m : {"boms", "boms-tuned"})
+    for (std::uint64_t s = 0; s < 5; ++s) {
+      const auto r = run_trial(b, m, o, s);
+      ASSERT_EQ(r.size(), 6u);
+      for (double x : r) EXPECT_TRUE(x == 0.0 || x == 5.0 || x == 10.0) << m << " " << x;  // one of J* - J_c
+      EXPECT_EQ(run_trial(b, m, o, s), r) << "deterministic for a seed";
+    }
+  o.variant = "missing";
+  EXPECT_THROW(run_trial(b, "boms", o, 0), InputError);
+  o.variant = "paper";
+  o.K = 4;  // more than the 3 stored returns
+  EXPECT_THROW(run_trial(b, "random", o, 0), InputError);
+  EXPECT_THROW(run_trial(b, "nope", o, 0), InputError);
+}
+
+TEST(BankPremise, SpearmanOnKnownOrderings) {
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0);
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0);
+  EXPECT_NEAR(spearman({1, 1, 2}, {1, 2, 3}), 0.8660254, 1e-6);  // tied ranks averaged
+  const Bank b = three();
+  const auto p = kernel_premise(b, "paper", 50, 0);  // d(i, j) = |dJ| / 10
+  EXPECT_DOUBLE_EQ(p.spearman, 1.0);
+  EXPECT_LT(p.shuffled, 1.0);
+  EXPECT_EQ(p.pairs, 6);
+  EXPECT_DOUBLE_EQ(kernel_premise(b, "flat", 0, 0).spearman, 0.0);  // constant distances: no ranking
+}
+
+TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
+  BenchOptions o;
+  o.methods = {"random", "validation", "ope"};
+  o.trials = 4;
+  o.trial.T = 3;
+  o.trial.K = 3;
+  o.at = {1, 3, 20};  // 20 > T is dropped
+  EXPECT_EQ(table_columns(o), (std::vector<int>{1, 3}));
+  Bank a = three(), b = three();
+  b.dataset = "second";
+  const auto t = bench_tables({a, b}, o);
+  EXPECT_NE(t.regret_md.find("| dataset | Random T = 1 | Random T = 3 | Validation | OPE |"), std::string::npos);
+  EXPECT_NE(t.regret_md.find("| hand-made (N = 3) |"), std::string::npos);
+  EXPECT_NE(t.regret_md.find("| 100.0 +- 0.0 | 50.0 +- 0.0 |"), std::string::npos);  // Validation, OPE
+  EXPECT_NE(t.regret_md.find("mean over datasets"), std::string::npos);
+  EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,4"), std::string::npos);
+  EXPECT_NE(t.premise_csv.find("hand-made,paper,1.0000,"), std::string::npos);
+}
+
+TEST(BankFile, RoundTripsThroughJson) {
+  const Bank b = three();
+  write_bank(tmp("three.json"), b);
+  const Bank r = read_bank(tmp("three.json"));
+  EXPECT_EQ(r.dataset, b.dataset);
+  EXPECT_EQ(r.built_with, b.built_with);
+  ASSERT_EQ(r.n(), 3);
+  EXPECT_EQ(r.candidates[2].returns, b.candidates[2].returns);
+  EXPECT_EQ(r.candidates[1].holdout_mse, 0.1);
+  EXPECT_EQ(r.distances.at("paper"), b.distances.at("paper"));
+}
+
+TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {
+  const std::string good = bank_json(three());
+  auto refused = [&](const std::string& from, const std::string& to, const std::string& names) {
+    std::string text = good;
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    try {
+      parse_bank(text, "bank B.json");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+    }
+  };
+  refused("\"boms-bank/1\"", "\"boms-bank/9\"", "bank B.json.format");
+  refused("\"returns\"", "\"retrns\"", "candidates[0].returns");
+  refused("\"holdout_mse\": 0.1", "\"holdout_mse\": \"low\"", "candidates[1].holdout_mse");
+  refused("\"holdout_mse\": 0.1", "\"holdout_mse\": -0.1", "candidates[1].holdout_mse");
+  refused("\"fqe\": 3.0", "\"fqe\": null", "candidates[2].fqe");
+  refused("\"policy\": \"p0.pt\"", "\"policy\": 7", "candidates[0].policy");
+  refused("\"dataset\"", "\"set\"", "bank B.json.dataset");
+  EXPECT_THROW(parse_bank("{not json", "bank B.json"), InputError);
+  EXPECT_THROW(parse_bank("[]", "bank B.json"), InputError);
+  EXPECT_THROW(read_bank(tmp("no-such-bank.json")), InputError);
+  // A distance matrix of the wrong size, a negative or a non-zero diagonal entry.
+  Bank b = three();
+  b.distances["paper"] = Eigen::MatrixXd::Zero(2, 2);
+  EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
+  b = three();
+  b.distances["paper"](0, 1) = -1;
+  EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
+  b = three();
+  b.distances["paper"](1, 1) = 0.5;
+  EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
+  b = three();
+  b.candidates[0].returns.clear();
+  EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
+}
