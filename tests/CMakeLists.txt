@@ -32,6 +32,8 @@ boms_torch_pch(test_loop)
 boms_test(test_session SOURCES test_session.cpp LIBS boms_session)
 boms_test(test_batch SOURCES test_batch.cpp LIBS boms_session boms_select)
 boms_test(test_bank SOURCES test_bank.cpp LIBS boms_bank)
+boms_test(test_bank_build SOURCES test_bank_build.cpp LIBS boms_loop boms_bank)
+boms_torch_pch(test_bank_build)
 
 # The bad-input corpus (tests/data/bad): every case a clear error, exit 2 (3 for duplicates).
 add_test(NAME BadInputs.Corpus

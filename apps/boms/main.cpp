@@ -16,5 +16,6 @@ int main(int argc, char** argv) {
   boms::cli::register_policies(app);
   boms::cli::register_rambo(app);
   boms::cli::register_bench(app);
+  boms::cli::register_bank(app);
   return boms::cli::run_app(app, argc, argv);
 }

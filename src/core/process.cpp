@@ -10,7 +10,7 @@ extern char** environ;
 
 namespace boms::core {
 
-int run_process(const std::vector<std::string>& argv, bool quiet) {
+int spawn_process(const std::vector<std::string>& argv, bool quiet) {
   if (argv.empty() || argv[0].empty() || argv[0][0] != '/') return -1;
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -24,7 +24,11 @@ int run_process(const std::vector<std::string>& argv, bool quiet) {
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
+  return rc == 0 ? static_cast<int>(pid) : -1;
+}
+
+int wait_process(int pid) {
+  if (pid <= 0) return -1;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return -1;
@@ -32,5 +36,7 @@ int run_process(const std::vector<std::string>& argv, bool quiet) {
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return -1;
 }
+
+int run_process(const std::vector<std::string>& argv, bool quiet) { return wait_process(spawn_process(argv, quiet)); }
 
 }  // namespace boms::core

@@ -33,6 +33,11 @@ Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, st
   return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, seed), k, seed);
 }
 
+Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+                                  const distance::DistanceConfig& cfg) const {
+  return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, seed), cfg, seed);
+}
+
 struct CandidateRows::Impl {
   dynamics::CandidateSet set;
   data::Dataset q;

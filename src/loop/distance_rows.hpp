@@ -33,6 +33,9 @@ class DistanceRows {
   const std::vector<dynamics::ProbabilisticEnsemble>& models() const { return models_; }
   const distance::StackedModels& stacked() const { return *stacked_; }
   const distance::DistanceConfig& config() const { return cfg_; }
+  // A row under another distance configuration (kind, alpha, l), same states.
+  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+                      const distance::DistanceConfig& cfg) const;
 
  private:
   std::vector<dynamics::ProbabilisticEnsemble> models_;

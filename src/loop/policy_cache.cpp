@@ -1,5 +1,6 @@
 #include "loop/policy_cache.hpp"
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/rng.hpp"
@@ -50,40 +51,7 @@ std::string PolicyCache::path(int i) const {
 
 bool PolicyCache::has(int i) const { return fs::exists(path(i)); }
 
-namespace {
-// An flock on PATH.claim: held while one process trains a candidate's policy.
-// The kernel releases it when the holder dies, so a crash leaves no stale claim.
-class Claim {
- public:
-  Claim(std::string path, bool wait) : path_(std::move(path)) {
-    fd_ = ::open(path_.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw IoError(path_, "a claim file next to the policy (writable cache folder)", std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
-      held_ = true;
-    } else if (wait) {
-      spdlog::info("waiting for another process that is training this policy ({})", path_);
-      while (::flock(fd_, LOCK_EX) != 0)
-        if (errno != EINTR) throw IoError(path_, "a lock on the claim file", std::strerror(errno));
-      held_ = true;
-    }
-  }
-  ~Claim() {
-    if (held_) {
-      std::error_code ec;
-      fs::remove(path_, ec);  // the policy file exists or training failed; either way the claim is over
-    }
-    ::close(fd_);
-  }
-  Claim(const Claim&) = delete;
-  Claim& operator=(const Claim&) = delete;
-  bool held() const { return held_; }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  bool held_ = false;
-};
-}  // namespace
+using Claim = core::FileClaim;  // an flock on PATH.claim while one process trains a candidate's policy
 
 void PolicyCache::require_trainable(int i) const {
   if (!set_.candidates.at(i).policy.empty())  // it brings its own policy (RAMBO), which is missing

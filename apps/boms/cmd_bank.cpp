@@ -1,0 +1,70 @@
+// `boms bank build TASK-KIND`: a benchmark bank from a candidate set
+// (loop/bank_build.hpp), in parallel over local processes or MPI ranks.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "cli_common.hpp"
+#include "core/error.hpp"
+#include "data/paths.hpp"
+#include "loop/bank_build.hpp"
+#include "nn/threads.hpp"
+
+namespace boms::cli {
+
+void register_bank(CLI::App& app) {
+  struct BankCli {
+    std::string dataset_name;
+    loop::BankBuildOptions o;
+    std::vector<std::string> argv;  // for the local workers
+  };
+  auto c = std::make_shared<BankCli>();
+  c->o.workers = std::max(1u, std::thread::hardware_concurrency());
+  auto* bank = app.add_subcommand("bank", "Benchmark banks: every candidate's returns, baselines' scores and distances");
+  bank->require_subcommand(1);
+  auto* b = bank->add_subcommand("build", "Build (or resume) the bank of TASK-KIND: one entry per candidate, then "
+                                          "results/banks/TASK-KIND-PROFILE.json");
+  b->add_option("dataset", c->dataset_name, "TASK-KIND, e.g. hopper-medium")->required();
+  b->add_option("--profile", c->o.run.profile, "Profile (sizes, the policy learner, FQE)")->capture_default_str();
+  b->add_option("--episodes", c->o.episodes, "Evaluation episodes stored per candidate")->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--workers", c->o.workers, "Local processes (default: one per core; ignored under mpirun/srun)")
+      ->check(CLI::Range(1, 1024))->capture_default_str();
+  b->add_option("--out", c->o.out, "Bank file (default results/banks/TASK-KIND-PROFILE.json)");
+  b->add_option("--dataset-file", c->o.run.dataset_file, "Use this D4RL .hdf5 instead of making the dataset");
+  b->add_option("--candidates", c->o.run.manifest, "Use this candidate manifest instead of training candidates");
+  b->add_option("--name", c->o.run.name, "Work folder name under runs/ (default bank-TASK-KIND-PROFILE-sSEED)");
+  b->add_option("--data-dir", c->o.run.data_dir, "Dataset cache folder");
+  b->add_option("--runs-dir", c->o.run.runs_dir, "Runs folder")->capture_default_str();
+  b->add_option("--worker", c->o.worker, "(internal) this process's worker index")->group("");
+  b->add_option("--of", c->o.of, "(internal) the number of workers")->group("");
+  b->callback([c] {
+    nn::set_threads(globals().threads > 0 ? globals().threads : 1);
+    const auto n = data::parse_dataset_name(c->dataset_name);
+    c->o.run.task = n.task;
+    c->o.run.kind = n.kind;
+    c->o.run.seed = globals().seed;
+    c->o.command = "boms --seed " + std::to_string(globals().seed) + " bank build " + c->dataset_name + " --profile " +
+                   c->o.run.profile + " --episodes " + std::to_string(c->o.episodes);
+    const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+    auto worker = [c, exe](int k) {
+      std::vector<std::string> a = {exe, "--seed", std::to_string(globals().seed), "--threads", "1", "--quiet",
+                                    "bank", "build", c->dataset_name, "--profile", c->o.run.profile, "--episodes",
+                                    std::to_string(c->o.episodes), "--runs-dir", c->o.run.runs_dir, "--worker",
+                                    std::to_string(k), "--of", std::to_string(c->o.workers)};
+      for (auto [flag, v] : {std::pair{"--dataset-file", &c->o.run.dataset_file}, std::pair{"--candidates", &c->o.run.manifest},
+                             std::pair{"--name", &c->o.run.name}, std::pair{"--data-dir", &c->o.run.data_dir}})
+        if (!v->empty()) {
+          a.push_back(flag);
+          a.push_back(*v);
+        }
+      return a;
+    };
+    const auto r = loop::build_bank(c->o, worker);
+    std::printf("bank %s: %d candidates, %d computed by this process, %d already finished (work folder %s)\n",
+                r.bank_file.empty() ? "(worker)" : r.bank_file.c_str(), r.n, r.computed, r.reused, r.work_dir.c_str());
+  });
+}
+
+}  // namespace boms::cli

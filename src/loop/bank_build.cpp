@@ -1,0 +1,236 @@
+#include "loop/bank_build.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "bank/bank.hpp"
+#include "core/claim.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/process.hpp"
+#include "core/progress.hpp"
+#include "core/rng.hpp"
+#include "distance/model_distance.hpp"
+#include "loop/run_setup.hpp"
+#include "nn/layers.hpp"
+#include "rl/fqe.hpp"
+
+#ifndef BOMS_CODE_VERSION
+#define BOMS_CODE_VERSION "unknown"
+#endif
+
+namespace boms::loop {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct RowVariant {
+  const char* name;
+  distance::DistanceKind kind;
+  double alpha;
+  int l;
+};
+// The paper's distance at alpha 0.1 / 1 / 10 (l = 1) and l = 1 / 5 / 20 (alpha = 1), and the RMS variant.
+const std::vector<RowVariant>& row_variants() {
+  static const std::vector<RowVariant> v = {
+      {"paper", distance::DistanceKind::paper, 1.0, 1},        {"paper-alpha0.1", distance::DistanceKind::paper, 0.1, 1},
+      {"paper-alpha10", distance::DistanceKind::paper, 10.0, 1}, {"paper-l5", distance::DistanceKind::paper, 1.0, 5},
+      {"paper-l20", distance::DistanceKind::paper, 1.0, 20},     {"rms", distance::DistanceKind::rms, 1.0, 1}};
+  return v;
+}
+
+// Evaluation indices of the bank's episodes: apart from a run's t = 1, 2, ... and its baselines.
+constexpr std::uint64_t kBankEvaluation = 4000000;
+
+std::string entry_path(const std::string& work, int i) { return work + "/candidate-" + std::to_string(i) + ".json"; }
+
+bool entry_done(const RunContext& c, const std::string& work, int i) {
+  const std::string p = entry_path(work, i);
+  if (!fs::exists(p)) return false;
+  try {
+    json j = json::parse(std::ifstream(p));
+    return j.at("hash").get<std::string>() == c.set.candidates[i].hash;
+  } catch (const std::exception&) {
+    return false;  // torn or foreign: recomputed
+  }
+}
+
+void compute_entry(RunContext& c, const std::string& work, int i, int episodes) {
+  auto policy = c.cache->get_or_train(i);
+  OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
+  const auto returns = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i)).returns;
+  const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed).estimate;
+  const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
+  json rows = json::object();
+  for (const auto& v : row_variants()) {
+    distance::DistanceConfig cfg = c.rows->config();
+    cfg.kind = v.kind;
+    cfg.alpha = v.alpha;
+    cfg.rollout_length = v.l;
+    const Eigen::VectorXd r = c.rows->row(i, policy, rseed, cfg);
+    rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
+  }
+  json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", returns},
+            {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows}};
+  const std::string p = entry_path(work, i), tmp = p + ".tmp";
+  std::ofstream(tmp) << j.dump() << "\n";
+  fs::rename(tmp, p);
+}
+
+// This worker's pass: its share first (i = worker, worker + of, ...), then any
+// other unfinished candidate nobody holds.
+int work_pass(RunContext& c, const std::string& work, int episodes, int worker, int of) {
+  int computed = 0;
+  std::vector<int> order;
+  for (int i = worker; i < c.n(); i += of) order.push_back(i);
+  for (int i = 0; i < c.n(); ++i)
+    if (i % of != worker) order.push_back(i);
+  core::Progress pb("bank entries (worker " + std::to_string(worker) + ")", c.n(), "candidates");
+  int seen = 0;
+  for (int i : order) {
+    pb.set(++seen);
+    if (entry_done(c, work, i)) continue;
+    core::FileClaim claim(entry_path(work, i) + ".claim", /*wait=*/false);
+    if (!claim.held() || entry_done(c, work, i)) continue;
+    compute_entry(c, work, i, episodes);
+    ++computed;
+  }
+  pb.finish();
+  return computed;
+}
+
+Eigen::MatrixXd fixed_matrix(RunContext& c, const std::string& policy) {
+  c.options.distance_policy = policy;
+  auto m = fixed_policy_distances(c);
+  c.options.distance_policy = "current";
+  return *m;
+}
+
+bank::Bank assemble(RunContext& c, const std::string& work, const BankBuildOptions& o) {
+  bank::Bank b;
+  b.dataset = o.run.dataset_file.empty() ? c.spec->name + "-" + c.options.kind : fs::path(o.run.dataset_file).stem().string();
+  b.task = c.spec->name;
+  b.kind = c.options.kind;
+  b.built_with = {{"profile", c.profile.name},   {"profile_file", c.profile.source}, {"code_version", BOMS_CODE_VERSION},
+                  {"command", o.command},        {"seed", std::to_string(c.options.seed)},
+                  {"dataset", c.dataset_path},   {"manifest", c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest},
+                  {"episodes", std::to_string(o.episodes)}};
+  const int n = c.n();
+  for (const auto& v : row_variants()) b.distances[v.name] = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    json j = json::parse(std::ifstream(entry_path(work, i)));
+    bank::BankCandidate bc;
+    bc.policy = fs::relative(j.at("policy").get<std::string>(), fs::absolute(o.out).parent_path()).string();
+    bc.returns = j.at("returns").get<std::vector<double>>();
+    bc.holdout_mse = j.at("holdout_mse").get<double>();
+    bc.fqe = j.at("fqe").get<double>();
+    b.candidates.push_back(bc);
+    for (const auto& v : row_variants()) {
+      const auto r = j.at("rows").at(v.name).get<std::vector<double>>();
+      for (int k = 0; k < n; ++k) b.distances[v.name](i, k) = r[k];
+    }
+  }
+  b.distances["weights"] = fixed_matrix(c, "weights");
+  b.distances["fixed-model-based"] = fixed_matrix(c, "model-based");
+  b.distances["fixed-model-free"] = fixed_matrix(c, "model-free");
+  b.distances["fixed-uniform"] = fixed_matrix(c, "uniform");
+  return b;
+}
+
+int env_int(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return -1;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  return (end && *end == '\0' && x >= 0 && x < 1000000) ? static_cast<int>(x) : -1;
+}
+
+}  // namespace
+
+std::vector<std::string> bank_row_variants() {
+  std::vector<std::string> v;
+  for (const auto& r : row_variants()) v.push_back(r.name);
+  return v;
+}
+std::vector<std::string> bank_matrix_variants() {
+  return {"weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"};
+}
+
+std::pair<int, int> launcher_rank() {
+  for (auto [r, s] : {std::pair{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"}, std::pair{"PMI_RANK", "PMI_SIZE"},
+                      std::pair{"SLURM_PROCID", "SLURM_NTASKS"}}) {
+    const int rank = env_int(r), size = env_int(s);
+    if (rank >= 0 && size >= 1 && rank < size) return {rank, size};
+  }
+  return {0, 1};
+}
+
+BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::vector<std::string>(int)>& worker_command) {
+  BankBuildOptions o = in;
+  require(o.episodes >= 1, "--episodes", ">= 1", std::to_string(o.episodes));
+  require(o.of >= 1 && o.worker >= 0 && o.worker < o.of, "--worker/--of", "0 <= worker < of",
+          std::to_string(o.worker) + " of " + std::to_string(o.of));
+  const auto [rank, size] = launcher_rank();
+  if (size > 1) {
+    o.worker = rank;
+    o.of = size;
+  }
+  o.run.resume = true;        // a bank build always continues its own folder
+  o.run.baselines = false;
+  o.run.oracle = false;
+  o.run.distance_policy = "current";
+  if (o.run.name.empty())
+    o.run.name = "bank-" + o.run.task + "-" + o.run.kind + "-" + fs::path(o.run.profile).stem().string() + "-s" +
+                 std::to_string(o.run.seed);
+  // Under a launcher every rank starts at once: rank 0 makes the dataset and the
+  // candidates, the others wait for its marker, then load them.
+  const std::string marker = o.run.runs_dir + "/" + o.run.name + "/bank/prepared";
+  if (o.worker != 0 && size > 1) {
+    spdlog::info("rank {} of {}: waiting for rank 0 to prepare the dataset and the candidates", rank, size);
+    while (!fs::exists(marker)) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  auto c = prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
+  fs::create_directories(c->dir + "/bank");
+  if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";
+  if (o.out.empty()) o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
+  BankBuildReport rep;
+  rep.n = c->n();
+  rep.work_dir = c->dir + "/bank";
+  fs::create_directories(rep.work_dir);
+  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i) ? 1 : 0;
+
+  std::vector<int> children;  // local workers 1..W-1, started by worker 0 of a local build
+  if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)
+    for (int k = 1; k < o.workers; ++k) {
+      const int pid = core::spawn_process(worker_command(k), /*quiet=*/true);
+      if (pid < 0) spdlog::warn("could not start local bank worker {}; continuing with fewer", k);
+      else children.push_back(pid);
+    }
+  const int of = children.empty() ? o.of : static_cast<int>(children.size()) + 1;
+  rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of);
+  for (int pid : children)
+    if (const int rc = core::wait_process(pid); rc != 0) spdlog::warn("a local bank worker exited with status {}", rc);
+  if (o.worker != 0) return rep;
+
+  // Worker 0 completes what is left (a worker that died released its claims), then assembles.
+  for (int i = 0; i < c->n(); ++i) {
+    if (entry_done(*c, rep.work_dir, i)) continue;
+    core::FileClaim claim(entry_path(rep.work_dir, i) + ".claim", /*wait=*/true);
+    if (entry_done(*c, rep.work_dir, i)) continue;
+    compute_entry(*c, rep.work_dir, i, o.episodes);
+    ++rep.computed;
+  }
+  fs::create_directories(fs::absolute(o.out).parent_path());
+  bank::write_bank(o.out, assemble(*c, rep.work_dir, o));
+  rep.bank_file = o.out;
+  spdlog::info("bank {}: {} candidates ({} computed here, {} found finished)", o.out, rep.n, rep.computed, rep.reused);
+  return rep;
+}
+
+}  // namespace boms::loop

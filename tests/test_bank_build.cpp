@@ -1,0 +1,118 @@
+// `boms bank build` on the tiny profile: a complete bank, resumed without
+// recomputing finished candidates, and the same bank from two ranks as from one.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "bank/bank.hpp"
+#include "loop/bank_build.hpp"
+#include "nn/threads.hpp"
+
+using namespace boms;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string root() {
+  auto r = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "bank_build";
+  fs::create_directories(r);
+  return r.string();
+}
+
+loop::BankBuildOptions tiny(const std::string& name) {
+  loop::BankBuildOptions o;
+  o.run.profile = "tiny";
+  o.run.name = name;
+  o.run.runs_dir = root() + "/runs";
+  o.run.data_dir = root() + "/data";
+  o.episodes = 3;
+  o.out = root() + "/" + name + ".json";
+  o.command = "test";
+  return o;
+}
+
+void clear_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID", "SLURM_NTASKS"})
+    unsetenv(v);
+}
+
+}  // namespace
+
+TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("one");
+  fs::remove_all(o.run.runs_dir + "/one");
+  const auto r = loop::build_bank(o);
+  EXPECT_EQ(r.computed, r.n);
+  EXPECT_EQ(r.reused, 0);
+  const bank::Bank b = bank::read_bank(r.bank_file);
+  ASSERT_EQ(b.n(), 6);  // tiny: 2 seeds x 3 epochs
+  EXPECT_EQ(b.task, "hopper");
+  EXPECT_EQ(b.built_with.at("episodes"), "3");
+  for (const auto& c : b.candidates) {
+    EXPECT_EQ(c.returns.size(), 3u);
+    EXPECT_GT(c.holdout_mse, 0.0);
+  }
+  for (const auto& v : loop::bank_row_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  for (const auto& v : loop::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
+  EXPECT_NE(b.distances.at("paper-alpha10")(0, 1), b.distances.at("paper")(0, 1));
+
+  // Again: nothing recomputed. One entry removed: exactly that one recomputed, same bank.
+  const auto again = loop::build_bank(o);
+  EXPECT_EQ(again.computed, 0);
+  EXPECT_EQ(again.reused, 6);
+  fs::remove(r.work_dir + "/candidate-4.json");
+  const auto one = loop::build_bank(o);
+  EXPECT_EQ(one.computed, 1);
+  EXPECT_EQ(one.reused, 5);
+  const bank::Bank b2 = bank::read_bank(one.bank_file);
+  EXPECT_EQ(b2.candidates[4].returns, b.candidates[4].returns);
+  EXPECT_EQ(b2.distances.at("paper"), b.distances.at("paper"));
+}
+
+TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto single = tiny("single");
+  fs::remove_all(single.run.runs_dir + "/single");
+  const bank::Bank one = bank::read_bank(loop::build_bank(single).bank_file);
+
+  auto two = tiny("ranks");
+  fs::remove_all(two.run.runs_dir + "/ranks");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {  // rank 1 of 2, as mpirun would start it
+    setenv("OMPI_COMM_WORLD_RANK", "1", 1);
+    setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+    int rc = 0;
+    try {
+      const auto r = loop::build_bank(two);
+      rc = r.bank_file.empty() ? r.computed : 101;  // exit status: how many entries it computed (it writes no bank)
+    } catch (...) {
+      rc = 102;
+    }
+    _exit(rc);
+  }
+  setenv("OMPI_COMM_WORLD_RANK", "0", 1);
+  setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+  const auto r0 = loop::build_bank(two);
+  clear_launcher();
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  const int by_rank1 = WEXITSTATUS(status);
+  ASSERT_LE(by_rank1, 6) << "rank 1 failed";
+  EXPECT_EQ(r0.computed + by_rank1, r0.n);  // every entry computed exactly once, by one rank or the other
+  const bank::Bank b = bank::read_bank(r0.bank_file);
+  ASSERT_EQ(b.n(), one.n());
+  for (int i = 0; i < b.n(); ++i) {
+    EXPECT_EQ(b.candidates[i].returns, one.candidates[i].returns) << i;
+    EXPECT_EQ(b.candidates[i].fqe, one.candidates[i].fqe) << i;
+  }
+  for (const auto& [v, d] : one.distances) EXPECT_LT((b.distances.at(v) - d).cwiseAbs().maxCoeff(), 1e-9) << v;
+}
