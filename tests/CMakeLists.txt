@@ -73,6 +73,10 @@ set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers
 add_test(NAME Layers.DownwardIncludeCompiles
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_downward)
 set_tests_properties(Layers.DownwardIncludeCompiles PROPERTIES LABELS layers)
+# The tables of docs/RESULTS.md regenerate from the committed banks.
+add_test(NAME BankTables.CommittedTablesRegenerate
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT 600)
 # The command line (apps/) parses and calls the library; no apps/ file includes LibTorch.
 add_test(NAME Layers.AppsAreTorchFree
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/apps_torch_free.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
