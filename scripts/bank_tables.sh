@@ -12,5 +12,5 @@ BANKS=$(ls results/banks/*.json)
 for v in rms fixed-model-based weights paper-l5 paper-l20 paper-alpha0.1 paper-alpha10; do
   mkdir -p "$OUT/kernel-$v"
   "$BOMS" --seed 0 bench --bank $BANKS --methods boms --trials 50 --T 20 --K 5 --kernel "$v" --out "$OUT/kernel-$v" > /dev/null
-  rm -f "$OUT/kernel-$v/premise.md" "$OUT/kernel-$v/premise.csv"  # the same as the main premise table
+  rm -f "$OUT/kernel-$v/premise.md" "$OUT/kernel-$v/premise.csv" "$OUT/kernel-$v/curves.csv"  # kept once
 done

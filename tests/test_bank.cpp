@@ -2,6 +2,7 @@
 // are known, the premise statistic, and refusal of malformed bank files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -129,6 +130,10 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(t.regret_md.find("mean over datasets"), std::string::npos);
   EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(t.premise_csv.find("hand-made,paper,1.0000,"), std::string::npos);
+  // Curves: every t = 1..T for every bank and method.
+  EXPECT_EQ(std::count(t.curves_csv.begin(), t.curves_csv.end(), '\n'), 1 + 2 * 3 * 3);
+  EXPECT_NE(t.curves_csv.find("hand-made,validation,2,100.0000,0.0000"), std::string::npos);
+  EXPECT_NE(t.curves_csv.find("second,random,3,0.0000,0.0000"), std::string::npos);
 }
 
 TEST(BankFile, RoundTripsThroughJson) {

@@ -76,6 +76,16 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     }
     t.regret_md += line + "\n";
   }
+  t.curves_csv = "dataset,method,t,mean,sd\n";
+  std::vector<int> every(o.trial.T);
+  for (int k = 0; k < o.trial.T; ++k) every[k] = k + 1;
+  for (const Bank& b : banks)
+    for (const auto& m : o.methods) {
+      const auto cells = regret_table_row(b, m, o.trial, every, o.trials, o.seed);
+      for (int k = 0; k < o.trial.T; ++k)
+        t.curves_csv += b.dataset + "," + m + "," + std::to_string(k + 1) + "," + fmt("%.4f", cells[k].mean) + "," +
+                        fmt("%.4f", cells[k].sd) + "\n";
+    }
   if (banks.size() > 1) {
     std::string line = "| mean over datasets |";
     for (const auto& k : keys) {

@@ -23,6 +23,7 @@ struct BenchOptions {
 
 struct BenchTables {
   std::string regret_md, regret_csv;    // normalized regret
+  std::string curves_csv;               // dataset,method,t,mean,sd: every t = 1..T (scripts/plot_regret.py)
   std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
 };
 
