@@ -63,6 +63,20 @@ assert len([f for f in files if f.endswith(".pt")]) == 4 and not [f for f in fil
 again = run("policies", "train", "--candidates", manifest, "--dataset", data, "--profile", "tiny", "--cache", cache)
 assert "candidate " not in again, again  # all cached: nothing trained
 print("policies train x2: trained %d + %d" % (len(trained[0]), len(trained[1])))
+
+# `mopo curves --state`: a run of 2 epochs, then the same run extended to 3
+# resumes from the checkpoint: the CSV keeps epochs 1-2 and appends epoch 3.
+state, curve = os.path.join(tmp, "curve-state"), os.path.join(tmp, "curve.csv")
+args = ["mopo", "curves", "--candidates", manifest, "--dataset", data, "--indices", "0,1", "--seeds", "0",
+        "--profile", "tiny", "--eval-every", "1", "--eval-episodes", "1", "--state", state, "--out", curve]
+run(*(args + ["--epochs", "2"]))
+first = open(curve).read().splitlines()
+assert [l.split(",")[2] for l in first[1:]] == ["1", "1", "2", "2"], first
+run(*(args + ["--epochs", "3"]))
+second = open(curve).read().splitlines()
+assert second[:5] == first, (first, second)
+assert [l.split(",")[2] for l in second[5:]] == ["3", "3"], second
+print("mopo curves --state: resumed after epoch 2, %d rows" % (len(second) - 1))
 print("diagnostics CLI: rollout returns det %s sto %s; check: %d transitions, falls %d/%d, model lengths %s vs %s" % (
     det["returns"], sto["returns"], c["transitions"], c["caught_terminals"], c["real_terminals"],
     c["model_lengths"], c["real_lengths"]))

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 
 #include "dynamics/probabilistic_ensemble.hpp"
@@ -244,6 +246,53 @@ TEST(StackedMopo, EqualsSingleMopoRunsWithTheSameSeeds) {
     EXPECT_LT((da - db).abs().max().item<double>(), 1e-5) << "policy " << p;
   }
   EXPECT_NE(stacked.stats()[0].mean_penalty, stacked.stats()[1].mean_penalty);  // the models differ
+}
+
+// A run interrupted after epoch 2 and resumed from its checkpoint ends with
+// exactly the state of an uninterrupted run: networks, temperatures, stats.
+TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
+  nn::set_threads(1);
+  auto s = pendulum_setup();
+  rl::MopoConfig mc = pendulum_mopo();
+  mc.sac.hidden = {32, 32};
+  mc.epochs = 4;
+  mc.steps_per_epoch = 5;
+  mc.rollout_freq = 3;  // rollouts straddle the epoch boundaries
+  mc.rollout_batch = 100;
+  mc.rollout_length = 3;
+  const std::vector<std::uint64_t> seeds{5, 6};
+  std::vector<dynamics::ProbabilisticEnsemble> models{s.model, s.model};
+  rl::StackedMopo full("inverted_pendulum", s.d, models, mc, seeds);
+  full.train();
+
+  const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "stacked_mopo_state").string();
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 0);
+  struct Stop {};
+  {
+    rl::StackedMopo first("inverted_pendulum", s.d, models, mc, seeds);
+    try {
+      first.train([](int epoch, const std::vector<rl::MopoStats>&) {
+        if (epoch == 3) throw Stop{};  // dies during epoch 3's report: the checkpoint holds epoch 2
+      }, dir, 1);
+      FAIL() << "not interrupted";
+    } catch (const Stop&) {
+    }
+  }
+  EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 2);
+  std::vector<int> seen;
+  rl::StackedMopo resumed("inverted_pendulum", s.d, models, mc, seeds);
+  resumed.train([&](int epoch, const std::vector<rl::MopoStats>&) { seen.push_back(epoch); }, dir, 1);
+  EXPECT_EQ(seen, (std::vector<int>{3, 4}));
+  EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 4);
+  for (int p = 0; p < 2; ++p) {
+    auto a = full.sac().actor(p)->parameters(), b = resumed.sac().actor(p)->parameters();
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "policy " << p << " tensor " << i;
+    EXPECT_EQ(full.stats()[p].updates, resumed.stats()[p].updates);
+    EXPECT_EQ(full.stats()[p].mean_penalty, resumed.stats()[p].mean_penalty);
+    EXPECT_EQ(full.stats()[p].q_mean, resumed.stats()[p].q_mean);
+  }
+  EXPECT_EQ(full.sac().alphas(), resumed.sac().alphas());
 }
 
 TEST(StackedMopo, BothPoliciesOfACriticEnsembleRunBeatRandomOnInvertedPendulum) {

@@ -25,18 +25,25 @@ void register_mopo_curves(CLI::App* mopo) {
   c->add_option("--eval-every", o->eval_every, "Epochs between evaluations")->check(CLI::PositiveNumber)->capture_default_str();
   c->add_option("--eval-episodes", o->eval_episodes, "Episodes per evaluation")->check(CLI::PositiveNumber)->capture_default_str();
   c->add_option("--save-dir", o->save_dir, "Save each policy's final actor here (candidate_I_seed_S.pt)");
-  c->add_option("--out", *out, "CSV file (overwritten; each row written as it arrives; default stdout)");
+  c->add_option("--out", *out, "CSV file (each row written as it arrives; default stdout); with --state, a resumed "
+                               "run keeps its rows up to the checkpoint and appends");
+  c->add_option("--state", o->state_dir, "Checkpoint folder: the training state at every evaluation; an existing "
+                                         "checkpoint resumes (long runs across sessions)");
   c->callback([o, out] {
     nn::set_threads(globals().threads);
     if (o->seeds.empty()) o->seeds = {0};
     std::FILE* f = stdout;
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(nullptr, &std::fclose);
+    std::vector<std::string> kept;  // a resumed run's rows up to its checkpoint
+    if (!out->empty() && !o->state_dir.empty())
+      kept = loop::curve_rows_upto(*out, loop::curve_checkpoint_epoch(o->state_dir));
     if (!out->empty()) {
       file.reset(std::fopen(out->c_str(), "w"));
       if (!file) throw IoError(*out, "a writable CSV file", "cannot open");
       f = file.get();
     }
     std::fprintf(f, "%s\n", loop::curve_csv_header().c_str());
+    for (const auto& r : kept) std::fprintf(f, "%s\n", r.c_str());
     std::fflush(f);
     loop::mopo_learning_curves(*o, [&](const loop::CurveRow& r) {
       std::fprintf(f, "%s\n", loop::curve_csv_row(r).c_str());

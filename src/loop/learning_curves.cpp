@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -120,6 +121,8 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::fun
   auto env = envs::Model::load(envs::task_spec(set.task));
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<CurveRow> rows;
+  if (const int e = rl::StackedMopo::checkpoint_epoch(o.state_dir); e > 0)
+    spdlog::info("mopo curves: resuming after epoch {} from {}", e, o.state_dir);
   mopo.train([&](int epoch, const std::vector<rl::MopoStats>& st) {
     if (epoch % o.eval_every && epoch != cfg.epochs) return;
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -130,12 +133,33 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::fun
       rows.push_back(r);
       if (on_row) on_row(r);
     }
-  });
+  }, o.state_dir, o.eval_every);
   if (!o.save_dir.empty())
     for (std::size_t p = 0; p < pairs.size(); ++p)
       mopo.sac().save_actor(static_cast<int>(p),
                             (std::filesystem::path(o.save_dir) / curve_actor_name(pairs[p].candidate, pairs[p].seed)).string(),
                             {{"task", set.task}, {"candidate", std::to_string(pairs[p].candidate)}});
+  return rows;
+}
+
+int curve_checkpoint_epoch(const std::string& state_dir) { return rl::StackedMopo::checkpoint_epoch(state_dir); }
+
+std::vector<std::string> curve_rows_upto(const std::string& csv, int upto) {
+  std::vector<std::string> rows;
+  std::ifstream in(csv);
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) {  // the first line is the header
+      header = false;
+      continue;
+    }
+    // candidate,seed,epoch,...
+    const auto a = line.find(','), b = a == std::string::npos ? a : line.find(',', a + 1);
+    const auto c = b == std::string::npos ? b : line.find(',', b + 1);
+    if (c == std::string::npos) continue;
+    if (std::stoi(line.substr(b + 1, c - b - 1)) <= upto) rows.push_back(line);
+  }
   return rows;
 }
 

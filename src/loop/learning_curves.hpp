@@ -19,6 +19,10 @@ struct CurveOptions {
   int epochs = 0;                      // > 0: override the profile's MOPO epochs
   int eval_every = 2, eval_episodes = 5;
   std::string save_dir;                // non-empty: each policy's final actor goes here
+  // non-empty: the whole training state is checkpointed here at every
+  // evaluation; a folder that holds one resumes from it (rows continue after
+  // the checkpoint's epoch, exactly as an uninterrupted run).
+  std::string state_dir;
 };
 
 struct CurveRow {
@@ -43,6 +47,11 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::fun
 // epochs and at the end (episode seeds 1000 + epoch); `out` non-empty: the final actor.
 std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::uint64_t seed, const std::string& out,
                                        const std::function<void(const CurveRow&)>& on_row = {});
+// The epoch a `state_dir` checkpoint ends with (0: none).
+int curve_checkpoint_epoch(const std::string& state_dir);
+// The data lines of an existing curve CSV with epoch <= upto (a resumed run
+// rewrites them and appends; rows of epochs after the checkpoint are redone).
+std::vector<std::string> curve_rows_upto(const std::string& csv, int upto);
 std::string curve_csv_header();
 std::string curve_csv_row(const CurveRow& r);
 

@@ -1,6 +1,10 @@
 #include "rl/stacked_mopo.hpp"
 
+#include <filesystem>
+#include <fstream>
+
 #include "core/error.hpp"
+#include "nn/serialize.hpp"
 
 namespace boms::rl {
 
@@ -31,11 +35,56 @@ StackedMopo::StackedMopo(const std::string& task, const data::Dataset& d,
   }
 }
 
-void StackedMopo::train(const std::function<void(int, const std::vector<MopoStats>&)>& on_epoch) {
+namespace {
+constexpr const char* kDone = "/epoch.txt";  // written last: its presence makes a checkpoint complete
+}  // namespace
+
+int StackedMopo::checkpoint_epoch(const std::string& dir) {
+  if (dir.empty() || !std::filesystem::exists(dir + kDone)) return 0;
+  std::ifstream f(dir + kDone);
+  int epoch = 0;
+  if (!(f >> epoch) || epoch < 0) throw InputError(dir + kDone, "the number of finished epochs", "unreadable content");
+  return epoch;
+}
+
+void StackedMopo::train(const std::function<void(int, const std::vector<MopoStats>&)>& on_epoch,
+                        const std::string& checkpoint_dir, int checkpoint_every) {
+  namespace fs = std::filesystem;
   const int P = size();
-  std::int64_t step = 0;
+  int start = checkpoint_epoch(checkpoint_dir);
+  if (start > 0) {
+    require(start <= cfg_.epochs, checkpoint_dir, "a checkpoint of at most " + std::to_string(cfg_.epochs) + " epochs",
+            std::to_string(start));
+    sac_.load_checkpoint(checkpoint_dir);
+    for (int p = 0; p < P; ++p) fake_[p].load(checkpoint_dir + "/model_buffer_" + std::to_string(p) + ".pt");
+    auto t = nn::load_tensors(checkpoint_dir + "/mopo_stats.pt").at("stats");
+    require(t.size(0) == P, checkpoint_dir, std::to_string(P) + " policies", std::to_string(t.size(0)));
+    for (int p = 0; p < P; ++p) {
+      auto a = t[p];
+      stats_[p] = {a[0].item<std::int64_t>(), a[1].item<double>(), a[2].item<double>(), a[3].item<double>(),
+                   a[4].item<double>(), a[5].item<double>(), a[6].item<double>()};
+    }
+  }
+  auto save = [&](int epoch) {
+    const std::string tmp = checkpoint_dir + ".tmp";
+    fs::remove_all(tmp);
+    sac_.save_checkpoint(tmp);
+    for (int p = 0; p < P; ++p) fake_[p].save(tmp + "/model_buffer_" + std::to_string(p) + ".pt");
+    auto t = torch::zeros({P, 7}, torch::kDouble);
+    for (int p = 0; p < P; ++p) {
+      const auto& s = stats_[p];
+      const double v[7] = {double(s.updates), s.mean_penalty, s.mean_model_reward, s.rollout_survival, s.q_mean,
+                           s.q_std, s.alpha};
+      for (int k = 0; k < 7; ++k) t[p][k] = v[k];
+    }
+    nn::save_tensors({{"stats", t}}, tmp + "/mopo_stats.pt");
+    std::ofstream(tmp + kDone) << epoch << "\n";
+    fs::remove_all(checkpoint_dir);
+    fs::rename(tmp, checkpoint_dir);  // whole or not at all
+  };
+  std::int64_t step = static_cast<std::int64_t>(start) * cfg_.steps_per_epoch;
   std::vector<Batch> batches(P);
-  for (int epoch = 1; epoch <= cfg_.epochs; ++epoch) {
+  for (int epoch = start + 1; epoch <= cfg_.epochs; ++epoch) {
     for (int s = 0; s < cfg_.steps_per_epoch; ++s, ++step) {
       for (int p = 0; p < P; ++p) {
         auto& gen = sac_.generator(p);
@@ -54,6 +103,7 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
     }
     for (auto& st : stats_) st.updates = sac_.updates();
     if (on_epoch) on_epoch(epoch, stats_);
+    if (!checkpoint_dir.empty() && (epoch % std::max(1, checkpoint_every) == 0 || epoch == cfg_.epochs)) save(epoch);
   }
 }
 

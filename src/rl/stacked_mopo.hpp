@@ -26,7 +26,14 @@ class StackedMopo {
               MopoConfig cfg, const std::vector<std::uint64_t>& seeds);
   int size() const { return sac_.size(); }
   // Runs all epochs; on_epoch(epoch, stats per policy) after each.
-  void train(const std::function<void(int, const std::vector<MopoStats>&)>& on_epoch = {});
+  // on_epoch(epoch, stats) after each epoch. checkpoint_dir non-empty: the
+  // whole state is saved there (atomically) every checkpoint_every epochs and
+  // at the end, after on_epoch; a dir that holds a checkpoint resumes from it,
+  // and the run continues exactly as an uninterrupted one would.
+  void train(const std::function<void(int, const std::vector<MopoStats>&)>& on_epoch = {},
+             const std::string& checkpoint_dir = "", int checkpoint_every = 1);
+  // The epoch a checkpoint in `dir` ends with (0: none).
+  static int checkpoint_epoch(const std::string& dir);
   StackedSac& sac() { return sac_; }
   const std::vector<MopoStats>& stats() const { return stats_; }
 

@@ -1,6 +1,7 @@
 #include "rl/stacked_sac.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.hpp"
 #include "nn/serialize.hpp"
@@ -186,6 +187,51 @@ std::vector<double> StackedSac::alphas() const {
   std::vector<double> v(p_);
   for (int p = 0; p < p_; ++p) v[p] = a[p].item<double>();
   return v;
+}
+
+void StackedSac::save_checkpoint(const std::string& dir) const {
+  std::filesystem::create_directories(dir);
+  nn::save_module(*actor_, dir + "/actor.pt");
+  nn::save_module(*critic_, dir + "/critic.pt");
+  nn::save_module(*critic_target_, dir + "/critic_target.pt");
+  auto save_opt = [&](const torch::optim::Adam& o, const std::string& name) {
+    torch::serialize::OutputArchive ar;
+    o.save(ar);
+    ar.save_to(dir + "/" + name);
+  };
+  save_opt(*actor_opt_, "actor_opt.pt");
+  save_opt(*critic_opt_, "critic_opt.pt");
+  save_opt(*alpha_opt_, "alpha_opt.pt");
+  std::map<std::string, torch::Tensor> t = {{"log_alpha", log_alpha_.detach()},
+                                            {"updates", torch::tensor({updates_}, torch::kLong)}};
+  for (int p = 0; p < p_; ++p) t["gen_state_" + std::to_string(p)] = gens_[p].get_state();
+  nn::save_tensors(t, dir + "/sac_state.pt");
+}
+
+void StackedSac::load_checkpoint(const std::string& dir) {
+  nn::load_module(*actor_, dir + "/actor.pt");
+  nn::load_module(*critic_, dir + "/critic.pt");
+  nn::load_module(*critic_target_, dir + "/critic_target.pt");
+  auto load_opt = [&](torch::optim::Adam& o, const std::string& name) {
+    torch::serialize::InputArchive ar;
+    ar.load_from(dir + "/" + name);
+    o.load(ar);
+  };
+  load_opt(*actor_opt_, "actor_opt.pt");
+  load_opt(*critic_opt_, "critic_opt.pt");
+  load_opt(*alpha_opt_, "alpha_opt.pt");
+  auto t = nn::load_tensors(dir + "/sac_state.pt");
+  for (int p = 0; p < p_; ++p) {
+    const std::string k = "gen_state_" + std::to_string(p);
+    if (!t.count(k)) throw InputError(dir + "/sac_state.pt", "generator states for " + std::to_string(p_) + " learners",
+                                      "none for learner " + std::to_string(p));
+    gens_[p].set_state(t.at(k));
+  }
+  {
+    torch::NoGradGuard ng;
+    log_alpha_.copy_(t.at("log_alpha"));
+  }
+  updates_ = t.at("updates")[0].item<std::int64_t>();
 }
 
 }  // namespace boms::rl

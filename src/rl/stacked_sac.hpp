@@ -44,6 +44,11 @@ class StackedSac {
   std::int64_t updates() const { return updates_; }
   const SacConfig& config() const { return cfg_; }
   std::vector<double> alphas() const;
+  // Everything an update depends on (networks, optimizer moments, temperatures,
+  // each learner's generator, the update count), so a resumed run continues
+  // exactly as an uninterrupted one.
+  void save_checkpoint(const std::string& dir) const;
+  void load_checkpoint(const std::string& dir);
   // Learner p's first critic layer weights, [N, in, out] (for tests).
   torch::Tensor critic_member_weights(int p) const { return critic_->layers[0]->weight.narrow(0, p * n_, n_).detach(); }
 
