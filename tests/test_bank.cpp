@@ -130,6 +130,16 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(t.regret_md.find("mean over datasets"), std::string::npos);
   EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(t.premise_csv.find("hand-made,paper,1.0000,"), std::string::npos);
+  // Rewards: only banks with D4RL references; scores of the known picks.
+  EXPECT_EQ(t.rewards_csv, "dataset,method,T,mean,sd,trials\n");  // three() has none
+  Bank r = three();
+  r.d4rl_random = 0;
+  r.d4rl_expert = 20;  // score = 5 J
+  const auto rt = bench_tables({r}, o);
+  EXPECT_NE(rt.rewards_csv.find("hand-made,validation,3,0.0000,0.0000,4"), std::string::npos) << rt.rewards_csv;
+  EXPECT_NE(rt.rewards_csv.find("hand-made,ope,3,25.0000,0.0000,4"), std::string::npos);
+  EXPECT_NE(rt.rewards_csv.find("hand-made,random,3,50.0000,0.0000,4"), std::string::npos);
+  EXPECT_NE(rt.rewards_csv.find("hand-made,best,0,50.0000"), std::string::npos);
   // Curves: every t = 1..T for every bank and method.
   EXPECT_EQ(std::count(t.curves_csv.begin(), t.curves_csv.end(), '\n'), 1 + 2 * 3 * 3);
   EXPECT_NE(t.curves_csv.find("hand-made,validation,2,100.0000,0.0000"), std::string::npos);
@@ -146,6 +156,14 @@ TEST(BankFile, RoundTripsThroughJson) {
   EXPECT_EQ(r.candidates[2].returns, b.candidates[2].returns);
   EXPECT_EQ(r.candidates[1].holdout_mse, 0.1);
   EXPECT_EQ(r.distances.at("paper"), b.distances.at("paper"));
+  EXPECT_FALSE(r.has_d4rl_scores());
+  Bank s = three();
+  s.d4rl_random = -20.272305;
+  s.d4rl_expert = 3234.3;
+  write_bank(tmp("scores.json"), s);
+  const Bank rs = read_bank(tmp("scores.json"));
+  EXPECT_EQ(rs.d4rl_random, s.d4rl_random);
+  EXPECT_EQ(rs.d4rl_expert, s.d4rl_expert);
 }
 
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {

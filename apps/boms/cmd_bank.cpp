@@ -47,6 +47,9 @@ void register_bank(CLI::App& app) {
     c->o.run.seed = globals().seed;
     c->o.command = "boms --seed " + std::to_string(globals().seed) + " bank build " + c->dataset_name + " --profile " +
                    c->o.run.profile + " --episodes " + std::to_string(c->o.episodes);
+    for (auto [flag, v] : {std::pair{" --candidates ", &c->o.run.manifest}, std::pair{" --dataset-file ", &c->o.run.dataset_file},
+                           std::pair{" --name ", &c->o.run.name}, std::pair{" --out ", &c->o.out}})
+      if (!v->empty()) c->o.command += flag + *v;
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
     auto worker = [c, exe](int k) {
       std::vector<std::string> a = {exe, "--seed", std::to_string(globals().seed), "--threads", "1", "--quiet",

@@ -31,7 +31,7 @@ void register_bench(CLI::App& app) {
   b->add_option("--K", c->o.trial.K, "Stored returns drawn (without replacement) per evaluation")
       ->check(CLI::Range(1, 100000))->capture_default_str();
   b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use")->capture_default_str();
-  b->add_option("--out", c->out, "Folder for regret.md, regret.csv, curves.csv, premise.md, premise.csv (default: print)");
+  b->add_option("--out", c->out, "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
   b->callback([c] {
     for (const auto& m : c->o.methods) {
       const auto names = bank::method_names();
@@ -52,7 +52,9 @@ void register_bench(CLI::App& app) {
     std::ofstream(c->out + "/premise.md") << t.premise_md;
     std::ofstream(c->out + "/premise.csv") << t.premise_csv;
     std::ofstream(c->out + "/curves.csv") << t.curves_csv;
-    std::printf("%s\nwrote %s/{regret,premise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str());
+    std::ofstream(c->out + "/rewards.md") << t.rewards_md;
+    std::ofstream(c->out + "/rewards.csv") << t.rewards_csv;
+    std::printf("%s\nwrote %s/{regret,rewards,premise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str());
   });
 }
 

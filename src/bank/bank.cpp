@@ -113,6 +113,13 @@ Bank parse_bank(const std::string& text, const std::string& where) {
   if (!cs.is_array() || cs.size() < 2) throw InputError(where + ".candidates", "an array of at least 2 candidates", cs.dump().substr(0, 40));
   for (std::size_t i = 0; i < cs.size(); ++i)
     b.candidates.push_back(read_candidate(cs[i], where + ".candidates[" + std::to_string(i) + "]"));
+  if (j.contains("d4rl_scores")) {
+    const json& s = j.at("d4rl_scores");
+    b.d4rl_random = finite_number(field(s, "random", where + ".d4rl_scores"), where + ".d4rl_scores.random");
+    b.d4rl_expert = finite_number(field(s, "expert", where + ".d4rl_scores"), where + ".d4rl_scores.expert");
+    if (b.d4rl_expert == b.d4rl_random)
+      throw InputError(where + ".d4rl_scores", "an expert reference different from the random one", "both " + std::to_string(b.d4rl_random));
+  }
   const json& ds = field(j, "distances", where);
   if (!ds.is_object() || ds.empty()) throw InputError(where + ".distances", "an object of N x N matrices, one per kernel variant", ds.dump().substr(0, 40));
   for (const auto& [k, m] : ds.items()) b.distances[k] = read_matrix(m, b.n(), where + ".distances." + k);
@@ -130,6 +137,7 @@ std::string bank_json(const Bank& b) {
   for (const auto& c : b.candidates)
     cs.push_back({{"policy", c.policy}, {"returns", c.returns}, {"holdout_mse", c.holdout_mse}, {"fqe", c.fqe}});
   j["candidates"] = cs;
+  if (b.has_d4rl_scores()) j["d4rl_scores"] = {{"random", b.d4rl_random}, {"expert", b.d4rl_expert}};
   json ds = json::object();
   for (const auto& [k, d] : b.distances) {
     json rows = json::array();

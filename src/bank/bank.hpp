@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,6 +28,11 @@ struct Bank {
   std::map<std::string, std::string> built_with;  // profile, code version, command, ...
   std::vector<BankCandidate> candidates;
   std::map<std::string, Eigen::MatrixXd> distances;  // kernel variant -> N x N
+  // D4RL's reference returns of the task (normalized score = 100 (J - random) /
+  // (expert - random)); optional in the file ("d4rl_scores"), NaN when absent.
+  double d4rl_random = NAN, d4rl_expert = NAN;
+  bool has_d4rl_scores() const { return std::isfinite(d4rl_random) && std::isfinite(d4rl_expert) && d4rl_expert != d4rl_random; }
+  double d4rl_score(double J) const { return 100.0 * (J - d4rl_random) / (d4rl_expert - d4rl_random); }
   int n() const { return static_cast<int>(candidates.size()); }
   int best() const;              // the candidate with the highest true value
   const Eigen::MatrixXd& distance(const std::string& variant, const std::string& where) const;

@@ -96,6 +96,29 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     }
     t.regret_md += line + "\n";
   }
+  // D4RL normalized scores of the picks: linear in the raw regret, so from the same cells.
+  t.rewards_md = "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - random)), "
+                 "mean +- std over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
+                 head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
+  t.rewards_csv = "dataset,method,T,mean,sd,trials\n";
+  for (const Bank& b : banks) {
+    if (!b.has_d4rl_scores()) continue;
+    const double best = b.candidates[b.best()].true_value();
+    std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
+    for (const auto& m : o.methods) {
+      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
+      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
+      for (std::size_t k = 0; k < cols.size(); ++k) {
+        const double mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
+        const double sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+        line += " " + fmt("%.1f +- %.1f", mean, sd) + " |";
+        t.rewards_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", mean) + "," +
+                         fmt("%.4f", sd) + "," + std::to_string(cells[k].trials) + "\n";
+      }
+    }
+    t.rewards_md += line + " " + fmt("%.1f", b.d4rl_score(best)) + " |\n";
+    t.rewards_csv += b.dataset + ",best,0," + fmt("%.4f", b.d4rl_score(best)) + ",0.0000,0\n";
+  }
   t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
                  "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
                  " random relabellings of J.\n\n| dataset | distance | Spearman | shuffled | pairs |\n|---|---|---|---|---|\n";

@@ -25,6 +25,7 @@ struct BenchTables {
   std::string regret_md, regret_csv;    // normalized regret
   std::string curves_csv;               // dataset,method,t,mean,sd: every t = 1..T (scripts/plot_regret.py)
   std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
+  std::string rewards_md, rewards_csv;  // D4RL normalized score of each method's pick (banks with references)
 };
 
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o);

@@ -121,6 +121,8 @@ bank::Bank assemble(RunContext& c, const std::string& work, const BankBuildOptio
                   {"command", o.command},        {"seed", std::to_string(c.options.seed)},
                   {"dataset", c.dataset_path},   {"manifest", c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest},
                   {"episodes", std::to_string(o.episodes)}};
+  b.d4rl_random = c.spec->d4rl_random_score;
+  b.d4rl_expert = c.spec->d4rl_expert_score;
   const int n = c.n();
   for (const auto& v : row_variants()) b.distances[v.name] = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
