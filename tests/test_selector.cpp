@@ -152,6 +152,40 @@ TEST(Boms, PosteriorMeanRecommendationAmongEvaluated) {
   EXPECT_DOUBLE_EQ(best.recommend().observed_mean, 100.0);
 }
 
+// Random's exact expected best over all size-T subsets, against brute force
+// enumeration and the RandomSelector itself.
+TEST(RandomSelector, ExactExpectedBestMatchesEnumerationAndSimulation) {
+  const std::vector<double> v{3.0, 10.0, -2.0, 7.0, 5.0, 1.0};
+  const int n = static_cast<int>(v.size());
+  for (int T = 1; T <= n; ++T) {
+    double sum = 0;
+    int subsets = 0;
+    for (int mask = 0; mask < (1 << n); ++mask) {
+      if (__builtin_popcount(mask) != T) continue;
+      double best = -1e300;
+      for (int i = 0; i < n; ++i)
+        if (mask & (1 << i)) best = std::max(best, v[i]);
+      sum += best;
+      ++subsets;
+    }
+    EXPECT_NEAR(select::random_expected_best(v, T), sum / subsets, 1e-12) << T;
+  }
+  EXPECT_NEAR(select::random_expected_best(v, 1), 4.0, 1e-12);   // the plain mean
+  EXPECT_DOUBLE_EQ(select::random_expected_best(v, 99), 10.0);  // T > N: sees every candidate
+  double sim = 0;
+  const int draws = 4000;
+  for (int k = 0; k < draws; ++k) {
+    select::RandomSelector r(n, core::Rng(5).derive("sim", k));
+    for (int t = 0; t < 3; ++t) {
+      const int i = r.ask();
+      r.tell(i, select::Evaluation::from_returns({v[i]}));
+    }
+    sim += v[r.recommend().candidate] / draws;
+  }
+  EXPECT_NEAR(sim, select::random_expected_best(v, 3), 0.1);
+  EXPECT_THROW(select::random_expected_best({}, 2), boms::InputError);
+}
+
 TEST(RandomSelector, UniformWithoutReplacement) {
   RandomSelector r(20, core::Rng(9));
   std::set<int> seen;

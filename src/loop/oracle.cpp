@@ -84,19 +84,11 @@ void matrices_and_psd(RunContext& c, OracleFile& f) {
 }
 
 // Random with T evaluations, each the oracle's K episodes of the candidate it
-// picks: the mean true return of its recommendation over 1000 seeds.
-json random_baseline(const RunContext& c, const std::vector<double>& means, const json& returns) {
-  const int draws = 1000, T = std::min(c.T, c.n());
-  double total = 0;
-  for (int k = 0; k < draws; ++k) {
-    select::RandomSelector r(c.n(), core::Rng(c.options.seed).derive("oracle-random", k));
-    for (int t = 0; t < T; ++t) {
-      const int i = r.ask();
-      r.tell(i, select::Evaluation::from_returns(returns[c.set.candidates[i].hash]["returns"].get<std::vector<double>>()));
-    }
-    total += means[r.recommend().candidate];
-  }
-  return {{"T", T}, {"draws", draws}, {"mean_return", total / draws}};
+// picks (so its observed means are the oracle's): the exact expectation of its
+// recommendation's true return over all its draws (select::random_expected_best).
+json random_baseline(const RunContext& c, const std::vector<double>& means) {
+  const int T = std::min(c.T, c.n());
+  return {{"T", T}, {"exact", true}, {"mean_return", select::random_expected_best(means, T)}};
 }
 
 void write_csv(const RunContext& c, const std::vector<double>& means, const json& fqe) {
@@ -122,7 +114,7 @@ json run_oracle(RunContext& c, const json& fqe) {
   const Spread sp = spread_of(means);
   f.j["spread"] = {{"best", sp.best}, {"median", sp.median}, {"worst", sp.worst},
                    {"dataset_mean_episode_return", data::summarize(c.raw).mean_return}};
-  f.j["random"] = random_baseline(c, means, f.j["returns"]);
+  f.j["random"] = random_baseline(c, means);
   f.save();
   write_csv(c, means, fqe);
   return f.j;

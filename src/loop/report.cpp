@@ -53,8 +53,8 @@ void oracle_lines(std::ofstream& md, const RunContext& c, const BaselinePicks* b
     std::snprintf(buf, sizeof buf, ", Validation %.1f, OPE %.1f", best - b->validation_return, best - b->ope_return);
     md << buf;
   }
-  std::snprintf(buf, sizeof buf, "; Random with the same T = %d (expected over %d draws, the oracle's evaluations) %.1f",
-                o["random"]["T"].get<int>(), o["random"]["draws"].get<int>(),
+  std::snprintf(buf, sizeof buf, "; Random with the same T = %d (its exact expectation, on the oracle's evaluations) %.1f",
+                o["random"]["T"].get<int>(),
                 best - o["random"]["mean_return"].get<double>());
   md << buf << " (returns are noisy K-episode means).\n\nMinimum eigenvalue of the RBF kernel matrix of the full "
                "distance matrix (symmetrized), at the median distance as lengthscale: paper distance "

@@ -1,6 +1,7 @@
 #include "select/selector.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <numeric>
 
@@ -373,6 +374,19 @@ int RandomSelector::choose_batch_member(const std::vector<int>& pending) {
   for (int c : order_)
     if (!is_pending(c)) free.push_back(c);
   return free[rng_.integer(0, static_cast<int>(free.size()) - 1)];
+}
+
+double random_expected_best(std::vector<double> v, int T) {
+  const int n = static_cast<int>(v.size());
+  BOMS_REQUIRE(n >= 1 && T >= 1, "random_expected_best", "at least one value and T >= 1",
+               std::to_string(n) + " values, T = " + std::to_string(T));
+  T = std::min(T, n);
+  std::sort(v.begin(), v.end(), std::greater<double>());
+  auto lchoose = [](int a, int b) { return std::lgamma(a + 1.0) - std::lgamma(b + 1.0) - std::lgamma(a - b + 1.0); };
+  const double all = lchoose(n, T);
+  double e = 0;
+  for (int k = 1; k <= n - T + 1; ++k) e += v[k - 1] * std::exp(lchoose(n - k, T - 1) - all);
+  return e;
 }
 
 // ---------------------------------------------------------------- ScoreRanked

@@ -195,6 +195,13 @@ class RandomSelector : public Selector {
 
 // Picks by a supplied score (validation: -holdout MSE; OPE: FQE value) and
 // spends no online budget: ask and recommend both give the top-scored candidate.
+// Random's expected recommendation when each evaluation returns a candidate's
+// value exactly: the mean over all size-T subsets (drawn without repeats, as
+// RandomSelector does for T <= N) of the best value in the subset. With the
+// values sorted best first, candidate k (1-based) is the subset's best with
+// probability C(N - k, T - 1) / C(N, T). T > N counts as N.
+double random_expected_best(std::vector<double> values, int T);
+
 class ScoreRankedSelector : public Selector {
  public:
   ScoreRankedSelector(std::string name, Eigen::VectorXd scores);
