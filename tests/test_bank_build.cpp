@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 
 #include "bank/bank.hpp"
 #include "loop/bank_build.hpp"
@@ -73,6 +74,18 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   const bank::Bank b2 = bank::read_bank(one.bank_file);
   EXPECT_EQ(b2.candidates[4].returns, b.candidates[4].returns);
   EXPECT_EQ(b2.distances.at("paper"), b.distances.at("paper"));
+
+  // Another work folder with the first one's policy cache: the same policies
+  // (no MOPO training), hence the same returns.
+  auto reuse = tiny("reuse");
+  fs::remove_all(reuse.run.runs_dir + "/reuse");
+  reuse.policies = o.run.runs_dir + "/one/policies";
+  const auto before = std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{});
+  const bank::Bank b3 = bank::read_bank(loop::build_bank(reuse).bank_file);
+  EXPECT_EQ(std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{}), before);
+  for (const auto& f : fs::directory_iterator(reuse.run.runs_dir + "/reuse/policies"))  // only the fixed-policy ablation's
+    EXPECT_EQ(f.path().filename().string(), "model-free.pt");
+  for (int i = 0; i < b.n(); ++i) EXPECT_EQ(b3.candidates[i].returns, b.candidates[i].returns) << i;
 }
 
 TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {

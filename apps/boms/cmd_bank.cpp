@@ -34,6 +34,8 @@ void register_bank(CLI::App& app) {
   b->add_option("--out", c->o.out, "Bank file (default results/banks/TASK-KIND-PROFILE.json)");
   b->add_option("--dataset-file", c->o.run.dataset_file, "Use this D4RL .hdf5 instead of making the dataset");
   b->add_option("--candidates", c->o.run.manifest, "Use this candidate manifest instead of training candidates");
+  b->add_option("--policies", c->o.policies, "Policy cache to use, e.g. runs/NAME/policies of a run with the same "
+                                            "profile and seed (its policies are reused, missing ones trained there)");
   b->add_option("--name", c->o.run.name, "Work folder name under runs/ (default bank-TASK-KIND-PROFILE-sSEED)");
   b->add_option("--data-dir", c->o.run.data_dir, "Dataset cache folder");
   b->add_option("--runs-dir", c->o.run.runs_dir, "Runs folder")->capture_default_str();
@@ -48,7 +50,8 @@ void register_bank(CLI::App& app) {
     c->o.command = "boms --seed " + std::to_string(globals().seed) + " bank build " + c->dataset_name + " --profile " +
                    c->o.run.profile + " --episodes " + std::to_string(c->o.episodes);
     for (auto [flag, v] : {std::pair{" --candidates ", &c->o.run.manifest}, std::pair{" --dataset-file ", &c->o.run.dataset_file},
-                           std::pair{" --name ", &c->o.run.name}, std::pair{" --out ", &c->o.out}})
+                           std::pair{" --name ", &c->o.run.name}, std::pair{" --out ", &c->o.out},
+                           std::pair{" --policies ", &c->o.policies}})
       if (!v->empty()) c->o.command += flag + *v;
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
     auto worker = [c, exe](int k) {
@@ -57,7 +60,8 @@ void register_bank(CLI::App& app) {
                                     std::to_string(c->o.episodes), "--runs-dir", c->o.run.runs_dir, "--worker",
                                     std::to_string(k), "--of", std::to_string(c->o.workers)};
       for (auto [flag, v] : {std::pair{"--dataset-file", &c->o.run.dataset_file}, std::pair{"--candidates", &c->o.run.manifest},
-                             std::pair{"--name", &c->o.run.name}, std::pair{"--data-dir", &c->o.run.data_dir}})
+                             std::pair{"--name", &c->o.run.name}, std::pair{"--data-dir", &c->o.run.data_dir},
+                             std::pair{"--policies", &c->o.policies}})
         if (!v->empty()) {
           a.push_back(flag);
           a.push_back(*v);

@@ -198,6 +198,9 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
     while (!fs::exists(marker)) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   auto c = prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
+  if (!o.policies.empty())
+    c->cache = std::make_unique<PolicyCache>(o.policies, c->set, c->q, learner_for(c->profile, c->spec->name, o.run.kind),
+                                             o.run.seed);
   fs::create_directories(c->dir + "/bank");
   if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";
   if (o.out.empty()) o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";

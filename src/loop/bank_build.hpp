@@ -22,6 +22,8 @@ struct BankBuildOptions {
   int workers = 1;             // local processes (this one included); ignored under an MPI launcher
   int worker = 0, of = 1;      // this process's share (--worker/--of, or the launcher's rank and size)
   std::string out;             // the bank file ("" = results/banks/<task>-<kind>-<profile>.json)
+  std::string policies;        // a policy cache to use (e.g. runs/NAME/policies of a run with the same
+                               // profile and seed: its policies are reused); "" = the work folder's
   std::string command;         // the command line, recorded in the bank
 };
 
