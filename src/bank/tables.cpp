@@ -16,6 +16,14 @@ std::string fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
+// "mean +- sd", with the failed trials named; "n/a" when none finished.
+std::string cell_text(const RegretCell& c) {
+  if (c.trials == 0) return "n/a (" + std::to_string(c.failed) + " trials failed: kernel not PSD)";
+  std::string s = fmt("%.1f +- %.1f", c.mean, c.sd);
+  if (c.failed > 0) s += " (" + std::to_string(c.failed) + " failed)";
+  return s;
+}
+
 std::string method_label(const std::string& m) {
   if (m == "boms") return "BOMS";
   if (m == "boms-tuned") return "BOMS (tuned)";
@@ -57,7 +65,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- std over " +
                 std::to_string(o.trials) + " trials, K = " + std::to_string(o.trial.K) + ", BOMS distance '" +
                 o.trial.variant + "'.\n\n" + head + "\n" + rule + "\n";
-  t.regret_csv = "dataset,method,T,mean,sd,trials\n";
+  t.regret_csv = "dataset,method,T,mean,sd,trials,failed\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
   for (const Bank& b : banks) {
@@ -66,12 +74,13 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
       const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
       for (std::size_t k = 0; k < cols.size(); ++k) {
-        line += " " + fmt("%.1f +- %.1f", cells[k].mean, cells[k].sd) + " |";
+        line += " " + cell_text(cells[k]) + " |";
         t.regret_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
-                        fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "\n";
+                        fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "," +
+                        std::to_string(cells[k].failed) + "\n";
         const std::string key = m + "/" + std::to_string(cols[k]);
         if (!column_means.count(key)) keys.push_back(key);
-        column_means[key].push_back(cells[k].mean);
+        if (cells[k].trials > 0) column_means[key].push_back(cells[k].mean);
       }
     }
     t.regret_md += line + "\n";
@@ -92,7 +101,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       const auto& v = column_means[k];
       double s = 0;
       for (double x : v) s += x;
-      line += " " + fmt("%.1f", s / v.size()) + " |";
+      line += " " + (v.empty() ? std::string("n/a") : fmt("%.1f", s / v.size())) + " |";
     }
     t.regret_md += line + "\n";
   }
@@ -109,9 +118,11 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
       const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
       for (std::size_t k = 0; k < cols.size(); ++k) {
-        const double mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
-        const double sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
-        line += " " + fmt("%.1f +- %.1f", mean, sd) + " |";
+        RegretCell score = cells[k];
+        score.mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
+        score.sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+        const double mean = score.mean, sd = score.sd;
+        line += " " + cell_text(score) + " |";
         t.rewards_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", mean) + "," +
                          fmt("%.4f", sd) + "," + std::to_string(cells[k].trials) + "\n";
       }

@@ -84,14 +84,27 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
   TrialOptions run = o;
   run.T = *std::max_element(at.begin(), at.end());
   std::vector<std::vector<double>> by_t(at.size());
+  int failed = 0;
   for (int k = 0; k < trials; ++k) {
-    const auto r = run_trial(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)));
+    std::vector<double> r;
+    try {
+      r = run_trial(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)));
+    } catch (const NumericalError&) {
+      ++failed;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
+      continue;
+    }
     for (std::size_t a = 0; a < at.size(); ++a) by_t[a].push_back(normalized_regret(bank, r[at[a] - 1]));
   }
   std::vector<RegretCell> cells;
   for (const auto& v : by_t) {
     RegretCell c;
     c.trials = static_cast<int>(v.size());
+    c.failed = failed;
+    if (v.empty()) {
+      c.mean = c.sd = NAN;
+      cells.push_back(c);
+      continue;
+    }
     c.mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
     double ss = 0;
     for (double x : v) ss += (x - c.mean) * (x - c.mean);

@@ -33,8 +33,9 @@ std::vector<double> run_trial(const Bank& bank, const std::string& method, const
 double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
 
 struct RegretCell {
-  double mean = 0, sd = 0;  // over trials, normalized
-  int trials = 0;
+  double mean = 0, sd = 0;  // over the trials that finished, normalized
+  int trials = 0;           // trials that finished
+  int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD)
 };
 // Normalized regret at each T in `at` (or the budget-free value), over
 // `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).
