@@ -504,6 +504,24 @@ TEST(BomsRun, RandomAndExpertKindsRunWithTheirOwnDefaults) {
   }
 }
 
+// Re-reporting a finished run (--resume) keeps the stage times of the
+// processes that did the work: they are carried, not zeroed.
+TEST(BomsRun, ResumedRunKeepsItsEarlierStageTimes) {
+  nn::set_threads(1);
+  auto o = tiny("times");
+  o.iterations = 1;
+  o.baselines = false;
+  const auto first = loop::run_boms(o);
+  auto seconds = [&] { return nlohmann::json::parse(std::ifstream(first.dir + "/summary.json")).at("seconds"); };
+  const auto s1 = seconds();
+  ASSERT_GT(s1.at("dynamics").get<double>(), 0.0);
+  o.resume = true;
+  (void)loop::run_boms(o);
+  const auto s2 = seconds();
+  for (const char* k : {"dataset", "dynamics", "policies", "evaluation", "distance"})
+    EXPECT_GE(s2.at(k).get<double>(), s1.at(k).get<double>()) << k;
+}
+
 TEST(Spread, BestMedianWorstWithTheMiddleTwoAveragedForAnEvenCount) {
   auto odd = loop::spread_of({5.0, 1.0, 3.0});
   EXPECT_EQ(odd.best, 5.0);

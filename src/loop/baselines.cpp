@@ -74,7 +74,7 @@ BaselinePicks run_baselines(RunContext& c) {
   b.fqe = read_fqe(c);
   b.ope = select::ScoreRankedSelector("OPE", fqe_scores(c, b.fqe)).recommend().candidate;
   b.ope_return = mean_of(c.evaluator->evaluate(c.cache->get_or_train(b.ope), 2000000).returns);
-  c.report.seconds_baselines = core::seconds_since(t0);
+  c.report.seconds_baselines += core::seconds_since(t0);
   return b;
 }
 

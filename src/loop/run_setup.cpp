@@ -65,6 +65,25 @@ void make_folder(RunContext& c) {
   fs::copy_file(c.profile.source, c.dir + "/profile.toml", fs::copy_options::overwrite_existing);
 }
 
+// A resumed run counts the time its earlier processes spent (summary.json), so
+// re-reporting a finished run keeps its stage times instead of zeroing them.
+void carry_timings(RunContext& c) {
+  const std::string path = c.dir + "/summary.json";
+  if (!c.options.resume || !fs::exists(path)) return;
+  try {
+    const json s = json::parse(std::ifstream(path)).at("seconds");
+    RunReport& r = c.report;
+    r.seconds_dataset = s.value("dataset", 0.0);
+    r.seconds_dynamics = s.value("dynamics", 0.0);
+    r.seconds_policies = s.value("policies", 0.0);
+    r.seconds_evaluation = s.value("evaluation", 0.0);
+    r.seconds_distance = s.value("distance", 0.0);
+    r.seconds_baselines = s.value("baselines", 0.0);
+  } catch (const std::exception& e) {
+    spdlog::warn("{}: earlier stage times not read ({}); counting this process only", path, e.what());
+  }
+}
+
 void load_data(RunContext& c) {
   auto t0 = std::chrono::steady_clock::now();
   const RunOptions& o = c.options;
@@ -74,7 +93,7 @@ void load_data(RunContext& c) {
   c.raw = data::read_d4rl(c.dataset_path);
   data::check_dims(c.raw, c.spec->obs_dim, c.spec->act_dim, c.dataset_path, c.spec->name);
   c.q = data::qlearning_view(c.raw);
-  c.report.seconds_dataset = core::seconds_since(t0);
+  c.report.seconds_dataset += core::seconds_since(t0);
   spdlog::info("dataset {}: {} transitions", c.dataset_path, c.raw.size());
 }
 
@@ -90,7 +109,7 @@ void load_candidates(RunContext& c) {
                      "dims " + std::to_string(c.set.obs_dim) + "/" + std::to_string(c.set.act_dim));
   c.rows = std::make_unique<DistanceRows>(c.set, c.q, p.distance_states, p.distance_alpha, o.seed);
   c.report.candidates = c.n();
-  c.report.seconds_dynamics = core::seconds_since(t0);
+  c.report.seconds_dynamics += core::seconds_since(t0);
   spdlog::info("{} candidates ({} seeds x last {})", c.n(), p.seeds, p.keep_last);
 }
 
@@ -108,6 +127,7 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   c->dir = o.runs_dir + "/" + c->name;
   c->report.dir = c->dir;
   make_folder(*c);
+  carry_timings(*c);
   load_data(*c);
   load_candidates(*c);
   c->cache = std::make_unique<PolicyCache>(c->dir + "/policies", c->set, c->q,
