@@ -140,6 +140,19 @@ void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::stri
   atomic_save(ar, path);
 }
 
+void save_adam(const torch::optim::Adam& o, const std::string& path) {
+  torch::serialize::OutputArchive ar;
+  o.save(ar);
+  ar.save_to(path + ".tmp");
+  std::filesystem::rename(path + ".tmp", path);
+}
+
+void load_adam(torch::optim::Adam& o, const std::string& path) {
+  torch::serialize::InputArchive ar;
+  ar.load_from(path);
+  o.load(ar);
+}
+
 std::map<std::string, torch::Tensor> load_tensors(const std::string& path) {
   try {
     return load_tensors_unchecked(path);

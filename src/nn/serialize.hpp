@@ -17,6 +17,11 @@ void save_module(const torch::nn::Module& m, const std::string& path,
 // missing tensor, a shape mismatch or an unreadable file.
 std::map<std::string, std::string> load_module(torch::nn::Module& m, const std::string& path);
 
+// An Adam optimizer's state (moments, step counts), written atomically; loaded into an
+// optimizer over the same parameters.
+void save_adam(const torch::optim::Adam& o, const std::string& path);
+void load_adam(torch::optim::Adam& o, const std::string& path);
+
 // Named tensors (not a module): optimizer moments, log-alpha, ...
 void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::string& path);
 std::map<std::string, torch::Tensor> load_tensors(const std::string& path);

@@ -157,35 +157,14 @@ void Sac::save_actor(const std::string& path, const std::map<std::string, std::s
 
 void Sac::save_checkpoint(const std::string& dir) const {
   std::filesystem::create_directories(dir);
-  nn::save_module(*actor_, dir + "/actor.pt");
-  nn::save_module(*critic_, dir + "/critic.pt");
-  nn::save_module(*critic_target_, dir + "/critic_target.pt");
-  auto save_opt = [&](const torch::optim::Adam& o, const std::string& name) {
-    torch::serialize::OutputArchive ar;
-    o.save(ar);
-    ar.save_to(dir + "/" + name + ".tmp");
-    std::filesystem::rename(dir + "/" + name + ".tmp", dir + "/" + name);
-  };
-  save_opt(*actor_opt_, "actor_opt.pt");
-  save_opt(*critic_opt_, "critic_opt.pt");
-  save_opt(*alpha_opt_, "alpha_opt.pt");
+  save_sac_parts(dir, *actor_, *critic_, *critic_target_, *actor_opt_, *critic_opt_, *alpha_opt_);
   nn::save_tensors({{"log_alpha", log_alpha_}, {"updates", torch::tensor({updates_}, torch::kLong)},
                     {"gen_state", gen_.get_state()}},
                    dir + "/sac_state.pt");
 }
 
 void Sac::load_checkpoint(const std::string& dir) {
-  nn::load_module(*actor_, dir + "/actor.pt");
-  nn::load_module(*critic_, dir + "/critic.pt");
-  nn::load_module(*critic_target_, dir + "/critic_target.pt");
-  auto load_opt = [&](torch::optim::Adam& o, const std::string& name) {
-    torch::serialize::InputArchive ar;
-    ar.load_from(dir + "/" + name);
-    o.load(ar);
-  };
-  load_opt(*actor_opt_, "actor_opt.pt");
-  load_opt(*critic_opt_, "critic_opt.pt");
-  load_opt(*alpha_opt_, "alpha_opt.pt");
+  load_sac_parts(dir, *actor_, *critic_, *critic_target_, *actor_opt_, *critic_opt_, *alpha_opt_);
   auto t = nn::load_tensors(dir + "/sac_state.pt");
   {
     torch::NoGradGuard ng;
@@ -193,6 +172,28 @@ void Sac::load_checkpoint(const std::string& dir) {
   }
   updates_ = t.at("updates")[0].item<std::int64_t>();
   gen_.set_state(t.at("gen_state"));
+}
+
+void save_sac_parts(const std::string& dir, const torch::nn::Module& actor, const torch::nn::Module& critic,
+                    const torch::nn::Module& critic_target, const torch::optim::Adam& actor_opt,
+                    const torch::optim::Adam& critic_opt, const torch::optim::Adam& alpha_opt) {
+  const std::pair<const torch::nn::Module*, const char*> nets[] = {
+      {&actor, "actor"}, {&critic, "critic"}, {&critic_target, "critic_target"}};
+  for (const auto& [m, name] : nets) nn::save_module(*m, dir + "/" + name + ".pt");
+  const std::pair<const torch::optim::Adam*, const char*> opts[] = {
+      {&actor_opt, "actor_opt"}, {&critic_opt, "critic_opt"}, {&alpha_opt, "alpha_opt"}};
+  for (const auto& [o, name] : opts) nn::save_adam(*o, dir + "/" + name + ".pt");
+}
+
+void load_sac_parts(const std::string& dir, torch::nn::Module& actor, torch::nn::Module& critic,
+                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt, torch::optim::Adam& critic_opt,
+                    torch::optim::Adam& alpha_opt) {
+  nn::load_module(actor, dir + "/actor.pt");
+  nn::load_module(critic, dir + "/critic.pt");
+  nn::load_module(critic_target, dir + "/critic_target.pt");
+  nn::load_adam(actor_opt, dir + "/actor_opt.pt");
+  nn::load_adam(critic_opt, dir + "/critic_opt.pt");
+  nn::load_adam(alpha_opt, dir + "/alpha_opt.pt");
 }
 
 nn::TanhGaussianActor load_actor(const std::string& path, int od, int ad, std::vector<int> hidden) {

@@ -67,6 +67,16 @@ class Sac {
 };
 
 // The actor's cosine schedule: lr = base * (1 + cos(pi * min(1, updates / steps))) / 2 (nothing when steps <= 0).
+// The network and optimizer files of a SAC checkpoint (actor.pt, critic.pt,
+// critic_target.pt, actor_opt.pt, critic_opt.pt, alpha_opt.pt), shared by Sac
+// and StackedSac.
+void save_sac_parts(const std::string& dir, const torch::nn::Module& actor, const torch::nn::Module& critic,
+                    const torch::nn::Module& critic_target, const torch::optim::Adam& actor_opt,
+                    const torch::optim::Adam& critic_opt, const torch::optim::Adam& alpha_opt);
+void load_sac_parts(const std::string& dir, torch::nn::Module& actor, torch::nn::Module& critic,
+                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt, torch::optim::Adam& critic_opt,
+                    torch::optim::Adam& alpha_opt);
+
 void set_cosine_lr(torch::optim::Adam& opt, double base_lr, std::int64_t updates, std::int64_t cosine_steps);
 
 // Saves an actor with the metadata load_actor_file needs (obs/act dims, hidden sizes).

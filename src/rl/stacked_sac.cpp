@@ -191,17 +191,7 @@ std::vector<double> StackedSac::alphas() const {
 
 void StackedSac::save_checkpoint(const std::string& dir) const {
   std::filesystem::create_directories(dir);
-  nn::save_module(*actor_, dir + "/actor.pt");
-  nn::save_module(*critic_, dir + "/critic.pt");
-  nn::save_module(*critic_target_, dir + "/critic_target.pt");
-  auto save_opt = [&](const torch::optim::Adam& o, const std::string& name) {
-    torch::serialize::OutputArchive ar;
-    o.save(ar);
-    ar.save_to(dir + "/" + name);
-  };
-  save_opt(*actor_opt_, "actor_opt.pt");
-  save_opt(*critic_opt_, "critic_opt.pt");
-  save_opt(*alpha_opt_, "alpha_opt.pt");
+  save_sac_parts(dir, *actor_, *critic_, *critic_target_, *actor_opt_, *critic_opt_, *alpha_opt_);
   std::map<std::string, torch::Tensor> t = {{"log_alpha", log_alpha_.detach()},
                                             {"updates", torch::tensor({updates_}, torch::kLong)}};
   for (int p = 0; p < p_; ++p) t["gen_state_" + std::to_string(p)] = gens_[p].get_state();
@@ -209,17 +199,7 @@ void StackedSac::save_checkpoint(const std::string& dir) const {
 }
 
 void StackedSac::load_checkpoint(const std::string& dir) {
-  nn::load_module(*actor_, dir + "/actor.pt");
-  nn::load_module(*critic_, dir + "/critic.pt");
-  nn::load_module(*critic_target_, dir + "/critic_target.pt");
-  auto load_opt = [&](torch::optim::Adam& o, const std::string& name) {
-    torch::serialize::InputArchive ar;
-    ar.load_from(dir + "/" + name);
-    o.load(ar);
-  };
-  load_opt(*actor_opt_, "actor_opt.pt");
-  load_opt(*critic_opt_, "critic_opt.pt");
-  load_opt(*alpha_opt_, "alpha_opt.pt");
+  load_sac_parts(dir, *actor_, *critic_, *critic_target_, *actor_opt_, *critic_opt_, *alpha_opt_);
   auto t = nn::load_tensors(dir + "/sac_state.pt");
   for (int p = 0; p < p_; ++p) {
     const std::string k = "gen_state_" + std::to_string(p);
