@@ -44,6 +44,52 @@ std::vector<int> table_columns(const BenchOptions& o) {
   return at;
 }
 
+// The normalized-reward table (banks with D4RL references), from the same cells as the regret table.
+static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
+                  const std::string& head, const std::string& rule, BenchTables& t) {
+  // D4RL normalized scores of the picks: linear in the raw regret, so from the same cells.
+  t.rewards_md = "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - random)), "
+                 "mean +- std over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
+                 head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
+  t.rewards_csv = "dataset,method,T,mean,sd,trials\n";
+  for (const Bank& b : banks) {
+    if (!b.has_d4rl_scores()) continue;
+    const double best = b.candidates[b.best()].true_value();
+    std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
+    for (const auto& m : o.methods) {
+      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
+      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
+      for (std::size_t k = 0; k < cols.size(); ++k) {
+        RegretCell score = cells[k];
+        score.mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
+        score.sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+        const double mean = score.mean, sd = score.sd;
+        line += " " + cell_text(score) + " |";
+        t.rewards_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", mean) + "," +
+                         fmt("%.4f", sd) + "," + std::to_string(cells[k].trials) + "\n";
+      }
+    }
+    t.rewards_md += line + " " + fmt("%.1f", b.d4rl_score(best)) + " |\n";
+    t.rewards_csv += b.dataset + ",best,0," + fmt("%.4f", b.d4rl_score(best)) + ",0.0000,0\n";
+  }
+}
+
+// The kernel premise per bank and distance variant.
+static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, BenchTables& t) {
+  t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
+                 "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
+                 " random relabellings of J.\n\n| dataset | distance | Spearman | shuffled | pairs |\n|---|---|---|---|---|\n";
+  t.premise_csv = "dataset,variant,spearman,shuffled,pairs\n";
+  for (const Bank& b : banks)
+    for (const auto& [variant, d] : b.distances) {
+      const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
+      t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
+                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " |\n";
+      t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
+                       std::to_string(p.pairs) + "\n";
+    }
+}
+
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) {
   require(!banks.empty(), "boms bench", "at least one --bank", "none");
   require(!o.methods.empty(), "--methods", "at least one method", "none");
@@ -105,43 +151,8 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     }
     t.regret_md += line + "\n";
   }
-  // D4RL normalized scores of the picks: linear in the raw regret, so from the same cells.
-  t.rewards_md = "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - random)), "
-                 "mean +- std over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
-                 head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
-  t.rewards_csv = "dataset,method,T,mean,sd,trials\n";
-  for (const Bank& b : banks) {
-    if (!b.has_d4rl_scores()) continue;
-    const double best = b.candidates[b.best()].true_value();
-    std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    for (const auto& m : o.methods) {
-      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
-      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
-      for (std::size_t k = 0; k < cols.size(); ++k) {
-        RegretCell score = cells[k];
-        score.mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
-        score.sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
-        const double mean = score.mean, sd = score.sd;
-        line += " " + cell_text(score) + " |";
-        t.rewards_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", mean) + "," +
-                         fmt("%.4f", sd) + "," + std::to_string(cells[k].trials) + "\n";
-      }
-    }
-    t.rewards_md += line + " " + fmt("%.1f", b.d4rl_score(best)) + " |\n";
-    t.rewards_csv += b.dataset + ",best,0," + fmt("%.4f", b.d4rl_score(best)) + ",0.0000,0\n";
-  }
-  t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
-                 "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
-                 " random relabellings of J.\n\n| dataset | distance | Spearman | shuffled | pairs |\n|---|---|---|---|---|\n";
-  t.premise_csv = "dataset,variant,spearman,shuffled,pairs\n";
-  for (const Bank& b : banks)
-    for (const auto& [variant, d] : b.distances) {
-      const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
-      t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
-                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " |\n";
-      t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
-                       std::to_string(p.pairs) + "\n";
-    }
+  rewards_part(banks, o, at, head, rule, t);
+  premise_part(banks, o, t);
   return t;
 }
 
