@@ -76,6 +76,11 @@ run(*(args + ["--epochs", "3"]))
 second = open(curve).read().splitlines()
 assert second[:5] == first, (first, second)
 assert [l.split(",")[2] for l in second[5:]] == ["3", "3"], second
+# A damaged curve file is refused with its line named, not resumed over.
+with open(curve, "a") as f:
+    f.write("garbage line\n")
+out = run(*(args + ["--epochs", "3"]), rc=2)
+assert "curve.csv:8" in out and "a curve row" in out, out
 print("mopo curves --state: resumed after epoch 2, %d rows" % (len(second) - 1))
 print("diagnostics CLI: rollout returns det %s sto %s; check: %d transitions, falls %d/%d, model lengths %s vs %s" % (
     det["returns"], sto["returns"], c["transitions"], c["caught_terminals"], c["real_terminals"],

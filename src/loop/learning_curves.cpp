@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -149,7 +150,9 @@ std::vector<std::string> curve_rows_upto(const std::string& csv, int upto) {
   std::ifstream in(csv);
   std::string line;
   bool header = true;
+  int lineno = 0;
   while (std::getline(in, line)) {
+    ++lineno;
     if (header) {  // the first line is the header
       header = false;
       continue;
@@ -157,8 +160,13 @@ std::vector<std::string> curve_rows_upto(const std::string& csv, int upto) {
     // candidate,seed,epoch,...
     const auto a = line.find(','), b = a == std::string::npos ? a : line.find(',', a + 1);
     const auto c = b == std::string::npos ? b : line.find(',', b + 1);
-    if (c == std::string::npos) continue;
-    if (std::stoi(line.substr(b + 1, c - b - 1)) <= upto) rows.push_back(line);
+    const std::string field = c == std::string::npos ? "" : line.substr(b + 1, c - b - 1);
+    char* end = nullptr;
+    const long epoch = std::strtol(field.c_str(), &end, 10);
+    if (field.empty() || *end != '\0')
+      throw InputError(csv + ":" + std::to_string(lineno), "a curve row 'candidate,seed,epoch,...' (resuming "
+                       "from its checkpoint keeps the rows up to it)", "'" + line.substr(0, 60) + "'");
+    if (epoch <= upto) rows.push_back(line);
   }
   return rows;
 }
