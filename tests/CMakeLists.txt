@@ -15,6 +15,7 @@ boms_test(test_core SOURCES test_core.cpp LIBS boms_core)
 boms_test(test_select SOURCES test_gaussian_process.cpp test_acquisition.cpp test_selector.cpp
           test_hyperparameters.cpp LIBS boms_select)
 boms_test(test_envs SOURCES test_envs.cpp LIBS boms_envs)
+boms_test(test_manipulation SOURCES test_manipulation.cpp LIBS boms_envs)
 boms_test(test_nn SOURCES test_nn.cpp LIBS boms_nn)
 boms_torch_pch(test_nn)
 boms_test(test_sac SOURCES test_sac.cpp LIBS boms_rl)

@@ -62,17 +62,23 @@ void env_rollout(const EnvOptions& o) {
   if (o.json) {
     nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"stochastic", o.stochastic}, {"seed", seed},
                         {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
+    if (spec.hooks) {
+      j["successes"] = st.successes;
+      j["success_rate"] = st.success_rate();
+    }
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
   std::printf("%s, policy %s, %d episodes, seed %llu\n", spec.name.c_str(), o.policy.c_str(), o.episodes,
               (unsigned long long)seed);
-  std::printf("%8s  %12s  %8s  %s\n", "episode", "return", "length", "ended by");
+  std::printf("%8s  %12s  %8s  %-11s%s\n", "episode", "return", "length", "ended by", spec.hooks ? "  success" : "");
   for (int k = 0; k < o.episodes; ++k)
-    std::printf("%8d  %12.2f  %8d  %s\n", k, st.returns[k], st.lengths[k],
-                st.terminated[k] ? "termination" : "truncation");
+    std::printf("%8d  %12.2f  %8d  %-11s%s\n", k, st.returns[k], st.lengths[k],
+                st.terminated[k] ? "termination" : "truncation",
+                spec.hooks ? (st.successes[k] ? "  yes" : "  no") : "");
   std::printf("mean return %.2f (D4RL normalized %.2f)\n", st.mean_return(),
               envs::normalized_score(spec, st.mean_return()));
+  if (spec.hooks) std::printf("success rate %.3f\n", st.success_rate());
 }
 
 }  // namespace

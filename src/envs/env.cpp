@@ -64,7 +64,15 @@ std::shared_ptr<const Model> Model::load_file(const TaskSpec& spec, const std::s
   char err[1024] = {0};
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
   if (!m) throw InputError(path, "a valid MJCF model for task " + spec.name, std::string("MuJoCo error: ") + err);
-  if (m->nu != spec.act_dim || m->nq - spec.obs_qpos_skip != spec.obs_dim - m->nv) {
+  if (spec.hooks) {
+    if (m->nu != spec.hooks->nu || m->nq != spec.hooks->nq) {
+      std::string found = "nq=" + std::to_string(m->nq) + " nu=" + std::to_string(m->nu);
+      mj_deleteModel(m);
+      throw InputError(path, "a model with nq=" + std::to_string(spec.hooks->nq) + " and nu=" +
+                                 std::to_string(spec.hooks->nu) + " (task " + spec.name + ")",
+                       found);
+    }
+  } else if (m->nu != spec.act_dim || m->nq - spec.obs_qpos_skip != spec.obs_dim - m->nv) {
     std::string found = "nq=" + std::to_string(m->nq) + " nv=" + std::to_string(m->nv) + " nu=" + std::to_string(m->nu);
     mj_deleteModel(m);
     throw InputError(path, "a model with " + std::to_string(spec.act_dim) + " actuators and obs_dim " +
@@ -114,7 +122,9 @@ std::vector<double> Env::reset(std::uint64_t seed) {
 std::vector<double> Env::reset(core::Rng& rng) {
   const mjModel* m = model_->raw();
   mj_resetData(m, d_);
-  if (spec().reset_rule == ResetRule::halfcheetah) {
+  if (spec().hooks) {
+    spec().hooks->reset(m, d_, rng);
+  } else if (spec().reset_rule == ResetRule::halfcheetah) {
     for (int i = 0; i < m->nq; ++i) d_->qpos[i] = m->qpos0[i] + rng.uniform(-0.1, 0.1);
     for (int i = 0; i < m->nv; ++i) d_->qvel[i] = 0.1 * rng.normal();
   } else {
@@ -130,6 +140,7 @@ std::vector<double> Env::reset(core::Rng& rng) {
 
 void Env::observe_into(double* obs) const {
   const mjModel* m = model_->raw();
+  if (spec().hooks) return spec().hooks->observe(m, d_, obs);
   int k = 0;
   for (int i = spec().obs_qpos_skip; i < m->nq; ++i) obs[k++] = d_->qpos[i];
   double clip = spec().qvel_clip;
@@ -164,6 +175,7 @@ void Env::step_into(std::span<const double> a, StepResult& r) {
   if (done_)
     throw InputError(s.name + " step", "reset() before stepping a new episode",
                      steps_ == 0 ? "no reset yet" : "the episode had ended");
+  if (s.hooks) return step_hooks(a, r);
   double x0 = d_->qpos[0];
   double ctrl = 0;
   for (int i = 0; i < s.act_dim; ++i) {
@@ -183,6 +195,24 @@ void Env::step_into(std::span<const double> a, StepResult& r) {
   r.truncated = steps_ >= s.max_episode_steps;
   r.obs.resize(s.obs_dim);
   observe_into(r.obs.data());
+  done_ = r.terminated || r.truncated;
+}
+
+void Env::step_hooks(std::span<const double> a, StepResult& r) {
+  const mjModel* m = model_->raw();
+  const TaskSpec& s = spec();
+  s.hooks->act(m, d_, a.data());
+  for (int k = 0; k < s.frame_skip; ++k) mj_step(m, d_);
+  if (s.hooks->forward_after_step) mj_forward(m, d_);
+  ++steps_;
+  r.obs.resize(s.obs_dim);
+  observe_into(r.obs.data());
+  StepOutcome o = s.hooks->outcome(m, d_, a.data(), r.obs.data());
+  r.info = StepInfo{};
+  r.info.success = o.success;
+  r.reward = o.reward;
+  r.terminated = o.terminated;
+  r.truncated = steps_ >= s.max_episode_steps;
   done_ = r.terminated || r.truncated;
 }
 

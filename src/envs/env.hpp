@@ -1,4 +1,5 @@
-// A MuJoCo locomotion environment with Gymnasium v4 semantics:
+// A MuJoCo environment with Gymnasium v4 semantics (locomotion; manipulation
+// tasks through their TaskHooks):
 //   obs = env.reset(seed);
 //   StepResult r = env.step(action);   // obs, reward, terminated, truncated, info
 // Truncation at max_episode_steps is kept apart from termination.
@@ -49,6 +50,7 @@ struct StepInfo {
   double reward_forward = 0; // forward_weight * x_velocity
   double reward_ctrl = 0;    // -ctrl_cost_weight * |a|^2
   double reward_healthy = 0; // healthy_reward
+  bool success = false;      // tasks with hooks: the step's success test (TaskHooks)
 };
 
 struct StepResult {
@@ -86,13 +88,16 @@ class Env {
   void observe_into(double* obs) const;
   std::vector<double> qpos() const;
   std::vector<double> qvel() const;
-  // Sets the simulator state (and runs mj_forward); sizes checked.
+  // Sets the simulator state (and runs mj_forward); sizes checked. Mocap
+  // bodies (pen's target, door's end effector and door) keep their poses.
   void set_state(std::span<const double> qpos, std::span<const double> qvel);
   int elapsed_steps() const { return steps_; }
   bool done() const { return done_; }
   mjData_* raw_data() { return d_; }
 
  private:
+  void step_hooks(std::span<const double> action, StepResult& out);  // TaskHooks tasks
+
   std::shared_ptr<const Model> model_;
   mjData_* d_ = nullptr;
   int steps_ = 0;

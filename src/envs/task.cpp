@@ -60,13 +60,13 @@ std::vector<std::string> task_names() {
 }
 
 bool is_healthy(const TaskSpec& task, const double* qpos, const double* qvel, int nq, int nv) {
-  return task.healthy(qpos, qvel, nq, nv);
+  return task.healthy ? task.healthy(qpos, qvel, nq, nv) : true;
 }
 
 bool is_terminal_obs(const TaskSpec& task, const double* obs, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(obs[i])) return true;
-  return task.terminal_obs(obs, n);
+  return task.terminal_obs ? task.terminal_obs(obs, n) : false;
 }
 
 double normalized_score(const TaskSpec& t, double r) {

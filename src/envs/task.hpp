@@ -9,6 +9,13 @@
 #include <string>
 #include <vector>
 
+struct mjModel_;
+struct mjData_;
+
+namespace boms::core {
+class Rng;
+}
+
 namespace boms::envs {
 
 // Offline-RL defaults for one D4RL dataset kind of a task.
@@ -25,6 +32,38 @@ struct OfflineDefaults {
 enum class ResetRule {
   uniform,      // qpos0 + U(-r, r), qvel U(-r, r) (r = reset_noise)
   halfcheetah,  // qpos0 + U(-0.1, 0.1), qvel 0.1 N(0, 1)
+};
+
+// What one step of a task with hooks gives, computed after its substeps.
+struct StepOutcome {
+  double reward = 0;
+  bool terminated = false;  // no bootstrapping (pen: the pen dropped)
+  bool success = false;     // the task's per-step success test (pen: goal_achieved; door: open)
+};
+
+// A task whose step is not the locomotion rule (manipulation: pen, door)
+// supplies these; Env calls them instead of its qpos/qvel observation,
+// forward-velocity reward and health test. Each reads the model by name, so
+// a hook works on any Env of its model.
+struct TaskHooks {
+  int nq = 0;  // the model's sizes, checked when the MJCF is loaded
+  int nu = 0;
+  // After mj_resetData: the episode's initial state and per-episode task
+  // parameters (pen: the target orientation), drawn from rng. Env calls
+  // mj_forward afterwards.
+  void (*reset)(const mjModel_* m, mjData_* d, core::Rng& rng) = nullptr;
+  // The action (act_dim values, finite) into ctrl / mocap, before the substeps.
+  void (*act)(const mjModel_* m, mjData_* d, const double* action) = nullptr;
+  void (*observe)(const mjModel_* m, const mjData_* d, double* obs) = nullptr;
+  // Reward, termination and success of the step just taken (obs: its observation).
+  StepOutcome (*outcome)(const mjModel_* m, const mjData_* d, const double* action, const double* obs) = nullptr;
+  // An episode succeeds when `success` held on at least this many of its
+  // steps (pen: more than 20, D4RL's evaluate_success; door: any step).
+  int success_steps = 1;
+  // mj_forward after the substeps, so positions in the observation are those
+  // of the final state (Meta-World v3); false reads them one substep behind,
+  // as mujoco-py did (D4RL's Adroit).
+  bool forward_after_step = false;
 };
 
 struct TaskSpec {
@@ -48,6 +87,7 @@ struct TaskSpec {
   // Termination from an observation alone (model rollouts).
   bool (*terminal_obs)(const double* obs, int obs_dim) = nullptr;
   std::vector<OfflineDefaults> offline;  // empty: a task without datasets (tests only)
+  const TaskHooks* hooks = nullptr;      // manipulation tasks; nullptr: the locomotion rule
 
   const OfflineDefaults* defaults(const std::string& kind) const;  // nullptr for an unknown kind
   std::vector<std::string> kinds() const;                          // the kinds of `offline`
@@ -66,6 +106,7 @@ std::string name_list(const std::vector<std::string>& names);
 
 // Health of the true state (qpos, qvel), checked after each step. Unhealthy
 // terminates the episode (hopper, walker2d); halfcheetah is always healthy.
+// Tasks with hooks decide termination in TaskHooks::outcome (always healthy here).
 bool is_healthy(const TaskSpec& task, const double* qpos, const double* qvel, int nq, int nv);
 
 // Termination from an observation alone, for rollouts in learned models.

@@ -45,6 +45,7 @@ void VecEnv::step(const RowMatrix& a, VecStep& out) {
   out.terminated.assign(n, 0);
   out.truncated.assign(n, 0);
   out.stepped.assign(n, 0);
+  out.success.assign(n, 0);
   StepResult r;
   for (int i = 0; i < n; ++i) {
     if (envs_[i]->done()) {
@@ -58,7 +59,12 @@ void VecEnv::step(const RowMatrix& a, VecStep& out) {
     out.terminated[i] = r.terminated;
     out.truncated[i] = r.truncated;
     out.stepped[i] = 1;
+    out.success[i] = r.info.success;
   }
+}
+
+double EpisodeStats::success_rate() const {
+  return successes.empty() ? 0.0 : std::accumulate(successes.begin(), successes.end(), 0.0) / successes.size();
 }
 
 double EpisodeStats::mean_return() const {
@@ -75,6 +81,9 @@ EpisodeStats run_episodes(std::shared_ptr<const Model> model, const BatchPolicy&
   st.returns.assign(episodes, 0.0);
   st.lengths.assign(episodes, 0);
   st.terminated.assign(episodes, 0);
+  st.successes.assign(episodes, 0);
+  std::vector<int> success_steps(episodes, 0);
+  const int need = vec.spec().hooks ? vec.spec().hooks->success_steps : 0;
   VecStep s;
   while (vec.any_active()) {
     policy(obs, act);
@@ -84,6 +93,8 @@ EpisodeStats run_episodes(std::shared_ptr<const Model> model, const BatchPolicy&
       st.returns[i] += s.reward[i];
       st.lengths[i] += 1;
       st.terminated[i] = s.terminated[i];
+      success_steps[i] += s.success[i];
+      if (need > 0 && success_steps[i] >= need) st.successes[i] = 1;
     }
     obs = s.obs;
   }

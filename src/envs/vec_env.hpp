@@ -22,6 +22,7 @@ struct VecStep {
   std::vector<char> truncated;       // n
   std::vector<char> stepped;         // n: 1 if env i was active and stepped
   Eigen::VectorXd x_velocity;        // n
+  std::vector<char> success;         // n: the step's success test (tasks with hooks)
 };
 
 class VecEnv {
@@ -52,7 +53,9 @@ struct EpisodeStats {
   std::vector<double> returns;  // undiscounted, one per episode
   std::vector<int> lengths;     // steps
   std::vector<char> terminated; // 1 if the episode ended by termination, 0 by truncation
+  std::vector<char> successes;  // 1 if the episode succeeded (TaskHooks::success_steps; always 0 for locomotion)
   double mean_return() const;
+  double success_rate() const;  // fraction of successful episodes
 };
 
 // Runs `episodes` episodes in lockstep; episode k is seeded from (seed, k).

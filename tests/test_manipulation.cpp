@@ -1,0 +1,172 @@
+// The manipulation tasks (pen; door) against the figures of their fact sheets
+// (../shared/specs/adroit-pen.md, metaworld-door.md).
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "envs/env.hpp"
+#include "envs/vec_env.hpp"
+
+using namespace boms;
+using namespace boms::envs;
+
+namespace {
+
+std::shared_ptr<const Model> model(const std::string& t) { return Model::load(task_spec(t)); }
+
+const double* site_pos(const Env& e, mjData* d, const char* name) {
+  int id = mj_name2id(e.model().raw(), mjOBJ_SITE, name);
+  EXPECT_GE(id, 0) << name;
+  return d->site_xpos + 3 * id;
+}
+
+std::vector<double> pen_obs(double dist, double dot, double z) {
+  // A hand-set observation: the pen `dist` from eps_ball along x, its axis
+  // at angle acos(dot) from the target's, its body at height z.
+  std::vector<double> o(45, 0.0);
+  o[26] = z;
+  o[39] = dist;
+  const double a = std::acos(dot);
+  o[33] = std::sin(a), o[35] = std::cos(a);  // pen axis
+  o[38] = 1.0;                               // target axis (0, 0, 1)
+  for (int k = 0; k < 3; ++k) o[42 + k] = o[33 + k] - o[36 + k];
+  return o;
+}
+
+}  // namespace
+
+TEST(Pen, CompiledMassesAndSitesMatchTheOriginal) {
+  auto m = model("pen");
+  const mjModel* raw = m->raw();
+  EXPECT_EQ(m->nq(), 30);
+  EXPECT_EQ(raw->nu, 24);
+  const int pen = mj_name2id(raw, mjOBJ_BODY, "Object");
+  // The spec's check of the original XML: 0.182038 kg, inertia (2.86e-4, 2.85e-4, 2.23e-5).
+  EXPECT_NEAR(raw->body_mass[pen], 0.182038, 1e-6);
+  EXPECT_NEAR(raw->body_inertia[3 * pen + 0], 2.86e-4, 5e-7);
+  EXPECT_NEAR(raw->body_inertia[3 * pen + 1], 2.85e-4, 5e-7);
+  EXPECT_NEAR(raw->body_inertia[3 * pen + 2], 2.23e-5, 5e-8);
+  // The hand's masses: wrist and palm 0.3 kg each, 24 actuated joints.
+  EXPECT_NEAR(raw->body_mass[mj_name2id(raw, mjOBJ_BODY, "palm")], 0.3, 1e-12);
+  EXPECT_NEAR(raw->body_mass[mj_name2id(raw, mjOBJ_BODY, "lfmetacarpal")], 0.075, 1e-12);
+  Env e(m);
+  e.reset(0);
+  mjData* d = e.raw_data();
+  // Fingertip sites at qpos = 0 (the spec's check of the original, 0.1 mm).
+  const double* ff = site_pos(e, d, "S_fftip");
+  const double* th = site_pos(e, d, "S_thtip");
+  const double ff_ref[3] = {0.033, -0.079, 0.2005}, th_ref[3] = {0.1029, -0.1720, 0.2094};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(ff[k], ff_ref[k], 1e-4) << k;
+    EXPECT_NEAR(th[k], th_ref[k], 1e-4) << k;
+  }
+}
+
+TEST(Pen, ResetObservationLayoutAndTargetRule) {
+  Env e("pen");
+  for (std::uint64_t seed : {0u, 1u, 7u}) {
+    auto o = e.reset(seed);
+    ASSERT_EQ(o.size(), 45u);
+    for (int i = 0; i < 24; ++i) EXPECT_EQ(o[i], 0.0) << i;     // hand qpos = 0
+    EXPECT_NEAR(o[24], 0.0, 1e-12);                              // pen body origin
+    EXPECT_NEAR(o[25], -0.2, 1e-12);
+    EXPECT_NEAR(o[26], 0.25, 1e-12);
+    for (int i = 27; i < 33; ++i) EXPECT_EQ(o[i], 0.0) << i;     // pen at rest
+    EXPECT_NEAR(o[33], std::sin(1.57), 1e-9);                    // pen along world x (euler 0 1.57 0)
+    EXPECT_NEAR(o[35], std::cos(1.57), 1e-9);
+    // Target: roll r, pitch p ~ U[-1, 1] drawn in that order, axis (sin p, -sin r cos p, cos r cos p).
+    core::Rng rng(seed);
+    const double r = rng.uniform(-1.0, 1.0), p = rng.uniform(-1.0, 1.0);
+    EXPECT_NEAR(o[36], std::sin(p), 1e-9);
+    EXPECT_NEAR(o[37], -std::sin(r) * std::cos(p), 1e-9);
+    EXPECT_NEAR(o[38], std::cos(r) * std::cos(p), 1e-9);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(o[39 + k], o[24 + k] - (k == 1 ? -0.2 : k == 2 ? 0.25 : 0.0), 1e-12);
+      EXPECT_NEAR(o[42 + k], o[33 + k] - o[36 + k], 1e-12);
+    }
+  }
+  // Over many resets the target angles cover [-1, 1] and stay inside it.
+  double lo = 1, hi = -1;
+  for (std::uint64_t s = 0; s < 300; ++s) {
+    auto o = e.reset(s + 100);
+    const double p = std::asin(o[36]);
+    EXPECT_LE(std::abs(p), 1.0 + 1e-12);
+    lo = std::min(lo, p), hi = std::max(hi, p);
+  }
+  EXPECT_LT(lo, -0.95);
+  EXPECT_GT(hi, 0.95);
+}
+
+TEST(Pen, RewardClosedFormsOnHandSetStates) {
+  const TaskHooks& h = *task_spec("pen").hooks;
+  auto at = [&](double dist, double dot, double z) {
+    auto o = pen_obs(dist, dot, z);
+    return h.outcome(nullptr, nullptr, nullptr, o.data());
+  };
+  // On the goal: -0 + 1 + 10 + 50, goal achieved.
+  auto g = at(0.0, 1.0, 0.25);
+  EXPECT_NEAR(g.reward, 61.0, 1e-12);
+  EXPECT_TRUE(g.success);
+  EXPECT_FALSE(g.terminated);
+  // Close, within 0.9 < dot <= 0.95: only the first bonus; no success.
+  auto c = at(0.05, 0.92, 0.25);
+  EXPECT_NEAR(c.reward, -0.05 + 0.92 + 10.0, 1e-12);
+  EXPECT_FALSE(c.success);
+  // Too far for any bonus.
+  auto f = at(0.1, 0.99, 0.25);
+  EXPECT_NEAR(f.reward, -0.1 + 0.99, 1e-12);
+  EXPECT_FALSE(f.success);
+  // Dropped: -5 and terminated (pen body below 0.075).
+  auto d = at(0.2, 0.5, 0.07);
+  EXPECT_NEAR(d.reward, -0.2 + 0.5 - 5.0, 1e-12);
+  EXPECT_TRUE(d.terminated);
+  EXPECT_TRUE(is_terminal_obs(task_spec("pen"), pen_obs(0.2, 0.5, 0.07).data(), 45));
+  EXPECT_FALSE(is_terminal_obs(task_spec("pen"), pen_obs(0.2, 0.5, 0.08).data(), 45));
+}
+
+TEST(Pen, ActionsMapToCtrlRangesAndStepsAgreeWithTheRewardRule) {
+  Env e("pen");
+  e.reset(3);
+  const mjModel* m = e.model().raw();
+  // a = +2 is clipped to +1: ctrl at the top of each ctrlrange; a = -1: the bottom.
+  auto r = e.step(std::vector<double>(24, 2.0));
+  for (int i = 0; i < 24; ++i) EXPECT_NEAR(e.raw_data()->ctrl[i], m->actuator_ctrlrange[2 * i + 1], 1e-12) << i;
+  e.step(std::vector<double>(24, -1.0));
+  for (int i = 0; i < 24; ++i) EXPECT_NEAR(e.raw_data()->ctrl[i], m->actuator_ctrlrange[2 * i], 1e-12) << i;
+  // THJ4's ctrlrange is the class default (-1, 1), not its joint range.
+  EXPECT_EQ(m->actuator_ctrlrange[2 * 19], -1.0);
+  // Each step's reward and termination are the rule applied to its observation.
+  core::Rng rng(5);
+  e.reset(5);
+  for (int t = 0; t < 100 && !e.done(); ++t) {
+    std::vector<double> a(24);
+    for (double& x : a) x = rng.uniform(-1.0, 1.0);
+    r = e.step(a);
+    auto o = task_spec("pen").hooks->outcome(nullptr, nullptr, nullptr, r.obs.data());
+    EXPECT_EQ(r.reward, o.reward);
+    EXPECT_EQ(r.terminated, r.obs[26] < 0.075);
+    EXPECT_EQ(r.truncated, !r.terminated && e.elapsed_steps() == 100);
+  }
+}
+
+TEST(Pen, RandomPolicyMatchesTheSpecWithinItsNoise) {
+  // The spec's check: 3000 uniform-random episodes of the original have mean
+  // return 64, 95% dropped, mean length 54. Here 600 episodes.
+  const int n = 600;
+  auto st = run_episodes(model("pen"), random_policy(11), n, 11);
+  const double mean = st.mean_return();
+  double var = 0;
+  for (double r : st.returns) var += (r - mean) * (r - mean);
+  const double se = std::sqrt(var / (n - 1) / n);
+  const double se_ref = 228.0 / std::sqrt(3000.0);  // 3000 episodes, sd 228 in our own 3000-episode run
+  EXPECT_LT(std::abs(mean - 64.0), 3.0 * std::hypot(se, se_ref)) << "mean " << mean << " se " << se;
+  const double dropped = std::accumulate(st.terminated.begin(), st.terminated.end(), 0.0) / n;
+  EXPECT_NEAR(dropped, 0.95, 0.03);
+  const double len = std::accumulate(st.lengths.begin(), st.lengths.end(), 0.0) / n;
+  EXPECT_NEAR(len, 54.0, 4.0);
+  EXPECT_LT(st.success_rate(), 0.05);  // random hands rarely hold the pen on target
+}
