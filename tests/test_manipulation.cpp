@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/env.hpp"
+#include "envs/tasks/tasks.hpp"
 #include "envs/vec_env.hpp"
 
 using namespace boms;
@@ -169,4 +170,60 @@ TEST(Pen, RandomPolicyMatchesTheSpecWithinItsNoise) {
   const double len = std::accumulate(st.lengths.begin(), st.lengths.end(), 0.0) / n;
   EXPECT_NEAR(len, 54.0, 4.0);
   EXPECT_LT(st.success_rate(), 0.05);  // random hands rarely hold the pen on target
+}
+
+TEST(Door, CompiledMassesHandleFrameAndWeld) {
+  auto m = model("door");
+  const mjModel* raw = m->raw();
+  EXPECT_EQ(m->nq(), 10);
+  EXPECT_EQ(raw->nu, 2);
+  const int panel = mj_name2id(raw, mjOBJ_BODY, "door_link");
+  // The spec's check of the original: door panel 2.2298 kg (density 1000), COM (0.2237, -0.0204, 0) from the hinge.
+  EXPECT_NEAR(raw->body_mass[panel], 2.2298, 1e-4);
+  EXPECT_NEAR(raw->body_ipos[3 * panel + 0], 0.2237, 1e-4);
+  EXPECT_NEAR(raw->body_ipos[3 * panel + 1], -0.0204, 1e-4);
+  // Claws 0.0162 kg each (box 0.09 x 0.006 x 0.03 at density 1000); pads massless.
+  EXPECT_NEAR(raw->body_mass[mj_name2id(raw, mjOBJ_BODY, "rightclaw")], 0.0162, 1e-9);
+  EXPECT_EQ(raw->body_mass[mj_name2id(raw, mjOBJ_BODY, "rightpad")], 0.0);
+  EXPECT_NEAR(raw->body_mass[mj_name2id(raw, mjOBJ_BODY, "right_l0")], 5.3213, 1e-9);
+  // reset_mocap_welds: no offset between the mocap body and the hand.
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(raw->eq_data[k], 0.0);
+  EXPECT_EQ(raw->eq_data[6], 1.0);
+}
+
+TEST(Door, ResetPutsTheHandAtItsStartAndTheDoorInItsRange) {
+  Env e("door");
+  const mjModel* raw = e.model().raw();
+  double xlo = 1, xhi = -1, ylo = 2, yhi = -1;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    auto o = e.reset(seed);
+    ASSERT_EQ(o.size(), 39u);
+    mjData* d = e.raw_data();
+    if (seed == 0) {
+      // The spec's check of the original after the 50 reset steps (4 decimals): hand (0.0062, 0.6002, 0.1943)
+      // and the arm's 7 joints.
+      const double hand[3] = {0.0062, 0.6002, 0.1943};
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(o[k], hand[k], 1.5e-4) << k;
+      const double arm[7] = {1.8826, -0.5935, -0.9595, 1.6483, 0.9233, 1.0269, 2.3234};
+      for (int k = 0; k < 7; ++k) EXPECT_NEAR(d->qpos[k], arm[k], 1.5e-4) << "arm joint " << k;
+    }
+    // Door position from obs: the handle at angle 0 is door + (0.1907, -0.2071, 0).
+    const double dx = o[4] - 0.1907, dy = o[5] + 0.2071;
+    EXPECT_NEAR(o[6], 0.15, 1e-4);
+    xlo = std::min(xlo, dx), xhi = std::max(xhi, dx), ylo = std::min(ylo, dy), yhi = std::max(yhi, dy);
+    // Goal = door + (-0.3, -0.45, 0); the previous frame repeats the first one.
+    EXPECT_NEAR(o[36], dx - 0.3, 1e-3);
+    EXPECT_NEAR(o[37], dy - 0.45, 1e-3);
+    for (int k = 0; k < 18; ++k) EXPECT_EQ(o[18 + k], o[k]) << k;
+    // The handle quaternion at angle 0, in scipy's (x, y, z, w) order.
+    const double q[4] = {0.6908, -0.1506, 0.6909, 0.1512};
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(o[7 + k], q[k], 2e-4) << k;
+    EXPECT_EQ(d->qpos[raw->jnt_qposadr[mj_name2id(raw, mjOBJ_JOINT, "doorjoint")]], 0.0);
+  }
+  EXPECT_GE(xlo, -1e-4);
+  EXPECT_LE(xhi, 0.1 + 1e-4);
+  EXPECT_GE(ylo, 0.85 - 1e-4);
+  EXPECT_LE(yhi, 0.95 + 1e-4);
+  EXPECT_GT(xhi - xlo, 0.07);
+  EXPECT_GT(yhi - ylo, 0.07);
 }

@@ -79,6 +79,14 @@ std::shared_ptr<const Model> Model::load_file(const TaskSpec& spec, const std::s
                                std::to_string(spec.obs_dim) + " = (nq - " + std::to_string(spec.obs_qpos_skip) + ") + nv",
                      found);
   }
+  if (spec.hooks && spec.hooks->prepare) {
+    try {
+      spec.hooks->prepare(m);
+    } catch (...) {
+      mj_deleteModel(m);
+      throw;
+    }
+  }
   auto model = std::shared_ptr<Model>(new Model());
   model->m_ = m;
   model->spec_ = &spec;

@@ -48,6 +48,8 @@ struct StepOutcome {
 struct TaskHooks {
   int nq = 0;  // the model's sizes, checked when the MJCF is loaded
   int nu = 0;
+  // Once, on the compiled model (door: zero the mocap weld's offset).
+  void (*prepare)(mjModel_* m) = nullptr;
   // After mj_resetData: the episode's initial state and per-episode task
   // parameters (pen: the target orientation), drawn from rng. Env calls
   // mj_forward afterwards.

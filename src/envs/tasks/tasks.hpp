@@ -15,5 +15,9 @@ inline constexpr const char* kMopoRepo = "MOPO's configs (tianheyu927/mopo, exam
 // task's medium-expert row (the expert half is what that dataset adds).
 inline constexpr const char* kAsMediumExpert = "none published; boms uses the task's medium-expert row";
 
+// Door-open's reward and success from its observation, the door hinge angle
+// (rad, opening is negative) and the grip action (door.cpp; tests use it on
+// hand-set states).
+StepOutcome door_outcome(const double* obs, double door_angle, double grip);
 
 }  // namespace boms::envs::tasks
