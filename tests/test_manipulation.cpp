@@ -227,3 +227,110 @@ TEST(Door, ResetPutsTheHandAtItsStartAndTheDoorInItsRange) {
   EXPECT_GT(xhi - xlo, 0.07);
   EXPECT_GT(yhi - ylo, 0.07);
 }
+
+namespace {
+
+// Meta-World's long-tail tolerance, written out again for the closed forms.
+double tol(double x, double lo, double hi, double margin) {
+  if (x >= lo && x <= hi) return 1.0;
+  const double d = (x < lo ? lo - x : x - hi) / margin;
+  return 1.0 / (1.0 + 9.0 * d * d);
+}
+
+std::vector<double> door_obs(const double hand[3], const double handle[3], double goal_x) {
+  std::vector<double> o(39, 0.0);
+  for (int k = 0; k < 3; ++k) o[k] = hand[k], o[4 + k] = handle[k];
+  o[36] = goal_x, o[37] = 0.45, o[38] = 0.15;
+  return o;
+}
+
+}  // namespace
+
+TEST(Door, RewardClosedFormsOnHandSetStates) {
+  const double pi = 3.14159265358979323846;
+  const double handle[3] = {0.25, 0.70, 0.15};  // door point = handle - (0.05, 0, 0) = (0.20, 0.70, 0.15)
+  const double goal_x = -0.25;
+  // The hand at the in-place point door + (0.05, 0.03, -0.01): radius 0.058 <= 0.12, so
+  // above = in_place = ready = 1; with a closed grip (+1) the grab term is 1.
+  const double at[3] = {0.25, 0.73, 0.14};
+  const double opened0 = 0.8 * tol(2 * pi / 3, 0, 0.5, pi / 3);  // closed door: only the tail of the tolerance
+  auto r = tasks::door_outcome(door_obs(at, handle, goal_x).data(), 0.0, 1.0);
+  EXPECT_NEAR(r.reward, 2.0 + 8.0 * opened0, 1e-12);
+  EXPECT_NEAR(opened0, 0.8 / (1 + 9 * std::pow((2 * pi / 3 - 0.5) / (pi / 3), 2)), 1e-15);
+  EXPECT_FALSE(r.success);
+  // An open grip (-1) gives grab 0, and hamacher(ready, 0) = 0.
+  r = tasks::door_outcome(door_obs(at, handle, goal_x).data(), 0.0, -1.0);
+  EXPECT_NEAR(r.reward, 8.0 * opened0, 1e-12);
+  // Half grip: hamacher(1, 0.5) = 0.5 / (1 + 0.5 - 0.5) = 0.5.
+  r = tasks::door_outcome(door_obs(at, handle, goal_x).data(), 0.0, 0.0);
+  EXPECT_NEAR(r.reward, 2.0 * 0.5 + 8.0 * opened0, 1e-12);
+  // Door at 2pi/3 - 0.25 open (inside [0, 0.5] of the tolerance, past pi/90): opened = 1.
+  r = tasks::door_outcome(door_obs(at, handle, goal_x).data(), -(2 * pi / 3 - 0.25), 1.0);
+  EXPECT_NEAR(r.reward, 2.0 + 8.0, 1e-12);
+  // A hand far away and low: radius 0.5 puts the floor at 0.4 + 0.04 ln(0.38).
+  const double far[3] = {0.20 + 0.3, 0.70 + 0.4, 0.10};
+  const double floor = 0.4 + 0.04 * std::log(0.5 - 0.12);
+  const double above = tol(floor - 0.10, 0, 0.01, floor / 2);
+  const double dist = std::sqrt(0.25 * 0.25 + 0.37 * 0.37 + 0.04 * 0.04);  // from door + (0.05, 0.03, -0.01)
+  const double in_place = tol(dist, 0, 0.06, 0.5);
+  const double ready = above * in_place / (above + in_place - above * in_place);
+  r = tasks::door_outcome(door_obs(far, handle, goal_x).data(), 0.0, 1.0);
+  EXPECT_NEAR(r.reward, 2.0 * ready / (ready + 1 - ready) + 8.0 * opened0, 1e-12);
+  // Success: the handle within 0.08 of the goal in x gives the flat 10.
+  const double near_goal[3] = {goal_x + 0.079, 0.45, 0.15};
+  r = tasks::door_outcome(door_obs(far, near_goal, goal_x).data(), -1.5, -1.0);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.reward, 10.0);
+  const double past[3] = {goal_x - 0.081, 0.45, 0.15};
+  EXPECT_FALSE(tasks::door_outcome(door_obs(far, past, goal_x).data(), -1.9, -1.0).success);
+  EXPECT_FALSE(is_terminal_obs(task_spec("door"), door_obs(far, past, goal_x).data(), 39));
+}
+
+TEST(Door, MocapActionsGripAndTheEpisodeRule) {
+  Env e("door");
+  auto o = e.reset(2);
+  const mjModel* m = e.model().raw();
+  mjData* d = e.raw_data();
+  const int mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "mocap")];
+  const double p0[3] = {d->mocap_pos[3 * mocap], d->mocap_pos[3 * mocap + 1], d->mocap_pos[3 * mocap + 2]};
+  // a[0:3] clipped to [-1, 1] and scaled by 0.01; a[3] = +1 closes: ctrl (1, -1).
+  auto r = e.step(std::vector<double>{5.0, -0.5, 0.25, 1.0});
+  EXPECT_NEAR(d->mocap_pos[3 * mocap + 0], p0[0] + 0.01, 1e-12);
+  EXPECT_NEAR(d->mocap_pos[3 * mocap + 1], p0[1] - 0.005, 1e-12);
+  EXPECT_NEAR(d->mocap_pos[3 * mocap + 2], p0[2] + 0.0025, 1e-12);
+  EXPECT_EQ(d->ctrl[0], 1.0);
+  EXPECT_EQ(d->ctrl[1], -1.0);
+  // The previous frame in the observation is the one observed before the step.
+  for (int k = 0; k < 18; ++k) EXPECT_NEAR(r.obs[18 + k], o[k], 1e-12) << k;
+  // The mocap stays inside the hand bounds: 60 steps up stop at z 0.5.
+  for (int t = 0; t < 60; ++t) e.step(std::vector<double>{0, 0, 1, -1});
+  EXPECT_NEAR(d->mocap_pos[3 * mocap + 2], 0.5, 1e-12);
+  // Never terminated; truncated at 500 steps.
+  e.reset(4);
+  int steps = 0;
+  while (!e.done()) {
+    r = e.step(std::vector<double>{0.3, -0.2, 0.1, 0.0});
+    ++steps;
+    EXPECT_FALSE(r.terminated);
+  }
+  EXPECT_EQ(steps, 500);
+  EXPECT_TRUE(r.truncated);
+}
+
+TEST(Door, RandomAndScriptedPoliciesMatchTheSpec) {
+  // The spec's check of the original: uniform random about 301 with no success
+  // (50 episodes); its scripted policy succeeds on 48 of 50.
+  const int n = 60;
+  auto random = run_episodes(model("door"), random_policy(3), n, 3);
+  double var = 0;
+  for (double r : random.returns) var += (r - random.mean_return()) * (r - random.mean_return());
+  const double se = std::sqrt(var / (n - 1) / n);
+  EXPECT_LT(std::abs(random.mean_return() - 301.2), 3.0 * std::hypot(se, 88.0 / std::sqrt(50.0)))
+      << random.mean_return();
+  EXPECT_EQ(random.success_rate(), 0.0);
+  // Our own scripted controller: every episode succeeds and earns far more.
+  auto scripted = run_episodes(model("door"), scripted_policy(task_spec("door")), 20, 5);
+  EXPECT_GE(scripted.success_rate(), 0.95);
+  EXPECT_GT(scripted.mean_return(), 10 * random.mean_return());
+  EXPECT_THROW(scripted_policy(task_spec("pen")), InputError);
+}

@@ -54,6 +54,8 @@ void env_rollout(const EnvOptions& o) {
   envs::BatchPolicy policy;
   if (o.policy == "random") {
     policy = envs::random_policy(core::stream_seed(seed, "env-random-policy"));
+  } else if (o.policy == "scripted") {
+    policy = envs::scripted_policy(spec);
   } else {
     nn::set_threads(globals().threads);
     policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, core::stream_seed(seed, "env-policy-noise"));
@@ -93,7 +95,7 @@ void register_env(CLI::App& app) {
   info->callback([o] { env_info(*o); });
   auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
   roll->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
-  roll->add_option("--policy", o->policy, "Policy to run: random, or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
+  roll->add_option("--policy", o->policy, "Policy to run: random, scripted (door), or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
       ->capture_default_str();
   roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
   roll->add_flag("--stochastic", o->stochastic, "Sample the actor's actions instead of tanh(mean)");

@@ -59,6 +59,8 @@ struct TaskHooks {
   void (*observe)(const mjModel_* m, const mjData_* d, double* obs) = nullptr;
   // Reward, termination and success of the step just taken (obs: its observation).
   StepOutcome (*outcome)(const mjModel_* m, const mjData_* d, const double* action, const double* obs) = nullptr;
+  // A scripted controller from the observation alone (door: our expert), or nullptr.
+  void (*scripted)(const double* obs, double* action) = nullptr;
   // An episode succeeds when `success` held on at least this many of its
   // steps (pen: more than 20, D4RL's evaluate_success; door: any step).
   int success_steps = 1;

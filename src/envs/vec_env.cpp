@@ -109,4 +109,13 @@ BatchPolicy random_policy(std::uint64_t seed) {
   };
 }
 
+BatchPolicy scripted_policy(const TaskSpec& task) {
+  if (!task.hooks || !task.hooks->scripted)
+    throw InputError("policy scripted", "a task with a scripted controller (door)", "task " + task.name);
+  auto f = task.hooks->scripted;
+  return [f](const RowMatrix& obs, RowMatrix& act) {
+    for (int i = 0; i < obs.rows(); ++i) f(obs.row(i).data(), act.row(i).data());
+  };
+}
+
 }  // namespace boms::envs

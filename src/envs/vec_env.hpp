@@ -65,4 +65,8 @@ EpisodeStats run_episodes(std::shared_ptr<const Model> model, const BatchPolicy&
 // Uniform random actions in [-1, 1].
 BatchPolicy random_policy(std::uint64_t seed);
 
+// The task's scripted controller (TaskHooks::scripted; door); InputError for
+// a task without one.
+BatchPolicy scripted_policy(const TaskSpec& task);
+
 }  // namespace boms::envs

@@ -167,6 +167,32 @@ StepOutcome outcome(const mjModel* m, const mjData* d, const double* a, const do
 
 bool never_terminal(const double*, int) { return false; }
 
+// Our scripted expert, from the geometry. The hand closes its claws into a
+// fist (grip +1), comes down 0.2 above a point just behind the grip bar
+// (handle + (0.01, 0.02, 0): between bar and panel), drops to the bar's
+// height and then pushes toward the hinge side (-x) from wherever the handle
+// has swung to, which pulls the door open. Once the handle reaches the goal's
+// x it holds still: success is a window, pushing on leaves it. The phase
+// tests use a loose 0.12 radius so the swinging handle does not send the hand
+// back up. P-control, gain 25.
+void scripted(const double* o, double* a) {
+  const double* hand = o;
+  const double* handle = o + 4;
+  const double behind[3] = {handle[0] + 0.01, handle[1] + 0.02, handle[2]};
+  double target[3];
+  if (std::hypot(hand[0] - behind[0], hand[1] - behind[1]) > 0.12) {  // above the bar
+    target[0] = behind[0], target[1] = behind[1], target[2] = behind[2] + 0.2;
+  } else if (std::abs(hand[2] - behind[2]) > 0.04) {  // drop behind it
+    target[0] = behind[0], target[1] = behind[1], target[2] = behind[2];
+  } else if (handle[0] > o[36]) {  // push toward the hinge side
+    target[0] = handle[0] - 0.05, target[1] = handle[1], target[2] = handle[2];
+  } else {  // open: hold
+    target[0] = hand[0], target[1] = hand[1], target[2] = hand[2];
+  }
+  for (int k = 0; k < 3; ++k) a[k] = std::clamp(25.0 * (target[k] - hand[k]), -1.0, 1.0);
+  a[3] = 1.0;
+}
+
 }  // namespace
 
 const TaskSpec& door() {
@@ -179,6 +205,7 @@ const TaskSpec& door() {
     h.act = act;
     h.observe = observe;
     h.outcome = outcome;
+    h.scripted = scripted;
     h.success_steps = 1;  // Meta-World counts an episode a success if any step succeeded
     h.forward_after_step = true;  // Meta-World v3 (and 2024 v2): mj_forward after the substeps
     return h;
