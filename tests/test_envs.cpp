@@ -348,9 +348,12 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
     EXPECT_NE(t.terminal_obs, nullptr) << t.name;
   }
   // The tasks with datasets are those with offline defaults; the test task has none.
-  EXPECT_EQ(task_names(), (std::vector<std::string>{"halfcheetah", "hopper", "walker2d"}));
+  EXPECT_EQ(task_names(), (std::vector<std::string>{"door", "halfcheetah", "hopper", "walker2d"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
-  for (const auto& name : task_names())
+  EXPECT_TRUE(task_spec("pen").offline.empty());  // no datasets yet
+  // door's kinds are made by its scripted behaviors (no medium-replay, no random).
+  EXPECT_EQ(task_spec("door").kinds(), (std::vector<std::string>{"medium-expert", "medium", "expert"}));
+  for (const char* name : {"halfcheetah", "hopper", "walker2d"})
     for (const char* kind : {"medium", "medium-replay", "medium-expert", "random", "expert"})
       EXPECT_NE(task_spec(name).defaults(kind), nullptr) << name << "-" << kind;
   // The spec's table (../shared/specs/offline-mbrl.md), read from the entries.
@@ -362,7 +365,7 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
   EXPECT_EQ(task_spec("walker2d").defaults("random")->mopo_h, 1);
   EXPECT_EQ(task_spec("halfcheetah").defaults("random")->mopo_lambda, 0.5);
   EXPECT_EQ(task_spec("hopper").defaults("random")->mopo_lambda, 1.0);
-  for (const auto& name : task_names()) {
+  for (const char* name : {"halfcheetah", "hopper", "walker2d"}) {
     const auto* e = task_spec(name).defaults("expert");
     const auto* me = task_spec(name).defaults("medium-expert");
     EXPECT_EQ(e->mopo_h, me->mopo_h) << name;

@@ -102,7 +102,8 @@ void data_info(const DataOptions& o) {
               outside ? (", " + std::to_string(outside) + " entries outside [-1, 1]").c_str() : "");
   std::printf("  return mean %.1f std %.1f min %.1f max %.1f\n", s.mean_return, s.std_return, s.min_return,
               s.max_return);
-  if (std::isfinite(norm)) std::printf("  D4RL normalized score (%s) %.1f\n", task.c_str(), norm);
+  if (std::isfinite(norm))
+    std::printf("  %s score (%s) %.1f\n", envs::task_spec(task).score_name, task.c_str(), norm);
   for (const auto& [k, v] : d.metadata) std::printf("  metadata/%s = %s\n", k.c_str(), v.c_str());
 }
 

@@ -19,6 +19,7 @@ struct EnvOptions {
   std::string task = "hopper";
   std::string policy = "random";
   int episodes = 10;
+  double noise = 0.0, epsilon = 0.0;
   bool json = false, stochastic = false;
 };
 
@@ -60,6 +61,8 @@ void env_rollout(const EnvOptions& o) {
     nn::set_threads(globals().threads);
     policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, core::stream_seed(seed, "env-policy-noise"));
   }
+  if (o.noise > 0 || o.epsilon > 0)
+    policy = envs::noisy_policy(std::move(policy), o.noise, core::stream_seed(seed, "env-action-noise"), o.epsilon);
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {
     nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"stochastic", o.stochastic}, {"seed", seed},
@@ -98,6 +101,12 @@ void register_env(CLI::App& app) {
   roll->add_option("--policy", o->policy, "Policy to run: random, scripted (door), or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
       ->capture_default_str();
   roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
+  roll->add_option("--noise", o->noise, "Add N(0, noise^2) to every action value (clipped to [-1, 1])")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  roll->add_option("--epsilon", o->epsilon, "Replace an action by a uniform random one with this probability")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   roll->add_flag("--stochastic", o->stochastic, "Sample the actor's actions instead of tanh(mean)");
   roll->add_flag("--json", o->json, "Print JSON");
   roll->callback([o] { env_rollout(*o); });

@@ -39,14 +39,18 @@ void register_run(CLI::App& app) {
     nn::set_threads(globals().threads);
     o->seed = globals().seed;
     auto r = loop::run_boms(*o);
+    const auto& spec = envs::task_spec(o->task);
     std::printf("\nBOMS on %s-%s: %d candidates, %d iterations\n", o->task.c_str(), o->kind.c_str(), r.candidates,
                 r.iterations);
-    std::printf("  chosen candidate %d: online return %.1f (D4RL normalized %.1f)\n", r.chosen, r.chosen_return,
+    std::printf("  chosen candidate %d: online return %.1f (%s %.1f)\n", r.chosen, r.chosen_return, spec.score_name,
                 r.chosen_normalized);
+    if (spec.hooks) std::printf("  success rate of the chosen candidate's episodes: %.2f\n", r.chosen_success);
     std::printf("  budget: %lld transitions (%.2f%% of the dataset)\n", (long long)r.budget_transitions, r.budget_percent);
     if (r.validation_pick >= 0)
       std::printf("  Validation would pick %d: return %.1f; OPE (FQE) would pick %d: return %.1f (not charged)\n",
                   r.validation_pick, r.validation_return, r.ope_pick, r.ope_return);
+    if (r.validation_pick >= 0 && spec.hooks)
+      std::printf("  their success rates: Validation %.2f, OPE %.2f\n", r.validation_success, r.ope_success);
     std::printf("  time: dataset %.0fs, dynamics %.0fs, policies %.0fs, evaluation %.0fs, distances %.0fs, baselines %.0fs\n",
                 r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
                 r.seconds_baselines);

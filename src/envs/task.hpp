@@ -61,6 +61,16 @@ struct TaskHooks {
   StepOutcome (*outcome)(const mjModel_* m, const mjData_* d, const double* action, const double* obs) = nullptr;
   // A scripted controller from the observation alone (door: our expert), or nullptr.
   void (*scripted)(const double* obs, double* action) = nullptr;
+  // Behavior policies made from it for the dataset protocol: per dataset
+  // kind ("medium", "expert"), the scripted action plus N(0, noise^2) on each
+  // value, clipped to [-1, 1] (D4RL samples its behavior SAC's Gaussian), and
+  // with probability epsilon a uniform random action instead.
+  struct ScriptedBehavior {
+    const char* kind;
+    double noise;
+    double epsilon;
+  };
+  std::vector<ScriptedBehavior> scripted_behaviors;
   // An episode succeeds when `success` held on at least this many of its
   // steps (pen: more than 20, D4RL's evaluate_success; door: any step).
   int success_steps = 1;
@@ -92,6 +102,8 @@ struct TaskSpec {
   bool (*terminal_obs)(const double* obs, int obs_dim) = nullptr;
   std::vector<OfflineDefaults> offline;  // empty: a task without datasets (tests only)
   const TaskHooks* hooks = nullptr;      // manipulation tasks; nullptr: the locomotion rule
+  // What normalized_score is called in reports (door has no D4RL references).
+  const char* score_name = "D4RL normalized";
 
   const OfflineDefaults* defaults(const std::string& kind) const;  // nullptr for an unknown kind
   std::vector<std::string> kinds() const;                          // the kinds of `offline`

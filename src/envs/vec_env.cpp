@@ -1,5 +1,7 @@
 #include "envs/vec_env.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -116,6 +118,27 @@ BatchPolicy scripted_policy(const TaskSpec& task) {
   return [f](const RowMatrix& obs, RowMatrix& act) {
     for (int i = 0; i < obs.rows(); ++i) f(obs.row(i).data(), act.row(i).data());
   };
+}
+
+BatchPolicy noisy_policy(BatchPolicy base, double noise, std::uint64_t seed, double epsilon) {
+  require(noise >= 0 && std::isfinite(noise), "noisy_policy", "a noise scale >= 0", std::to_string(noise));
+  require(epsilon >= 0 && epsilon <= 1, "noisy_policy", "a random-action probability in [0, 1]", std::to_string(epsilon));
+  auto rng = std::make_shared<core::Rng>(seed);
+  return [base = std::move(base), noise, epsilon, rng](const RowMatrix& obs, RowMatrix& act) {
+    base(obs, act);
+    for (int i = 0; i < act.rows(); ++i) {
+      const bool random = epsilon > 0 && rng->uniform() < epsilon;
+      for (int j = 0; j < act.cols(); ++j)
+        act(i, j) = random ? rng->uniform(-1.0, 1.0) : std::clamp(act(i, j) + noise * rng->normal(), -1.0, 1.0);
+    }
+  };
+}
+
+BatchPolicy scripted_behavior(const TaskSpec& task, const std::string& kind, std::uint64_t seed) {
+  if (!task.hooks) return {};
+  for (const auto& b : task.hooks->scripted_behaviors)
+    if (kind == b.kind) return noisy_policy(scripted_policy(task), b.noise, seed, b.epsilon);
+  return {};
 }
 
 }  // namespace boms::envs

@@ -69,4 +69,12 @@ BatchPolicy random_policy(std::uint64_t seed);
 // a task without one.
 BatchPolicy scripted_policy(const TaskSpec& task);
 
+// `base` with N(0, noise^2) added to every action value, clipped to [-1, 1];
+// with probability `epsilon` a row is replaced by a uniform random action.
+BatchPolicy noisy_policy(BatchPolicy base, double noise, std::uint64_t seed, double epsilon = 0.0);
+
+// The scripted behavior policy of a dataset kind (TaskHooks::scripted_behaviors),
+// or an empty function when the task has none for that kind.
+BatchPolicy scripted_behavior(const TaskSpec& task, const std::string& kind, std::uint64_t seed);
+
 }  // namespace boms::envs

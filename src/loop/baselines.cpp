@@ -70,10 +70,14 @@ BaselinePicks run_baselines(RunContext& c) {
   for (int i = 0; i < c.n(); ++i) neg_mse[i] = -c.set.candidates[i].holdout_mse;
   b.validation = select::ScoreRankedSelector("Validation", neg_mse).recommend().candidate;
   // Evaluation indices 1e6 and 2e6: seeds of their own, apart from the loop's t = 1, 2, ...
-  b.validation_return = mean_of(c.evaluator->evaluate(c.cache->get_or_train(b.validation), 1000000).returns);
+  const OnlineResult v = c.evaluator->evaluate(c.cache->get_or_train(b.validation), 1000000);
+  b.validation_return = mean_of(v.returns);
+  b.validation_success = v.success_rate();
   b.fqe = read_fqe(c);
   b.ope = select::ScoreRankedSelector("OPE", fqe_scores(c, b.fqe)).recommend().candidate;
-  b.ope_return = mean_of(c.evaluator->evaluate(c.cache->get_or_train(b.ope), 2000000).returns);
+  const OnlineResult o = c.evaluator->evaluate(c.cache->get_or_train(b.ope), 2000000);
+  b.ope_return = mean_of(o.returns);
+  b.ope_success = o.success_rate();
   c.report.seconds_baselines += core::seconds_since(t0);
   return b;
 }

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <limits>
 #include <optional>
 
 #include "core/progress.hpp"
@@ -60,6 +61,8 @@ RunReport run_boms(const RunOptions& o) {
   rep.chosen = r.recommendation.candidate;
   rep.chosen_return = r.recommendation.observed_mean;
   rep.chosen_normalized = envs::normalized_score(*c->spec, rep.chosen_return);
+  rep.chosen_success = r.recommended_success_rate;
+  rep.validation_success = rep.ope_success = std::numeric_limits<double>::quiet_NaN();
   rep.budget_transitions = r.transitions;
   rep.budget_percent = 100.0 * rep.budget_transitions / c->raw.size();
 
@@ -70,6 +73,8 @@ RunReport run_boms(const RunOptions& o) {
     rep.validation_return = baselines->validation_return;
     rep.ope_pick = baselines->ope;
     rep.ope_return = baselines->ope_return;
+    rep.validation_success = baselines->validation_success;
+    rep.ope_success = baselines->ope_success;
   }
   std::optional<nlohmann::json> oracle;
   if (o.oracle) oracle = run_oracle(*c, baselines ? baselines->fqe : read_fqe(*c));

@@ -40,6 +40,9 @@ struct RunReport {
   int candidates = 0, iterations = 0;
   int chosen = -1;
   double chosen_return = 0, chosen_normalized = 0;
+  // Success rates (tasks with a success rule: pen, door; NaN otherwise): over
+  // the chosen candidate's evaluations, and of the baselines' picks.
+  double chosen_success = 0, validation_success = 0, ope_success = 0;
   std::int64_t budget_transitions = 0;
   double budget_percent = 0;
   int validation_pick = -1, ope_pick = -1;

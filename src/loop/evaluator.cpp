@@ -1,6 +1,7 @@
 #include "loop/evaluator.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -24,7 +25,15 @@ OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor policy, std::uint64
   OnlineResult r;
   r.returns = st.returns;
   for (int l : st.lengths) r.transitions += l;
+  if (model_->spec().hooks) r.successes.assign(st.successes.begin(), st.successes.end());
   return r;
+}
+
+double OnlineResult::success_rate() const {
+  if (successes.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double n = 0;
+  for (int s : successes) n += s;
+  return n / successes.size();
 }
 
 }  // namespace boms::loop

@@ -28,10 +28,18 @@ json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle)
             {"seconds", {{"dataset", r.seconds_dataset}, {"dynamics", r.seconds_dynamics},
                          {"policies", r.seconds_policies}, {"evaluation", r.seconds_evaluation},
                          {"distance", r.seconds_distance}, {"baselines", r.seconds_baselines}}}};
-  if (b)
+  s["score_name"] = c.spec->score_name;
+  const bool success = c.spec->hooks != nullptr;  // tasks with a success rule (pen, door)
+  if (success) s["chosen_success_rate"] = r.chosen_success;
+  if (b) {
     s["baselines"] = {{"validation", {{"candidate", b->validation}, {"return", b->validation_return},
                                       {"normalized", norm(b->validation_return)}}},
                       {"ope", {{"candidate", b->ope}, {"return", b->ope_return}, {"normalized", norm(b->ope_return)}}}};
+    if (success) {
+      s["baselines"]["validation"]["success_rate"] = b->validation_success;
+      s["baselines"]["ope"]["success_rate"] = b->ope_success;
+    }
+  }
   if (oracle)
     s["oracle"] = {{"spread", (*oracle)["spread"]}, {"random", (*oracle)["random"]},
                    {"min_kernel_eigenvalue_paper", (*oracle)["min_kernel_eigenvalue_paper"]},
@@ -73,17 +81,24 @@ void write_markdown(const RunContext& c, const BaselinePicks* b, const json* ora
   md << "Task " << data_label << ", profile " << c.profile.name << ", seed " << c.options.seed << ", " << c.n()
      << " candidates, T = " << c.T << ", K = " << c.K << " episodes per evaluation.\n\n";
   md << "Reproduce: `" << reproduce_command(c.options, c.spec->name, c.profile.name, c.T, c.K) << "`\n\n";
-  md << "| selection | candidate | seed/epoch | online return | normalized |\n|---|---|---|---|---|\n";
-  auto row = [&](const char* who, int i, double r) {
+  const bool success = c.spec->hooks != nullptr;  // tasks with a success rule: the door table's column
+  md << "| selection | candidate | seed/epoch | online return | " << c.spec->score_name << " |"
+     << (success ? " success rate |\n|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|\n");
+  auto row = [&](const char* who, int i, double r, double rate) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "| %s | %d | %d/%d | %.1f | %.1f |\n", who, i, c.set.candidates[i].seed,
+    std::snprintf(buf, sizeof buf, "| %s | %d | %d/%d | %.1f | %.1f |", who, i, c.set.candidates[i].seed,
                   c.set.candidates[i].epoch, r, norm(r));
     md << buf;
+    if (success) {
+      std::snprintf(buf, sizeof buf, " %.2f |", rate);
+      md << buf;
+    }
+    md << "\n";
   };
-  row("BOMS (best observed)", c.report.chosen, c.report.chosen_return);
+  row("BOMS (best observed)", c.report.chosen, c.report.chosen_return, c.report.chosen_success);
   if (b) {
-    row("Validation (lowest holdout MSE)", b->validation, b->validation_return);
-    row("OPE (highest FQE)", b->ope, b->ope_return);
+    row("Validation (lowest holdout MSE)", b->validation, b->validation_return, b->validation_success);
+    row("OPE (highest FQE)", b->ope, b->ope_return, b->ope_success);
   }
   if (oracle) oracle_lines(md, c, b, *oracle);
   md << "\nOnline budget: " << c.report.budget_transitions << " transitions (" << c.report.budget_percent

@@ -1,5 +1,7 @@
 #include "loop/run_session.hpp"
 
+#include <limits>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -144,6 +146,7 @@ void run_iteration(RunContext& c) {
     c.report.seconds_distance += core::seconds_since(td);
   }
   in.note = {{"t", t}, {"seconds", core::seconds_since(ti)}};
+  if (!res.successes.empty()) in.note["successes"] = res.successes;  // per episode (pen, door)
   in.annotate = [cand](select::BomsSelector& sel) { return posterior_note(sel, cand); };
   double best = 0;
   {
@@ -188,7 +191,17 @@ void write_iterations_view(const RunContext& c) {
 
 SessionResult session_result(const RunContext& c) {
   auto s = Session::open(c.session_dir(), Journal::Mode::read);
-  return {s.selector().recommend(), s.transitions(), s.selector().n_tells()};
+  SessionResult r{s.selector().recommend(), s.transitions(), s.selector().n_tells(),
+                  std::numeric_limits<double>::quiet_NaN()};
+  double wins = 0, episodes = 0;
+  for (const json& rec : s.tells()) {
+    if (rec.at("candidate").get<int>() != r.recommendation.candidate || !rec.contains("note") ||
+        !rec.at("note").contains("successes"))
+      continue;
+    for (int x : rec.at("note").at("successes").get<std::vector<int>>()) wins += x, episodes += 1;
+  }
+  if (episodes > 0) r.recommended_success_rate = wins / episodes;
+  return r;
 }
 
 }  // namespace boms::loop

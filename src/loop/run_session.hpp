@@ -28,6 +28,9 @@ struct SessionResult {
   select::Recommendation recommendation;
   std::int64_t transitions = 0;
   int tells = 0;
+  // Over every evaluation of the recommended candidate: the fraction of its
+  // episodes that succeeded (tasks with a success rule; NaN otherwise).
+  double recommended_success_rate = 0;
 };
 SessionResult session_result(const RunContext& c);
 

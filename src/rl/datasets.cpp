@@ -42,6 +42,8 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
   envs::BatchPolicy policy;
   if (kind == "random") {
     policy = envs::random_policy(core::stream_seed(seed, "dataset-actions"));
+  } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind, core::stream_seed(seed, "dataset-actions"))) {
+    policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
     auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
     policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL

@@ -206,6 +206,11 @@ const TaskSpec& door() {
     h.observe = observe;
     h.outcome = outcome;
     h.scripted = scripted;
+    // Behavior policies of the datasets (docs/TASKS.md, measured with `boms env
+    // rollout door --policy scripted --episodes 50 --noise N --epsilon E`):
+    // expert 4417.6 (30 episodes), 100% success; medium 1541.8, 54% success,
+    // about a third of the expert's return as D4RL's medium policies are.
+    h.scripted_behaviors = {{"expert", 0.1, 0.0}, {"medium", 0.3, 0.82}};
     h.success_steps = 1;  // Meta-World counts an episode a success if any step succeeded
     h.forward_after_step = true;  // Meta-World v3 (and 2024 v2): mj_forward after the substeps
     return h;
@@ -217,7 +222,14 @@ const TaskSpec& door() {
     // scripted policy 4365.42 (50 episodes each).
     TaskSpec s{"door", "door.xml", 5, 39, 4, 0.0, 0.0, 0.0, 0.0, 500, 0, 0.0, 301.2, 4365.42};
     s.terminal_obs = never_terminal;
+    s.score_name = "normalized (random 301.2, scripted 4365.4)";
     s.hooks = &hooks;
+    // MOPO / RAMBO (h, lambda): not yet chosen by measurement for door (issue 17);
+    // until then the locomotion medium-expert default of OfflineRL-Kit's hopper.
+    constexpr const char* kProvisional = "provisional: hopper-medium-expert's row, not yet measured for door";
+    s.offline = {{"medium-expert", 5, 5.0, 5, 0.0, kProvisional},
+                 {"medium", 5, 5.0, 5, 3e-4, kProvisional},
+                 {"expert", 5, 5.0, 5, 0.0, kProvisional}};
     return s;
   }();
   return t;
