@@ -274,3 +274,24 @@ TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
   EXPECT_EQ(rebuilt.actions, da.actions);
   EXPECT_EQ(rebuilt.metadata.at("protocol"), "2");
 }
+
+// door's datasets come from its noisy scripted behaviors: 500-step episodes,
+// never terminated, a timeout on each last step, the expert far above the medium.
+TEST(Datasets, DoorMediumAndExpertFromScriptedBehaviors) {
+  const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "door-datasets").string();
+  std::filesystem::remove_all(dir);
+  const auto medium = data::read_d4rl(rl::ensure_dataset({"door", "medium", 5000, 0, dir, "", false}));
+  const auto expert = data::read_d4rl(rl::ensure_dataset({"door", "expert", 5000, 0, dir, "", false}));
+  for (const auto* d : {&medium, &expert}) {
+    ASSERT_EQ(d->size(), 5000);
+    EXPECT_EQ(d->obs_dim, 39);
+    EXPECT_EQ(d->nq, 10);
+    for (std::int64_t i = 0; i < d->size(); ++i) {
+      EXPECT_EQ(d->terminals[i], 0);
+      EXPECT_EQ(d->timeouts[i], (i + 1) % 500 == 0) << i;
+    }
+  }
+  const auto m = data::summarize(medium), e = data::summarize(expert);
+  EXPECT_EQ(m.episodes, 10);
+  EXPECT_GT(e.mean_return, 2.0 * m.mean_return);  // measured: 4417.6 against 1541.8 (docs/TASKS.md)
+}

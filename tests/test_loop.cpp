@@ -533,3 +533,39 @@ TEST(Spread, BestMedianWorstWithTheMiddleTwoAveragedForAnEvenCount) {
   EXPECT_EQ(loop::spread_of({7.0}).median, 7.0);
   EXPECT_THROW(loop::spread_of({}), InputError);
 }
+
+// A manipulation task end to end: door-medium-expert made by its scripted
+// behaviors, and success rates in the iterations, the summary and the report.
+TEST(BomsRun, DoorRunsEndToEndAndReportsSuccessRates) {
+  nn::set_threads(1);
+  auto o = tiny("door");
+  o.task = "door";
+  o.kind = "medium-expert";
+  o.iterations = 2;
+  loop::RunReport rep;
+  ASSERT_NO_THROW(rep = loop::run_boms(o));
+  EXPECT_EQ(rep.iterations, 2);
+  const auto recs = records(rep.dir);
+  ASSERT_EQ(recs.size(), 2u);
+  double wins = 0, n = 0;
+  for (const auto& r : recs) {
+    const auto s = r.at("successes").get<std::vector<int>>();
+    EXPECT_EQ(s.size(), r.at("returns").size());
+    for (int x : s) {
+      EXPECT_TRUE(x == 0 || x == 1);
+      if (r.at("candidate").get<int>() == rep.chosen) wins += x, n += 1;
+    }
+    EXPECT_EQ(r.at("transitions").get<int>(), 500 * static_cast<int>(s.size()));  // never terminated
+  }
+  EXPECT_DOUBLE_EQ(rep.chosen_success, wins / n);
+  EXPECT_GE(rep.validation_success, 0.0);
+  EXPECT_LE(rep.ope_success, 1.0);
+  std::ifstream in(rep.dir + "/summary.json");
+  const auto s = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(s.at("chosen_success_rate").get<double>(), rep.chosen_success);
+  EXPECT_TRUE(s.at("baselines").at("ope").contains("success_rate"));
+  EXPECT_EQ(s.at("score_name").get<std::string>(), envs::task_spec("door").score_name);
+  std::ifstream md(rep.dir + "/report.md");
+  std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("success rate |"), std::string::npos);
+}

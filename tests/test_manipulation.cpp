@@ -334,3 +334,33 @@ TEST(Door, RandomAndScriptedPoliciesMatchTheSpec) {
   EXPECT_GT(scripted.mean_return(), 10 * random.mean_return());
   EXPECT_THROW(scripted_policy(task_spec("pen")), InputError);
 }
+
+TEST(Policies, NoisyPolicyClipsAndReplacesRowsWithRandomActions) {
+  // A base policy at 0.9 everywhere: noise is clipped at 1, epsilon = 1 gives uniform rows.
+  BatchPolicy base = [](const RowMatrix&, RowMatrix& a) { a.setConstant(0.9); };
+  RowMatrix obs(200, 3), act(200, 4);
+  auto noisy = noisy_policy(base, 0.5, 1);
+  noisy(obs, act);
+  double mean = 0;
+  for (int i = 0; i < act.rows(); ++i)
+    for (int j = 0; j < act.cols(); ++j) {
+      EXPECT_LE(act(i, j), 1.0);
+      EXPECT_GE(act(i, j), -1.0);
+      mean += act(i, j) / act.size();
+    }
+  EXPECT_LT(mean, 0.9);  // clipping at 1 pulls the mean below the base action
+  EXPECT_GT(mean, 0.5);
+  auto random = noisy_policy(base, 0.0, 2, 1.0);
+  random(obs, act);
+  EXPECT_NEAR(act.mean(), 0.0, 0.1);  // uniform on [-1, 1]
+  auto none = noisy_policy(base, 0.0, 3, 0.0);
+  none(obs, act);
+  EXPECT_EQ(act.minCoeff(), 0.9);
+  EXPECT_EQ(act.maxCoeff(), 0.9);
+  EXPECT_THROW(noisy_policy(base, -1.0, 1), InputError);
+  EXPECT_THROW(noisy_policy(base, 0.1, 1, 1.5), InputError);
+  // Behaviors exist only where the task lists them.
+  EXPECT_TRUE(scripted_behavior(task_spec("door"), "medium", 1));
+  EXPECT_FALSE(scripted_behavior(task_spec("door"), "random", 1));
+  EXPECT_FALSE(scripted_behavior(task_spec("hopper"), "medium", 1));
+}
