@@ -351,6 +351,8 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
   EXPECT_EQ(task_names(), (std::vector<std::string>{"door", "halfcheetah", "hopper", "walker2d"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
   EXPECT_TRUE(task_spec("pen").offline.empty());  // no datasets yet
+  EXPECT_EQ(task_spec("pen").eval_episodes, 20);   // the paper's K for pen; others use their profile's
+  EXPECT_EQ(task_spec("hopper").eval_episodes, 0);
   // door's kinds are made by its scripted behaviors (no medium-replay, no random).
   EXPECT_EQ(task_spec("door").kinds(), (std::vector<std::string>{"medium-expert", "medium", "expert"}));
   for (const char* name : {"halfcheetah", "hopper", "walker2d"})

@@ -102,6 +102,9 @@ struct TaskSpec {
   bool (*terminal_obs)(const double* obs, int obs_dim) = nullptr;
   std::vector<OfflineDefaults> offline;  // empty: a task without datasets (tests only)
   const TaskHooks* hooks = nullptr;      // manipulation tasks; nullptr: the locomotion rule
+  // Episodes per online evaluation in `boms run` when --episodes is not given
+  // (pen: 20, as the paper); 0: the profile's.
+  int eval_episodes = 0;
   // What normalized_score is called in reports (door has no D4RL references).
   const char* score_name = "D4RL normalized";
 

@@ -122,7 +122,9 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   c->profile = load_profile(o.profile);
   check_options(o, *c->spec, c->profile);
   c->T = o.iterations > 0 ? o.iterations : c->profile.iterations;
-  c->K = o.episodes > 0 ? o.episodes : c->profile.episodes;
+  // Episodes per evaluation: --episodes, else the task's own (pen: the paper's
+  // K = 20 of 100-step episodes), else the profile's.
+  c->K = o.episodes > 0 ? o.episodes : c->spec->eval_episodes > 0 ? c->spec->eval_episodes : c->profile.episodes;
   c->name = run_name(o, *c->spec, c->profile);
   c->dir = o.runs_dir + "/" + c->name;
   c->report.dir = c->dir;

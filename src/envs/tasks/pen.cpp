@@ -111,6 +111,7 @@ const TaskSpec& pen() {
     TaskSpec s{"pen", "pen.xml", 5, 45, kHand, 0.0, 0.0, 0.0, 0.0, 100, 0, 0.0, 96.262799, 3076.8331017826877};
     s.terminal_obs = terminal_obs;
     s.hooks = &hooks;
+    s.eval_episodes = 20;  // the paper's K for pen (100-step episodes)
     return s;
   }();
   return t;
