@@ -348,9 +348,10 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
     EXPECT_NE(t.terminal_obs, nullptr) << t.name;
   }
   // The tasks with datasets are those with offline defaults; the test task has none.
-  EXPECT_EQ(task_names(), (std::vector<std::string>{"door", "halfcheetah", "hopper", "walker2d"}));
+  EXPECT_EQ(task_names(), (std::vector<std::string>{"door", "halfcheetah", "hopper", "pen", "walker2d"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
-  EXPECT_TRUE(task_spec("pen").offline.empty());  // no datasets yet
+  // pen's kinds are Adroit's (D4RL files for now: its protocol waits for our pen expert).
+  EXPECT_EQ(task_spec("pen").kinds(), (std::vector<std::string>{"cloned", "expert", "mixed", "human"}));
   EXPECT_EQ(task_spec("pen").eval_episodes, 20);   // the paper's K for pen; others use their profile's
   EXPECT_EQ(task_spec("hopper").eval_episodes, 0);
   // door's kinds are made by its scripted behaviors (no medium-replay, no random).

@@ -21,6 +21,8 @@
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "rl/behavior.hpp"
+#include "rl/collect.hpp"
+#include "rl/datasets.hpp"
 #include "rl/policy_learner.hpp"
 #include "loop/profile.hpp"
 #include "nn/layers.hpp"
@@ -568,4 +570,29 @@ TEST(BomsRun, DoorRunsEndToEndAndReportsSuccessRates) {
   std::ifstream md(rep.dir + "/report.md");
   std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("success rate |"), std::string::npos);
+}
+
+// pen runs on a D4RL-layout file the user brings (--dataset), with the
+// paper's K = 20 episodes unless --episodes says otherwise; its protocol
+// datasets wait for our pen expert, and say so.
+TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
+  nn::set_threads(1);
+  const std::string file = root() + "/pen-user.hdf5";
+  auto d = rl::collect_dataset("pen", envs::random_policy(4), 4000, 4, 8);
+  d.metadata["kind"] = "expert";
+  data::write_d4rl(file, d);
+  auto o = tiny("pen");
+  o.task = "pen";
+  o.kind = "expert";
+  o.dataset_file = file;
+  o.iterations = 1;
+  o.baselines = false;
+  loop::RunReport rep;
+  ASSERT_NO_THROW(rep = loop::run_boms(o));
+  const auto recs = records(rep.dir);
+  ASSERT_EQ(recs.size(), 1u);
+  EXPECT_EQ(recs[0].at("returns").size(), 20u);  // tiny's K is 2; pen's own K wins
+  EXPECT_EQ(recs[0].at("successes").size(), 20u);
+  EXPECT_THROW(rl::make_dataset({"pen", "cloned", 1000, 0, root() + "/data", "", false}), InputError);
+  EXPECT_THROW(rl::make_dataset({"pen", "expert", 1000, 0, root() + "/data", "", false}), InputError);
 }

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "data/paths.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
 #include "nn/threads.hpp"
@@ -13,8 +14,10 @@ void register_run(CLI::App& app) {
   auto o = std::make_shared<loop::RunOptions>();
   auto* run = app.add_subcommand("run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
   run->add_option("--task", o->task, envs::name_list(envs::task_names()))->capture_default_str();
-  run->add_option("--kind", o->kind, "Dataset kind: medium, medium-replay, medium-expert, expert, random")
-      ->check(CLI::IsMember({"random", "medium", "medium-replay", "expert", "medium-expert"}))
+  run->add_option("--kind", o->kind,
+                  "Dataset kind: medium, medium-replay, medium-expert, expert, random; pen: cloned, expert, mixed, "
+                  "human; door: medium-expert (the task's kinds: boms env info TASK)")
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(data::kKinds), std::end(data::kKinds))))
       ->capture_default_str();
   run->add_option("--profile", o->profile, "tiny, quick, small, paper, or a .toml path")->capture_default_str();
   run->add_option("--T", o->iterations, "Selection iterations (default: the profile's)")->check(CLI::Range(1, 100000));

@@ -15,12 +15,13 @@ std::string default_data_dir() {
 
 DatasetName parse_dataset_name(const std::string& name) {
   // Longest kind first so "medium-replay" wins over "medium".
-  for (const char* k : {"medium-replay", "medium-expert", "random", "medium", "expert"}) {
+  for (const char* k : {"medium-replay", "medium-expert", "random", "medium", "expert", "human", "cloned", "mixed"}) {
     std::string suffix = std::string("-") + k;
     if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
       return {name.substr(0, name.size() - suffix.size()), k};
   }
-  throw InputError("dataset name", "TASK-KIND with KIND one of random, medium, medium-replay, expert, medium-expert",
+  throw InputError("dataset name",
+                   "TASK-KIND with KIND one of random, medium, medium-replay, expert, medium-expert, human, cloned, mixed",
                    "'" + name + "'");
 }
 

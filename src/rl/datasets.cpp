@@ -45,6 +45,15 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
   } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind, core::stream_seed(seed, "dataset-actions"))) {
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
+    const std::string asset = "behavior/" + task + "-" + kind + ".pt";
+    try {
+      envs::asset_path(asset);
+    } catch (const IoError&) {
+      throw InputError("dataset " + task + "-" + kind,
+                       "the task's " + kind + " behavior policy (assets/" + asset +
+                           "), or a D4RL file passed with --dataset",
+                       "no such policy: train one with `boms behavior train " + task + "` (assets/behavior/README.md)");
+    }
     auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
     policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
@@ -101,6 +110,14 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   data::Dataset d;
   if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
     d = collect_with(spec.name, n.kind, r.size, seed);
+  } else if (n.kind == "human" || n.kind == "cloned" || n.kind == "mixed") {
+    // Adroit's kinds: human demonstrations cannot be made here, and cloned /
+    // mixed are made from the task's expert policy, which pen does not have yet.
+    throw InputError("dataset " + spec.name + "-" + n.kind,
+                     "a D4RL file passed with --dataset (boms makes no human demonstrations, and its cloned and "
+                     "mixed protocols need the task's expert policy, assets/behavior/" + spec.name +
+                         "-expert.pt, not trained yet: issue 17)",
+                     "no such protocol yet");
   } else if (n.kind == "medium-expert") {
     d = load_or_make(r, "medium");
     d.append(load_or_make(r, "expert"));

@@ -112,6 +112,12 @@ const TaskSpec& pen() {
     s.terminal_obs = terminal_obs;
     s.hooks = &hooks;
     s.eval_episodes = 20;  // the paper's K for pen (100-step episodes)
+    // MOPO / RAMBO (h, lambda) for pen: not yet chosen by measurement (issue 17);
+    // provisional: h = 5, lambda = 1. Only D4RL files (--dataset) for now: the
+    // protocol's pen datasets need our pen expert, which is not trained yet.
+    constexpr const char* kProvisional = "provisional: h 5, lambda 1, not yet measured for pen";
+    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kProvisional}, {"expert", 5, 1.0, 5, 0.0, kProvisional},
+                 {"mixed", 5, 1.0, 5, 0.0, kProvisional}, {"human", 5, 1.0, 5, 0.0, kProvisional}};
     return s;
   }();
   return t;
