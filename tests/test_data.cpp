@@ -295,3 +295,31 @@ TEST(Datasets, DoorMediumAndExpertFromScriptedBehaviors) {
   EXPECT_EQ(m.episodes, 10);
   EXPECT_GT(e.mean_return, 2.0 * m.mean_return);  // measured: 4417.6 against 1541.8 (docs/TASKS.md)
 }
+
+// The manipulation tasks' state outside qpos (mocap poses) travels with the
+// data: collected per row, written as infos/mocap, read back, and it restores
+// the observation the row was recorded with.
+TEST(Datasets, MocapPosesAreRecordedAndRestoreTheState) {
+  auto d = rl::collect_dataset("door", envs::scripted_policy(envs::task_spec("door")), 1200, 3, 2);
+  ASSERT_EQ(d.nmocap, 2);  // door: the end-effector mocap and the door
+  ASSERT_EQ(d.mocap.size(), 1200u * 14);
+  d.validate("door data");
+  const std::string p = tmp("door-mocap.hdf5");
+  write_d4rl(p, d);
+  const auto back = read_d4rl(p);
+  EXPECT_EQ(back.nmocap, 2);
+  EXPECT_EQ(back.mocap, d.mocap);
+  EXPECT_EQ(back.head(10).mocap.size(), 140u);
+  // Row 700 (inside an episode): qpos, qvel and mocap give back its observation's hand, handle and goal.
+  envs::Env env("door");
+  env.reset(0);
+  const std::int64_t i = 700;
+  std::vector<double> q(d.qpos.begin() + i * 10, d.qpos.begin() + (i + 1) * 10);
+  std::vector<double> v(d.qvel.begin() + i * 10, d.qvel.begin() + (i + 1) * 10);
+  std::vector<double> m(d.mocap.begin() + i * 14, d.mocap.begin() + (i + 1) * 14);
+  env.set_state(q, v);
+  env.set_mocap(m);
+  const auto o = env.observe();
+  for (int k : {0, 1, 2, 4, 5, 6, 36, 37, 38}) EXPECT_NEAR(o[k], d.observations[i * 39 + k], 1e-5) << k;
+  EXPECT_THROW(env.set_mocap(std::vector<double>(13)), InputError);
+}

@@ -247,6 +247,7 @@ void write_d4rl(const std::string& path, const Dataset& d) {
       write_array(file, "infos/qpos", H5T_NATIVE_FLOAT, d.qpos.data(), n, d.nq, path);
       write_array(file, "infos/qvel", H5T_NATIVE_FLOAT, d.qvel.data(), n, d.nv, path);
     }
+    if (d.has_mocap()) write_array(file, "infos/mocap", H5T_NATIVE_FLOAT, d.mocap.data(), n, 7 * d.nmocap, path);
     H g(H5Gcreate2(file, "metadata", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     for (const auto& [k, v] : d.metadata) {
       H st(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -300,6 +301,14 @@ Dataset read_d4rl(const std::string& path) {
     rows_check("infos/qpos", rows);
     d.qvel = read_floats(file, "infos/qvel", path, &rows, &d.nv, false);
     rows_check("infos/qvel", rows);
+  }
+  if (exists(file, "infos/mocap")) {
+    int width = 0;
+    d.mocap = read_floats(file, "infos/mocap", path, &rows, &width, false);
+    rows_check("infos/mocap", rows);
+    if (width % 7 != 0)
+      throw InputError(path + ":infos/mocap", "7 values (pos, quat) per mocap body", std::to_string(width) + " columns");
+    d.nmocap = width / 7;
   }
   if (exists(file, "metadata")) {
     H g(H5Gopen2(file, "metadata", H5P_DEFAULT), H5Gclose);

@@ -31,6 +31,12 @@ void Dataset::append(const Dataset& o) {
     qvel.clear();
     nq = nv = 0;
   }
+  if (has_mocap() && o.has_mocap() && nmocap == o.nmocap) {
+    cat(mocap, o.mocap);
+  } else {
+    mocap.clear();
+    nmocap = 0;
+  }
 }
 
 Dataset Dataset::head(std::int64_t n) const {
@@ -52,6 +58,8 @@ Dataset Dataset::head(std::int64_t n) const {
     d.qpos = take(qpos, nq);
     d.qvel = take(qvel, nv);
   }
+  d.nmocap = nmocap;
+  if (has_mocap()) d.mocap = take(mocap, 7 * nmocap);
   return d;
 }
 
@@ -71,6 +79,7 @@ void Dataset::validate(const std::string& where) const {
     len("infos/qpos", qpos.size(), nq);
     len("infos/qvel", qvel.size(), nv);
   }
+  if (has_mocap()) len("infos/mocap", mocap.size(), 7 * nmocap);
   auto finite = [&](const char* key, const std::vector<float>& v, int width) {
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i]))
@@ -85,6 +94,7 @@ void Dataset::validate(const std::string& where) const {
     finite("infos/qpos", qpos, nq);
     finite("infos/qvel", qvel, nv);
   }
+  if (has_mocap()) finite("infos/mocap", mocap, 7 * nmocap);
 }
 
 EpisodeSummary summarize(const Dataset& d) {

@@ -18,6 +18,12 @@ struct Dataset {
   std::vector<std::uint8_t> timeouts;    // N: 1 = the episode was truncated here
   int nq = 0, nv = 0;                    // infos/qpos, infos/qvel (optional; empty when absent)
   std::vector<float> qpos, qvel;         // N x nq, N x nv
+  // infos/mocap (optional, boms's own key): per row the mocap bodies' poses,
+  // pos (3) then quat (4) for each, N x 7 nmocap. The state outside qpos of
+  // the manipulation tasks (pen's target; door's end effector and door).
+  int nmocap = 0;
+  std::vector<float> mocap;
+  bool has_mocap() const { return !mocap.empty(); }
   std::map<std::string, std::string> metadata;  // metadata/* string attributes
 
   std::int64_t size() const { return static_cast<std::int64_t>(rewards.size()); }

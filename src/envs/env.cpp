@@ -224,6 +224,28 @@ void Env::step_hooks(std::span<const double> a, StepResult& r) {
   done_ = r.terminated || r.truncated;
 }
 
+int Env::nmocap() const { return model_->raw()->nmocap; }
+
+std::vector<double> Env::mocap() const {
+  std::vector<double> v;
+  for (int b = 0; b < nmocap(); ++b) {
+    v.insert(v.end(), d_->mocap_pos + 3 * b, d_->mocap_pos + 3 * b + 3);
+    v.insert(v.end(), d_->mocap_quat + 4 * b, d_->mocap_quat + 4 * b + 4);
+  }
+  return v;
+}
+
+void Env::set_mocap(std::span<const double> p) {
+  if (static_cast<int>(p.size()) != 7 * nmocap())
+    throw InputError(spec().name + " set_mocap", std::to_string(7 * nmocap()) + " values (pos, quat per mocap body)",
+                     std::to_string(p.size()));
+  for (int b = 0; b < nmocap(); ++b) {
+    for (int k = 0; k < 3; ++k) d_->mocap_pos[3 * b + k] = p[7 * b + k];
+    for (int k = 0; k < 4; ++k) d_->mocap_quat[4 * b + k] = p[7 * b + 3 + k];
+  }
+  mj_forward(model_->raw(), d_);
+}
+
 std::vector<double> Env::qpos() const { return std::vector<double>(d_->qpos, d_->qpos + nq()); }
 std::vector<double> Env::qvel() const { return std::vector<double>(d_->qvel, d_->qvel + nv()); }
 

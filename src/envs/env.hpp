@@ -88,6 +88,11 @@ class Env {
   void observe_into(double* obs) const;
   std::vector<double> qpos() const;
   std::vector<double> qvel() const;
+  int nmocap() const;
+  // The mocap bodies' poses, pos (3) then quat (4) each: the state outside
+  // qpos of the manipulation tasks (pen's target; door's end effector, door).
+  std::vector<double> mocap() const;
+  void set_mocap(std::span<const double> poses);  // 7 * nmocap values; runs mj_forward
   // Sets the simulator state (and runs mj_forward); sizes checked. Mocap
   // bodies (pen's target, door's end effector and door) keep their poses.
   void set_state(std::span<const double> qpos, std::span<const double> qvel);

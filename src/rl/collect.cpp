@@ -17,6 +17,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
   d.act_dim = spec.act_dim;
   d.nq = vec.env(0).nq();
   d.nv = vec.env(0).nv();
+  d.nmocap = vec.env(0).nmocap();
   const std::size_t cap = static_cast<std::size_t>(n);
   d.observations.reserve(cap * d.obs_dim);
   d.next_observations.reserve(cap * d.obs_dim);
@@ -33,6 +34,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
     e.act_dim = d.act_dim;
     e.nq = d.nq;
     e.nv = d.nv;
+    e.nmocap = d.nmocap;
   }
   envs::VecStep s;
   while (d.size() < n) {
@@ -42,6 +44,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
       Env& env = vec.env(i);
       for (double q : env.qpos()) e.qpos.push_back(static_cast<float>(q));
       for (double v : env.qvel()) e.qvel.push_back(static_cast<float>(v));
+      for (double p : env.mocap()) e.mocap.push_back(static_cast<float>(p));
     }
     vec.step(act, s);
     for (int i = 0; i < n_envs; ++i) {
@@ -59,6 +62,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
         e = data::Dataset{d.obs_dim, d.act_dim};
         e.nq = d.nq;
         e.nv = d.nv;
+        e.nmocap = d.nmocap;
         core::Rng r = reset_rng.derive("episode", reset_rng.next_u64());
         vec.env(i).reset(r);
       }

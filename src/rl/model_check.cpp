@@ -152,6 +152,10 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
       env.reset(core::stream_seed(seed, "model-check-from-data", static_cast<std::uint64_t>(k)));
       env.set_state(std::span<const double>(std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
                     std::span<const double>(std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
+      if (d.has_mocap() && d.nmocap == env.nmocap()) {  // manipulation: the state outside qpos too
+        const int w = 7 * d.nmocap;
+        env.set_mocap(std::vector<double>(d.mocap.begin() + i * w, d.mocap.begin() + (i + 1) * w));
+      }
       auto o = env.observe();
       int len = 0;
       double ret = 0;
