@@ -42,3 +42,14 @@ with tempfile.TemporaryDirectory() as tmp:
     out = run("select", "repair", s)
     assert "nothing to repair" in out, out
 print("select repair: a damaged last record is refused, moved aside by repair, the session opens again")
+
+# `env info` names each task's dataset kinds (the --kind help points there);
+# the manipulation tasks roll out with their success rates.
+info = json.loads(run("env", "info", "door", "--json"))
+assert info["dataset_kinds"] == ["medium-expert", "medium", "expert"], info["dataset_kinds"]
+assert json.loads(run("env", "info", "inverted_pendulum", "--json"))["dataset_kinds"] == []
+roll = json.loads(run("env", "rollout", "door", "--policy", "scripted", "--episodes", "2", "--json"))
+assert roll["success_rate"] == 1.0 and len(roll["successes"]) == 2, roll
+err = run("env", "rollout", "hopper", "--policy", "scripted", rc=2, stderr_too=True)
+assert "scripted controller" in err, err
+print("env info lists dataset kinds; door's scripted rollout succeeds; hopper has no scripted policy")

@@ -34,7 +34,8 @@ void env_info(const EnvOptions& o) {
     nlohmann::json j = {{"task", spec.name},        {"obs_dim", spec.obs_dim},     {"act_dim", spec.act_dim},
                         {"dt", model->dt()},         {"frame_skip", spec.frame_skip}, {"nq", model->nq()},
                         {"nv", model->nv()},         {"max_episode_steps", spec.max_episode_steps},
-                        {"total_mass", total},       {"asset", envs::asset_path(spec.asset)}};
+                        {"total_mass", total},       {"asset", envs::asset_path(spec.asset)},
+                        {"dataset_kinds", spec.kinds()}};
     for (std::size_t b = 0; b < names.size(); ++b) j["body_mass"][names[b]] = masses[b];
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -43,6 +44,8 @@ void env_info(const EnvOptions& o) {
   std::printf("obs_dim %d  act_dim %d  nq %d  nv %d\n", spec.obs_dim, spec.act_dim, model->nq(), model->nv());
   std::printf("dt %.4f s (timestep %.4f x frame_skip %d), episodes truncated at %d steps\n", model->dt(),
               model->dt() / spec.frame_skip, spec.frame_skip, spec.max_episode_steps);
+  const std::string kinds = envs::name_list(spec.kinds());
+  std::printf("dataset kinds: %s\n", kinds.empty() ? "none (no datasets)" : kinds.c_str());
   std::printf("compiled body masses (kg):\n");
   for (std::size_t b = 0; b < names.size(); ++b) std::printf("  %-12s %8.4f\n", names[b].c_str(), masses[b]);
   std::printf("  %-12s %8.4f\n", "total", total);
