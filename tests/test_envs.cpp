@@ -347,6 +347,8 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
     EXPECT_NE(t.healthy, nullptr) << t.name;
     EXPECT_NE(t.terminal_obs, nullptr) << t.name;
   }
+  // Every task, manipulation too, has a termination rule for model rollouts.
+  for (const auto& name : all_task_names()) EXPECT_NE(task_spec(name).terminal_obs, nullptr) << name;
   // The tasks with datasets are those with offline defaults; the test task has none.
   EXPECT_EQ(task_names(), (std::vector<std::string>{"door", "halfcheetah", "hopper", "pen", "walker2d"}));
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());

@@ -66,7 +66,7 @@ bool is_healthy(const TaskSpec& task, const double* qpos, const double* qvel, in
 bool is_terminal_obs(const TaskSpec& task, const double* obs, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(obs[i])) return true;
-  return task.terminal_obs ? task.terminal_obs(obs, n) : false;
+  return task.terminal_obs(obs, n);
 }
 
 double normalized_score(const TaskSpec& t, double r) {

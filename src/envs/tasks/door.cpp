@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "envs/tasks/model_ids.hpp"
 #include "envs/tasks/tasks.hpp"
 
 namespace boms::envs::tasks {
@@ -25,11 +26,7 @@ constexpr double kMocapQuat[4] = {0.70710678118654752, 0.0, 0.70710678118654752,
 constexpr double kGoalOffset[3] = {-0.3, -0.45, 0.0};  // target = door position + this
 constexpr double kActionScale = 0.01;
 
-int id_of(const mjModel* m, mjtObj type, const char* name) {
-  int id = mj_name2id(m, type, name);
-  if (id < 0) throw InputError("door model", std::string("an object named ") + name, "none");
-  return id;
-}
+int id_of(const mjModel* m, mjtObj type, const char* name) { return object_id(m, type, name, "door"); }
 
 int mocap_of(const mjModel* m, const char* body) { return m->body_mocapid[id_of(m, mjOBJ_BODY, body)]; }
 

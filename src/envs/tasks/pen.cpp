@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "envs/tasks/model_ids.hpp"
 #include "envs/tasks/tasks.hpp"
 
 namespace boms::envs::tasks {
@@ -19,11 +20,7 @@ constexpr int kHand = 24;          // hand joints = actuators = action values
 constexpr double kPenLength = 0.13;  // object_top to object_bottom (and the target's)
 constexpr double kDropZ = 0.075;   // pen body below this height: dropped
 
-int id_of(const mjModel* m, mjtObj type, const char* name) {
-  int id = mj_name2id(m, type, name);
-  if (id < 0) throw InputError("pen model", std::string("an object named ") + name, "none");
-  return id;
-}
+int id_of(const mjModel* m, mjtObj type, const char* name) { return object_id(m, type, name, "pen"); }
 
 const double* site(const mjModel* m, const mjData* d, const char* name) {
   return d->site_xpos + 3 * id_of(m, mjOBJ_SITE, name);
