@@ -224,6 +224,9 @@ TEST(Dataset, SummaryAndNames) {
   EXPECT_EQ(parse_dataset_name("hopper-medium-replay").task, "hopper");
   EXPECT_EQ(parse_dataset_name("walker2d-medium").kind, "medium");
   EXPECT_EQ(parse_dataset_name("halfcheetah-medium-expert").kind, "medium-expert");
+  EXPECT_EQ(parse_dataset_name("halfcheetah-medium-expert").task, "halfcheetah");
+  EXPECT_EQ(parse_dataset_name("pen-cloned").kind, "cloned");  // Adroit's kinds
+  EXPECT_EQ(parse_dataset_name("door-expert").task, "door");
   EXPECT_THROW(parse_dataset_name("hopper-bad"), InputError);
 }
 

@@ -84,7 +84,7 @@ void env_rollout(const EnvOptions& o) {
     std::printf("%8d  %12.2f  %8d  %-11s%s\n", k, st.returns[k], st.lengths[k],
                 st.terminated[k] ? "termination" : "truncation",
                 spec.hooks ? (st.successes[k] ? "  yes" : "  no") : "");
-  std::printf("mean return %.2f (D4RL normalized %.2f)\n", st.mean_return(),
+  std::printf("mean return %.2f (%s %.2f)\n", st.mean_return(), spec.score_name,
               envs::normalized_score(spec, st.mean_return()));
   if (spec.hooks) std::printf("success rate %.3f\n", st.success_rate());
 }
@@ -100,7 +100,7 @@ void register_env(CLI::App& app) {
   info->add_flag("--json", o->json, "Print JSON");
   info->callback([o] { env_info(*o); });
   auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
-  roll->add_option("task", o->task, "hopper, walker2d or halfcheetah")->required();
+  roll->add_option("task", o->task, envs::name_list(envs::all_task_names()))->required();
   roll->add_option("--policy", o->policy, "Policy to run: random, scripted (door), or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
       ->capture_default_str();
   roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();

@@ -15,8 +15,7 @@ void register_run(CLI::App& app) {
   auto* run = app.add_subcommand("run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
   run->add_option("--task", o->task, envs::name_list(envs::task_names()))->capture_default_str();
   run->add_option("--kind", o->kind,
-                  "Dataset kind: medium, medium-replay, medium-expert, expert, random; pen: cloned, expert, mixed, "
-                  "human; door: medium-expert (the task's kinds: boms env info TASK)")
+                  "Dataset kind (each task's own: boms env info TASK)")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(data::kKinds), std::end(data::kKinds))))
       ->capture_default_str();
   run->add_option("--profile", o->profile, "tiny, quick, small, paper, or a .toml path")->capture_default_str();

@@ -1,6 +1,7 @@
 #include "data/paths.hpp"
 
 #include <cstdlib>
+#include <string>
 
 #include "core/error.hpp"
 
@@ -14,15 +15,17 @@ std::string default_data_dir() {
 }
 
 DatasetName parse_dataset_name(const std::string& name) {
-  // Longest kind first so "medium-replay" wins over "medium".
-  for (const char* k : {"medium-replay", "medium-expert", "random", "medium", "expert", "human", "cloned", "mixed"}) {
-    std::string suffix = std::string("-") + k;
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
-      return {name.substr(0, name.size() - suffix.size()), k};
+  // The longest matching kind, so "medium-replay" wins over "medium" (and "medium-expert" over "expert").
+  std::string best, all;
+  for (const char* k : kKinds) {
+    const std::string suffix = std::string("-") + k;
+    all += (all.empty() ? "" : ", ") + std::string(k);
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+        suffix.size() > best.size() + 1)
+      best = k;
   }
-  throw InputError("dataset name",
-                   "TASK-KIND with KIND one of random, medium, medium-replay, expert, medium-expert, human, cloned, mixed",
-                   "'" + name + "'");
+  if (!best.empty()) return {name.substr(0, name.size() - best.size() - 1), best};
+  throw InputError("dataset name", "TASK-KIND with KIND one of " + all, "'" + name + "'");
 }
 
 }  // namespace boms::data
