@@ -63,7 +63,16 @@ nn::TanhGaussianActor load_actor_file(const std::string& path, int od, int ad) {
 nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::string& kind) {
   const auto& spec = envs::task_spec(task);
   require(kind == "medium" || kind == "expert", "behavior policy kind", "medium or expert", "'" + kind + "'");
-  return load_actor_file(envs::asset_path("behavior/" + spec.name + "-" + kind + ".pt"), spec.obs_dim, spec.act_dim);
+  const std::string asset = "behavior/" + spec.name + "-" + kind + ".pt";
+  std::string path;
+  try {
+    path = envs::asset_path(asset);
+  } catch (const IoError&) {  // a task whose behavior policies are not trained yet (pen)
+    throw InputError("behavior policy " + spec.name + "-" + kind,
+                     "assets/" + asset + " (datasets by protocol are made with it), or a D4RL file passed with --dataset",
+                     "no such file: train one with `boms behavior train " + spec.name + "` (assets/behavior/README.md)");
+  }
+  return load_actor_file(path, spec.obs_dim, spec.act_dim);
 }
 
 std::vector<EvalPoint> train_behavior(const std::string& task, const OnlineSacConfig& cfg, std::uint64_t seed,

@@ -45,15 +45,6 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
   } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind, core::stream_seed(seed, "dataset-actions"))) {
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
-    const std::string asset = "behavior/" + task + "-" + kind + ".pt";
-    try {
-      envs::asset_path(asset);
-    } catch (const IoError&) {
-      throw InputError("dataset " + task + "-" + kind,
-                       "the task's " + kind + " behavior policy (assets/" + asset +
-                           "), or a D4RL file passed with --dataset",
-                       "no such policy: train one with `boms behavior train " + task + "` (assets/behavior/README.md)");
-    }
     auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
     policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
