@@ -219,6 +219,9 @@ TEST(Door, ResetPutsTheHandAtItsStartAndTheDoorInItsRange) {
     const double q[4] = {0.6908, -0.1506, 0.6909, 0.1512};
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(o[7 + k], q[k], 2e-4) << k;
     EXPECT_EQ(d->qpos[raw->jnt_qposadr[mj_name2id(raw, mjOBJ_JOINT, "doorjoint")]], 0.0);
+    // The door is a mocap body, welded to the world like a static one: its frame
+    // resting on the table makes no contacts (the hand hangs free at reset).
+    EXPECT_EQ(d->ncon, 0);
   }
   EXPECT_GE(xlo, -1e-4);
   EXPECT_LE(xhi, 0.1 + 1e-4);
