@@ -19,6 +19,7 @@ packages=(
   pybind11-dev python3-dev              # the Python module boms_select (built only when present)
   python3-sklearn                       # bench/python_select.py: the scikit-learn GP it is measured against
   libhdf5-dev hdf5-tools
+  openmpi-bin                           # mpiexec: bank builds over MPI ranks (tests/mpi_bank.py)
 )
 # `make fuzz` (scripts/install-deps.sh --fuzz): clang with libFuzzer.
 if [ "${1:-}" = "--fuzz" ]; then

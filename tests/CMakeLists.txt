@@ -74,6 +74,18 @@ set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers
 add_test(NAME Layers.DownwardIncludeCompiles
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_downward)
 set_tests_properties(Layers.DownwardIncludeCompiles PROPERTIES LABELS layers)
+# A bank built by two MPI ranks (Debian's OpenMPI launcher, found here; install-deps
+# installs openmpi-bin) equals the single-process bank. boms needs no libmpi: ranks
+# read their rank from the launcher's environment and share work through claim files.
+find_program(BOMS_MPIEXEC NAMES mpiexec mpirun)
+if(BOMS_MPIEXEC)
+  add_test(NAME BankBuild.MpiexecTwoRanksEqualOneProcess
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/mpi_bank.py ${BOMS_MPIEXEC} $<TARGET_FILE:boms>
+                   ${PROJECT_BINARY_DIR}/test_tmp/mpi_bank)
+  set_tests_properties(BankBuild.MpiexecTwoRanksEqualOneProcess PROPERTIES LABELS mpi TIMEOUT 900)
+else()
+  message(STATUS "mpiexec not found (Debian: openmpi-bin): the 2-rank bank test is not registered")
+endif()
 # The tables of docs/RESULTS.md regenerate from the committed banks.
 add_test(NAME BankTables.CommittedTablesRegenerate
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})

@@ -10,6 +10,10 @@
 #include "envs/vec_env.hpp"
 #include "rl/collect.hpp"
 #include "rl/datasets.hpp"
+#include "nn/layers.hpp"
+#include "nn/serialize.hpp"
+
+#include <torch/torch.h>
 
 using namespace boms;
 using namespace boms::data;
@@ -325,4 +329,92 @@ TEST(Datasets, MocapPosesAreRecordedAndRestoreTheState) {
   const auto o = env.observe();
   for (int k : {0, 1, 2, 4, 5, 6, 36, 37, 38}) EXPECT_NEAR(o[k], d.observations[i * 39 + k], 1e-5) << k;
   EXPECT_THROW(env.set_mocap(std::vector<double>(13)), InputError);
+}
+
+namespace {
+// An actor whose every action is ~sign (tanh(3 sign), std e^-5), whatever the state.
+void constant_actor(const std::string& path, float sign) {
+  nn::TanhGaussianActor a(11, 3, std::vector<int>{8});
+  torch::NoGradGuard ng;
+  for (auto& p : a->parameters()) p.zero_();
+  auto bias = a->parameters().back();
+  ASSERT_EQ(bias.numel(), 6);
+  bias.narrow(0, 0, 3).fill_(3.0f * sign);
+  bias.narrow(0, 3, 3).fill_(-5.0f);
+  nn::save_module(*a, path, {{"obs_dim", "11"}, {"act_dim", "3"}, {"hidden", "8"}});
+}
+
+rl::ReplayPlan two_segment_plan(const std::string& dir) {
+  constant_actor(dir + "/plus.pt", 1.0f);
+  constant_actor(dir + "/minus.pt", -1.0f);
+  rl::ReplayPlan p;
+  p.task = "hopper";
+  p.start_steps = 300;
+  p.total = 1000;
+  p.policies = {{300, "plus.pt"}, {600, "minus.pt"}};
+  return p;
+}
+}  // namespace
+
+// medium-replay from committed actors: uniform actions before start_steps,
+// then each segment's actor for exactly its steps (one env, in order), the
+// rows chained within episodes, and the same seed giving the same data.
+TEST(Datasets, ReplayPlanReplaysEachSegmentWithItsActor) {
+  const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "replay-plan").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto plan = two_segment_plan(dir);
+  rl::write_replay_plan(dir + "/hopper-replay.json", plan, "test");
+  auto read = rl::read_replay_plan(dir + "/hopper-replay.json");
+  ASSERT_EQ(read.policies.size(), 2u);
+  EXPECT_EQ(read.policies[1].from_step, 600);
+  EXPECT_EQ(read.policies[1].file, "minus.pt");
+  auto d = rl::replay_dataset(read, dir, 7);
+  ASSERT_EQ(d.size(), 1000);
+  double uniform_abs = 0;
+  for (std::int64_t i = 0; i < d.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      float a = d.actions[i * 3 + k];
+      if (i < 300) {
+        uniform_abs += std::abs(a) / (300 * 3);
+      } else {
+        EXPECT_NEAR(a, i < 600 ? std::tanh(3.0) : -std::tanh(3.0), 0.01) << "row " << i;
+      }
+    }
+  EXPECT_NEAR(uniform_abs, 0.5, 0.05);  // E|U(-1, 1)| = 1/2
+  for (std::int64_t i = 0; i + 1 < d.size(); ++i)
+    if (!d.terminals[i] && !d.timeouts[i])
+      for (int k = 0; k < 11; ++k) ASSERT_EQ(d.next_observations[i * 11 + k], d.observations[(i + 1) * 11 + k]) << i;
+  EXPECT_EQ(rl::replay_dataset(read, dir, 7).actions, d.actions);
+  EXPECT_NE(rl::replay_dataset(read, dir, 8).actions, d.actions);
+}
+
+TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
+  const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "replay-plan-bad").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto plan = two_segment_plan(dir);
+  auto expect_refused = [&](const std::string& text, const std::string& fragment) {
+    std::ofstream(dir + "/p.json") << text;
+    try {
+      rl::read_replay_plan(dir + "/p.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  const std::string head = R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "total": 1000, )";
+  expect_refused(head + R"("policies": [{"from_step": 200, "file": "plus.pt"}]})", "policies[0].from_step");
+  expect_refused(head + R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 300, "file": "minus.pt"}]})",
+                 "policies[1].from_step");
+  expect_refused(head + R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 1000, "file": "minus.pt"}]})",
+                 "before total");
+  expect_refused(head + R"("policies": [{"from_step": 300}]})", "policies[0]");
+  expect_refused(head + R"("policies": []})", "policies");
+  expect_refused(R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "policies": []})", "total");
+  expect_refused(R"({"format": "other", "task": "hopper"})", "format");
+  expect_refused("{not json", "unparsable JSON");
+  // A plan naming an actor file that is not there fails before any rollout.
+  plan.policies[1].file = "gone.pt";
+  EXPECT_THROW(rl::replay_dataset(plan, dir, 1), IoError);
 }

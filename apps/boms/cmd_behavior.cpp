@@ -11,6 +11,7 @@
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
 #include "rl/behavior.hpp"
+#include "rl/datasets.hpp"
 
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -91,6 +92,57 @@ void behavior_export(const BehaviorOptions& o) {
               (long long)choice.medium.step, choice.medium.mean_return, choice.medium.normalized);
 }
 
+// The run's actors from start_steps up to the medium step, copied next to the
+// committed behavior policies with the plan that replays them (medium-replay).
+void behavior_export_replay(const BehaviorOptions& o) {
+  nn::set_threads(globals().threads);
+  const auto& spec = envs::task_spec(o.task);
+  std::string run = o.run_dir.empty() ? "runs/behavior-" + spec.name : o.run_dir;
+  std::string to = o.to.empty() ? "assets/behavior" : o.to;
+  rl::OnlineSacConfig cfg;
+  if (!o.config.empty()) {
+    auto c = core::Config::load_file(o.config);
+    cfg = rl::online_sac_config_from_toml(c.section("behavior"), cfg);
+    c.check_all_used();
+  }
+  std::string info = to + "/" + spec.name + ".json";
+  nlohmann::json j;
+  std::ifstream in(info);
+  if (!in) throw IoError(info, "the committed behavior choice (boms behavior export)", "cannot open the file");
+  in >> j;
+  if (!j.contains("medium") || !j["medium"].contains("step") || !j["medium"]["step"].is_number_integer())
+    throw InputError(info + ": medium.step", "the medium checkpoint's step", "none");
+  rl::ReplayPlan plan;
+  plan.task = spec.name;
+  plan.start_steps = cfg.start_steps;
+  plan.total = j["medium"]["step"].get<std::int64_t>();
+  std::string sub = "replay/" + spec.name;
+  std::filesystem::create_directories(to + "/" + sub);
+  for (std::int64_t s = plan.start_steps; s < plan.total; s += cfg.eval_every) {
+    std::string src = run + "/policies/step_" + std::to_string(s) + ".pt";
+    if (!std::filesystem::exists(src))
+      throw IoError(src, "the run's actor at step " + std::to_string(s) + " (one every eval_every = " +
+                             std::to_string(cfg.eval_every) + " steps from start_steps = " +
+                             std::to_string(plan.start_steps) + ")",
+                    "no such file");
+    std::string file = sub + "/step_" + std::to_string(s) + ".pt";
+    std::filesystem::copy_file(src, to + "/" + file, std::filesystem::copy_options::overwrite_existing);
+    plan.policies.push_back({s, file});
+  }
+  rl::write_replay_plan(to + "/" + spec.name + "-replay.json", plan,
+                        "boms behavior export-replay " + spec.name + " --run " + run + " --to " + to +
+                            (o.config.empty() ? "" : " --config " + o.config));
+  std::printf("%s: %zu actors (steps %lld to %lld) and %s/%s-replay.json\n", spec.name.c_str(), plan.policies.size(),
+              (long long)plan.start_steps, (long long)plan.policies.back().from_step, to.c_str(), spec.name.c_str());
+  std::string mine = run + "/policies/step_" + std::to_string(plan.total) + ".pt";
+  std::string committed = to + "/" + spec.name + "-medium.pt";
+  if (std::filesystem::exists(mine) && std::filesystem::exists(committed)) {
+    double d = rl::actor_max_abs_diff(mine, committed, spec.obs_dim, spec.act_dim);
+    std::printf("the run's actor at the medium step %s the committed %s (largest parameter difference %g)\n",
+                d == 0 ? "equals" : "differs from", committed.c_str(), d);
+  }
+}
+
 }  // namespace
 
 void register_behavior(CLI::App& app) {
@@ -111,6 +163,14 @@ void register_behavior(CLI::App& app) {
   e->add_option("--run", o->run_dir, "Run directory (default runs/behavior-TASK)");
   e->add_option("--to", o->to, "Destination (default assets/behavior)");
   e->callback([o] { behavior_export(*o); });
+
+  auto* er = b->add_subcommand("export-replay",
+                               "Commit a run's actors up to the medium step and the plan that replays them (medium-replay)");
+  er->add_option("task", o->task, "Task of the run")->required();
+  er->add_option("--run", o->run_dir, "Run directory (default runs/behavior-TASK)");
+  er->add_option("--to", o->to, "Destination (default assets/behavior; its TASK.json gives the medium step)");
+  er->add_option("--config", o->config, "The run's TOML config (start_steps, eval_every)");
+  er->callback([o] { behavior_export_replay(*o); });
 
   auto files = std::make_shared<std::vector<std::string>>();
   auto* rs = b->add_subcommand("reseal", "Re-save actor files with a tensor checksum (files written before boms 0.2)");

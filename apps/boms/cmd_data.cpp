@@ -118,7 +118,7 @@ void register_data(CLI::App& app) {
   make->add_option("--size", o->size, "Transitions (medium-expert: per part)")->check(CLI::PositiveNumber)
       ->capture_default_str();
   make->add_option("--data-dir", o->data_dir, "Cache directory (default " + data::default_data_dir() + ")");
-  make->add_option("--run", o->run, "Behavior run whose replay buffer gives medium-replay (default runs/behavior-TASK)");
+  make->add_option("--run", o->run, "medium-replay from this behavior run's own replay buffer (default: the committed replay plan, assets/behavior/TASK-replay.json)");
   make->add_flag("--force", o->force, "Rebuild even if cached");
   make->callback([o] { data_make(*o); });
   auto* info = data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");

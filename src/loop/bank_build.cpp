@@ -61,7 +61,7 @@ bool entry_done(const RunContext& c, const std::string& work, int i) {
   }
 }
 
-void compute_entry(RunContext& c, const std::string& work, int i, int episodes) {
+void compute_entry(RunContext& c, const std::string& work, int i, int episodes, int worker) {
   auto policy = c.cache->get_or_train(i);
   OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
   const auto returns = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i)).returns;
@@ -77,7 +77,8 @@ void compute_entry(RunContext& c, const std::string& work, int i, int episodes) 
     rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
   json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", returns},
-            {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows}};
+            {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows},
+            {"worker", worker}};  // which worker or rank computed it (not part of the bank)
   const std::string p = entry_path(work, i), tmp = p + ".tmp";
   std::ofstream(tmp) << j.dump() << "\n";
   fs::rename(tmp, p);
@@ -98,7 +99,7 @@ int work_pass(RunContext& c, const std::string& work, int episodes, int worker, 
     if (entry_done(c, work, i)) continue;
     core::FileClaim claim(entry_path(work, i) + ".claim", /*wait=*/false);
     if (!claim.held() || entry_done(c, work, i)) continue;
-    compute_entry(c, work, i, episodes);
+    compute_entry(c, work, i, episodes, worker);
     ++computed;
   }
   pb.finish();
@@ -228,7 +229,7 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
     if (entry_done(*c, rep.work_dir, i)) continue;
     core::FileClaim claim(entry_path(rep.work_dir, i) + ".claim", /*wait=*/true);
     if (entry_done(*c, rep.work_dir, i)) continue;
-    compute_entry(*c, rep.work_dir, i, o.episodes);
+    compute_entry(*c, rep.work_dir, i, o.episodes, 0);
     ++rep.computed;
   }
   fs::create_directories(fs::absolute(o.out).parent_path());

@@ -1,6 +1,8 @@
 #include "rl/behavior.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -80,6 +82,18 @@ std::vector<EvalPoint> train_behavior(const std::string& task, const OnlineSacCo
                                       const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step) {
   OnlineSacTrainer trainer(task, cfg, seed, out_dir);
   return trainer.run(on_step);
+}
+
+double actor_max_abs_diff(const std::string& a, const std::string& b, int od, int ad) {
+  auto x = load_actor_file(a, od, ad), y = load_actor_file(b, od, ad);
+  auto px = x->parameters(), py = y->parameters();
+  if (px.size() != py.size()) return std::numeric_limits<double>::infinity();
+  double m = 0;
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    if (!px[k].sizes().equals(py[k].sizes())) return std::numeric_limits<double>::infinity();
+    m = std::max(m, (px[k] - py[k]).abs().max().item<double>());
+  }
+  return m;
 }
 
 void reseal_actor_file(const std::string& path) {

@@ -56,6 +56,92 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
 
 }  // namespace
 
+ReplayPlan read_replay_plan(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw IoError(path, "a replay plan (boms-replay-plan/1 JSON)", "cannot open the file");
+  nlohmann::json j;
+  try {
+    f >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "a replay plan (JSON)", std::string("unparsable JSON: ") + e.what());
+  }
+  auto field = [&](const char* key) -> const nlohmann::json& {
+    if (!j.is_object() || !j.contains(key)) throw InputError(path + ": " + key, "a field '" + std::string(key) + "'", "none");
+    return j.at(key);
+  };
+  auto integer = [&](const nlohmann::json& v, const std::string& where) {
+    if (!v.is_number_integer() || v.get<std::int64_t>() < 0) throw InputError(where, "a non-negative integer", v.dump());
+    return v.get<std::int64_t>();
+  };
+  require(field("format") == "boms-replay-plan/1", path + ": format", "\"boms-replay-plan/1\"", field("format").dump());
+  ReplayPlan p;
+  p.task = field("task").is_string() ? field("task").get<std::string>() : "";
+  require(!p.task.empty(), path + ": task", "a task name", field("task").dump());
+  p.start_steps = integer(field("start_steps"), path + ": start_steps");
+  p.total = integer(field("total"), path + ": total");
+  require(p.total > p.start_steps, path + ": total", "more rows than start_steps (" + std::to_string(p.start_steps) + ")",
+          std::to_string(p.total));
+  const auto& pol = field("policies");
+  require(pol.is_array() && !pol.empty(), path + ": policies", "a non-empty array", pol.dump().substr(0, 80));
+  for (std::size_t k = 0; k < pol.size(); ++k) {
+    std::string where = path + ": policies[" + std::to_string(k) + "]";
+    if (!pol[k].is_object() || !pol[k].contains("from_step") || !pol[k].contains("file") || !pol[k]["file"].is_string())
+      throw InputError(where, "{\"from_step\": N, \"file\": \"...\"}", pol[k].dump().substr(0, 80));
+    ReplayPlan::Segment s{integer(pol[k]["from_step"], where + ".from_step"), pol[k]["file"].get<std::string>()};
+    if (k == 0)
+      require(s.from_step == p.start_steps, where + ".from_step", "start_steps (" + std::to_string(p.start_steps) + ")",
+              std::to_string(s.from_step));
+    else
+      require(s.from_step > p.policies.back().from_step, where + ".from_step",
+              "a step after " + std::to_string(p.policies.back().from_step), std::to_string(s.from_step));
+    require(s.from_step < p.total, where + ".from_step", "a step before total (" + std::to_string(p.total) + ")",
+            std::to_string(s.from_step));
+    p.policies.push_back(std::move(s));
+  }
+  return p;
+}
+
+void write_replay_plan(const std::string& path, const ReplayPlan& p, const std::string& made_by) {
+  nlohmann::json pol = nlohmann::json::array();
+  for (const auto& s : p.policies) pol.push_back({{"from_step", s.from_step}, {"file", s.file}});
+  nlohmann::json j = {{"format", "boms-replay-plan/1"}, {"task", p.task}, {"start_steps", p.start_steps},
+                      {"total", p.total}, {"policies", pol}, {"made_by", made_by}};
+  std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << j.dump(2) << "\n";
+  fs::rename(tmp, path);
+}
+
+data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, std::uint64_t seed,
+                             const std::function<void(std::int64_t)>& on_progress) {
+  const auto& spec = envs::task_spec(plan.task);
+  std::vector<envs::BatchPolicy> actors;
+  auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "replay-actions")));
+  for (const auto& s : plan.policies) {
+    std::string file = (fs::path(folder) / s.file).string();
+    if (!fs::exists(file))
+      throw IoError(file, "the actor the replay plan names for step " + std::to_string(s.from_step), "no such file");
+    actors.push_back(actor_policy(load_actor_file(file, spec.obs_dim, spec.act_dim), false, gen));
+  }
+  envs::BatchPolicy uniform = envs::random_policy(core::stream_seed(seed, "replay-uniform"));
+  // One env, so the k-th call acts at the run's step k: the actor in force is
+  // the last segment starting at or before k (the run's own actor moved every
+  // step; each segment replays its first snapshot).
+  auto step = std::make_shared<std::int64_t>(0);
+  auto seg = std::make_shared<std::size_t>(0);
+  envs::BatchPolicy policy = [&plan, actors, uniform, step, seg](const envs::RowMatrix& obs, envs::RowMatrix& act) {
+    if (*step < plan.start_steps) {
+      uniform(obs, act);
+    } else {
+      while (*seg + 1 < plan.policies.size() && plan.policies[*seg + 1].from_step <= *step) ++*seg;
+      actors[*seg](obs, act);
+    }
+    *step += obs.rows();
+  };
+  auto d = collect_dataset(plan.task, policy, plan.total, seed, 1, on_progress);
+  d.metadata["replay_segments"] = std::to_string(plan.policies.size());
+  return d;
+}
+
 // Episode boundaries of a sequential single-env buffer: where next_obs[i] != obs[i+1].
 data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
   auto b = buf.all();
@@ -87,6 +173,15 @@ data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, co
 }
 
 
+namespace {
+// What a medium-replay file was made from ("" for the other kinds), kept in
+// its metadata so a cached file from another source is rebuilt.
+std::string replay_source(const DatasetRequest& r) {
+  if (r.kind != "medium-replay") return "";
+  return r.run_dir.empty() ? "the committed replay plan" : "the replay buffer of " + r.run_dir;
+}
+}  // namespace
+
 data::Dataset load_or_make(const DatasetRequest& r, const std::string& kind) {
   DatasetRequest part = r;
   part.kind = kind;
@@ -112,8 +207,15 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   } else if (n.kind == "medium-expert") {
     d = load_or_make(r, "medium");
     d.append(load_or_make(r, "expert"));
-  } else {  // medium-replay: the behavior run's replay buffer up to the medium checkpoint
-    std::string run = r.run_dir.empty() ? "runs/behavior-" + spec.name : r.run_dir;
+  } else if (r.run_dir.empty()) {  // medium-replay from the committed replay plan
+    std::string plan_path = envs::asset_path("behavior/" + spec.name + "-replay.json");
+    ReplayPlan plan = read_replay_plan(plan_path);
+    require(plan.task == spec.name, plan_path + ": task", spec.name, plan.task);
+    core::Progress progress("data " + spec.name + "-medium-replay", plan.total, "transitions");
+    d = replay_dataset(plan, fs::path(plan_path).parent_path().string(), seed, [&](std::int64_t n) { progress.set(n); });
+    progress.finish();
+  } else {  // medium-replay: a behavior run's own replay buffer up to the medium checkpoint
+    std::string run = r.run_dir;
     std::string info = envs::asset_path("behavior/" + spec.name + ".json");
     nlohmann::json j;
     std::ifstream(info) >> j;
@@ -130,6 +232,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   d.metadata["kind"] = n.kind;
   d.metadata["generator"] = "boms data make " + spec.name + "-" + n.kind;
   d.metadata["protocol"] = kProtocol;
+  if (n.kind == "medium-replay") d.metadata["source"] = replay_source(r);
   return d;
 }
 
@@ -141,9 +244,14 @@ std::string ensure_dataset(const DatasetRequest& r) {
   if (fs::exists(path) && !r.force) {
     const auto meta = data::read_d4rl(path).metadata;
     const auto it = meta.find("protocol");
-    if (it != meta.end() && it->second == kProtocol) return path;
-    spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
-                 it == meta.end() ? "1" : it->second, kProtocol);
+    const auto src = meta.find("source");
+    const std::string want = replay_source(r), have = src == meta.end() ? "" : src->second;
+    if (it != meta.end() && it->second == kProtocol && have == want) return path;
+    if (have != want)
+      spdlog::warn("{}: made from {} (this request: {}); rebuilding it", path, have.empty() ? "a run's buffer" : have, want);
+    else
+      spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
+                   it == meta.end() ? "1" : it->second, kProtocol);
   }
   auto d = make_dataset(r);
   data::write_d4rl(path, d);

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "data/dataset.hpp"
 
@@ -17,7 +19,7 @@ struct DatasetRequest {
   std::int64_t size = 1000000;   // transitions (medium-expert: per part)
   std::uint64_t seed = 0;
   std::string data_dir;          // "" = data::default_data_dir()
-  std::string run_dir;           // medium-replay: the behavior run (default runs/behavior-TASK)
+  std::string run_dir;           // medium-replay: a behavior run whose replay buffer to read ("" = the committed plan)
   bool force = false;            // rebuild even if cached
 };
 
@@ -31,6 +33,29 @@ std::string dataset_path(const std::string& dir, const std::string& name, std::i
 data::Dataset make_dataset(const DatasetRequest& r);
 // The cached file's path, making it first when missing.
 std::string ensure_dataset(const DatasetRequest& r);
+// medium-replay from what is committed (assets/behavior/TASK-replay.json, "boms-replay-plan/1"):
+// the behavior run's actor at every evaluation step from `start_steps` up to
+// the medium step, each replayed (stochastic, one env, episodes in sequence)
+// for the steps the run collected with it; before `start_steps`, uniform
+// random actions, as in the run. `boms behavior export-replay` writes it.
+struct ReplayPlan {
+  std::string task;
+  std::int64_t start_steps = 0;  // uniform random actions for the rows before this
+  std::int64_t total = 0;        // rows: the medium checkpoint's step
+  struct Segment {
+    std::int64_t from_step;      // the actor saved at this step acts from here to the next segment
+    std::string file;            // actor file (Sac::save_actor), relative to the plan's folder
+  };
+  std::vector<Segment> policies;  // ascending; the first from_step == start_steps
+};
+// Throws InputError naming the file and field on a malformed plan (gaps,
+// unsorted steps, a first segment not at start_steps, a missing actor file).
+ReplayPlan read_replay_plan(const std::string& path);
+void write_replay_plan(const std::string& path, const ReplayPlan& plan, const std::string& made_by);
+// The plan's dataset: plan.total rows; `folder` resolves the actor files.
+data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, std::uint64_t seed,
+                             const std::function<void(std::int64_t)>& on_progress = {});
+
 // Rows of a sequential single-env replay buffer as a dataset; episode ends
 // without a terminal (where next_obs[i] != obs[i+1]) become timeouts.
 data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, const std::string& task);
