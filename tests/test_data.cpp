@@ -418,3 +418,48 @@ TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
   plan.policies[1].file = "gone.pt";
   EXPECT_THROW(rl::replay_dataset(plan, dir, 1), IoError);
 }
+
+// Adroit's cloned protocol with a stand-in demonstrator: the imitation
+// policy learns the demonstrator's actions (its rollouts are near them, which
+// an untrained actor's are not), the rollouts end at an episode end at or
+// after half the rows, and the rest is the demos tiled.
+TEST(Datasets, ClonedProtocolImitatesTheDemosThenTilesThem) {
+  const std::vector<double> target = {0.5, -0.4, 0.3};
+  auto rng = std::make_shared<core::Rng>(11);
+  envs::BatchPolicy demonstrator = [target, rng](const envs::RowMatrix& obs, envs::RowMatrix& act) {
+    for (int i = 0; i < act.rows(); ++i)
+      for (int j = 0; j < act.cols(); ++j) act(i, j) = target[j % 3] + 0.05 * rng->normal();
+  };
+  rl::ClonedProtocol p;
+  p.demos = 5;
+  p.bc_epochs = 150;
+  const std::int64_t size = 3000;
+  const auto d = rl::cloned_dataset("pen", demonstrator, size, 4, p);
+  ASSERT_EQ(d.size(), size);
+  EXPECT_EQ(d.metadata.at("cloned_demo_episodes"), "5");
+  const std::int64_t rollout = std::stoll(d.metadata.at("cloned_rollout_rows"));
+  ASSERT_GE(rollout, size / 2);
+  EXPECT_TRUE(d.terminals[rollout - 1] || d.timeouts[rollout - 1]);
+  // The rollouts act like the demonstrator: mean action per dimension near the target.
+  const int ad = d.act_dim;
+  for (int j = 0; j < 3; ++j) {
+    double m = 0;
+    for (std::int64_t i = 0; i < rollout; ++i) m += d.actions[i * ad + j] / rollout;
+    EXPECT_NEAR(m, target[j], 0.1) << "action " << j;
+  }
+  // The tail is the demos, repeated: a period equal to the demos' rows.
+  std::int64_t period = 0;
+  for (std::int64_t i = rollout, ends = 0; i < d.size(); ++i)
+    if ((d.terminals[i] || d.timeouts[i]) && ++ends == 5) {
+      period = i + 1 - rollout;
+      break;
+    }
+  ASSERT_GT(period, 0);
+  ASSERT_LT(rollout + period, d.size());
+  for (std::int64_t i = rollout + period; i < d.size(); ++i)
+    ASSERT_EQ(d.observations[i * d.obs_dim], d.observations[(i - period) * d.obs_dim]) << i;
+  // head_to_episode_end: the first end at or after the row.
+  const auto h = rl::head_to_episode_end(d, 10);
+  EXPECT_GE(h.size(), 10);
+  EXPECT_TRUE(h.terminals.back() || h.timeouts.back());
+}

@@ -14,7 +14,9 @@
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
 #include "envs/task.hpp"
+#include "nn/layers.hpp"
 #include "nn/serialize.hpp"
+#include "rl/bc.hpp"
 #include "rl/behavior.hpp"
 #include "rl/collect.hpp"
 #include "rl/policy.hpp"
@@ -55,6 +57,47 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
 }
 
 }  // namespace
+
+data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows) {
+  for (std::int64_t i = std::max<std::int64_t>(rows - 1, 0); i < d.size(); ++i)
+    if (d.terminals[i] || d.timeouts[i]) return d.head(i + 1);
+  return d;
+}
+
+data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator, std::int64_t size,
+                             std::uint64_t seed, const ClonedProtocol& p) {
+  const auto& spec = envs::task_spec(task);
+  require(size >= 2, "cloned dataset size", ">= 2 transitions", std::to_string(size));
+  require(p.demos >= 1, "cloned protocol demos", ">= 1", std::to_string(p.demos));
+  // The demos: one env, so the first `demos` episodes are whole within demos x max steps rows.
+  const std::int64_t bound = std::int64_t(p.demos) * spec.max_episode_steps;
+  auto all = collect_dataset(task, demonstrator, bound, core::stream_seed(seed, "cloned-demos"), 1);
+  std::int64_t ends = 0, cut = all.size();
+  for (std::int64_t i = 0; i < all.size(); ++i)
+    if ((all.terminals[i] || all.timeouts[i]) && ++ends == p.demos) {
+      cut = i + 1;
+      break;
+    }
+  const data::Dataset demos = all.head(cut);
+  nn::TanhGaussianActor bc(spec.obs_dim, spec.act_dim, std::vector<int>{p.hidden, p.hidden});
+  auto init = nn::make_generator(core::stream_seed(seed, "cloned-bc-init"));
+  bc->reset(init);
+  const double loss = behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
+  spdlog::info("{}-cloned: behavior cloning on {} demo episodes ({} rows), final loss {:.3f}", spec.name, ends,
+               demos.size(), loss);
+  auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "cloned-actions")));
+  core::Progress progress("data " + spec.name + "-cloned (imitation rollouts)", size / 2, "transitions");
+  auto rollouts = collect_dataset(task, actor_policy(bc, false, gen), size / 2 + spec.max_episode_steps,
+                                  core::stream_seed(seed, "cloned-rollouts"), 10,
+                                  [&](std::int64_t n) { progress.set(std::min(n, size / 2)); });
+  progress.finish();
+  data::Dataset d = head_to_episode_end(rollouts, size / 2);
+  while (d.size() < size) d.append(demos.head(size - d.size()));
+  d.metadata["task"] = spec.name;
+  d.metadata["cloned_demo_episodes"] = std::to_string(ends);
+  d.metadata["cloned_rollout_rows"] = std::to_string(head_to_episode_end(rollouts, size / 2).size());
+  return d;
+}
 
 ReplayPlan read_replay_plan(const std::string& path) {
   std::ifstream f(path);
@@ -196,14 +239,15 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   data::Dataset d;
   if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
     d = collect_with(spec.name, n.kind, r.size, seed);
-  } else if (n.kind == "human" || n.kind == "cloned" || n.kind == "mixed") {
-    // Adroit's kinds: human demonstrations cannot be made here, and cloned /
-    // mixed are made from the task's expert policy, which pen does not have yet.
-    throw InputError("dataset " + spec.name + "-" + n.kind,
-                     "a D4RL file passed with --dataset (boms makes no human demonstrations, and its cloned and "
-                     "mixed protocols need the task's expert policy, assets/behavior/" + spec.name +
-                         "-expert.pt, not trained yet: issue 17)",
-                     "no such protocol yet");
+  } else if (n.kind == "human") {
+    throw InputError("dataset " + spec.name + "-human",
+                     "a D4RL file passed with --dataset (boms makes no human demonstrations)", "no such protocol");
+  } else if (n.kind == "cloned") {
+    auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "demonstrator")));
+    d = cloned_dataset(spec.name, actor_policy(load_behavior_actor(spec.name, "expert"), false, gen), r.size, seed);
+  } else if (n.kind == "mixed") {  // the BOMS paper's pen-mixed: half cloned, half expert, cut at episode ends
+    d = head_to_episode_end(load_or_make(r, "cloned"), r.size / 2);
+    d.append(head_to_episode_end(load_or_make(r, "expert"), r.size - d.size()));
   } else if (n.kind == "medium-expert") {
     d = load_or_make(r, "medium");
     d.append(load_or_make(r, "expert"));

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "data/dataset.hpp"
+#include "envs/vec_env.hpp"
 
 namespace boms::rl {
 class ReplayBuffer;  // rl/replay_buffer.hpp
@@ -55,6 +56,25 @@ void write_replay_plan(const std::string& path, const ReplayPlan& plan, const st
 // The plan's dataset: plan.total rows; `folder` resolves the actor files.
 data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, std::uint64_t seed,
                              const std::function<void(std::int64_t)>& on_progress = {});
+
+// Adroit's cloned protocol without human demonstrations (boms makes none):
+// `demos` episodes of a demonstrator (the task's expert, stochastic) stand in
+// for the human demos; an imitation policy (behavior cloning, 2 x `hidden`,
+// on those demos) is rolled out, stochastic, up to the first episode end at or
+// after size / 2 rows; the demos are then tiled until `size` rows (D4RL's
+// pen-cloned: BC rollouts, then the 25 human demos repeated).
+struct ClonedProtocol {
+  int demos = 25;         // D4RL: hand_dapg's 25 human pen demos
+  int hidden = 128;       // the BC actor's width (2 layers), as the behavior policies
+  int bc_epochs = 200;    // passes over the demos (25 x 100 rows: 2,000 Adam steps at batch 256)
+  int bc_batch = 256;
+  double bc_lr = 1e-3;
+};
+data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator, std::int64_t size,
+                             std::uint64_t seed, const ClonedProtocol& p = {});
+// The rows of d up to the first episode end (terminal or timeout) at or after
+// row `rows` (all of d when none): D4RL's "cut at an episode end".
+data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows);
 
 // Rows of a sequential single-env replay buffer as a dataset; episode ends
 // without a terminal (where next_obs[i] != obs[i+1]) become timeouts.

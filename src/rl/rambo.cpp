@@ -1,5 +1,7 @@
 #include "rl/rambo.hpp"
 
+#include "rl/bc.hpp"
+
 #include "envs/task.hpp"
 
 #include <cmath>
@@ -64,29 +66,9 @@ Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::Probabil
 }
 
 double Rambo::pretrain_bc() {
-  auto& actor = sac().actor();
-  torch::optim::Adam opt(actor->parameters(), torch::optim::AdamOptions(cfg_.bc_lr));
-  const auto n = data_.size();
-  auto obs = torch::from_blob(const_cast<float*>(data_.observations.data()), {n, data_.obs_dim}, torch::kFloat);
-  auto act = torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat)
-                 .clamp(-1 + 1e-4, 1 - 1e-4);
-  double last = 0;
-  for (int e = 0; e < cfg_.bc_epochs; ++e) {
-    auto perm = torch::randperm(n, gen_, torch::kLong);
-    double sum = 0;
-    int batches = 0;
-    for (std::int64_t s = 0; s < n; s += cfg_.bc_batch) {
-      auto idx = perm.narrow(0, s, std::min<std::int64_t>(cfg_.bc_batch, n - s));
-      auto loss = -actor->log_prob(obs.index_select(0, idx), act.index_select(0, idx)).mean();
-      opt.zero_grad();
-      loss.backward();
-      opt.step();
-      sum += loss.item<double>();
-      ++batches;
-    }
-    last = sum / std::max(batches, 1);
-  }
-  return last;
+  // The minibatch order comes from the adversary's generator, as before the BC code moved to rl/bc.cpp.
+  const auto seed = static_cast<std::uint64_t>(torch::randint(0, 1LL << 62, {1}, gen_, torch::kLong).item<std::int64_t>());
+  return behavior_clone(sac().actor(), data_, cfg_.bc_epochs, cfg_.bc_batch, cfg_.bc_lr, seed);
 }
 
 RamboAdvStats Rambo::adversarial_phase() {
