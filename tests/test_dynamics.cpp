@@ -177,17 +177,19 @@ TEST(Ensemble, UpperLogVarianceBoundCanBeHeldFixed) {
 }
 
 // The other uncertainty measures, against a loop over members by hand.
-TEST(Ensemble, PairwiseDiffAndEnsembleStdPenaltiesByHand) {
+TEST(Ensemble, PairwiseDiffEnsembleStdAndObsOnlyPenaltiesByHand) {
   auto g = nn::make_generator(3);
   const int K = 4, B = 5, od = 3;
   auto mean = torch::randn({K, B, od + 1}, g), std = torch::rand({K, B, od + 1}, g);
   auto pd = ProbabilisticEnsembleImpl::penalty_of("pairwise_diff", mean, std, od);
   auto es = ProbabilisticEnsembleImpl::penalty_of("ensemble_std", mean, std, od);
   auto al = ProbabilisticEnsembleImpl::penalty_of("aleatoric", mean, std, od);
+  auto ao = ProbabilisticEnsembleImpl::penalty_of("aleatoric_obs", mean, std, od);
   for (int b = 0; b < B; ++b) {
-    double best = 0, alea = 0;
+    double best = 0, alea = 0, alea_obs = 0;
     for (int i = 0; i < K; ++i) {
       alea = std::max(alea, std[i][b].norm().item<double>());
+      alea_obs = std::max(alea_obs, std[i][b].narrow(0, 0, od).norm().item<double>());  // without the reward's std
       for (int j = 0; j < K; ++j)
         best = std::max(best, (mean[i][b].narrow(0, 0, od) - mean[j][b].narrow(0, 0, od)).norm().item<double>());
     }
@@ -201,6 +203,8 @@ TEST(Ensemble, PairwiseDiffAndEnsembleStdPenaltiesByHand) {
     EXPECT_NEAR(pd[b][0].item<double>(), best, 1e-5);
     EXPECT_NEAR(es[b][0].item<double>(), std::sqrt(var), 1e-5);
     EXPECT_NEAR(al[b][0].item<double>(), alea, 1e-5);
+    EXPECT_NEAR(ao[b][0].item<double>(), alea_obs, 1e-5);
+    EXPECT_LT(ao[b][0].item<double>(), al[b][0].item<double>() + 1e-7);
   }
   EXPECT_THROW(ProbabilisticEnsembleImpl::penalty_of("epistemic", mean, std, od), InputError);
 }

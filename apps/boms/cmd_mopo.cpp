@@ -35,6 +35,7 @@ void print_check_json(const CheckOptions* ck, const std::string& pf, const rl::M
                       {"mean_return", r.mean_return}, {"mean_length", r.mean_length},
                       {"transitions", r.transitions}, {"rmse_policy", r.rmse_policy}, {"rmse_data", r.rmse_data},
                       {"penalty_policy", r.penalty_policy}, {"penalty_data", r.penalty_data},
+                      {"penalty_obs_policy", r.penalty_obs_policy}, {"penalty_obs_data", r.penalty_obs_data},
                       {"reward_real", r.reward_real}, {"reward_model", r.reward_model},
                       {"real_terminals", r.real_terminals}, {"caught_terminals", r.caught_terminals},
                       {"false_terminals", r.false_terminals}, {"windows", r.windows},
@@ -56,6 +57,8 @@ void print_check(const CheckOptions* ck, const std::string& pf, const rl::ModelC
     std::printf("%-10s %14.4f %14.4f\n", name.c_str(), r.rmse_policy[k], r.rmse_data[k]);
   }
   std::printf("penalty (max_k ||std_k||): policy %.4f, dataset %.4f\n", r.penalty_policy, r.penalty_data);
+  std::printf("penalty over the next-state dims only (aleatoric_obs): policy %.5f, dataset %.5f\n",
+              r.penalty_obs_policy, r.penalty_obs_data);
   std::printf("reward per step on the policy's transitions: real %.3f, model %.3f\n", r.reward_real, r.reward_model);
   std::printf("one step: %lld real terminations, %lld flagged by the model; %lld false flags\n",
               (long long)r.real_terminals, (long long)r.caught_terminals, (long long)r.false_terminals);

@@ -101,13 +101,14 @@ ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Ten
 torch::Tensor ProbabilisticEnsembleImpl::penalty_of(const std::string& kind, const torch::Tensor& mean,
                                                     const torch::Tensor& std, int obs_dim) {
   if (kind == "aleatoric") return std::get<0>(std.norm(2, {2}).max(0)).unsqueeze(1);
+  if (kind == "aleatoric_obs") return std::get<0>(std.narrow(2, 0, obs_dim).norm(2, {2}).max(0)).unsqueeze(1);
   auto m = mean.narrow(2, 0, obs_dim);  // [K, B, od]
   if (kind == "pairwise_diff") {
     auto d = (m.unsqueeze(0) - m.unsqueeze(1)).norm(2, {3});  // [K, K, B]
     return std::get<0>(d.flatten(0, 1).max(0)).unsqueeze(1);
   }
   if (kind == "ensemble_std") return m.var(0, /*unbiased=*/false).sum(1).sqrt().unsqueeze(1);
-  throw InputError("penalty kind", "aleatoric, pairwise_diff or ensemble_std", "'" + kind + "'");
+  throw InputError("penalty kind", "aleatoric, aleatoric_obs, pairwise_diff or ensemble_std", "'" + kind + "'");
 }
 
 ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::mean_step(const torch::Tensor& obs, const torch::Tensor& act) {

@@ -36,6 +36,7 @@ struct ProbabilisticEnsembleImpl : torch::nn::Module {
   Step step(const torch::Tensor& obs, const torch::Tensor& act, torch::Generator& gen, bool with_penalty = true);
   // Other uncertainty measures for the penalty (OfflineRL-Kit's uncertainty modes), from all members:
   //   "aleatoric": max_k ||std_k|| (MOPO, the default, as in step());
+  //   "aleatoric_obs": the same over the next-state dims only (not the reward's std);
   //   "pairwise_diff": max over member pairs of ||mean_i - mean_j|| of the next-state prediction;
   //   "ensemble_std": sqrt(sum over next-state dims of the variance of the members' means).
   static torch::Tensor penalty_of(const std::string& kind, const torch::Tensor& mean, const torch::Tensor& std,

@@ -48,7 +48,11 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     auto a = actor->deterministic(rows_of({o})).contiguous();
     return std::vector<double>(a.data_ptr<float>(), a.data_ptr<float>() + ad);
   };
-  std::vector<torch::Tensor> errs, pens, rr, rm;
+  std::vector<torch::Tensor> errs, pens, pens_obs, rr, rm;
+  auto obs_penalty = [&](const torch::Tensor& o, const torch::Tensor& a) {
+    auto [mean, logvar] = model->predict_members(o, a);
+    return dynamics::ProbabilisticEnsembleImpl::penalty_of("aleatoric_obs", mean, (0.5 * logvar).exp(), model->obs_dim);
+  };
   double ret_sum = 0, len_sum = 0;
   for (int e = 0; e < episodes; ++e) {
     std::vector<std::vector<double>> obs, act, next;
@@ -92,6 +96,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     auto st = model->mean_step(O, A);
     errs.push_back(torch::cat({st.next_obs - N, st.reward - R}, 1));
     pens.push_back(st.penalty);
+    pens_obs.push_back(obs_penalty(O, A));
     rr.push_back(R);
     rm.push_back(st.reward);
     auto flags = terminal_flags(task, st.next_obs);
@@ -132,6 +137,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   c.transitions = err.size(0);
   c.rmse_policy = column_rmse(err);
   c.penalty_policy = torch::cat(pens, 0).mean().item<double>();
+  c.penalty_obs_policy = torch::cat(pens_obs, 0).mean().item<double>();
   c.reward_real = torch::cat(rr, 0).mean().item<double>();
   c.reward_model = torch::cat(rm, 0).mean().item<double>();
   // A fixed sample of dataset transitions for comparison.
@@ -145,6 +151,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   auto dst = model->mean_step(dO, dA);
   c.rmse_data = column_rmse(torch::cat({dst.next_obs - dN, dst.reward - dR}, 1));
   c.penalty_data = dst.penalty.mean().item<double>();
+  c.penalty_obs_data = obs_penalty(dO, dA).mean().item<double>();
   if (d.has_infos()) {
     auto pick = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, std::min<std::int64_t>(d.size(), 20));
     for (std::int64_t k = 0; k < pick.size(0); ++k) {

@@ -24,6 +24,7 @@ struct ModelCheck {
   // on the policy's transitions and on a sample of dataset transitions.
   std::vector<double> rmse_policy, rmse_data;
   double penalty_policy = 0, penalty_data = 0;  // mean MOPO penalty (max_k ||std_k||)
+  double penalty_obs_policy = 0, penalty_obs_data = 0;  // the same over the next-state dims only (aleatoric_obs)
   double reward_real = 0, reward_model = 0;     // mean per step on the policy's transitions
   // One step: real terminal transitions, and how many of them the model's
   // predicted next state also flags; model flags on real non-terminal ones.
