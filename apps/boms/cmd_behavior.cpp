@@ -1,4 +1,5 @@
 // `boms behavior train TASK`: SAC online in the true environment.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -27,6 +28,7 @@ struct BehaviorOptions {
   std::string run_dir;  // export: the run to read
   std::string to;       // export: destination folder
   std::int64_t steps = 0;
+  std::int64_t until = 0;  // export-replay: the last step replayed (0 = where the run reaches the medium return)
   std::int64_t eval_every = 0;
   int eval_episodes = 0;
   int width = 0;
@@ -115,7 +117,27 @@ void behavior_export_replay(const BehaviorOptions& o) {
   rl::ReplayPlan plan;
   plan.task = spec.name;
   plan.start_steps = cfg.start_steps;
-  plan.total = j["medium"]["step"].get<std::int64_t>();
+  // D4RL's medium-replay: the buffer until the run reaches the medium level. By
+  // default the first evaluation of this run at or above the committed medium
+  // policy's return (a rerun does not retrace the run that made it).
+  const double medium_return = j["medium"].value("mean_return", 0.0);
+  if (o.until > 0) {
+    plan.total = o.until;
+  } else {
+    const auto curve = rl::read_curve_csv(run + "/curve.csv");
+    for (const auto& e : curve)
+      if (e.mean_return >= medium_return) {
+        plan.total = e.step;
+        break;
+      }
+    if (plan.total == 0)
+      throw InputError(run + "/curve.csv", "an evaluation at or above the medium return " + std::to_string(medium_return) +
+                                               " (" + info + ")",
+                       "best " + std::to_string(curve.empty() ? 0.0 : std::max_element(curve.begin(), curve.end(),
+                           [](const auto& x, const auto& y) { return x.mean_return < y.mean_return; })->mean_return) +
+                           ": train the run longer (boms behavior train " + spec.name + " --steps N --out " + run +
+                           " resumes), or pass --until STEP");
+  }
   std::string sub = "replay/" + spec.name;
   std::filesystem::create_directories(to + "/" + sub);
   for (std::int64_t s = plan.start_steps; s < plan.total; s += cfg.eval_every) {
@@ -131,9 +153,14 @@ void behavior_export_replay(const BehaviorOptions& o) {
   }
   rl::write_replay_plan(to + "/" + spec.name + "-replay.json", plan,
                         "boms behavior export-replay " + spec.name + " --run " + run + " --to " + to +
-                            (o.config.empty() ? "" : " --config " + o.config));
+                            (o.config.empty() ? "" : " --config " + o.config) +
+                            (o.until > 0 ? " --until " + std::to_string(o.until) : ""));
   std::printf("%s: %zu actors (steps %lld to %lld) and %s/%s-replay.json\n", spec.name.c_str(), plan.policies.size(),
               (long long)plan.start_steps, (long long)plan.policies.back().from_step, to.c_str(), spec.name.c_str());
+  for (const auto& e : rl::read_curve_csv(run + "/curve.csv"))
+    if (e.step == plan.total)
+      std::printf("the run's evaluation at step %lld: %.1f (the committed medium policy: %.1f at step %lld)\n",
+                  (long long)e.step, e.mean_return, medium_return, (long long)j["medium"]["step"].get<std::int64_t>());
   std::string mine = run + "/policies/step_" + std::to_string(plan.total) + ".pt";
   std::string committed = to + "/" + spec.name + "-medium.pt";
   if (std::filesystem::exists(mine) && std::filesystem::exists(committed)) {
@@ -170,6 +197,8 @@ void register_behavior(CLI::App& app) {
   er->add_option("--run", o->run_dir, "Run directory (default runs/behavior-TASK)");
   er->add_option("--to", o->to, "Destination (default assets/behavior; its TASK.json gives the medium step)");
   er->add_option("--config", o->config, "The run's TOML config (start_steps, eval_every)");
+  er->add_option("--until", o->until, "Replay up to this step (default: the run's first evaluation at or above the "
+                                      "committed medium policy's return)")->check(CLI::PositiveNumber);
   er->callback([o] { behavior_export_replay(*o); });
 
   auto files = std::make_shared<std::vector<std::string>>();
