@@ -2,6 +2,8 @@
 // are known, the premise statistic, and refusal of malformed bank files.
 #include <gtest/gtest.h>
 
+#include "select/presets.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -99,6 +101,22 @@ TEST(BankTrials, BomsRegretIsBookkeptAgainstTheTrueValues) {
   o.K = 4;  // more than the 3 stored returns
   EXPECT_THROW(run_trial(b, "random", o, 0), InputError);
   EXPECT_THROW(run_trial(b, "nope", o, 0), InputError);
+}
+
+// boms-custom runs the configuration it is given: the tuned preset's
+// configuration replays exactly as boms-tuned, the paper's as boms.
+TEST(BankTrials, CustomConfigurationReplaysAsTheSamePreset) {
+  const Bank b = three();
+  TrialOptions o;
+  o.T = 6;
+  o.K = 3;
+  EXPECT_THROW(run_trial(b, "boms-custom", o, 0), InputError);  // no configuration given
+  for (const char* preset : {"paper", "tuned"}) {
+    o.custom = std::make_shared<const select::BomsConfig>(select::preset(preset));
+    for (std::uint64_t s = 0; s < 5; ++s)
+      EXPECT_EQ(run_trial(b, "boms-custom", o, s), run_trial(b, std::string(preset) == "paper" ? "boms" : "boms-tuned", o, s))
+          << preset << " seed " << s;
+  }
 }
 
 TEST(BankPremise, SpearmanOnKnownOrderings) {

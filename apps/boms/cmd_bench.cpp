@@ -9,7 +9,9 @@
 #include "bank/bank.hpp"
 #include "bank/tables.hpp"
 #include "cli_common.hpp"
+#include "core/config.hpp"
 #include "core/error.hpp"
+#include "select/presets.hpp"
 
 namespace boms::cli {
 
@@ -18,12 +20,13 @@ void register_bench(CLI::App& app) {
     std::vector<std::string> banks;
     bank::BenchOptions o;
     std::string out;
+    std::string select;
   };
   auto c = std::make_shared<BenchCli>();
   auto* b = app.add_subcommand("bench", "Replay selection on banks: normalized regret tables (the paper's format) and "
                                         "the kernel's premise");
   b->add_option("--bank", c->banks, "Bank files (boms-bank/1 JSON), one per dataset")->required();
-  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, random, validation, ope")
+  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, boms-custom (needs --select), random, validation, ope")
       ->delimiter(',')->default_str("boms,random,validation,ope");
   b->add_option("--trials", c->o.trials, "Trials per method and bank")->check(CLI::Range(1, 100000))->capture_default_str();
   b->add_option("--T", c->o.trial.T, "Evaluations per trial (the largest T column)")->check(CLI::Range(1, 100000))
@@ -31,12 +34,24 @@ void register_bench(CLI::App& app) {
   b->add_option("--K", c->o.trial.K, "Stored returns drawn (without replacement) per evaluation")
       ->check(CLI::Range(1, 100000))->capture_default_str();
   b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use")->capture_default_str();
+  b->add_option("--select", c->select, "TOML file whose [select] table configures boms-custom (keys as in boms run's "
+                                       "[select]; its preset key is the base); labelled by the file's name");
   b->add_option("--out", c->out, "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
   b->callback([c] {
     for (const auto& m : c->o.methods) {
       const auto names = bank::method_names();
       if (std::find(names.begin(), names.end(), m) == names.end())
-        throw InputError("--methods", "a list of boms, boms-tuned, random, validation, ope", "'" + m + "'");
+        throw InputError("--methods", "a list of boms, boms-tuned, boms-custom, random, validation, ope", "'" + m + "'");
+    }
+    const bool custom = std::find(c->o.methods.begin(), c->o.methods.end(), "boms-custom") != c->o.methods.end();
+    if (custom != !c->select.empty())
+      throw InputError("--select", "a [select] file exactly when --methods lists boms-custom",
+                       custom ? "boms-custom without --select" : "--select without boms-custom in --methods");
+    if (custom) {
+      auto cfg = core::Config::load_file(c->select);
+      c->o.trial.custom = std::make_shared<const select::BomsConfig>(select::config_from_toml(cfg.section("select")));
+      cfg.check_all_used();
+      c->o.trial.custom_label = std::filesystem::path(c->select).stem().string();
     }
     c->o.seed = globals().seed;
     std::vector<bank::Bank> banks;

@@ -24,8 +24,9 @@ std::string cell_text(const RegretCell& c) {
   return s;
 }
 
-std::string method_label(const std::string& m) {
+std::string method_label(const std::string& m, const BenchOptions& o) {
   if (m == "boms") return "BOMS";
+  if (m == "boms-custom") return "BOMS (" + o.trial.custom_label + ")";
   if (m == "boms-tuned") return "BOMS (tuned)";
   if (m == "random") return "Random";
   if (m == "validation") return "Validation";
@@ -100,11 +101,11 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   for (const auto& m : o.methods) {
     if (spends_budget(m)) {
       for (int T : at) {
-        head += " " + method_label(m) + " T = " + std::to_string(T) + " |";
+        head += " " + method_label(m, o) + " T = " + std::to_string(T) + " |";
         rule += "---|";
       }
     } else {
-      head += " " + method_label(m) + " |";
+      head += " " + method_label(m, o) + " |";
       rule += "---|";
     }
   }

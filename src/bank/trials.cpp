@@ -13,11 +13,16 @@ namespace boms::bank {
 
 namespace {
 
-std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method, core::Rng rng) {
+std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method, const TrialOptions& o,
+                                                core::Rng rng) {
   const int n = b.n();
   if (method == "boms" || method == "boms-tuned")
     return std::make_unique<select::BomsSelector>(n, select::preset(method == "boms" ? "paper" : "tuned"),
                                                   rng.derive("selector"));
+  if (method == "boms-custom") {
+    if (!o.custom) throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)", "none");
+    return std::make_unique<select::BomsSelector>(n, *o.custom, rng.derive("selector"));
+  }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
   Eigen::VectorXd score(n);
   for (int i = 0; i < n; ++i) score[i] = method == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
@@ -41,7 +46,7 @@ select::Evaluation draw(const BankCandidate& c, int K, core::Rng& rng, int index
 
 }  // namespace
 
-std::vector<std::string> method_names() { return {"boms", "boms-tuned", "random", "validation", "ope"}; }
+std::vector<std::string> method_names() { return {"boms", "boms-tuned", "boms-custom", "random", "validation", "ope"}; }
 bool spends_budget(const std::string& m) { return m != "validation" && m != "ope"; }
 
 double normalized_regret(const Bank& bank, double regret) {
@@ -54,14 +59,14 @@ double normalized_regret(const Bank& bank, double regret) {
 std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed) {
   require(o.T >= 1, "--T", ">= 1", std::to_string(o.T));
   core::Rng rng(seed);
-  auto sel = make_selector(bank, method, rng);
+  auto sel = make_selector(bank, method, o, rng);
   const double best = bank.candidates[bank.best()].true_value();
   std::vector<double> regret;
   if (!spends_budget(method)) {
     const int pick = sel->recommend().candidate;
     return std::vector<double>(o.T, best - bank.candidates[pick].true_value());
   }
-  const bool boms = method == "boms" || method == "boms-tuned";
+  const bool boms = method == "boms" || method == "boms-tuned" || method == "boms-custom";
   const Eigen::MatrixXd* d = boms ? &bank.distance(o.variant, "--kernel") : nullptr;
   core::Rng draws = rng.derive("returns");
   for (int t = 0; t < o.T; ++t) {

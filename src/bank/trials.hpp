@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,8 @@
 
 namespace boms::bank {
 
-// Methods: "boms" (preset paper), "boms-tuned" (preset tuned), "random",
+// Methods: "boms" (preset paper), "boms-tuned" (preset tuned), "boms-custom"
+// (TrialOptions::custom), "random",
 // "validation" (lowest holdout MSE) and "ope" (highest FQE estimate); the last
 // two spend no budget, so their regret is the same at every t.
 std::vector<std::string> method_names();
@@ -25,6 +27,9 @@ struct TrialOptions {
   int T = 20;                      // evaluations
   int K = 5;                       // stored returns drawn per evaluation
   std::string variant = "paper";   // distance matrix of the bank used by the BOMS methods
+  // "boms-custom": BOMS with this configuration (`boms bench --select FILE`), labelled BOMS (custom_label).
+  std::shared_ptr<const select::BomsConfig> custom;
+  std::string custom_label = "custom";
 };
 
 // Regret after each of the T evaluations (t = 1..T), raw units.

@@ -36,12 +36,16 @@ BomsConfig preset(const std::string& name) {
     return c;
   }
   if (name == "tuned") {
-    // The paper's model, plus two changes measured in docs/SELECTION.md: recommend
-    // the argmax of the posterior mean among evaluated candidates (robust to a lucky
-    // K-episode mean), and never spend budget re-evaluating a candidate.
+    // The paper's model, plus three changes measured in docs/SELECTION.md and
+    // docs/RESULTS.md: recommend the argmax of the posterior mean among evaluated
+    // candidates (robust to a lucky K-episode mean), never spend budget
+    // re-evaluating a candidate, and fit the lengthscale (MAP, log-normal prior
+    // at the median distance) instead of fixing it at the median; the last was
+    // chosen on banks with held-out trial seeds (scripts/tune_select.sh).
     c = preset("paper");
     c.recommend = RecommendMode::posterior_mean;
     c.allow_repeats = false;
+    c.lengthscale_mode = LengthscaleMode::fitted;
     return c;
   }
   throw InputError("preset", "one of paper, tuned", "'" + name + "'");

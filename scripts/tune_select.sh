@@ -1,0 +1,44 @@
+#!/bin/sh
+# Choosing the `tuned` preset on held-out trial seeds (issue "Benchmark banks"):
+# every [select] variant in configs/select-tuning/ replayed on the committed
+# banks with trial seeds from --seed 1000 (the reported tables use --seed 0),
+# 200 trials, T = 20, K = 5, the paper distance. Writes per-variant tables
+# and a summary (mean normalized regret over the banks at T = 5, 10, 20)
+# to OUT (default results/banks/tuning).
+# usage: scripts/tune_select.sh [BOMS] [OUT]
+set -eu
+BOMS=${1:-build/bin/boms}
+OUT=${2:-results/banks/tuning}
+BANKS=$(ls results/banks/*.json)
+mkdir -p "$OUT"
+for f in configs/select-tuning/*.toml; do
+  v=$(basename "$f" .toml)
+  "$BOMS" --seed 1000 bench --bank $BANKS --methods boms-custom,random --select "$f" --trials 200 --T 20 --K 5 \
+    --kernel paper --out "$OUT/$v" > /dev/null
+  rm -f "$OUT/$v/premise.md" "$OUT/$v/premise.csv" "$OUT/$v/curves.csv" "$OUT/$v/rewards.md" "$OUT/$v/rewards.csv"
+done
+/usr/bin/python3 - "$OUT" <<'PY'
+import csv, os, sys
+out = sys.argv[1]
+rows, banks = {}, set()
+for v in sorted(os.listdir(out)):
+    p = os.path.join(out, v, "regret.csv")
+    if not os.path.exists(p):
+        continue
+    for r in csv.DictReader(open(p)):
+        m = v if r["method"] == "boms-custom" else "random"
+        rows.setdefault(m, {}).setdefault(int(r["T"]), {})[r["dataset"]] = float(r["mean"])
+        banks.add(r["dataset"])
+lines = ["| variant | T = 5 | T = 10 | T = 20 | banks |", "|---|---|---|---|---|"]
+with open(os.path.join(out, "summary.csv"), "w") as f:
+    f.write("variant,T,mean_normalized_regret,banks\n")
+    for m in sorted(rows, key=lambda m: (m == "random", sum(rows[m][20].values()) / len(rows[m][20]))):
+        cells = []
+        for T in (5, 10, 20):
+            mean = sum(rows[m][T].values()) / len(rows[m][T])
+            f.write(f"{m},{T},{mean:.2f},{len(rows[m][T])}\n")
+            cells.append(f"{mean:.1f}")
+        lines.append(f"| {m} | " + " | ".join(cells) + f" | {len(rows[m][20])} |")
+open(os.path.join(out, "summary.md"), "w").write("\n".join(lines) + "\n")
+print("\n".join(lines))
+PY
