@@ -131,6 +131,21 @@ TEST(BankPremise, SpearmanOnKnownOrderings) {
   EXPECT_DOUBLE_EQ(kernel_premise(b, "flat", 0, 0).spearman, 0.0);  // constant distances: no ranking
 }
 
+// The local statistic by hand on J = (10, 0, 5): all-pairs mean gap 40 / 6.
+// With d = |dJ| / 10 the nearest neighbours are 0 -> 2, 1 -> 2, 2 -> 0 (a tie
+// with 1, broken by index): gaps 5, 5, 5, ratio 0.75. With constant distances:
+// 0 -> 1, 1 -> 0, 2 -> 0, gaps 10, 10, 5, ratio 1.25. All N - 1 neighbours: 1.
+TEST(BankPremise, NearestNeighbourGapRatioByHand) {
+  const Bank b = three();
+  EXPECT_DOUBLE_EQ(kernel_premise(b, "paper", 0, 0, 1).neighbour_gap, 0.75);
+  EXPECT_DOUBLE_EQ(kernel_premise(b, "flat", 0, 0, 1).neighbour_gap, 1.25);
+  EXPECT_DOUBLE_EQ(kernel_premise(b, "paper", 0, 0, 2).neighbour_gap, 1.0);
+  const auto p = kernel_premise(b, "paper", 200, 3, 1);
+  EXPECT_GT(p.neighbour_gap_shuffled, p.neighbour_gap);  // relabelled returns lose the local order
+  EXPECT_THROW(kernel_premise(b, "paper", 0, 0, 3), InputError);
+  EXPECT_THROW(kernel_premise(b, "paper", 0, 0, 0), InputError);
+}
+
 TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   BenchOptions o;
   o.methods = {"random", "validation", "ope"};

@@ -79,15 +79,20 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, BenchTables& t) {
   t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
                  "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
-                 " random relabellings of J.\n\n| dataset | distance | Spearman | shuffled | pairs |\n|---|---|---|---|---|\n";
-  t.premise_csv = "dataset,variant,spearman,shuffled,pairs\n";
+                 " random relabellings of J; and locally, the mean return gap to each candidate's 3 nearest "
+                 "candidates over the mean gap of all pairs (below 1: near models have closer returns), with the "
+                 "same relabellings.\n\n| dataset | distance | Spearman | shuffled | pairs | 3-NN gap ratio | shuffled |\n"
+                 "|---|---|---|---|---|---|---|\n";
+  t.premise_csv = "dataset,variant,spearman,shuffled,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n";
   for (const Bank& b : banks)
     for (const auto& [variant, d] : b.distances) {
       const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
       t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
-                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " |\n";
+                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " | " + fmt("%.2f", p.neighbour_gap) +
+                      " | " + fmt("%.2f", p.neighbour_gap_shuffled) + " |\n";
       t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
-                       std::to_string(p.pairs) + "\n";
+                       std::to_string(p.pairs) + "," + fmt("%.4f", p.neighbour_gap) + "," +
+                       fmt("%.4f", p.neighbour_gap_shuffled) + "\n";
     }
 }
 

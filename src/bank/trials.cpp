@@ -150,9 +150,31 @@ double spearman(const std::vector<double>& x, const std::vector<double>& y) {
   return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
 }
 
-Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed) {
+Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed,
+                       int neighbours) {
   const Eigen::MatrixXd& d = bank.distance(variant, "premise");
   const int n = bank.n();
+  if (neighbours == -1) neighbours = std::min(3, n - 1);
+  require(neighbours >= 1 && neighbours < n, "premise neighbours", "in [1, N - 1] (N = " + std::to_string(n) + ")",
+          std::to_string(neighbours));
+  // Each candidate's nearest others by its own row (ties by index).
+  std::vector<std::vector<int>> near(n);
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> o;
+    for (int j = 0; j < n; ++j)
+      if (j != i) o.push_back(j);
+    std::stable_sort(o.begin(), o.end(), [&](int a, int b) { return d(i, a) < d(i, b); });
+    near[i].assign(o.begin(), o.begin() + neighbours);
+  }
+  auto gap_ratio = [&](const std::vector<double>& v) {
+    double local = 0, all = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int j : near[i]) local += std::abs(v[i] - v[j]) / (double(n) * neighbours);
+      for (int j = 0; j < n; ++j)
+        if (j != i) all += std::abs(v[i] - v[j]) / (double(n) * (n - 1));
+    }
+    return all > 0 ? local / all : 1.0;
+  };
   std::vector<double> J(n);
   for (int i = 0; i < n; ++i) J[i] = bank.candidates[i].true_value();
   auto statistic = [&](const std::vector<double>& v) {
@@ -168,15 +190,19 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
   Premise p;
   p.pairs = n * (n - 1);
   p.spearman = statistic(J);
+  p.neighbours = neighbours;
+  p.neighbour_gap = gap_ratio(J);
   core::Rng rng = core::Rng(seed).derive("premise-shuffle");
-  double sum = 0;
+  double sum = 0, gsum = 0;
   for (int s = 0; s < shuffles; ++s) {
     const auto perm = rng.permutation(n);
     std::vector<double> v(n);
     for (int i = 0; i < n; ++i) v[i] = J[perm[i]];
     sum += statistic(v);
+    gsum += gap_ratio(v);
   }
   p.shuffled = shuffles > 0 ? sum / shuffles : 0.0;
+  p.neighbour_gap_shuffled = shuffles > 0 ? gsum / shuffles : 1.0;
   return p;
 }
 

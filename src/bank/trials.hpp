@@ -50,11 +50,19 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
 // The kernel's premise for one distance variant: Spearman's rank correlation
 // between d(i, j) and |J_i - J_j| over all ordered pairs i != j, and the mean
 // of the same statistic over `shuffles` random relabellings of J.
+// Locally: the mean return gap |J_i - J_j| between each candidate and its
+// `neighbours` nearest candidates by d(i, .), divided by the mean gap over all
+// pairs (1: near models are no more alike in return than any two; below 1:
+// they are), and the same ratio's mean over the relabellings. What a GP with a
+// short lengthscale relies on, which the all-pairs statistic can miss.
 struct Premise {
   double spearman = 0, shuffled = 0;
   int pairs = 0;
+  int neighbours = 0;
+  double neighbour_gap = 0, neighbour_gap_shuffled = 0;
 };
-Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed);
+Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed,
+                       int neighbours = -1);  // -1: min(3, N - 1)
 double spearman(const std::vector<double>& x, const std::vector<double>& y);  // average ranks for ties
 
 }  // namespace boms::bank
