@@ -280,3 +280,40 @@ TEST(SacConfig, OutOfRangeAndWrongTypedValuesAreBothConfigErrors) {
     }
   }
 }
+
+// A checkpointed replay buffer resumes in time order: a full ring loaded into
+// the same capacity keeps overwriting its oldest row; loaded into a larger one
+// (a run resumed with more total steps) it is unrolled, and new rows follow
+// the newest instead of overwriting the oldest; a partly filled buffer
+// continues after its last row.
+TEST(ReplayBuffer, ResumesInTimeOrderWhateverTheNewCapacity) {
+  const auto dir = std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "replay-resume";
+  std::filesystem::create_directories(dir);
+  auto add = [](rl::ReplayBuffer& b, double r) {
+    const double o[1] = {r}, a[1] = {0.0};
+    b.add(o, a, r, o, false);
+  };
+  auto rewards = [](const rl::ReplayBuffer& b) {
+    auto r = b.all().rew.flatten();
+    return std::vector<float>(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
+  };
+  rl::ReplayBuffer ring(4, 1, 1);
+  for (int k = 1; k <= 6; ++k) add(ring, k);  // rows now 5 6 3 4, oldest (3) at the cursor
+  ring.save((dir / "ring.pt").string());
+  rl::ReplayBuffer same(4, 1, 1);
+  same.load((dir / "ring.pt").string());
+  add(same, 7);  // overwrites 3, the oldest
+  EXPECT_EQ(rewards(same), (std::vector<float>{5, 6, 7, 4}));
+  rl::ReplayBuffer larger(10, 1, 1);
+  larger.load((dir / "ring.pt").string());
+  EXPECT_EQ(rewards(larger), (std::vector<float>{3, 4, 5, 6}));  // unrolled into time order
+  add(larger, 7);
+  EXPECT_EQ(rewards(larger), (std::vector<float>{3, 4, 5, 6, 7}));
+  rl::ReplayBuffer part(10, 1, 1);
+  for (int k = 1; k <= 3; ++k) add(part, k);
+  part.save((dir / "part.pt").string());
+  rl::ReplayBuffer resumed(20, 1, 1);
+  resumed.load((dir / "part.pt").string());
+  add(resumed, 4);
+  EXPECT_EQ(rewards(resumed), (std::vector<float>{1, 2, 3, 4}));
+}

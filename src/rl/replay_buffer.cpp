@@ -113,13 +113,25 @@ void ReplayBuffer::load_tensors_(std::map<std::string, torch::Tensor> t, const s
                                std::to_string(act_dim_) + " and at most " + std::to_string(capacity_) + " rows",
                      "obs_dim " + std::to_string(t["obs"].size(1)) + ", act_dim " + std::to_string(t["act"].size(1)) +
                          ", " + std::to_string(n) + " rows");
-  obs_.narrow(0, 0, n).copy_(t["obs"]);
-  act_.narrow(0, 0, n).copy_(t["act"]);
-  rew_.narrow(0, 0, n).copy_(t["rew"]);
-  next_obs_.narrow(0, 0, n).copy_(t["next_obs"]);
-  done_.narrow(0, 0, n).copy_(t["done"]);
+  // A full ring (n rows at the saved capacity) holds its oldest row at the
+  // cursor. Loaded into the same capacity it stays a ring; into a larger one
+  // (a run resumed with more total steps) it is unrolled into time order, so
+  // new rows go after the newest instead of over the oldest.
+  const auto cursor = t["cursor"];
+  const std::int64_t at = cursor[0].item<std::int64_t>();
+  const std::int64_t saved_cap = cursor.numel() > 1 ? cursor[1].item<std::int64_t>() : n;
+  const bool full_ring = n == saved_cap && n > 0;
+  const std::int64_t shift = full_ring && capacity_ > n ? at % n : 0;
+  auto put = [&](torch::Tensor& dst, const torch::Tensor& src) {
+    dst.narrow(0, 0, n).copy_(shift == 0 ? src : torch::cat({src.narrow(0, shift, n - shift), src.narrow(0, 0, shift)}));
+  };
+  put(obs_, t["obs"]);
+  put(act_, t["act"]);
+  put(rew_, t["rew"]);
+  put(next_obs_, t["next_obs"]);
+  put(done_, t["done"]);
   size_ = n;
-  next_ = t["cursor"][0].item<std::int64_t>() % capacity_;
+  next_ = full_ring && capacity_ == n ? at % capacity_ : n % capacity_;
 }
 
 }  // namespace boms::rl
