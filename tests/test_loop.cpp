@@ -573,8 +573,9 @@ TEST(BomsRun, DoorRunsEndToEndAndReportsSuccessRates) {
 }
 
 // pen runs on a D4RL-layout file the user brings (--dataset), with the
-// paper's K = 20 episodes unless --episodes says otherwise; its protocol
-// datasets wait for our pen expert, and say so.
+// paper's K = 20 episodes unless --episodes says otherwise; of its protocol
+// datasets, human is refused (boms makes no demonstrations) and expert is
+// made with the committed pen expert (assets/behavior/pen-expert.pt).
 TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
   nn::set_threads(1);
   const std::string file = root() + "/pen-user.hdf5";
@@ -593,6 +594,10 @@ TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
   ASSERT_EQ(recs.size(), 1u);
   EXPECT_EQ(recs[0].at("returns").size(), 20u);  // tiny's K is 2; pen's own K wins
   EXPECT_EQ(recs[0].at("successes").size(), 20u);
-  EXPECT_THROW(rl::make_dataset({"pen", "cloned", 1000, 0, root() + "/data", "", false}), InputError);
-  EXPECT_THROW(rl::make_dataset({"pen", "expert", 1000, 0, root() + "/data", "", false}), InputError);
+  // No human demonstrations by protocol; the expert kind uses the committed pen expert.
+  EXPECT_THROW(rl::make_dataset({"pen", "human", 1000, 0, root() + "/data", "", false}), InputError);
+  const auto e = rl::make_dataset({"pen", "expert", 500, 0, root() + "/data", "", false});
+  EXPECT_EQ(e.size(), 500);
+  EXPECT_EQ(e.obs_dim, 45);
+  EXPECT_EQ(e.metadata.at("kind"), "expert");
 }
