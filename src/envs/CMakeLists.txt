@@ -25,7 +25,9 @@ boms_layer(envs
 target_include_directories(boms_envs PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(boms_envs PRIVATE BOMS_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 # The binary finds its assets at <bin>/../assets: copy them next to the build.
+# Removed first, so a file deleted from assets/ (a replaced replay plan) is not served stale from the build.
 add_custom_target(boms_assets ALL
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${PROJECT_BINARY_DIR}/assets
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/assets)
 add_dependencies(boms_envs boms_assets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/ DESTINATION share/boms/assets)
