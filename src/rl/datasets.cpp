@@ -252,7 +252,15 @@ data::Dataset make_dataset(const DatasetRequest& r) {
     d = load_or_make(r, "medium");
     d.append(load_or_make(r, "expert"));
   } else if (r.run_dir.empty()) {  // medium-replay from the committed replay plan
-    std::string plan_path = envs::asset_path("behavior/" + spec.name + "-replay.json");
+    std::string plan_path;
+    try {
+      plan_path = envs::asset_path("behavior/" + spec.name + "-replay.json");
+    } catch (const IoError&) {
+      throw InputError("dataset " + spec.name + "-medium-replay",
+                       "a committed replay plan, assets/behavior/" + spec.name + "-replay.json (or --run DIR: a behavior "
+                       "run whose replay buffer to read)",
+                       "none: make it with scripts/replay-runs.sh build/bin/boms " + spec.name);
+    }
     ReplayPlan plan = read_replay_plan(plan_path);
     require(plan.task == spec.name, plan_path + ": task", spec.name, plan.task);
     core::Progress progress("data " + spec.name + "-medium-replay", plan.total, "transitions");
