@@ -103,4 +103,9 @@ BENCHMARK_CAPTURE(BM_VecEnvStep, walker2d, std::string("walker2d"));
 BENCHMARK_CAPTURE(BM_RawMjStep, halfcheetah, std::string("halfcheetah"));
 BENCHMARK_CAPTURE(BM_EnvStep, halfcheetah, std::string("halfcheetah"));
 BENCHMARK_CAPTURE(BM_VecEnvStep, halfcheetah, std::string("halfcheetah"));
+// The manipulation tasks: their hooks (reset, action map, observation, outcome) are the task logic.
+BENCHMARK_CAPTURE(BM_RawMjStep, pen, std::string("pen"));
+BENCHMARK_CAPTURE(BM_EnvStep, pen, std::string("pen"));
+BENCHMARK_CAPTURE(BM_RawMjStep, door, std::string("door"));
+BENCHMARK_CAPTURE(BM_EnvStep, door, std::string("door"));
 BENCHMARK_MAIN();
