@@ -94,8 +94,9 @@ void behavior_export(const BehaviorOptions& o) {
               (long long)choice.medium.step, choice.medium.mean_return, choice.medium.normalized);
 }
 
-// The run's actors from start_steps up to the medium step, copied next to the
-// committed behavior policies with the plan that replays them (medium-replay).
+// The run's actors from start_steps up to its first evaluation at the medium
+// level, copied next to the committed behavior policies with the plan that
+// replays them (medium-replay).
 void behavior_export_replay(const BehaviorOptions& o) {
   nn::set_threads(globals().threads);
   const auto& spec = envs::task_spec(o.task);
@@ -111,7 +112,11 @@ void behavior_export_replay(const BehaviorOptions& o) {
   nlohmann::json j;
   std::ifstream in(info);
   if (!in) throw IoError(info, "the committed behavior choice (boms behavior export)", "cannot open the file");
-  in >> j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(info, "the committed behavior choice (JSON)", std::string("unparsable JSON: ") + e.what());
+  }
   if (!j.contains("medium") || !j["medium"].contains("step") || !j["medium"]["step"].is_number_integer())
     throw InputError(info + ": medium.step", "the medium checkpoint's step", "none");
   rl::ReplayPlan plan;
@@ -121,10 +126,11 @@ void behavior_export_replay(const BehaviorOptions& o) {
   // default the first evaluation of this run at or above the committed medium
   // policy's return (a rerun does not retrace the run that made it).
   const double medium_return = j["medium"].value("mean_return", 0.0);
+  const auto curve = o.until > 0 && !std::filesystem::exists(run + "/curve.csv") ? std::vector<rl::EvalPoint>{}
+                                                                                  : rl::read_curve_csv(run + "/curve.csv");
   if (o.until > 0) {
     plan.total = o.until;
   } else {
-    const auto curve = rl::read_curve_csv(run + "/curve.csv");
     for (const auto& e : curve)
       if (e.mean_return >= medium_return) {
         plan.total = e.step;
@@ -157,7 +163,7 @@ void behavior_export_replay(const BehaviorOptions& o) {
                             (o.until > 0 ? " --until " + std::to_string(o.until) : ""));
   std::printf("%s: %zu actors (steps %lld to %lld) and %s/%s-replay.json\n", spec.name.c_str(), plan.policies.size(),
               (long long)plan.start_steps, (long long)plan.policies.back().from_step, to.c_str(), spec.name.c_str());
-  for (const auto& e : rl::read_curve_csv(run + "/curve.csv"))
+  for (const auto& e : curve)
     if (e.step == plan.total)
       std::printf("the run's evaluation at step %lld: %.1f (the committed medium policy: %.1f at step %lld)\n",
                   (long long)e.step, e.mean_return, medium_return, (long long)j["medium"]["step"].get<std::int64_t>());

@@ -166,17 +166,19 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
     std::stable_sort(o.begin(), o.end(), [&](int a, int b) { return d(i, a) < d(i, b); });
     near[i].assign(o.begin(), o.begin() + neighbours);
   }
-  auto gap_ratio = [&](const std::vector<double>& v) {
-    double local = 0, all = 0;
-    for (int i = 0; i < n; ++i) {
-      for (int j : near[i]) local += std::abs(v[i] - v[j]) / (double(n) * neighbours);
-      for (int j = 0; j < n; ++j)
-        if (j != i) all += std::abs(v[i] - v[j]) / (double(n) * (n - 1));
-    }
-    return all > 0 ? local / all : 1.0;
-  };
   std::vector<double> J(n);
   for (int i = 0; i < n; ++i) J[i] = bank.candidates[i].true_value();
+  // The all-pairs mean gap is the same under any relabelling of J: computed once.
+  double all = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (j != i) all += std::abs(J[i] - J[j]) / (double(n) * (n - 1));
+  auto gap_ratio = [&](const std::vector<double>& v) {
+    double local = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j : near[i]) local += std::abs(v[i] - v[j]) / (double(n) * neighbours);
+    return all > 0 ? local / all : 1.0;
+  };
   auto statistic = [&](const std::vector<double>& v) {
     std::vector<double> dist, gap;
     for (int i = 0; i < n; ++i)

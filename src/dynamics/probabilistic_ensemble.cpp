@@ -98,6 +98,18 @@ ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Ten
   return st;
 }
 
+const std::vector<std::string>& ProbabilisticEnsembleImpl::penalty_kinds() {
+  static const std::vector<std::string> k = {"aleatoric", "aleatoric_obs", "pairwise_diff", "ensemble_std"};
+  return k;
+}
+
+std::string ProbabilisticEnsembleImpl::penalty_kind_list() {
+  const auto& k = penalty_kinds();
+  std::string s;
+  for (std::size_t i = 0; i < k.size(); ++i) s += (i == 0 ? "" : i + 1 == k.size() ? " or " : ", ") + k[i];
+  return s;
+}
+
 torch::Tensor ProbabilisticEnsembleImpl::penalty_of(const std::string& kind, const torch::Tensor& mean,
                                                     const torch::Tensor& std, int obs_dim) {
   if (kind == "aleatoric") return std::get<0>(std.norm(2, {2}).max(0)).unsqueeze(1);
@@ -108,7 +120,7 @@ torch::Tensor ProbabilisticEnsembleImpl::penalty_of(const std::string& kind, con
     return std::get<0>(d.flatten(0, 1).max(0)).unsqueeze(1);
   }
   if (kind == "ensemble_std") return m.var(0, /*unbiased=*/false).sum(1).sqrt().unsqueeze(1);
-  throw InputError("penalty kind", "aleatoric, aleatoric_obs, pairwise_diff or ensemble_std", "'" + kind + "'");
+  throw InputError("penalty kind", penalty_kind_list(), "'" + kind + "'");
 }
 
 ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::mean_step(const torch::Tensor& obs, const torch::Tensor& act) {

@@ -39,6 +39,8 @@ struct ProbabilisticEnsembleImpl : torch::nn::Module {
   //   "aleatoric_obs": the same over the next-state dims only (not the reward's std);
   //   "pairwise_diff": max over member pairs of ||mean_i - mean_j|| of the next-state prediction;
   //   "ensemble_std": sqrt(sum over next-state dims of the variance of the members' means).
+  static const std::vector<std::string>& penalty_kinds();  // the names above, in that order
+  static std::string penalty_kind_list();                  // "aleatoric, aleatoric_obs, ... or ensemble_std"
   static torch::Tensor penalty_of(const std::string& kind, const torch::Tensor& mean, const torch::Tensor& std,
                                   int obs_dim);
   // Mean prediction of the elites' mean, for tests and deterministic use.

@@ -92,10 +92,11 @@ data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& d
                                   [&](std::int64_t n) { progress.set(std::min(n, size / 2)); });
   progress.finish();
   data::Dataset d = head_to_episode_end(rollouts, size / 2);
+  const std::int64_t rollout_rows = d.size();
   while (d.size() < size) d.append(demos.head(size - d.size()));
   d.metadata["task"] = spec.name;
   d.metadata["cloned_demo_episodes"] = std::to_string(ends);
-  d.metadata["cloned_rollout_rows"] = std::to_string(head_to_episode_end(rollouts, size / 2).size());
+  d.metadata["cloned_rollout_rows"] = std::to_string(rollout_rows);
   return d;
 }
 

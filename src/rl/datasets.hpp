@@ -35,25 +35,28 @@ data::Dataset make_dataset(const DatasetRequest& r);
 // The cached file's path, making it first when missing.
 std::string ensure_dataset(const DatasetRequest& r);
 // medium-replay from what is committed (assets/behavior/TASK-replay.json, "boms-replay-plan/1"):
-// the behavior run's actor at every evaluation step from `start_steps` up to
-// the medium step, each replayed (stochastic, one env, episodes in sequence)
-// for the steps the run collected with it; before `start_steps`, uniform
-// random actions, as in the run. `boms behavior export-replay` writes it.
+// a behavior run's actor at every evaluation step from `start_steps` up to
+// the run's first evaluation at the medium level, each replayed (stochastic,
+// one env, episodes in sequence) for the steps the run collected with it;
+// before `start_steps`, uniform random actions, as in the run. `boms behavior
+// export-replay` writes it.
 struct ReplayPlan {
   std::string task;
   std::int64_t start_steps = 0;  // uniform random actions for the rows before this
-  std::int64_t total = 0;        // rows: the medium checkpoint's step
+  std::int64_t total = 0;        // rows: the step of the run's first evaluation at the medium level
   struct Segment {
     std::int64_t from_step;      // the actor saved at this step acts from here to the next segment
     std::string file;            // actor file (Sac::save_actor), relative to the plan's folder
   };
   std::vector<Segment> policies;  // ascending; the first from_step == start_steps
 };
-// Throws InputError naming the file and field on a malformed plan (gaps,
-// unsorted steps, a first segment not at start_steps, a missing actor file).
+// Throws InputError naming the file and field on a malformed plan (missing
+// fields, unsorted steps, a first segment not at start_steps, a segment at or
+// after total).
 ReplayPlan read_replay_plan(const std::string& path);
 void write_replay_plan(const std::string& path, const ReplayPlan& plan, const std::string& made_by);
-// The plan's dataset: plan.total rows; `folder` resolves the actor files.
+// The plan's dataset: plan.total rows; `folder` resolves the actor files
+// (IoError naming a missing one before any rollout).
 data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, std::uint64_t seed,
                              const std::function<void(std::int64_t)>& on_progress = {});
 

@@ -1,5 +1,6 @@
 #include "rl/mopo.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -22,9 +23,9 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
   require_config(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
   require_config(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)", std::to_string(c.rollout_length));
   require_config(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]", std::to_string(c.real_ratio));
-  require_config(c.penalty_kind == "aleatoric" || c.penalty_kind == "aleatoric_obs" || c.penalty_kind == "pairwise_diff" ||
-                     c.penalty_kind == "ensemble_std",
-                 w + "penalty_kind", "aleatoric, aleatoric_obs, pairwise_diff or ensemble_std", "'" + c.penalty_kind + "'");
+  const auto& kinds = dynamics::ProbabilisticEnsembleImpl::penalty_kinds();
+  require_config(std::find(kinds.begin(), kinds.end(), c.penalty_kind) != kinds.end(), w + "penalty_kind",
+                 dynamics::ProbabilisticEnsembleImpl::penalty_kind_list(), "'" + c.penalty_kind + "'");
   return c;
 }
 
