@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""Checks on a bank behind docs/RESULTS.md ("Choosing `tuned`"):
+
+  relabel BANK SEED OUT            candidates and both axes of every distance
+                                   matrix permuted together (random.Random(SEED)):
+                                   the same problem under other candidate indices
+  shuffle-distances BANK SEED OUT  only the distance matrices permuted
+                                   (random.Random(SEED)): distances unrelated to returns
+  neighbours BANK [VARIANT] [TOP]  the TOP best candidates (true value = mean of the
+                                   stored returns), their 4 nearest candidates by
+                                   row i of VARIANT (default paper), and the median
+                                   off-diagonal distance
+
+Replay a rewritten bank with e.g. `boms --seed 0 bench --bank OUT --methods
+boms-tuned,boms,random --trials 50 --T 20 --K 5`.
+"""
+import json
+import random
+import sys
+
+import numpy as np
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def permuted(b, seed, candidates):
+    n = len(b["candidates"])
+    p = list(range(n))
+    random.Random(seed).shuffle(p)
+    c = dict(b)
+    if candidates:
+        c["candidates"] = [b["candidates"][p[i]] for i in range(n)]
+    c["distances"] = {k: [[m[p[i]][p[j]] for j in range(n)] for i in range(n)] for k, m in b["distances"].items()}
+    return c
+
+
+def neighbours(b, variant, top):
+    J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
+    d = np.array(b["distances"][variant])
+    n = len(J)
+    for i in np.argsort(-J)[:top]:
+        near = [j for j in np.argsort(d[i], kind="stable") if j != i][:4]
+        print(f"candidate {i} ({J[i]:.0f}): nearest " +
+              ", ".join(f"{j} ({J[j]:.0f}, d = {d[i, j]:.3f})" for j in near))
+    print(f"median off-diagonal distance {np.median(d[~np.eye(n, dtype=bool)]):.3f}")
+
+
+def main():
+    a = sys.argv[1:]
+    if len(a) >= 4 and a[0] in ("relabel", "shuffle-distances"):
+        with open(a[3], "w") as f:
+            json.dump(permuted(load(a[1]), int(a[2]), a[0] == "relabel"), f)
+    elif len(a) >= 2 and a[0] == "neighbours":
+        neighbours(load(a[1]), a[2] if len(a) > 2 else "paper", int(a[3]) if len(a) > 3 else 4)
+    else:
+        sys.exit(__doc__)
+
+
+if __name__ == "__main__":
+    main()
