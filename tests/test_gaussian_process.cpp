@@ -157,3 +157,41 @@ TEST(GaussianProcess, RejectsBadInput) {
   bad.lengthscale = 0;
   EXPECT_THROW(gp.set_kernel(bad), InputError);
 }
+
+// The score term: prior covariance k(d_ij) + tau2 z_i z_j, checked against the
+// dense formula with that covariance, incrementally and after a refactor.
+TEST(GaussianProcess, ScoreTermEqualsDenseComputationWithTheRankOneCovariance) {
+  Problem p = random_problem(21, 30, 9, KernelType::rbf);
+  core::Rng rng(77);
+  VectorXd z(30);
+  for (int j = 0; j < 30; ++j) z[j] = rng.normal();
+  const double tau2 = 0.7;
+  GaussianProcess gp(30, p.kernel);
+  gp.set_score_term(z, tau2);
+  for (int i = 0; i < 9; ++i) {
+    gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+    gp.mean();  // factor now, so the next point extends it
+  }
+  EXPECT_EQ(gp.extend_count(), 8);
+  MatrixXd ktn(9, 30), ktt(9, 9);
+  for (int a = 0; a < 9; ++a)
+    for (int j = 0; j < 30; ++j)
+      ktn(a, j) = p.kernel(test::used_distance(p.rows, p.points, a, j)) + tau2 * z[p.points[a]] * z[j];
+  for (int a = 0; a < 9; ++a)
+    for (int b = 0; b < 9; ++b) ktt(a, b) = ktn(a, p.points[b]);
+  ktt.diagonal() += p.noise;
+  MatrixXd inv = ktt.inverse();
+  VectorXd mean = ktn.transpose() * inv * p.y;
+  VectorXd var(30);
+  for (int j = 0; j < 30; ++j) var[j] = p.kernel(0.0) + tau2 * z[j] * z[j] - ktn.col(j).dot(inv * ktn.col(j));
+  EXPECT_LT((gp.mean() - mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((gp.variance() - var).cwiseAbs().maxCoeff(), 1e-9);
+  double lml = -0.5 * p.y.dot(inv * p.y) - 0.5 * std::log(ktt.determinant()) - 4.5 * std::log(2 * M_PI);
+  EXPECT_NEAR(gp.log_marginal_likelihood(), lml, 1e-9);
+  // Removing the term gives the plain GP back.
+  gp.set_score_term(z, 0.0);
+  auto d = test::dense_posterior(p.kernel, p.rows, p.points, p.y, p.noise);
+  EXPECT_LT((gp.mean() - d.mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_THROW(gp.set_score_term(VectorXd::Ones(29), 1.0), InputError);
+  EXPECT_THROW(gp.set_score_term(z, -1.0), InputError);
+}

@@ -227,6 +227,10 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   EXPECT_THROW(config_from_toml(badv.section("select")), ConfigError);  // as a wrong-typed or out-of-range value
   auto badr = core::Config::parse("[select]\nlengthscale = -1.0\n", "r.toml");
   EXPECT_THROW(config_from_toml(badr.section("select")), ConfigError);
+  auto bads = core::Config::parse("[select]\nscore_prior = -0.5\n", "s.toml");
+  EXPECT_THROW(config_from_toml(bads.section("select")), ConfigError);
+  auto sp = core::Config::parse("[select]\npreset = \"tuned\"\nscore_prior = 0.5\n", "t.toml");
+  EXPECT_DOUBLE_EQ(config_from_toml(sp.section("select")).score_prior, 0.5);
 }
 
 TEST(Boms, MedianLengthscaleIsTheMedianOfTheToldRows) {
@@ -244,4 +248,53 @@ TEST(Boms, MedianLengthscaleIsTheMedianOfTheToldRows) {
     EXPECT_DOUBLE_EQ(b.gp().kernel().lengthscale, 1.5 * median_distance(b.gp().raw_rows(), b.gp().points()))
         << "after tell " << t;
   }
+}
+
+// An offline score as a covariate: with uninformative distances and a score
+// that is exactly minus the true value, the GP learns the negative slope from
+// a few evaluations and ranks the unevaluated candidates by the true value.
+TEST(Boms, ScorePriorLearnsTheScoresDirectionFromEvaluations) {
+  const int n = 30;
+  core::Rng rng(5);
+  VectorXd value(n), score(n);
+  for (int j = 0; j < n; ++j) {
+    value[j] = 1000.0 + 300.0 * rng.normal();
+    score[j] = -0.01 * value[j] + 3.0;  // another scale, the wrong sign
+  }
+  MatrixXd d = MatrixXd::Constant(n, n, 1.0);  // every pair equally far: the kernel carries nothing
+  d.diagonal().setZero();
+  BomsConfig cfg = preset("paper");
+  cfg.lengthscale_mode = LengthscaleMode::fixed;
+  cfg.lengthscale = 0.1;
+  cfg.score_prior = 1.0;
+  BomsSelector s(n, cfg, core::Rng(1), d);
+  EXPECT_THROW(s.ask(), InputError);  // score_prior without scores
+  EXPECT_THROW(s.set_scores(VectorXd::Ones(n - 1)), InputError);
+  s.set_scores(score);
+  int top;
+  score.maxCoeff(&top);
+  EXPECT_EQ(s.ask(), top);  // first pick: the score's pick
+  for (int c : {top, 3, 17, 8}) s.tell(c, Evaluation::from_mean_sem(value[c], 1.0));
+  EXPECT_THROW(s.set_scores(score), InputError);  // only before the first tell
+  const VectorXd mu = s.posterior().mean;
+  std::vector<double> a, b;
+  for (int j = 0; j < n; ++j)
+    if (s.records()[j].tells == 0) {
+      a.push_back(mu[j]);
+      b.push_back(value[j]);
+    }
+  const VectorXd va = Eigen::Map<VectorXd>(a.data(), a.size()), vb = Eigen::Map<VectorXd>(b.data(), b.size());
+  const double corr = ((va.array() - va.mean()) * (vb.array() - vb.mean())).sum() /
+                      std::sqrt((va.array() - va.mean()).square().sum() * (vb.array() - vb.mean()).square().sum());
+  EXPECT_GT(corr, 0.99) << "the posterior mean of unevaluated candidates follows -score";
+  // Without the score term, the posterior of unevaluated candidates is flat.
+  BomsConfig off = cfg;
+  off.score_prior = 0.0;
+  BomsSelector plain(n, off, core::Rng(1), d);
+  for (int c : {top, 3, 17, 8}) plain.tell(c, Evaluation::from_mean_sem(value[c], 1.0));
+  const VectorXd mp = plain.posterior().mean;
+  double lo = INFINITY, hi = -INFINITY;
+  for (int j = 0; j < n; ++j)
+    if (plain.records()[j].tells == 0) lo = std::min(lo, mp[j]), hi = std::max(hi, mp[j]);
+  EXPECT_LT(hi - lo, 1e-6);
 }

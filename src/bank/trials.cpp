@@ -21,7 +21,14 @@ std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string
                                                   rng.derive("selector"));
   if (method == "boms-custom") {
     if (!o.custom) throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)", "none");
-    return std::make_unique<select::BomsSelector>(n, *o.custom, rng.derive("selector"));
+    auto s = std::make_unique<select::BomsSelector>(n, *o.custom, rng.derive("selector"));
+    if (o.custom->score_prior > 0) {  // the bank's FQE estimates, or minus its holdout MSEs
+      Eigen::VectorXd score(n);
+      for (int i = 0; i < n; ++i)
+        score[i] = o.custom->score == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
+      s->set_scores(score);
+    }
+    return s;
   }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
   Eigen::VectorXd score(n);

@@ -100,7 +100,7 @@ MatrixXd posterior_covariance_full(GaussianProcess& gp, const MatrixXd& d) {
           std::to_string(d.rows()) + "x" + std::to_string(d.cols()));
   MatrixXd sym = 0.5 * (d + d.transpose());
   sym.diagonal().setZero();
-  MatrixXd k = gp.kernel().apply(sym);
+  MatrixXd k = gp.prior_covariance(sym);
   if (gp.n_points() == 0) return k;
   const MatrixXd& v = gp.whitened_cross();
   return k - v.transpose() * v;

@@ -40,6 +40,33 @@ GaussianProcess::GaussianProcess(int n_candidates, Kernel kernel)
   dx_.resize(0, n_);
   V_.resize(0, n_);
   sq_ = VectorXd::Zero(n_);
+  z_ = VectorXd::Zero(n_);
+}
+
+void GaussianProcess::set_score_term(const VectorXd& z, double tau2) {
+  BOMS_REQUIRE(z.size() == n_, "GaussianProcess score term", std::to_string(n_) + " scores (one per candidate)",
+               std::to_string(z.size()));
+  BOMS_REQUIRE(z.allFinite(), "GaussianProcess score term", "finite scores", "NaN or inf");
+  BOMS_REQUIRE(std::isfinite(tau2) && tau2 >= 0, "GaussianProcess score variance", "a finite value >= 0",
+               std::to_string(tau2));
+  if (tau2 == tau2_ && z == z_) return;
+  z_ = z;
+  tau2_ = tau2;
+  factor_ok_ = false;
+  mean_ok_ = var_ok_ = false;
+}
+
+MatrixXd GaussianProcess::prior_covariance(const MatrixXd& d_sym) const {
+  MatrixXd k = kernel_.apply(d_sym);
+  if (tau2_ > 0) k.noalias() += tau2_ * z_ * z_.transpose();
+  return k;
+}
+
+MatrixXd GaussianProcess::prior_cross() const {
+  MatrixXd kx = kernel_.apply(dx_);
+  if (tau2_ > 0)
+    for (int p = 0; p < n_points(); ++p) kx.row(p) += tau2_ * z_[points_[p]] * z_.transpose();
+  return kx;
 }
 
 int GaussianProcess::point_of(int candidate) const {
@@ -122,9 +149,9 @@ void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noi
   }
   // Incremental extension of L and V.
   VectorXd b(t);
-  for (int p = 0; p < t; ++p) b[p] = kernel_(dcol[p]);
+  for (int p = 0; p < t; ++p) b[p] = prior_covariance(points_[p], c, dcol[p]);
   VectorXd l = L_.triangularView<Eigen::Lower>().solve(b);
-  double diag = kernel_(0.0) + noise + jitter_;
+  double diag = prior_covariance(c, c, 0.0) + noise + jitter_;
   double dd = diag - l.squaredNorm();
   if (!(dd > 1e-12 * diag)) {  // numerically singular: refactor with jitter retries
     factor_ok_ = false;
@@ -137,6 +164,7 @@ void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noi
   L_(t, t) = lt;
   // Column c of V among the old rows is L^{-1} K(old, c) = l.
   VectorXd knew = kernel_.apply(drow.transpose()).transpose();
+  if (tau2_ > 0) knew += tau2_ * z_[c] * z_;
   V_.col(c) = l;
   VectorXd vnew = (knew - V_.transpose() * l) / lt;
   V_.conservativeResize(t + 1, Eigen::NoChange);
@@ -148,7 +176,7 @@ void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noi
 
 void GaussianProcess::refactor() {
   const int t = n_points();
-  MatrixXd kx = kernel_.apply(dx_);
+  MatrixXd kx = prior_cross();
   MatrixXd ktt(t, t);
   for (int q = 0; q < t; ++q) ktt.col(q) = kx.col(points_[q]);
   ktt = 0.5 * (ktt + ktt.transpose());
@@ -189,8 +217,9 @@ const VectorXd& GaussianProcess::mean() {
 const VectorXd& GaussianProcess::variance() {
   ensure_factor();
   if (!var_ok_) {
-    double prior = kernel_(0.0);
-    var_ = n_points() ? VectorXd((prior - sq_.array()).max(0.0)) : VectorXd::Constant(n_, prior);
+    VectorXd prior = VectorXd::Constant(n_, kernel_(0.0));
+    if (tau2_ > 0) prior += tau2_ * z_.array().square().matrix();
+    var_ = n_points() ? VectorXd((prior.array() - sq_.array()).max(0.0)) : prior;
     var_ok_ = true;
   }
   return var_;
@@ -204,7 +233,7 @@ const MatrixXd& GaussianProcess::whitened_cross() {
 MatrixXd GaussianProcess::cross_covariance() {
   ensure_factor();
   const int t = n_points();
-  MatrixXd kx = kernel_.apply(dx_);
+  MatrixXd kx = prior_cross();
   MatrixXd vp(t, t);
   for (int q = 0; q < t; ++q) vp.col(q) = V_.col(points_[q]);
   return kx - vp.transpose() * V_;

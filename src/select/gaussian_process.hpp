@@ -38,6 +38,19 @@ class GaussianProcess {
   const Kernel& kernel() const { return kernel_; }
   void set_noise(const Eigen::VectorXd& noise);  // per point, variance, same units as targets
   void set_targets(const Eigen::VectorXd& y);    // per point
+  // An additive linear term of the prior covariance, tau2 * z_a * z_b, from a
+  // score z known for every candidate before any evaluation (OPE, as a
+  // covariate: f = g(distance) + beta * z with beta ~ N(0, tau2)). tau2 = 0
+  // (the default) removes it. Changing it invalidates the factor.
+  void set_score_term(const Eigen::VectorXd& z, double tau2);
+  const Eigen::VectorXd& score() const { return z_; }
+  double score_variance() const { return tau2_; }
+  // Prior covariance of f(a) and f(b) at distance d.
+  double prior_covariance(int a, int b, double d) const {
+    return kernel_(d) + (tau2_ > 0 ? tau2_ * z_[a] * z_[b] : 0.0);
+  }
+  // Prior covariance of all pairs from a symmetric N x N distance matrix.
+  Eigen::MatrixXd prior_covariance(const Eigen::MatrixXd& d_sym) const;
   const Eigen::VectorXd& noise() const { return noise_; }
   const Eigen::VectorXd& targets() const { return y_; }
 
@@ -66,6 +79,7 @@ class GaussianProcess {
   void ensure_factor();
   void refactor();
   void ensure_weights();
+  Eigen::MatrixXd prior_cross() const;  // t x N prior covariances of the points with all candidates
 
   int n_;
   Kernel kernel_;
@@ -74,6 +88,8 @@ class GaussianProcess {
   Eigen::MatrixXd rows_;          // t x N raw rows
   Eigen::MatrixXd dx_;            // t x N distances used (symmetric among points)
   Eigen::VectorXd y_, noise_;
+  Eigen::VectorXd z_;  // N scores (zeros without a score term)
+  double tau2_ = 0.0;
   Eigen::MatrixXd L_;   // t x t lower factor of K_tt + diag(noise) + jitter I
   Eigen::MatrixXd V_;   // t x N, L^{-1} K_tN
   Eigen::VectorXd sq_;  // N, column squared norms of V

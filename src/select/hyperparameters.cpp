@@ -25,8 +25,10 @@ double LogNormalPrior::log_density(double x) const {
   return -0.5 * z * z;
 }
 
-double log_marginal_likelihood(const Kernel& k, const MatrixXd& d, const VectorXd& y, const VectorXd& noise) {
+double log_marginal_likelihood(const Kernel& k, const MatrixXd& d, const VectorXd& y, const VectorXd& noise,
+                               const MatrixXd* extra) {
   MatrixXd kk = k.apply(d);
+  if (extra) kk += *extra;
   kk.diagonal() += noise;
   Eigen::LLT<MatrixXd> llt(kk);
   if (llt.info() != Eigen::Success) return -INFINITY;
@@ -94,7 +96,7 @@ VectorXd nelder_mead_max(const std::function<double(const VectorXd&)>& f, Vector
 }
 
 FitResult fit_hyperparameters(const Kernel& start, double start_noise, const MatrixXd& d, const VectorXd& y,
-                              const VectorXd& known, const FitOptions& opt, core::Rng& rng) {
+                              const VectorXd& known, const FitOptions& opt, core::Rng& rng, const MatrixXd* extra) {
   const int dim = opt.fit_noise ? 3 : 2;
   auto unpack = [&](const VectorXd& x, Kernel& k, double& noise) {
     k = start;
@@ -107,7 +109,7 @@ FitResult fit_hyperparameters(const Kernel& start, double start_noise, const Mat
     Kernel k;
     double noise;
     unpack(x, k, noise);
-    double v = log_marginal_likelihood(k, d, y, known.array() + noise) +
+    double v = log_marginal_likelihood(k, d, y, known.array() + noise, extra) +
                opt.lengthscale.log_density(k.lengthscale) + opt.outputscale.log_density(k.outputscale);
     if (opt.fit_noise) v += opt.noise.log_density(noise);
     return v;

@@ -38,9 +38,11 @@ struct FitResult {
   int evaluations = 0;
 };
 
-// Log marginal likelihood of y ~ N(0, K(d_tt) + diag(noise)) with a dense solve.
+// Log marginal likelihood of y ~ N(0, K(d_tt) + extra + diag(noise)) with a
+// dense solve; extra (t x t, optional) is a fixed covariance term such as the
+// GP's score term.
 double log_marginal_likelihood(const Kernel& k, const Eigen::MatrixXd& d_tt, const Eigen::VectorXd& y,
-                               const Eigen::VectorXd& noise);
+                               const Eigen::VectorXd& noise, const Eigen::MatrixXd* extra = nullptr);
 
 // Maximizes LML + log priors over log lengthscale, log outputscale and (if
 // fit_noise) log noise. d_tt: symmetric distances between the points; noise:
@@ -48,7 +50,7 @@ double log_marginal_likelihood(const Kernel& k, const Eigen::MatrixXd& d_tt, con
 // noise otherwise).
 FitResult fit_hyperparameters(const Kernel& start, double start_noise, const Eigen::MatrixXd& d_tt,
                               const Eigen::VectorXd& y, const Eigen::VectorXd& known_noise,
-                              const FitOptions& opt, core::Rng& rng);
+                              const FitOptions& opt, core::Rng& rng, const Eigen::MatrixXd* extra = nullptr);
 
 // Nelder-Mead maximization of f from x0 with initial step `step`.
 Eigen::VectorXd nelder_mead_max(const std::function<double(const Eigen::VectorXd&)>& f, Eigen::VectorXd x0,

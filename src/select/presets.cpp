@@ -67,6 +67,12 @@ BomsConfig config_from_toml(const core::Config& t, const std::string& base) {
   c.recommend = config_choice(t, "recommend", to_string(c.recommend), parse_recommend_mode);
   c.allow_repeats = t.get("allow_repeats", c.allow_repeats);
   c.fit.restarts = t.get("fit_restarts", c.fit.restarts);
+  c.score_prior = t.get("score_prior", c.score_prior);
+  c.score = t.get("score", c.score);
+  c.score_first = t.get("score_first", c.score_first);
+  require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score", "fqe or validation",
+                 "'" + c.score + "'");
+  require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0", std::to_string(c.score_prior));
   require_config(c.lengthscale > 0, t.source() + ": select.lengthscale", "> 0", std::to_string(c.lengthscale));
   require_config(c.outputscale > 0, t.source() + ": select.outputscale", "> 0", std::to_string(c.outputscale));
   require_config(c.noise_floor >= 0, t.source() + ": select.noise_floor", ">= 0", std::to_string(c.noise_floor));

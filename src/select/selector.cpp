@@ -198,6 +198,24 @@ BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<M
           std::to_string(cfg_.noise_floor));
   BOMS_REQUIRE(cfg_.lengthscale > 0, "lengthscale", "> 0", std::to_string(cfg_.lengthscale));
   BOMS_REQUIRE(cfg_.outputscale > 0, "outputscale", "> 0", std::to_string(cfg_.outputscale));
+  BOMS_REQUIRE(cfg_.score_prior >= 0 && std::isfinite(cfg_.score_prior), "score_prior", "a finite value >= 0",
+               std::to_string(cfg_.score_prior));
+}
+
+void BomsSelector::set_scores(const VectorXd& s) {
+  BOMS_REQUIRE(n_tells() == 0, "set_scores", "offline scores given before the first evaluation",
+               std::to_string(n_tells()) + " evaluations told");
+  BOMS_REQUIRE(s.size() == n_, "offline scores", std::to_string(n_) + " (one per candidate)", std::to_string(s.size()));
+  for (int j = 0; j < n_; ++j)
+    if (!std::isfinite(s[j]))
+      throw InputError("offline score of candidate " + std::to_string(j), "a finite number", std::to_string(s[j]));
+  scores_ = s;
+  if (cfg_.score_prior <= 0) return;
+  const double m = s.mean();
+  const double sd = n_ >= 2 ? std::sqrt((s.array() - m).square().sum() / (n_ - 1)) : 0.0;
+  // All scores equal: the score says nothing, and the term is dropped.
+  VectorXd z = sd > 1e-12 * std::max(1.0, std::abs(m)) ? VectorXd((s.array() - m) / sd) : VectorXd::Zero(n_);
+  gp_.set_score_term(z, cfg_.score_prior);
 }
 
 bool BomsSelector::needs_row(int c) const { return !full_ && gp_.point_of(c) < 0 && !provided_.count(c); }
@@ -221,7 +239,13 @@ std::optional<VectorXd> BomsSelector::known_row(int c) const {
 }
 
 int BomsSelector::choose() {
-  if (n_tells() == 0) return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
+  if (cfg_.score_prior > 0 && !has_scores())
+    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores; in a bank, its "
+                     "FQE estimates)", "none");
+  if (n_tells() == 0) {
+    if (cfg_.score_prior > 0 && cfg_.score_first) return argmax(scores_, rng_, {});  // the offline score's pick
+    return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
+  }
   VectorXd scores =
       acquisition_scores(cfg_.acquisition, gp_, n_tells() + 1, full_ ? &*full_ : nullptr, rng_);
   std::vector<bool> allowed;
@@ -322,7 +346,14 @@ void BomsSelector::update_model() {
     opt.fit_noise = cfg_.noise_mode == NoiseMode::fixed;
     VectorXd known = opt.fit_noise ? VectorXd::Zero(t) : noise;
     core::Rng fit_rng = rng_.derive("fit", n_tells());
-    FitResult fr = fit_hyperparameters(k, cfg_.noise_floor, dtt, y, known, opt, fit_rng);
+    MatrixXd extra;
+    if (gp_.score_variance() > 0) {
+      VectorXd zt(t);
+      for (int p = 0; p < t; ++p) zt[p] = gp_.score()[pts[p]];
+      extra = gp_.score_variance() * zt * zt.transpose();
+    }
+    FitResult fr = fit_hyperparameters(k, cfg_.noise_floor, dtt, y, known, opt, fit_rng,
+                                       extra.size() ? &extra : nullptr);
     k = fr.kernel;
     if (opt.fit_noise) noise.setConstant(std::max(fr.noise, cfg_.noise_floor));
   }

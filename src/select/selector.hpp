@@ -130,6 +130,17 @@ struct BomsConfig {
   RecommendMode recommend = RecommendMode::best_observed;
   bool allow_repeats = true;       // may ask for an already evaluated candidate
   FitOptions fit;                  // fitted mode
+  // Prior variance tau^2 of the coefficient on an offline score known for every
+  // candidate (the FQE estimate), standardized over the N candidates: the
+  // prior covariance gains tau^2 z_i z_j, so the GP learns from the evaluated
+  // candidates how far (and in which direction) the score predicts the return.
+  // 0 = off (the paper).
+  double score_prior = 0.0;
+  bool score_first = true;  // with score_prior > 0: the first pick is the top-scored candidate (else at random)
+  // Which offline score a bank replay or a run supplies: "fqe" (needs every
+  // candidate's policy, as A-OPS does) or "validation" (minus the holdout MSE,
+  // free: no policy needed).
+  std::string score = "fqe";
 };
 
 // The posterior of every candidate in raw return units (index = candidate).
@@ -148,6 +159,10 @@ class BomsSelector : public Selector {
   // A row known before the candidate's first tell (a session's distance file):
   // used for batch fantasies, and by the tell when it brings no row.
   void provide_row(int candidate, const Eigen::VectorXd& row);
+  // The offline score of every candidate (e.g. FQE), used when score_prior > 0;
+  // before the first tell. Required then: ask() refuses to go on without it.
+  void set_scores(const Eigen::VectorXd& scores);
+  bool has_scores() const { return scores_.size() > 0; }
   PosteriorSummary posterior();  // raw units, all N
   GaussianProcess& gp() { return gp_; }
   const BomsConfig& config() const { return cfg_; }
@@ -175,6 +190,7 @@ class BomsSelector : public Selector {
   std::vector<double> sorted_distances_;
   GaussianProcess gp_;
   double y_mean_ = 0.0, y_std_ = 1.0;
+  Eigen::VectorXd scores_;  // raw offline scores (empty when not given)
 };
 
 // Uniform random choice without replacement; recommends the best observed.
