@@ -44,8 +44,9 @@ def problem(n=40, seed=0):
     return d, f, rng
 
 
-def numpy_posterior(d, told, returns, noise_floor=1e-4, outputscale=1.0):
-    """Paper preset, each candidate told once with >= 2 returns."""
+def numpy_posterior(d, told, returns, noise_floor=1e-4, outputscale=1.0, z=None, tau2=0.0):
+    """Paper preset, each candidate told once with >= 2 returns; with a score
+    term, the prior covariance gains tau2 * z_i * z_j."""
     pts = list(told)
     m = np.array([np.mean(returns[c]) for c in pts])
     y_mean = m.mean()
@@ -56,11 +57,12 @@ def numpy_posterior(d, told, returns, noise_floor=1e-4, outputscale=1.0):
                           if j != pts[p] and rows[p, j] > 0]))
     ell = v[len(v) // 2]  # the upper median, as the selector takes it
     k = lambda x: outputscale * np.exp(-x ** 2 / (2 * ell ** 2))
-    ktt = k(d[np.ix_(pts, pts)]) + noise_floor * np.eye(len(pts))
-    ktn = k(rows)
+    zz = np.zeros(d.shape[0]) if z is None else z
+    ktt = k(d[np.ix_(pts, pts)]) + tau2 * np.outer(zz[pts], zz[pts]) + noise_floor * np.eye(len(pts))
+    ktn = k(rows) + tau2 * np.outer(zz[pts], zz)
     a = np.linalg.solve(ktt, ktn)
     mean = a.T @ y
-    var = np.maximum(outputscale - np.einsum("tn,tn->n", ktn, a), 0.0)
+    var = np.maximum(outputscale + tau2 * zz ** 2 - np.einsum("tn,tn->n", ktn, a), 0.0)
     return mean * y_std + y_mean, np.sqrt(var) * y_std
 
 
@@ -88,6 +90,29 @@ def module_posterior_matches_numpy():
     m2, s2 = sel2.posterior()
     check(check_row and np.allclose(m2, mean, atol=1e-9) and np.allclose(s2, sd, atol=1e-9),
           "rows told one by one give the matrix's posterior")
+
+
+def score_prior_matches_numpy():
+    d, f, rng = problem()
+    fqe = 0.01 * f + 5.0 * rng.standard_normal(40)  # an offline score on another scale
+    sel = bs.Selector(40, distances=d, config="[select]\npreset = 'paper'\nscore_prior = 0.5\n", seed=3)
+    try:
+        sel.ask()
+        check(False, "score_prior without scores: ask() raises ValueError")
+    except ValueError as e:
+        check("offline scores" in str(e), f"score_prior without scores: ask() raises ValueError ({str(e)[:60]})")
+    sel.set_scores(fqe)
+    check(sel.ask() == int(np.argmax(fqe)), "with a score prior the first pick is the top score")
+    told = [0, 5, 9, 17]
+    returns = {c: list(f[c] + 30.0 * rng.standard_normal(3)) for c in told}
+    for c in told:
+        sel.tell(c, returns=returns[c])
+    z = (fqe - fqe.mean()) / fqe.std(ddof=1)
+    mean, sd = sel.posterior()
+    ref_mean, ref_sd = numpy_posterior(d, told, returns, z=z, tau2=0.5)
+    check(np.max(np.abs(mean - ref_mean)) < 1e-6 * max(1.0, np.max(np.abs(ref_mean))) and
+          np.max(np.abs(sd - ref_sd)) < 1e-6 * max(1.0, np.max(ref_sd)),
+          f"score-prior posterior equals numpy's rank-one covariance (max diff {np.max(np.abs(mean - ref_mean)):.2e})")
 
 
 def bad_inputs_raise_value_error():
@@ -183,6 +208,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="boms-py-")
     try:
         module_posterior_matches_numpy()
+        score_prior_matches_numpy()
         bad_inputs_raise_value_error()
         module_session_read_by_cli(tmp)
         cli_session_read_by_module(tmp)

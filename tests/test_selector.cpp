@@ -229,6 +229,8 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   EXPECT_THROW(config_from_toml(badr.section("select")), ConfigError);
   auto bads = core::Config::parse("[select]\nscore_prior = -0.5\n", "s.toml");
   EXPECT_THROW(config_from_toml(bads.section("select")), ConfigError);
+  auto badn = core::Config::parse("[select]\nscore = \"mse\"\n", "n.toml");
+  EXPECT_THROW(config_from_toml(badn.section("select")), ConfigError);
   auto sp = core::Config::parse("[select]\npreset = \"tuned\"\nscore_prior = 0.5\n", "t.toml");
   EXPECT_DOUBLE_EQ(config_from_toml(sp.section("select")).score_prior, 0.5);
 }
