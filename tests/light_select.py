@@ -43,6 +43,33 @@ def main():
         for cmd in (["status", s], ["best", s, "--json"], ["repair", s]):
             r = run("select", *cmd)
             check(r.returncode == 0, f"select {cmd[0]} without boms-full")
+        # Offline scores (e.g. FQE) as a GP covariate: required by score_prior,
+        # kept in the init record, replayed on every reopen.
+        with open(os.path.join(tmp, "ope.toml"), "w") as f:
+            f.write("[select]\npreset = 'tuned'\nscore_prior = 0.5\n")
+        with open(os.path.join(tmp, "scores.txt"), "w") as f:
+            f.write("# FQE estimates\n1.0, 2.0, 5.0\n3.0 4.0 0.5\n")
+        with open(os.path.join(tmp, "short.txt"), "w") as f:
+            f.write("1 2 3\n")
+        base = ["select", "init", None, "--distances", os.path.join(tmp, "d.txt"), "--config", os.path.join(tmp, "ope.toml")]
+        def init(name, *extra):
+            a = list(base)
+            a[2] = os.path.join(tmp, name)
+            return run(*a, *extra)
+        r = init("s-noscores")
+        check(r.returncode == 2 and "--scores" in r.stderr and not os.path.exists(os.path.join(tmp, "s-noscores", "journal.jsonl")),
+              f"score_prior without --scores: exit 2, nothing written ({r.stderr.strip()[:80]})")
+        r = init("s-short", "--scores", os.path.join(tmp, "short.txt"))
+        check(r.returncode == 2 and "6 scores" in r.stderr and "found 3" in r.stderr,
+              f"3 scores for 6 candidates: exit 2 ({r.stderr.strip()[:80]})")
+        r = init("s-ope", "--scores", os.path.join(tmp, "scores.txt"))
+        nx = run("select", "next", os.path.join(tmp, "s-ope"))
+        check(r.returncode == 0 and nx.returncode == 0 and nx.stdout.split()[0] == "2",
+              f"with scores, the first pick is the top-scored candidate ({nx.stdout.strip()[:40]} {nx.stderr.strip()[:60]})")
+        t = run("select", "tell", os.path.join(tmp, "s-ope"), "--candidate", "2", "--returns", "80,82")
+        st1 = run("select", "status", os.path.join(tmp, "s-ope"), "--json").stdout
+        st2 = run("select", "status", os.path.join(tmp, "s-ope"), "--json").stdout
+        check(t.returncode == 0 and st1 == st2 and st1, "a scored session reopens to the same state")
         r = run("select", "demo", "--trials", "2", "--T", "3")
         check(r.returncode == 0, "select demo without boms-full")
         r = run("run", "--help")

@@ -3,6 +3,7 @@
 // Torch-free: what needs models (rows from candidates, policies to deploy)
 // goes through cmd_select_models.hpp, which the light `boms` answers by
 // handing the command to boms-full.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,12 +57,43 @@ std::vector<double> parse_list(const std::string& s, const std::string& where) {
 void print_json(const json& j) { std::printf("%s\n", j.dump(2).c_str()); }
 
 struct InitOptions {
-  std::string dir, manifest, distances, preset = "paper", config, profile = "quick", kind = "medium";
+  std::string dir, manifest, distances, preset = "paper", config, profile = "quick", kind = "medium", scores;
   int n = 0;
   std::int64_t dataset_transitions = 0;
   std::optional<std::uint64_t> seed;
   bool json = false;
 };
+
+// N numbers separated by white space or commas; '#' starts a comment.
+std::vector<double> parse_scores(const std::string& text, const std::string& file, int n) {
+  std::vector<double> v;
+  std::istringstream lines(text);
+  std::string line;
+  int lineno = 0;
+  while (std::getline(lines, line)) {
+    ++lineno;
+    if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    for (char& ch : line)
+      if (ch == ',') ch = ' ';
+    std::istringstream words(line);
+    std::string w;
+    while (words >> w) {
+      std::size_t used = 0;
+      double x = NAN;
+      try {
+        x = std::stod(w, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != w.size() || !std::isfinite(x))
+        throw InputError(file + ":" + std::to_string(lineno), "a finite number", "'" + w + "'");
+      v.push_back(x);
+    }
+  }
+  if (static_cast<int>(v.size()) != n)
+    throw InputError(file, std::to_string(n) + " scores (one per candidate)", std::to_string(v.size()));
+  return v;
+}
 
 void run_init(const InitOptions& o) {
   session::SessionSpec spec;
@@ -92,6 +124,10 @@ void run_init(const InitOptions& o) {
     throw InputError("select init", "--candidates MANIFEST, --distances FILE or --n N", "none of them");
   }
   if (o.dataset_transitions > 0) spec.provenance["dataset_transitions"] = o.dataset_transitions;
+  if (!o.scores.empty()) {
+    spec.scores = parse_scores(read_text(o.scores, "a score file (one number per candidate)"), o.scores, spec.n);
+    spec.provenance["scores_source"] = fs::absolute(o.scores).string();
+  }
   if (!o.distances.empty()) {
     spec.distances_text = read_text(o.distances, "a distance file");
     spec.distances = session::parse_distances(spec.distances_text, o.distances, spec.n);
@@ -297,6 +333,8 @@ void register_select_session(CLI::App* sel) {
       ->capture_default_str();
   init->add_option("--config", io->config, "TOML file with a [select] table (over --preset)");
   init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)");
+  init->add_option("--scores", io->scores,
+                   "Offline score of every candidate (e.g. FQE; N numbers), for a [select] table with score_prior > 0");
   init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")->capture_default_str();
   init->add_option("--kind", io->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
   init->add_option("--dataset-transitions", io->dataset_transitions, "Offline dataset size, to report the budget in %")

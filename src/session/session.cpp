@@ -119,7 +119,16 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   if (fs::exists(jpath))
     throw InputError(dir, "a folder without a session (init never overwrites one)", "an existing " + std::string(kJournal));
   // Validate everything before the first byte is written.
-  (void)config_of(spec.preset, spec.config_toml, "select init --config");
+  const select::BomsConfig cfg = config_of(spec.preset, spec.config_toml, "select init --config");
+  if (spec.scores) {
+    require(static_cast<int>(spec.scores->size()) == spec.n, "select init --scores",
+            std::to_string(spec.n) + " scores (one per candidate)", std::to_string(spec.scores->size()));
+    for (std::size_t j = 0; j < spec.scores->size(); ++j)
+      require(std::isfinite((*spec.scores)[j]), "select init --scores: candidate " + std::to_string(j),
+              "a finite number", std::to_string((*spec.scores)[j]));
+  }
+  require(cfg.score_prior <= 0 || spec.scores.has_value(), "select init",
+          "--scores FILE (the [select] table sets score_prior > 0)", "no scores");
   if (spec.distances)
     require(spec.distances->n == spec.n, "select init: distances", std::to_string(spec.n) + " candidates",
             std::to_string(spec.distances->n));
@@ -135,6 +144,7 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   init["seed"] = spec.seed;
   init["created"] = now_utc();
   init["provenance"] = spec.provenance;
+  init["scores"] = spec.scores ? json(*spec.scores) : json(nullptr);
   if (spec.distances) {
     const std::string dpath = (fs::path(dir) / kDistances).string();
     write_file_synced(dpath, spec.distances_text);
@@ -196,6 +206,21 @@ void Session::replay() {
     file_rows_ = std::move(in.rows);
   }
   selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
+  if (recs[0].body.contains("scores") && !recs[0].body.at("scores").is_null()) {  // absent in older sessions
+    const json& sv = recs[0].body.at("scores");
+    if (!sv.is_array() || static_cast<int>(sv.size()) != n)
+      throw IoError(jpath + ":1.scores", std::to_string(n) + " numbers", sv.dump().substr(0, 80));
+    Eigen::VectorXd z(n);
+    for (int j = 0; j < n; ++j) {
+      if (!sv[j].is_number()) throw IoError(jpath + ":1.scores[" + std::to_string(j) + "]", "a number", sv[j].dump());
+      z[j] = sv[j].get<double>();
+    }
+    try {
+      selector_->set_scores(z);
+    } catch (const Error& e) {
+      throw IoError(jpath + ":1.scores", "finite scores", e.what());
+    }
+  }
   for (const auto& [c, row] : file_rows_) selector_->provide_row(c, row);
   for (std::size_t k = 1; k < recs.size(); ++k) {
     Fields r{recs[k].body, jpath + ":" + std::to_string(k + 1)};

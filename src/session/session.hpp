@@ -38,6 +38,9 @@ struct SessionSpec {
   std::uint64_t seed = 0;
   std::optional<DistanceInput> distances;  // none: every tell brings its row
   std::string distances_text;   // the file's text (copied into the session)
+  // Offline scores of all N candidates (e.g. FQE), kept in the init record;
+  // used by a [select] table with score_prior > 0, which requires them.
+  std::optional<std::vector<double>> scores;
   nlohmann::json provenance = nlohmann::json::object();  // manifest, dataset, ... (kept in init)
 };
 
