@@ -179,6 +179,24 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(t.curves_csv.find("second,random,3,0.0000,0.0000"), std::string::npos);
 }
 
+TEST(BankFile, SameDatasetBanksGetDistinctLabels) {
+  std::vector<Bank> v(4, three());
+  v[0].built_with["profile"] = "small";
+  v[1].built_with["profile"] = "results/profiles/small-h50.toml";
+  v[2].built_with["profile"] = "small";
+  v[2].built_with["seed"] = "1";
+  v[3].dataset = "other";
+  v[0].built_with["seed"] = "0";
+  disambiguate_labels(v);
+  EXPECT_EQ(v[0].dataset, "hand-made-small-s0");
+  EXPECT_EQ(v[1].dataset, "hand-made-small-h50");
+  EXPECT_EQ(v[2].dataset, "hand-made-small-s1");
+  EXPECT_EQ(v[3].dataset, "other");  // unique labels stay as they are
+  std::vector<Bank> same(2, three());
+  disambiguate_labels(same);
+  EXPECT_NE(same[0].dataset, same[1].dataset);
+}
+
 TEST(BankFile, RoundTripsThroughJson) {
   const Bank b = three();
   write_bank(tmp("three.json"), b);

@@ -56,6 +56,7 @@ void register_bench(CLI::App& app) {
     c->o.seed = globals().seed;
     std::vector<bank::Bank> banks;
     for (const auto& f : c->banks) banks.push_back(bank::read_bank(f));
+    bank::disambiguate_labels(banks);
     const auto t = bank::bench_tables(banks, c->o);
     if (c->out.empty()) {
       std::printf("%s\n%s", t.regret_md.c_str(), t.premise_md.c_str());

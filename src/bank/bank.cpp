@@ -163,4 +163,31 @@ void write_bank(const std::string& path, const Bank& b) {
   std::filesystem::rename(tmp, path);
 }
 
+namespace {
+std::map<std::string, int> label_counts(const std::vector<Bank>& banks) {
+  std::map<std::string, int> n;
+  for (const Bank& b : banks) ++n[b.dataset];
+  return n;
+}
+std::string built_with_or(const Bank& b, const std::string& key, const std::string& fallback) {
+  auto it = b.built_with.find(key);
+  return it == b.built_with.end() || it->second.empty() ? fallback : it->second;
+}
+}  // namespace
+
+void disambiguate_labels(std::vector<Bank>& banks) {
+  auto step = [&](auto suffix) {
+    const auto n = label_counts(banks);
+    std::vector<std::string> next;
+    for (std::size_t k = 0; k < banks.size(); ++k)
+      next.push_back(n.at(banks[k].dataset) > 1 ? banks[k].dataset + "-" + suffix(k) : banks[k].dataset);
+    for (std::size_t k = 0; k < banks.size(); ++k) banks[k].dataset = next[k];
+  };
+  step([&](std::size_t k) {
+    return std::filesystem::path(built_with_or(banks[k], "profile", "profile")).stem().string();
+  });
+  step([&](std::size_t k) { return "s" + built_with_or(banks[k], "seed", "?"); });
+  step([&](std::size_t k) { return std::to_string(k); });
+}
+
 }  // namespace boms::bank

@@ -45,4 +45,9 @@ Bank parse_bank(const std::string& text, const std::string& where);
 std::string bank_json(const Bank& b);  // the file's text (read_bank(write) == b)
 void write_bank(const std::string& path, const Bank& b);  // atomic: temporary file, then rename
 
+// Table labels: banks of the same dataset (e.g. two profiles on one candidate
+// set) get "-PROFILE" appended (the profile file's stem), then "-sSEED", then
+// "-K" (their order), until every label is distinct. Others keep the dataset.
+void disambiguate_labels(std::vector<Bank>& banks);
+
 }  // namespace boms::bank
