@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <numeric>
 #include <set>
 
 #include "core/config.hpp"
@@ -276,6 +277,18 @@ TEST(Boms, ScorePriorLearnsTheScoresDirectionFromEvaluations) {
   int top;
   score.maxCoeff(&top);
   EXPECT_EQ(s.ask(), top);  // first pick: the score's pick
+  {
+    BomsSelector b(n, cfg, core::Rng(2), d);
+    EXPECT_THROW(b.ask_batch(3), InputError);  // a batch needs the scores too
+    b.set_scores(score);
+    std::vector<int> batch = b.ask_batch(3), want(n);
+    std::iota(want.begin(), want.end(), 0);
+    std::sort(want.begin(), want.end(), [&](int x, int y) { return score[x] > score[y]; });
+    std::sort(batch.begin(), batch.end());
+    want.resize(3);
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(batch, want) << "the first batch: the three top-scored candidates";
+  }
   for (int c : {top, 3, 17, 8}) s.tell(c, Evaluation::from_mean_sem(value[c], 1.0));
   EXPECT_THROW(s.set_scores(score), InputError);  // only before the first tell
   const VectorXd mu = s.posterior().mean;

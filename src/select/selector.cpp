@@ -261,6 +261,10 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
   for (int c : pending) allowed[c] = false;
   // Without evaluations the GP has no scale (lengthscale, standardization):
   // the first batch is drawn at random, like Algorithm 1's first pick.
+  if (cfg_.score_prior > 0 && !has_scores())
+    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores)", "none");
+  if (n_tells() == 0 && cfg_.score_prior > 0 && cfg_.score_first)
+    return argmax(scores_, rng_, allowed);  // the first batch: the top-scored free candidates
   if (n_tells() == 0) {
     std::vector<int> free;
     for (int c = 0; c < n_; ++c)
