@@ -106,9 +106,11 @@ session::Journal::Mode mode_of(const std::string& m) {
 }
 
 PySession init_session(const std::string& path, std::optional<int> n, py::object distances, const std::string& preset,
-                       std::uint64_t seed, std::optional<std::string> config, py::object provenance) {
+                       std::uint64_t seed, std::optional<std::string> config, py::object provenance,
+                       std::optional<std::vector<double>> scores) {
   session::SessionSpec spec;
   spec.preset = preset;
+  spec.scores = std::move(scores);
   spec.seed = seed;
   if (config) spec.config_toml = *config;
   if (!provenance.is_none())
@@ -203,9 +205,10 @@ PYBIND11_MODULE(boms_select, m) {
   py::class_<PySession>(m, "Session", "A crash-safe selection session (the journal of `boms select`)")
       .def_static("init", &init_session, py::arg("path"), py::kw_only(), py::arg("n") = py::none(),
                   py::arg("distances") = py::none(), py::arg("preset") = "paper", py::arg("seed") = 0,
-                  py::arg("config") = py::none(), py::arg("provenance") = py::none(),
+                  py::arg("config") = py::none(), py::arg("provenance") = py::none(), py::arg("scores") = py::none(),
                   "Create a session folder and open it for writing. distances: N x N array, a distance file's "
-                  "path, or None (each first tell brings row=)")
+                  "path, or None (each first tell brings row=); scores: offline scores of all N candidates "
+                  "(for a config with score_prior > 0), kept in the journal")
       .def_static(
           "open",
           [](const std::string& path, const std::string& mode) {

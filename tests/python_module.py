@@ -113,6 +113,22 @@ def score_prior_matches_numpy():
     check(np.max(np.abs(mean - ref_mean)) < 1e-6 * max(1.0, np.max(np.abs(ref_mean))) and
           np.max(np.abs(sd - ref_sd)) < 1e-6 * max(1.0, np.max(ref_sd)),
           f"score-prior posterior equals numpy's rank-one covariance (max diff {np.max(np.abs(mean - ref_mean)):.2e})")
+    # A session keeps the scores in its journal: reopened, it has the same posterior.
+    tmp = tempfile.mkdtemp(prefix="boms-py-scores-")
+    try:
+        path = os.path.join(tmp, "s")
+        cfg = "[select]\npreset = 'paper'\nscore_prior = 0.5\n"
+        with bs.Session.init(path, distances=d, config=cfg, seed=3, scores=list(fqe)) as s:
+            first = s.next()
+            for c in told:
+                s.tell(c, returns=returns[c])
+            m1, _ = s.posterior()
+        with bs.Session.open(path, mode="read") as s:
+            m2, _ = s.posterior()
+        check(first == int(np.argmax(fqe)) and np.allclose(m1, m2, atol=1e-12) and np.allclose(m1, ref_mean, atol=1e-6 * max(1.0, np.max(np.abs(ref_mean)))),
+              "a scored Python session reopens to the same posterior, the numpy one")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def bad_inputs_raise_value_error():
