@@ -109,11 +109,12 @@ const TaskSpec& pen() {
     s.terminal_obs = terminal_obs;
     s.hooks = &hooks;
     s.eval_episodes = 20;  // the paper's K for pen (100-step episodes)
-    // MOPO / RAMBO (h, lambda) for pen: not yet chosen by measurement (issue 17);
-    // provisional: h = 5, lambda = 1. Only D4RL files (--dataset) for now: the
-    // protocol's pen datasets need our pen expert, which is not trained yet.
-    constexpr const char* kProvisional = "provisional: h 5, lambda 1, not yet measured for pen";
-    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kProvisional}, {"expert", 5, 1.0, 5, 0.0, kProvisional},
+    // MOPO / RAMBO (h, lambda) for pen. pen-expert: lambda = 5, measured against
+    // 0.1 and 1 (results/pen/README.md: ahead by 1-2 standard errors at 10k and
+    // 30k updates); the other kinds keep the provisional lambda = 1 until measured.
+    constexpr const char* kMeasured = "measured on pen-expert: lambda 5 over 0.1 and 1 (results/pen/README.md)";
+    constexpr const char* kProvisional = "provisional: h 5, lambda 1, not yet measured for this pen dataset";
+    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kProvisional}, {"expert", 5, 5.0, 5, 0.0, kMeasured},
                  {"mixed", 5, 1.0, 5, 0.0, kProvisional}, {"human", 5, 1.0, 5, 0.0, kProvisional}};
     return s;
   }();
