@@ -10,6 +10,11 @@
                                    stored returns), their 4 nearest candidates by
                                    row i of VARIANT (default paper), and the median
                                    off-diagonal distance
+  summary BANK...                  a markdown row per bank: N, best / median / worst
+                                   true value, spread over the best, the largest
+                                   episode standard deviation, and the Spearman
+                                   correlation with the true values of Validation's
+                                   score (-holdout MSE) and of OPE's (FQE)
 
 Replay a rewritten bank with e.g. `boms --seed 0 bench --bank OUT --methods
 boms-tuned,boms,random --trials 50 --T 20 --K 5`.
@@ -48,6 +53,26 @@ def neighbours(b, variant, top):
     print(f"median off-diagonal distance {np.median(d[~np.eye(n, dtype=bool)]):.3f}")
 
 
+def spearman(x, y):
+    rx = np.argsort(np.argsort(x)).astype(float)
+    ry = np.argsort(np.argsort(y)).astype(float)
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def summary(paths):
+    print("| bank | N | best | median | worst | spread | max episode sd | Spearman(-MSE, J) | Spearman(FQE, J) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        c = load(path)["candidates"]
+        J = np.array([np.mean(x["returns"]) for x in c])
+        sd = max(np.std(x["returns"]) for x in c)
+        mse = -np.array([x["holdout_mse"] for x in c])
+        fqe = np.array([x["fqe"] for x in c])
+        spread = 100 * (J.max() - J.min()) / abs(J.max())
+        print(f"| {path.split('/')[-1].removesuffix('.json')} | {len(J)} | {J.max():.0f} | {np.median(J):.0f} | "
+              f"{J.min():.0f} | {spread:.0f}% | {sd:.1f} | {spearman(mse, J):+.2f} | {spearman(fqe, J):+.2f} |")
+
+
 def main():
     a = sys.argv[1:]
     if len(a) >= 4 and a[0] in ("relabel", "shuffle-distances"):
@@ -55,6 +80,8 @@ def main():
             json.dump(permuted(load(a[1]), int(a[2]), a[0] == "relabel"), f)
     elif len(a) >= 2 and a[0] == "neighbours":
         neighbours(load(a[1]), a[2] if len(a) > 2 else "paper", int(a[3]) if len(a) > 3 else 4)
+    elif len(a) >= 2 and a[0] == "summary":
+        summary(a[1:])
     else:
         sys.exit(__doc__)
 
