@@ -1,0 +1,57 @@
+#!/usr/bin/python3
+"""How often a preset evaluates each of a bank's best candidates.
+
+usage: scripts/replay_visits.py BANK [PRESET] [TRIALS] [T] [K] [VARIANT]
+  (defaults: tuned, 50, 20, 5, paper)
+
+Replays selection with the Python module (build/python/boms_select): each trial
+is a Selector(N, PRESET, seed = trial) fed row i of the VARIANT distance matrix
+and K of candidate i's stored returns drawn without replacement
+(numpy.random.default_rng(1) over all trials). Prints, for the 8 best
+candidates, in how many trials they were evaluated by T, and how often
+the recommendation at T was the best candidate.
+"""
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "python"))
+import boms_select as bs  # noqa: E402
+
+
+def main():
+    a = sys.argv[1:]
+    if not a:
+        sys.exit(__doc__)
+    with open(a[0]) as f:
+        b = json.load(f)
+    preset = a[1] if len(a) > 1 else "tuned"
+    trials, T, K = (int(a[i]) if len(a) > i else d for i, d in ((2, 50), (3, 20), (4, 5)))
+    variant = a[5] if len(a) > 5 else "paper"
+    R = [np.array(c["returns"]) for c in b["candidates"]]
+    J = np.array([r.mean() for r in R])
+    D = np.array(b["distances"][variant])
+    n, best = len(J), int(np.argmax(J))
+    rng = np.random.default_rng(1)
+    visits, recommended_best = np.zeros(n, dtype=int), 0
+    for t in range(trials):
+        s = bs.Selector(n, preset=preset, seed=t)
+        seen = set()
+        for _ in range(T):
+            i = s.ask()
+            if s.needs_row(i):
+                s.provide_row(i, D[i])
+            s.tell(i, returns=list(rng.choice(R[i], K, replace=False)))
+            seen.add(i)
+        visits[list(seen)] += 1
+        recommended_best += s.recommend()["candidate"] == best
+    print(f"{preset}, {trials} trials, T = {T}, K = {K}, distance {variant}: "
+          f"recommended the best candidate ({best}) in {recommended_best}")
+    for i in np.argsort(-J)[:8]:
+        print(f"candidate {i} (true value {J[i]:.0f}): evaluated in {visits[i]} of {trials} trials")
+
+
+if __name__ == "__main__":
+    main()
