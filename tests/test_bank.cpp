@@ -119,6 +119,41 @@ TEST(BankTrials, CustomConfigurationReplaysAsTheSamePreset) {
   }
 }
 
+// A distance whose RBF kernel is indefinite once all three candidates are
+// points (d(0,1) = d(1,2) = 0, d(0,2) = 50, lengthscale 1: eigenvalue
+// 1 - sqrt(2)): clipped by default, every trial finishes and is counted as
+// clipped; with indefinite = "error" every trial fails and is counted so.
+TEST(BankTrials, IndefiniteKernelTrialsAreClippedOrCountedAsFailed) {
+  Bank b = three();
+  Eigen::MatrixXd d(3, 3);
+  d << 0, 0, 50, 0, 0, 0, 50, 0, 0;
+  b.distances["indefinite"] = d;
+  TrialOptions o;
+  o.T = 3;
+  o.K = 3;
+  o.variant = "indefinite";
+  select::BomsConfig c = select::preset("tuned");
+  c.lengthscale_mode = select::LengthscaleMode::fixed;
+  c.lengthscale = 1.0;
+  o.custom = std::make_shared<const select::BomsConfig>(c);
+  bool clipped = false;
+  const auto r = run_trial(b, "boms-custom", o, 0, &clipped);
+  EXPECT_TRUE(clipped);
+  EXPECT_DOUBLE_EQ(r[2], 0.0);  // no repeats: all three seen, each observed mean is its true value
+  const auto cells = regret_table_row(b, "boms-custom", o, {3}, 4, 0);
+  EXPECT_EQ(cells[0].trials, 4);
+  EXPECT_EQ(cells[0].clipped, 4);
+  EXPECT_EQ(cells[0].failed, 0);
+  c.indefinite = select::IndefiniteMode::error;
+  o.custom = std::make_shared<const select::BomsConfig>(c);
+  const auto failed = regret_table_row(b, "boms-custom", o, {3}, 4, 0);
+  EXPECT_EQ(failed[0].trials, 0);
+  EXPECT_EQ(failed[0].failed, 4);
+  o.variant = "paper";  // a Euclidean distance: nothing to clip
+  run_trial(b, "boms-custom", o, 0, &clipped);
+  EXPECT_FALSE(clipped);
+}
+
 TEST(BankPremise, SpearmanOnKnownOrderings) {
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0);
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0);

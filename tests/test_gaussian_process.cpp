@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
 #include "core/error.hpp"
 #include "select/gaussian_process.hpp"
 #include "select_test_util.hpp"
@@ -135,8 +138,59 @@ TEST(Cholesky, ClearlyNonPsdFailsWithClearError) {
   MatrixXd rows(3, 3);
   rows << 0, 0, 50, 0, 0, 0, 50, 0, 0;
   GaussianProcess gp(3);
+  gp.set_indefinite(IndefiniteMode::error);
   for (int i = 0; i < 3; ++i) gp.add_point(i, rows.row(i).transpose(), 0.0, 0.0);
   EXPECT_THROW(gp.mean(), NumericalError);
+}
+
+TEST(GaussianProcess, IndefiniteKernelIsClippedToTheNearestPsdMatrix) {
+  // Points 0, 1, 2 with d(0,1) = d(1,2) = 0 and d(0,2) = 50: K_tt = [[1,1,0],[1,1,1],[0,1,1]]
+  // (up to exp(-1250)), eigenvalues 1 - sqrt(2), 1, 1 + sqrt(2). Candidate 3 is at
+  // distance 1 from every point. The clipped GP must equal the dense formulas with
+  // K+ = Q max(Lambda, 0) Q^T in place of K_tt, and the cross-covariances of
+  // candidate 3 as they are.
+  MatrixXd rows(3, 4);
+  rows << 0, 0, 50, 1, 0, 0, 0, 1, 50, 0, 0, 1;
+  VectorXd y(3), noise = VectorXd::Constant(3, 0.1);
+  y << 1.0, 0.0, -1.0;
+  GaussianProcess gp(4);
+  EXPECT_EQ(gp.indefinite(), IndefiniteMode::clip);  // the default
+  for (int i = 0; i < 3; ++i) gp.add_point(i, rows.row(i).transpose(), y[i], noise[i]);
+  const VectorXd mean = gp.mean(), var = gp.variance();
+  EXPECT_EQ(gp.spectrum_clips(), 1);
+  EXPECT_NEAR(gp.clipped_eigenvalue(), 1.0 - std::sqrt(2.0), 1e-9);
+
+  MatrixXd k(3, 3);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) k(a, b) = gp.kernel()(rows(a, b));
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(k);
+  const MatrixXd kp = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  const MatrixXd a = kp + MatrixXd(noise.asDiagonal());
+  const VectorXd alpha = a.ldlt().solve(y);
+  const VectorXd k3 = VectorXd::Constant(3, gp.kernel()(1.0));
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_NEAR(mean[p], kp.row(p).dot(alpha), 1e-9) << "point " << p;
+    const VectorXd kpp = kp.col(p);
+    EXPECT_NEAR(var[p], std::max(0.0, kp(p, p) - kpp.dot(a.ldlt().solve(kpp))), 1e-9) << "point " << p;
+  }
+  EXPECT_NEAR(mean[3], k3.dot(alpha), 1e-9);
+  EXPECT_NEAR(var[3], std::max(0.0, gp.kernel()(0.0) - k3.dot(a.ldlt().solve(k3))), 1e-9);
+  EXPECT_TRUE((var.array() >= 0).all());
+
+  // A point added after a clip refactors (no incremental extension of a clipped factor)
+  // and gives the same posterior as building the GP from scratch.
+  GaussianProcess gp2(4);
+  for (int i = 0; i < 3; ++i) gp2.add_point(i, rows.row(i).transpose(), y[i], noise[i]);
+  gp2.mean();
+  VectorXd r3(4);
+  r3 << 1, 1, 1, 0;
+  gp2.add_point(3, r3, 0.5, 0.1);
+  GaussianProcess gp3(4);
+  for (int i = 0; i < 3; ++i) gp3.add_point(i, rows.row(i).transpose(), y[i], noise[i]);
+  gp3.add_point(3, r3, 0.5, 0.1);
+  EXPECT_LT((gp2.mean() - gp3.mean()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((gp2.variance() - gp3.variance()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(gp2.extend_count(), 0);
 }
 
 TEST(GaussianProcess, RejectsBadInput) {

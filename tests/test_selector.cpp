@@ -234,6 +234,11 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   EXPECT_THROW(config_from_toml(badn.section("select")), ConfigError);
   auto sp = core::Config::parse("[select]\npreset = \"tuned\"\nscore_prior = 0.5\n", "t.toml");
   EXPECT_DOUBLE_EQ(config_from_toml(sp.section("select")).score_prior, 0.5);
+  EXPECT_EQ(p.indefinite, IndefiniteMode::clip);
+  auto ie = core::Config::parse("[select]\nindefinite = \"error\"\n", "i.toml");
+  EXPECT_EQ(config_from_toml(ie.section("select")).indefinite, IndefiniteMode::error);
+  auto badi = core::Config::parse("[select]\nindefinite = \"ignore\"\n", "j.toml");
+  EXPECT_THROW(config_from_toml(badi.section("select")), ConfigError);
 }
 
 TEST(Boms, MedianLengthscaleIsTheMedianOfTheToldRows) {

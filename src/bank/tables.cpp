@@ -21,6 +21,7 @@ std::string cell_text(const RegretCell& c) {
   if (c.trials == 0) return "n/a (" + std::to_string(c.failed) + " trials failed: kernel not PSD)";
   std::string s = fmt("%.1f +- %.1f", c.mean, c.sd);
   if (c.failed > 0) s += " (" + std::to_string(c.failed) + " failed)";
+  if (c.clipped > 0) s += " (" + std::to_string(c.clipped) + " clipped)";
   return s;
 }
 
@@ -117,7 +118,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- std over " +
                 std::to_string(o.trials) + " trials, K = " + std::to_string(o.trial.K) + ", BOMS distance '" +
                 o.trial.variant + "'.\n\n" + head + "\n" + rule + "\n";
-  t.regret_csv = "dataset,method,T,mean,sd,trials,failed\n";
+  t.regret_csv = "dataset,method,T,mean,sd,trials,failed,clipped\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
   for (const Bank& b : banks) {
@@ -129,7 +130,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
         line += " " + cell_text(cells[k]) + " |";
         t.regret_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
                         fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "," +
-                        std::to_string(cells[k].failed) + "\n";
+                        std::to_string(cells[k].failed) + "," + std::to_string(cells[k].clipped) + "\n";
         const std::string key = m + "/" + std::to_string(cols[k]);
         if (!column_means.count(key)) keys.push_back(key);
         if (cells[k].trials > 0) column_means[key].push_back(cells[k].mean);

@@ -63,7 +63,9 @@ double normalized_regret(const Bank& bank, double regret) {
   return 100.0 * regret / best;
 }
 
-std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed) {
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
+                              bool* clipped) {
+  if (clipped) *clipped = false;
   require(o.T >= 1, "--T", ">= 1", std::to_string(o.T));
   core::Rng rng(seed);
   auto sel = make_selector(bank, method, o, rng);
@@ -87,6 +89,7 @@ std::vector<double> run_trial(const Bank& bank, const std::string& method, const
     }
     regret.push_back(best - bank.candidates[sel->recommend().candidate].true_value());
   }
+  if (auto* b = dynamic_cast<select::BomsSelector*>(sel.get()); b && clipped) *clipped = b->gp().spectrum_clips() > 0;
   return regret;
 }
 
@@ -96,15 +99,17 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
   TrialOptions run = o;
   run.T = *std::max_element(at.begin(), at.end());
   std::vector<std::vector<double>> by_t(at.size());
-  int failed = 0;
+  int failed = 0, clipped = 0;
   for (int k = 0; k < trials; ++k) {
     std::vector<double> r;
+    bool clip = false;
     try {
-      r = run_trial(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)));
+      r = run_trial(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)), &clip);
     } catch (const NumericalError&) {
       ++failed;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
       continue;
     }
+    clipped += clip;
     for (std::size_t a = 0; a < at.size(); ++a) by_t[a].push_back(normalized_regret(bank, r[at[a] - 1]));
   }
   std::vector<RegretCell> cells;
@@ -112,6 +117,7 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
     RegretCell c;
     c.trials = static_cast<int>(v.size());
     c.failed = failed;
+    c.clipped = clipped;
     if (v.empty()) {
       c.mean = c.sd = NAN;
       cells.push_back(c);

@@ -33,14 +33,18 @@ struct TrialOptions {
 };
 
 // Regret after each of the T evaluations (t = 1..T), raw units.
-std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed);
+// clipped (optional): set to whether BOMS's GP had to clip the spectrum of an
+// indefinite kernel matrix in this trial (select::IndefiniteMode::clip).
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
+                              bool* clipped = nullptr);
 
 double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
 
 struct RegretCell {
   double mean = 0, sd = 0;  // over the trials that finished, normalized
   int trials = 0;           // trials that finished
-  int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD)
+  int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD, indefinite = "error")
+  int clipped = 0;          // finished trials whose GP clipped an indefinite kernel matrix's spectrum
 };
 // Normalized regret at each T in `at` (or the budget-free value), over
 // `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).

@@ -33,6 +33,20 @@ MatrixXd cholesky_with_jitter(const MatrixXd& a, double* used_jitter, const char
                            "distance, the matern12 kernel, or a larger noise floor)");
 }
 
+IndefiniteMode parse_indefinite_mode(const std::string& s) {
+  if (s == "clip") return IndefiniteMode::clip;
+  if (s == "error") return IndefiniteMode::error;
+  throw InputError("indefinite", "clip or error", "'" + s + "'");
+}
+
+std::string to_string(IndefiniteMode m) { return m == IndefiniteMode::clip ? "clip" : "error"; }
+
+void GaussianProcess::set_indefinite(IndefiniteMode m) {
+  if (m == indefinite_) return;
+  indefinite_ = m;
+  factor_ok_ = false;
+}
+
 GaussianProcess::GaussianProcess(int n_candidates, Kernel kernel)
     : n_(n_candidates), kernel_(kernel), point_index_(n_candidates, -1) {
   BOMS_REQUIRE(n_candidates > 0, "GaussianProcess", "at least one candidate", std::to_string(n_candidates));
@@ -60,6 +74,13 @@ MatrixXd GaussianProcess::prior_covariance(const MatrixXd& d_sym) const {
   MatrixXd k = kernel_.apply(d_sym);
   if (tau2_ > 0) k.noalias() += tau2_ * z_ * z_.transpose();
   return k;
+}
+
+MatrixXd GaussianProcess::prior_cross_used() const {
+  MatrixXd kx = prior_cross();
+  if (clipped_)
+    for (int q = 0; q < n_points(); ++q) kx.col(points_[q]) = ktt_clipped_.col(q);
+  return kx;
 }
 
 MatrixXd GaussianProcess::prior_cross() const {
@@ -143,7 +164,7 @@ void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noi
   weights_ok_ = false;
   mean_ok_ = var_ok_ = false;
 
-  if (!factor_ok_ || t == 0) {
+  if (!factor_ok_ || t == 0 || clipped_) {
     factor_ok_ = false;
     return;
   }
@@ -180,8 +201,24 @@ void GaussianProcess::refactor() {
   MatrixXd ktt(t, t);
   for (int q = 0; q < t; ++q) ktt.col(q) = kx.col(points_[q]);
   ktt = 0.5 * (ktt + ktt.transpose());
-  ktt.diagonal() += noise_;
-  L_ = cholesky_with_jitter(ktt, &jitter_);
+  clipped_ = false;
+  try {
+    L_ = cholesky_with_jitter(ktt + MatrixXd(noise_.asDiagonal()), &jitter_);
+  } catch (const NumericalError&) {
+    if (indefinite_ == IndefiniteMode::error) throw;
+    // Nearest PSD matrix of the kernel block (Frobenius norm): clip its
+    // negative eigenvalues, then the points' columns of kx follow.
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(ktt);
+    VectorXd ev = es.eigenvalues();
+    clipped_eig_ = std::min(clipped_eig_, ev.minCoeff());
+    ktt = es.eigenvectors() * ev.cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+    ktt = 0.5 * (ktt + ktt.transpose());
+    ktt_clipped_ = ktt;
+    clipped_ = true;
+    kx = prior_cross_used();
+    L_ = cholesky_with_jitter(ktt + MatrixXd(noise_.asDiagonal()), &jitter_, "clipped kernel matrix");
+    ++clips_;
+  }
   V_ = L_.triangularView<Eigen::Lower>().solve(kx);
   sq_ = V_.colwise().squaredNorm().transpose();
   factor_ok_ = true;
@@ -219,6 +256,8 @@ const VectorXd& GaussianProcess::variance() {
   if (!var_ok_) {
     VectorXd prior = VectorXd::Constant(n_, kernel_(0.0));
     if (tau2_ > 0) prior += tau2_ * z_.array().square().matrix();
+    if (clipped_)
+      for (int q = 0; q < n_points(); ++q) prior[points_[q]] = ktt_clipped_(q, q);
     var_ = n_points() ? VectorXd((prior.array() - sq_.array()).max(0.0)) : prior;
     var_ok_ = true;
   }
@@ -233,7 +272,7 @@ const MatrixXd& GaussianProcess::whitened_cross() {
 MatrixXd GaussianProcess::cross_covariance() {
   ensure_factor();
   const int t = n_points();
-  MatrixXd kx = prior_cross();
+  MatrixXd kx = prior_cross_used();
   MatrixXd vp(t, t);
   for (int q = 0; q < t; ++q) vp.col(q) = V_.col(points_[q]);
   return kx - vp.transpose() * V_;

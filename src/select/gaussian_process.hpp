@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "select/kernel.hpp"
@@ -23,6 +24,17 @@ namespace boms::select {
 // Returns the lower factor and sets *used_jitter (absolute amount added).
 Eigen::MatrixXd cholesky_with_jitter(const Eigen::MatrixXd& a, double* used_jitter,
                                      const char* what = "kernel matrix");
+
+// What the factorization does when K_tt + diag(noise) stays indefinite after
+// the jitter retries (a kernel on a non-Euclidean distance, e.g. rows computed
+// under different policies): `clip` replaces the points' kernel block by its
+// nearest positive semidefinite matrix in Frobenius norm (negative eigenvalues
+// set to 0; the points' columns of the cross-covariance follow, so the
+// posterior at the points stays consistent) and factors that; `error` throws
+// the NumericalError of cholesky_with_jitter.
+enum class IndefiniteMode { clip, error };
+IndefiniteMode parse_indefinite_mode(const std::string& s);  // clip | error
+std::string to_string(IndefiniteMode m);
 
 class GaussianProcess {
  public:
@@ -71,6 +83,13 @@ class GaussianProcess {
   // Log marginal likelihood of the targets under the current kernel and noise.
   double log_marginal_likelihood();
 
+  void set_indefinite(IndefiniteMode m);
+  IndefiniteMode indefinite() const { return indefinite_; }
+  // Factorizations that clipped the spectrum so far, and the most negative
+  // eigenvalue they removed (0 when none).
+  int spectrum_clips() const { return clips_; }
+  double clipped_eigenvalue() const { return clipped_eig_; }
+
   double jitter() const { return jitter_; }          // absolute jitter in the current factor
   int refactor_count() const { return refactors_; }  // full factorizations so far
   int extend_count() const { return extends_; }      // incremental extensions so far
@@ -80,6 +99,7 @@ class GaussianProcess {
   void refactor();
   void ensure_weights();
   Eigen::MatrixXd prior_cross() const;  // t x N prior covariances of the points with all candidates
+  Eigen::MatrixXd prior_cross_used() const;  // the same, the points' columns clipped when clipped_
 
   int n_;
   Kernel kernel_;
@@ -98,6 +118,11 @@ class GaussianProcess {
   bool factor_ok_ = true, weights_ok_ = true, mean_ok_ = false, var_ok_ = false;
   double jitter_ = 0.0;
   int refactors_ = 0, extends_ = 0;
+  IndefiniteMode indefinite_ = IndefiniteMode::clip;
+  bool clipped_ = false;  // the current factor is of a clipped matrix: extend by refactoring
+  int clips_ = 0;
+  double clipped_eig_ = 0.0;
+  Eigen::MatrixXd ktt_clipped_;  // t x t clipped prior block of the points (when clipped_)
 };
 
 }  // namespace boms::select

@@ -70,6 +70,7 @@ BomsConfig config_from_toml(const core::Config& t, const std::string& base) {
   c.score_prior = t.get("score_prior", c.score_prior);
   c.score = t.get("score", c.score);
   c.score_first = t.get("score_first", c.score_first);
+  c.indefinite = config_choice(t, "indefinite", to_string(c.indefinite), parse_indefinite_mode);
   require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score", "fqe or validation",
                  "'" + c.score + "'");
   require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0", std::to_string(c.score_prior));

@@ -187,6 +187,7 @@ Recommendation Selector::best_observed() const {
 
 BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<MatrixXd> full)
     : Selector(n), cfg_(cfg), rng_(std::move(rng)), full_(std::move(full)), gp_(n) {
+  gp_.set_indefinite(cfg_.indefinite);
   if (full_) {
     BOMS_REQUIRE(full_->rows() == n && full_->cols() == n, "full distance matrix",
             std::to_string(n) + "x" + std::to_string(n),

@@ -141,6 +141,10 @@ struct BomsConfig {
   // candidate's policy, as A-OPS does) or "validation" (minus the holdout MSE,
   // free: no policy needed).
   std::string score = "fqe";
+  // A kernel matrix of the evaluated candidates that is not PSD (rows under
+  // different policies need not form a Euclidean distance): clip its spectrum
+  // (the default; counted in gp().spectrum_clips()) or stop with an error.
+  IndefiniteMode indefinite = IndefiniteMode::clip;
 };
 
 // The posterior of every candidate in raw return units (index = candidate).
