@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Our replayed regrets next to the paper's Table 2 (normalized regret).
+
+usage: scripts/paper_table.py [TABLES_DIR]   (default results/banks/tables)
+
+Reads TABLES_DIR/regret.csv (written by scripts/bank_tables.sh) and prints one
+markdown row per bank: BOMS with the paper preset at T = 5 / 10 / 20, tuned
+BOMS and Random at T = 20, Validation and OPE, then the paper's BOMS at
+T = 5 / 10 / 20, its Validation ("MOPO" column) and its OPE for the same
+dataset (the paper: N = 150 candidates, 10^6 transitions, 10 trials). Then
+the count of banks where BOMS is ahead of Validation, OPE and Random at T = 20.
+"""
+import csv
+import os
+import sys
+
+# The paper's Table 2 (tab:mopo_regrets): (T = 5, T = 10, T = 20, Validation, OPE).
+PAPER = {
+    "walker2d-medium": ("2.6", "2.2", "1.9", "99.9", "7.5"),
+    "walker2d-medium-replay": ("69.9", "44.0", "16.9", "77.1", "94.3"),
+    "walker2d-medium-expert": ("91.8", "86.2", "74.3", "99.9", "19.4"),
+    "hopper-medium": ("27.0", "20.6", "20.4", "66.0", "78.4"),
+    "hopper-medium-replay": ("5.5", "5.1", "5.2", "3.1", "59.3"),
+    "hopper-medium-expert": ("40.8", "31.4", "13.1", "27.6", "59.9"),
+    "halfcheetah-medium": ("2.9", "2.7", "2.4", "6.0", "36.8"),
+    "halfcheetah-medium-replay": ("6.2", "5.9", "5.8", "9.6", "6.9"),
+    "halfcheetah-medium-expert": ("3.0", "1.6", "1.4", "29.6", "17.2"),
+}
+
+
+def paper_key(label):
+    best = ""
+    for k in PAPER:
+        if (label == k or label.startswith(k + "-")) and len(k) > len(best):
+            rest = label[len(k):]
+            if k.endswith("medium") and rest.startswith(("-replay", "-expert")):
+                continue
+            best = k
+    return best
+
+
+def main():
+    d = sys.argv[1] if len(sys.argv) > 1 else "results/banks/tables"
+    cells = {}
+    order = []
+    for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
+        if r["dataset"] not in order:
+            order.append(r["dataset"])
+        cells[(r["dataset"], r["method"], int(r["T"]))] = float(r["mean"])
+    print("| bank | BOMS T = 5 / 10 / 20 | tuned T = 20 | Random T = 20 | Validation | OPE "
+          "| paper: BOMS T = 5 / 10 / 20 | paper: Validation | paper: OPE |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    ahead = {"boms": 0, "boms-tuned": 0}
+    for b in order:
+        g = lambda m, T: cells.get((b, m, T), float("nan"))
+        p = PAPER.get(paper_key(b), ("",) * 5)
+        print(f"| {b} | {g('boms', 5):.1f} / {g('boms', 10):.1f} / {g('boms', 20):.1f} | {g('boms-tuned', 20):.1f} "
+              f"| {g('random', 20):.1f} | {g('validation', 20):.1f} | {g('ope', 20):.1f} "
+              f"| {' / '.join(p[:3])} | {p[3]} | {p[4]} |")
+        for m in ahead:
+            others = [g(o, 20) for o in ("random", "validation", "ope")]
+            ahead[m] += all(g(m, 20) < x for x in others)
+    print(f"\nAhead of Validation, OPE and Random at T = 20 (strictly): BOMS on {ahead['boms']} of {len(order)} banks, "
+          f"tuned BOMS on {ahead['boms-tuned']} of {len(order)}.")
+
+
+if __name__ == "__main__":
+    main()
