@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <map>
 #include <set>
 
@@ -219,6 +220,38 @@ TEST(BomsRun, SessionIsTheRunsStateAndReadableWhileItRuns) {
   EXPECT_NEAR(tells.back().at("note").at("posterior").at("mean").get<double>(), s.selector().posterior().mean[last],
               1e-9);
   EXPECT_EQ(s.init().at("provenance").at("distances").get<std::string>(), "model");
+}
+
+// A profile whose [select] table turns on the offline-score covariate: the
+// run's session gets minus each candidate's holdout MSE as its scores (known
+// before any evaluation); FQE, which a run has only for the policies it
+// trains, is refused with a configuration error before anything is trained.
+TEST(BomsRun, ValidationScoreCovariateReachesTheSessionAndFqeIsRefused) {
+  nn::set_threads(1);
+  std::ifstream in(BOMS_SOURCE_DIR "/configs/profiles/tiny.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* score : {"validation", "fqe"}) {
+    const std::string path = root() + "/tiny-score-" + score + ".toml";
+    std::ofstream(path) << text.str() << "score_prior = 0.25\nscore = \"" << score << "\"\n";
+    auto o = tiny(std::string("score-") + score);
+    o.profile = path;
+    o.baselines = false;
+    o.iterations = 2;
+    if (std::string(score) == "fqe") {
+      EXPECT_THROW(loop::run_boms(o), ConfigError);
+      EXPECT_FALSE(fs::exists(o.runs_dir + "/" + o.name + "/session/journal.jsonl"));
+      continue;
+    }
+    const auto rep = loop::run_boms(o);
+    auto s = session::Session::open(rep.dir + "/session", session::Journal::Mode::read);
+    const auto scores = s.init().at("scores").get<std::vector<double>>();
+    const auto set = dynamics::CandidateSet::load(rep.dir + "/candidates/manifest.json");
+    ASSERT_EQ(static_cast<int>(scores.size()), set.size());
+    for (int i = 0; i < set.size(); ++i) EXPECT_DOUBLE_EQ(scores[i], -set.candidates[i].holdout_mse) << i;
+    EXPECT_TRUE(s.selector().has_scores());
+    EXPECT_EQ(s.selector().n_tells(), 2);
+  }
 }
 
 // The fixed-policy ablation gives a full matrix up front (each candidate's

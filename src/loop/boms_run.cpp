@@ -43,6 +43,7 @@ std::string reproduce_command(const RunOptions& o, const std::string& task, cons
 }
 
 RunReport run_boms(const RunOptions& o) {
+  check_run_select(load_profile(o.profile));
   auto c = prepare_run(o);
   const std::optional<Eigen::MatrixXd> full = fixed_policy_distances(*c);
   const int done = open_run_session(*c, full);

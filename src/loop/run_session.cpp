@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "dynamics/manifest.hpp"
@@ -43,6 +44,14 @@ session::SessionSpec run_session_spec(const RunContext& c, const std::optional<E
                      {"policies", absolute(c.dir + "/policies")},
                      {"distance_policy", c.options.distance_policy},
                      {"distances", full ? "file" : "model"}};
+  // The offline score as a GP covariate ([select] score_prior > 0): minus the
+  // holdout MSE, known for every candidate before any evaluation
+  // (check_run_select refused score = "fqe" before anything was trained).
+  if (c.profile.select.score_prior > 0) {
+    std::vector<double> z(c.n());
+    for (int i = 0; i < c.n(); ++i) z[i] = -c.set.candidates[i].holdout_mse;
+    spec.scores = z;
+  }
   if (full) {
     spec.distances_text = session::format_matrix(*full, "boms run --distance-policy " + c.options.distance_policy);
     spec.distances = session::parse_distances(spec.distances_text, "the fixed-policy matrix", c.n());
@@ -106,6 +115,14 @@ void import_old_log(const RunContext& c, const std::string& path) {
 }
 
 }  // namespace
+
+void check_run_select(const Profile& p) {
+  if (p.select.score_prior > 0)
+    require_config(p.select.score == "validation", p.source + ": select.score",
+                   "\"validation\" in `boms run` (minus the holdout MSE, known for every candidate); FQE needs every "
+                   "candidate's policy: use it in a bank replay (`boms bench --bank`) or `boms select init --scores`",
+                   "'" + p.select.score + "'");
+}
 
 int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
   if (!fs::exists(c.session_dir() + "/" + Session::kJournal)) {

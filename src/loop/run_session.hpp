@@ -17,6 +17,9 @@
 
 namespace boms::loop {
 
+// Refuses a profile whose [select] table asks for a score covariate a run
+// cannot supply (score_prior > 0 with score = "fqe"): ConfigError.
+void check_run_select(const Profile& p);
 // Creates the run's session (unless --resume finds it) and returns its tells so far.
 int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full);
 // One iteration, t = tells + 1.
