@@ -10,6 +10,12 @@
                                    stored returns), their 4 nearest candidates by
                                    row i of VARIANT (default paper), and the median
                                    off-diagonal distance
+  groups BANK G [VARIANT]          candidates in contiguous groups of G (a bank lists
+                                   them ensemble seed by seed, G = the profile's
+                                   keep_last): the share of the true values' variance
+                                   between groups (one-way ANOVA, ICC(1) with G per
+                                   group), and the mean distance within groups over
+                                   the mean distance between them
   summary BANK...                  a markdown row per bank: N, best / median / worst
                                    true value, spread over the best, the largest
                                    episode standard deviation, and the Spearman
@@ -73,6 +79,25 @@ def summary(paths):
               f"{J.min():.0f} | {spread:.0f}% | {sd:.1f} | {spearman(mse, J):+.2f} | {spearman(fqe, J):+.2f} |")
 
 
+def groups(b, g, variant):
+    J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
+    d = np.array(b["distances"][variant])
+    n = len(J)
+    if n % g:
+        sys.exit(f"{n} candidates do not split into groups of {g}")
+    k = n // g
+    lab = np.arange(n) // g
+    means = np.array([J[lab == i].mean() for i in range(k)])
+    msb = g * ((means - J.mean()) ** 2).sum() / (k - 1)
+    msw = sum(((J[lab == i] - means[i]) ** 2).sum() for i in range(k)) / (n - k)
+    icc = (msb - msw) / (msb + (g - 1) * msw)
+    off = ~np.eye(n, dtype=bool)
+    same = (lab[:, None] == lab[None, :]) & off
+    ratio = d[same].mean() / d[lab[:, None] != lab[None, :]].mean()
+    print(f"{k} groups of {g}: group means " + ", ".join(f"{m:.0f}" for m in means) +
+          f"; ICC(1) {icc:+.2f}; within/between distance ({variant}) {ratio:.2f}")
+
+
 def main():
     a = sys.argv[1:]
     if len(a) >= 4 and a[0] in ("relabel", "shuffle-distances"):
@@ -80,6 +105,8 @@ def main():
             json.dump(permuted(load(a[1]), int(a[2]), a[0] == "relabel"), f)
     elif len(a) >= 2 and a[0] == "neighbours":
         neighbours(load(a[1]), a[2] if len(a) > 2 else "paper", int(a[3]) if len(a) > 3 else 4)
+    elif len(a) >= 3 and a[0] == "groups":
+        groups(load(a[1]), int(a[2]), a[3] if len(a) > 3 else "paper")
     elif len(a) >= 2 and a[0] == "summary":
         summary(a[1:])
     else:
