@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -238,6 +239,27 @@ TEST(Session, ReplayReproducesTheInMemorySelectorExactly) {
   auto sum = s.summary();
   EXPECT_EQ(sum["tells"], 8);
   EXPECT_EQ(sum["best"]["candidate"], ref.recommend().candidate);
+  fs::remove_all(dir);
+}
+
+// A distance file whose RBF kernel is indefinite on the evaluated candidates
+// (d(0,1) = d(1,2) ~ 0, d(0,2) = 50, lengthscale 1): the session goes on with
+// the clipped kernel and says so in its summary.
+TEST(Session, IndefiniteKernelIsClippedAndReported) {
+  const std::string dir = temp_dir("clip");
+  SessionSpec spec;
+  spec.n = 3;
+  spec.seed = 3;
+  spec.distances_text = "0 0.001 50\n0.001 0 0.001\n50 0.001 0\n";
+  spec.distances = parse_distances(spec.distances_text, "test", 3);
+  spec.config_toml = "[select]\nlengthscale_mode = \"fixed\"\nlengthscale = 1.0\n";
+  Session::create(dir, spec);
+  auto s = Session::open(dir, Journal::Mode::write);
+  for (int c = 0; c < 3; ++c) s.tell(tell_of(c, {10.0 * c, 10.0 * c + 2}));
+  auto sum = s.summary();
+  ASSERT_TRUE(sum.contains("kernel_clipped")) << sum.dump();
+  EXPECT_NEAR(sum["kernel_clipped"]["smallest_eigenvalue_removed"].get<double>(), 1.0 - std::sqrt(2.0), 1e-3);
+  EXPECT_EQ(sum["tells"], 3);
   fs::remove_all(dir);
 }
 

@@ -282,6 +282,10 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
     std::printf("no evaluations yet\n");
     return;
   }
+  if (j.contains("kernel_clipped"))
+    std::printf("note: the kernel matrix of the evaluated candidates is not positive semidefinite (eigenvalue %.3g); "
+                "the GP uses its nearest PSD matrix ([select] indefinite = \"clip\")\n",
+                j["kernel_clipped"]["smallest_eigenvalue_removed"].get<double>());
   std::printf("recommended: candidate %d (observed mean %.4g)\n\n", j["best"]["candidate"].get<int>(),
               j["best"]["observed_mean"].get<double>());
   std::vector<json> rows(j["posterior"].begin(), j["posterior"].end());

@@ -88,6 +88,7 @@ class GaussianProcess {
   // Factorizations that clipped the spectrum so far, and the most negative
   // eigenvalue they removed (0 when none).
   int spectrum_clips() const { return clips_; }
+  bool clipped() const { return clipped_; }  // the current factor is of a clipped matrix
   double clipped_eigenvalue() const { return clipped_eig_; }
 
   double jitter() const { return jitter_; }          // absolute jitter in the current factor

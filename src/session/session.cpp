@@ -422,6 +422,10 @@ json Session::summary() {
     auto rec = selector_->recommend();
     s["best"] = {{"candidate", rec.candidate}, {"observed_mean", rec.observed_mean}, {"posterior_mean", rec.posterior_mean},
                  {"rule", select::to_string(selector_->config().recommend)}};
+    // The evaluated candidates' kernel matrix was indefinite and is used
+    // clipped to its nearest PSD matrix ([select] indefinite = "clip").
+    if (selector_->gp().clipped())
+      s["kernel_clipped"] = {{"smallest_eigenvalue_removed", selector_->gp().clipped_eigenvalue()}};
   } else {
     s["best"] = nullptr;
   }
