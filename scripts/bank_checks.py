@@ -10,12 +10,14 @@
                                    stored returns), their 4 nearest candidates by
                                    row i of VARIANT (default paper), and the median
                                    off-diagonal distance
-  groups BANK G [VARIANT]          candidates in contiguous groups of G (a bank lists
+  groups G BANK...                 per bank, a markdown row: candidates in contiguous
+                                   groups of G (G = 0: 5 for banks named *-quick-*,
+                                   else 10) (a bank lists
                                    them ensemble seed by seed, G = the profile's
                                    keep_last): the share of the true values' variance
                                    between groups (one-way ANOVA, ICC(1) with G per
-                                   group), and the mean distance within groups over
-                                   the mean distance between them
+                                   group), and the mean paper distance within groups
+                                   over the mean distance between them
   summary BANK...                  a markdown row per bank: N, best / median / worst
                                    true value, spread over the best, the largest
                                    episode standard deviation, and the Spearman
@@ -79,12 +81,16 @@ def summary(paths):
               f"{J.min():.0f} | {spread:.0f}% | {sd:.1f} | {spearman(mse, J):+.2f} | {spearman(fqe, J):+.2f} |")
 
 
-def groups(b, g, variant):
+def groups(path, g, variant="paper"):
+    b = load(path)
+    name = path.split("/")[-1].removesuffix(".json")
+    if g == 0:
+        g = 5 if "-quick-" in name else 10
     J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
     d = np.array(b["distances"][variant])
     n = len(J)
     if n % g:
-        sys.exit(f"{n} candidates do not split into groups of {g}")
+        sys.exit(f"{path}: {n} candidates do not split into groups of {g}")
     k = n // g
     lab = np.arange(n) // g
     means = np.array([J[lab == i].mean() for i in range(k)])
@@ -94,8 +100,7 @@ def groups(b, g, variant):
     off = ~np.eye(n, dtype=bool)
     same = (lab[:, None] == lab[None, :]) & off
     ratio = d[same].mean() / d[lab[:, None] != lab[None, :]].mean()
-    print(f"{k} groups of {g}: group means " + ", ".join(f"{m:.0f}" for m in means) +
-          f"; ICC(1) {icc:+.2f}; within/between distance ({variant}) {ratio:.2f}")
+    print(f"| {name} | {k} x {g} | " + ", ".join(f"{m:.0f}" for m in means) + f" | {icc:+.2f} | {ratio:.2f} |")
 
 
 def main():
@@ -106,7 +111,10 @@ def main():
     elif len(a) >= 2 and a[0] == "neighbours":
         neighbours(load(a[1]), a[2] if len(a) > 2 else "paper", int(a[3]) if len(a) > 3 else 4)
     elif len(a) >= 3 and a[0] == "groups":
-        groups(load(a[1]), int(a[2]), a[3] if len(a) > 3 else "paper")
+        print("| bank | groups | group means of J | ICC(1) | within / between distance |")
+        print("|---|---|---|---|---|")
+        for path in a[2:]:
+            groups(path, int(a[1]))
     elif len(a) >= 2 and a[0] == "summary":
         summary(a[1:])
     else:
