@@ -1,5 +1,6 @@
 #include "loop/bank_build.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -84,14 +85,35 @@ void compute_entry(RunContext& c, const std::string& work, int i, int episodes, 
   fs::rename(tmp, p);
 }
 
-// This worker's pass: its share first (i = worker, worker + of, ...), then any
-// other unfinished candidate nobody holds.
+// The candidates a worker owns. With [run] policy_batch B > 1 the policies are
+// trained in fixed chunks of B consecutive candidates (0..B-1, B..2B-1, ...),
+// stacked (PolicyCache::train_batch_unless_claimed), and chunk k belongs to
+// worker k mod `of`: a chunk's members do not depend on the number of workers
+// or ranks, so neither do the policies (a stacked policy equals its single
+// training only to float tolerance). With B = 1, candidate i belongs to worker
+// i mod `of`.
+int owner(int i, int batch, int of) { return (batch > 1 ? i / batch : i) % of; }
+
+// This worker's pass: its share first, then any other unfinished candidate
+// nobody holds. With policy_batch > 1 the share's policies are trained first,
+// chunk by chunk.
 int work_pass(RunContext& c, const std::string& work, int episodes, int worker, int of) {
   int computed = 0;
+  const int batch = std::max(1, c.profile.policy_batch);
   std::vector<int> order;
-  for (int i = worker; i < c.n(); i += of) order.push_back(i);
   for (int i = 0; i < c.n(); ++i)
-    if (i % of != worker) order.push_back(i);
+    if (owner(i, batch, of) == worker) order.push_back(i);
+  for (int i = 0; i < c.n(); ++i)
+    if (owner(i, batch, of) != worker) order.push_back(i);
+  if (batch > 1) {
+    for (int k = 0; k * batch < c.n(); ++k) {
+      if (k % of != worker) continue;
+      std::vector<int> chunk;
+      for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
+        if (!entry_done(c, work, i)) chunk.push_back(i);
+      if (!chunk.empty()) c.cache->train_batch_unless_claimed(chunk);
+    }
+  }
   core::Progress pb("bank entries (worker " + std::to_string(worker) + ")", c.n(), "candidates");
   int seen = 0;
   for (int i : order) {
