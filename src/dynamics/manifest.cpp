@@ -36,6 +36,12 @@ int CandidateSet::lowest_holdout_mse() const {
   return best;
 }
 
+std::vector<double> CandidateSet::validation_scores() const {
+  std::vector<double> z(candidates.size());
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = -candidates[i].holdout_mse;
+  return z;
+}
+
 std::string CandidateSet::path(int i) const { return (fs::path(dir) / candidates.at(i).file).string(); }
 std::string CandidateSet::policy_path(int i) const {
   const auto& p = candidates.at(i).policy;

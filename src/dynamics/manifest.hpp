@@ -40,6 +40,9 @@ struct CandidateSet {
   // The Validation baseline's pick: the candidate with the lowest holdout MSE
   // (the first of ties); InputError for an empty set.
   int lowest_holdout_mse() const;
+  // Validation's score of every candidate: minus its holdout MSE (higher is better),
+  // known before any policy is trained.
+  std::vector<double> validation_scores() const;
 };
 
 std::string file_hash(const std::string& path);  // FNV-1a 64-bit, 16 hex digits

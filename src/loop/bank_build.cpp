@@ -111,7 +111,10 @@ int work_pass(RunContext& c, const std::string& work, int episodes, int worker, 
       std::vector<int> chunk;
       for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
         if (!entry_done(c, work, i)) chunk.push_back(i);
-      if (!chunk.empty()) c.cache->train_batch_unless_claimed(chunk);
+      if (chunk.empty()) continue;
+      spdlog::info("worker {}: training the policies of candidates {}-{} together (chunk {} of {})", worker,
+                   chunk.front(), chunk.back(), k + 1, (c.n() + batch - 1) / batch);
+      c.cache->train_batch_unless_claimed(chunk);
     }
   }
   core::Progress pb("bank entries (worker " + std::to_string(worker) + ")", c.n(), "candidates");

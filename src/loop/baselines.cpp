@@ -66,9 +66,10 @@ void train_in_batches(PolicyCache& cache, const std::vector<int>& need, int batc
 BaselinePicks run_baselines(RunContext& c) {
   auto t0 = std::chrono::steady_clock::now();
   BaselinePicks b;
-  Eigen::VectorXd neg_mse(c.n());
-  for (int i = 0; i < c.n(); ++i) neg_mse[i] = -c.set.candidates[i].holdout_mse;
-  b.validation = select::ScoreRankedSelector("Validation", neg_mse).recommend().candidate;
+  const std::vector<double> neg_mse = c.set.validation_scores();
+  b.validation = select::ScoreRankedSelector("Validation", Eigen::Map<const Eigen::VectorXd>(neg_mse.data(), c.n()))
+                     .recommend()
+                     .candidate;
   // Evaluation indices 1e6 and 2e6: seeds of their own, apart from the loop's t = 1, 2, ...
   const OnlineResult v = c.evaluator->evaluate(c.cache->get_or_train(b.validation), 1000000);
   b.validation_return = mean_of(v.returns);

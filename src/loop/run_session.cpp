@@ -47,11 +47,7 @@ session::SessionSpec run_session_spec(const RunContext& c, const std::optional<E
   // The offline score as a GP covariate ([select] score_prior > 0): minus the
   // holdout MSE, known for every candidate before any evaluation
   // (check_run_select refused score = "fqe" before anything was trained).
-  if (c.profile.select.score_prior > 0) {
-    std::vector<double> z(c.n());
-    for (int i = 0; i < c.n(); ++i) z[i] = -c.set.candidates[i].holdout_mse;
-    spec.scores = z;
-  }
+  if (c.profile.select.score_prior > 0) spec.scores = c.set.validation_scores();
   if (full) {
     spec.distances_text = session::format_matrix(*full, "boms run --distance-policy " + c.options.distance_policy);
     spec.distances = session::parse_distances(spec.distances_text, "the fixed-policy matrix", c.n());

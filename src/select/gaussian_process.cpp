@@ -215,7 +215,7 @@ void GaussianProcess::refactor() {
     ktt = 0.5 * (ktt + ktt.transpose());
     ktt_clipped_ = ktt;
     clipped_ = true;
-    kx = prior_cross_used();
+    for (int q = 0; q < t; ++q) kx.col(points_[q]) = ktt.col(q);  // as prior_cross_used() gives them
     L_ = cholesky_with_jitter(ktt + MatrixXd(noise_.asDiagonal()), &jitter_, "clipped kernel matrix");
     ++clips_;
   }
