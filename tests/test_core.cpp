@@ -2,9 +2,12 @@
 
 #include <filesystem>
 #include <set>
+#include <sstream>
+#include <spdlog/sinks/ostream_sink.h>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/process.hpp"
 #include "core/rng.hpp"
@@ -104,6 +107,42 @@ TEST(Progress, SilentWithoutTerminalAndFormatsTime) {
   EXPECT_EQ(core::Progress::format_seconds(12.34), "12.3s");
   EXPECT_EQ(core::Progress::format_seconds(185), "3m05s");
   EXPECT_EQ(core::Progress::format_seconds(3720), "1h02m");
+}
+
+// Without a terminal, a long loop still reports: one info line per log
+// interval with the counters, and nothing with --quiet.
+TEST(Progress, LogsAStatusLinePerIntervalWithoutTerminal) {
+  core::set_log_level("info");  // installs the boms logger, which set_quiet keeps
+  std::ostringstream out;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out);
+  auto logger = spdlog::default_logger();
+  logger->sinks().push_back(sink);
+  core::Progress::set_log_interval(1e-9);
+  {
+    core::Progress p("episodes", 10, "ep");
+    p.note("best 3.5");
+    p.set(3);
+    EXPECT_NE(out.str().find("progress: episodes  3/10 ep"), std::string::npos) << out.str();
+    EXPECT_NE(out.str().find("best 3.5"), std::string::npos) << out.str();
+    EXPECT_EQ(p.status().rfind("episodes  3/10 ep", 0), 0u) << p.status();
+  }
+  out.str("");
+  core::set_quiet(true);
+  {
+    core::Progress p("episodes", 10, "ep");
+    p.set(5);
+  }
+  core::set_quiet(false);
+  core::set_log_level("info");
+  EXPECT_EQ(out.str(), "");
+  core::Progress::set_log_interval(3600);
+  {
+    core::Progress p("episodes", 10, "ep");
+    p.set(5);  // within the interval: no line
+  }
+  EXPECT_EQ(out.str(), "");
+  core::Progress::set_log_interval(0);
+  logger->sinks().pop_back();
 }
 
 TEST(Process, ArgumentsAreNeverParsedByAShell) {

@@ -3,10 +3,27 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "core/log.hpp"
 
 namespace boms::core {
+
+namespace {
+double g_log_interval = 0;  // 0: not set by set_log_interval
+
+double log_interval() {
+  if (g_log_interval > 0) return g_log_interval;
+  if (const char* e = std::getenv("BOMS_PROGRESS_SECONDS")) {
+    char* end = nullptr;
+    const double v = std::strtod(e, &end);
+    if (end != e && v > 0) return v;
+  }
+  return 60.0;
+}
+}  // namespace
+
+void Progress::set_log_interval(double seconds) { g_log_interval = seconds > 0 ? seconds : 0; }
 
 Progress::Progress(std::string label, std::int64_t total, std::string unit)
     : label_(std::move(label)),
@@ -38,23 +55,34 @@ std::string Progress::format_seconds(double s) {
   return buf;
 }
 
+std::string Progress::status() const {
+  const double el = seconds_since(start_);
+  const double rate = el > 0 ? done_ / el : 0.0;
+  const std::string eta = (rate > 0 && total_ > 0) ? format_seconds((total_ - done_) / rate) : "?";
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%s  %lld/%lld %s  %.3g %s/s  elapsed %s  ETA %s", label_.c_str(), (long long)done_,
+                (long long)total_, unit_.c_str(), rate, unit_.c_str(), format_seconds(el).c_str(), eta.c_str());
+  return note_.empty() ? std::string(buf) : std::string(buf) + "  " + note_;
+}
+
 void Progress::draw(bool force) {
-  if (!enabled_) return;
+  if (quiet()) return;
   auto now = std::chrono::steady_clock::now();
+  if (!enabled_) {  // a log, not a terminal: an occasional line, none at the end
+    if (force || now - last_draw_ < std::chrono::duration<double>(log_interval())) return;
+    last_draw_ = now;
+    spdlog::info("progress: {}", status());
+    return;
+  }
   if (!force && now - last_draw_ < std::chrono::milliseconds(200)) return;
   last_draw_ = now;
-  double el = std::chrono::duration<double>(now - start_).count();
-  double rate = el > 0 ? done_ / el : 0.0;
-  std::string eta = (rate > 0 && total_ > 0) ? format_seconds((total_ - done_) / rate) : "?";
-  std::fprintf(stderr, "\r\033[K%s  %lld/%lld %s  %.3g %s/s  elapsed %s  ETA %s  %s", label_.c_str(),
-               (long long)done_, (long long)total_, unit_.c_str(), rate, unit_.c_str(),
-               format_seconds(el).c_str(), eta.c_str(), note_.c_str());
+  std::fprintf(stderr, "\r\033[K%s", status().c_str());
   std::fflush(stderr);
 }
 
 void Progress::finish() {
   finished_ = true;
-  if (!enabled_) return;
+  if (!enabled_ || quiet()) return;
   draw(true);
   std::fprintf(stderr, "\n");
 }
