@@ -4,9 +4,15 @@
 #include <filesystem>
 #include <fstream>
 
+#include <csignal>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "dynamics/candidate_training.hpp"
 #include "dynamics/candidates.hpp"
+#include "envs/task.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/threads.hpp"
 
@@ -207,4 +213,128 @@ TEST(Ensemble, PairwiseDiffEnsembleStdAndObsOnlyPenaltiesByHand) {
     EXPECT_LT(ao[b][0].item<double>(), al[b][0].item<double>() + 1e-7);
   }
   EXPECT_THROW(ProbabilisticEnsembleImpl::penalty_of("epistemic", mean, std, od), InputError);
+}
+
+namespace {
+bool same_weights(ProbabilisticEnsemble& a, ProbabilisticEnsemble& b) {
+  auto pa = a->named_parameters(), pb = b->named_parameters();
+  auto ba = a->named_buffers(), bb = b->named_buffers();
+  if (pa.size() != pb.size() || ba.size() != bb.size()) return false;
+  for (const auto& kv : pa)
+    if (!torch::equal(kv.value(), pb[kv.key()])) return false;
+  for (const auto& kv : ba)
+    if (!torch::equal(kv.value(), bb[kv.key()])) return false;
+  return true;
+}
+}  // namespace
+
+// A training interrupted after epoch 2 and resumed from its checkpoint ends
+// with the same weights, bit for bit, as one that ran through.
+TEST(Ensemble, CheckpointedTrainingResumesToTheUninterruptedWeights) {
+  nn::set_threads(1);
+  namespace fs = std::filesystem;
+  auto d = linear_system(1500, 2);
+  auto cfg = small_config();
+  cfg.max_epochs = 5;
+  auto through = train_ensemble(d, cfg, 7, {});
+  const auto dir = fs::temp_directory_path() / "boms-ensemble-resume";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string state = (dir / "state.json").string();
+  EXPECT_EQ(checkpointed_epoch(state), 0);
+  EXPECT_THROW(train_ensemble(d, cfg, 7,
+                              [](const EpochReport& r, ProbabilisticEnsemble&) {
+                                if (r.epoch == 3) throw std::runtime_error("interrupted");
+                              },
+                              state),
+               std::runtime_error);
+  EXPECT_EQ(checkpointed_epoch(state), 2);
+  std::vector<int> epochs;
+  auto resumed =
+      train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  EXPECT_EQ(epochs, (std::vector<int>{3, 4, 5}));
+  EXPECT_TRUE(same_weights(through, resumed));
+  EXPECT_EQ(checkpointed_epoch(state), 5);
+  EXPECT_TRUE(fs::exists(state + ".5.model"));
+  EXPECT_FALSE(fs::exists(state + ".4.model"));  // only the last epoch's files are kept
+  // A finished checkpoint trains nothing more and returns the final model.
+  epochs.clear();
+  auto again =
+      train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  EXPECT_TRUE(epochs.empty());
+  EXPECT_TRUE(same_weights(through, again));
+  // A checkpoint of another run is refused, not silently mixed in.
+  EXPECT_THROW(train_ensemble(d, cfg, 8, {}, state), InputError);
+  EXPECT_THROW(train_ensemble(linear_system(1400, 2), cfg, 7, {}, state), InputError);
+  std::ofstream(dir / "bad.json") << "{\"epoch\": \"two\"}";
+  EXPECT_THROW(checkpointed_epoch((dir / "bad.json").string()), InputError);
+  remove_training_state(state);
+  EXPECT_FALSE(fs::exists(state));
+  EXPECT_FALSE(fs::exists(state + ".5.model"));
+}
+
+// kill -9 in the middle of a candidate set's training: the rerun continues
+// after the last checkpointed epoch and keeps the same candidates (same
+// epochs, holdout MSEs and file hashes) as a run that was never interrupted.
+TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
+  nn::set_threads(1);
+  namespace fs = std::filesystem;
+  const auto& spec = envs::task_spec("inverted_pendulum");
+  core::Rng rng(5);
+  data::Dataset raw;
+  raw.obs_dim = spec.obs_dim;
+  raw.act_dim = spec.act_dim;
+  for (int i = 0; i < 3000; ++i) {
+    for (int k = 0; k < spec.obs_dim; ++k) raw.observations.push_back(float(rng.normal()));
+    for (int k = 0; k < spec.act_dim; ++k) raw.actions.push_back(float(rng.uniform(-1, 1)));
+    for (int k = 0; k < spec.obs_dim; ++k)
+      raw.next_observations.push_back(raw.observations[i * spec.obs_dim + k] + 0.1f * raw.actions[i * spec.act_dim]);
+    raw.rewards.push_back(1.0f);
+    raw.terminals.push_back(0);
+    raw.timeouts.push_back(i % 100 == 99);
+  }
+  EnsembleConfig cfg;
+  cfg.members = 3;
+  cfg.elites = 2;
+  cfg.hidden = {32, 32};
+  cfg.weight_decay = {2.5e-5, 5e-5, 1e-4};
+  cfg.patience = 100000;
+  cfg.max_epochs = 100000;  // runs until killed
+  const auto base = fs::temp_directory_path() / "boms-candidates-kill";
+  fs::remove_all(base);
+  const std::string killed = (base / "killed").string(), fresh = (base / "fresh").string();
+  const std::string state = killed + "/seed0/training-state.json";
+  pid_t pid = fork();
+  if (pid == 0) {
+    try {
+      train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, killed);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  for (int i = 0; i < 3000 && checkpointed_epoch(state) < 4; ++i) usleep(20000);
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  const int e = checkpointed_epoch(state);
+  ASSERT_GE(e, 4) << "the child did not reach epoch 4";
+  cfg.max_epochs = e + 2;  // not part of a checkpoint's identity: the rerun stops two epochs later
+  std::vector<int> epochs_before;
+  for (auto& f : fs::directory_iterator(killed + "/seed0"))
+    if (f.path().extension() == ".pt") epochs_before.push_back(std::stoi(f.path().stem().string().substr(6)));
+  EXPECT_FALSE(epochs_before.empty());
+  auto a = train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, killed);
+  auto b = train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, fresh);
+  ASSERT_EQ(a.size(), 3);
+  ASSERT_EQ(b.size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.candidates[i].epoch, e + i);
+    EXPECT_EQ(a.candidates[i].epoch, b.candidates[i].epoch);
+    EXPECT_EQ(a.candidates[i].holdout_mse, b.candidates[i].holdout_mse);
+    EXPECT_EQ(a.candidates[i].hash, b.candidates[i].hash);
+  }
+  EXPECT_FALSE(fs::exists(state));  // removed once the seed finished
+  EXPECT_FALSE(fs::exists(killed + "/seed0/kept.json"));
+  int pt = 0;  // only the kept epochs' files remain (a write the kill cut short may leave a .tmp file)
+  for (auto& f : fs::directory_iterator(killed + "/seed0")) pt += f.path().extension() == ".pt";
+  EXPECT_EQ(pt, 3);
 }

@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.hpp"
+#include "nn/serialize.hpp"
 
 namespace boms::dynamics {
 
@@ -152,6 +157,13 @@ bool StopRule::update(const std::vector<double>& losses) {
   return since_ >= patience_;
 }
 
+void StopRule::restore(const std::vector<double>& best, int since) {
+  require(best.size() == best_.size(), "StopRule::restore", std::to_string(best_.size()) + " members",
+          std::to_string(best.size()));
+  best_ = best;
+  since_ = since;
+}
+
 std::vector<int> choose_elites(const std::vector<double>& mse, int elites) {
   std::vector<int> idx(mse.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -171,8 +183,91 @@ TrainingArrays training_arrays(const data::Dataset& d) {
   return {torch::cat({obs, act}, 1), torch::cat({next - obs, rew}, 1)};
 }
 
+namespace {
+
+// What a training checkpoint must agree with to be resumed.
+nlohmann::json training_identity(std::uint64_t seed, std::int64_t n, const EnsembleConfig& cfg) {
+  return {{"seed", std::to_string(seed)}, {"transitions", n}, {"members", cfg.members}, {"hidden", cfg.hidden},
+          {"batch_size", cfg.batch_size}};
+}
+
+std::string epoch_base(const std::string& state_file, int epoch) { return state_file + "." + std::to_string(epoch); }
+
+nlohmann::json read_state_file(const std::string& state_file) {
+  std::ifstream in(state_file);
+  if (!in) throw IoError(state_file, "a readable training checkpoint", "a file that cannot be opened");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(state_file, "a training checkpoint (JSON)", e.what());
+  }
+  require(j.is_object() && j.contains("epoch") && j["epoch"].is_number_integer() && j.contains("stopped") &&
+              j["stopped"].is_boolean(),
+          state_file, "a training checkpoint with an integer \"epoch\" and a boolean \"stopped\"", j.dump());
+  return j;
+}
+
+// Writes epoch E's files, then points state_file at them, then drops epoch E - 1's.
+void save_training_state(const std::string& state_file, const nlohmann::json& identity, int epoch, bool stopped,
+                         ProbabilisticEnsemble& model, const torch::optim::Adam& opt, torch::Generator& gen,
+                         const StopRule& stop) {
+  const std::string base = epoch_base(state_file, epoch);
+  nn::save_module(*model, base + ".model");
+  nn::save_adam(opt, base + ".adam");
+  nn::save_tensors({{"gen_state", gen.get_state()},
+                    {"best", torch::tensor(stop.best(), torch::kFloat64)},
+                    {"since", torch::tensor(static_cast<std::int64_t>(stop.epochs_since_improvement()))}},
+                   base + ".state");
+  nlohmann::json j = identity;
+  j["epoch"] = epoch;
+  j["stopped"] = stopped;
+  const std::string tmp = state_file + ".tmp";
+  std::ofstream(tmp) << j.dump(1) << "\n";
+  std::filesystem::rename(tmp, state_file);
+  for (const char* ext : {".model", ".adam", ".state"}) std::filesystem::remove(epoch_base(state_file, epoch - 1) + ext);
+}
+
+// Restores a checkpoint into the freshly set-up training; returns {epoch, stopped} ({0, false}: none).
+std::pair<int, bool> load_training_state(const std::string& state_file, const nlohmann::json& identity,
+                                         ProbabilisticEnsemble& model, torch::optim::Adam& opt, torch::Generator& gen,
+                                         StopRule& stop) {
+  if (state_file.empty() || !std::filesystem::exists(state_file)) return {0, false};
+  const auto j = read_state_file(state_file);
+  for (const auto& [k, v] : identity.items())
+    if (!j.contains(k) || j.at(k) != v)
+      throw InputError(state_file, k + " = " + v.dump() + " (this training run)",
+                       (j.contains(k) ? j.at(k).dump() : std::string("no ") + k) +
+                           ": the checkpoint belongs to another run; delete it to start over");
+  const int epoch = j.at("epoch").get<int>();
+  const std::string base = epoch_base(state_file, epoch);
+  nn::load_module(*model, base + ".model");
+  nn::load_adam(opt, base + ".adam");
+  auto t = nn::load_tensors(base + ".state");
+  gen.set_state(t.at("gen_state"));
+  auto best = t.at("best").contiguous();
+  stop.restore(std::vector<double>(best.data_ptr<double>(), best.data_ptr<double>() + best.numel()),
+               static_cast<int>(t.at("since").item<std::int64_t>()));
+  return {epoch, j.at("stopped").get<bool>()};
+}
+
+}  // namespace
+
+int checkpointed_epoch(const std::string& state_file) {
+  if (!std::filesystem::exists(state_file)) return 0;
+  return read_state_file(state_file).at("epoch").get<int>();
+}
+
+void remove_training_state(const std::string& state_file) {
+  if (!std::filesystem::exists(state_file)) return;
+  const int e = checkpointed_epoch(state_file);
+  for (const char* ext : {".model", ".adam", ".state"}) std::filesystem::remove(epoch_base(state_file, e) + ext);
+  std::filesystem::remove(state_file);
+}
+
 ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
-                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch) {
+                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
+                                     const std::string& state_file) {
   require(d.size() >= 10, "train_ensemble", "a dataset of at least 10 transitions", std::to_string(d.size()));
   auto gen = nn::make_generator(seed);
   ProbabilisticEnsemble model(d.obs_dim, d.act_dim, cfg);
@@ -196,7 +291,10 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
     if (q.requires_grad()) params.push_back(q);
   torch::optim::Adam opt(params, torch::optim::AdamOptions(cfg.lr));
   StopRule stop(cfg.members, cfg.improvement, cfg.patience);
-  for (int epoch = 1;; ++epoch) {
+  const auto identity = training_identity(seed, n, cfg);
+  const auto [done, stopped] = load_training_state(state_file, identity, model, opt, gen, stop);
+  if (stopped) return model;
+  for (int epoch = done + 1;; ++epoch) {
     model->train();
     // Shuffle each member's bootstrap.
     auto order = torch::argsort(torch::rand({K, n_train}, gen), /*dim=*/1, /*descending=*/false);
@@ -236,6 +334,7 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
     bool s = stop.update(rep.holdout_mse);
     rep.stop = (s && epoch >= cfg.min_epochs) || (cfg.max_epochs > 0 && epoch >= cfg.max_epochs);
     if (on_epoch) on_epoch(rep, model);
+    if (!state_file.empty()) save_training_state(state_file, identity, epoch, rep.stop, model, opt, gen, stop);
     if (rep.stop) break;
   }
   return model;

@@ -77,6 +77,8 @@ class StopRule {
   bool update(const std::vector<double>& losses);
   int epochs_since_improvement() const { return since_; }
   const std::vector<double>& best() const { return best_; }
+  // Puts back a state read from a training checkpoint (best per member, epochs since improvement).
+  void restore(const std::vector<double>& best, int since);
 
  private:
   std::vector<double> best_;
@@ -89,8 +91,20 @@ std::vector<int> choose_elites(const std::vector<double>& holdout_mse, int elite
 
 // Trains an ensemble on a dataset (D4RL qlearning view). on_epoch is called
 // after each epoch with the model in its post-epoch state (to save candidates).
+// With a non-empty state_file, the whole training state (weights, Adam
+// moments, the generator, the stop rule) is checkpointed after each epoch's
+// on_epoch: STATE_FILE (JSON: the epoch, the seed, the data size) names the
+// files STATE_FILE.E.{model,adam,state} of epoch E. A later call with the
+// same file, data, config and seed skips the finished epochs and continues
+// exactly as the uninterrupted run would; a state written for another seed,
+// data size or ensemble shape is refused with an InputError.
 ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
-                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch);
+                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
+                                     const std::string& state_file = "");
+// The last epoch checkpointed in state_file (0 when there is none).
+int checkpointed_epoch(const std::string& state_file);
+// Deletes state_file and the epoch files it names (after training finished).
+void remove_training_state(const std::string& state_file);
 
 // Inputs/targets of a dataset as tensors.
 struct TrainingArrays {
