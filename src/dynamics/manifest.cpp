@@ -82,21 +82,20 @@ CandidateSet CandidateSet::load(const std::string& p) {
   return s;
 }
 
-CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) {
-  using nlohmann::json;
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
-    throw InputError(p, "valid JSON", std::string("a parse error: ") + e.what());
-  }
-  auto kind = [](const json& v) { return std::string(v.type_name()); };
-  auto field = [&](const json& o, const std::string& key, const std::string& where) -> const json& {
+namespace {
+
+using nlohmann::json;
+
+// Typed, range-checked field access; errors name the manifest, the object and the key.
+struct Fields {
+  const std::string& p;
+  static std::string kind(const json& v) { return std::string(v.type_name()); }
+  const json& field(const json& o, const std::string& key, const std::string& where) const {
     if (!o.is_object()) throw InputError(p + ": " + where, "a JSON object", kind(o));
     if (!o.contains(key)) throw InputError(p + ": " + where, "a field '" + key + "'", "none");
     return o.at(key);
-  };
-  auto integer = [&](const json& o, const std::string& key, const std::string& where, long lo, long hi) {
+  }
+  int integer(const json& o, const std::string& key, const std::string& where, long lo, long hi) const {
     const json& v = field(o, key, where);
     if (!v.is_number_integer())
       throw InputError(p + ": " + where + "." + key, "an integer", kind(v) + " " + v.dump());
@@ -106,66 +105,85 @@ CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) 
       throw InputError(p + ": " + where + "." + key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
                        v.dump());
     return static_cast<int>(x);
-  };
-  auto string = [&](const json& o, const std::string& key, const std::string& where) {
+  }
+  std::string string(const json& o, const std::string& key, const std::string& where) const {
     const json& v = field(o, key, where);
     if (!v.is_string()) throw InputError(p + ": " + where + "." + key, "a string", kind(v));
     return v.get<std::string>();
-  };
+  }
+  // A path relative to the manifest's folder.
+  std::string relative_path(const json& o, const std::string& key, const std::string& where) const {
+    std::string f = string(o, key, where);
+    if (f.empty() || fs::path(f).is_absolute())
+      throw InputError(p + ": " + where + "." + key, "a non-empty path relative to the manifest's folder", "'" + f + "'");
+    return f;
+  }
+};
+
+EnsembleConfig parse_model(const Fields& F, const json& m) {
+  EnsembleConfig c;
+  c.members = F.integer(m, "members", "model", 1, 1000);
+  c.elites = F.integer(m, "elites", "model", 1, 1000);
+  if (c.elites > c.members)
+    throw InputError(F.p + ": model.elites", "at most members (" + std::to_string(c.members) + ")",
+                     std::to_string(c.elites));
+  const json& hidden = F.field(m, "hidden", "model");
+  if (!hidden.is_array() || hidden.empty() || hidden.size() > 64)
+    throw InputError(F.p + ": model.hidden", "an array of 1 to 64 layer widths", Fields::kind(hidden) + " " + hidden.dump());
+  c.hidden.clear();
+  for (std::size_t l = 0; l < hidden.size(); ++l) {
+    if (!hidden[l].is_number_integer() || hidden[l].get<long>() < 1 || hidden[l].get<long>() > 100000)
+      throw InputError(F.p + ": model.hidden[" + std::to_string(l) + "]", "an integer width in [1, 100000]",
+                       hidden[l].dump());
+    c.hidden.push_back(hidden[l].get<int>());
+  }
+  c.weight_decay.assign(c.hidden.size() + 1, 0.0);
+  return c;
+}
+
+Candidate parse_candidate(const Fields& F, const json& e, const std::string& w) {
+  Candidate c;
+  c.seed = F.integer(e, "seed", w, 0, 1 << 30);
+  c.epoch = F.integer(e, "epoch", w, 0, 1 << 30);
+  const json& mse = F.field(e, "holdout_mse", w);
+  if (!mse.is_number() || !std::isfinite(mse.get<double>()) || mse.get<double>() < 0)
+    throw InputError(F.p + ": " + w + ".holdout_mse", "a finite number >= 0", mse.dump());
+  c.holdout_mse = mse.get<double>();
+  c.file = F.relative_path(e, "file", w);
+  c.hash = F.string(e, "hash", w);
+  if (c.hash.size() != 16 || c.hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+    throw InputError(F.p + ": " + w + ".hash", "16 lowercase hex digits (FNV-1a 64)", "'" + c.hash + "'");
+  if (e.contains("policy")) c.policy = F.relative_path(e, "policy", w);
+  return c;
+}
+
+}  // namespace
+
+CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
+    throw InputError(p, "valid JSON", std::string("a parse error: ") + e.what());
+  }
+  const Fields F{p};
   CandidateSet s;
-  if (!j.is_object()) throw InputError(p, "a JSON object (a boms candidate manifest)", kind(j));
+  if (!j.is_object()) throw InputError(p, "a JSON object (a boms candidate manifest)", Fields::kind(j));
   if (j.contains("format")) {
     const json& f = j.at("format");
     if (!f.is_string() || f.get<std::string>() != "boms-candidates-1")
       throw InputError(p + ": format", "\"boms-candidates-1\"", f.dump());
   }
-  s.task = string(j, "task", "manifest");
-  if (j.contains("dataset")) s.dataset = string(j, "dataset", "manifest");
-  s.obs_dim = integer(j, "obs_dim", "manifest", 1, 100000);
-  s.act_dim = integer(j, "act_dim", "manifest", 1, 100000);
-  const json& m = field(j, "model", "manifest");
-  s.model.members = integer(m, "members", "model", 1, 1000);
-  s.model.elites = integer(m, "elites", "model", 1, 1000);
-  if (s.model.elites > s.model.members)
-    throw InputError(p + ": model.elites", "at most members (" + std::to_string(s.model.members) + ")",
-                     std::to_string(s.model.elites));
-  const json& hidden = field(m, "hidden", "model");
-  if (!hidden.is_array() || hidden.empty() || hidden.size() > 64)
-    throw InputError(p + ": model.hidden", "an array of 1 to 64 layer widths", kind(hidden) + " " + hidden.dump());
-  s.model.hidden.clear();
-  for (std::size_t l = 0; l < hidden.size(); ++l) {
-    if (!hidden[l].is_number_integer() || hidden[l].get<long>() < 1 || hidden[l].get<long>() > 100000)
-      throw InputError(p + ": model.hidden[" + std::to_string(l) + "]", "an integer width in [1, 100000]",
-                       hidden[l].dump());
-    s.model.hidden.push_back(hidden[l].get<int>());
-  }
-  s.model.weight_decay.assign(s.model.hidden.size() + 1, 0.0);
-  const json& list = field(j, "candidates", "manifest");
+  s.task = F.string(j, "task", "manifest");
+  if (j.contains("dataset")) s.dataset = F.string(j, "dataset", "manifest");
+  s.obs_dim = F.integer(j, "obs_dim", "manifest", 1, 100000);
+  s.act_dim = F.integer(j, "act_dim", "manifest", 1, 100000);
+  s.model = parse_model(F, F.field(j, "model", "manifest"));
+  const json& list = F.field(j, "candidates", "manifest");
   if (!list.is_array() || list.empty())
-    throw InputError(p + ": candidates", "a non-empty array", kind(list) + (list.is_array() ? " (empty)" : ""));
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string w = "candidates[" + std::to_string(i) + "]";
-    Candidate c;
-    c.seed = integer(list[i], "seed", w, 0, 1 << 30);
-    c.epoch = integer(list[i], "epoch", w, 0, 1 << 30);
-    const json& mse = field(list[i], "holdout_mse", w);
-    if (!mse.is_number() || !std::isfinite(mse.get<double>()) || mse.get<double>() < 0)
-      throw InputError(p + ": " + w + ".holdout_mse", "a finite number >= 0", mse.dump());
-    c.holdout_mse = mse.get<double>();
-    c.file = string(list[i], "file", w);
-    if (c.file.empty() || fs::path(c.file).is_absolute())
-      throw InputError(p + ": " + w + ".file", "a non-empty path relative to the manifest's folder", "'" + c.file + "'");
-    c.hash = string(list[i], "hash", w);
-    if (c.hash.size() != 16 || c.hash.find_first_not_of("0123456789abcdef") != std::string::npos)
-      throw InputError(p + ": " + w + ".hash", "16 lowercase hex digits (FNV-1a 64)", "'" + c.hash + "'");
-    if (list[i].contains("policy")) {
-      c.policy = string(list[i], "policy", w);
-      if (c.policy.empty() || fs::path(c.policy).is_absolute())
-        throw InputError(p + ": " + w + ".policy", "a non-empty path relative to the manifest's folder",
-                         "'" + c.policy + "'");
-    }
-    s.candidates.push_back(c);
-  }
+    throw InputError(p + ": candidates", "a non-empty array", Fields::kind(list) + (list.is_array() ? " (empty)" : ""));
+  for (std::size_t i = 0; i < list.size(); ++i)
+    s.candidates.push_back(parse_candidate(F, list[i], "candidates[" + std::to_string(i) + "]"));
   return s;
 }
 
