@@ -263,6 +263,11 @@ TEST(Ensemble, CheckpointedTrainingResumesToTheUninterruptedWeights) {
       train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
   EXPECT_TRUE(epochs.empty());
   EXPECT_TRUE(same_weights(through, again));
+  // A lower epoch cap than the checkpoint's epoch trains nothing more either.
+  cfg.max_epochs = 3;
+  train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  EXPECT_TRUE(epochs.empty());
+  cfg.max_epochs = 5;
   // A checkpoint of another run is refused, not silently mixed in.
   EXPECT_THROW(train_ensemble(d, cfg, 8, {}, state), InputError);
   EXPECT_THROW(train_ensemble(linear_system(1400, 2), cfg, 7, {}, state), InputError);
@@ -293,11 +298,9 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
     raw.terminals.push_back(0);
     raw.timeouts.push_back(i % 100 == 99);
   }
-  EnsembleConfig cfg;
+  EnsembleConfig cfg = small_config();
   cfg.members = 3;
-  cfg.elites = 2;
   cfg.hidden = {32, 32};
-  cfg.weight_decay = {2.5e-5, 5e-5, 1e-4};
   cfg.patience = 100000;
   cfg.max_epochs = 100000;  // runs until killed
   const auto base = fs::temp_directory_path() / "boms-candidates-kill";

@@ -12,14 +12,18 @@ namespace boms::core {
 namespace {
 double g_log_interval = 0;  // 0: not set by set_log_interval
 
-double log_interval() {
-  if (g_log_interval > 0) return g_log_interval;
+double env_log_interval() {
   if (const char* e = std::getenv("BOMS_PROGRESS_SECONDS")) {
     char* end = nullptr;
     const double v = std::strtod(e, &end);
     if (end != e && v > 0) return v;
   }
   return 60.0;
+}
+
+double log_interval() {
+  static const double from_env = env_log_interval();  // read once: draw() runs on every advance
+  return g_log_interval > 0 ? g_log_interval : from_env;
 }
 }  // namespace
 

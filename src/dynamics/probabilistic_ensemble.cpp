@@ -293,7 +293,7 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   StopRule stop(cfg.members, cfg.improvement, cfg.patience);
   const auto identity = training_identity(seed, n, cfg);
   const auto [done, stopped] = load_training_state(state_file, identity, model, opt, gen, stop);
-  if (stopped) return model;
+  if (stopped || (cfg.max_epochs > 0 && done >= cfg.max_epochs)) return model;  // nothing left to train
   for (int epoch = done + 1;; ++epoch) {
     model->train();
     // Shuffle each member's bootstrap.
