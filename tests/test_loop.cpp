@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "dynamics/candidates.hpp"
 #include "dynamics/manifest.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
@@ -25,6 +26,7 @@
 #include "rl/collect.hpp"
 #include "rl/datasets.hpp"
 #include "rl/policy_learner.hpp"
+#include "rl/stacked_mopo.hpp"
 #include "loop/profile.hpp"
 #include "nn/layers.hpp"
 #include "nn/threads.hpp"
@@ -442,6 +444,62 @@ TEST(PolicyCache, BatchTrainingEqualsSingleTrainingAndSkipsClaimed) {
   }
   for (auto& e : fs::directory_iterator(batch_dir))  // only the other process's claim file is left
     if (e.path().extension() == ".claim") EXPECT_EQ(e.path().string(), batch.path(1) + ".claim");
+}
+
+// A stacked batch interrupted after an epoch resumes from the state the cache
+// keeps for it (batch_state_dir) and saves the policies an uninterrupted batch
+// saves; the state is removed once they are saved, and an unreadable state is
+// refused with the file named.
+TEST(PolicyCache, AnInterruptedBatchResumesFromItsState) {
+  nn::set_threads(1);
+  auto t = tiny_candidates("batch-resume");
+  ASSERT_GE(t.set.size(), 2);
+  ASSERT_EQ(t.cfg.epochs, 2);
+  const std::string whole_dir = t.dir + "/whole-cache", resumed_dir = t.dir + "/resumed-cache",
+                    bad_dir = t.dir + "/bad-cache";
+  for (const auto& d : {whole_dir, resumed_dir, bad_dir}) fs::remove_all(d);
+  loop::PolicyCache whole(whole_dir, t.set, t.d, t.cfg, 5), resumed(resumed_dir, t.set, t.d, t.cfg, 5),
+      bad(bad_dir, t.set, t.d, t.cfg, 5);
+  EXPECT_EQ(whole.train_batch_unless_claimed({0, 1}), (std::vector<int>{0, 1}));
+  EXPECT_FALSE(fs::exists(whole.batch_state_dir({0, 1})));
+
+  // The interruption: the same stacked training, stopped during epoch 2's report.
+  std::vector<dynamics::ProbabilisticEnsemble> models;
+  std::vector<std::uint64_t> seeds;
+  for (int i : {0, 1}) {
+    models.push_back(dynamics::load_model(t.set, i));
+    seeds.push_back(loop::mopo_policy_seed(5, t.set.candidates[i].hash));
+  }
+  const std::string state = resumed.batch_state_dir({0, 1});
+  EXPECT_NE(state, resumed.batch_state_dir({0, 2}));
+  EXPECT_EQ(state.rfind(resumed_dir + "/", 0), 0u);
+  struct Stop {};
+  try {
+    rl::StackedMopo(t.set.task, t.d, models, t.cfg, seeds).train([](int epoch, const std::vector<rl::MopoStats>&) {
+      if (epoch == 2) throw Stop{};
+    }, state);
+    FAIL() << "not interrupted";
+  } catch (const Stop&) {
+  }
+  ASSERT_EQ(rl::StackedMopo::checkpoint_epoch(state), 1);
+  fs::copy(state, bad.batch_state_dir({0, 1}), fs::copy_options::recursive);
+  std::ofstream(bad.batch_state_dir({0, 1}) + "/epoch.txt") << "one\n";
+
+  EXPECT_EQ(resumed.train_batch_unless_claimed({0, 1}), (std::vector<int>{0, 1}));
+  EXPECT_FALSE(fs::exists(state));
+  for (int i : {0, 1}) {
+    auto a = rl::load_actor_file(whole.path(i), t.set.obs_dim, t.set.act_dim);
+    auto b = rl::load_actor_file(resumed.path(i), t.set.obs_dim, t.set.act_dim);
+    auto pa = a->parameters(), pb = b->parameters();
+    for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k])) << "candidate " << i << " tensor " << k;
+  }
+  try {
+    bad.train_batch_unless_claimed({0, 1});
+    FAIL() << "an unreadable batch state was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("epoch.txt"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(bad.has(0));
 }
 
 // The policy-learner seam: the cache trains through whatever learner it is

@@ -51,6 +51,13 @@ std::string PolicyCache::path(int i) const {
 
 bool PolicyCache::has(int i) const { return fs::exists(path(i)); }
 
+std::string PolicyCache::batch_state_dir(const std::vector<int>& candidates) const {
+  core::Fnv1a h;
+  h.add(cfg_hash_).add(std::to_string(seed_));
+  for (int i : candidates) h.add("/").add(set_.candidates.at(i).hash);
+  return dir_ + "/batch-" + core::hex16(h.value()) + ".state";
+}
+
 using Claim = core::FileClaim;  // an flock on PATH.claim while one process trains a candidate's policy
 
 void PolicyCache::require_trainable(int i) const {
@@ -109,8 +116,13 @@ std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>&
     models.push_back(dynamics::load_model(set_, i));
     seeds.push_back(mopo_policy_seed(seed_, set_.candidates[i].hash));
   }
-  auto learned = learner_->train_batch(set_.task, data_, std::move(models), seeds);
+  const std::string state = batch_state_dir(mine);
+  rl::BatchTraining how{state, learner_->method() + ", candidates " + std::to_string(mine.front()) + "-" +
+                                   std::to_string(mine.back()) + " stacked"};
+  auto learned = learner_->train_batch(set_.task, data_, std::move(models), seeds, how);
   for (std::size_t k = 0; k < mine.size(); ++k) save(mine[k], learned[k]);
+  std::error_code ec;
+  fs::remove_all(state, ec);  // every policy is saved: the batch's state is not needed any more
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
   trained_ += static_cast<int>(mine.size());

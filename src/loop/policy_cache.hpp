@@ -43,8 +43,13 @@ class PolicyCache {
   // The same for several candidates at once: claims every one that is neither
   // cached nor claimed, trains those policies together as one StackedMopo
   // (each equal, to float tolerance, to its single training: same seeds), and
-  // saves each. Returns the candidates this process trained.
+  // saves each. Returns the candidates this process trained. The batch's
+  // training state is kept in batch_state_dir(those candidates) after every
+  // epoch, so a batch interrupted by a crash or a kill resumes from its last
+  // epoch; it is removed once every policy is saved.
   std::vector<int> train_batch_unless_claimed(const std::vector<int>& candidates);
+  // DIR/batch-HASH.state, HASH of the learner's settings, the run seed and the candidates' hashes.
+  std::string batch_state_dir(const std::vector<int>& candidates) const;
   int trained() const { return trained_; }      // policies trained by this process
   double train_seconds() const { return seconds_; }
 

@@ -3,15 +3,24 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/progress.hpp"
 #include "rl/stacked_mopo.hpp"
 
 namespace boms::rl {
 
 std::vector<LearnedPolicy> PolicyLearner::train_batch(const std::string& task, const data::Dataset& dataset,
                                                       std::vector<dynamics::ProbabilisticEnsemble> models,
-                                                      const std::vector<std::uint64_t>& seeds) const {
+                                                      const std::vector<std::uint64_t>& seeds,
+                                                      const BatchTraining& how) const {
   std::vector<LearnedPolicy> out;
-  for (std::size_t k = 0; k < models.size(); ++k) out.push_back(train(task, dataset, std::move(models[k]), seeds.at(k)));
+  core::Progress progress(how.label.empty() ? method() + " policies" : how.label, static_cast<int>(models.size()),
+                          "policies");
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    out.push_back(train(task, dataset, std::move(models[k]), seeds.at(k)));
+    progress.advance();
+  }
+  progress.finish();
   return out;
 }
 
@@ -44,10 +53,20 @@ LearnedPolicy MopoLearner::train(const std::string& task, const data::Dataset& d
 
 std::vector<LearnedPolicy> MopoLearner::train_batch(const std::string& task, const data::Dataset& dataset,
                                                     std::vector<dynamics::ProbabilisticEnsemble> models,
-                                                    const std::vector<std::uint64_t>& seeds) const {
+                                                    const std::vector<std::uint64_t>& seeds,
+                                                    const BatchTraining& how) const {
   if (models.size() == 1) return {train(task, dataset, std::move(models[0]), seeds.at(0))};
+  const int n = static_cast<int>(seeds.size());
   StackedMopo mopo(task, dataset, std::move(models), cfg_, seeds);
-  mopo.train();
+  core::Progress progress(how.label.empty() ? "MOPO, " + std::to_string(n) + " policies stacked" : how.label,
+                          cfg_.epochs, "epochs");
+  if (const int done = StackedMopo::checkpoint_epoch(how.checkpoint_dir); done > 0) {
+    spdlog::info("{} stacked MOPO policies: resuming after epoch {} of {} ({})", n, done, cfg_.epochs,
+                 how.checkpoint_dir);
+    progress.set(done);
+  }
+  mopo.train([&](int epoch, const std::vector<MopoStats>&) { progress.set(epoch); }, how.checkpoint_dir);
+  progress.finish();
   std::vector<LearnedPolicy> out;
   for (std::size_t k = 0; k < seeds.size(); ++k) out.push_back({mopo.sac().actor(static_cast<int>(k)), cfg_.sac.hidden, 0});
   return out;

@@ -27,6 +27,15 @@ struct LearnedPolicy {
   double mean_penalty = 0;  // MOPO's last-epoch mean penalty (0 where the method has none)
 };
 
+// How a batch is trained: checkpoint_dir non-empty keeps the whole batch's
+// training state there after every epoch, so an interrupted batch resumes
+// from its last epoch (a learner that cannot checkpoint ignores it); label
+// names the batch's progress line.
+struct BatchTraining {
+  std::string checkpoint_dir;
+  std::string label;
+};
+
 class PolicyLearner {
  public:
   virtual ~PolicyLearner() = default;
@@ -40,7 +49,8 @@ class PolicyLearner {
   // equals (to float tolerance) its single training with the same seed.
   virtual std::vector<LearnedPolicy> train_batch(const std::string& task, const data::Dataset& dataset,
                                                  std::vector<dynamics::ProbabilisticEnsemble> models,
-                                                 const std::vector<std::uint64_t>& seeds) const;
+                                                 const std::vector<std::uint64_t>& seeds,
+                                                 const BatchTraining& how = {}) const;
 };
 
 // MOPO (penalized rollouts, SAC); batches are trained as one StackedMopo.
@@ -51,9 +61,11 @@ class MopoLearner : public PolicyLearner {
   std::string settings() const override;
   LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
                       std::uint64_t seed) const override;
+  // Stacked, with a progress line per epoch; resumes from how.checkpoint_dir.
   std::vector<LearnedPolicy> train_batch(const std::string& task, const data::Dataset& dataset,
                                          std::vector<dynamics::ProbabilisticEnsemble> models,
-                                         const std::vector<std::uint64_t>& seeds) const override;
+                                         const std::vector<std::uint64_t>& seeds,
+                                         const BatchTraining& how = {}) const override;
   const MopoConfig& config() const { return cfg_; }
 
  private:
