@@ -93,6 +93,10 @@ TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {
   ASSERT_EQ(static_cast<int>(recs.size()), rep.iterations);
   std::int64_t budget = 0;
   double best = -1e300;
+  struct Pooled {
+    double weighted = 0, precision = 0;
+  };
+  std::map<int, Pooled> pooled;
   for (std::size_t k = 0; k < recs.size(); ++k) {
     const auto& r = recs[k];
     EXPECT_EQ(r.at("t").get<int>(), static_cast<int>(k) + 1);
@@ -115,8 +119,16 @@ TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {
       }
     EXPECT_TRUE(r.at("posterior").contains("mean"));
     EXPECT_TRUE(r.at("posterior").contains("sd"));
-    best = std::max(best, m);
-    EXPECT_NEAR(r.at("recommended_observed_mean").get<double>(), best, 1e-6);  // paper preset: best observed
+    // Paper preset: the best observed candidate, each candidate's evaluations
+    // pooled by precision (1 / sem^2) as the selector pools them.
+    auto& pool = pooled[c];
+    const double sem = r.at("sem").get<double>();
+    ASSERT_GT(sem, 0.0) << "record " << k;
+    pool.precision += 1.0 / (sem * sem);
+    pool.weighted += m / (sem * sem);
+    best = -1e300;
+    for (const auto& [cand, p] : pooled) best = std::max(best, p.weighted / p.precision);
+    EXPECT_NEAR(r.at("recommended_observed_mean").get<double>(), best, 1e-6);
   }
   EXPECT_EQ(rep.budget_transitions, budget);
   EXPECT_NEAR(rep.chosen_return, best, 1e-6);
@@ -283,7 +295,20 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
   const auto& sp = s.at("oracle").at("spread");
   EXPECT_GE(sp.at("best").get<double>(), sp.at("median").get<double>());
   EXPECT_GE(sp.at("median").get<double>(), sp.at("worst").get<double>());
-  EXPECT_LE(rep.chosen_return, sp.at("best").get<double>() + 1e-9);
+  // The chosen candidate's true value (the oracle's evaluation of it) is at
+  // most the best true value; its observed mean may be above (noise).
+  std::map<int, double> oracle_value;
+  {
+    std::ifstream in(rep.dir + "/oracle.csv");
+    std::string line;
+    std::getline(in, line);  // header: candidate,seed,epoch,holdout_mse,fqe,mean_return
+    while (std::getline(in, line)) {
+      const auto first = line.find(','), last = line.rfind(',');
+      oracle_value[std::stoi(line.substr(0, first))] = std::stod(line.substr(last + 1));
+    }
+  }
+  ASSERT_TRUE(oracle_value.count(rep.chosen)) << "candidate " << rep.chosen;
+  EXPECT_LE(oracle_value.at(rep.chosen), sp.at("best").get<double>() + 1e-9);
   EXPECT_GT(s.at("oracle").at("min_kernel_eigenvalue_rms").at("1.0x_median").get<double>(), -1e-8);
   std::ifstream csv(rep.dir + "/oracle.csv");
   int lines = 0;

@@ -110,7 +110,7 @@ int work_pass(RunContext& c, const std::string& work, int episodes, int worker, 
       if (k % of != worker) continue;
       std::vector<int> chunk;
       for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
-        if (!entry_done(c, work, i)) chunk.push_back(i);
+        if (!entry_done(c, work, i) && !c.cache->has(i)) chunk.push_back(i);  // a chunk whose policies exist logs nothing
       if (chunk.empty()) continue;
       spdlog::info("worker {}: training the policies of candidates {}-{} together (chunk {} of {})", worker,
                    chunk.front(), chunk.back(), k + 1, (c.n() + batch - 1) / batch);
