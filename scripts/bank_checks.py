@@ -23,6 +23,10 @@
                                    episode standard deviation, and the Spearman
                                    correlation with the true values of Validation's
                                    score (-holdout MSE) and of OPE's (FQE)
+  candidates BANK                  every candidate, best first: true value, episode
+                                   standard deviation, holdout MSE and FQE estimate,
+                                   with Validation's pick (lowest MSE) and OPE's
+                                   (highest FQE) marked
 
 Replay a rewritten bank with e.g. `boms --seed 0 bench --bank OUT --methods
 boms-tuned,boms,random --trials 50 --T 20 --K 5`.
@@ -81,6 +85,18 @@ def summary(paths):
               f"{J.min():.0f} | {spread:.0f}% | {sd:.1f} | {spearman(mse, J):+.2f} | {spearman(fqe, J):+.2f} |")
 
 
+def candidates(path):
+    c = load(path)["candidates"]
+    J = np.array([np.mean(x["returns"]) for x in c])
+    val = int(np.argmin([x["holdout_mse"] for x in c]))
+    ope = int(np.argmax([x["fqe"] for x in c]))
+    print("| candidate | true value | episode sd | holdout MSE | FQE | pick |")
+    print("|---|---|---|---|---|---|")
+    for i in np.argsort(-J, kind="stable"):
+        pick = " ".join(n for n, k in (("Validation", val), ("OPE", ope)) if k == i)
+        print(f"| {i} | {J[i]:.0f} | {np.std(c[i]['returns']):.0f} | {c[i]['holdout_mse']:.4f} | {c[i]['fqe']:.2f} | {pick} |")
+
+
 def groups(path, g, variant="paper"):
     b = load(path)
     name = path.split("/")[-1].removesuffix(".json")
@@ -115,6 +131,8 @@ def main():
         print("|---|---|---|---|---|")
         for path in a[2:]:
             groups(path, int(a[1]))
+    elif len(a) == 2 and a[0] == "candidates":
+        candidates(a[1])
     elif len(a) >= 2 and a[0] == "summary":
         summary(a[1:])
     else:
