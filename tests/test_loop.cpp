@@ -298,6 +298,7 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
   // The chosen candidate's true value (the oracle's evaluation of it) is at
   // most the best true value; its observed mean may be above (noise).
   std::map<int, double> oracle_value;
+  int rows_read = 0;
   {
     std::ifstream in(rep.dir + "/oracle.csv");
     std::string line;
@@ -305,15 +306,17 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
     while (std::getline(in, line)) {
       const auto first = line.find(','), last = line.rfind(',');
       oracle_value[std::stoi(line.substr(0, first))] = std::stod(line.substr(last + 1));
+      ++rows_read;
     }
   }
+  EXPECT_EQ(rows_read, rep.candidates);  // one row per candidate, none twice
+  EXPECT_EQ(static_cast<int>(oracle_value.size()), rep.candidates);
+  double top = -1e300;
+  for (const auto& [cand, v] : oracle_value) top = std::max(top, v);
+  EXPECT_NEAR(top, sp.at("best").get<double>(), 1e-3);  // the CSV's 6 significant digits
   ASSERT_TRUE(oracle_value.count(rep.chosen)) << "candidate " << rep.chosen;
   EXPECT_LE(oracle_value.at(rep.chosen), sp.at("best").get<double>() + 1e-9);
   EXPECT_GT(s.at("oracle").at("min_kernel_eigenvalue_rms").at("1.0x_median").get<double>(), -1e-8);
-  std::ifstream csv(rep.dir + "/oracle.csv");
-  int lines = 0;
-  for (std::string l; std::getline(csv, l);) ++lines;
-  EXPECT_EQ(lines, rep.candidates + 1);  // header + one per candidate
 }
 
 // A tiny run (one iteration, no baselines) for its candidate set; the
