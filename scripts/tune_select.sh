@@ -5,18 +5,20 @@
 # 200 trials, T = 20, K = 5, the paper distance. Writes per-variant tables
 # and a summary (mean normalized regret over the banks at T = 5, 10, 20)
 # to OUT (default results/banks/tuning).
-# usage: scripts/tune_select.sh [BOMS] [OUT]
+# usage: [JOBS=N] scripts/tune_select.sh [BOMS] [OUT]
 set -eu
 BOMS=${1:-build/bin/boms}
 OUT=${2:-results/banks/tuning}
 BANKS=$(ls results/banks/*.json)
 mkdir -p "$OUT"
-for f in configs/select-tuning/*.toml; do
-  v=$(basename "$f" .toml)
-  "$BOMS" --seed 1000 bench --bank $BANKS --methods boms-custom,random --select "$f" --trials 200 --T 20 --K 5 \
-    --kernel paper --out "$OUT/$v" > /dev/null
-  rm -f "$OUT/$v/premise.md" "$OUT/$v/premise.csv" "$OUT/$v/curves.csv" "$OUT/$v/rewards.md" "$OUT/$v/rewards.csv"
-done
+# One replay per variant; JOBS of them at a time (default 1; the variants are
+# independent, so JOBS=2 halves the wall time on two free cores).
+ls configs/select-tuning/*.toml | xargs -P "${JOBS:-1}" -I{} sh -c '
+  v=$(basename "$1" .toml)
+  "$2" --seed 1000 bench --bank $4 --methods boms-custom,random --select "$1" --trials 200 --T 20 --K 5 \
+    --kernel paper --out "$3/$v" > /dev/null
+  rm -f "$3/$v/premise.md" "$3/$v/premise.csv" "$3/$v/curves.csv" "$3/$v/rewards.md" "$3/$v/rewards.csv"
+' sh {} "$BOMS" "$OUT" "$BANKS"
 /usr/bin/python3 - "$OUT" <<'PY'
 import csv, os, sys
 out = sys.argv[1]
