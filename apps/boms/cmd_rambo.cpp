@@ -1,9 +1,11 @@
-// `boms rambo train`: RAMBO from one candidate; the adversarially trained
-// model and its policy are saved every --save-every epochs as candidates of a
-// new manifest (loop/rambo_candidates.hpp).
+// `boms rambo train`: RAMBO from one candidate (or several, one after the
+// other, each into OUT/start-I with one manifest over all); the adversarially
+// trained model and its policy are saved every --save-every epochs as
+// candidates of a new manifest (loop/rambo_candidates.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
@@ -17,29 +19,39 @@ namespace {
 
 struct RamboOptions {
   std::string manifest, dataset, profile = "quick", kind = "medium", out;
-  int index = 0, epochs = 0, eval_every = 5, eval_episodes = 5;
+  std::vector<int> indices{0};
+  int epochs = 0, eval_every = 5, eval_episodes = 5;
   int save_every = 0, adv_every = 0, adv_steps = -1, bc_epochs = -1;
 };
 
 void rambo_train(const RamboOptions& o) {
   require(!o.out.empty(), "rambo train --out", "a folder for the candidates", "none");
   auto in = load_inputs(o.manifest, o.dataset, o.profile);
-  require(o.index >= 0 && o.index < in.set.size(), o.manifest + ": --index",
-          "in [0, " + std::to_string(in.set.size()) + ")", std::to_string(o.index));
+  for (int index : o.indices)
+    require(index >= 0 && index < in.set.size(), o.manifest + ": --index",
+            "in [0, " + std::to_string(in.set.size()) + ")", std::to_string(index));
   rl::RamboConfig cfg = loop::rambo_for(in.profile, in.set.task, o.kind);
   if (o.epochs > 0) cfg.policy.epochs = o.epochs;
   if (o.adv_every > 0) cfg.adv_every = o.adv_every;
   if (o.adv_steps >= 0) cfg.adv_steps = o.adv_steps;
   if (o.bc_epochs >= 0) cfg.bc_epochs = o.bc_epochs;
   const int save_every = o.save_every > 0 ? o.save_every : std::max(1, cfg.policy.epochs / 10);
-  std::printf("epoch,updates,mean_return,adv_loss,sl_loss,weighted_logp_change\n");
-  loop::train_rambo_candidates(in.set, o.index, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
-                               globals().seed, [](const loop::RamboEpoch& e) {
-                                 std::printf("%d,%lld,%.1f,%.3g,%.4f,%.4f\n", e.epoch, (long long)e.updates,
-                                             e.mean_return, e.adv.adv_loss, e.adv.sl_loss,
-                                             e.adv.weighted_logp_end - e.adv.weighted_logp);
-                                 std::fflush(stdout);
-                               });
+  const bool starts = o.indices.size() > 1;
+  std::printf("%sepoch,updates,mean_return,adv_loss,sl_loss,weighted_logp_change\n", starts ? "start," : "");
+  auto print = [starts](int index, const loop::RamboEpoch& e) {
+    if (starts) std::printf("%d,", index);
+    std::printf("%d,%lld,%.1f,%.3g,%.4f,%.4f\n", e.epoch, (long long)e.updates, e.mean_return, e.adv.adv_loss,
+                e.adv.sl_loss, e.adv.weighted_logp_end - e.adv.weighted_logp);
+    std::fflush(stdout);
+  };
+  if (!starts) {
+    const int index = o.indices[0];
+    loop::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
+                                 globals().seed, [&](const loop::RamboEpoch& e) { print(index, e); });
+    return;
+  }
+  loop::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
+                                     globals().seed, print);
 }
 
 }  // namespace
@@ -50,7 +62,11 @@ void register_rambo(CLI::App& app) {
   auto ro = std::make_shared<RamboOptions>();
   auto* rt = r->add_subcommand("train", "RAMBO from candidate INDEX; saves model + policy pairs as a new candidate set");
   rt->add_option("--candidates", ro->manifest, "Manifest of the pretrained ensemble(s)")->required();
-  rt->add_option("--index", ro->index, "Candidate to start from")->capture_default_str();
+  rt->add_option("--index", ro->indices,
+                 "Candidate(s) to start from; several (0,10,20) train one after the other into OUT/start-I, "
+                 "with one manifest over all, and a rerun skips the finished starts")
+      ->delimiter(',')
+      ->capture_default_str();
   rt->add_option("--dataset", ro->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
   rt->add_option("--profile", ro->profile, "Profile for SAC sizes and step counts")->capture_default_str();
   rt->add_option("--kind", ro->kind, "Dataset kind, for RAMBO's adversarial weight")->capture_default_str();

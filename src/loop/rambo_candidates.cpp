@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/rng.hpp"
 #include "dynamics/candidates.hpp"
@@ -75,6 +76,62 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
   });
   spdlog::info("{} RAMBO candidates in {}/manifest.json", result.size(), out);
   return result;
+}
+
+int rambo_saved_count(int epochs, int save_every) {
+  require(epochs >= 1 && save_every >= 1, "RAMBO epochs and save_every", ">= 1 each",
+          std::to_string(epochs) + " and " + std::to_string(save_every));
+  return epochs / save_every + (epochs % save_every != 0 ? 1 : 0);
+}
+
+dynamics::CandidateSet train_rambo_candidate_starts(
+    const dynamics::CandidateSet& set, const std::vector<int>& indices, const data::Dataset& q,
+    const rl::RamboConfig& cfg, const std::string& out, int save_every, int eval_every, int eval_episodes,
+    std::uint64_t seed, const std::function<void(int, const RamboEpoch&)>& on_eval) {
+  require(!indices.empty(), "RAMBO starts", "at least one starting candidate", "none");
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    require(indices[k] >= 0 && indices[k] < set.size(), "RAMBO start index",
+            "in [0, " + std::to_string(set.size()) + ")", std::to_string(indices[k]));
+    for (std::size_t m = 0; m < k; ++m)
+      require(indices[m] != indices[k], "RAMBO start indices", "distinct", std::to_string(indices[k]) + " twice");
+  }
+  const int expected = rambo_saved_count(cfg.policy.epochs, save_every);
+  fs::create_directories(out);
+  dynamics::CandidateSet all;
+  all.task = set.task;
+  all.dataset = set.dataset;
+  all.obs_dim = set.obs_dim;
+  all.act_dim = set.act_dim;
+  all.model = set.model;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const int index = indices[k];
+    const std::string sub = "start-" + std::to_string(index);
+    const std::string manifest = (fs::path(out) / sub / "manifest.json").string();
+    dynamics::CandidateSet done;
+    bool finished = false;
+    if (fs::exists(manifest)) {
+      done = dynamics::CandidateSet::load(manifest);
+      finished = done.size() == expected;
+    }
+    if (finished) {
+      spdlog::info("RAMBO start {}: already trained ({} candidates)", index, done.size());
+    } else {
+      spdlog::info("RAMBO start {} ({} of {})", index, k + 1, indices.size());
+      done = train_rambo_candidates(set, index, q, cfg, (fs::path(out) / sub).string(), save_every, eval_every,
+                                    eval_episodes, core::stream_seed(seed, "rambo-start", static_cast<std::uint64_t>(index)),
+                                    [&](const RamboEpoch& e) {
+                                      if (on_eval) on_eval(index, e);
+                                    });
+    }
+    for (auto c : done.candidates) {
+      c.file = sub + "/" + c.file;
+      c.policy = sub + "/" + c.policy;
+      all.candidates.push_back(c);
+    }
+    all.save((fs::path(out) / "manifest.json").string());
+  }
+  spdlog::info("{} RAMBO candidates from {} starts in {}/manifest.json", all.size(), indices.size(), out);
+  return all;
 }
 
 }  // namespace boms::loop

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "data/dataset.hpp"
 #include "dynamics/manifest.hpp"
@@ -28,5 +29,19 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
                                               const rl::RamboConfig& cfg, const std::string& out, int save_every,
                                               int eval_every, int eval_episodes, std::uint64_t seed,
                                               const std::function<void(const RamboEpoch&)>& on_eval);
+
+// How many candidates one start saves: every save_every epochs and the last.
+int rambo_saved_count(int epochs, int save_every);
+
+// RAMBO from several starting candidates, one after the other, each into
+// OUT/start-I (I the starting candidate's index, its seed stream_seed(seed,
+// "rambo-start", I)), and one manifest over all of them, OUT/manifest.json
+// (paths relative to OUT), written after each start. A start whose manifest
+// already lists all its saved epochs is not trained again, so an interrupted
+// run repeats at most the start it was in. on_eval gets the start's index.
+dynamics::CandidateSet train_rambo_candidate_starts(
+    const dynamics::CandidateSet& set, const std::vector<int>& indices, const data::Dataset& q,
+    const rl::RamboConfig& cfg, const std::string& out, int save_every, int eval_every, int eval_episodes,
+    std::uint64_t seed, const std::function<void(int, const RamboEpoch&)>& on_eval);
 
 }  // namespace boms::loop
