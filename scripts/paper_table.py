@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Our replayed regrets next to the paper's Table 2 (normalized regret).
 
-usage: scripts/paper_table.py [TABLES_DIR]   (default results/banks/tables)
+usage: scripts/paper_table.py [TABLES_DIR]           (default results/banks/tables)
+       scripts/paper_table.py --alpha [TABLES_DIR]   (Table 5: alpha = 10 / 1 / 0.1)
 
 Reads TABLES_DIR/regret.csv (written by scripts/bank_tables.sh) and prints one
 markdown row per bank: BOMS with the paper preset at T = 5 / 10 / 20, tuned
@@ -9,6 +10,10 @@ BOMS and Random at T = 20, Validation and OPE, then the paper's BOMS at
 T = 5 / 10 / 20, its Validation ("MOPO" column) and its OPE for the same
 dataset (the paper: N = 150 candidates, 10^6 transitions, 10 trials). Then
 the count of banks where BOMS is ahead of Validation, OPE and Random at T = 20.
+
+With --alpha: BOMS (paper preset) at T = 20 with alpha = 10, 1 and 0.1 (the
+kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
+the paper's Table 5 at T = 20, and the alpha with the lowest regret on each.
 """
 import csv
 import os
@@ -27,6 +32,19 @@ PAPER = {
     "halfcheetah-medium-expert": ("3.0", "1.6", "1.4", "29.6", "17.2"),
 }
 
+# The paper's Table 5 (tab:rescale_reward), BOMS at T = 20 for alpha = 10, 1, 0.1.
+PAPER_ALPHA = {
+    "walker2d-medium": ("2.0", "1.9", "8.6"),
+    "walker2d-medium-replay": ("38.4", "17.0", "17.2"),
+    "walker2d-medium-expert": ("40.4", "74.3", "73.1"),
+    "hopper-medium": ("18.5", "20.4", "16.7"),
+    "hopper-medium-replay": ("5.5", "5.2", "3.9"),
+    "hopper-medium-expert": ("22.1", "13.1", "40.3"),
+    "halfcheetah-medium": ("2.6", "2.4", "1.9"),
+    "halfcheetah-medium-replay": ("6.0", "5.8", "6.7"),
+    "halfcheetah-medium-expert": ("5.8", "1.4", "8.3"),
+}
+
 
 def paper_key(label):
     best = ""
@@ -39,8 +57,38 @@ def paper_key(label):
     return best
 
 
+def read_means(path, method, T):
+    out, order = {}, []
+    for r in csv.DictReader(open(path)):
+        if r["method"] == method and int(r["T"]) == T:
+            out[r["dataset"]] = float(r["mean"])
+            order.append(r["dataset"])
+    return out, order
+
+
+def alpha_table(d):
+    cols = [("10", "kernel-paper-alpha10"), ("1", ""), ("0.1", "kernel-paper-alpha0.1")]
+    ours, order = {}, []
+    for a, sub in cols:
+        ours[a], o = read_means(os.path.join(d, sub, "regret.csv"), "boms", 20)
+        order = order or o
+    print("| bank | alpha = 10 / 1 / 0.1, T = 20 | best alpha | paper: alpha = 10 / 1 / 0.1 | paper: best |")
+    print("|---|---|---|---|---|")
+    for b in order:
+        v = [ours[a][b] for a, _ in cols]
+        p = PAPER_ALPHA.get(paper_key(b))
+        def best(vals):  # at the printed precision; ties named together
+            r = [round(x, 1) for x in vals]
+            return " = ".join(cols[k][0] for k in range(3) if r[k] == min(r))
+        print(f"| {b} | {' / '.join(f'{x:.1f}' for x in v)} | {best(v)} "
+              f"| {' / '.join(p) if p else ''} | {best([float(x) for x in p]) if p else ''} |")
+
+
 def main():
-    d = sys.argv[1] if len(sys.argv) > 1 else "results/banks/tables"
+    args = sys.argv[1:]
+    if args and args[0] == "--alpha":
+        return alpha_table(args[1] if len(args) > 1 else "results/banks/tables")
+    d = args[0] if args else "results/banks/tables"
     cells = {}
     order = []
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
