@@ -37,6 +37,17 @@ struct Holdout {
   }
 };
 
+// A new set on the same task, dataset and model shape, with no candidates yet.
+dynamics::CandidateSet without_candidates(const dynamics::CandidateSet& set) {
+  dynamics::CandidateSet s;
+  s.task = set.task;
+  s.dataset = set.dataset;
+  s.obs_dim = set.obs_dim;
+  s.act_dim = set.act_dim;
+  s.model = set.model;
+  return s;
+}
+
 }  // namespace
 
 dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index, const data::Dataset& q,
@@ -45,12 +56,7 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
                                               const std::function<void(const RamboEpoch&)>& on_eval) {
   rl::Rambo rambo(set.task, q, dynamics::load_model(set, index), cfg, seed);
   fs::create_directories(out);
-  dynamics::CandidateSet result;
-  result.task = set.task;
-  result.dataset = set.dataset;
-  result.obs_dim = set.obs_dim;
-  result.act_dim = set.act_dim;
-  result.model = set.model;
+  dynamics::CandidateSet result = without_candidates(set);
   auto env = envs::Model::load(envs::task_spec(set.task));
   const Holdout holdout(q, seed);
   rambo.train([&](int epoch, const rl::MopoStats& st, const rl::RamboAdvStats& a) {
@@ -97,12 +103,7 @@ dynamics::CandidateSet train_rambo_candidate_starts(
   }
   const int expected = rambo_saved_count(cfg.policy.epochs, save_every);
   fs::create_directories(out);
-  dynamics::CandidateSet all;
-  all.task = set.task;
-  all.dataset = set.dataset;
-  all.obs_dim = set.obs_dim;
-  all.act_dim = set.act_dim;
-  all.model = set.model;
+  dynamics::CandidateSet all = without_candidates(set);
   for (std::size_t k = 0; k < indices.size(); ++k) {
     const int index = indices[k];
     const std::string sub = "start-" + std::to_string(index);
