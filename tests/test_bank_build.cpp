@@ -6,7 +6,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
+
+#include <nlohmann/json.hpp>
 
 #include "bank/bank.hpp"
 #include "loop/bank_build.hpp"
@@ -74,6 +77,19 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   const bank::Bank b2 = bank::read_bank(one.bank_file);
   EXPECT_EQ(b2.candidates[4].returns, b.candidates[4].returns);
   EXPECT_EQ(b2.distances.at("paper"), b.distances.at("paper"));
+
+  // An entry whose rows cover another number of candidates (one computed before
+  // the manifest grew) is recomputed, never assembled.
+  {
+    const std::string p = r.work_dir + "/candidate-2.json";
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(p));
+    j.at("rows").at("paper-l5").erase(j.at("rows").at("paper-l5").size() - 1);
+    std::ofstream(p) << j.dump() << "\n";
+  }
+  const auto grown = loop::build_bank(o);
+  EXPECT_EQ(grown.computed, 1);
+  EXPECT_EQ(grown.reused, 5);
+  EXPECT_EQ(bank::read_bank(grown.bank_file).distances.at("paper-l5"), b.distances.at("paper-l5"));
 
   // Another work folder with the first one's policy cache: the same policies
   // (no MOPO training), hence the same returns.

@@ -56,7 +56,12 @@ bool entry_done(const RunContext& c, const std::string& work, int i) {
   if (!fs::exists(p)) return false;
   try {
     json j = json::parse(std::ifstream(p));
-    return j.at("hash").get<std::string>() == c.set.candidates[i].hash;
+    if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return false;
+    // Each row holds the distances to every candidate: one computed for a set of
+    // another size (a manifest that grew since) is recomputed, never assembled.
+    for (const auto& v : row_variants())
+      if (j.at("rows").at(v.name).size() != static_cast<std::size_t>(c.n())) return false;
+    return true;
   } catch (const std::exception&) {
     return false;  // torn or foreign: recomputed
   }
