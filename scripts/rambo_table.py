@@ -15,9 +15,10 @@ of their last candidate's regret (each start's value is printed too).
 """
 import csv
 import json
-import os
 import re
 import sys
+
+from paper_table import paper_key  # the same dataset-label matching as Table 2
 
 # The paper's Table 4 (tab:rambo_regrets): BOMS-RAMBO at T = 5, 10, 20 and vanilla RAMBO.
 PAPER = {
@@ -46,29 +47,19 @@ def vanilla(bank_path):
     return b["dataset"], per_start
 
 
-def key(dataset):
-    for k in sorted(PAPER, key=len, reverse=True):
-        if dataset == k or dataset.startswith(k + "-"):
-            rest = dataset[len(k):]
-            if k.endswith("medium") and rest.startswith(("-replay", "-expert")):
-                continue
-            return k
-    return ""
-
-
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     cells = {}
     for r in csv.DictReader(open(sys.argv[1])):
-        cells[(r["dataset"], r["method"], int(r["T"]))] = (float(r["mean"]), float(r["sd"]))
+        cells[(r["dataset"], r["method"], int(r["T"]))] = float(r["mean"])
     banks = [vanilla(path) for path in sys.argv[2:]]  # refused before anything is printed
     print("| bank | BOMS-RAMBO T = 5 / 10 / 20 | tuned T = 20 | Random T = 20 | Validation | OPE "
           "| vanilla RAMBO (per start) | paper: BOMS-RAMBO T = 5 / 10 / 20 | paper: RAMBO |")
     print("|---|---|---|---|---|---|---|---|---|")
     for dataset, per_start in banks:
-        g = lambda m, T: cells.get((dataset, m, T), (float("nan"), 0.0))[0]
-        p = PAPER.get(key(dataset), ("", "", "", ""))
+        g = lambda m, T: cells.get((dataset, m, T), float("nan"))
+        p = PAPER.get(paper_key(dataset), ("", "", "", ""))
         v = sum(per_start.values()) / len(per_start)
         starts = ", ".join(f"{x:.1f}" for x in per_start.values())
         print(f"| {dataset} | {g('boms', 5):.1f} / {g('boms', 10):.1f} / {g('boms', 20):.1f} | {g('boms-tuned', 20):.1f} "
