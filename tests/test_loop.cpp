@@ -579,8 +579,8 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   auto on_eval = [&](int start, const loop::RamboEpoch& e) {
     if (e.epoch == cfg.policy.epochs) trained.push_back(start);
   };
-  EXPECT_EQ(loop::rambo_saved_count(2, 1), 2);
-  EXPECT_EQ(loop::rambo_saved_count(5, 2), 3);
+  EXPECT_EQ(loop::rambo_saved_epochs(2, 1), (std::vector<int>{1, 2}));
+  EXPECT_EQ(loop::rambo_saved_epochs(5, 2), (std::vector<int>{2, 4, 5}));
   auto all = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
   EXPECT_EQ(trained, starts);
   ASSERT_EQ(all.size(), 4);
@@ -617,6 +617,12 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   EXPECT_EQ(trained, std::vector<int>{0});
   EXPECT_EQ(resumed.size(), 4);
   EXPECT_EQ(resumed.candidates[0].hash, loaded.candidates[0].hash);
+
+  // Another --save-every: the saved epochs differ, so both starts are trained again.
+  trained.clear();
+  auto every2 = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 2, 100, 1, 3, on_eval);
+  EXPECT_EQ(trained, starts);
+  EXPECT_EQ(every2.size(), 2);
 
   EXPECT_THROW(loop::train_rambo_candidate_starts(t.set, {0, 0}, t.d, cfg, out, 1, 100, 1, 3, on_eval), InputError);
   EXPECT_THROW(loop::train_rambo_candidate_starts(t.set, {t.set.size()}, t.d, cfg, out, 1, 100, 1, 3, on_eval),

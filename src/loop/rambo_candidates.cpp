@@ -84,10 +84,13 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
   return result;
 }
 
-int rambo_saved_count(int epochs, int save_every) {
+std::vector<int> rambo_saved_epochs(int epochs, int save_every) {
   require(epochs >= 1 && save_every >= 1, "RAMBO epochs and save_every", ">= 1 each",
           std::to_string(epochs) + " and " + std::to_string(save_every));
-  return epochs / save_every + (epochs % save_every != 0 ? 1 : 0);
+  std::vector<int> e;
+  for (int k = 1; k <= epochs; ++k)
+    if (k % save_every == 0 || k == epochs) e.push_back(k);  // train_rambo_candidates' rule
+  return e;
 }
 
 dynamics::CandidateSet train_rambo_candidate_starts(
@@ -101,7 +104,7 @@ dynamics::CandidateSet train_rambo_candidate_starts(
     for (std::size_t m = 0; m < k; ++m)
       require(indices[m] != indices[k], "RAMBO start indices", "distinct", std::to_string(indices[k]) + " twice");
   }
-  const int expected = rambo_saved_count(cfg.policy.epochs, save_every);
+  const std::vector<int> expected = rambo_saved_epochs(cfg.policy.epochs, save_every);
   fs::create_directories(out);
   dynamics::CandidateSet all = without_candidates(set);
   for (std::size_t k = 0; k < indices.size(); ++k) {
@@ -112,7 +115,9 @@ dynamics::CandidateSet train_rambo_candidate_starts(
     bool finished = false;
     if (fs::exists(manifest)) {
       done = dynamics::CandidateSet::load(manifest);
-      finished = done.size() == expected;
+      std::vector<int> saved;
+      for (const auto& c : done.candidates) saved.push_back(c.epoch);
+      finished = saved == expected;  // cut short, or saved under other --epochs / --save-every: trained again
     }
     if (finished) {
       spdlog::info("RAMBO start {}: already trained ({} candidates)", index, done.size());

@@ -30,14 +30,15 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
                                               int eval_every, int eval_episodes, std::uint64_t seed,
                                               const std::function<void(const RamboEpoch&)>& on_eval);
 
-// How many candidates one start saves: every save_every epochs and the last.
-int rambo_saved_count(int epochs, int save_every);
+// The epochs one start saves as candidates: every save_every epochs and the last.
+std::vector<int> rambo_saved_epochs(int epochs, int save_every);
 
 // RAMBO from several starting candidates, one after the other, each into
 // OUT/start-I (I the starting candidate's index, its seed stream_seed(seed,
 // "rambo-start", I)), and one manifest over all of them, OUT/manifest.json
 // (paths relative to OUT), written after each start. A start whose manifest
-// already lists all its saved epochs is not trained again, so an interrupted
+// already lists exactly the epochs this run saves is not trained again (its
+// other settings are not compared: use a new OUT for them), so an interrupted
 // run repeats at most the start it was in. on_eval gets the start's index.
 dynamics::CandidateSet train_rambo_candidate_starts(
     const dynamics::CandidateSet& set, const std::vector<int>& indices, const data::Dataset& q,
