@@ -3,6 +3,7 @@
 //   Fixed:  fixed lengthscale, fixed noise: the factor is extended in O(t^2 + tN).
 //   Paper:  the `paper` preset (median lengthscale re-computed every tell,
 //           which refactors in O(t^3 + t^2 N)).
+//   Tuned:  the `tuned` preset (fitted lengthscale, score covariate).
 #include <benchmark/benchmark.h>
 
 #include "select/presets.hpp"
@@ -20,6 +21,7 @@ void iteration(benchmark::State& state, BomsConfig cfg) {
   for (auto _ : state) {
     state.PauseTiming();
     BomsSelector sel(n, cfg, core::Rng(2), std::nullopt);
+    if (cfg.score_prior > 0) sel.set_scores(p.true_return);  // tuned's covariate; any scores time the same
     core::Rng er(3);
     for (int k = 0; k < t - 1; ++k) {  // t - 1 earlier iterations, not timed
       int c = sel.ask();

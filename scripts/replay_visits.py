@@ -2,10 +2,13 @@
 """How often a preset evaluates each of a bank's best candidates.
 
 usage: scripts/replay_visits.py BANK [PRESET] [TRIALS] [T] [K] [VARIANT]
-  (defaults: tuned, 50, 20, 5, paper)
+  (defaults: tuned, 50, 20, 5, paper; PRESET: paper, tuned, or a TOML file
+  with a [select] table such as configs/select-tuning/tuned-no-prior.toml)
 
 Replays selection with the Python module (build/python/boms_select): each trial
-is a Selector(N, PRESET, seed = trial) fed row i of the VARIANT distance matrix
+is a Selector(N, PRESET, seed = trial), given the bank's offline scores (minus
+the holdout MSE, or the FQE estimates where the table says score = "fqe"; a
+selector without a score covariate ignores them), fed row i of the VARIANT distance matrix
 and K of candidate i's stored returns drawn without replacement
 (numpy.random.default_rng(1) over all trials). Prints, for the 8 best
 candidates, in how many trials they were evaluated by T, and how often
@@ -14,6 +17,7 @@ the recommendation at T was the best candidate.
 import json
 import os
 import sys
+import tomllib
 
 import numpy as np
 
@@ -28,16 +32,25 @@ def main():
     with open(a[0]) as f:
         b = json.load(f)
     preset = a[1] if len(a) > 1 else "tuned"
+    config, base, score = None, preset, "validation"
+    if preset.endswith(".toml"):
+        with open(preset) as f:
+            config = f.read()
+        table = tomllib.loads(config).get("select", {})
+        base = table.get("preset", "paper")
+        score = table.get("score", "validation" if base == "tuned" else "fqe")
     trials, T, K = (int(a[i]) if len(a) > i else d for i, d in ((2, 50), (3, 20), (4, 5)))
     variant = a[5] if len(a) > 5 else "paper"
     R = [np.array(c["returns"]) for c in b["candidates"]]
     J = np.array([r.mean() for r in R])
     D = np.array(b["distances"][variant])
+    scores = [-c["holdout_mse"] if score == "validation" else c["fqe"] for c in b["candidates"]]
     n, best = len(J), int(np.argmax(J))
     rng = np.random.default_rng(1)
     visits, recommended_best = np.zeros(n, dtype=int), 0
     for t in range(trials):
-        s = bs.Selector(n, preset=preset, seed=t)
+        s = bs.Selector(n, preset=base, seed=t, config=config)
+        s.set_scores(scores)
         seen = set()
         for _ in range(T):
             i = s.ask()

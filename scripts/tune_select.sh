@@ -5,7 +5,7 @@
 # 200 trials, T = 20, K = 5, the paper distance. Writes per-variant tables
 # and a summary (mean normalized regret over the banks at T = 5, 10, 20)
 # to OUT (default results/banks/tuning).
-# usage: [JOBS=N] scripts/tune_select.sh [BOMS] [OUT]
+# usage: [JOBS=N] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT]
 set -eu
 BOMS=${1:-build/bin/boms}
 OUT=${2:-results/banks/tuning}
@@ -13,7 +13,8 @@ BANKS=$(ls results/banks/*.json)
 mkdir -p "$OUT"
 # One replay per variant; JOBS of them at a time (default 1; the variants are
 # independent, so JOBS=2 halves the wall time on two free cores).
-ls configs/select-tuning/*.toml | xargs -P "${JOBS:-1}" -I{} sh -c '
+# SUMMARY_ONLY=1 skips the replays and only rewrites the summary from OUT.
+[ "${SUMMARY_ONLY:-0}" = 1 ] || ls configs/select-tuning/*.toml | xargs -P "${JOBS:-1}" -I{} sh -c '
   v=$(basename "$1" .toml)
   "$2" --seed 1000 bench --bank $4 --methods boms-custom,random --select "$1" --trials 200 --T 20 --K 5 \
     --kernel paper --out "$3/$v" > /dev/null

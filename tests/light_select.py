@@ -46,7 +46,7 @@ def main():
         # Offline scores (e.g. FQE) as a GP covariate: required by score_prior,
         # kept in the init record, replayed on every reopen.
         with open(os.path.join(tmp, "ope.toml"), "w") as f:
-            f.write("[select]\npreset = 'tuned'\nscore_prior = 0.5\n")
+            f.write("[select]\npreset = 'tuned'\nscore_prior = 0.5\nscore = 'fqe'\nscore_first = true\n")
         with open(os.path.join(tmp, "scores.txt"), "w") as f:
             f.write("# FQE estimates\n1.0, 2.0, 5.0\n3.0 4.0 0.5\n")
         with open(os.path.join(tmp, "short.txt"), "w") as f:
@@ -70,8 +70,16 @@ def main():
         st1 = run("select", "status", os.path.join(tmp, "s-ope"), "--json").stdout
         st2 = run("select", "status", os.path.join(tmp, "s-ope"), "--json").stdout
         check(t.returncode == 0 and st1 == st2 and st1, "a scored session reopens to the same state")
+        # preset tuned carries the validation covariate: without a manifest
+        # (whose holdout MSEs it would use) it needs --scores.
+        r = run("select", "init", os.path.join(tmp, "s-tuned"), "--distances", os.path.join(tmp, "d.txt"), "--preset", "tuned")
+        check(r.returncode == 2 and "--scores" in r.stderr and not os.path.exists(os.path.join(tmp, "s-tuned")),
+              f"preset tuned on a distance file without --scores: exit 2, nothing written ({r.stderr.strip()[:80]})")
         r = run("select", "demo", "--trials", "2", "--T", "3")
         check(r.returncode == 0, "select demo without boms-full")
+        r = subprocess.run([alone, "select", "demo", "--trials", "2", "--T", "3", "--preset", "tuned"], capture_output=True, text=True)
+        check(r.returncode == 0 and "no offline score" in r.stderr and "no score covariate" in r.stdout,
+              f"select demo --preset tuned says the synthetic set has no score ({r.stderr.strip()[:80]})")
         r = run("run", "--help")
         check(r.returncode == 2 and "boms-full" in r.stderr and "expected the full boms binary" in r.stderr,
               f"another command names the missing boms-full, exit 2 ({r.stderr.strip()[:90]})")

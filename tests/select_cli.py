@@ -37,4 +37,14 @@ assert any('"row":' in l for l in rows)  # rows computed from the models were jo
 best = json.loads(run("select", "best", s, "--json"))
 assert best["candidate"] in told and best["observed_mean"] == max(11.0, 12.0, 13.0), best
 assert json.loads(run("select", "status", s, "--json")) == st  # reopening gives the same state
+# preset tuned takes its validation covariate from the manifest: minus each
+# candidate's holdout MSE, kept in the init record.
+st = os.path.join(tmp, "session-tuned")
+run("select", "init", st, "--candidates", manifest, "--profile", "tiny", "--preset", "tuned", "--seed", "5")
+init = json.loads(open(os.path.join(st, "journal.jsonl")).readline())
+mses = [c["holdout_mse"] for c in json.load(open(manifest))["candidates"]]
+assert init["scores"] == [-m for m in mses], (init["scores"], mses)
+assert "holdout MSE" in init["provenance"]["scores_source"], init["provenance"]
+c = json.loads(run("select", "next", st, "--json"))["candidate"]
+run("select", "tell", st, "--candidate", str(c), "--returns", "10,12", "--transitions", "200")
 print("select CLI on model distances: %d candidates, told %s, best %d" % (4, told, best["candidate"]))

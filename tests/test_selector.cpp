@@ -241,6 +241,36 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   EXPECT_THROW(config_from_toml(badi.section("select")), ConfigError);
 }
 
+// tuned = paper + posterior-mean recommendation, no repeats, fitted
+// lengthscale, validation covariate (weight 0.25, first pick at random): it
+// refuses to ask before the scores are set, and with scores its first pick
+// is not forced to the top-scored candidate.
+TEST(Presets, TunedCarriesTheValidationCovariate) {
+  const BomsConfig t = preset("tuned");
+  EXPECT_EQ(t.recommend, RecommendMode::posterior_mean);
+  EXPECT_FALSE(t.allow_repeats);
+  EXPECT_EQ(t.lengthscale_mode, LengthscaleMode::fitted);
+  EXPECT_DOUBLE_EQ(t.score_prior, 0.25);
+  EXPECT_EQ(t.score, "validation");
+  EXPECT_FALSE(t.score_first);
+  const int n = 20;
+  core::Rng rng(8);
+  SyntheticProblem p = SyntheticProblem::make(n, 2, 100.0, rng);
+  BomsSelector none(n, t, core::Rng(1), p.distances);
+  EXPECT_THROW(none.ask(), InputError);
+  VectorXd score = VectorXd::LinSpaced(n, 0.0, 1.0);  // candidate n - 1 on top
+  std::set<int> firsts;
+  for (std::uint64_t seed = 0; seed < 12; ++seed) {
+    BomsSelector s(n, t, core::Rng(seed), p.distances);
+    s.set_scores(score);
+    firsts.insert(s.ask());
+  }
+  EXPECT_GT(firsts.size(), 3u) << "the first pick is at random, not the score's";
+  auto off = core::Config::parse("[select]\npreset = \"tuned\"\nscore_prior = 0\n", "o.toml");
+  BomsSelector plain(n, config_from_toml(off.section("select")), core::Rng(1), p.distances);
+  EXPECT_NO_THROW(plain.ask());  // without the covariate no scores are needed
+}
+
 TEST(Boms, MedianLengthscaleIsTheMedianOfTheToldRows) {
   // The selector keeps the rows' entries sorted as points arrive; the result
   // must be median_distance() over the raw rows at every step.

@@ -6,6 +6,7 @@
 #include "cli_common.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "select/presets.hpp"
@@ -36,6 +37,12 @@ void run_demo(const DemoOptions& o) {
     cfg = config_from_toml(c.section("select"), o.preset);
     c.check_all_used();
     label = o.config;
+  }
+  if (cfg.score_prior > 0) {  // e.g. preset tuned's validation covariate
+    spdlog::warn("select demo: the synthetic candidates have no offline score (no holdout MSE, no FQE), so the "
+                 "score covariate is off here (score_prior {} -> 0)", cfg.score_prior);
+    cfg.score_prior = 0;
+    label += ", no score covariate";
   }
   core::Rng root(globals().seed);
   std::vector<double> boms_sum(o.iterations, 0.0), rand_sum(o.iterations, 0.0);

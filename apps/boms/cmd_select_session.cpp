@@ -99,14 +99,21 @@ void run_init(const InitOptions& o) {
   session::SessionSpec spec;
   spec.preset = o.preset;
   spec.seed = o.seed ? *o.seed : globals().seed;
+  select::BomsConfig cfg = select::preset(o.preset);
   if (!o.config.empty()) {
     spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
     auto c = core::Config::parse(spec.config_toml, o.config);  // errors name the file
-    (void)select::config_from_toml(c.section("select"), o.preset);
+    cfg = select::config_from_toml(c.section("select"), o.preset);
     c.check_all_used();
   }
   if (!o.manifest.empty()) {
     auto set = dynamics::CandidateSet::load(o.manifest);
+    // The validation covariate (preset tuned) comes free with a manifest:
+    // minus each candidate's holdout MSE, as `boms run` uses it.
+    if (o.scores.empty() && cfg.score_prior > 0 && cfg.score == "validation") {
+      spec.scores = set.validation_scores();
+      spec.provenance["scores_source"] = "minus the holdout MSE of each candidate in the manifest";
+    }
     if (o.n && o.n != set.size())
       throw InputError("--n", std::to_string(set.size()) + " (the manifest's candidates) or nothing", std::to_string(o.n));
     spec.n = set.size();
@@ -338,7 +345,9 @@ void register_select_session(CLI::App* sel) {
   init->add_option("--config", io->config, "TOML file with a [select] table (over --preset)");
   init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)");
   init->add_option("--scores", io->scores,
-                   "Offline score of every candidate (e.g. FQE; N numbers), for a [select] table with score_prior > 0");
+                   "Offline score of every candidate (N numbers, larger is better), for a preset or [select] table "
+                   "with score_prior > 0 (preset tuned: minus the holdout MSE; with --candidates it is read from the "
+                   "manifest)");
   init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")->capture_default_str();
   init->add_option("--kind", io->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
   init->add_option("--dataset-transitions", io->dataset_transitions, "Offline dataset size, to report the budget in %")

@@ -13,22 +13,27 @@ namespace boms::bank {
 
 namespace {
 
+// A BOMS selector; with score_prior > 0 it gets the bank's offline scores
+// (its FQE estimates, or minus its holdout MSEs), as boms-tuned does.
+std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::BomsConfig& cfg, core::Rng rng) {
+  const int n = b.n();
+  auto s = std::make_unique<select::BomsSelector>(n, cfg, rng.derive("selector"));
+  if (cfg.score_prior > 0) {
+    Eigen::VectorXd score(n);
+    for (int i = 0; i < n; ++i) score[i] = cfg.score == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
+    s->set_scores(score);
+  }
+  return s;
+}
+
 std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method, const TrialOptions& o,
                                                 core::Rng rng) {
   const int n = b.n();
   if (method == "boms" || method == "boms-tuned")
-    return std::make_unique<select::BomsSelector>(n, select::preset(method == "boms" ? "paper" : "tuned"),
-                                                  rng.derive("selector"));
+    return boms_selector(b, select::preset(method == "boms" ? "paper" : "tuned"), rng);
   if (method == "boms-custom") {
     if (!o.custom) throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)", "none");
-    auto s = std::make_unique<select::BomsSelector>(n, *o.custom, rng.derive("selector"));
-    if (o.custom->score_prior > 0) {  // the bank's FQE estimates, or minus its holdout MSEs
-      Eigen::VectorXd score(n);
-      for (int i = 0; i < n; ++i)
-        score[i] = o.custom->score == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
-      s->set_scores(score);
-    }
-    return s;
+    return boms_selector(b, *o.custom, rng);
   }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
   Eigen::VectorXd score(n);

@@ -36,16 +36,22 @@ BomsConfig preset(const std::string& name) {
     return c;
   }
   if (name == "tuned") {
-    // The paper's model, plus three changes measured in docs/SELECTION.md and
+    // The paper's model, plus four changes measured in docs/SELECTION.md and
     // docs/RESULTS.md: recommend the argmax of the posterior mean among evaluated
     // candidates (robust to a lucky K-episode mean), never spend budget
-    // re-evaluating a candidate, and fit the lengthscale (MAP, log-normal prior
-    // at the median distance) instead of fixing it at the median; the last was
-    // chosen on banks with held-out trial seeds (scripts/tune_select.sh).
+    // re-evaluating a candidate, fit the lengthscale (MAP, log-normal prior at
+    // the median distance) instead of fixing it at the median, and give the GP
+    // the validation score (minus the holdout MSE, known for every candidate
+    // before any evaluation) as a covariate of weight 0.25, first pick at
+    // random. The last two were chosen on the 13 MOPO banks with held-out
+    // trial seeds (scripts/tune_select.sh, scripts/tuning_compare.py).
     c = preset("paper");
     c.recommend = RecommendMode::posterior_mean;
     c.allow_repeats = false;
     c.lengthscale_mode = LengthscaleMode::fitted;
+    c.score_prior = 0.25;
+    c.score = "validation";
+    c.score_first = false;
     return c;
   }
   throw InputError("preset", "one of paper, tuned", "'" + name + "'");

@@ -12,7 +12,9 @@ namespace boms::select {
 // "paper": zero mean (standardized returns), RBF on the distance, median
 //          lengthscale, noise floor 1e-4, GP-UCB with Srinivas' beta_t,
 //          recommend the best observed return (Algorithm 1).
-// "tuned": our best settings, chosen by measurement (docs/SELECTION.md).
+// "tuned": our best settings, chosen by measurement (docs/SELECTION.md); it
+//          uses the validation score as a GP covariate, so every candidate
+//          needs an offline score (minus its holdout MSE) before the first ask.
 BomsConfig preset(const std::string& name);
 std::vector<std::string> preset_names();
 

@@ -241,8 +241,8 @@ std::optional<VectorXd> BomsSelector::known_row(int c) const {
 
 int BomsSelector::choose() {
   if (cfg_.score_prior > 0 && !has_scores())
-    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores; in a bank, its "
-                     "FQE estimates)", "none");
+    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores: preset tuned's are "
+                     "minus the holdout MSEs; a bank supplies its own)", "none");
   if (n_tells() == 0) {
     if (cfg_.score_prior > 0 && cfg_.score_first) return argmax(scores_, rng_, {});  // the offline score's pick
     return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
