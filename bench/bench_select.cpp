@@ -3,7 +3,8 @@
 //   Fixed:  fixed lengthscale, fixed noise: the factor is extended in O(t^2 + tN).
 //   Paper:  the `paper` preset (median lengthscale re-computed every tell,
 //           which refactors in O(t^3 + t^2 N)).
-//   Tuned:  the `tuned` preset (fitted lengthscale, score covariate).
+//   Tuned:  the `tuned` preset (fitted lengthscale: a Nelder-Mead MAP fit with
+//           5 starts on every tell; score covariate), and without the covariate.
 #include <benchmark/benchmark.h>
 
 #include "select/presets.hpp"
@@ -45,10 +46,16 @@ void BM_BomsIterationFixed(benchmark::State& s) {
 }
 void BM_BomsIterationPaper(benchmark::State& s) { iteration(s, preset("paper")); }
 void BM_BomsIterationTuned(benchmark::State& s) { iteration(s, preset("tuned")); }
+void BM_BomsIterationTunedNoCovariate(benchmark::State& s) {
+  BomsConfig cfg = preset("tuned");
+  cfg.score_prior = 0;  // the tuned preset of sessions 8-13
+  iteration(s, cfg);
+}
 
 }  // namespace
 
 BENCHMARK(BM_BomsIterationFixed)->DenseRange(1, 20, 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BomsIterationPaper)->DenseRange(1, 20, 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BomsIterationTuned)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BomsIterationTunedNoCovariate)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();
