@@ -193,8 +193,8 @@ PYBIND11_MODULE(boms_select, m) {
       .def("provide_row", &select::BomsSelector::provide_row, py::arg("i"), py::arg("row"),
            "A candidate's distance row known before its first tell (used for batch fantasies)")
       .def("set_scores", &select::BomsSelector::set_scores, py::arg("scores"),
-           "Offline scores of all candidates (e.g. FQE), before the first tell; used when the [select] "
-           "table sets score_prior > 0")
+           "Offline scores of all candidates (larger is better), before the first tell; needed when the preset "
+           "or [select] table sets score_prior > 0 (preset tuned: minus each candidate's holdout MSE)")
       .def("posterior", &posterior_of, "(mean, sd) of every candidate in return units")
       .def("recommend", &recommendation_of, "The candidate to deploy now")
       .def_property_readonly("n", &select::BomsSelector::n_candidates)

@@ -103,6 +103,20 @@ def score_prior_matches_numpy():
         check("offline scores" in str(e), f"score_prior without scores: ask() raises ValueError ({str(e)[:60]})")
     sel.set_scores(fqe)
     check(sel.ask() == int(np.argmax(fqe)), "with a score prior the first pick is the top score")
+    # preset tuned carries the validation covariate: it asks for the scores too
+    # (minus the holdout MSEs), and then its first pick is at random.
+    tuned = bs.Selector(40, distances=d, preset="tuned", seed=3)
+    try:
+        tuned.ask()
+        check(False, "preset tuned without scores: ask() raises ValueError")
+    except ValueError as e:
+        check("holdout MSE" in str(e), f"preset tuned without scores: ask() names the holdout MSE ({str(e)[:70]})")
+    firsts = set()
+    for seed in range(8):
+        t = bs.Selector(40, distances=d, preset="tuned", seed=seed)
+        t.set_scores(fqe)
+        firsts.add(t.ask())
+    check(len(firsts) > 2, f"preset tuned with scores: the first pick is at random ({sorted(firsts)})")
     told = [0, 5, 9, 17]
     returns = {c: list(f[c] + 30.0 * rng.standard_normal(3)) for c in told}
     for c in told:
