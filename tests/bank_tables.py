@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
-results/banks/tables/ come out of the committed banks again
-(scripts/bank_tables.sh into a temporary folder, every file identical).
+results/banks/tables/ and results/banks/rambo/tables/ come out of the
+committed banks again (scripts/bank_tables.sh and scripts/rambo_tables.sh
+into a temporary folder, every file identical).
 
 usage: bank_tables.py BOMS_BINARY SOURCE_DIR
 """
@@ -12,25 +13,37 @@ import sys
 import tempfile
 
 
-def main():
-    boms, source = os.path.abspath(sys.argv[1]), sys.argv[2]
-    committed = os.path.join(source, "results", "banks", "tables")
+def regenerate(boms, source, script, committed):
+    """Runs scripts/SCRIPT into a temporary folder; the committed files that differ."""
     if not os.path.isdir(committed):
         print("no committed tables in", committed)
-        return 1
+        return None
     with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run(["sh", os.path.join(source, "scripts", "bank_tables.sh"), boms, tmp], cwd=source, check=True)
+        subprocess.run(["sh", os.path.join(source, "scripts", script), boms, tmp], cwd=source, check=True)
         bad = []
         for dirpath, _, files in os.walk(committed):
             rel = os.path.relpath(dirpath, committed)
             for f in files:
                 new = os.path.join(tmp, rel, f)
                 if not os.path.exists(new) or not filecmp.cmp(os.path.join(dirpath, f), new, shallow=False):
-                    bad.append(os.path.join(rel, f))
-        for b in bad:
-            print("DIFFERS", b)
-        print("%d committed table files, %d differ" % (sum(len(f) for _, _, f in os.walk(committed)), len(bad)))
-        return 1 if bad else 0
+                    bad.append(os.path.join(os.path.relpath(committed, source), rel, f))
+        print("%s: %d committed table files, %d differ" % (script, sum(len(f) for _, _, f in os.walk(committed)), len(bad)))
+        return bad
+
+
+def main():
+    boms, source = os.path.abspath(sys.argv[1]), sys.argv[2]
+    bad, missing = [], False
+    for script, committed in (("bank_tables.sh", ("results", "banks", "tables")),
+                              ("rambo_tables.sh", ("results", "banks", "rambo", "tables"))):
+        b = regenerate(boms, source, script, os.path.join(source, *committed))
+        if b is None:
+            missing = True
+        else:
+            bad += b
+    for b in bad:
+        print("DIFFERS", b)
+    return 1 if bad or missing else 0
 
 
 if __name__ == "__main__":

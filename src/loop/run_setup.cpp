@@ -110,7 +110,10 @@ void load_candidates(RunContext& c) {
   c.rows = std::make_unique<DistanceRows>(c.set, c.q, p.distance_states, p.distance_alpha, o.seed);
   c.report.candidates = c.n();
   c.report.seconds_dynamics += core::seconds_since(t0);
-  spdlog::info("{} candidates ({} seeds x last {})", c.n(), p.seeds, p.keep_last);
+  if (o.manifest.empty())
+    spdlog::info("{} candidates ({} seeds x last {})", c.n(), p.seeds, p.keep_last);
+  else  // an external set (e.g. RAMBO's starts x epochs): the profile's seeds and keep_last do not apply
+    spdlog::info("{} candidates from {}", c.n(), o.manifest);
 }
 
 }  // namespace
