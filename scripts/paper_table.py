@@ -30,6 +30,10 @@ PAPER = {
     "halfcheetah-medium": ("2.9", "2.7", "2.4", "6.0", "36.8"),
     "halfcheetah-medium-replay": ("6.2", "5.9", "5.8", "9.6", "6.9"),
     "halfcheetah-medium-expert": ("3.0", "1.6", "1.4", "29.6", "17.2"),
+    # Adroit pen (the same table, its pen rows; K = 20 episodes there)
+    "pen-cloned": ("66.5", "62.0", "52.5", "62.0", "74.0"),
+    "pen-mixed": ("21.8", "15.3", "10.9", "40.9", "61.7"),
+    "pen-expert": ("36.3", "30.4", "16.1", "18.6", "64.9"),
 }
 
 # The paper's Table 5 (tab:rescale_reward), BOMS at T = 20 for alpha = 10, 1, 0.1.
