@@ -92,25 +92,26 @@ def module_posterior_matches_numpy():
           "rows told one by one give the matrix's posterior")
 
 
+def raises_naming(call, text, what):
+    """call() raises ValueError whose message contains text."""
+    try:
+        call()
+        check(False, what)
+    except ValueError as e:
+        check(text in str(e), f"{what} ({str(e)[:70]})")
+
+
 def score_prior_matches_numpy():
     d, f, rng = problem()
     fqe = 0.01 * f + 5.0 * rng.standard_normal(40)  # an offline score on another scale
     sel = bs.Selector(40, distances=d, config="[select]\npreset = 'paper'\nscore_prior = 0.5\n", seed=3)
-    try:
-        sel.ask()
-        check(False, "score_prior without scores: ask() raises ValueError")
-    except ValueError as e:
-        check("offline scores" in str(e), f"score_prior without scores: ask() raises ValueError ({str(e)[:60]})")
+    raises_naming(sel.ask, "offline scores", "score_prior without scores: ask() raises ValueError")
     sel.set_scores(fqe)
     check(sel.ask() == int(np.argmax(fqe)), "with a score prior the first pick is the top score")
     # preset tuned carries the validation covariate: it asks for the scores too
     # (minus the holdout MSEs), and then its first pick is at random.
     tuned = bs.Selector(40, distances=d, preset="tuned", seed=3)
-    try:
-        tuned.ask()
-        check(False, "preset tuned without scores: ask() raises ValueError")
-    except ValueError as e:
-        check("holdout MSE" in str(e), f"preset tuned without scores: ask() names the holdout MSE ({str(e)[:70]})")
+    raises_naming(tuned.ask, "holdout MSE", "preset tuned without scores: ask() raises ValueError naming the holdout MSE")
     firsts = set()
     for seed in range(8):
         t = bs.Selector(40, distances=d, preset="tuned", seed=seed)
