@@ -27,7 +27,7 @@ def regenerate(boms, source, script, committed):
             for f in files:
                 new = os.path.join(tmp, rel, f)
                 if not os.path.exists(new) or not filecmp.cmp(os.path.join(dirpath, f), new, shallow=False):
-                    bad.append(os.path.join(os.path.relpath(committed, source), rel, f))
+                    bad.append(os.path.normpath(os.path.join(os.path.relpath(committed, source), rel, f)))
         print("%s: %d committed table files, %d differ" % (script, sum(len(f) for _, _, f in os.walk(committed)), len(bad)))
         return bad
 
