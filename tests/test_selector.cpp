@@ -253,6 +253,11 @@ TEST(Presets, TunedCarriesTheValidationCovariate) {
   EXPECT_DOUBLE_EQ(t.score_prior, 0.25);
   EXPECT_EQ(t.score, "validation");
   EXPECT_FALSE(t.score_first);
+  const BomsConfig g1 = preset("tuned", 1);  // sessions 8-13: the same without the covariate
+  EXPECT_DOUBLE_EQ(g1.score_prior, 0.0);
+  EXPECT_EQ(g1.lengthscale_mode, LengthscaleMode::fitted);
+  EXPECT_THROW(preset("tuned", 0), InputError);
+  EXPECT_THROW(preset("tuned", kPresetGeneration + 1), InputError);
   const int n = 20;
   core::Rng rng(8);
   SyntheticProblem p = SyntheticProblem::make(n, 2, 100.0, rng);

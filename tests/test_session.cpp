@@ -242,6 +242,54 @@ TEST(Session, ReplayReproducesTheInMemorySelectorExactly) {
   fs::remove_all(dir);
 }
 
+// A preset's meaning is fixed for a session by the generation in its init
+// record: a `tuned` journal written before the field existed (sessions 8-13,
+// no scores) reopens as generation 1, without the covariate, and asks what
+// that selector asks; a new `tuned` session without scores is refused at
+// init; a generation from a newer boms is refused with the field named.
+TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
+  const int n = 12;
+  const std::string dir = temp_dir("generation");
+  SessionSpec spec = matrix_spec(n, 5);
+  spec.preset = "tuned";
+  EXPECT_THROW(Session::create(dir, spec), InputError);  // generation 2 needs the scores
+  EXPECT_FALSE(fs::exists(dir + "/journal.jsonl"));
+  spec.scores = std::vector<double>(n, 0.0);
+  for (int j = 0; j < n; ++j) (*spec.scores)[j] = -0.01 * j;
+  Session::create(dir, spec);
+  const std::string jp = dir + "/journal.jsonl";
+  const std::string first = read(jp).substr(0, read(jp).find('\n') + 1);
+  json init = json::parse(first);
+  EXPECT_EQ(init.at("preset_generation"), select::kPresetGeneration);
+  auto rewrite = [&](const json& body) {
+    json b = body;
+    b.erase("crc32");
+    write(jp, encode_record(b));
+  };
+  init.erase("preset_generation");  // as written by sessions 8-13
+  init["scores"] = nullptr;
+  rewrite(init);
+  select::BomsSelector ref(n, select::preset("tuned", 1), core::Rng(5).derive("select"), spec.distances->full);
+  for (int t = 0; t < 4; ++t) {
+    auto s = Session::open(dir, Journal::Mode::write);
+    const int c = s.next();
+    ASSERT_EQ(c, ref.ask()) << "iteration " << t;
+    std::vector<double> r{true_return(c, n), true_return(c, n) - 1};
+    s.tell(tell_of(c, r));
+    ref.tell(c, select::Evaluation::from_returns(r));
+  }
+  EXPECT_DOUBLE_EQ(select::preset("tuned", 1).score_prior, 0.0);
+  init["preset_generation"] = select::kPresetGeneration + 1;
+  rewrite(init);
+  try {
+    Session::open(dir, Journal::Mode::read);
+    ADD_FAILURE() << "a journal of a newer preset generation opened";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("preset_generation"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 // A distance file whose RBF kernel is indefinite on the evaluated candidates
 // (d(0,1) = d(1,2) ~ 0, d(0,2) = 50, lengthscale 1): the session goes on with
 // the clipped kernel and says so in its summary.

@@ -20,7 +20,9 @@ auto config_choice(const core::Config& t, const std::string& key, const std::str
 
 std::vector<std::string> preset_names() { return {"paper", "tuned"}; }
 
-BomsConfig preset(const std::string& name) {
+BomsConfig preset(const std::string& name, int generation) {
+  require(generation >= 1 && generation <= kPresetGeneration, "preset generation",
+          "1 to " + std::to_string(kPresetGeneration), std::to_string(generation));
   BomsConfig c;
   if (name == "paper") {
     c.kernel = KernelType::rbf;
@@ -45,10 +47,11 @@ BomsConfig preset(const std::string& name) {
     // before any evaluation) as a covariate of weight 0.25, first pick at
     // random. The last two were chosen on the 13 MOPO banks with held-out
     // trial seeds (scripts/tune_select.sh, scripts/tuning_compare.py).
-    c = preset("paper");
+    c = preset("paper", generation);
     c.recommend = RecommendMode::posterior_mean;
     c.allow_repeats = false;
     c.lengthscale_mode = LengthscaleMode::fitted;
+    if (generation < 2) return c;  // before session 14: no covariate
     c.score_prior = 0.25;
     c.score = "validation";
     c.score_first = false;
@@ -57,8 +60,8 @@ BomsConfig preset(const std::string& name) {
   throw InputError("preset", "one of paper, tuned", "'" + name + "'");
 }
 
-BomsConfig config_from_toml(const core::Config& t, const std::string& base) {
-  BomsConfig c = preset(t.get("preset", base));
+BomsConfig config_from_toml(const core::Config& t, const std::string& base, int generation) {
+  BomsConfig c = preset(t.get("preset", base), generation);
   c.kernel = config_choice(t, "kernel", to_string(c.kernel), parse_kernel_type);
   c.lengthscale_mode = config_choice(t, "lengthscale_mode", to_string(c.lengthscale_mode), parse_lengthscale_mode);
   c.lengthscale = t.get("lengthscale", c.lengthscale);

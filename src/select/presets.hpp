@@ -15,12 +15,19 @@ namespace boms::select {
 // "tuned": our best settings, chosen by measurement (docs/SELECTION.md); it
 //          uses the validation score as a GP covariate, so every candidate
 //          needs an offline score (minus its holdout MSE) before the first ask.
-BomsConfig preset(const std::string& name);
+//
+// A preset's definition changes when it is re-tuned, and each change bumps
+// kPresetGeneration. A session journal records the generation it was made
+// under, so that reopening it rebuilds the selector it had: generation 1 is
+// `tuned` without the covariate (sessions 8-13), 2 is the present one.
+inline constexpr int kPresetGeneration = 2;
+BomsConfig preset(const std::string& name, int generation = kPresetGeneration);
 std::vector<std::string> preset_names();
 
-// Starts from preset `base` (or the table's own `preset` key) and applies the
-// keys of `table`; unknown keys are errors (checked by the caller's
-// Config::check_all_used()).
-BomsConfig config_from_toml(const core::Config& table, const std::string& base = "paper");
+// Starts from preset `base` (or the table's own `preset` key) of the given
+// generation and applies the keys of `table`; unknown keys are errors
+// (checked by the caller's Config::check_all_used()).
+BomsConfig config_from_toml(const core::Config& table, const std::string& base = "paper",
+                            int generation = kPresetGeneration);
 
 }  // namespace boms::select

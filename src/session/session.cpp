@@ -53,10 +53,11 @@ void write_file_synced(const std::string& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-select::BomsConfig config_of(const std::string& preset, const std::string& toml, const std::string& source) {
-  if (toml.empty()) return select::preset(preset);
+select::BomsConfig config_of(const std::string& preset, const std::string& toml, const std::string& source,
+                             int generation = select::kPresetGeneration) {
+  if (toml.empty()) return select::preset(preset, generation);
   auto c = core::Config::parse(toml, source);
-  auto cfg = select::config_from_toml(c.section("select"), preset);
+  auto cfg = select::config_from_toml(c.section("select"), preset, generation);
   c.check_all_used();
   return cfg;
 }
@@ -140,6 +141,7 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   init["format"] = kFormat;
   init["n"] = spec.n;
   init["preset"] = spec.preset;
+  init["preset_generation"] = select::kPresetGeneration;  // what the preset meant at init (presets.hpp)
   init["config_toml"] = spec.config_toml;
   init["seed"] = spec.seed;
   init["created"] = now_utc();
@@ -184,9 +186,14 @@ void Session::replay() {
   if (!seedv.is_number_unsigned() && !(seedv.is_number_integer() && seedv.get<std::int64_t>() >= 0))
     throw IoError(jpath + ":1.seed", "an integer >= 0", seedv.dump());
   const std::uint64_t seed = seedv.get<std::uint64_t>();
+  // Journals from before the field have generation 1: a `tuned` session of
+  // sessions 8-13 reopens without the covariate it never had scores for.
+  const int generation = recs[0].body.contains("preset_generation")
+                             ? static_cast<int>(init.integer("preset_generation", 1, select::kPresetGeneration))
+                             : 1;
   select::BomsConfig cfg;
   try {
-    cfg = config_of(init.string("preset"), init.string("config_toml"), jpath + ":1 config_toml");
+    cfg = config_of(init.string("preset"), init.string("config_toml"), jpath + ":1 config_toml", generation);
   } catch (const Error& e) {
     throw IoError(jpath + ":1", "a valid selector configuration", e.what());
   }
