@@ -13,16 +13,17 @@ namespace boms::bank {
 
 namespace {
 
-// A BOMS selector; with score_prior > 0 it gets the bank's offline scores
-// (its FQE estimates, or minus its holdout MSEs), as boms-tuned does.
+// The bank's offline scores: minus its holdout MSEs (validation) or its FQE estimates.
+Eigen::VectorXd bank_scores(const Bank& b, bool validation) {
+  Eigen::VectorXd score(b.n());
+  for (int i = 0; i < b.n(); ++i) score[i] = validation ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
+  return score;
+}
+
+// A BOMS selector; with score_prior > 0 it gets the bank's offline scores.
 std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::BomsConfig& cfg, core::Rng rng) {
-  const int n = b.n();
-  auto s = std::make_unique<select::BomsSelector>(n, cfg, rng.derive("selector"));
-  if (cfg.score_prior > 0) {
-    Eigen::VectorXd score(n);
-    for (int i = 0; i < n; ++i) score[i] = cfg.score == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
-    s->set_scores(score);
-  }
+  auto s = std::make_unique<select::BomsSelector>(b.n(), cfg, rng.derive("selector"));
+  if (cfg.score_prior > 0) s->set_scores(bank_scores(b, cfg.score == "validation"));
   return s;
 }
 
@@ -36,8 +37,7 @@ std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string
     return boms_selector(b, *o.custom, rng);
   }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
-  Eigen::VectorXd score(n);
-  for (int i = 0; i < n; ++i) score[i] = method == "validation" ? -b.candidates[i].holdout_mse : b.candidates[i].fqe;
+  const Eigen::VectorXd score = bank_scores(b, method == "validation");
   if (method == "validation") return std::make_unique<select::ScoreRankedSelector>("Validation", score);
   if (method == "ope") return std::make_unique<select::ScoreRankedSelector>("OPE", score);
   std::string names;

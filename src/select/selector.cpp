@@ -12,6 +12,15 @@ namespace boms::select {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+namespace {
+// Before any ask (single or batch): a score covariate needs its scores.
+void require_scores(const BomsConfig& cfg, bool have) {
+  if (cfg.score_prior > 0 && !have)
+    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores: preset tuned's are "
+                     "minus the holdout MSEs; a bank supplies its own)", "none");
+}
+}  // namespace
+
 Evaluation Evaluation::from_returns(std::vector<double> returns) {
   Evaluation e;
   e.episodes = static_cast<int>(returns.size());
@@ -240,9 +249,7 @@ std::optional<VectorXd> BomsSelector::known_row(int c) const {
 }
 
 int BomsSelector::choose() {
-  if (cfg_.score_prior > 0 && !has_scores())
-    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores: preset tuned's are "
-                     "minus the holdout MSEs; a bank supplies its own)", "none");
+  require_scores(cfg_, has_scores());
   if (n_tells() == 0) {
     if (cfg_.score_prior > 0 && cfg_.score_first) return argmax(scores_, rng_, {});  // the offline score's pick
     return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
@@ -262,8 +269,7 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
   for (int c : pending) allowed[c] = false;
   // Without evaluations the GP has no scale (lengthscale, standardization):
   // the first batch is drawn at random, like Algorithm 1's first pick.
-  if (cfg_.score_prior > 0 && !has_scores())
-    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores)", "none");
+  require_scores(cfg_, has_scores());
   if (n_tells() == 0 && cfg_.score_prior > 0 && cfg_.score_first)
     return argmax(scores_, rng_, allowed);  // the first batch: the top-scored free candidates
   if (n_tells() == 0) {
