@@ -28,7 +28,7 @@ Bank three() {
   b.task = "hopper";
   b.kind = "medium";
   b.built_with = {{"profile", "none"}, {"command", "tests/test_bank.cpp"}};
-  b.candidates = {{"p0.pt", {9, 10, 11}, 0.3, 1.0}, {"p1.pt", {-1, 0, 1}, 0.1, 2.0}, {"p2.pt", {4, 5, 6}, 0.2, 3.0}};
+  b.candidates = {{"p0.pt", {9, 10, 11}, 0.3, 1.0, {}}, {"p1.pt", {-1, 0, 1}, 0.1, 2.0, {}}, {"p2.pt", {4, 5, 6}, 0.2, 3.0, {}}};
   Eigen::MatrixXd d(3, 3), flat = Eigen::MatrixXd::Ones(3, 3);
   const double J[3] = {10, 0, 5};
   for (int i = 0; i < 3; ++i)
@@ -214,6 +214,38 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(t.curves_csv.find("second,random,3,0.0000,0.0000"), std::string::npos);
 }
 
+TEST(BankTables, SuccessTableScoresTheSameTrialsPicksByTheirSuccessRate) {
+  // Success rates 2/3, 0 and 1/3: Validation picks candidate 1 (0 %), OPE
+  // candidate 2 (33.3 %), Random with K = 3 the best-return candidate 0 once it
+  // has seen all three (66.7 %), as in its regret (0 at T = 3).
+  BenchOptions o;
+  o.methods = {"random", "validation", "ope"};
+  o.trials = 4;
+  o.trial.T = 3;
+  o.trial.K = 3;
+  o.at = {3};
+  Bank b = three();
+  EXPECT_FALSE(b.has_successes());
+  EXPECT_TRUE(std::isnan(b.candidates[0].success_rate()));
+  EXPECT_THROW(success_table_row(b, "ope", o.trial, {3}, 2, 0), InputError);
+  EXPECT_EQ(bench_tables({b}, o).success_csv, "dataset,method,T,mean,sd,trials\n");  // no successes, no rows
+  b.candidates[0].successes = {1, 1, 0};
+  b.candidates[1].successes = {0, 0, 0};
+  EXPECT_FALSE(b.has_successes());  // candidate 2 has none: the bank has no success table
+  b.candidates[2].successes = {0, 1, 0};
+  ASSERT_TRUE(b.has_successes());
+  EXPECT_NEAR(success_table_row(b, "ope", o.trial, {1, 3}, 2, 0)[1].mean, 100.0 / 3, 1e-9);
+  const auto t = bench_tables({b}, o);
+  EXPECT_NE(t.success_csv.find("hand-made,validation,3,0.0000,0.0000,4"), std::string::npos) << t.success_csv;
+  EXPECT_NE(t.success_csv.find("hand-made,ope,3,33.3333,0.0000,4"), std::string::npos);
+  EXPECT_NE(t.success_csv.find("hand-made,random,3,66.6667,0.0000,4"), std::string::npos);
+  EXPECT_NE(t.success_csv.find("hand-made,best,0,66.6667"), std::string::npos);
+  EXPECT_NE(t.success_csv.find("hand-made,max,0,66.6667"), std::string::npos);
+  EXPECT_NE(t.success_md.find("| 66.7 | 66.7 |"), std::string::npos) << t.success_md;
+  // The picks behind both tables are the same: regret 0 where the success rate is candidate 0's.
+  EXPECT_EQ(run_trial_picks(b, "validation", o.trial, 1), std::vector<int>(3, 1));
+}
+
 TEST(BankFile, SameDatasetBanksGetDistinctLabels) {
   std::vector<Bank> v(4, three());
   v[0].built_with["profile"] = "small";
@@ -250,6 +282,10 @@ TEST(BankFile, RoundTripsThroughJson) {
   const Bank rs = read_bank(tmp("scores.json"));
   EXPECT_EQ(rs.d4rl_random, s.d4rl_random);
   EXPECT_EQ(rs.d4rl_expert, s.d4rl_expert);
+  EXPECT_TRUE(rs.candidates[0].successes.empty());  // optional: absent stays absent
+  s.candidates[0].successes = {1, 0, 1};
+  write_bank(tmp("successes.json"), s);
+  EXPECT_EQ(read_bank(tmp("successes.json")).candidates[0].successes, (std::vector<int>{1, 0, 1}));
 }
 
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {
@@ -288,5 +324,16 @@ TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {
   EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
   b = three();
   b.candidates[0].returns.clear();
+  EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
+  // Successes: one 0/1 per stored return.
+  b = three();
+  b.candidates[1].successes = {1, 0};
+  try {
+    parse_bank(bank_json(b), "bank B.json");
+    ADD_FAILURE() << "accepted 2 successes for 3 returns";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("candidates[1].successes"), std::string::npos) << e.what();
+  }
+  b.candidates[1].successes = {1, 2, 0};
   EXPECT_THROW(parse_bank(bank_json(b), "bank B.json"), InputError);
 }

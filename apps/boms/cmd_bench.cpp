@@ -58,8 +58,9 @@ void register_bench(CLI::App& app) {
     for (const auto& f : c->banks) banks.push_back(bank::read_bank(f));
     bank::disambiguate_labels(banks);
     const auto t = bank::bench_tables(banks, c->o);
+    const bool success = std::any_of(banks.begin(), banks.end(), [](const bank::Bank& b) { return b.has_successes(); });
     if (c->out.empty()) {
-      std::printf("%s\n%s", t.regret_md.c_str(), t.premise_md.c_str());
+      std::printf("%s\n%s%s", t.regret_md.c_str(), success ? (t.success_md + "\n").c_str() : "", t.premise_md.c_str());
       return;
     }
     std::filesystem::create_directories(c->out);
@@ -70,7 +71,12 @@ void register_bench(CLI::App& app) {
     std::ofstream(c->out + "/curves.csv") << t.curves_csv;
     std::ofstream(c->out + "/rewards.md") << t.rewards_md;
     std::ofstream(c->out + "/rewards.csv") << t.rewards_csv;
-    std::printf("%s\nwrote %s/{regret,rewards,premise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str());
+    if (success) {  // banks of tasks with a success rule (pen, door)
+      std::ofstream(c->out + "/success.md") << t.success_md;
+      std::ofstream(c->out + "/success.csv") << t.success_csv;
+    }
+    std::printf("%s\nwrote %s/{regret,rewards,%spremise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str(),
+                success ? "success," : "");
   });
 }
 

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -46,6 +47,17 @@ BankCandidate read_candidate(const json& c, const std::string& where) {
   b.holdout_mse = finite_number(field(c, "holdout_mse", where), where + ".holdout_mse");
   if (b.holdout_mse < 0) throw InputError(where + ".holdout_mse", ">= 0", std::to_string(b.holdout_mse));
   b.fqe = finite_number(field(c, "fqe", where), where + ".fqe");
+  if (c.contains("successes")) {
+    const json& s = c.at("successes");
+    if (!s.is_array() || s.size() != r.size())
+      throw InputError(where + ".successes", "an array of " + std::to_string(r.size()) + " 0/1 values (one per return)",
+                       s.is_array() ? std::to_string(s.size()) + " values" : s.dump().substr(0, 40));
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      if (!s[k].is_number_integer() || (s[k].get<int>() != 0 && s[k].get<int>() != 1))
+        throw InputError(where + ".successes[" + std::to_string(k) + "]", "0 or 1", s[k].dump());
+      b.successes.push_back(s[k].get<int>());
+    }
+  }
   return b;
 }
 
@@ -70,6 +82,16 @@ Eigen::MatrixXd read_matrix(const json& m, int n, const std::string& where) {
 
 double BankCandidate::true_value() const {
   return std::accumulate(returns.begin(), returns.end(), 0.0) / static_cast<double>(returns.size());
+}
+
+double BankCandidate::success_rate() const {
+  if (successes.empty()) return NAN;
+  return std::accumulate(successes.begin(), successes.end(), 0.0) / static_cast<double>(successes.size());
+}
+
+bool Bank::has_successes() const {
+  return !candidates.empty() && std::all_of(candidates.begin(), candidates.end(),
+                                            [](const BankCandidate& c) { return !c.successes.empty(); });
 }
 
 int Bank::best() const {
@@ -134,8 +156,11 @@ Bank read_bank(const std::string& path) {
 std::string bank_json(const Bank& b) {
   json j = {{"format", kFormat}, {"dataset", b.dataset}, {"task", b.task}, {"kind", b.kind}, {"built_with", b.built_with}};
   json cs = json::array();
-  for (const auto& c : b.candidates)
-    cs.push_back({{"policy", c.policy}, {"returns", c.returns}, {"holdout_mse", c.holdout_mse}, {"fqe", c.fqe}});
+  for (const auto& c : b.candidates) {
+    json e = {{"policy", c.policy}, {"returns", c.returns}, {"holdout_mse", c.holdout_mse}, {"fqe", c.fqe}};
+    if (!c.successes.empty()) e["successes"] = c.successes;
+    cs.push_back(e);
+  }
   j["candidates"] = cs;
   if (b.has_d4rl_scores()) j["d4rl_scores"] = {{"random", b.d4rl_random}, {"expert", b.d4rl_expert}};
   json ds = json::object();

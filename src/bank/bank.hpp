@@ -2,7 +2,8 @@
 // set, computed once, so that selection can be replayed many times without
 // training or running a policy. One JSON file per dataset ("boms-bank/1"):
 // per candidate its policy reference, its evaluation-episode returns one by
-// one, its holdout MSE and FQE estimate, and N x N distance matrices, one per
+// one (and for tasks with a success rule whether each succeeded), its holdout
+// MSE and FQE estimate, and N x N distance matrices, one per
 // kernel variant, row i computed under candidate i's own policy.
 #pragma once
 
@@ -19,7 +20,11 @@ struct BankCandidate {
   std::vector<double> returns;   // evaluation episodes, one by one
   double holdout_mse = 0;        // the Validation baseline's score (lower is better)
   double fqe = 0;                // the OPE baseline's estimate (higher is better)
+  // Per episode 1 if it met the task's success rule (pen, door), one per
+  // stored return; empty for tasks without one (optional in the file).
+  std::vector<int> successes;
   double true_value() const;     // mean of all stored returns
+  double success_rate() const;   // mean of `successes`; NaN when there are none
 };
 
 struct Bank {
@@ -35,6 +40,7 @@ struct Bank {
   double d4rl_score(double J) const { return 100.0 * (J - d4rl_random) / (d4rl_expert - d4rl_random); }
   int n() const { return static_cast<int>(candidates.size()); }
   int best() const;              // the candidate with the highest true value
+  bool has_successes() const;    // every candidate stores its episodes' successes
   const Eigen::MatrixXd& distance(const std::string& variant, const std::string& where) const;
 };
 

@@ -76,6 +76,35 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
   }
 }
 
+// The success-rate table (banks storing episode successes), from the same trials as the regret table.
+static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
+                         const std::string& head, const std::string& rule, BenchTables& t) {
+  t.success_md = "Success rate (%) of the recommended candidate (the fraction of its stored episodes that met the task's "
+                 "success rule), mean +- std over " + std::to_string(o.trials) + " trials, the same trials as the regret "
+                 "table; 'best' is the success rate of the bank's best candidate by return, 'max' the highest in the bank.\n\n" +
+                 head + " best | max |\n" + rule + "---|---|\n";
+  t.success_csv = "dataset,method,T,mean,sd,trials\n";
+  for (const Bank& b : banks) {
+    if (!b.has_successes()) continue;
+    std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
+    for (const auto& m : o.methods) {
+      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
+      const auto cells = success_table_row(b, m, o.trial, cols, o.trials, o.seed);
+      for (std::size_t k = 0; k < cols.size(); ++k) {
+        line += " " + cell_text(cells[k]) + " |";
+        t.success_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
+                         fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "\n";
+      }
+    }
+    double top = 0;
+    for (const auto& c : b.candidates) top = std::max(top, 100.0 * c.success_rate());
+    const double best = 100.0 * b.candidates[b.best()].success_rate();
+    t.success_md += line + " " + fmt("%.1f", best) + " | " + fmt("%.1f", top) + " |\n";
+    t.success_csv += b.dataset + ",best,0," + fmt("%.4f", best) + ",0.0000,0\n";
+    t.success_csv += b.dataset + ",max,0," + fmt("%.4f", top) + ",0.0000,0\n";
+  }
+}
+
 // The kernel premise per bank and distance variant.
 static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, BenchTables& t) {
   t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
@@ -159,6 +188,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     t.regret_md += line + "\n";
   }
   rewards_part(banks, o, at, head, rule, t);
+  success_part(banks, o, at, head, rule, t);
   premise_part(banks, o, t);
   return t;
 }

@@ -26,6 +26,7 @@ struct BenchTables {
   std::string curves_csv;               // dataset,method,t,mean,sd: every t = 1..T (scripts/plot_regret.py)
   std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
   std::string rewards_md, rewards_csv;  // D4RL normalized score of each method's pick (banks with references)
+  std::string success_md, success_csv;  // success rate of each method's pick (banks that store successes: pen, door)
 };
 
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o);

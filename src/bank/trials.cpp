@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <numeric>
 
@@ -68,21 +69,17 @@ double normalized_regret(const Bank& bank, double regret) {
   return 100.0 * regret / best;
 }
 
-std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                              bool* clipped) {
+std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
+                                 bool* clipped) {
   if (clipped) *clipped = false;
   require(o.T >= 1, "--T", ">= 1", std::to_string(o.T));
   core::Rng rng(seed);
   auto sel = make_selector(bank, method, o, rng);
-  const double best = bank.candidates[bank.best()].true_value();
-  std::vector<double> regret;
-  if (!spends_budget(method)) {
-    const int pick = sel->recommend().candidate;
-    return std::vector<double>(o.T, best - bank.candidates[pick].true_value());
-  }
+  if (!spends_budget(method)) return std::vector<int>(o.T, sel->recommend().candidate);
   const bool boms = method == "boms" || method == "boms-tuned" || method == "boms-custom";
   const Eigen::MatrixXd* d = boms ? &bank.distance(o.variant, "--kernel") : nullptr;
   core::Rng draws = rng.derive("returns");
+  std::vector<int> picks;
   for (int t = 0; t < o.T; ++t) {
     const int c = sel->ask();
     const auto e = draw(bank.candidates[c], o.K, draws, c);
@@ -92,30 +89,42 @@ std::vector<double> run_trial(const Bank& bank, const std::string& method, const
     } else {
       sel->tell(c, e);
     }
-    regret.push_back(best - bank.candidates[sel->recommend().candidate].true_value());
+    picks.push_back(sel->recommend().candidate);
   }
   if (auto* b = dynamic_cast<select::BomsSelector*>(sel.get()); b && clipped) *clipped = b->gp().spectrum_clips() > 0;
+  return picks;
+}
+
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
+                              bool* clipped) {
+  const double best = bank.candidates[bank.best()].true_value();
+  std::vector<double> regret;
+  for (int p : run_trial_picks(bank, method, o, seed, clipped)) regret.push_back(best - bank.candidates[p].true_value());
   return regret;
 }
 
-std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
-                                         const std::vector<int>& at, int trials, std::uint64_t seed) {
+namespace {
+
+// Mean and sd over the trials of value(pick after t evaluations) at each t in `at`.
+std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                   const std::vector<int>& at, int trials, std::uint64_t seed,
+                                   const std::function<double(int)>& value) {
   require(trials >= 1, "--trials", ">= 1", std::to_string(trials));
   TrialOptions run = o;
   run.T = *std::max_element(at.begin(), at.end());
   std::vector<std::vector<double>> by_t(at.size());
   int failed = 0, clipped = 0;
   for (int k = 0; k < trials; ++k) {
-    std::vector<double> r;
+    std::vector<int> picks;
     bool clip = false;
     try {
-      r = run_trial(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)), &clip);
+      picks = run_trial_picks(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)), &clip);
     } catch (const NumericalError&) {
       ++failed;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
       continue;
     }
     clipped += clip;
-    for (std::size_t a = 0; a < at.size(); ++a) by_t[a].push_back(normalized_regret(bank, r[at[a] - 1]));
+    for (std::size_t a = 0; a < at.size(); ++a) by_t[a].push_back(value(picks[at[a] - 1]));
   }
   std::vector<RegretCell> cells;
   for (const auto& v : by_t) {
@@ -135,6 +144,24 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
     cells.push_back(c);
   }
   return cells;
+}
+
+}  // namespace
+
+std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                         const std::vector<int>& at, int trials, std::uint64_t seed) {
+  const double best = bank.candidates[bank.best()].true_value();
+  return pick_cells(bank, method, o, at, trials, seed,
+                    [&](int p) { return normalized_regret(bank, best - bank.candidates[p].true_value()); });
+}
+
+std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                          const std::vector<int>& at, int trials, std::uint64_t seed) {
+  require(bank.has_successes(), "bank " + bank.dataset + ": success rates",
+          "every candidate's episode successes (a task with a success rule, bank built since session 15)",
+          "candidates without them");
+  return pick_cells(bank, method, o, at, trials, seed,
+                    [&](int p) { return 100.0 * bank.candidates[p].success_rate(); });
 }
 
 namespace {

@@ -38,10 +38,14 @@ struct TrialOptions {
 std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
                               bool* clipped = nullptr);
 
+// The candidate each method recommends after each of the T evaluations.
+std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
+                                 bool* clipped = nullptr);
+
 double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
 
 struct RegretCell {
-  double mean = 0, sd = 0;  // over the trials that finished, normalized
+  double mean = 0, sd = 0;  // over the trials that finished, normalized (success_table_row: in percent)
   int trials = 0;           // trials that finished
   int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD, indefinite = "error")
   int clipped = 0;          // finished trials whose GP clipped an indefinite kernel matrix's spectrum
@@ -50,6 +54,10 @@ struct RegretCell {
 // `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).
 std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
                                          const std::vector<int>& at, int trials, std::uint64_t seed);
+// The same trials' recommended candidates scored by their success rate, in
+// percent (the paper's door table); the bank must store successes (InputError otherwise).
+std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                          const std::vector<int>& at, int trials, std::uint64_t seed);
 
 // The kernel's premise for one distance variant: Spearman's rank correlation
 // between d(i, j) and |J_i - J_j| over all ordered pairs i != j, and the mean

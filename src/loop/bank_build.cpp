@@ -70,7 +70,7 @@ bool entry_done(const RunContext& c, const std::string& work, int i) {
 void compute_entry(RunContext& c, const std::string& work, int i, int episodes, int worker) {
   auto policy = c.cache->get_or_train(i);
   OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
-  const auto returns = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i)).returns;
+  const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
   const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed).estimate;
   const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
   json rows = json::object();
@@ -82,9 +82,10 @@ void compute_entry(RunContext& c, const std::string& work, int i, int episodes, 
     const Eigen::VectorXd r = c.rows->row(i, policy, rseed, cfg);
     rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
-  json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", returns},
+  json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", online.returns},
             {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows},
             {"worker", worker}};  // which worker or rank computed it (not part of the bank)
+  if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
   const std::string p = entry_path(work, i), tmp = p + ".tmp";
   std::ofstream(tmp) << j.dump() << "\n";
   fs::rename(tmp, p);
@@ -163,6 +164,7 @@ bank::Bank assemble(RunContext& c, const std::string& work, const BankBuildOptio
     bc.returns = j.at("returns").get<std::vector<double>>();
     bc.holdout_mse = j.at("holdout_mse").get<double>();
     bc.fqe = j.at("fqe").get<double>();
+    if (j.contains("successes")) bc.successes = j.at("successes").get<std::vector<int>>();  // entries of older builds have none
     b.candidates.push_back(bc);
     for (const auto& v : row_variants()) {
       const auto r = j.at("rows").at(v.name).get<std::vector<double>>();
