@@ -10,6 +10,8 @@ BOMS and Random at T = 20, Validation and OPE, then the paper's BOMS at
 T = 5 / 10 / 20, its Validation ("MOPO" column) and its OPE for the same
 dataset (the paper: N = 150 candidates, 10^6 transitions, 10 trials). Then
 the count of banks where BOMS is ahead of Validation, OPE and Random at T = 20.
+Where TABLES_DIR/success.csv exists (banks of pen or door), the same picks'
+success rates (%), next to the paper's door success row.
 
 With --alpha: BOMS (paper preset) at T = 20 with alpha = 10, 1 and 0.1 (the
 kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
@@ -34,7 +36,12 @@ PAPER = {
     "pen-cloned": ("66.5", "62.0", "52.5", "62.0", "74.0"),
     "pen-mixed": ("21.8", "15.3", "10.9", "40.9", "61.7"),
     "pen-expert": ("36.3", "30.4", "16.1", "18.6", "64.9"),
+    # Meta-World door-open (tab:door_open_regrets, its regret row; "MOPO" column as Validation)
+    "door-medium-expert": ("57.7", "51.5", "39.6", "66.7", "86.4"),
 }
+
+# The paper's door table's success-rate row (%): (T = 5, T = 10, T = 20, MOPO, OPE).
+PAPER_SUCCESS = {"door-medium-expert": ("1.3", "6.5", "16.3", "0.0", "0.0")}
 
 # The paper's Table 5 (tab:rescale_reward), BOMS at T = 20 for alpha = 10, 1, 0.1.
 PAPER_ALPHA = {
@@ -114,6 +121,21 @@ def main():
             ahead[m] += all(g(m, 20) < x for x in others)
     print(f"\nAhead of Validation, OPE and Random at T = 20 (strictly): BOMS on {ahead['boms']} of {len(order)} banks, "
           f"tuned BOMS on {ahead['boms-tuned']} of {len(order)}.")
+    success = os.path.join(d, "success.csv")
+    if os.path.exists(success):
+        sc = {}
+        for r in csv.DictReader(open(success)):
+            sc[(r["dataset"], r["method"], int(r["T"]))] = float(r["mean"])
+        print("\nSuccess rate (%) of the pick:\n")
+        print("| bank | BOMS T = 5 / 10 / 20 | tuned T = 20 | Random T = 20 | Validation | OPE | best candidate | max "
+              "| paper: BOMS T = 5 / 10 / 20 | paper: MOPO | paper: OPE |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        for b in dict.fromkeys(k[0] for k in sc):
+            g = lambda m, T: sc.get((b, m, T), float("nan"))
+            p = PAPER_SUCCESS.get(paper_key(b), ("",) * 5)
+            print(f"| {b} | {g('boms', 5):.1f} / {g('boms', 10):.1f} / {g('boms', 20):.1f} | {g('boms-tuned', 20):.1f} "
+                  f"| {g('random', 20):.1f} | {g('validation', 20):.1f} | {g('ope', 20):.1f} | {g('best', 0):.1f} "
+                  f"| {g('max', 0):.1f} | {' / '.join(p[:3])} | {p[3]} | {p[4]} |")
 
 
 if __name__ == "__main__":

@@ -60,7 +60,9 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   for (const auto& c : b.candidates) {
     EXPECT_EQ(c.returns.size(), 3u);
     EXPECT_GT(c.holdout_mse, 0.0);
+    EXPECT_TRUE(c.successes.empty());  // hopper has no success rule
   }
+  EXPECT_FALSE(b.has_successes());
   for (const auto& v : loop::bank_row_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
   for (const auto& v : loop::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
   EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
@@ -102,6 +104,29 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   for (const auto& f : fs::directory_iterator(reuse.run.runs_dir + "/reuse/policies"))  // only the fixed-policy ablation's
     EXPECT_EQ(f.path().filename().string(), "model-free.pt");
   for (int i = 0; i < b.n(); ++i) EXPECT_EQ(b3.candidates[i].returns, b.candidates[i].returns) << i;
+}
+
+TEST(BankBuild, PenBankStoresEachEpisodesSuccessUnderThePenRule) {
+  // A task with a success rule: every entry records one 0/1 per stored
+  // return, and the file keeps them (the door table's success rates).
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("pen");
+  o.run.task = "pen";
+  o.run.kind = "expert";
+  fs::remove_all(o.run.runs_dir + "/pen");
+  const bank::Bank b = bank::read_bank(loop::build_bank(o).bank_file);
+  EXPECT_EQ(b.task, "pen");
+  ASSERT_TRUE(b.has_successes());
+  for (const auto& c : b.candidates) {
+    ASSERT_EQ(c.successes.size(), c.returns.size());
+    for (int s : c.successes) EXPECT_TRUE(s == 0 || s == 1);
+    // pen's rule needs the goal held on more than 20 of 100 steps, each with
+    // the +60 bonuses (over 1,200), where any other step loses at most ~1.5
+    // (and a drop 5 once): a success cannot come with a negative return.
+    for (std::size_t k = 0; k < c.returns.size(); ++k)
+      if (c.successes[k]) EXPECT_GT(c.returns[k], 0.0) << k;
+  }
 }
 
 TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
