@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 #include "core/error.hpp"
@@ -35,6 +36,20 @@ std::string method_label(const std::string& m, const BenchOptions& o) {
   return m;
 }
 
+using RowFn = std::vector<RegretCell> (*)(const Bank&, const std::string&, const TrialOptions&, const std::vector<int>&,
+                                           int, std::uint64_t);
+
+// Every cell of one bank's row, method by method: a budgeted method at each T
+// of `at`, a budget-free one once (at the largest T).
+void each_cell(const Bank& b, const BenchOptions& o, const std::vector<int>& at, RowFn row,
+               const std::function<void(const std::string& method, int T, const RegretCell&)>& f) {
+  for (const auto& m : o.methods) {
+    const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
+    const auto cells = row(b, m, o.trial, cols, o.trials, o.seed);
+    for (std::size_t k = 0; k < cols.size(); ++k) f(m, cols[k], cells[k]);
+  }
+}
+
 }  // namespace
 
 std::vector<int> table_columns(const BenchOptions& o) {
@@ -58,19 +73,14 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
     if (!b.has_d4rl_scores()) continue;
     const double best = b.candidates[b.best()].true_value();
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    for (const auto& m : o.methods) {
-      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
-      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
-      for (std::size_t k = 0; k < cols.size(); ++k) {
-        RegretCell score = cells[k];
-        score.mean = b.d4rl_score(best * (1 - cells[k].mean / 100));
-        score.sd = cells[k].sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
-        const double mean = score.mean, sd = score.sd;
-        line += " " + cell_text(score) + " |";
-        t.rewards_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", mean) + "," +
-                         fmt("%.4f", sd) + "," + std::to_string(cells[k].trials) + "\n";
-      }
-    }
+    each_cell(b, o, at, regret_table_row, [&](const std::string& m, int T, const RegretCell& cell) {
+      RegretCell score = cell;
+      score.mean = b.d4rl_score(best * (1 - cell.mean / 100));
+      score.sd = cell.sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+      line += " " + cell_text(score) + " |";
+      t.rewards_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", score.mean) + "," +
+                       fmt("%.4f", score.sd) + "," + std::to_string(cell.trials) + "\n";
+    });
     t.rewards_md += line + " " + fmt("%.1f", b.d4rl_score(best)) + " |\n";
     t.rewards_csv += b.dataset + ",best,0," + fmt("%.4f", b.d4rl_score(best)) + ",0.0000,0\n";
   }
@@ -87,15 +97,11 @@ static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, 
   for (const Bank& b : banks) {
     if (!b.has_successes()) continue;
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    for (const auto& m : o.methods) {
-      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
-      const auto cells = success_table_row(b, m, o.trial, cols, o.trials, o.seed);
-      for (std::size_t k = 0; k < cols.size(); ++k) {
-        line += " " + cell_text(cells[k]) + " |";
-        t.success_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
-                         fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "\n";
-      }
-    }
+    each_cell(b, o, at, success_table_row, [&](const std::string& m, int T, const RegretCell& cell) {
+      line += " " + cell_text(cell) + " |";
+      t.success_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", cell.mean) + "," +
+                       fmt("%.4f", cell.sd) + "," + std::to_string(cell.trials) + "\n";
+    });
     double top = 0;
     for (const auto& c : b.candidates) top = std::max(top, 100.0 * c.success_rate());
     const double best = 100.0 * b.candidates[b.best()].success_rate();
@@ -152,19 +158,15 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   std::vector<std::string> keys;
   for (const Bank& b : banks) {
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    for (const auto& m : o.methods) {
-      const std::vector<int> cols = spends_budget(m) ? at : std::vector<int>{at.back()};
-      const auto cells = regret_table_row(b, m, o.trial, cols, o.trials, o.seed);
-      for (std::size_t k = 0; k < cols.size(); ++k) {
-        line += " " + cell_text(cells[k]) + " |";
-        t.regret_csv += b.dataset + "," + m + "," + std::to_string(cols[k]) + "," + fmt("%.4f", cells[k].mean) + "," +
-                        fmt("%.4f", cells[k].sd) + "," + std::to_string(cells[k].trials) + "," +
-                        std::to_string(cells[k].failed) + "," + std::to_string(cells[k].clipped) + "\n";
-        const std::string key = m + "/" + std::to_string(cols[k]);
-        if (!column_means.count(key)) keys.push_back(key);
-        if (cells[k].trials > 0) column_means[key].push_back(cells[k].mean);
-      }
-    }
+    each_cell(b, o, at, regret_table_row, [&](const std::string& m, int T, const RegretCell& cell) {
+      line += " " + cell_text(cell) + " |";
+      t.regret_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", cell.mean) + "," +
+                      fmt("%.4f", cell.sd) + "," + std::to_string(cell.trials) + "," + std::to_string(cell.failed) +
+                      "," + std::to_string(cell.clipped) + "\n";
+      const std::string key = m + "/" + std::to_string(T);
+      if (!column_means.count(key)) keys.push_back(key);
+      if (cell.trials > 0) column_means[key].push_back(cell.mean);
+    });
     t.regret_md += line + "\n";
   }
   t.curves_csv = "dataset,method,t,mean,sd\n";
