@@ -170,6 +170,19 @@ Session Session::open(const std::string& dir, Journal::Mode mode) {
   return s;
 }
 
+// The init record's offline scores, if it has any (absent in older sessions).
+static std::optional<Eigen::VectorXd> init_scores(const json& init, const std::string& where, int n) {
+  if (!init.contains("scores") || init.at("scores").is_null()) return std::nullopt;
+  const json& sv = init.at("scores");
+  if (!sv.is_array() || static_cast<int>(sv.size()) != n) throw IoError(where, std::to_string(n) + " numbers", sv.dump().substr(0, 80));
+  Eigen::VectorXd z(n);
+  for (int j = 0; j < n; ++j) {
+    if (!sv[j].is_number()) throw IoError(where + "[" + std::to_string(j) + "]", "a number", sv[j].dump());
+    z[j] = sv[j].get<double>();
+  }
+  return z;
+}
+
 void Session::replay() {
   const auto& recs = journal_.contents().records;
   const std::string jpath = journal_.path();
@@ -213,17 +226,9 @@ void Session::replay() {
     file_rows_ = std::move(in.rows);
   }
   selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
-  if (recs[0].body.contains("scores") && !recs[0].body.at("scores").is_null()) {  // absent in older sessions
-    const json& sv = recs[0].body.at("scores");
-    if (!sv.is_array() || static_cast<int>(sv.size()) != n)
-      throw IoError(jpath + ":1.scores", std::to_string(n) + " numbers", sv.dump().substr(0, 80));
-    Eigen::VectorXd z(n);
-    for (int j = 0; j < n; ++j) {
-      if (!sv[j].is_number()) throw IoError(jpath + ":1.scores[" + std::to_string(j) + "]", "a number", sv[j].dump());
-      z[j] = sv[j].get<double>();
-    }
+  if (const auto z = init_scores(recs[0].body, jpath + ":1.scores", n)) {
     try {
-      selector_->set_scores(z);
+      selector_->set_scores(*z);
     } catch (const Error& e) {
       throw IoError(jpath + ":1.scores", "finite scores", e.what());
     }
