@@ -221,10 +221,14 @@ const TaskSpec& door() {
     s.terminal_obs = never_terminal;
     s.score_name = "normalized (random 301.2, scripted 4365.4)";
     s.hooks = &hooks;
-    // MOPO / RAMBO (h, lambda): not yet chosen by measurement for door (issue 17);
-    // until then the locomotion medium-expert default of OfflineRL-Kit's hopper.
+    // MOPO / RAMBO (h, lambda). medium-expert: lambda = 50, h = 5, measured
+    // against 5 and 20 (results/door/README.md, "The door bank": 10k-update
+    // curves, 2 candidates x 2 SAC seeds; 50 is the only one above a random
+    // policy, peaking at 5k updates). The other kinds keep the locomotion
+    // medium-expert default of OfflineRL-Kit's hopper until measured.
+    constexpr const char* kMeasured = "measured on door-medium-expert: lambda 50 over 5 and 20 (results/door/README.md)";
     constexpr const char* kProvisional = "provisional: hopper-medium-expert's row, not yet measured for door";
-    s.offline = {{"medium-expert", 5, 5.0, 5, 0.0, kProvisional},
+    s.offline = {{"medium-expert", 5, 50.0, 5, 0.0, kMeasured},
                  {"medium", 5, 5.0, 5, 3e-4, kProvisional},
                  {"expert", 5, 5.0, 5, 0.0, kProvisional}};
     return s;
