@@ -109,13 +109,17 @@ const TaskSpec& pen() {
     s.terminal_obs = terminal_obs;
     s.hooks = &hooks;
     s.eval_episodes = 20;  // the paper's K for pen (100-step episodes)
-    // MOPO / RAMBO (h, lambda) for pen. pen-expert: lambda = 5, measured against
-    // 0.1 and 1 (results/pen/README.md: ahead by 1-2 standard errors at 10k and
-    // 30k updates); the other kinds keep the provisional lambda = 1 until measured.
-    constexpr const char* kMeasured = "measured on pen-expert: lambda 5 over 0.1 and 1 (results/pen/README.md)";
+    // MOPO / RAMBO (h, lambda) for pen, h = 5 throughout (results/pen/README.md).
+    // pen-expert: lambda = 5, ahead of 0.1 and 1 by 1-2 standard errors at 10k
+    // and 30k updates. pen-mixed: lambda = 5, ahead of 1 by 1.7 standard errors
+    // over 10 candidates at 10k updates. pen-cloned: 1 and 5 level at 10-30k
+    // updates, so 1 stays. pen-human: not measured.
+    constexpr const char* kExpert = "measured on pen-expert: lambda 5 over 0.1 and 1 (results/pen/README.md)";
+    constexpr const char* kMixed = "measured on pen-mixed: lambda 5 over 1, 10 candidates (results/pen/README.md)";
+    constexpr const char* kCloned = "measured on pen-cloned: lambda 1 and 5 level, 1 kept (results/pen/README.md)";
     constexpr const char* kProvisional = "provisional: h 5, lambda 1, not yet measured for this pen dataset";
-    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kProvisional}, {"expert", 5, 5.0, 5, 0.0, kMeasured},
-                 {"mixed", 5, 1.0, 5, 0.0, kProvisional}, {"human", 5, 1.0, 5, 0.0, kProvisional}};
+    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kCloned}, {"expert", 5, 5.0, 5, 0.0, kExpert},
+                 {"mixed", 5, 5.0, 5, 0.0, kMixed}, {"human", 5, 1.0, 5, 0.0, kProvisional}};
     return s;
   }();
   return t;
