@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
 results/banks/tables/, results/banks/rambo/tables/ and
-results/banks/adroit/tables/ come out of the committed banks again
-(scripts/bank_tables.sh, rambo_tables.sh and adroit_tables.sh into a
+results/banks/adroit/tables/ and results/banks/metaworld/tables/ come out of
+the committed banks again (scripts/bank_tables.sh, rambo_tables.sh,
+adroit_tables.sh and door_tables.sh into a
 temporary folder, every file identical).
 
 usage: bank_tables.py BOMS_BINARY SOURCE_DIR
@@ -37,7 +38,8 @@ def main():
     bad, missing = [], False
     for script, committed in (("bank_tables.sh", ("results", "banks", "tables")),
                               ("rambo_tables.sh", ("results", "banks", "rambo", "tables")),
-                              ("adroit_tables.sh", ("results", "banks", "adroit", "tables"))):
+                              ("adroit_tables.sh", ("results", "banks", "adroit", "tables")),
+                              ("door_tables.sh", ("results", "banks", "metaworld", "tables"))):
         b = regenerate(boms, source, script, os.path.join(source, *committed))
         if b is None:
             missing = True
