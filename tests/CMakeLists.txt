@@ -20,20 +20,20 @@ boms_test(test_nn SOURCES test_nn.cpp LIBS boms_nn)
 boms_torch_pch(test_nn)
 boms_test(test_sac SOURCES test_sac.cpp LIBS boms_rl)
 boms_torch_pch(test_sac)
-boms_test(test_data SOURCES test_data.cpp LIBS boms_rl boms_data)
+boms_test(test_data SOURCES test_data.cpp LIBS boms_datagen boms_data)
 boms_torch_pch(test_data)
 boms_test(test_dynamics SOURCES test_dynamics.cpp LIBS boms_dynamics)
 boms_torch_pch(test_dynamics)
-boms_test(test_mopo_fqe SOURCES test_mopo_fqe.cpp LIBS boms_rl)
+boms_test(test_mopo_fqe SOURCES test_mopo_fqe.cpp LIBS boms_campaign)
 boms_torch_pch(test_mopo_fqe)
 boms_test(test_distance SOURCES test_distance.cpp LIBS boms_distance)
 boms_torch_pch(test_distance)
-boms_test(test_loop SOURCES test_loop.cpp LIBS boms_loop)
+boms_test(test_loop SOURCES test_loop.cpp LIBS boms_campaign)
 boms_torch_pch(test_loop)
 boms_test(test_session SOURCES test_session.cpp LIBS boms_session)
 boms_test(test_batch SOURCES test_batch.cpp LIBS boms_session boms_select)
 boms_test(test_bank SOURCES test_bank.cpp LIBS boms_bank)
-boms_test(test_bank_build SOURCES test_bank_build.cpp LIBS boms_loop boms_bank)
+boms_test(test_bank_build SOURCES test_bank_build.cpp LIBS boms_campaign boms_bank)
 boms_torch_pch(test_bank_build)
 
 # The bad-input corpus (tests/data/bad): every case a clear error, exit 2 (3 for duplicates).
@@ -67,6 +67,12 @@ add_test(NAME Layers.UpwardIncludeDoesNotCompile
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_upward)
 set_tests_properties(Layers.UpwardIncludeDoesNotCompile PROPERTIES LABELS layers
                      PASS_REGULAR_EXPRESSION "loop/profile.hpp: No such file or directory")
+add_library(layer_probe_rl_upward OBJECT EXCLUDE_FROM_ALL layer_probes/rl_upward.cpp)
+target_link_libraries(layer_probe_rl_upward PRIVATE boms_rl)
+add_test(NAME Layers.LearnersDoNotSeeDataGeneration
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_rl_upward)
+set_tests_properties(Layers.LearnersDoNotSeeDataGeneration PROPERTIES LABELS layers
+                     PASS_REGULAR_EXPRESSION "datagen/datasets.hpp: No such file or directory")
 add_test(NAME Layers.SelectBuildsWithoutTorch
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_torch_in_select)
 set_tests_properties(Layers.SelectBuildsWithoutTorch PROPERTIES LABELS layers

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bank/bank.hpp"
-#include "loop/bank_build.hpp"
+#include "campaign/bank_build.hpp"
 #include "nn/threads.hpp"
 
 using namespace boms;
@@ -26,8 +26,8 @@ std::string root() {
   return r.string();
 }
 
-loop::BankBuildOptions tiny(const std::string& name) {
-  loop::BankBuildOptions o;
+campaign::BankBuildOptions tiny(const std::string& name) {
+  campaign::BankBuildOptions o;
   o.run.profile = "tiny";
   o.run.name = name;
   o.run.runs_dir = root() + "/runs";
@@ -50,7 +50,7 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   clear_launcher();
   auto o = tiny("one");
   fs::remove_all(o.run.runs_dir + "/one");
-  const auto r = loop::build_bank(o);
+  const auto r = campaign::build_bank(o);
   EXPECT_EQ(r.computed, r.n);
   EXPECT_EQ(r.reused, 0);
   const bank::Bank b = bank::read_bank(r.bank_file);
@@ -63,17 +63,17 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
     EXPECT_TRUE(c.successes.empty());  // hopper has no success rule
   }
   EXPECT_FALSE(b.has_successes());
-  for (const auto& v : loop::bank_row_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
-  for (const auto& v : loop::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  for (const auto& v : campaign::bank_row_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  for (const auto& v : campaign::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
   EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
   EXPECT_NE(b.distances.at("paper-alpha10")(0, 1), b.distances.at("paper")(0, 1));
 
   // Again: nothing recomputed. One entry removed: exactly that one recomputed, same bank.
-  const auto again = loop::build_bank(o);
+  const auto again = campaign::build_bank(o);
   EXPECT_EQ(again.computed, 0);
   EXPECT_EQ(again.reused, 6);
   fs::remove(r.work_dir + "/candidate-4.json");
-  const auto one = loop::build_bank(o);
+  const auto one = campaign::build_bank(o);
   EXPECT_EQ(one.computed, 1);
   EXPECT_EQ(one.reused, 5);
   const bank::Bank b2 = bank::read_bank(one.bank_file);
@@ -88,7 +88,7 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
     j.at("rows").at("paper-l5").erase(j.at("rows").at("paper-l5").size() - 1);
     std::ofstream(p) << j.dump() << "\n";
   }
-  const auto grown = loop::build_bank(o);
+  const auto grown = campaign::build_bank(o);
   EXPECT_EQ(grown.computed, 1);
   EXPECT_EQ(grown.reused, 5);
   EXPECT_EQ(bank::read_bank(grown.bank_file).distances.at("paper-l5"), b.distances.at("paper-l5"));
@@ -99,7 +99,7 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   fs::remove_all(reuse.run.runs_dir + "/reuse");
   reuse.policies = o.run.runs_dir + "/one/policies";
   const auto before = std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{});
-  const bank::Bank b3 = bank::read_bank(loop::build_bank(reuse).bank_file);
+  const bank::Bank b3 = bank::read_bank(campaign::build_bank(reuse).bank_file);
   EXPECT_EQ(std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{}), before);
   for (const auto& f : fs::directory_iterator(reuse.run.runs_dir + "/reuse/policies"))  // only the fixed-policy ablation's
     EXPECT_EQ(f.path().filename().string(), "model-free.pt");
@@ -115,7 +115,7 @@ TEST(BankBuild, PenBankStoresEachEpisodesSuccessUnderThePenRule) {
   o.run.task = "pen";
   o.run.kind = "expert";
   fs::remove_all(o.run.runs_dir + "/pen");
-  const bank::Bank b = bank::read_bank(loop::build_bank(o).bank_file);
+  const bank::Bank b = bank::read_bank(campaign::build_bank(o).bank_file);
   EXPECT_EQ(b.task, "pen");
   ASSERT_TRUE(b.has_successes());
   for (const auto& c : b.candidates) {
@@ -134,7 +134,7 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
   clear_launcher();
   auto single = tiny("single");
   fs::remove_all(single.run.runs_dir + "/single");
-  const bank::Bank one = bank::read_bank(loop::build_bank(single).bank_file);
+  const bank::Bank one = bank::read_bank(campaign::build_bank(single).bank_file);
 
   auto two = tiny("ranks");
   fs::remove_all(two.run.runs_dir + "/ranks");
@@ -145,7 +145,7 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
     setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
     int rc = 0;
     try {
-      const auto r = loop::build_bank(two);
+      const auto r = campaign::build_bank(two);
       rc = r.bank_file.empty() ? r.computed : 101;  // exit status: how many entries it computed (it writes no bank)
     } catch (...) {
       rc = 102;
@@ -154,7 +154,7 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
   }
   setenv("OMPI_COMM_WORLD_RANK", "0", 1);
   setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
-  const auto r0 = loop::build_bank(two);
+  const auto r0 = campaign::build_bank(two);
   clear_launcher();
   int status = 0;
   waitpid(pid, &status, 0);

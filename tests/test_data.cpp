@@ -8,8 +8,8 @@
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
 #include "envs/vec_env.hpp"
-#include "rl/collect.hpp"
-#include "rl/datasets.hpp"
+#include "datagen/collect.hpp"
+#include "datagen/datasets.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
 
@@ -235,7 +235,7 @@ TEST(Dataset, SummaryAndNames) {
 }
 
 TEST(Collect, EpisodesAreContiguousWithInfosAndTimeouts) {
-  auto d = rl::collect_dataset("hopper", envs::random_policy(3), 3000, 5, 4);
+  auto d = datagen::collect_dataset("hopper", envs::random_policy(3), 3000, 5, 4);
   ASSERT_EQ(d.size(), 3000);
   ASSERT_TRUE(d.has_infos());
   d.validate("collected");
@@ -258,17 +258,17 @@ TEST(Collect, EpisodesAreContiguousWithInfosAndTimeouts) {
 // The seed makes a dataset, so it is part of the cached file's name: runs
 // with other seeds neither reuse nor overwrite the seed-0 file.
 TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
-  EXPECT_EQ(rl::dataset_path("d", "hopper-medium", 1000000), "d/hopper-medium.hdf5");
-  EXPECT_EQ(rl::dataset_path("d", "hopper-medium", 100000, 0), "d/hopper-medium-100000.hdf5");
-  EXPECT_EQ(rl::dataset_path("d", "hopper-medium", 100000, 3), "d/hopper-medium-100000-s3.hdf5");
+  EXPECT_EQ(datagen::dataset_path("d", "hopper-medium", 1000000), "d/hopper-medium.hdf5");
+  EXPECT_EQ(datagen::dataset_path("d", "hopper-medium", 100000, 0), "d/hopper-medium-100000.hdf5");
+  EXPECT_EQ(datagen::dataset_path("d", "hopper-medium", 100000, 3), "d/hopper-medium-100000-s3.hdf5");
   const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "dataset-seeds").string();
   std::filesystem::remove_all(dir);
-  const auto a = rl::ensure_dataset({"hopper", "random", 500, 0, dir, "", false});
-  const auto b = rl::ensure_dataset({"hopper", "random", 500, 1, dir, "", false});
+  const auto a = datagen::ensure_dataset({"hopper", "random", 500, 0, dir, "", false});
+  const auto b = datagen::ensure_dataset({"hopper", "random", 500, 1, dir, "", false});
   EXPECT_NE(a, b);
   auto da = data::read_d4rl(a), db = data::read_d4rl(b);
   EXPECT_NE(da.actions, db.actions);                                    // different seeds, different data
-  EXPECT_EQ(rl::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);  // cached
+  EXPECT_EQ(datagen::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);  // cached
   EXPECT_EQ(data::read_d4rl(a).actions, da.actions);
   EXPECT_EQ(da.metadata.at("protocol"), "2");
   // A cached file of an older protocol (no "protocol" entry) is rebuilt, not served.
@@ -276,7 +276,7 @@ TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
   old.metadata.erase("protocol");
   old.actions.assign(old.actions.size(), 0.25f);
   data::write_d4rl(a, old);
-  EXPECT_EQ(rl::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);
+  EXPECT_EQ(datagen::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);
   const auto rebuilt = data::read_d4rl(a);
   EXPECT_EQ(rebuilt.actions, da.actions);
   EXPECT_EQ(rebuilt.metadata.at("protocol"), "2");
@@ -287,8 +287,8 @@ TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
 TEST(Datasets, DoorMediumAndExpertFromScriptedBehaviors) {
   const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "door-datasets").string();
   std::filesystem::remove_all(dir);
-  const auto medium = data::read_d4rl(rl::ensure_dataset({"door", "medium", 5000, 0, dir, "", false}));
-  const auto expert = data::read_d4rl(rl::ensure_dataset({"door", "expert", 5000, 0, dir, "", false}));
+  const auto medium = data::read_d4rl(datagen::ensure_dataset({"door", "medium", 5000, 0, dir, "", false}));
+  const auto expert = data::read_d4rl(datagen::ensure_dataset({"door", "expert", 5000, 0, dir, "", false}));
   for (const auto* d : {&medium, &expert}) {
     ASSERT_EQ(d->size(), 5000);
     EXPECT_EQ(d->obs_dim, 39);
@@ -307,7 +307,7 @@ TEST(Datasets, DoorMediumAndExpertFromScriptedBehaviors) {
 // data: collected per row, written as infos/mocap, read back, and it restores
 // the observation the row was recorded with.
 TEST(Datasets, MocapPosesAreRecordedAndRestoreTheState) {
-  auto d = rl::collect_dataset("door", envs::scripted_policy(envs::task_spec("door")), 1200, 3, 2);
+  auto d = datagen::collect_dataset("door", envs::scripted_policy(envs::task_spec("door")), 1200, 3, 2);
   ASSERT_EQ(d.nmocap, 2);  // door: the end-effector mocap and the door
   ASSERT_EQ(d.mocap.size(), 1200u * 14);
   d.validate("door data");
@@ -344,10 +344,10 @@ void constant_actor(const std::string& path, float sign) {
   nn::save_module(*a, path, {{"obs_dim", "11"}, {"act_dim", "3"}, {"hidden", "8"}});
 }
 
-rl::ReplayPlan two_segment_plan(const std::string& dir) {
+datagen::ReplayPlan two_segment_plan(const std::string& dir) {
   constant_actor(dir + "/plus.pt", 1.0f);
   constant_actor(dir + "/minus.pt", -1.0f);
-  rl::ReplayPlan p;
+  datagen::ReplayPlan p;
   p.task = "hopper";
   p.start_steps = 300;
   p.total = 1000;
@@ -364,12 +364,12 @@ TEST(Datasets, ReplayPlanReplaysEachSegmentWithItsActor) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   auto plan = two_segment_plan(dir);
-  rl::write_replay_plan(dir + "/hopper-replay.json", plan, "test");
-  auto read = rl::read_replay_plan(dir + "/hopper-replay.json");
+  datagen::write_replay_plan(dir + "/hopper-replay.json", plan, "test");
+  auto read = datagen::read_replay_plan(dir + "/hopper-replay.json");
   ASSERT_EQ(read.policies.size(), 2u);
   EXPECT_EQ(read.policies[1].from_step, 600);
   EXPECT_EQ(read.policies[1].file, "minus.pt");
-  auto d = rl::replay_dataset(read, dir, 7);
+  auto d = datagen::replay_dataset(read, dir, 7);
   ASSERT_EQ(d.size(), 1000);
   double uniform_abs = 0;
   for (std::int64_t i = 0; i < d.size(); ++i)
@@ -385,8 +385,8 @@ TEST(Datasets, ReplayPlanReplaysEachSegmentWithItsActor) {
   for (std::int64_t i = 0; i + 1 < d.size(); ++i)
     if (!d.terminals[i] && !d.timeouts[i])
       for (int k = 0; k < 11; ++k) ASSERT_EQ(d.next_observations[i * 11 + k], d.observations[(i + 1) * 11 + k]) << i;
-  EXPECT_EQ(rl::replay_dataset(read, dir, 7).actions, d.actions);
-  EXPECT_NE(rl::replay_dataset(read, dir, 8).actions, d.actions);
+  EXPECT_EQ(datagen::replay_dataset(read, dir, 7).actions, d.actions);
+  EXPECT_NE(datagen::replay_dataset(read, dir, 8).actions, d.actions);
 }
 
 TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
@@ -397,7 +397,7 @@ TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
   auto expect_refused = [&](const std::string& text, const std::string& fragment) {
     std::ofstream(dir + "/p.json") << text;
     try {
-      rl::read_replay_plan(dir + "/p.json");
+      datagen::read_replay_plan(dir + "/p.json");
       ADD_FAILURE() << "accepted " << text;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -416,7 +416,7 @@ TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
   expect_refused("{not json", "unparsable JSON");
   // A plan naming an actor file that is not there fails before any rollout.
   plan.policies[1].file = "gone.pt";
-  EXPECT_THROW(rl::replay_dataset(plan, dir, 1), IoError);
+  EXPECT_THROW(datagen::replay_dataset(plan, dir, 1), IoError);
 }
 
 // Adroit's cloned protocol with a stand-in demonstrator: the imitation
@@ -430,11 +430,11 @@ TEST(Datasets, ClonedProtocolImitatesTheDemosThenTilesThem) {
     for (int i = 0; i < act.rows(); ++i)
       for (int j = 0; j < act.cols(); ++j) act(i, j) = target[j % 3] + 0.05 * rng->normal();
   };
-  rl::ClonedProtocol p;
+  datagen::ClonedProtocol p;
   p.demos = 5;
   p.bc_epochs = 150;
   const std::int64_t size = 3000;
-  const auto d = rl::cloned_dataset("pen", demonstrator, size, 4, p);
+  const auto d = datagen::cloned_dataset("pen", demonstrator, size, 4, p);
   ASSERT_EQ(d.size(), size);
   EXPECT_EQ(d.metadata.at("cloned_demo_episodes"), "5");
   const std::int64_t rollout = std::stoll(d.metadata.at("cloned_rollout_rows"));
@@ -459,7 +459,7 @@ TEST(Datasets, ClonedProtocolImitatesTheDemosThenTilesThem) {
   for (std::int64_t i = rollout + period; i < d.size(); ++i)
     ASSERT_EQ(d.observations[i * d.obs_dim], d.observations[(i - period) * d.obs_dim]) << i;
   // head_to_episode_end: the first end at or after the row.
-  const auto h = rl::head_to_episode_end(d, 10);
+  const auto h = datagen::head_to_episode_end(d, 10);
   EXPECT_GE(h.size(), 10);
   EXPECT_TRUE(h.terminals.back() || h.timeouts.back());
 }

@@ -22,13 +22,13 @@
 #include "loop/boms_run.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
-#include "rl/behavior.hpp"
-#include "rl/collect.hpp"
-#include "rl/datasets.hpp"
+#include "rl/actor_file.hpp"
+#include "datagen/collect.hpp"
+#include "datagen/datasets.hpp"
 #include "rl/policy_learner.hpp"
 #include "rl/stacked_mopo.hpp"
 #include "loop/profile.hpp"
-#include "loop/rambo_candidates.hpp"
+#include "campaign/rambo_candidates.hpp"
 #include "nn/layers.hpp"
 #include "nn/threads.hpp"
 #include "session/session.hpp"
@@ -316,7 +316,7 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
   for (const auto& [cand, v] : oracle_value) top = std::max(top, v);
   EXPECT_NEAR(top, sp.at("best").get<double>(), 1e-3);  // the CSV's 6 significant digits
   ASSERT_TRUE(oracle_value.count(rep.chosen)) << "candidate " << rep.chosen;
-  EXPECT_LE(oracle_value.at(rep.chosen), sp.at("best").get<double>() + 1e-9);
+  EXPECT_LE(oracle_value.at(rep.chosen), sp.at("best").get<double>() + 1e-3);  // the CSV's rounding, as above
   EXPECT_GT(s.at("oracle").at("min_kernel_eigenvalue_rms").at("1.0x_median").get<double>(), -1e-8);
 }
 
@@ -367,6 +367,56 @@ TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
   for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k]));
 }
 
+// [policy] seeds: under "shared" two candidates with the same weights (files
+// that differ only in their metadata, so their hashes differ) get identical
+// policies; under "per-candidate" they get different ones. The two modes
+// never share cache files, and per-candidate keeps the keys of boms 0.2.
+TEST(PolicyCache, SharedSeedsGiveTheSameModelTheSamePolicy) {
+  nn::set_threads(1);
+  auto t = tiny_candidates("shared-seeds");
+  auto model = dynamics::load_model(t.set, 0);
+  dynamics::save_candidate(model, t.dir + "/candidates/twin.pt", 99, 99, t.set.candidates[0].holdout_mse);
+  dynamics::CandidateSet twins = t.set;
+  twins.candidates = {t.set.candidates[0], t.set.candidates[0]};
+  twins.candidates[1].file = "twin.pt";
+  twins.candidates[1].hash = dynamics::file_hash(t.dir + "/candidates/twin.pt");
+  ASSERT_NE(twins.candidates[0].hash, twins.candidates[1].hash);
+  twins.save(t.dir + "/candidates/twins.json");
+  twins = dynamics::CandidateSet::load(t.dir + "/candidates/twins.json");
+
+  auto max_diff = [&](loop::PolicyCache& c) {
+    auto a = c.get_or_train(0), b = c.get_or_train(1);
+    auto pa = a->parameters(), pb = b->parameters();
+    double m = 0;
+    for (std::size_t k = 0; k < pa.size(); ++k) m = std::max(m, (pa[k] - pb[k]).abs().max().item<double>());
+    return m;
+  };
+  const std::string dir = t.dir + "/shared-seeds-cache";
+  fs::remove_all(dir);
+  loop::PolicyCache shared(dir, twins, t.d, t.cfg, 7, rl::PolicySeeds::shared);
+  loop::PolicyCache own(dir, twins, t.d, t.cfg, 7, rl::PolicySeeds::per_candidate);
+  EXPECT_EQ(shared.seed_of(0), shared.seed_of(1));
+  EXPECT_NE(own.seed_of(0), own.seed_of(1));
+  EXPECT_EQ(own.seed_of(0), loop::mopo_policy_seed(7, twins.candidates[0].hash)) << "the 0.2 derivation";
+  EXPECT_NE(shared.path(0), own.path(0)) << "the modes are keyed apart";
+  EXPECT_EQ(own.path(0), loop::PolicyCache(dir, twins, t.d, t.cfg, 7).path(0)) << "per-candidate keeps the old keys";
+  EXPECT_EQ(max_diff(shared), 0.0) << "same model, same seed streams: the same policy";
+  EXPECT_GT(max_diff(own), 1e-3) << "same model, different seeds: different policies";
+  EXPECT_EQ(shared.trained() + own.trained(), 4);
+
+  // The profile setting, and a clear error for an unknown mode.
+  EXPECT_EQ(loop::load_profile("tiny").policy_seeds, rl::PolicySeeds::shared);
+  const std::string bad = t.dir + "/bad-seeds.toml";
+  std::ofstream(bad) << "[policy]\nseeds = \"per-model\"\n";
+  try {
+    loop::load_profile(bad);
+    ADD_FAILURE() << "an unknown seeds mode was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("policy.seeds"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shared or per-candidate"), std::string::npos) << e.what();
+  }
+}
+
 // A process that finds another one training the same policy (its claim held)
 // waits, then uses that policy instead of training its own; if the other one
 // dies without a result, it trains the policy itself.
@@ -378,7 +428,7 @@ TEST(PolicyCache, WaitsForAnotherProcessTrainingTheSamePolicy) {
   auto& cfg = t.cfg;
   const std::string dir = t.dir + "/claims-cache";
   // The run's own cache holds the policy of the candidate it evaluated: the donor.
-  loop::PolicyCache donor(t.dir + "/policies", set, d, cfg, 0);
+  loop::PolicyCache donor(t.dir + "/policies", set, d, cfg, 0, loop::load_profile("tiny").policy_seeds);
   int k = 0;
   while (k < set.size() && !donor.has(k)) ++k;
   ASSERT_LT(k, set.size());
@@ -576,12 +626,12 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   fs::remove_all(out);
   const std::vector<int> starts{t.set.size() - 1, 0};
   std::vector<int> trained;
-  auto on_eval = [&](int start, const loop::RamboEpoch& e) {
+  auto on_eval = [&](int start, const campaign::RamboEpoch& e) {
     if (e.epoch == cfg.policy.epochs) trained.push_back(start);
   };
-  EXPECT_EQ(loop::rambo_saved_epochs(2, 1), (std::vector<int>{1, 2}));
-  EXPECT_EQ(loop::rambo_saved_epochs(5, 2), (std::vector<int>{2, 4, 5}));
-  auto all = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
+  EXPECT_EQ(campaign::rambo_saved_epochs(2, 1), (std::vector<int>{1, 2}));
+  EXPECT_EQ(campaign::rambo_saved_epochs(5, 2), (std::vector<int>{2, 4, 5}));
+  auto all = campaign::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
   EXPECT_EQ(trained, starts);
   ASSERT_EQ(all.size(), 4);
   auto loaded = dynamics::CandidateSet::load(out + "/manifest.json");
@@ -602,7 +652,7 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   for (int i = 0; i < loaded.size(); ++i) EXPECT_TRUE(cache.has(i)) << "candidate " << i << " brings its policy";
 
   trained.clear();
-  auto again = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
+  auto again = campaign::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
   EXPECT_TRUE(trained.empty()) << "a rerun trains nothing";
   ASSERT_EQ(again.size(), 4);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(again.candidates[i].hash, loaded.candidates[i].hash);
@@ -613,19 +663,19 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   partial.candidates.resize(1);
   partial.save(cut);
   trained.clear();
-  auto resumed = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
+  auto resumed = campaign::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
   EXPECT_EQ(trained, std::vector<int>{0});
   EXPECT_EQ(resumed.size(), 4);
   EXPECT_EQ(resumed.candidates[0].hash, loaded.candidates[0].hash);
 
   // Another --save-every: the saved epochs differ, so both starts are trained again.
   trained.clear();
-  auto every2 = loop::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 2, 100, 1, 3, on_eval);
+  auto every2 = campaign::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 2, 100, 1, 3, on_eval);
   EXPECT_EQ(trained, starts);
   EXPECT_EQ(every2.size(), 2);
 
-  EXPECT_THROW(loop::train_rambo_candidate_starts(t.set, {0, 0}, t.d, cfg, out, 1, 100, 1, 3, on_eval), InputError);
-  EXPECT_THROW(loop::train_rambo_candidate_starts(t.set, {t.set.size()}, t.d, cfg, out, 1, 100, 1, 3, on_eval),
+  EXPECT_THROW(campaign::train_rambo_candidate_starts(t.set, {0, 0}, t.d, cfg, out, 1, 100, 1, 3, on_eval), InputError);
+  EXPECT_THROW(campaign::train_rambo_candidate_starts(t.set, {t.set.size()}, t.d, cfg, out, 1, 100, 1, 3, on_eval),
                InputError);
 }
 
@@ -769,7 +819,7 @@ TEST(BomsRun, DoorRunsEndToEndAndReportsSuccessRates) {
 TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
   nn::set_threads(1);
   const std::string file = root() + "/pen-user.hdf5";
-  auto d = rl::collect_dataset("pen", envs::random_policy(4), 4000, 4, 8);
+  auto d = datagen::collect_dataset("pen", envs::random_policy(4), 4000, 4, 8);
   d.metadata["kind"] = "expert";
   data::write_d4rl(file, d);
   auto o = tiny("pen");
@@ -785,8 +835,8 @@ TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
   EXPECT_EQ(recs[0].at("returns").size(), 20u);  // tiny's K is 2; pen's own K wins
   EXPECT_EQ(recs[0].at("successes").size(), 20u);
   // No human demonstrations by protocol; the expert kind uses the committed pen expert.
-  EXPECT_THROW(rl::make_dataset({"pen", "human", 1000, 0, root() + "/data", "", false}), InputError);
-  const auto e = rl::make_dataset({"pen", "expert", 500, 0, root() + "/data", "", false});
+  EXPECT_THROW(datagen::make_dataset({"pen", "human", 1000, 0, root() + "/data", "", false}), InputError);
+  const auto e = datagen::make_dataset({"pen", "expert", 500, 0, root() + "/data", "", false});
   EXPECT_EQ(e.size(), 500);
   EXPECT_EQ(e.obs_dim, 45);
   EXPECT_EQ(e.metadata.at("kind"), "expert");

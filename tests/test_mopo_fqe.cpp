@@ -6,9 +6,9 @@
 
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/threads.hpp"
-#include "rl/collect.hpp"
+#include "datagen/collect.hpp"
 #include "rl/fqe.hpp"
-#include "rl/model_check.hpp"
+#include "campaign/model_check.hpp"
 #include "rl/mopo.hpp"
 #include "rl/rambo.hpp"
 #include "rl/stacked_mopo.hpp"
@@ -33,7 +33,7 @@ dynamics::EnsembleConfig pendulum_ensemble() {
 }
 PendulumSetup pendulum_setup() {
   PendulumSetup s;
-  s.raw = rl::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
+  s.raw = datagen::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
   s.behavior = data::summarize(s.raw).mean_return;
   s.d = data::qlearning_view(s.raw);
   s.model = dynamics::train_ensemble(s.d, pendulum_ensemble(), 3, {});
@@ -94,7 +94,7 @@ TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
     det(obs, act);
     for (int i = 0; i < act.rows(); ++i) act(i, 0) = std::clamp(act(i, 0) + 0.1 * noise->normal(), -1.0, 1.0);
   };
-  auto raw = rl::collect_dataset("inverted_pendulum", behavior, 20000, 7, 10);
+  auto raw = datagen::collect_dataset("inverted_pendulum", behavior, 20000, 7, 10);
   rl::FqeConfig fc;
   fc.hidden = {64, 64};
   fc.updates = 6000;
@@ -169,7 +169,7 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   actor->reset(g);
   const int episodes = 10, horizon = 3;
   ASSERT_TRUE(s.raw.has_infos());
-  auto c = rl::check_model("inverted_pendulum", s.model, actor, s.raw, episodes, horizon, 7);
+  auto c = campaign::check_model("inverted_pendulum", s.model, actor, s.raw, episodes, horizon, 7);
   ASSERT_EQ(c.rmse_policy.size(), 5u);  // 4 delta obs + reward
   EXPECT_EQ(c.real_terminals, episodes);  // every episode ends by a fall, none by the 1000-step limit
   EXPECT_NEAR(c.mean_length * episodes, double(c.transitions), 1e-9);
@@ -199,7 +199,7 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   fresh->reset(g2);
   fresh->set_scaler(s.model->scaler_mean, s.model->scaler_std);
   fresh->set_elites(s.model->elites());
-  auto u = rl::check_model("inverted_pendulum", fresh, actor, s.raw, episodes, horizon, 7);
+  auto u = campaign::check_model("inverted_pendulum", fresh, actor, s.raw, episodes, horizon, 7);
   EXPECT_EQ(u.transitions, c.transitions);  // same seeds, same real episodes
   double trained = 0, untrained = 0;
   for (std::size_t k = 0; k < 4; ++k) {

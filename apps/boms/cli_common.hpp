@@ -37,6 +37,6 @@ void register_mopo_curves(CLI::App* mopo);
 void register_policies(CLI::App& app);
 void register_rambo(CLI::App& app);
 void register_bench(CLI::App& app);  // bank replay (src/bank/)
-void register_bank(CLI::App& app);   // bank build (loop/bank_build.hpp)
+void register_bank(CLI::App& app);   // bank build (campaign/bank_build.hpp)
 
 }  // namespace boms::cli

@@ -1,5 +1,5 @@
 // `boms bank build TASK-KIND`: a benchmark bank from a candidate set
-// (loop/bank_build.hpp), in parallel over local processes or MPI ranks.
+// (campaign/bank_build.hpp), in parallel over local processes or MPI ranks.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,7 +8,7 @@
 #include "cli_common.hpp"
 #include "core/error.hpp"
 #include "data/paths.hpp"
-#include "loop/bank_build.hpp"
+#include "campaign/bank_build.hpp"
 #include "nn/threads.hpp"
 
 namespace boms::cli {
@@ -16,7 +16,7 @@ namespace boms::cli {
 void register_bank(CLI::App& app) {
   struct BankCli {
     std::string dataset_name;
-    loop::BankBuildOptions o;
+    campaign::BankBuildOptions o;
     std::vector<std::string> argv;  // for the local workers
   };
   auto c = std::make_shared<BankCli>();
@@ -68,7 +68,7 @@ void register_bank(CLI::App& app) {
         }
       return a;
     };
-    const auto r = loop::build_bank(c->o, worker);
+    const auto r = campaign::build_bank(c->o, worker);
     std::printf("bank %s: %d candidates, %d computed by this process, %d already finished (work folder %s)\n",
                 r.bank_file.empty() ? "(worker)" : r.bank_file.c_str(), r.n, r.computed, r.reused, r.work_dir.c_str());
   });

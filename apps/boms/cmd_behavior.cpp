@@ -11,8 +11,9 @@
 #include "core/progress.hpp"
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
-#include "rl/behavior.hpp"
-#include "rl/datasets.hpp"
+#include "datagen/behavior.hpp"
+#include "rl/actor_file.hpp"
+#include "datagen/datasets.hpp"
 
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -50,7 +51,7 @@ void behavior_train(const BehaviorOptions& o) {
   std::string out = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
   std::filesystem::create_directories(out);
   core::Progress progress("behavior " + spec.name, cfg.total_steps, "steps");
-  rl::train_behavior(spec.name, cfg, globals().seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
+  datagen::train_behavior(spec.name, cfg, globals().seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
     progress.set(step);
     if (e) {
       char buf[160];
@@ -69,7 +70,7 @@ void behavior_export(const BehaviorOptions& o) {
   const auto& spec = envs::task_spec(o.task);
   std::string run = o.run_dir.empty() ? "runs/behavior-" + spec.name : o.run_dir;
   auto curve = rl::read_curve_csv(run + "/curve.csv");
-  auto choice = rl::choose_behavior_checkpoints(curve, run + "/curve.csv");
+  auto choice = datagen::choose_behavior_checkpoints(curve, run + "/curve.csv");
   std::string to = o.to.empty() ? "assets/behavior" : o.to;
   std::filesystem::create_directories(to);
   auto copy = [&](const rl::EvalPoint& e, const std::string& kind) {
@@ -119,7 +120,7 @@ void behavior_export_replay(const BehaviorOptions& o) {
   }
   if (!j.contains("medium") || !j["medium"].contains("step") || !j["medium"]["step"].is_number_integer())
     throw InputError(info + ": medium.step", "the medium checkpoint's step", "none");
-  rl::ReplayPlan plan;
+  datagen::ReplayPlan plan;
   plan.task = spec.name;
   plan.start_steps = cfg.start_steps;
   // D4RL's medium-replay: the buffer until the run reaches the medium level. By
@@ -157,7 +158,7 @@ void behavior_export_replay(const BehaviorOptions& o) {
     std::filesystem::copy_file(src, to + "/" + file, std::filesystem::copy_options::overwrite_existing);
     plan.policies.push_back({s, file});
   }
-  rl::write_replay_plan(to + "/" + spec.name + "-replay.json", plan,
+  datagen::write_replay_plan(to + "/" + spec.name + "-replay.json", plan,
                         "boms behavior export-replay " + spec.name + " --run " + run + " --to " + to +
                             (o.config.empty() ? "" : " --config " + o.config) +
                             (o.until > 0 ? " --until " + std::to_string(o.until) : ""));

@@ -14,7 +14,7 @@
 #include "data/paths.hpp"
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
-#include "rl/datasets.hpp"
+#include "datagen/datasets.hpp"
 
 namespace boms::cli {
 
@@ -34,13 +34,13 @@ void data_make(const DataOptions& o) {
   const auto& spec = envs::task_spec(n.task);
   std::string dir = o.data_dir.empty() ? data::default_data_dir() : o.data_dir;
   fs::create_directories(dir);
-  std::string path = rl::dataset_path(dir, spec.name + "-" + n.kind, o.size, globals().seed);
+  std::string path = datagen::dataset_path(dir, spec.name + "-" + n.kind, o.size, globals().seed);
   if (fs::exists(path) && !o.force) {
     std::printf("%s (cached; --force rebuilds)\n", path.c_str());
     return;
   }
-  rl::DatasetRequest req{spec.name, n.kind, o.size, globals().seed, dir, o.run, o.force};
-  auto d = rl::make_dataset(req);
+  datagen::DatasetRequest req{spec.name, n.kind, o.size, globals().seed, dir, o.run, o.force};
+  auto d = datagen::make_dataset(req);
   data::write_d4rl(path, d);
   auto s = data::summarize(d);
   std::printf("%s: %lld transitions, %d episodes, mean return %.1f (normalized %.1f)\n", path.c_str(),

@@ -9,7 +9,7 @@
 #include "envs/env.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/threads.hpp"
-#include "rl/behavior.hpp"
+#include "rl/actor_file.hpp"
 
 namespace boms::cli {
 

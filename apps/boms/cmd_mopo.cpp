@@ -1,5 +1,5 @@
 // `boms mopo train|check`: MOPO on one candidate with periodic online
-// evaluation, and the model check of a policy (rl/model_check.hpp).
+// evaluation, and the model check of a policy (campaign/model_check.hpp).
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -9,11 +9,11 @@
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
-#include "loop/learning_curves.hpp"
+#include "campaign/learning_curves.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/threads.hpp"
-#include "rl/model_check.hpp"
+#include "campaign/model_check.hpp"
 
 namespace boms::cli {
 
@@ -30,7 +30,7 @@ struct CheckOptions {
   bool json = false;
 };
 
-void print_check_json(const CheckOptions* ck, const std::string& pf, const rl::ModelCheck& r) {
+void print_check_json(const CheckOptions* ck, const std::string& pf, const campaign::ModelCheck& r) {
   nlohmann::json j = {{"candidate", ck->index}, {"policy", pf}, {"episodes", r.episodes}, {"horizon", r.horizon},
                       {"mean_return", r.mean_return}, {"mean_length", r.mean_length},
                       {"transitions", r.transitions}, {"rmse_policy", r.rmse_policy}, {"rmse_data", r.rmse_data},
@@ -48,7 +48,7 @@ void print_check_json(const CheckOptions* ck, const std::string& pf, const rl::M
   std::printf("%s\n", j.dump(2).c_str());
 }
 
-void print_check(const CheckOptions* ck, const std::string& pf, const rl::ModelCheck& r) {
+void print_check(const CheckOptions* ck, const std::string& pf, const campaign::ModelCheck& r) {
   std::printf("candidate %d, policy %s: %d episodes, mean return %.1f, mean length %.1f (%lld transitions)\n",
               ck->index, pf.c_str(), r.episodes, r.mean_return, r.mean_length, (long long)r.transitions);
   std::printf("%-10s %14s %14s\n", "output", "RMSE policy", "RMSE dataset");
@@ -101,13 +101,14 @@ void run_check(const CheckOptions* ck) {
   std::string pf = ck->policy;
   if (pf.empty()) {
     if (ck->cache.empty()) throw InputError("boms mopo check", "--policy FILE or --cache DIR", "neither");
-    loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind), globals().seed);
+    loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind), globals().seed,
+                            in.profile.policy_seeds);
     if (!cache.has(ck->index))
       throw InputError(ck->cache, "a cached policy for candidate " + std::to_string(ck->index) + " (profile " +
                                       ck->profile + ")", "none: " + cache.path(ck->index));
     pf = cache.path(ck->index);
   }
-  auto r = rl::check_candidate_policy(set, ck->index, pf, in.raw, ck->episodes, ck->horizon, globals().seed);
+  auto r = campaign::check_candidate_policy(set, ck->index, pf, in.raw, ck->episodes, ck->horizon, globals().seed);
   if (ck->json) return print_check_json(ck, pf, r);
   print_check(ck, pf, r);
 }
@@ -131,7 +132,7 @@ void register_mopo(CLI::App& app) {
   t->add_option("--out", o->out, "Save the final actor here");
   t->callback([o] {
     nn::set_threads(globals().threads);
-    loop::CurveOptions c;
+    campaign::CurveOptions c;
     c.manifest = o->manifest;
     c.dataset = o->dataset;
     c.profile = o->profile;
@@ -140,7 +141,7 @@ void register_mopo(CLI::App& app) {
     c.eval_every = o->eval_every;
     c.eval_episodes = o->eval_episodes;
     std::printf("epoch,updates,mean_return,mean_length,penalty,model_reward,rollout_survival,q_mean,q_std,alpha,seconds\n");
-    loop::mopo_train_curve(c, o->index, globals().seed, o->out, [](const loop::CurveRow& r) {
+    campaign::mopo_train_curve(c, o->index, globals().seed, o->out, [](const campaign::CurveRow& r) {
       std::printf("%d,%lld,%.1f,%.1f,%.4f,%.4f,%.3f,%.2f,%.3f,%.4f,%.0f\n", r.epoch, (long long)r.updates, r.mean_return,
                   r.mean_length, r.penalty, r.model_reward, r.survival, r.q_mean, r.q_std, r.alpha, r.seconds);
       std::fflush(stdout);

@@ -5,13 +5,13 @@
 
 #include "cli_common.hpp"
 #include "core/error.hpp"
-#include "loop/learning_curves.hpp"
+#include "campaign/learning_curves.hpp"
 #include "nn/threads.hpp"
 
 namespace boms::cli {
 
 void register_mopo_curves(CLI::App* mopo) {
-  auto o = std::make_shared<loop::CurveOptions>();
+  auto o = std::make_shared<campaign::CurveOptions>();
   auto out = std::make_shared<std::string>();
   auto* c = mopo->add_subcommand("curves", "MOPO learning curves for candidates x SAC seeds, all policies trained at once "
                                            "as stacked networks (CSV on stdout or --out)");
@@ -36,17 +36,17 @@ void register_mopo_curves(CLI::App* mopo) {
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(nullptr, &std::fclose);
     std::vector<std::string> kept;  // a resumed run's rows up to its checkpoint
     if (!out->empty() && !o->state_dir.empty())
-      kept = loop::curve_rows_upto(*out, loop::curve_checkpoint_epoch(o->state_dir));
+      kept = campaign::curve_rows_upto(*out, campaign::curve_checkpoint_epoch(o->state_dir));
     if (!out->empty()) {
       file.reset(std::fopen(out->c_str(), "w"));
       if (!file) throw IoError(*out, "a writable CSV file", "cannot open");
       f = file.get();
     }
-    std::fprintf(f, "%s\n", loop::curve_csv_header().c_str());
+    std::fprintf(f, "%s\n", campaign::curve_csv_header().c_str());
     for (const auto& r : kept) std::fprintf(f, "%s\n", r.c_str());
     std::fflush(f);
-    loop::mopo_learning_curves(*o, [&](const loop::CurveRow& r) {
-      std::fprintf(f, "%s\n", loop::curve_csv_row(r).c_str());
+    campaign::mopo_learning_curves(*o, [&](const campaign::CurveRow& r) {
+      std::fprintf(f, "%s\n", campaign::curve_csv_row(r).c_str());
       std::fflush(f);
     });
   });

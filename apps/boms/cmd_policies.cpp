@@ -1,5 +1,5 @@
 // `boms policies train|eval`: a candidate set's policies, cached as `boms run`
-// caches them (loop/policy_cache.hpp, loop/policy_eval.hpp).
+// caches them (loop/policy_cache.hpp, campaign/policy_eval.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
-#include "loop/policy_eval.hpp"
+#include "campaign/policy_eval.hpp"
 #include "loop/profile.hpp"
 
 namespace boms::cli {
@@ -41,7 +41,8 @@ void register_policies(CLI::App& app) {
     auto& set = in.set;
     auto& q = in.q;
     auto& p = in.profile;
-    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), globals().seed);
+    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), globals().seed,
+                            p.policy_seeds);
     for (int k = 0; k < set.size(); k += co->batch) {
       std::vector<int> chunk;
       for (int j = k; j < std::min(set.size(), k + co->batch); ++j) chunk.push_back(co->reverse ? set.size() - 1 - j : j);
@@ -67,10 +68,10 @@ void register_policies(CLI::App& app) {
   pe->callback([eo] {
     auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
     loop::PolicyCache cache(eo->cache, in.set, in.q, loop::learner_for(in.profile, in.set.task, eo->kind),
-                            globals().seed);
+                            globals().seed, in.profile.policy_seeds);
     loop::OnlineEvaluator ev(in.set.task, eo->episodes, globals().seed);
-    const auto rows = loop::evaluate_cached_policies(cache, in.set, ev);
-    const std::string csv = loop::policy_returns_csv(rows, in.set);
+    const auto rows = campaign::evaluate_cached_policies(cache, in.set, ev);
+    const std::string csv = campaign::policy_returns_csv(rows, in.set);
     std::printf("%s", csv.c_str());
     if (!eo->out.empty()) std::ofstream(eo->out) << csv;
     if (rows.empty()) throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");

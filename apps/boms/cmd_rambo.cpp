@@ -1,7 +1,7 @@
 // `boms rambo train`: RAMBO from one candidate (or several, one after the
 // other, each into OUT/start-I with one manifest over all); the adversarially
 // trained model and its policy are saved every --save-every epochs as
-// candidates of a new manifest (loop/rambo_candidates.hpp).
+// candidates of a new manifest (campaign/rambo_candidates.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -11,7 +11,7 @@
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
 #include "loop/profile.hpp"
-#include "loop/rambo_candidates.hpp"
+#include "campaign/rambo_candidates.hpp"
 
 namespace boms::cli {
 
@@ -38,7 +38,7 @@ void rambo_train(const RamboOptions& o) {
   const int save_every = o.save_every > 0 ? o.save_every : std::max(1, cfg.policy.epochs / 10);
   const bool starts = o.indices.size() > 1;
   std::printf("%sepoch,updates,mean_return,adv_loss,sl_loss,weighted_logp_change\n", starts ? "start," : "");
-  auto print = [starts](int index, const loop::RamboEpoch& e) {
+  auto print = [starts](int index, const campaign::RamboEpoch& e) {
     if (starts) std::printf("%d,", index);
     std::printf("%d,%lld,%.1f,%.3g,%.4f,%.4f\n", e.epoch, (long long)e.updates, e.mean_return, e.adv.adv_loss,
                 e.adv.sl_loss, e.adv.weighted_logp_end - e.adv.weighted_logp);
@@ -46,11 +46,11 @@ void rambo_train(const RamboOptions& o) {
   };
   if (!starts) {
     const int index = o.indices[0];
-    loop::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
-                                 globals().seed, [&](const loop::RamboEpoch& e) { print(index, e); });
+    campaign::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
+                                 globals().seed, [&](const campaign::RamboEpoch& e) { print(index, e); });
     return;
   }
-  loop::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
+  campaign::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
                                      globals().seed, print);
 }
 

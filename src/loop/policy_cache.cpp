@@ -17,7 +17,7 @@
 
 #include "core/log.hpp"
 #include "envs/task.hpp"
-#include "rl/behavior.hpp"
+#include "rl/actor_file.hpp"
 #include "dynamics/candidates.hpp"
 #include "nn/layers.hpp"
 #include "rl/policy_learner.hpp"
@@ -33,16 +33,43 @@ std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_
   return core::Rng(seed).derive("mopo-policy/" + candidate_hash).seed();
 }
 
+std::uint64_t policy_seed(std::uint64_t seed, const std::string& candidate_hash, rl::PolicySeeds mode) {
+  if (mode == rl::PolicySeeds::shared) return core::Rng(seed).derive("policy-shared").seed();
+  return mopo_policy_seed(seed, candidate_hash);
+}
+
+std::string policy_seeds_name(rl::PolicySeeds mode) {
+  return mode == rl::PolicySeeds::shared ? "shared" : "per-candidate";
+}
+
+rl::PolicySeeds policy_seeds_from_name(const std::string& name, const std::string& where) {
+  if (name == "shared") return rl::PolicySeeds::shared;
+  if (name == "per-candidate") return rl::PolicySeeds::per_candidate;
+  throw ConfigError(where, "shared or per-candidate", "'" + name + "'");
+}
+
+namespace {
+// The cache key of a learner's policies: per-candidate keeps the key of boms
+// before 0.3 (its files stay valid), shared adds the mode to what is hashed.
+std::string cache_key(const rl::PolicyLearner& learner, rl::PolicySeeds seeds) {
+  std::string text = learner.settings();
+  if (seeds == rl::PolicySeeds::shared) text += "\nseeds = shared";
+  return core::hex16(core::fnv1a(text));
+}
+}  // namespace
+
 PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q,
-                         std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed)
-    : dir_(std::move(dir)), cfg_hash_(core::hex16(core::fnv1a(learner->settings()))), set_(set), data_(q),
-      learner_(std::move(learner)), seed_(seed) {
+                         std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed, rl::PolicySeeds seeds)
+    : dir_(std::move(dir)), cfg_hash_(cache_key(*learner, seeds)), set_(set), data_(q), learner_(std::move(learner)),
+      seed_(seed), seeds_(seeds) {
   fs::create_directories(dir_);
 }
 
 PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q, rl::MopoConfig cfg,
-                         std::uint64_t seed)
-    : PolicyCache(std::move(dir), set, q, std::make_shared<rl::MopoLearner>(std::move(cfg)), seed) {}
+                         std::uint64_t seed, rl::PolicySeeds seeds)
+    : PolicyCache(std::move(dir), set, q, std::make_shared<rl::MopoLearner>(std::move(cfg)), seed, seeds) {}
+
+std::uint64_t PolicyCache::seed_of(int i) const { return policy_seed(seed_, set_.candidates.at(i).hash, seeds_); }
 
 std::string PolicyCache::path(int i) const {
   if (!set_.candidates.at(i).policy.empty()) return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
@@ -77,13 +104,13 @@ nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
 void PolicyCache::save(int i, const rl::LearnedPolicy& p) const {
   rl::save_actor_module(p.actor, set_.obs_dim, set_.act_dim, p.hidden, path(i),
                         {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash},
-                         {"method", learner_->method()}, {"mopo_config", cfg_hash_}});
+                         {"method", learner_->method()}, {"mopo_config", cfg_hash_},
+                         {"seeds", policy_seeds_name(seeds_)}});
 }
 
 nn::TanhGaussianActor PolicyCache::train(int i) {
   auto t0 = std::chrono::steady_clock::now();
-  rl::LearnedPolicy p = learner_->train(set_.task, data_, dynamics::load_model(set_, i),
-                                        mopo_policy_seed(seed_, set_.candidates[i].hash));
+  rl::LearnedPolicy p = learner_->train(set_.task, data_, dynamics::load_model(set_, i), seed_of(i));
   save(i, p);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
@@ -114,7 +141,7 @@ std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>&
   std::vector<std::uint64_t> seeds;
   for (int i : mine) {
     models.push_back(dynamics::load_model(set_, i));
-    seeds.push_back(mopo_policy_seed(seed_, set_.candidates[i].hash));
+    seeds.push_back(seed_of(i));
   }
   const std::string state = batch_state_dir(mine);
   rl::BatchTraining how{state, learner_->method() + ", candidates " + std::to_string(mine.front()) + "-" +

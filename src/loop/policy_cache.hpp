@@ -23,11 +23,17 @@ namespace boms::loop {
 
 class PolicyCache {
  public:
+  // seeds: per_candidate keys files exactly as boms before 0.3 did; shared
+  // adds "seeds = shared" to the hashed settings, so the two never mix.
   PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning,
-              std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed);
+              std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed,
+              rl::PolicySeeds seeds = rl::PolicySeeds::per_candidate);
   // The MOPO learner with these settings.
   PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning, rl::MopoConfig cfg,
-              std::uint64_t seed);
+              std::uint64_t seed, rl::PolicySeeds seeds = rl::PolicySeeds::per_candidate);
+  rl::PolicySeeds seeds() const { return seeds_; }
+  // The seed candidate `i`'s policy is trained with (policy_seed of the run seed).
+  std::uint64_t seed_of(int candidate) const;
   const rl::PolicyLearner& learner() const { return *learner_; }
   bool has(int candidate) const;
   // Loads the cached policy or trains it (MOPO on the candidate), then caches
@@ -62,6 +68,7 @@ class PolicyCache {
   const data::Dataset& data_;
   std::shared_ptr<const rl::PolicyLearner> learner_;
   std::uint64_t seed_;
+  rl::PolicySeeds seeds_;
   int trained_ = 0;
   double seconds_ = 0;
 };
@@ -74,5 +81,12 @@ std::string mopo_config_hash(const rl::MopoConfig& c);
 // stream of the candidate's file hash, so the same candidate gets the same
 // policy in any manifest, on any standard library.
 std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_hash);
+// The seed of a candidate's policy under run seed `seed` and the seeds mode:
+// per_candidate is mopo_policy_seed; shared is one stream ("policy-shared")
+// of the run seed, the same for every candidate.
+std::uint64_t policy_seed(std::uint64_t seed, const std::string& candidate_hash, rl::PolicySeeds mode);
+// "shared" / "per-candidate" (the [policy] seeds values), and back (ConfigError naming `where`).
+std::string policy_seeds_name(rl::PolicySeeds mode);
+rl::PolicySeeds policy_seeds_from_name(const std::string& name, const std::string& where);
 
 }  // namespace boms::loop

@@ -7,6 +7,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "loop/policy_cache.hpp"
 #include "rl/policy_learner.hpp"
 #include "select/presets.hpp"
 
@@ -49,7 +50,10 @@ Profile load_profile(const std::string& name_or_path) {
   auto cand = c.section("candidates");
   p.seeds = cand.get("seeds", p.seeds);
   p.keep_last = cand.get("keep_last", p.keep_last);
-  p.policy_method = c.section("policy").get("method", p.policy_method);
+  auto pol = c.section("policy");
+  p.policy_method = pol.get("method", p.policy_method);
+  if (pol.has("seeds"))
+    p.policy_seeds = policy_seeds_from_name(pol.get("seeds", std::string()), path + ": policy.seeds");
   p.mopo.rollout_length = 0;
   p.mopo.penalty_coef = -1;
   p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);

@@ -22,6 +22,8 @@ struct Profile {
   dynamics::EnsembleConfig dynamics;
   int seeds = 3, keep_last = 50;
   std::string policy_method = "mopo";  // [policy] method: the rl::PolicyLearner of the candidates' policies
+  // [policy] seeds = "shared" | "per-candidate" (rl::PolicySeeds; loop::policy_seed).
+  rl::PolicySeeds policy_seeds = rl::PolicySeeds::shared;
   rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
   rl::FqeConfig fqe;
   int distance_states = 1000;

@@ -13,8 +13,8 @@
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidate_training.hpp"
-#include "rl/behavior.hpp"
-#include "rl/datasets.hpp"
+#include "rl/actor_file.hpp"
+#include "datagen/datasets.hpp"
 #include "rl/mopo.hpp"
 
 namespace boms::loop {
@@ -89,7 +89,7 @@ void load_data(RunContext& c) {
   const RunOptions& o = c.options;
   c.dataset_path = o.dataset_file;
   if (c.dataset_path.empty())
-    c.dataset_path = rl::ensure_dataset({c.spec->name, o.kind, c.profile.data_size, o.seed, o.data_dir, "", false});
+    c.dataset_path = datagen::ensure_dataset({c.spec->name, o.kind, c.profile.data_size, o.seed, o.data_dir, "", false});
   c.raw = data::read_d4rl(c.dataset_path);
   data::check_dims(c.raw, c.spec->obs_dim, c.spec->act_dim, c.dataset_path, c.spec->name);
   c.q = data::qlearning_view(c.raw);
@@ -136,7 +136,8 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   load_data(*c);
   load_candidates(*c);
   c->cache = std::make_unique<PolicyCache>(c->dir + "/policies", c->set, c->q,
-                                           learner_for(c->profile, c->spec->name, o.kind), o.seed);
+                                           learner_for(c->profile, c->spec->name, o.kind), o.seed,
+                                           c->profile.policy_seeds);
   c->evaluator = std::make_unique<OnlineEvaluator>(c->spec->name, c->K, o.seed);
   return c;
 }

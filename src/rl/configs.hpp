@@ -12,6 +12,15 @@
 
 namespace boms::rl {
 
+// [policy] seeds: how the candidates' policies are seeded.
+// - shared: every candidate's policy gets the same seed, so the same initial
+//   weights, minibatch draws, action noise and rollout starts (common random
+//   numbers, as the BOMS authors' code re-seeds with one seed per candidate);
+//   policies then differ only through their models.
+// - per_candidate: a seed derived from each candidate's content hash (boms
+//   before 0.3).
+enum class PolicySeeds { shared, per_candidate };
+
 struct SacConfig {
   std::vector<int> hidden{256, 256};  // actor and each critic
   double gamma = 0.99;

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/config.hpp"
-#include "rl/behavior.hpp"
+#include "rl/eval_curve.hpp"
 #include "rl/configs.hpp"
 #include "rl/sac.hpp"
 

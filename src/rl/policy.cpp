@@ -1,6 +1,5 @@
 #include "rl/policy.hpp"
 
-#include "rl/behavior.hpp"
 
 namespace boms::rl {
 
@@ -22,12 +21,6 @@ envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool det, std::share
     auto a = det ? actor->deterministic(o) : actor->sample(o, *gen).action;
     from_tensor(a, act);
   };
-}
-
-envs::BatchPolicy actor_file_policy(const std::string& path, int obs_dim, int act_dim, bool deterministic,
-                                    std::uint64_t seed) {
-  return actor_policy(load_actor_file(path, obs_dim, act_dim), deterministic,
-                      std::make_shared<torch::Generator>(nn::make_generator(seed)));
 }
 
 }  // namespace boms::rl

@@ -15,7 +15,7 @@ namespace boms::rl {
 envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool deterministic,
                                std::shared_ptr<torch::Generator> gen = nullptr);
 
-// actor_file_policy (an actor file as a batch policy) is declared in rl/behavior.hpp.
+// actor_file_policy (an actor file as a batch policy) is declared in rl/actor_file.hpp.
 
 // Row-major double matrix <-> float tensor.
 torch::Tensor to_tensor(const envs::RowMatrix& m);

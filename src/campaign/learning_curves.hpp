@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace boms::loop {
+namespace boms::campaign {
 
 struct CurveOptions {
   std::string manifest, dataset, profile = "small", kind = "medium";
@@ -55,4 +55,4 @@ std::vector<std::string> curve_rows_upto(const std::string& csv, int upto);
 std::string curve_csv_header();
 std::string curve_csv_row(const CurveRow& r);
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

@@ -1,4 +1,4 @@
-#include "loop/bank_build.hpp"
+#include "campaign/bank_build.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,15 +16,17 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "distance/model_distance.hpp"
+#include "loop/policy_cache.hpp"
 #include "loop/run_setup.hpp"
 #include "nn/layers.hpp"
 #include "rl/fqe.hpp"
+#include "rl/policy_learner.hpp"
 
 #ifndef BOMS_CODE_VERSION
 #define BOMS_CODE_VERSION "unknown"
 #endif
 
-namespace boms::loop {
+namespace boms::campaign {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -51,7 +53,7 @@ constexpr std::uint64_t kBankEvaluation = 4000000;
 
 std::string entry_path(const std::string& work, int i) { return work + "/candidate-" + std::to_string(i) + ".json"; }
 
-bool entry_done(const RunContext& c, const std::string& work, int i) {
+bool entry_done(const loop::RunContext& c, const std::string& work, int i) {
   const std::string p = entry_path(work, i);
   if (!fs::exists(p)) return false;
   try {
@@ -67,9 +69,9 @@ bool entry_done(const RunContext& c, const std::string& work, int i) {
   }
 }
 
-void compute_entry(RunContext& c, const std::string& work, int i, int episodes, int worker) {
+void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker) {
   auto policy = c.cache->get_or_train(i);
-  OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
+  loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
   const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
   const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed).estimate;
   const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
@@ -103,7 +105,7 @@ int owner(int i, int batch, int of) { return (batch > 1 ? i / batch : i) % of; }
 // This worker's pass: its share first, then any other unfinished candidate
 // nobody holds. With policy_batch > 1 the share's policies are trained first,
 // chunk by chunk.
-int work_pass(RunContext& c, const std::string& work, int episodes, int worker, int of) {
+int work_pass(loop::RunContext& c, const std::string& work, int episodes, int worker, int of) {
   int computed = 0;
   const int batch = std::max(1, c.profile.policy_batch);
   std::vector<int> order;
@@ -137,14 +139,14 @@ int work_pass(RunContext& c, const std::string& work, int episodes, int worker, 
   return computed;
 }
 
-Eigen::MatrixXd fixed_matrix(RunContext& c, const std::string& policy) {
+Eigen::MatrixXd fixed_matrix(loop::RunContext& c, const std::string& policy) {
   c.options.distance_policy = policy;
-  auto m = fixed_policy_distances(c);
+  auto m = loop::fixed_policy_distances(c);
   c.options.distance_policy = "current";
   return *m;
 }
 
-bank::Bank assemble(RunContext& c, const std::string& work, const BankBuildOptions& o) {
+bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuildOptions& o) {
   bank::Bank b;
   b.dataset = o.run.dataset_file.empty() ? c.spec->name + "-" + c.options.kind : fs::path(o.run.dataset_file).stem().string();
   b.task = c.spec->name;
@@ -152,7 +154,10 @@ bank::Bank assemble(RunContext& c, const std::string& work, const BankBuildOptio
   b.built_with = {{"profile", c.profile.name},   {"profile_file", c.profile.source}, {"code_version", BOMS_CODE_VERSION},
                   {"command", o.command},        {"seed", std::to_string(c.options.seed)},
                   {"dataset", c.dataset_path},   {"manifest", c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest},
-                  {"episodes", std::to_string(o.episodes)}};
+                  {"episodes", std::to_string(o.episodes)},
+                  {"policy_method", c.cache->learner().method()},
+                  {"policy_settings", c.cache->learner().settings()},
+                  {"policy_seeds", loop::policy_seeds_name(c.cache->seeds())}};
   b.d4rl_random = c.spec->d4rl_random_score;
   b.d4rl_expert = c.spec->d4rl_expert_score;
   const int n = c.n();
@@ -230,10 +235,10 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
     spdlog::info("rank {} of {}: waiting for rank 0 to prepare the dataset and the candidates", rank, size);
     while (!fs::exists(marker)) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
-  auto c = prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
+  auto c = loop::prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
   if (!o.policies.empty())
-    c->cache = std::make_unique<PolicyCache>(o.policies, c->set, c->q, learner_for(c->profile, c->spec->name, o.run.kind),
-                                             o.run.seed);
+    c->cache = std::make_unique<loop::PolicyCache>(o.policies, c->set, c->q, loop::learner_for(c->profile, c->spec->name, o.run.kind),
+                                                   o.run.seed, c->profile.policy_seeds);
   fs::create_directories(c->dir + "/bank");
   if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";
   if (o.out.empty()) o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
@@ -271,4 +276,4 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
   return rep;
 }
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

@@ -14,10 +14,10 @@
 
 #include "loop/boms_run.hpp"
 
-namespace boms::loop {
+namespace boms::campaign {
 
 struct BankBuildOptions {
-  RunOptions run;              // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
+  loop::RunOptions run;              // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
   int episodes = 50;           // evaluation episodes per candidate
   int workers = 1;             // local processes (this one included); ignored under an MPI launcher
   int worker = 0, of = 1;      // this process's share (--worker/--of, or the launcher's rank and size)
@@ -46,4 +46,4 @@ std::pair<int, int> launcher_rank();
 BankBuildReport build_bank(const BankBuildOptions& o,
                            const std::function<std::vector<std::string>(int worker)>& worker_command = {});
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

@@ -1,8 +1,8 @@
-#include "rl/collect.hpp"
+#include "datagen/collect.hpp"
 
 #include "core/error.hpp"
 
-namespace boms::rl {
+namespace boms::datagen {
 
 using envs::Env;
 
@@ -76,4 +76,4 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
   return d;
 }
 
-}  // namespace boms::rl
+}  // namespace boms::datagen

@@ -1,14 +1,14 @@
-#include "loop/policy_eval.hpp"
+#include "campaign/policy_eval.hpp"
 
 #include <cstdio>
 
 #include "loop/policy_cache.hpp"
 #include "nn/layers.hpp"
 
-namespace boms::loop {
+namespace boms::campaign {
 
-std::vector<PolicyReturn> evaluate_cached_policies(PolicyCache& cache, const dynamics::CandidateSet& set,
-                                                   OnlineEvaluator& evaluator) {
+std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache, const dynamics::CandidateSet& set,
+                                                   loop::OnlineEvaluator& evaluator) {
   std::vector<PolicyReturn> rows;
   for (int i = 0; i < set.size(); ++i) {
     if (!cache.has(i)) continue;
@@ -34,4 +34,4 @@ std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dyna
   return csv;
 }
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

@@ -1,4 +1,4 @@
-#include "rl/datasets.hpp"
+#include "datagen/datasets.hpp"
 
 #include "rl/replay_buffer.hpp"
 
@@ -17,11 +17,12 @@
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
 #include "rl/bc.hpp"
-#include "rl/behavior.hpp"
-#include "rl/collect.hpp"
+#include "datagen/behavior.hpp"
+#include "rl/actor_file.hpp"
+#include "datagen/collect.hpp"
 #include "rl/policy.hpp"
 
-namespace boms::rl {
+namespace boms::datagen {
 
 namespace fs = std::filesystem;
 
@@ -48,7 +49,7 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
     auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
-    policy = actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
+    policy = rl::actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
   core::Progress progress("data " + task + "-" + kind, size, "transitions");
   auto d = collect_dataset(task, policy, size, seed, 10, [&](std::int64_t n) { progress.set(n); });
@@ -82,12 +83,12 @@ data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& d
   nn::TanhGaussianActor bc(spec.obs_dim, spec.act_dim, std::vector<int>{p.hidden, p.hidden});
   auto init = nn::make_generator(core::stream_seed(seed, "cloned-bc-init"));
   bc->reset(init);
-  const double loss = behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
+  const double loss = rl::behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
   spdlog::info("{}-cloned: behavior cloning on {} demo episodes ({} rows), final loss {:.3f}", spec.name, ends,
                demos.size(), loss);
   auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "cloned-actions")));
   core::Progress progress("data " + spec.name + "-cloned (imitation rollouts)", size / 2, "transitions");
-  auto rollouts = collect_dataset(task, actor_policy(bc, false, gen), size / 2 + spec.max_episode_steps,
+  auto rollouts = collect_dataset(task, rl::actor_policy(bc, false, gen), size / 2 + spec.max_episode_steps,
                                   core::stream_seed(seed, "cloned-rollouts"), 10,
                                   [&](std::int64_t n) { progress.set(std::min(n, size / 2)); });
   progress.finish();
@@ -164,7 +165,7 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
     std::string file = (fs::path(folder) / s.file).string();
     if (!fs::exists(file))
       throw IoError(file, "the actor the replay plan names for step " + std::to_string(s.from_step), "no such file");
-    actors.push_back(actor_policy(load_actor_file(file, spec.obs_dim, spec.act_dim), false, gen));
+    actors.push_back(rl::actor_policy(rl::load_actor_file(file, spec.obs_dim, spec.act_dim), false, gen));
   }
   envs::BatchPolicy uniform = envs::random_policy(core::stream_seed(seed, "replay-uniform"));
   // One env, so the k-th call acts at the run's step k: the actor in force is
@@ -187,7 +188,7 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
 }
 
 // Episode boundaries of a sequential single-env buffer: where next_obs[i] != obs[i+1].
-data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
+data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
   auto b = buf.all();
   rows = std::min<std::int64_t>(rows, b.obs.size(0));
   data::Dataset d;
@@ -245,7 +246,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
                      "a D4RL file passed with --dataset (boms makes no human demonstrations)", "no such protocol");
   } else if (n.kind == "cloned") {
     auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "demonstrator")));
-    d = cloned_dataset(spec.name, actor_policy(load_behavior_actor(spec.name, "expert"), false, gen), r.size, seed);
+    d = cloned_dataset(spec.name, rl::actor_policy(load_behavior_actor(spec.name, "expert"), false, gen), r.size, seed);
   } else if (n.kind == "mixed") {  // the BOMS paper's pen-mixed: half cloned, half expert, cut at episode ends
     d = head_to_episode_end(load_or_make(r, "cloned"), r.size / 2);
     d.append(head_to_episode_end(load_or_make(r, "expert"), r.size - d.size()));
@@ -278,7 +279,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
       throw IoError(buf_path, "the replay buffer of the behavior run (medium-replay is rebuilt from it)",
                     "no such file; re-run: boms --seed 0 --threads 1 behavior train " + spec.name +
                         " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " + run);
-    ReplayBuffer full = ReplayBuffer::from_file(buf_path, spec.obs_dim, spec.act_dim);
+    rl::ReplayBuffer full = rl::ReplayBuffer::from_file(buf_path, spec.obs_dim, spec.act_dim);
     d = dataset_from_replay(full, medium_step, spec.name);
   }
   d.metadata["task"] = spec.name;
@@ -311,4 +312,4 @@ std::string ensure_dataset(const DatasetRequest& r) {
   return path;
 }
 
-}  // namespace boms::rl
+}  // namespace boms::datagen

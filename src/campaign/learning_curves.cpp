@@ -1,4 +1,4 @@
-#include "loop/learning_curves.hpp"
+#include "campaign/learning_curves.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -20,7 +20,7 @@
 #include "rl/policy.hpp"
 #include "rl/stacked_mopo.hpp"
 
-namespace boms::loop {
+namespace boms::campaign {
 
 std::string curve_actor_name(int candidate, std::uint64_t seed) {
   return "candidate_" + std::to_string(candidate) + "_seed_" + std::to_string(seed) + ".pt";
@@ -32,6 +32,7 @@ struct CurveInputs {
   dynamics::CandidateSet set;
   data::Dataset q;
   rl::MopoConfig cfg;
+  rl::PolicySeeds seeds = rl::PolicySeeds::shared;
 };
 
 CurveInputs load_curve_inputs(const CurveOptions& o) {
@@ -40,7 +41,9 @@ CurveInputs load_curve_inputs(const CurveOptions& o) {
   auto raw = data::read_d4rl(o.dataset);
   data::check_dims(raw, in.set.obs_dim, in.set.act_dim, o.dataset, in.set.task);
   in.q = data::qlearning_view(raw);
-  in.cfg = mopo_for(load_profile(o.profile), in.set.task, o.kind);
+  const auto profile = loop::load_profile(o.profile);
+  in.cfg = loop::mopo_for(profile, in.set.task, o.kind);
+  in.seeds = profile.policy_seeds;
   if (o.epochs > 0) in.cfg.epochs = o.epochs;
   return in;
 }
@@ -111,7 +114,7 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::fun
     for (auto s : o.seeds) {
       pairs.push_back({c, s});
       models.push_back(model);  // shared read-only: rollouts never change the model
-      sac_seeds.push_back(mopo_policy_seed(s, set.candidates[c].hash));  // = the policy cache's with run seed s
+      sac_seeds.push_back(loop::policy_seed(s, set.candidates[c].hash, in.seeds));  // = the policy cache's with run seed s
     }
   }
   if (!o.save_dir.empty()) std::filesystem::create_directories(o.save_dir);
@@ -184,4 +187,4 @@ std::string curve_csv_row(const CurveRow& r) {
   return buf;
 }
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

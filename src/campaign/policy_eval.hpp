@@ -12,7 +12,7 @@ namespace boms::loop {
 class PolicyCache;  // loop/policy_cache.hpp
 }
 
-namespace boms::loop {
+namespace boms::campaign {
 
 struct PolicyReturn {
   int candidate = -1;
@@ -22,9 +22,9 @@ struct PolicyReturn {
 
 // Candidates without a cached policy are left out (nothing is trained).
 // Evaluation index 3e6 + i, as the oracle's.
-std::vector<PolicyReturn> evaluate_cached_policies(PolicyCache& cache, const dynamics::CandidateSet& set,
-                                                   OnlineEvaluator& evaluator);
+std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache, const dynamics::CandidateSet& set,
+                                                   loop::OnlineEvaluator& evaluator);
 // candidate,seed,epoch,holdout_mse,mean_return,returns (space-separated)
 std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dynamics::CandidateSet& set);
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

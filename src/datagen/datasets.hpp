@@ -13,7 +13,7 @@ namespace boms::rl {
 class ReplayBuffer;  // rl/replay_buffer.hpp
 }
 
-namespace boms::rl {
+namespace boms::datagen {
 
 struct DatasetRequest {
   std::string task, kind;        // kind: random, medium, medium-replay, expert, medium-expert
@@ -81,6 +81,6 @@ data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows);
 
 // Rows of a sequential single-env replay buffer as a dataset; episode ends
 // without a terminal (where next_obs[i] != obs[i+1]) become timeouts.
-data::Dataset dataset_from_replay(const ReplayBuffer& buf, std::int64_t rows, const std::string& task);
+data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const std::string& task);
 
-}  // namespace boms::rl
+}  // namespace boms::datagen

@@ -14,7 +14,7 @@
 #include "dynamics/manifest.hpp"
 #include "nn/fwd.hpp"
 
-namespace boms::rl {
+namespace boms::campaign {
 
 struct ModelCheck {
   int episodes = 0, horizon = 0;
@@ -53,4 +53,4 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
 ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
                                   const data::Dataset& d, int episodes, int horizon, std::uint64_t seed);
 
-}  // namespace boms::rl
+}  // namespace boms::campaign

@@ -1,4 +1,4 @@
-#include "loop/rambo_candidates.hpp"
+#include "campaign/rambo_candidates.hpp"
 
 #include <filesystem>
 
@@ -10,7 +10,7 @@
 #include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 
-namespace boms::loop {
+namespace boms::campaign {
 
 namespace fs = std::filesystem;
 
@@ -140,4 +140,4 @@ dynamics::CandidateSet train_rambo_candidate_starts(
   return all;
 }
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

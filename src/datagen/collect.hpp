@@ -10,7 +10,7 @@
 #include "data/dataset.hpp"
 #include "envs/vec_env.hpp"
 
-namespace boms::rl {
+namespace boms::datagen {
 
 // Collects exactly `transitions` transitions with `n_envs` envs in lockstep.
 // on_progress(done) is called after every batched step.
@@ -18,4 +18,4 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
                               std::uint64_t seed, int n_envs = 10,
                               const std::function<void(std::int64_t)>& on_progress = {});
 
-}  // namespace boms::rl
+}  // namespace boms::datagen

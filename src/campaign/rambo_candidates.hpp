@@ -15,7 +15,7 @@
 #include "dynamics/manifest.hpp"
 #include "rl/configs.hpp"
 
-namespace boms::loop {
+namespace boms::campaign {
 
 struct RamboEpoch {
   int epoch = 0;
@@ -45,4 +45,4 @@ dynamics::CandidateSet train_rambo_candidate_starts(
     const rl::RamboConfig& cfg, const std::string& out, int save_every, int eval_every, int eval_episodes,
     std::uint64_t seed, const std::function<void(int, const RamboEpoch&)>& on_eval);
 
-}  // namespace boms::loop
+}  // namespace boms::campaign

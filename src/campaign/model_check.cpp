@@ -1,4 +1,4 @@
-#include "rl/model_check.hpp"
+#include "campaign/model_check.hpp"
 
 #include <cmath>
 
@@ -7,10 +7,10 @@
 #include "envs/env.hpp"
 #include "dynamics/candidates.hpp"
 #include "nn/layers.hpp"
-#include "rl/behavior.hpp"
+#include "rl/actor_file.hpp"
 #include "rl/mopo.hpp"
 
-namespace boms::rl {
+namespace boms::campaign {
 
 namespace {
 torch::Tensor rows_of(const std::vector<std::vector<double>>& v) {
@@ -85,7 +85,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
         mret += st.reward.item<double>();
         ++len;
         s = st.next_obs;
-        if (terminal_flags(task, s)[0][0].item<float>() > 0.5f) break;
+        if (rl::terminal_flags(task, s)[0][0].item<float>() > 0.5f) break;
       }
       c.model_lengths.push_back(len);
       c.model_returns.push_back(mret);
@@ -99,7 +99,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     pens_obs.push_back(obs_penalty(O, A));
     rr.push_back(R);
     rm.push_back(st.reward);
-    auto flags = terminal_flags(task, st.next_obs);
+    auto flags = rl::terminal_flags(task, st.next_obs);
     const auto T = static_cast<std::int64_t>(obs.size());
     for (std::int64_t t = 0; t < T; ++t) {
       const bool f = flags[t][0].item<float>() > 0.5f;
@@ -121,7 +121,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
       bool model_fall = false;
       for (std::int64_t u = t; u < end && !model_fall; ++u) {
         s = model->mean_step(s, A.narrow(0, u, 1)).next_obs;
-        model_fall = terminal_flags(task, s)[0][0].item<float>() > 0.5f;
+        model_fall = rl::terminal_flags(task, s)[0][0].item<float>() > 0.5f;
       }
       if (real_fall) {
         ++c.windows_real_fall;
@@ -182,9 +182,9 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
 
 ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
                                   const data::Dataset& d, int episodes, int horizon, std::uint64_t seed) {
-  auto actor = load_actor_file(policy_file, set.obs_dim, set.act_dim);
+  auto actor = rl::load_actor_file(policy_file, set.obs_dim, set.act_dim);
   auto model = dynamics::load_model(set, index);
   return check_model(set.task, model, actor, d, episodes, horizon, seed);
 }
 
-}  // namespace boms::rl
+}  // namespace boms::campaign
