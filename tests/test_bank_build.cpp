@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +45,41 @@ void clear_launcher() {
 }
 
 }  // namespace
+
+// Planner policies (configs/profiles/tiny-planner.toml) through every
+// consumer: evaluation, FQE, distance rows and the bank's entries; the prior
+// is trained once for the set and the policy files are planner files.
+TEST(BankBuild, PlannerPoliciesFillEveryEntry) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("planner");
+  o.run.profile = "tiny-planner";
+  fs::remove_all(o.run.runs_dir + "/planner");
+  const auto r = campaign::build_bank(o);
+  EXPECT_EQ(r.computed, r.n);
+  const bank::Bank b = bank::read_bank(r.bank_file);
+  ASSERT_EQ(b.n(), 6);
+  EXPECT_EQ(b.built_with.at("policy_method"), "planner");
+  EXPECT_EQ(b.built_with.at("policy_seeds"), "shared");
+  for (const auto& c : b.candidates) {
+    EXPECT_EQ(c.returns.size(), 3u);
+    for (double x : c.returns) EXPECT_TRUE(std::isfinite(x));
+    EXPECT_TRUE(std::isfinite(c.fqe));
+  }
+  for (const auto& v : campaign::bank_row_variants()) {
+    ASSERT_TRUE(b.distances.count(v)) << v;
+    EXPECT_TRUE(b.distances.at(v).allFinite()) << v;
+  }
+  EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
+  int priors = 0, planners = 0;
+  for (const auto& e : fs::directory_iterator(r.work_dir + "/../policies")) {
+    const std::string f = e.path().filename().string();
+    priors += f.rfind("planner-prior-", 0) == 0 && e.path().extension() == ".pt";
+    planners += f.size() > 13 && f.substr(f.size() - 13) == ".planner.json";
+  }
+  EXPECT_EQ(priors, 1);
+  EXPECT_EQ(planners, 6);
+}
 
 TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   nn::set_threads(1);

@@ -25,6 +25,7 @@
 #include "rl/actor_file.hpp"
 #include "datagen/collect.hpp"
 #include "datagen/datasets.hpp"
+#include "rl/policy.hpp"
 #include "rl/policy_learner.hpp"
 #include "rl/stacked_mopo.hpp"
 #include "loop/profile.hpp"
@@ -359,7 +360,7 @@ TEST(PolicyCache, UsesACandidatesOwnPolicyWithoutTraining) {
     EXPECT_EQ(cache.path(i), t.dir + "/candidates/own.pt");
     EXPECT_TRUE(cache.has(i));
   }
-  auto a = cache.get_or_train(own.size() - 1);
+  auto a = rl::actor_of(*cache.get_or_train(own.size() - 1), "own policy");
   EXPECT_EQ(cache.trained(), 0);
   auto b = rl::load_actor_file(cached, own.obs_dim, own.act_dim);
   auto pa = a->parameters(), pb = b->parameters();
@@ -385,7 +386,7 @@ TEST(PolicyCache, SharedSeedsGiveTheSameModelTheSamePolicy) {
   twins = dynamics::CandidateSet::load(t.dir + "/candidates/twins.json");
 
   auto max_diff = [&](loop::PolicyCache& c) {
-    auto a = c.get_or_train(0), b = c.get_or_train(1);
+    auto a = rl::actor_of(*c.get_or_train(0), "twin 0"), b = rl::actor_of(*c.get_or_train(1), "twin 1");
     auto pa = a->parameters(), pb = b->parameters();
     double m = 0;
     for (std::size_t k = 0; k < pa.size(); ++k) m = std::max(m, (pa[k] - pb[k]).abs().max().item<double>());
@@ -604,7 +605,7 @@ TEST(PolicyCache, TrainsThroughTheLearnerItIsGivenAndKeysByItsSettings) {
   EXPECT_EQ(by_rambo.trained(), 1);
   EXPECT_FALSE(by_mopo.has(0));
   loop::PolicyCache again(dir, t.set, t.d, rambo, 5);
-  auto a = again.get_or_train(0);
+  auto a = rl::actor_of(*again.get_or_train(0), "rambo policy");
   EXPECT_EQ(again.trained(), 0) << "loaded, not trained";
   EXPECT_TRUE(a->parameters().size() > 0);
   prof.policy_method = "cql";

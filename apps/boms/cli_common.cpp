@@ -1,5 +1,9 @@
 #include "cli_common.hpp"
 
+#ifndef BOMS_VERSION
+#define BOMS_VERSION "unknown"
+#endif
+
 #include <cstdio>
 #include <exception>
 
@@ -35,7 +39,7 @@ void apply_global_options() {
 
 void init_app(CLI::App& app) {
   app.require_subcommand(1);
-  app.set_version_flag("--version", "boms 0.1.0");
+  app.set_version_flag("--version", "boms " BOMS_VERSION);  // the CMake project version
   // Global options (--seed, --threads, ...) are accepted after the subcommand
   // too: a subcommand passes an option it does not know up to its parent.
   // Subcommands inherit this setting, so it is set before they are added.

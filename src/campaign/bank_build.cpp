@@ -73,7 +73,7 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
   auto policy = c.cache->get_or_train(i);
   loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
   const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
-  const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed).estimate;
+  const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
   const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
   json rows = json::object();
   for (const auto& v : row_variants()) {

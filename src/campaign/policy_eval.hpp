@@ -18,6 +18,7 @@ struct PolicyReturn {
   int candidate = -1;
   std::vector<double> returns;
   double mean = 0;
+  double eval_seconds = 0;  // the evaluation's wall time (a planner's: its planning)
 };
 
 // Candidates without a cached policy are left out (nothing is trained).

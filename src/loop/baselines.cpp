@@ -33,7 +33,8 @@ Eigen::VectorXd fqe_scores(RunContext& c, json& fqe) {
   for (int i = 0; i < c.n(); ++i) {
     const std::string& key = c.set.candidates[i].hash;
     if (!fqe.contains(key)) {
-      fqe[key] = rl::fqe_estimate(c.q, c.cache->get_or_train(i), c.profile.fqe, c.options.seed).estimate;
+      fqe[key] = rl::fqe_estimate(c.q, c.cache->get_or_train(i), c.profile.fqe, c.options.seed,
+                                 c.profile.planner.fqe_rows).estimate;
       std::ofstream(path) << fqe.dump(2) << "\n";
     }
     scores[i] = fqe[key].get<double>();

@@ -21,21 +21,21 @@ DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Datase
   cfg_.alpha = alpha;
 }
 
-Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, std::uint64_t stream) const {
+Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t stream) const {
   const std::uint64_t dseed = core::Rng(seed_).derive("distance", stream).seed();
-  return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, dseed), cfg_, dseed);
+  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, dseed), cfg_, dseed);
 }
 
-Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                                   distance::DistanceKind kind) const {
   distance::DistanceConfig k = cfg_;
   k.kind = kind;
-  return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, seed), k, seed);
+  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), k, seed);
 }
 
-Eigen::VectorXd DistanceRows::row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                                   const distance::DistanceConfig& cfg) const {
-  return distance::distance_row(*stacked_, c, states_, distance::actor_actions(policy, seed), cfg, seed);
+  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), cfg, seed);
 }
 
 struct CandidateRows::Impl {

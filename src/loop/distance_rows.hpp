@@ -14,6 +14,7 @@
 #include "distance/model_distance.hpp"
 #include "dynamics/candidates.hpp"
 #include "nn/layers.hpp"
+#include "rl/policy.hpp"
 
 namespace boms::loop {
 
@@ -23,10 +24,11 @@ class DistanceRows {
   DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& qlearning, int n_states, double alpha,
                std::uint64_t seed);
   // The paper's row: the distance between M_c and every M_j on the states,
-  // with actions from `policy` (pi_c), seeded by stream index `stream`.
-  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t stream) const;
+  // with actions from `policy` (pi_c: an actor's stochastic draws, a
+  // planner's plans; rl::Policy::act_states), seeded by stream index `stream`.
+  Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t stream) const;
   // The same with another distance kind (the oracle's paper and RMS matrices).
-  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+  Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                       distance::DistanceKind kind) const;
 
   int n() const { return static_cast<int>(models_.size()); }
@@ -34,7 +36,7 @@ class DistanceRows {
   const distance::StackedModels& stacked() const { return *stacked_; }
   const distance::DistanceConfig& config() const { return cfg_; }
   // A row under another distance configuration (kind, alpha, l), same states.
-  Eigen::VectorXd row(int c, const nn::TanhGaussianActor& policy, std::uint64_t seed,
+  Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                       const distance::DistanceConfig& cfg) const;
 
  private:

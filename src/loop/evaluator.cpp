@@ -19,9 +19,13 @@ Spread spread_of(std::vector<double> r) {
 OnlineEvaluator::OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed)
     : model_(envs::Model::load(envs::task_spec(task))), episodes_(episodes), seed_(seed) {}
 
-OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor policy, std::uint64_t index) {
-  auto st = envs::run_episodes(model_, rl::actor_policy(policy, true), episodes_,
-                               core::Rng(seed_).derive("evaluation", index).seed());
+OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor actor, std::uint64_t index) {
+  return evaluate(rl::make_actor_policy(std::move(actor)), index);
+}
+
+OnlineResult OnlineEvaluator::evaluate(std::shared_ptr<rl::Policy> policy, std::uint64_t index) {
+  const std::uint64_t seed = core::Rng(seed_).derive("evaluation", index).seed();
+  auto st = envs::run_episodes(model_, rl::batch_policy(std::move(policy), true, seed), episodes_, seed);
   OnlineResult r;
   r.returns = st.returns;
   for (int l : st.lengths) r.transitions += l;

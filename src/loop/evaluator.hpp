@@ -4,11 +4,16 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "envs/vec_env.hpp"
 #include "nn/fwd.hpp"
+
+namespace boms::rl {
+class Policy;  // rl/policy.hpp
+}
 
 namespace boms::loop {
 
@@ -31,7 +36,10 @@ class OnlineEvaluator {
  public:
   OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed);
   // Evaluation number `index` uses its own seeds (reproducible, different per call).
-  OnlineResult evaluate(nn::TanhGaussianActor policy, std::uint64_t index);
+  // The policy acts deterministically (an actor: tanh of the mean; a planner
+  // plans with its noise stream, seeded by the evaluation's seed).
+  OnlineResult evaluate(std::shared_ptr<rl::Policy> policy, std::uint64_t index);
+  OnlineResult evaluate(nn::TanhGaussianActor actor, std::uint64_t index);
 
  private:
   std::shared_ptr<const envs::Model> model_;

@@ -21,6 +21,7 @@
 #include "dynamics/candidates.hpp"
 #include "nn/layers.hpp"
 #include "rl/policy_learner.hpp"
+#include "rl/policy.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::loop {
@@ -63,6 +64,7 @@ PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, con
     : dir_(std::move(dir)), cfg_hash_(cache_key(*learner, seeds)), set_(set), data_(q), learner_(std::move(learner)),
       seed_(seed), seeds_(seeds) {
   fs::create_directories(dir_);
+  learner_->use_folder(dir_);
 }
 
 PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q, rl::MopoConfig cfg,
@@ -73,7 +75,7 @@ std::uint64_t PolicyCache::seed_of(int i) const { return policy_seed(seed_, set_
 
 std::string PolicyCache::path(int i) const {
   if (!set_.candidates.at(i).policy.empty()) return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
-  return dir_ + "/" + set_.candidates.at(i).hash + "-" + cfg_hash_ + ".pt";
+  return dir_ + "/" + set_.candidates.at(i).hash + "-" + cfg_hash_ + learner_->file_suffix();
 }
 
 bool PolicyCache::has(int i) const { return fs::exists(path(i)); }
@@ -92,23 +94,29 @@ void PolicyCache::require_trainable(int i) const {
     throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
 }
 
-nn::TanhGaussianActor PolicyCache::get_or_train(int i) {
+std::shared_ptr<rl::Policy> PolicyCache::load(int i) const {
+  const std::string p = path(i);
+  if (!set_.candidates.at(i).policy.empty())  // the candidate's own policy (RAMBO): an actor file
+    return rl::make_actor_policy(rl::load_actor_file(p, set_.obs_dim, set_.act_dim));
+  return learner_->load(p, set_.task, set_.obs_dim, set_.act_dim, [this, i] { return dynamics::load_model(set_, i); });
+}
+
+std::shared_ptr<rl::Policy> PolicyCache::get_or_train(int i) {
   std::string p = path(i);
-  if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
+  if (fs::exists(p)) return load(i);
   require_trainable(i);
   Claim claim(p + ".claim", /*wait=*/true);  // another process may be training it right now
-  if (fs::exists(p)) return rl::load_actor_file(p, set_.obs_dim, set_.act_dim);
+  if (fs::exists(p)) return load(i);
   return train(i);
 }
 
 void PolicyCache::save(int i, const rl::LearnedPolicy& p) const {
-  rl::save_actor_module(p.actor, set_.obs_dim, set_.act_dim, p.hidden, path(i),
-                        {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash},
-                         {"method", learner_->method()}, {"mopo_config", cfg_hash_},
-                         {"seeds", policy_seeds_name(seeds_)}});
+  learner_->save(p, path(i), set_.obs_dim, set_.act_dim,
+                 {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash},
+                  {"method", learner_->method()}, {"mopo_config", cfg_hash_}, {"seeds", policy_seeds_name(seeds_)}});
 }
 
-nn::TanhGaussianActor PolicyCache::train(int i) {
+std::shared_ptr<rl::Policy> PolicyCache::train(int i) {
   auto t0 = std::chrono::steady_clock::now();
   rl::LearnedPolicy p = learner_->train(set_.task, data_, dynamics::load_model(set_, i), seed_of(i));
   save(i, p);
@@ -117,7 +125,7 @@ nn::TanhGaussianActor PolicyCache::train(int i) {
   ++trained_;
   spdlog::info("candidate {} (seed {}, epoch {}): {} policy trained in {:.1f}s, penalty {:.3f}", i,
                set_.candidates[i].seed, set_.candidates[i].epoch, learner_->method(), s, p.mean_penalty);
-  return p.actor;
+  return p.policy;
 }
 
 std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>& candidates) {

@@ -17,6 +17,7 @@
 namespace boms::rl {
 class PolicyLearner;    // rl/policy_learner.hpp
 struct LearnedPolicy;
+class Policy;           // rl/policy.hpp
 }  // namespace boms::rl
 
 namespace boms::loop {
@@ -39,7 +40,8 @@ class PolicyCache {
   // Loads the cached policy or trains it (MOPO on the candidate), then caches
   // it. If another process holds the candidate's claim (it is training that
   // policy), waits for it and loads its result instead of training twice.
-  nn::TanhGaussianActor get_or_train(int candidate);
+  // The policy is the learner's: an actor network (MOPO, RAMBO) or a planner in the candidate's model.
+  std::shared_ptr<rl::Policy> get_or_train(int candidate);
   std::string path(int candidate) const;
   // For several processes filling one cache: trains the candidate's policy
   // unless it is cached or another process holds its claim (an flock on
@@ -60,7 +62,8 @@ class PolicyCache {
   double train_seconds() const { return seconds_; }
 
  private:
-  nn::TanhGaussianActor train(int candidate);  // learn + save; the caller holds the claim
+  std::shared_ptr<rl::Policy> train(int candidate);  // learn + save; the caller holds the claim
+  std::shared_ptr<rl::Policy> load(int candidate) const;
   void save(int candidate, const rl::LearnedPolicy& p) const;
   void require_trainable(int candidate) const;  // IoError for a missing policy the manifest names
   std::string dir_, cfg_hash_;

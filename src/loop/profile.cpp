@@ -58,6 +58,7 @@ Profile load_profile(const std::string& name_or_path) {
   p.mopo.penalty_coef = -1;
   p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);
   p.fqe = rl::fqe_config_from_toml(c.section("fqe"), p.fqe);
+  p.planner = rl::planner_config_from_toml(c.section("planner"), p.planner);
   auto dist = c.section("distance");
   p.distance_states = dist.get("states", p.distance_states);
   p.distance_alpha = dist.get("alpha", p.distance_alpha);
@@ -76,7 +77,12 @@ Profile load_profile(const std::string& name_or_path) {
   require_config(p.policy_batch >= 1, path + ": run.policy_batch", ">= 1", std::to_string(p.policy_batch));
   const auto methods = rl::policy_learner_names();
   require_config(std::find(methods.begin(), methods.end(), p.policy_method) != methods.end(), path + ": policy.method",
-                 "one of mopo, rambo", "'" + p.policy_method + "'");
+                 "one of " + [&] {
+                   std::string s;
+                   for (const auto& m : methods) s += (s.empty() ? "" : ", ") + m;
+                   return s;
+                 }(),
+                 "'" + p.policy_method + "'");
   require_config(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
   return p;
 }
@@ -104,6 +110,7 @@ rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::
 
 std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind) {
   if (p.policy_method == "rambo") return rl::make_policy_learner("rambo", {}, rambo_for(p, task, kind));
+  if (p.policy_method == "planner") return rl::make_policy_learner("planner", {}, {}, p.planner);
   return rl::make_policy_learner(p.policy_method, mopo_for(p, task, kind), {});
 }
 

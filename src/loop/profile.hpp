@@ -25,6 +25,7 @@ struct Profile {
   // [policy] seeds = "shared" | "per-candidate" (rl::PolicySeeds; loop::policy_seed).
   rl::PolicySeeds policy_seeds = rl::PolicySeeds::shared;
   rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
+  rl::PlannerConfig planner;     // [planner]: the MPPI planner of [policy] method = "planner"
   rl::FqeConfig fqe;
   int distance_states = 1000;
   double distance_alpha = 1.0;

@@ -16,6 +16,7 @@
 #include "rl/actor_file.hpp"
 #include "datagen/datasets.hpp"
 #include "rl/mopo.hpp"
+#include "rl/policy.hpp"
 
 namespace boms::loop {
 
@@ -147,7 +148,7 @@ namespace {
 // Actions of a fixed-policy ablation (not "weights", which needs none).
 std::function<torch::Tensor(const torch::Tensor&)> fixed_actions(RunContext& c, std::uint64_t fseed) {
   const std::string& which = c.options.distance_policy;
-  if (which == "model-based") return distance::actor_actions(c.cache->get_or_train(c.set.lowest_holdout_mse()), fseed);
+  if (which == "model-based") return rl::state_actions(c.cache->get_or_train(c.set.lowest_holdout_mse()), false, fseed);
   if (which == "uniform") return distance::uniform_actions(c.spec->act_dim, fseed);
   // model-free: SAC on the dataset alone, trained once per run folder.
   const std::string mf = c.dir + "/policies/model-free.pt";

@@ -111,4 +111,29 @@ struct FqeConfig {
 };
 FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
 
+// [planner]: MPPI in the candidate's model (rl/planner.hpp). Defaults: MOPP's
+// hopper-medium settings (Zhan et al. 2022, zhanzxy5/MOPP run_planning.sh);
+// MBOP's are H 10, N 1000, kappa 0.9, sigma 0.08, beta 0.6.
+struct PlannerConfig {
+  int horizon = 4;           // H
+  int population = 100;      // N (rounded up to a multiple of the model's elites)
+  double sigma = 0.25;       // std of the Gaussian noise on the prior's actions
+  double kappa = 0.3;        // MPPI weights softmax(kappa * score)
+  double beta = 0.0;         // mixing with the previous plan
+  double penalty = 1.0;      // lambda on the member's ||std|| at each step
+  // The data-trained parts (once per candidate set): BC prior b(s, a_prev) and value V(s).
+  std::vector<int> hidden{256, 256};
+  int prior_updates = 20000;
+  int prior_batch = 256;
+  double prior_lr = 1e-3;
+  int value_horizon = 100;   // V(s) fits sum_{k < value_horizon} gamma^k r_{t+k} of the data
+  double value_gamma = 0.99;
+  // FQE of a planner plans once on this many sampled dataset rows (their next
+  // states and the initial states) and fits on those rows only.
+  int fqe_rows = 5000;
+};
+PlannerConfig planner_config_from_toml(const core::Config& t, PlannerConfig base = {});
+// A stable text of every planner setting (hashed into cache keys).
+std::string planner_settings(const PlannerConfig& c);
+
 }  // namespace boms::rl

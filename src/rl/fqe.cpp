@@ -1,8 +1,10 @@
 #include "rl/fqe.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
@@ -30,7 +32,19 @@ std::vector<std::int64_t> initial_state_rows(const data::Dataset& d) {
   return rows;
 }
 
-FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, const FqeConfig& cfg, std::uint64_t seed) {
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg, std::uint64_t seed) {
+  ActorPolicy p(std::move(actor));
+  return fqe_estimate(d, p, cfg, seed);
+}
+
+FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg, std::uint64_t seed,
+                       int expensive_rows) {
+  require(policy != nullptr, "FQE", "a policy", "none");
+  return fqe_estimate(d, *policy, cfg, seed, expensive_rows);
+}
+
+FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& cfg, std::uint64_t seed,
+                       int expensive_rows) {
   require(d.size() > 1, "FQE dataset", "at least two transitions", std::to_string(d.size()));
   auto gen = nn::make_generator(seed);
   const auto n = d.size();
@@ -40,22 +54,33 @@ FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, con
   std::vector<std::int64_t> keep;
   for (std::int64_t i = 0; i < n; ++i)
     if (!d.timeouts[i]) keep.push_back(i);
+  if (policy.expensive() && static_cast<std::int64_t>(keep.size()) > expensive_rows) {
+    // A sample of the rows, from a generator of its own (the fit's draws stay those of `seed`).
+    auto sub = nn::make_generator(core::stream_seed(seed, "fqe-rows"));
+    auto perm = torch::randperm(static_cast<std::int64_t>(keep.size()), sub, torch::kLong);
+    std::vector<std::int64_t> picked;
+    for (int k = 0; k < expensive_rows; ++k) picked.push_back(keep[perm[k].item<std::int64_t>()]);
+    std::sort(picked.begin(), picked.end());
+    keep = std::move(picked);
+  }
   auto keep_t = torch::tensor(keep, torch::kLong);
   auto o_mean = obs.mean(0), o_std = obs.std(0, false).clamp_min(1e-6);
   double r_std = rew.std().item<double>();
   double r_scale = r_std > 1e-6 ? r_std : 1.0;  // constant rewards (e.g. alive bonus only): no scaling
   auto norm = [&](const torch::Tensor& x) { return (x - o_mean) / o_std; };
-  torch::Tensor pi_next, pi_init, init_obs;
+  torch::Tensor an, pi_init, init_obs;
   {
     torch::NoGradGuard ng;
-    policy->eval();
-    pi_next = policy->deterministic(next);
+    const std::uint64_t aseed = core::stream_seed(seed, "fqe-actions");
+    // Every row's next state for a network (as before 0.3); the kept rows' only for an expensive policy.
+    an = policy.expensive() ? policy.act_states(next.index_select(0, keep_t), true, aseed)
+                            : policy.act_states(next, true, aseed).index_select(0, keep_t);
     auto init_rows = initial_state_rows(d);
     init_obs = obs.index_select(0, torch::tensor(init_rows, torch::kLong));
-    pi_init = policy->deterministic(init_obs);
+    pi_init = policy.act_states(init_obs, true, aseed);
   }
   auto x = norm(obs).index_select(0, keep_t), a = act.index_select(0, keep_t);
-  auto xn = norm(next).index_select(0, keep_t), an = pi_next.index_select(0, keep_t);
+  auto xn = norm(next).index_select(0, keep_t);
   auto r = (rew / r_scale).index_select(0, keep_t), dn = done.index_select(0, keep_t);
   // Q of a terminating episode lies between min(0, r_min) / (1 - gamma) and max(0, r_max) / (1 - gamma).
   const double rmin = std::min(0.0, r.min().item<double>()) / (1 - cfg.gamma);
@@ -86,6 +111,7 @@ FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, con
   auto v = q->forward(torch::cat({norm(init_obs), pi_init}, 1));
   res.estimate = v.mean().item<double>() * r_scale;
   res.initial_states = static_cast<int>(init_obs.size(0));
+  res.rows = m;
   return res;
 }
 

@@ -14,6 +14,7 @@
 #include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "nn/layers.hpp"
+#include "rl/policy.hpp"
 
 namespace boms::rl {
 
@@ -21,11 +22,20 @@ namespace boms::rl {
 struct FqeResult {
   double estimate = 0;      // discounted return, reward units
   int initial_states = 0;
+  std::int64_t rows = 0;    // transitions fitted on
   double final_loss = 0;
 };
 
-// `policy`: deterministic actions (tanh of the mean) of this actor are evaluated.
-FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor policy, const FqeConfig& cfg, std::uint64_t seed);
+// The deterministic actions of `policy` are evaluated (an actor: tanh of the
+// mean; a planner: its plans with noise stream `seed`). They are computed once,
+// for every target state; a policy whose actions are expensive (a planner)
+// is evaluated on `expensive_rows` sampled transitions (and every initial
+// state) instead of all of them: fewer rows to fit, one plan per state.
+FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& cfg, std::uint64_t seed,
+                       int expensive_rows = 5000);
+FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg, std::uint64_t seed,
+                       int expensive_rows = 5000);
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg, std::uint64_t seed);
 
 // Indices of episode starts: row 0 and every row after a terminal or timeout.
 std::vector<std::int64_t> initial_state_rows(const data::Dataset& d);

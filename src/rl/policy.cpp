@@ -1,5 +1,7 @@
 #include "rl/policy.hpp"
 
+#include "core/error.hpp"
+
 
 namespace boms::rl {
 
@@ -20,6 +22,47 @@ envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool det, std::share
     auto o = to_tensor(obs);
     auto a = det ? actor->deterministic(o) : actor->sample(o, *gen).action;
     from_tensor(a, act);
+  };
+}
+
+void ActorPolicy::reset(int, std::uint64_t seed) {
+  gen_ = std::make_shared<torch::Generator>(nn::make_generator(seed));
+}
+
+torch::Tensor ActorPolicy::act(const torch::Tensor& obs, bool deterministic) {
+  torch::NoGradGuard ng;
+  if (deterministic) return actor_->deterministic(obs);
+  require(gen_ != nullptr, "actor policy", "reset(batch, seed) before stochastic actions", "no reset");
+  return actor_->sample(obs, *gen_).action;
+}
+
+torch::Tensor ActorPolicy::act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) {
+  torch::NoGradGuard ng;
+  if (deterministic) return actor_->deterministic(obs);
+  auto gen = nn::make_generator(seed);
+  return actor_->sample(obs, gen).action;
+}
+
+PolicyPtr make_actor_policy(nn::TanhGaussianActor actor) { return std::make_shared<ActorPolicy>(std::move(actor)); }
+
+nn::TanhGaussianActor actor_of(const Policy& p, const std::string& where) {
+  if (auto* a = dynamic_cast<const ActorPolicy*>(&p)) return a->actor();
+  throw InputError(where, "an actor network policy", "a " + p.kind() + " policy");
+}
+
+std::function<torch::Tensor(const torch::Tensor&)> state_actions(PolicyPtr policy, bool deterministic,
+                                                                 std::uint64_t seed) {
+  return [policy, deterministic, seed](const torch::Tensor& obs) { return policy->act_states(obs, deterministic, seed); };
+}
+
+envs::BatchPolicy batch_policy(PolicyPtr policy, bool deterministic, std::uint64_t seed) {
+  auto started = std::make_shared<bool>(false);
+  return [policy, deterministic, seed, started](const envs::RowMatrix& obs, envs::RowMatrix& act) {
+    if (!*started) {
+      policy->reset(static_cast<int>(obs.rows()), seed);
+      *started = true;
+    }
+    from_tensor(policy->act(to_tensor(obs), deterministic), act);
   };
 }
 

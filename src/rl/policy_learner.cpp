@@ -1,13 +1,41 @@
 #include "rl/policy_learner.hpp"
 
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
+#include "core/rng.hpp"
+#include "rl/actor_file.hpp"
+#include "rl/sac.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "rl/stacked_mopo.hpp"
 
 namespace boms::rl {
+
+LearnedPolicy learned_actor(nn::TanhGaussianActor actor, std::vector<int> hidden, double mean_penalty) {
+  LearnedPolicy p;
+  p.policy = make_actor_policy(actor);
+  p.actor = std::move(actor);
+  p.hidden = std::move(hidden);
+  p.mean_penalty = mean_penalty;
+  return p;
+}
+
+void PolicyLearner::save(const LearnedPolicy& p, const std::string& path, int od, int ad,
+                         const std::map<std::string, std::string>& meta) const {
+  require(!p.actor.is_empty(), "saving a " + method() + " policy", "an actor network", "none");
+  save_actor_module(p.actor, od, ad, p.hidden, path, meta);
+}
+
+PolicyPtr PolicyLearner::load(const std::string& path, const std::string&, int od, int ad,
+                              const std::function<dynamics::ProbabilisticEnsemble()>&) const {
+  return make_actor_policy(load_actor_file(path, od, ad));
+}
 
 std::vector<LearnedPolicy> PolicyLearner::train_batch(const std::string& task, const data::Dataset& dataset,
                                                       std::vector<dynamics::ProbabilisticEnsemble> models,
@@ -48,7 +76,7 @@ LearnedPolicy MopoLearner::train(const std::string& task, const data::Dataset& d
                                  dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   Mopo mopo(task, dataset, std::move(model), cfg_, seed);
   mopo.train();
-  return {mopo.sac().actor(), cfg_.sac.hidden, mopo.stats().mean_penalty};
+  return learned_actor(mopo.sac().actor(), cfg_.sac.hidden, mopo.stats().mean_penalty);
 }
 
 std::vector<LearnedPolicy> MopoLearner::train_batch(const std::string& task, const data::Dataset& dataset,
@@ -68,7 +96,7 @@ std::vector<LearnedPolicy> MopoLearner::train_batch(const std::string& task, con
   mopo.train([&](int epoch, const std::vector<MopoStats>&) { progress.set(epoch); }, how.checkpoint_dir);
   progress.finish();
   std::vector<LearnedPolicy> out;
-  for (std::size_t k = 0; k < seeds.size(); ++k) out.push_back({mopo.sac().actor(static_cast<int>(k)), cfg_.sac.hidden, 0});
+  for (std::size_t k = 0; k < seeds.size(); ++k) out.push_back(learned_actor(mopo.sac().actor(static_cast<int>(k)), cfg_.sac.hidden));
   return out;
 }
 
@@ -84,16 +112,140 @@ LearnedPolicy RamboLearner::train(const std::string& task, const data::Dataset& 
                                   dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   Rambo rambo(task, dataset, std::move(model), cfg_, seed);
   rambo.train();
-  return {rambo.sac().actor(), cfg_.policy.sac.hidden, 0};
+  return learned_actor(rambo.sac().actor(), cfg_.policy.sac.hidden);
 }
 
-std::vector<std::string> policy_learner_names() { return {"mopo", "rambo"}; }
+// ------------------------------------------------------------ PlannerLearner
+
+namespace {
+// The prior does not depend on the run seed: a planner's seed touches only its noise.
+constexpr const char* kPriorStream = "planner-prior";
+
+std::string dataset_key(const data::Dataset& d) {
+  core::Fnv1a h;
+  h.add(d.observations.data(), d.observations.size() * sizeof(float));
+  h.add(d.actions.data(), d.actions.size() * sizeof(float));
+  h.add(d.rewards.data(), d.rewards.size() * sizeof(float));
+  h.add(d.next_observations.data(), d.next_observations.size() * sizeof(float));
+  h.add(d.terminals.data(), d.terminals.size());
+  return core::hex16(h.value());
+}
+}  // namespace
+
+void PlannerLearner::use_folder(const std::string& dir) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  folder_ = dir;
+}
+
+std::string PlannerLearner::prior_file(const data::Dataset& d) const {
+  std::string text = "prior " + std::to_string(d.obs_dim) + "/" + std::to_string(d.act_dim);
+  for (int h : cfg_.hidden) text += " h" + std::to_string(h);
+  text += " u" + std::to_string(cfg_.prior_updates) + " b" + std::to_string(cfg_.prior_batch) + " lr" +
+          std::to_string(cfg_.prior_lr) + " vh" + std::to_string(cfg_.value_horizon) + " g" +
+          std::to_string(cfg_.value_gamma) + " data " + dataset_key(d);
+  return "planner-prior-" + core::hex16(core::fnv1a(text)) + ".pt";
+}
+
+PlannerPrior PlannerLearner::prior_for(const data::Dataset& d) const {
+  const std::string name = prior_file(d);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto it = priors_.find(name); it != priors_.end()) return it->second;
+  auto train_it = [&] {
+    PlannerPriorReport rep;
+    auto p = train_planner_prior(d, cfg_, core::stream_seed(0, kPriorStream), &rep);
+    spdlog::info("planner prior trained on {} rows ({} updates): BC loss {:.4f}, value loss {:.4f} (scale {:.1f})",
+                 rep.rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
+    return p;
+  };
+  PlannerPrior p{nullptr};
+  if (folder_.empty()) {
+    p = train_it();
+  } else {
+    const std::string path = folder_ + "/" + name;
+    std::filesystem::create_directories(folder_);
+    if (!std::filesystem::exists(path)) {
+      core::FileClaim claim(path + ".claim", /*wait=*/true);  // another worker may be training it
+      if (!std::filesystem::exists(path)) {
+        p = train_it();
+        save_planner_prior(p, path, settings());
+      }
+    }
+    if (p.is_empty()) p = load_planner_prior(path, d.obs_dim, d.act_dim);
+  }
+  priors_.emplace(name, p);
+  return p;
+}
+
+LearnedPolicy PlannerLearner::train(const std::string& task, const data::Dataset& dataset,
+                                    dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
+  LearnedPolicy p;
+  p.policy = std::make_shared<MppiPlanner>(task, std::move(model), prior_for(dataset), cfg_, seed);
+  p.seed = seed;
+  p.hidden = cfg_.hidden;
+  p.artifact = prior_file(dataset);
+  return p;
+}
+
+void PlannerLearner::save(const LearnedPolicy& p, const std::string& path, int od, int ad,
+                          const std::map<std::string, std::string>& meta) const {
+  auto* planner = dynamic_cast<const MppiPlanner*>(p.policy.get());
+  require(planner != nullptr, "saving a planner policy", "an rl::MppiPlanner", p.policy ? p.policy->kind() : "none");
+  const std::string prior = p.artifact;
+  require(!prior.empty(), "saving a planner policy", "the name of its prior file", "none");
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    require(!folder_.empty(), "saving a planner policy", "a folder for its prior (use_folder)", "none");
+  }
+  nlohmann::json j = {{"format", "boms-planner/1"}, {"settings", settings()}, {"prior", prior},
+                      {"seed", std::to_string(planner->seed())},  {"obs_dim", od}, {"act_dim", ad}};
+  for (const auto& [k, v] : meta) j["meta"][k] = v;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << "\n";
+    if (!out) throw IoError(tmp, "a writable planner policy file", "write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task, int od, int ad,
+                               const std::function<dynamics::ProbabilisticEnsemble()>& model) const {
+  nlohmann::json j;
+  try {
+    std::ifstream in(path);
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "a planner policy file (JSON)", e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "boms-planner/1" || !j.contains("prior") || !j.contains("seed"))
+    throw InputError(path, "a boms-planner/1 file with prior and seed", j.dump().substr(0, 80));
+  if (j.value("settings", "") != settings())
+    throw InputError(path, "a planner of these settings (" + settings() + ")", "'" + j.value("settings", "") + "'");
+  const std::string prior_path = (std::filesystem::path(path).parent_path() / j.at("prior").get<std::string>()).string();
+  PlannerPrior prior{nullptr};
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = priors_.find(j.at("prior").get<std::string>());
+    if (it != priors_.end()) prior = it->second;
+  }
+  if (prior.is_empty()) prior = load_planner_prior(prior_path, od, ad);
+  std::uint64_t seed = 0;
+  try {
+    seed = std::stoull(j.at("seed").get<std::string>());
+  } catch (const std::exception&) {
+    throw InputError(path + ": seed", "an unsigned integer as text", j.at("seed").dump());
+  }
+  return std::make_shared<MppiPlanner>(task, model(), prior, cfg_, seed);
+}
+
+std::vector<std::string> policy_learner_names() { return {"mopo", "rambo", "planner"}; }
 
 std::unique_ptr<PolicyLearner> make_policy_learner(const std::string& method, const MopoConfig& mopo,
-                                                   const RamboConfig& rambo) {
+                                                   const RamboConfig& rambo, const PlannerConfig& planner) {
   if (method == "mopo") return std::make_unique<MopoLearner>(mopo);
   if (method == "rambo") return std::make_unique<RamboLearner>(rambo);
-  throw ConfigError("policy.method", "one of mopo, rambo", "'" + method + "'");
+  if (method == "planner") return std::make_unique<PlannerLearner>(planner);
+  throw ConfigError("policy.method", "one of mopo, rambo, planner", "'" + method + "'");
 }
 
 }  // namespace boms::rl

@@ -3,13 +3,16 @@
 // distances under. loop::PolicyCache trains through it and keys its files by
 // the learner's settings; a profile chooses it with
 //     [policy]
-//     method = "mopo"     # or "rambo"
+//     method = "mopo"     # or "rambo", "planner"
 // A new method is one file in rl/ implementing PolicyLearner and one line in
 // make_policy_learner (policy_learner.cpp).
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -17,15 +20,22 @@
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/layers.hpp"
 #include "rl/mopo.hpp"
+#include "rl/planner.hpp"
+#include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 
 namespace boms::rl {
 
 struct LearnedPolicy {
-  nn::TanhGaussianActor actor{nullptr};
+  PolicyPtr policy;                      // what is evaluated (every learner sets it)
+  nn::TanhGaussianActor actor{nullptr};  // network learners: the actor (policy wraps it)
   std::vector<int> hidden;  // the actor's hidden sizes (for saving it)
   double mean_penalty = 0;  // MOPO's last-epoch mean penalty (0 where the method has none)
+  std::uint64_t seed = 0;   // the seed it was trained (a planner: its noise) with
+  std::string artifact;     // a set-level file it uses (a planner's prior), in the cache's folder
 };
+// A network learner's result: policy = the actor as an rl::ActorPolicy.
+LearnedPolicy learned_actor(nn::TanhGaussianActor actor, std::vector<int> hidden, double mean_penalty = 0);
 
 // How a batch is trained: checkpoint_dir non-empty keeps the whole batch's
 // training state there after every epoch, so an interrupted batch resumes
@@ -51,6 +61,17 @@ class PolicyLearner {
                                                  std::vector<dynamics::ProbabilisticEnsemble> models,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  const BatchTraining& how = {}) const;
+  // Policy files. The default is an actor file (Sac::save_actor's format,
+  // meta added to its metadata); `model` is called only by learners whose
+  // policy needs the candidate's model (a planner).
+  virtual std::string file_suffix() const { return ".pt"; }
+  virtual void save(const LearnedPolicy& p, const std::string& path, int obs_dim, int act_dim,
+                    const std::map<std::string, std::string>& meta) const;
+  virtual PolicyPtr load(const std::string& path, const std::string& task, int obs_dim, int act_dim,
+                         const std::function<dynamics::ProbabilisticEnsemble()>& model) const;
+  // Where a learner keeps what it trains once per candidate set (a planner's
+  // prior): the policy cache's folder. The default keeps nothing.
+  virtual void use_folder(const std::string& dir) const {}
 };
 
 // MOPO (penalized rollouts, SAC); batches are trained as one StackedMopo.
@@ -86,9 +107,39 @@ class RamboLearner : public PolicyLearner {
   RamboConfig cfg_;
 };
 
-std::vector<std::string> policy_learner_names();  // "mopo", "rambo"
+// The candidate's policy is a planner in its model (rl/planner.hpp): the
+// prior and value are trained once per dataset and kept in the cache's
+// folder (planner-prior-HASH.pt, trained under a claim, so concurrent
+// workers train it once); per candidate there is nothing to train, and the
+// policy file (.planner.json) records the settings, the prior and the noise seed.
+class PlannerLearner : public PolicyLearner {
+ public:
+  explicit PlannerLearner(PlannerConfig cfg) : cfg_(std::move(cfg)) {}
+  std::string method() const override { return "planner"; }
+  std::string settings() const override { return planner_settings(cfg_); }
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
+                      std::uint64_t seed) const override;
+  std::string file_suffix() const override { return ".planner.json"; }
+  void save(const LearnedPolicy& p, const std::string& path, int obs_dim, int act_dim,
+            const std::map<std::string, std::string>& meta) const override;
+  PolicyPtr load(const std::string& path, const std::string& task, int obs_dim, int act_dim,
+                 const std::function<dynamics::ProbabilisticEnsemble()>& model) const override;
+  void use_folder(const std::string& dir) const override;
+  // The prior for this dataset: loaded from the folder, or trained (and saved there).
+  PlannerPrior prior_for(const data::Dataset& dataset) const;
+  const PlannerConfig& config() const { return cfg_; }
+
+ private:
+  std::string prior_file(const data::Dataset& dataset) const;  // "planner-prior-HASH.pt"
+  PlannerConfig cfg_;
+  mutable std::mutex mu_;
+  mutable std::string folder_;
+  mutable std::map<std::string, PlannerPrior> priors_;  // by file name
+};
+
+std::vector<std::string> policy_learner_names();  // "mopo", "rambo", "planner"
 // The learner of `method` with these settings; an unknown method is a ConfigError listing the known ones.
 std::unique_ptr<PolicyLearner> make_policy_learner(const std::string& method, const MopoConfig& mopo,
-                                                   const RamboConfig& rambo);
+                                                   const RamboConfig& rambo, const PlannerConfig& planner = {});
 
 }  // namespace boms::rl

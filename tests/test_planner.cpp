@@ -1,0 +1,169 @@
+// The MPPI planner (rl/planner.hpp): its data-trained prior and value, seeded
+// and batch-independent plans, and planning that beats its own prior when
+// the model is the true simulator.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "datagen/collect.hpp"
+#include "envs/vec_env.hpp"
+#include "nn/threads.hpp"
+#include "rl/planner.hpp"
+
+using namespace boms;
+namespace fs = std::filesystem;
+
+namespace {
+
+dynamics::ProbabilisticEnsemble random_ensemble(int od, int ad, std::uint64_t seed) {
+  dynamics::EnsembleConfig cfg;
+  cfg.members = 3;
+  cfg.elites = 2;
+  cfg.hidden = {16, 16};
+  cfg.weight_decay = {1e-5, 1e-5, 1e-5};
+  dynamics::ProbabilisticEnsemble m(od, ad, cfg);
+  auto gen = nn::make_generator(seed);
+  m->reset(gen);
+  m->set_elites({2, 0});
+  return m;
+}
+
+rl::PlannerPrior random_prior(int od, int ad, std::uint64_t seed) {
+  rl::PlannerPrior p(od, ad, std::vector<int>{16});
+  auto gen = nn::make_generator(seed);
+  p->bc->reset(gen);
+  p->v->reset(gen);
+  return p;
+}
+
+rl::PlannerConfig small_planner() {
+  rl::PlannerConfig c;
+  c.horizon = 3;
+  c.population = 10;
+  c.sigma = 0.3;
+  c.kappa = 1.0;
+  c.beta = 0.5;
+  return c;
+}
+
+double max_abs(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
+
+}  // namespace
+
+// The truncated returns the value fits: sums within an episode, cut at its end.
+TEST(PlannerPrior, TruncatedReturnsStopAtEpisodeEnds) {
+  data::Dataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  // Two episodes: rows 0-2 (terminal at 2), rows 3-4 (a timeout at 4).
+  d.observations = {0, 1, 2, 10, 11};
+  d.next_observations = {1, 2, 3, 11, 12};
+  d.actions = {0, 0, 0, 0, 0};
+  d.rewards = {1, 2, 4, 8, 16};
+  d.terminals = {0, 0, 1, 0, 0};
+  d.timeouts = {0, 0, 0, 0, 1};
+  const auto cont = rl::continues_previous(d);
+  EXPECT_EQ(std::vector<char>(cont.begin(), cont.end()), (std::vector<char>{0, 1, 1, 0, 1}));
+  const auto g = rl::truncated_returns(d, 2, 0.5);
+  const std::vector<double> want{1 + 0.5 * 2, 2 + 0.5 * 4, 4, 8 + 0.5 * 16, 16};
+  ASSERT_EQ(g.size(), want.size());
+  for (std::size_t k = 0; k < g.size(); ++k) EXPECT_DOUBLE_EQ(g[k], want[k]) << k;
+  EXPECT_THROW(rl::truncated_returns(d, 0, 0.5), InputError);
+}
+
+// Same seed, same actions; another seed, other actions; a batch plans as its
+// rows one by one; act_states gives row k the same action whatever the batch.
+TEST(Planner, DeterministicForASeedAndBatchIndependent) {
+  nn::set_threads(1);
+  const int od = 11, ad = 3;
+  auto model = random_ensemble(od, ad, 1);
+  auto prior = random_prior(od, ad, 2);
+  auto obs = torch::randn({5, od}, nn::make_generator(3));
+  auto run = [&](std::uint64_t seed) {
+    rl::MppiPlanner p("hopper", model, prior, small_planner(), seed);
+    p.reset(5, 7);
+    std::vector<torch::Tensor> acts;
+    for (int t = 0; t < 3; ++t) acts.push_back(p.act(obs + 0.01 * t, true));
+    return torch::stack(acts);
+  };
+  const auto a = run(42), b = run(42), c = run(43);
+  EXPECT_EQ(max_abs(a, b), 0.0);
+  EXPECT_GT(max_abs(a, c), 1e-3);
+  EXPECT_LE(a.abs().max().item<double>(), 1.0);
+
+  rl::MppiPlanner p("hopper", model, prior, small_planner(), 42);
+  EXPECT_EQ(p.population(), 10);  // 2 elites x 5
+  auto prev = torch::randn({5, ad}, nn::make_generator(4)).clamp(-1, 1);
+  auto plan_prev = torch::randn({5, 3, ad}, nn::make_generator(5)).clamp(-1, 1);
+  auto gens = p.noise(9, 5);
+  const auto batched = p.plan(obs, prev, plan_prev, gens);
+  ASSERT_EQ(batched.sizes(), (std::vector<std::int64_t>{5, 3, ad}));
+  for (int r = 0; r < 5; ++r) {
+    std::vector<torch::Generator> one{p.noise(9, 5)[r]};
+    const auto single = p.plan(obs.narrow(0, r, 1), prev.narrow(0, r, 1), plan_prev.narrow(0, r, 1), one);
+    EXPECT_LT(max_abs(single[0], batched[r]), 1e-5) << "row " << r;
+  }
+  auto many = torch::randn({300, od}, nn::make_generator(6));  // more than one chunk of 256
+  const auto all = p.act_states(many, true, 11);
+  const auto head = p.act_states(many.narrow(0, 0, 4), true, 11);
+  EXPECT_LT(max_abs(all.narrow(0, 0, 4), head), 1e-5);
+  EXPECT_EQ(max_abs(p.act_states(many, true, 11), all), 0.0);
+  EXPECT_GT(max_abs(p.act_states(many, true, 12), all), 1e-3);
+}
+
+// Trained on a random policy's data of the inverted pendulum, the BC prior
+// falls as the data does; the planner with the true simulator as its model
+// keeps the pole up much longer in the same episodes.
+TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
+  nn::set_threads(1);
+  const std::string task = "inverted_pendulum";
+  auto d = datagen::collect_dataset(task, envs::random_policy(1), 4000, 2);
+  rl::PlannerConfig cfg;
+  cfg.hidden = {32, 32};
+  cfg.prior_updates = 1500;
+  cfg.value_horizon = 20;
+  cfg.horizon = 5;
+  cfg.population = 32;
+  cfg.sigma = 0.5;
+  cfg.kappa = 1.0;
+  rl::PlannerPriorReport rep;
+  auto prior = rl::train_planner_prior(d, cfg, 3, &rep);
+  EXPECT_EQ(rep.rows, d.size());
+  EXPECT_TRUE(std::isfinite(rep.bc_loss) && std::isfinite(rep.value_loss));
+  auto truth = std::make_shared<rl::TrueDynamics>(task);
+  // The prior alone: one trajectory, no noise, its first action.
+  rl::PlannerConfig alone = cfg;
+  alone.population = 1;
+  alone.horizon = 1;
+  alone.sigma = 0;
+  auto env = envs::Model::load(envs::task_spec(task));
+  auto returns = [&](const rl::PlannerConfig& c) {
+    auto p = std::make_shared<rl::MppiPlanner>(task, truth, prior, c, 5);
+    auto st = envs::run_episodes(env, rl::batch_policy(p, true, 6), 4, 7);
+    double m = 0;
+    for (double r : st.returns) m += r / st.returns.size();
+    return m;
+  };
+  const double bc = returns(alone), planned = returns(cfg);
+  std::printf("inverted_pendulum, 4 episodes: planner %.1f, its BC prior %.1f\n", planned, bc);
+  EXPECT_GT(planned, 3 * bc + 20) << "planner " << planned << ", its BC prior " << bc;
+  EXPECT_THROW(rl::TrueDynamics("hopper"), InputError);  // hopper's observation omits the x position
+}
+
+// A saved prior loads back equal; a file of another kind or size is refused.
+TEST(PlannerPrior, SavesAndLoadsAndRefusesMismatches) {
+  const auto dir = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "planner";
+  fs::create_directories(dir);
+  auto p = random_prior(4, 1, 8);
+  const std::string path = (dir / "prior.pt").string();
+  rl::save_planner_prior(p, path, "test");
+  auto q = rl::load_planner_prior(path, 4, 1);
+  auto obs = torch::randn({6, 4}, nn::make_generator(9));
+  auto prev = torch::zeros({6, 1});
+  EXPECT_EQ(max_abs(p->prior_action(obs, prev), q->prior_action(obs, prev)), 0.0);
+  EXPECT_EQ(max_abs(p->value(obs), q->value(obs)), 0.0);
+  EXPECT_THROW(rl::load_planner_prior(path, 5, 1), InputError);
+}
