@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bank/bank.hpp"
+#include "core/error.hpp"
 #include "campaign/bank_build.hpp"
 #include "nn/threads.hpp"
 
@@ -79,6 +80,32 @@ TEST(BankBuild, PlannerPoliciesFillEveryEntry) {
   }
   EXPECT_EQ(priors, 1);
   EXPECT_EQ(planners, 6);
+}
+
+// --rows: only the named distance variants are computed and stored (the
+// whole-matrix ones always are), the choice is recorded, and an unknown name
+// is refused before any work.
+TEST(BankBuild, RowsOptionComputesOnlyTheNamedVariants) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("rows");
+  o.rows = {"rms", "paper"};
+  fs::remove_all(o.run.runs_dir + "/rows");
+  const auto r = campaign::build_bank(o);
+  const bank::Bank b = bank::read_bank(r.bank_file);
+  EXPECT_EQ(b.built_with.at("rows"), "rms,paper");
+  EXPECT_TRUE(b.distances.count("paper") && b.distances.count("rms"));
+  EXPECT_FALSE(b.distances.count("paper-l20"));
+  for (const auto& v : campaign::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  auto bad = tiny("rows-bad");
+  bad.rows = {"paper", "paper-l7"};
+  try {
+    campaign::build_bank(bad);
+    ADD_FAILURE() << "an unknown distance variant was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'paper-l7'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("paper-l20"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {

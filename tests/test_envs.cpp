@@ -361,7 +361,7 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
   for (const char* name : {"halfcheetah", "hopper", "walker2d"})
     for (const char* kind : {"medium", "medium-replay", "medium-expert", "random", "expert"})
       EXPECT_NE(task_spec(name).defaults(kind), nullptr) << name << "-" << kind;
-  // The spec's table (../shared/specs/offline-mbrl.md), read from the entries.
+  // OfflineRL-Kit's suggested (h, lambda) table, read from the entries.
   EXPECT_EQ(task_spec("hopper").defaults("medium")->mopo_lambda, 5.0);
   EXPECT_EQ(task_spec("walker2d").defaults("medium-replay")->mopo_h, 1);
   EXPECT_EQ(task_spec("halfcheetah").defaults("medium-expert")->mopo_lambda, 2.5);

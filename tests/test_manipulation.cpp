@@ -1,5 +1,5 @@
 // The manipulation tasks (pen; door) against the figures of their fact sheets
-// (../shared/specs/adroit-pen.md, metaworld-door.md).
+// (D4RL hand_manipulation_suite/pen_v0.py, Meta-World metaworld/envs/mujoco/sawyer_xyz/v2/sawyer_door_v2.py).
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 

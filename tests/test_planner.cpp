@@ -125,10 +125,10 @@ TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   cfg.hidden = {32, 32};
   cfg.prior_updates = 1500;
   cfg.value_horizon = 20;
-  cfg.horizon = 5;
+  cfg.horizon = 10;
   cfg.population = 32;
-  cfg.sigma = 0.5;
-  cfg.kappa = 1.0;
+  cfg.sigma = 1.5;  // on the prior's pre-tanh output: the random data's prior is near 0
+  cfg.kappa = 10.0;  // near the best trajectory: averaging balancing actions of both signs cancels them
   rl::PlannerPriorReport rep;
   auto prior = rl::train_planner_prior(d, cfg, 3, &rep);
   EXPECT_EQ(rep.rows, d.size());

@@ -37,6 +37,9 @@ void register_bank(CLI::App& app) {
   b->add_option("--policies", c->o.policies, "Policy cache to use, e.g. runs/NAME/policies of a run with the same "
                                             "profile and seed (its policies are reused, missing ones trained there)");
   b->add_option("--name", c->o.run.name, "Work folder name under runs/ (default bank-TASK-KIND-PROFILE-sSEED)");
+  b->add_option("--rows", c->o.rows, "Per-candidate distance variants to compute, comma-separated (default: all; "
+                "the multi-step ones query the policy at every step in every model, costly for a planner)")
+      ->delimiter(',');
   b->add_option("--data-dir", c->o.run.data_dir, "Dataset cache folder");
   b->add_option("--runs-dir", c->o.run.runs_dir, "Runs folder")->capture_default_str();
   b->add_option("--worker", c->o.worker, "(internal) this process's worker index")->group("");
@@ -53,12 +56,22 @@ void register_bank(CLI::App& app) {
                            std::pair{" --name ", &c->o.run.name}, std::pair{" --out ", &c->o.out},
                            std::pair{" --policies ", &c->o.policies}})
       if (!v->empty()) c->o.command += flag + *v;
+    if (!c->o.rows.empty()) {
+      c->o.command += " --rows ";
+      for (std::size_t k = 0; k < c->o.rows.size(); ++k) c->o.command += (k ? "," : "") + c->o.rows[k];
+    }
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
     auto worker = [c, exe](int k) {
       std::vector<std::string> a = {exe, "--seed", std::to_string(globals().seed), "--threads", "1", "--quiet",
                                     "bank", "build", c->dataset_name, "--profile", c->o.run.profile, "--episodes",
                                     std::to_string(c->o.episodes), "--runs-dir", c->o.run.runs_dir, "--worker",
                                     std::to_string(k), "--of", std::to_string(c->o.workers)};
+      if (!c->o.rows.empty()) {
+        std::string r;
+        for (const auto& x : c->o.rows) r += (r.empty() ? "" : ",") + x;
+        a.push_back("--rows");
+        a.push_back(r);
+      }
       for (auto [flag, v] : {std::pair{"--dataset-file", &c->o.run.dataset_file}, std::pair{"--candidates", &c->o.run.manifest},
                              std::pair{"--name", &c->o.run.name}, std::pair{"--data-dir", &c->o.run.data_dir},
                              std::pair{"--policies", &c->o.policies}})

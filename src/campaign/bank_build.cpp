@@ -48,12 +48,29 @@ const std::vector<RowVariant>& row_variants() {
   return v;
 }
 
+// The variants `names` asks for (all when empty); an unknown name is an InputError listing the known.
+std::vector<RowVariant> chosen_variants(const std::vector<std::string>& names) {
+  if (names.empty()) return row_variants();
+  std::vector<RowVariant> out;
+  for (const auto& n : names) {
+    const auto& all = row_variants();
+    auto it = std::find_if(all.begin(), all.end(), [&](const RowVariant& v) { return v.name == n; });
+    if (it == all.end()) {
+      std::string known;
+      for (const auto& v : all) known += std::string(known.empty() ? "" : ", ") + v.name;
+      throw InputError("bank build --rows", "distance variants among " + known, "'" + n + "'");
+    }
+    if (std::none_of(out.begin(), out.end(), [&](const RowVariant& v) { return v.name == n; })) out.push_back(*it);
+  }
+  return out;
+}
+
 // Evaluation indices of the bank's episodes: apart from a run's t = 1, 2, ... and its baselines.
 constexpr std::uint64_t kBankEvaluation = 4000000;
 
 std::string entry_path(const std::string& work, int i) { return work + "/candidate-" + std::to_string(i) + ".json"; }
 
-bool entry_done(const loop::RunContext& c, const std::string& work, int i) {
+bool entry_done(const loop::RunContext& c, const std::string& work, int i, const std::vector<RowVariant>& variants) {
   const std::string p = entry_path(work, i);
   if (!fs::exists(p)) return false;
   try {
@@ -61,7 +78,7 @@ bool entry_done(const loop::RunContext& c, const std::string& work, int i) {
     if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return false;
     // Each row holds the distances to every candidate: one computed for a set of
     // another size (a manifest that grew since) is recomputed, never assembled.
-    for (const auto& v : row_variants())
+    for (const auto& v : variants)
       if (j.at("rows").at(v.name).size() != static_cast<std::size_t>(c.n())) return false;
     return true;
   } catch (const std::exception&) {
@@ -69,14 +86,15 @@ bool entry_done(const loop::RunContext& c, const std::string& work, int i) {
   }
 }
 
-void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker) {
+void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker,
+                   const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
   loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
   const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
   const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
   const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
   json rows = json::object();
-  for (const auto& v : row_variants()) {
+  for (const auto& v : variants) {
     distance::DistanceConfig cfg = c.rows->config();
     cfg.kind = v.kind;
     cfg.alpha = v.alpha;
@@ -105,7 +123,8 @@ int owner(int i, int batch, int of) { return (batch > 1 ? i / batch : i) % of; }
 // This worker's pass: its share first, then any other unfinished candidate
 // nobody holds. With policy_batch > 1 the share's policies are trained first,
 // chunk by chunk.
-int work_pass(loop::RunContext& c, const std::string& work, int episodes, int worker, int of) {
+int work_pass(loop::RunContext& c, const std::string& work, int episodes, int worker, int of,
+              const std::vector<RowVariant>& variants) {
   int computed = 0;
   const int batch = std::max(1, c.profile.policy_batch);
   std::vector<int> order;
@@ -118,7 +137,7 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
       if (k % of != worker) continue;
       std::vector<int> chunk;
       for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
-        if (!entry_done(c, work, i) && !c.cache->has(i)) chunk.push_back(i);  // a chunk whose policies exist logs nothing
+        if (!entry_done(c, work, i, variants) && !c.cache->has(i)) chunk.push_back(i);  // a chunk whose policies exist logs nothing
       if (chunk.empty()) continue;
       spdlog::info("worker {}: training the policies of candidates {}-{} together (chunk {} of {})", worker,
                    chunk.front(), chunk.back(), k + 1, (c.n() + batch - 1) / batch);
@@ -129,10 +148,10 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
   int seen = 0;
   for (int i : order) {
     pb.set(++seen);
-    if (entry_done(c, work, i)) continue;
+    if (entry_done(c, work, i, variants)) continue;
     core::FileClaim claim(entry_path(work, i) + ".claim", /*wait=*/false);
-    if (!claim.held() || entry_done(c, work, i)) continue;
-    compute_entry(c, work, i, episodes, worker);
+    if (!claim.held() || entry_done(c, work, i, variants)) continue;
+    compute_entry(c, work, i, episodes, worker, variants);
     ++computed;
   }
   pb.finish();
@@ -161,7 +180,13 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
   b.d4rl_random = c.spec->d4rl_random_score;
   b.d4rl_expert = c.spec->d4rl_expert_score;
   const int n = c.n();
-  for (const auto& v : row_variants()) b.distances[v.name] = Eigen::MatrixXd::Zero(n, n);
+  const auto variants = chosen_variants(o.rows);
+  if (!o.rows.empty()) {
+    std::string names;
+    for (const auto& v : variants) names += std::string(names.empty() ? "" : ",") + v.name;
+    b.built_with["rows"] = names;
+  }
+  for (const auto& v : variants) b.distances[v.name] = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
     json j = json::parse(std::ifstream(entry_path(work, i)));
     bank::BankCandidate bc;
@@ -171,7 +196,7 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
     bc.fqe = j.at("fqe").get<double>();
     if (j.contains("successes")) bc.successes = j.at("successes").get<std::vector<int>>();  // entries of older builds have none
     b.candidates.push_back(bc);
-    for (const auto& v : row_variants()) {
+    for (const auto& v : variants) {
       const auto r = j.at("rows").at(v.name).get<std::vector<double>>();
       for (int k = 0; k < n; ++k) b.distances[v.name](i, k) = r[k];
     }
@@ -246,7 +271,8 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
   rep.n = c->n();
   rep.work_dir = c->dir + "/bank";
   fs::create_directories(rep.work_dir);
-  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i) ? 1 : 0;
+  const auto variants = chosen_variants(o.rows);  // checked before any work
+  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i, variants) ? 1 : 0;
 
   std::vector<int> children;  // local workers 1..W-1, started by worker 0 of a local build
   if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)
@@ -256,17 +282,17 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
       else children.push_back(pid);
     }
   const int of = children.empty() ? o.of : static_cast<int>(children.size()) + 1;
-  rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of);
+  rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of, variants);
   for (int pid : children)
     if (const int rc = core::wait_process(pid); rc != 0) spdlog::warn("a local bank worker exited with status {}", rc);
   if (o.worker != 0) return rep;
 
   // Worker 0 completes what is left (a worker that died released its claims), then assembles.
   for (int i = 0; i < c->n(); ++i) {
-    if (entry_done(*c, rep.work_dir, i)) continue;
+    if (entry_done(*c, rep.work_dir, i, variants)) continue;
     core::FileClaim claim(entry_path(rep.work_dir, i) + ".claim", /*wait=*/true);
-    if (entry_done(*c, rep.work_dir, i)) continue;
-    compute_entry(*c, rep.work_dir, i, o.episodes, 0);
+    if (entry_done(*c, rep.work_dir, i, variants)) continue;
+    compute_entry(*c, rep.work_dir, i, o.episodes, 0, variants);
     ++rep.computed;
   }
   fs::create_directories(fs::absolute(o.out).parent_path());

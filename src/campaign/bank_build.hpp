@@ -25,6 +25,10 @@ struct BankBuildOptions {
   std::string policies;        // a policy cache to use (e.g. runs/NAME/policies of a run with the same
                                // profile and seed: its policies are reused); "" = the work folder's
   std::string command;         // the command line, recorded in the bank
+  // The per-candidate distance variants to compute (bank_row_variants names);
+  // empty: all of them. Multi-step variants query the policy at every step in
+  // every model, which is costly for a planner.
+  std::vector<std::string> rows;
 };
 
 struct BankBuildReport {

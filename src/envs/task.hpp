@@ -26,7 +26,7 @@ struct OfflineDefaults {
   int rambo_h = 5;              // RAMBO rollout length and adversarial weight
   double rambo_adv_weight = 0.0;
   // Where (h, lambda) come from, shown in the run log and the report.
-  const char* source = "OfflineRL-Kit (shared/specs/offline-mbrl.md)";
+  const char* source = "OfflineRL-Kit (yihaosun1124/OfflineRL-Kit, README: suggested MOPO hyper-parameters for D4RL v2)";
 };
 
 enum class ResetRule {

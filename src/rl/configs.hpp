@@ -117,7 +117,7 @@ FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
 struct PlannerConfig {
   int horizon = 4;           // H
   int population = 100;      // N (rounded up to a multiple of the model's elites)
-  double sigma = 0.25;       // std of the Gaussian noise on the prior's actions
+  double sigma = 0.25;       // std of the Gaussian noise on the prior's pre-tanh output
   double kappa = 0.3;        // MPPI weights softmax(kappa * score)
   double beta = 0.0;         // mixing with the previous plan
   double penalty = 1.0;      // lambda on the member's ||std|| at each step

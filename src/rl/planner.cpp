@@ -66,8 +66,12 @@ PlannerPriorImpl::PlannerPriorImpl(int od, int ad, std::vector<int> h)
   value_scale = register_buffer("value_scale", torch::ones({1}));
 }
 
+torch::Tensor PlannerPriorImpl::prior_logit(const torch::Tensor& obs, const torch::Tensor& prev_action) {
+  return bc->forward(torch::cat({(obs - obs_mean) / obs_std, prev_action}, -1));
+}
+
 torch::Tensor PlannerPriorImpl::prior_action(const torch::Tensor& obs, const torch::Tensor& prev_action) {
-  return torch::tanh(bc->forward(torch::cat({(obs - obs_mean) / obs_std, prev_action}, -1)));
+  return torch::tanh(prior_logit(obs, prev_action));
 }
 
 torch::Tensor PlannerPriorImpl::value(const torch::Tensor& obs) {
@@ -300,8 +304,9 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
   auto alive = torch::ones({E, M});
   std::vector<torch::Tensor> actions;
   for (int t = 0; t < H; ++t) {
-    auto a = prior_->prior_action(s, a_prev);
-    if (cfg_.sigma > 0) a = a + cfg_.sigma * eps.select(2, t);
+    auto logit = prior_->prior_logit(s, a_prev);
+    if (cfg_.sigma > 0) logit = logit + cfg_.sigma * eps.select(2, t);
+    auto a = torch::tanh(logit);
     if (shifted.defined()) a = (1 - cfg_.beta) * a + cfg_.beta * shifted.select(2, t);
     a = a.clamp(-1, 1);
     torch::Tensor next, r, u;

@@ -11,8 +11,10 @@
 // Per candidate (MppiPlanner): at each step, `population` trajectories of
 // `horizon` steps in the candidate's ensemble. Each trajectory keeps one elite
 // member (round robin, MBOP), its steps are that member's mean prediction,
-// its actions are the prior's plus Gaussian noise (sigma), mixed with the
-// previous plan shifted by one step (beta); it is scored by
+// its actions are tanh(prior logit + Gaussian noise of std sigma), so a noisy
+// action stays in (-1, 1) without clipping (clipping would pull the mean of a
+// saturated action inwards), mixed with the previous plan shifted by one
+// step (beta); it is scored by
 //     sum_t (r_t - penalty * ||std_t||) + V(s_H),
 // cut at the task's termination (no reward or value after a predicted fall),
 // where ||std_t|| is the member's aleatoric uncertainty (MOPO's penalty for
@@ -35,8 +37,10 @@ namespace boms::rl {
 
 struct PlannerPriorImpl : torch::nn::Module {
   PlannerPriorImpl(int obs_dim, int act_dim, std::vector<int> hidden);
-  // Prior actions in (-1, 1) for observations [B, od] and previous actions [B, ad].
+  // Prior actions in (-1, 1) for observations [B, od] and previous actions
+  // [B, ad]: tanh of prior_logit, the pre-squash output the planner's noise is added to.
   torch::Tensor prior_action(const torch::Tensor& obs, const torch::Tensor& prev_action);
+  torch::Tensor prior_logit(const torch::Tensor& obs, const torch::Tensor& prev_action);
   // V(s) in reward units, [B].
   torch::Tensor value(const torch::Tensor& obs);
   int obs_dim, act_dim;

@@ -1,4 +1,4 @@
-// Meta-World door-open (v2/v3 semantics; ../shared/specs/metaworld-door.md):
+// Meta-World door-open (v2/v3 semantics; Farama-Foundation/Metaworld, metaworld/envs/mujoco/sawyer_xyz/v2/sawyer_door_v2.py):
 // a Sawyer arm whose end effector follows a mocap target opens a door on its
 // hinge. Model: assets/door.xml, a primitives rebuild (docs/TASKS.md).
 #include <mujoco/mujoco.h>

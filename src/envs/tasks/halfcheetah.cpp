@@ -1,4 +1,4 @@
-// HalfCheetah-v4 (../shared/specs/mujoco-tasks.md) and its D4RL datasets:
+// HalfCheetah-v4 (Gymnasium v4, Farama-Foundation/Gymnasium gymnasium/envs/mujoco/halfcheetah_v4.py) and its D4RL datasets:
 // never unhealthy; model rollouts stop only on non-finite or exploding observations.
 #include <cmath>
 

@@ -1,4 +1,4 @@
-// Hopper-v4 (../shared/specs/mujoco-tasks.md) and its D4RL datasets.
+// Hopper-v4 (Gymnasium v4, Farama-Foundation/Gymnasium gymnasium/envs/mujoco/hopper_v4.py) and its D4RL datasets.
 #include <cmath>
 
 #include "envs/tasks/tasks.hpp"

@@ -1,4 +1,4 @@
-// Adroit pen (D4RL pen-v0/v1; ../shared/specs/adroit-pen.md): a 24-DoF hand
+// Adroit pen (D4RL pen-v0/v1; Farama-Foundation/D4RL, d4rl/hand_manipulation_suite/pen_v0.py): a 24-DoF hand
 // turns a pen to a random target orientation. Model: assets/pen.xml, a
 // primitives rebuild (docs/TASKS.md says what differs and how it was checked).
 #include <mujoco/mujoco.h>

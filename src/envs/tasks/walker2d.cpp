@@ -1,4 +1,4 @@
-// Walker2d-v4 (../shared/specs/mujoco-tasks.md) and its D4RL datasets.
+// Walker2d-v4 (Gymnasium v4, Farama-Foundation/Gymnasium gymnasium/envs/mujoco/walker2d_v4.py) and its D4RL datasets.
 #include <cmath>
 
 #include "envs/tasks/tasks.hpp"
