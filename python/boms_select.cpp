@@ -137,11 +137,8 @@ PySession init_session(const std::string& path, std::optional<int> n, py::object
   return PySession(session::Session::open(path, session::Journal::Mode::write));
 }
 
-}  // namespace
-
-PYBIND11_MODULE(boms_select, m) {
-  m.doc() = "BOMS active model selection: Gaussian-process ask/tell over candidates with model distances";
-
+// Python exceptions for boms's error kinds.
+void bind_errors(py::module_& m) {
   static py::exception<session::DuplicateTell> duplicate(m, "DuplicateTell", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -158,9 +155,9 @@ PYBIND11_MODULE(boms_select, m) {
       PyErr_SetString(PyExc_ArithmeticError, e.what());
     }
   });
+}
 
-  m.def("presets", &select::preset_names, "Names of the BOMS presets");
-
+void bind_selector(py::module_& m) {
   py::class_<select::BomsSelector>(m, "Selector",
                                    "In-memory BOMS selector over candidates 0..n-1 (no journal; see Session)")
       .def(py::init([](int n, const std::string& preset, std::uint64_t seed, std::optional<MatrixXd> distances,
@@ -201,7 +198,9 @@ PYBIND11_MODULE(boms_select, m) {
       .def_property_readonly("n_tells", &select::BomsSelector::n_tells)
       .def_property_readonly("pending", [](const select::BomsSelector& s) { return s.pending_list(); })
       .def_property_readonly("history", [](const select::BomsSelector& s) { return s.history(); });
+}
 
+void bind_session(py::module_& m) {
   py::class_<PySession>(m, "Session", "A crash-safe selection session (the journal of `boms select`)")
       .def_static("init", &init_session, py::arg("path"), py::kw_only(), py::arg("n") = py::none(),
                   py::arg("distances") = py::none(), py::arg("preset") = "paper", py::arg("seed") = 0,
@@ -257,4 +256,14 @@ PYBIND11_MODULE(boms_select, m) {
       .def("close", &PySession::close, "Release the journal lock")
       .def("__enter__", [](py::object self) { return self; })
       .def("__exit__", [](PySession& p, py::args) { p.close(); });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(boms_select, m) {
+  m.doc() = "BOMS active model selection: Gaussian-process ask/tell over candidates with model distances";
+  bind_errors(m);
+  m.def("presets", &select::preset_names, "Names of the BOMS presets");
+  bind_selector(m);
+  bind_session(m);
 }

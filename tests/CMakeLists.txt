@@ -57,6 +57,12 @@ if(BOMS_PYTHON_MODULE)
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
 
+# No function over 80 lines in src/, apps/ or python/ (signatures may wrap).
+add_test(NAME Hygiene.NoFunctionOver80Lines
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/long_functions.py src apps python
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Hygiene.NoFunctionOver80Lines PROPERTIES LABELS hygiene)
+
 # The layer order, enforced by the build (cmake/boms_layer.cmake): a layer sees
 # only the headers of itself and the layers it links. Each probe is a file
 # compiled against boms_select alone; the upward and torch probes must fail
