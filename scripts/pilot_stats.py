@@ -27,19 +27,13 @@ import sys
 import numpy as np
 from scipy import stats
 
+import curve_stats  # scripts/curve_stats.py: the one ICC(1)
+
 
 def icc1(table):
-    """table: [n groups, k repeats]. Returns (icc, lo, hi)."""
-    n, k = table.shape
-    grand = table.mean()
-    msb = k * ((table.mean(axis=1) - grand) ** 2).sum() / (n - 1)
-    msw = ((table - table.mean(axis=1, keepdims=True)) ** 2).sum() / (n * (k - 1))
-    if msw == 0:
-        return 1.0, 1.0, 1.0
-    F = msb / msw
-    fl = F / stats.f.ppf(0.975, n - 1, n * (k - 1))
-    fu = F * stats.f.ppf(0.975, n * (k - 1), n - 1)
-    return (msb - msw) / (msb + (k - 1) * msw), (fl - 1) / (fl + k - 1), (fu - 1) / (fu + k - 1)
+    """table: [n groups, k repeats]. Returns (icc, lo, hi): curve_stats's ICC(1) with its 95% interval."""
+    icc, lo, hi, _ = curve_stats.icc1(table)
+    return icc, lo, hi
 
 
 def icc1_unbalanced(groups):
