@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 
 namespace {
 // The dataset protocol's version, kept in every made file's metadata. 2: the
-// behavior policy's noise comes from the named stream "dataset-actions"
-// (session 6); 1 (no "protocol" entry): XOR constants on the seed. A cached
+// behavior policy's noise comes from the named stream "dataset-actions";
+// 1 (no "protocol" entry): XOR constants on the seed. A cached
 // file of another version is rebuilt, so a cache never serves stale data.
 constexpr const char* kProtocol = "2";
 }  // namespace
