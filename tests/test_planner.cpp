@@ -6,12 +6,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "core/error.hpp"
 #include "datagen/collect.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/threads.hpp"
 #include "rl/planner.hpp"
+#include "rl/policy_learner.hpp"
 
 using namespace boms;
 namespace fs = std::filesystem;
@@ -166,4 +169,56 @@ TEST(PlannerPrior, SavesAndLoadsAndRefusesMismatches) {
   EXPECT_EQ(max_abs(p->prior_action(obs, prev), q->prior_action(obs, prev)), 0.0);
   EXPECT_EQ(max_abs(p->value(obs), q->value(obs)), 0.0);
   EXPECT_THROW(rl::load_planner_prior(path, 5, 1), InputError);
+}
+
+// A planner policy file that is not one, or was saved with other settings,
+// or has no valid seed, is refused naming the file; a good one loads.
+TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
+  const auto dir = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "planner-files";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int od = 11, ad = 3;
+  auto model = random_ensemble(od, ad, 1);
+  rl::PlannerConfig cfg = small_planner();
+  cfg.prior_updates = 0;
+  rl::PlannerLearner learner(cfg);
+  learner.use_folder(dir.string());
+  data::Dataset d;
+  d.obs_dim = od;
+  d.act_dim = ad;
+  for (int r = 0; r < 4; ++r) {
+    for (int k = 0; k < od; ++k) d.observations.push_back(0.1f * (r + k)), d.next_observations.push_back(0.1f * (r + k + 1));
+    for (int k = 0; k < ad; ++k) d.actions.push_back(0.2f);
+    d.rewards.push_back(1.0f);
+    d.terminals.push_back(r == 3);
+    d.timeouts.push_back(0);
+  }
+  const auto learned = learner.train("hopper", d, model, 17);
+  const std::string good = (dir / "c.planner.json").string();
+  learner.save(learned, good, od, ad, {{"task", "hopper"}});
+  auto again = rl::PlannerLearner(cfg).load(good, "hopper", od, ad, [&] { return model; });
+  auto obs = torch::randn({3, od}, nn::make_generator(2));
+  EXPECT_EQ(max_abs(again->act_states(obs, true, 5), learned.policy->act_states(obs, true, 5)), 0.0);
+
+  auto refused = [&](const std::string& text, const std::string& expect, const rl::PlannerConfig& c) {
+    const std::string p = (dir / "bad.planner.json").string();
+    std::ofstream(p) << text;
+    try {
+      rl::PlannerLearner(c).load(p, "hopper", od, ad, [&] { return model; });
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  refused("not json", "bad.planner.json", cfg);
+  refused(R"({"format": "boms-planner/1", "prior": 3, "seed": "1"})", "prior, seed and settings as text", cfg);
+  std::ifstream in(good);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  rl::PlannerConfig other = cfg;
+  other.horizon = 5;
+  refused(text, "a planner of these settings", other);
+  const auto at = text.find("\"seed\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto q1 = text.find('"', text.find(':', at) + 1), q2 = text.find('"', q1 + 1);
+  refused(text.substr(0, q1 + 1) + "-4" + text.substr(q2), "an unsigned integer as text", cfg);
 }

@@ -125,8 +125,8 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
   // The previous action within the episode (zeros at an episode's first row).
   const auto cont = continues_previous(d);
   auto prev = torch::zeros({n, ad});
-  auto cmask = torch::zeros({n}, torch::kFloat);
-  for (std::int64_t t = 1; t < n; ++t) cmask[t] = cont[t] ? 1.0f : 0.0f;
+  std::vector<float> mask(cont.begin(), cont.end());  // 1 where the row continues the previous one
+  auto cmask = torch::tensor(mask);
   prev.narrow(0, 1, n - 1).copy_(act.narrow(0, 0, n - 1) * cmask.narrow(0, 1, n - 1).unsqueeze(1));
   const auto g = truncated_returns(d, cfg.value_horizon, cfg.value_gamma);
   auto target = torch::tensor(std::vector<float>(g.begin(), g.end()));
@@ -177,9 +177,20 @@ PlannerPrior load_planner_prior(const std::string& path, int od, int ad) {
   for (std::size_t s = 0; s < h.size();) {
     auto e = h.find(',', s);
     if (e == std::string::npos) e = h.size();
-    hidden.push_back(std::stoi(h.substr(s, e - s)));
+    const std::string w = h.substr(s, e - s);
+    std::size_t used = 0;
+    int x = 0;
+    try {
+      x = std::stoi(w, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != w.size() || x < 1 || x > 65536)
+      throw InputError(path + ": metadata hidden", "comma-separated layer widths in [1, 65536]", "'" + h + "'");
+    hidden.push_back(x);
     s = e + 1;
   }
+  if (hidden.empty()) throw InputError(path + ": metadata hidden", "at least one layer width", "none");
   PlannerPrior p(od, ad, hidden);
   nn::load_module(*p, path);
   return p;

@@ -180,7 +180,6 @@ LearnedPolicy PlannerLearner::train(const std::string& task, const data::Dataset
                                     dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   LearnedPolicy p;
   p.policy = std::make_shared<MppiPlanner>(task, std::move(model), prior_for(dataset), cfg_, seed);
-  p.seed = seed;
   p.hidden = cfg_.hidden;
   p.artifact = prior_file(dataset);
   return p;
@@ -210,30 +209,39 @@ void PlannerLearner::save(const LearnedPolicy& p, const std::string& path, int o
 
 PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task, int od, int ad,
                                const std::function<dynamics::ProbabilisticEnsemble()>& model) const {
-  nlohmann::json j;
+  std::string prior_name, seed_text, their_settings;
   try {
     std::ifstream in(path);
-    j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (!j.is_object() || j.value("format", "") != "boms-planner/1")
+      throw InputError(path, "a planner policy file (format boms-planner/1)", j.dump().substr(0, 80));
+    prior_name = j.at("prior").get<std::string>();
+    seed_text = j.at("seed").get<std::string>();
+    their_settings = j.value("settings", "");
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "a planner policy file (JSON)", e.what());
+    throw InputError(path, "a boms-planner/1 JSON file with prior, seed and settings as text", e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "boms-planner/1" || !j.contains("prior") || !j.contains("seed"))
-    throw InputError(path, "a boms-planner/1 file with prior and seed", j.dump().substr(0, 80));
-  if (j.value("settings", "") != settings())
-    throw InputError(path, "a planner of these settings (" + settings() + ")", "'" + j.value("settings", "") + "'");
-  const std::string prior_path = (std::filesystem::path(path).parent_path() / j.at("prior").get<std::string>()).string();
+  if (their_settings != settings())
+    throw InputError(path, "a planner of these settings (" + settings() + ")", "'" + their_settings + "'");
+  std::uint64_t seed = 0;
+  std::size_t used = 0;
+  try {
+    seed = std::stoull(seed_text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != seed_text.size() || seed_text[0] == '-')
+    throw InputError(path + ": seed", "an unsigned integer as text", "'" + seed_text + "'");
+  // The prior: the one this process holds, else the file beside the policy (then held for the next load).
   PlannerPrior prior{nullptr};
   {
     std::lock_guard<std::mutex> lock(mu_);
-    auto it = priors_.find(j.at("prior").get<std::string>());
-    if (it != priors_.end()) prior = it->second;
-  }
-  if (prior.is_empty()) prior = load_planner_prior(prior_path, od, ad);
-  std::uint64_t seed = 0;
-  try {
-    seed = std::stoull(j.at("seed").get<std::string>());
-  } catch (const std::exception&) {
-    throw InputError(path + ": seed", "an unsigned integer as text", j.at("seed").dump());
+    if (auto it = priors_.find(prior_name); it != priors_.end()) {
+      prior = it->second;
+    } else {
+      prior = load_planner_prior((std::filesystem::path(path).parent_path() / prior_name).string(), od, ad);
+      priors_.emplace(prior_name, prior);
+    }
   }
   return std::make_shared<MppiPlanner>(task, model(), prior, cfg_, seed);
 }

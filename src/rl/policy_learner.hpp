@@ -31,7 +31,6 @@ struct LearnedPolicy {
   nn::TanhGaussianActor actor{nullptr};  // network learners: the actor (policy wraps it)
   std::vector<int> hidden;  // the actor's hidden sizes (for saving it)
   double mean_penalty = 0;  // MOPO's last-epoch mean penalty (0 where the method has none)
-  std::uint64_t seed = 0;   // the seed it was trained (a planner: its noise) with
   std::string artifact;     // a set-level file it uses (a planner's prior), in the cache's folder
 };
 // A network learner's result: policy = the actor as an rl::ActorPolicy.
