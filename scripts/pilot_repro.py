@@ -11,8 +11,8 @@ the planning time of its evaluation episodes for a planner.
 Under [policy] seeds = "shared" a seed is the shared seed of the whole set.
 
 Each seed's policies live in WORK/seed-S (a policy cache), so a rerun reuses
-what is there; a planner's prior (trained once, seed-independent) is copied
-from the first seed's folder to the others.
+what is there; a planner's prior and a fine-tune's base (each trained once,
+seed-independent) are copied from the first seed's folder to the others.
 
 Usage: /usr/bin/python3 scripts/pilot_repro.py --boms build/bin/boms --candidates MANIFEST \\
          --dataset FILE.hdf5 --profile PROFILE --kind medium --indices 0,4,10,14,20,24 \\
@@ -78,6 +78,10 @@ def main():
             for p in glob.glob(os.path.join(first, "planner-prior-*.pt")):
                 if not os.path.exists(os.path.join(cache, os.path.basename(p))):
                     shutil.copy(p, cache)
+            for p in glob.glob(os.path.join(first, "finetune-base-*")):
+                dest = os.path.join(cache, os.path.basename(p))
+                if os.path.isdir(p) and not os.path.exists(dest):
+                    shutil.copytree(p, dest)
         common = ["--candidates", sub, "--dataset", a.dataset, "--profile", a.profile, "--kind", a.kind,
                   "--cache", cache]
         t0 = time.time()

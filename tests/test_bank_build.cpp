@@ -82,6 +82,37 @@ TEST(BankBuild, PlannerPoliciesFillEveryEntry) {
   EXPECT_EQ(planners, 6);
 }
 
+// Finetune policies (configs/profiles/tiny-finetune.toml) through the bank
+// builder: the base is trained once for the set, every entry is filled, and
+// the bank records the method.
+TEST(BankBuild, FinetunePoliciesFillEveryEntry) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("finetune");
+  o.run.profile = "tiny-finetune";
+  fs::remove_all(o.run.runs_dir + "/finetune");
+  const auto r = campaign::build_bank(o);
+  EXPECT_EQ(r.computed, r.n);
+  const bank::Bank b = bank::read_bank(r.bank_file);
+  ASSERT_EQ(b.n(), 6);
+  EXPECT_EQ(b.built_with.at("policy_method"), "finetune");
+  EXPECT_NE(b.built_with.at("policy_settings").find("U 100"), std::string::npos);
+  for (const auto& c : b.candidates) {
+    EXPECT_EQ(c.returns.size(), 3u);
+    for (double x : c.returns) EXPECT_TRUE(std::isfinite(x));
+    EXPECT_TRUE(std::isfinite(c.fqe));
+  }
+  EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
+  int bases = 0, actors = 0;
+  for (const auto& e : fs::directory_iterator(r.work_dir + "/../policies")) {
+    const std::string f = e.path().filename().string();
+    bases += f.rfind("finetune-base-", 0) == 0 && fs::is_directory(e.path());
+    actors += e.path().extension() == ".pt";
+  }
+  EXPECT_EQ(bases, 1);
+  EXPECT_EQ(actors, 6);
+}
+
 // --rows: only the named distance variants are computed and stored (the
 // whole-matrix ones always are), the choice is recorded, and an unknown name
 // is refused before any work.

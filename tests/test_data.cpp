@@ -149,6 +149,36 @@ TEST(D4rlHdf5, AcceptsFloatFlagsAndMissingTimeouts) {
   EXPECT_FALSE(d.has_infos());
 }
 
+// A D4RL v0/v1 file without next_observations: each row's next observation is
+// the next row's within its episode; the rows that end an episode (a
+// terminal, a timeout, the last row) are dropped with their infos.
+TEST(D4rlHdf5, DerivesNextObservationsFromTheNextRow) {
+  std::string p = tmp("no_next.hdf5");
+  ASSERT_EQ(python("import h5py, numpy as np\n"
+                   "with h5py.File('" + p + "', 'w') as f:\n"
+                   "  f['observations'] = np.arange(20, dtype=np.float32).reshape(10, 2)\n"
+                   "  f['actions'] = np.arange(10, dtype=np.float32).reshape(10, 1) / 10\n"
+                   "  f['rewards'] = np.arange(10, dtype=np.float32)\n"
+                   "  f['terminals'] = np.array([0,0,1,0,0,0,0,0,0,0], bool)\n"
+                   "  f['timeouts'] = np.array([0,0,0,0,0,1,0,0,0,0], bool)\n"
+                   "  f['infos/qpos'] = np.arange(10, dtype=np.float32).reshape(10, 1)\n"
+                   "  f['infos/qvel'] = np.arange(10, dtype=np.float32).reshape(10, 1)\n"),
+            0);
+  Dataset d = read_d4rl(p);
+  // Rows 2 (terminal), 5 (timeout) and 9 (last) are dropped: 0, 1, 3, 4, 6, 7, 8 remain.
+  const std::vector<float> rewards = {0, 1, 3, 4, 6, 7, 8};
+  ASSERT_EQ(d.size(), 7);
+  EXPECT_EQ(d.rewards, rewards);
+  for (int i = 0; i < d.size(); ++i) {
+    const float row = rewards[i];
+    EXPECT_EQ(d.observations[2 * i], 2 * row);
+    EXPECT_EQ(d.next_observations[2 * i], 2 * (row + 1)) << "row " << row;
+    EXPECT_EQ(d.next_observations[2 * i + 1], 2 * (row + 1) + 1);
+    EXPECT_EQ(d.qpos[i], row);
+    EXPECT_EQ(d.actions[i], row / 10);
+  }
+}
+
 TEST(D4rlHdf5, MalformedFilesGetClearErrors) {
   auto make = [&](const std::string& name, const std::string& body) {
     std::string p = tmp(name);
@@ -202,6 +232,19 @@ TEST(D4rlHdf5, MalformedFilesGetClearErrors) {
                     "  f['rewards'] = np.zeros(10, np.float32)\n"
                     "  f['terminals'] = np.zeros(10, bool)\n"),
                "next_observations: expected 3 columns");
+  expect_error(make("int_terminal_2.hdf5",  // an integer flag of 2 is not "true"
+                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  t = np.zeros(10, np.int64); t[3] = 2\n  f['terminals'] = t\n"),
+               "terminals row 3: expected 0 or 1, found 2");
+  expect_error(make("no_next_no_timeouts.hdf5",
+                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
+                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
+                    "  f['rewards'] = np.zeros(10, np.float32)\n"
+                    "  f['terminals'] = np.zeros(10, bool)\n"),
+               "'timeouts' to derive them");
   std::string notes = tmp("not_hdf5.hdf5");
   std::ofstream(notes) << "hello";
   expect_error(notes, "expected an HDF5 file");

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "core/error.hpp"
 #include "select/presets.hpp"
@@ -142,6 +143,28 @@ TEST(Journal, RepairMovesBadRecordsAsideAndKeepsTheRest) {
   }
   // Nothing to do on an intact journal; an unreadable first record cannot be repaired.
   EXPECT_TRUE(repair_journal(jp).bad.empty());
+  EXPECT_EQ(repair_journal(jp).renumbered, 0);
+  // A line deleted in the middle: every later record is intact and kept,
+  // renumbered to close the gap (sed -i 7d on a 13-record journal).
+  std::string journal;
+  for (int i = 0; i < 13; ++i) journal += i == 6 ? "" : encode_record({{"seq", i}, {"v", i}});
+  write(jp, journal);
+  EXPECT_THROW(Journal::open(jp, Journal::Mode::read), IoError);
+  r = repair_journal(jp);
+  EXPECT_TRUE(r.bad.empty());
+  EXPECT_EQ(r.kept, 12);
+  EXPECT_EQ(r.renumbered, 6);
+  {
+    auto j = Journal::open(jp, Journal::Mode::read);
+    ASSERT_EQ(j.contents().records.size(), 12u);
+    EXPECT_EQ(j.contents().records[6].body["v"], 7);
+  }
+  // A duplicated line (seq not after the last kept) is moved aside.
+  write(jp, good[0] + good[1] + good[1] + good[2]);
+  r = repair_journal(jp);
+  ASSERT_EQ(r.bad.size(), 1u);
+  EXPECT_EQ(r.bad[0].line, 3);
+  EXPECT_EQ(r.kept, 3);
   std::string bad_init = good[0];
   bad_init[5] = static_cast<char>(bad_init[5] ^ 0x02);
   write(jp, bad_init + good[1]);
@@ -198,6 +221,60 @@ TEST(Session, NextIsStableAcrossCallsAndProcessesUntilATell) {
   auto again = Session::open(dir, Journal::Mode::read);
   EXPECT_EQ(again.pending(), second);
   EXPECT_THROW(Session::create(dir, matrix_spec(20)), InputError);  // never overwrites
+  fs::remove_all(dir);
+}
+
+// init is atomic: a refused init (a non-UTF-8 byte in its provenance) leaves
+// no folder; a killed init's hidden temporary folder does not block the next
+// one and is removed by it; of two inits racing on one folder exactly one
+// succeeds, the other is refused as bad input, and the session opens with
+// the winner's distances (checksum intact); an init into a folder holding
+// other files adds its files and keeps those.
+TEST(Session, InitIsAtomicAndOneOfTwoRacingInitsWins) {
+  const std::string dir = temp_dir("atomic-init");
+  auto bad = matrix_spec(5);
+  bad.provenance["distances_file"] = std::string("d\xff.txt");
+  EXPECT_THROW(Session::create(dir, bad), InputError);
+  EXPECT_FALSE(fs::exists(dir)) << "a refused init left a folder";
+
+  const fs::path parent = fs::path(dir).parent_path();
+  const fs::path stale = parent / ("." + fs::path(dir).filename().string() + ".init-999999");
+  fs::create_directories(stale);
+  write((stale / "journal.jsonl").string(), "{\"type\": \"init\"");  // a killed init's torn journal
+  Session::create(dir, matrix_spec(5));
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_EQ(Session::open(dir, Journal::Mode::read).n(), 5);
+  fs::remove_all(dir);
+
+  for (int round = 0; round < 20; ++round) {
+    fs::remove_all(dir);
+    int won = 0, refused = 0;
+    auto one = [&](int n) {
+      try {
+        Session::create(dir, matrix_spec(n));
+        ++won;
+      } catch (const InputError&) {
+        ++refused;
+      }
+    };
+    std::thread a(one, 6), b(one, 7);
+    a.join();
+    b.join();
+    ASSERT_EQ(won, 1) << "round " << round;
+    ASSERT_EQ(refused, 1) << "round " << round;
+    const auto s = Session::open(dir, Journal::Mode::read);  // distances match their checksum
+    EXPECT_TRUE(s.n() == 6 || s.n() == 7);
+    for (const auto& e : fs::directory_iterator(parent))
+      EXPECT_EQ(e.path().filename().string().find(".init-" + std::to_string(::getpid())), std::string::npos)
+          << e.path();
+  }
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write(dir + "/notes.txt", "mine");
+  Session::create(dir, matrix_spec(4));
+  EXPECT_EQ(read(dir + "/notes.txt"), "mine");
+  EXPECT_EQ(Session::open(dir, Journal::Mode::read).n(), 4);
+  EXPECT_THROW(Session::create(dir, matrix_spec(4)), InputError);
   fs::remove_all(dir);
 }
 

@@ -47,6 +47,15 @@ void init_app(CLI::App& app) {
   add_global_options(app);
 }
 
+std::string shell_quote(const std::string& text) {
+  const bool plain = !text.empty() && text.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                                              "0123456789_./-=:,+@%") == std::string::npos;
+  if (plain) return text;
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 int run_app(CLI::App& app, int argc, char** argv) {
   app.parse_complete_callback([] { apply_global_options(); });
   try {

@@ -25,6 +25,11 @@ int run_app(CLI::App& app, int argc, char** argv);
 // The top-level app both binaries start from (global options, fallthrough).
 void init_app(CLI::App& app);
 
+// `text` as one word for a POSIX shell: as it is when it holds only
+// characters no shell treats specially, else in single quotes (a quote inside
+// written '\''), so a printed follow-up command can be pasted safely.
+std::string shell_quote(const std::string& text);
+
 void register_select(CLI::App& app);
 void register_select_session(CLI::App* select);  // init, next, tell, status, best
 void register_env(CLI::App& app);

@@ -9,6 +9,7 @@
 #include "bank/bank.hpp"
 #include "bank/tables.hpp"
 #include "cli_common.hpp"
+#include "core/files.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "select/presets.hpp"
@@ -64,17 +65,15 @@ void register_bench(CLI::App& app) {
       return;
     }
     std::filesystem::create_directories(c->out);
-    std::ofstream(c->out + "/regret.md") << t.regret_md;
-    std::ofstream(c->out + "/regret.csv") << t.regret_csv;
-    std::ofstream(c->out + "/premise.md") << t.premise_md;
-    std::ofstream(c->out + "/premise.csv") << t.premise_csv;
-    std::ofstream(c->out + "/curves.csv") << t.curves_csv;
-    std::ofstream(c->out + "/rewards.md") << t.rewards_md;
-    std::ofstream(c->out + "/rewards.csv") << t.rewards_csv;
+    std::vector<std::pair<std::string, const std::string*>> files = {
+        {"regret.md", &t.regret_md},   {"regret.csv", &t.regret_csv},   {"premise.md", &t.premise_md},
+        {"premise.csv", &t.premise_csv}, {"curves.csv", &t.curves_csv}, {"rewards.md", &t.rewards_md},
+        {"rewards.csv", &t.rewards_csv}};
     if (success) {  // banks of tasks with a success rule (pen, door)
-      std::ofstream(c->out + "/success.md") << t.success_md;
-      std::ofstream(c->out + "/success.csv") << t.success_csv;
+      files.emplace_back("success.md", &t.success_md);
+      files.emplace_back("success.csv", &t.success_csv);
     }
+    for (const auto& [name, text] : files) core::write_file_atomic(c->out + "/" + name, *text);
     std::printf("%s\nwrote %s/{regret,rewards,%spremise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str(),
                 success ? "success," : "");
   });

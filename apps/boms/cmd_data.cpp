@@ -1,6 +1,7 @@
 // `boms data make TASK-KIND` and `boms data info FILE`.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,12 +27,18 @@ struct DataOptions {
   std::string name, file, data_dir, run, task;
   std::int64_t size = 1000000;
   bool force = false, json = false, strict = false;
+  bool size_given = false;  // --size on the command line
 };
 
 void data_make(const DataOptions& o) {
   nn::set_threads(globals().threads);
   auto n = data::parse_dataset_name(o.name);
   const auto& spec = envs::task_spec(n.task);
+  if (n.kind == "medium-replay" && o.size_given)
+    throw InputError("data make " + o.name + " --size",
+                     "no --size: a medium-replay dataset holds its replay plan's transitions "
+                     "(assets/behavior/TASK-replay.json, or --run's buffer)",
+                     std::to_string(o.size));
   std::string dir = o.data_dir.empty() ? data::default_data_dir() : o.data_dir;
   fs::create_directories(dir);
   std::string path = datagen::dataset_path(dir, spec.name + "-" + n.kind, o.size, globals().seed);
@@ -73,8 +80,8 @@ void data_info(const DataOptions& o) {
     if (o.strict) throw InputError(o.file + ": actions", "every entry in [-1, 1] (--strict)", msg);
     spdlog::warn("{}: {}", o.file, msg);
   }
-  double norm = NAN;
-  if (!task.empty()) {
+  double norm = NAN;  // of complete episodes' returns only: none, no score
+  if (!task.empty() && s.episodes > 0) {
     try {
       norm = envs::normalized_score(envs::task_spec(task), s.mean_return);
     } catch (const InputError&) {
@@ -100,11 +107,23 @@ void data_info(const DataOptions& o) {
               "transitions\n", (long long)timeouts, (long long)training);
   std::printf("  actions in [%g, %g]%s\n", amin, amax,
               outside ? (", " + std::to_string(outside) + " entries outside [-1, 1]").c_str() : "");
-  std::printf("  return mean %.1f std %.1f min %.1f max %.1f\n", s.mean_return, s.std_return, s.min_return,
-              s.max_return);
+  if (s.episodes > 0)
+    std::printf("  return mean %.1f std %.1f min %.1f max %.1f\n", s.mean_return, s.std_return, s.min_return,
+                s.max_return);
+  else
+    std::printf("  returns: none (no complete episode: no row ends in a terminal or a timeout)\n");
   if (std::isfinite(norm))
     std::printf("  %s score (%s) %.1f\n", envs::task_spec(task).score_name, task.c_str(), norm);
   for (const auto& [k, v] : d.metadata) std::printf("  metadata/%s = %s\n", k.c_str(), v.c_str());
+}
+
+// Every dataset kind of the task registry, in first-seen order.
+std::string kind_list() {
+  std::vector<std::string> kinds;
+  for (const auto& t : envs::task_names())
+    for (const auto& k : envs::task_spec(t).kinds())
+      if (std::find(kinds.begin(), kinds.end(), k) == kinds.end()) kinds.push_back(k);
+  return envs::name_list(kinds);
 }
 
 }  // namespace
@@ -113,14 +132,20 @@ void register_data(CLI::App& app) {
   auto* data = app.add_subcommand("data", "D4RL-style datasets: make by protocol, inspect");
   data->require_subcommand(1);
   auto o = std::make_shared<DataOptions>();
-  auto* make = data->add_subcommand("make", "Make TASK-KIND (random, medium, medium-replay, expert, medium-expert)");
+  auto* make = data->add_subcommand("make", "Make TASK-KIND (kinds: " + kind_list() + "; tasks: " +
+                                                   envs::name_list(envs::task_names()) + ")");
   make->add_option("name", o->name, "e.g. hopper-medium")->required();
-  make->add_option("--size", o->size, "Transitions (medium-expert: per part)")->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  auto* size = make->add_option("--size", o->size, "Transitions (medium-expert: per part; medium-replay: refused, "
+                                                   "its replay plan decides)")
+                   ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 40))
+                   ->capture_default_str();
   make->add_option("--data-dir", o->data_dir, "Cache directory (default " + data::default_data_dir() + ")");
   make->add_option("--run", o->run, "medium-replay from this behavior run's own replay buffer (default: the committed replay plan, assets/behavior/TASK-replay.json)");
   make->add_flag("--force", o->force, "Rebuild even if cached");
-  make->callback([o] { data_make(*o); });
+  make->callback([o, size] {
+    o->size_given = size->count() > 0;
+    data_make(*o);
+  });
   auto* info = data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");
   info->add_option("file", o->file, "A D4RL-format .hdf5 file")->required();
   info->add_option("--task", o->task, "Check the file's dims against this task (" + envs::name_list(envs::task_names()) + ")");

@@ -57,7 +57,7 @@ void register_run(CLI::App& app) {
                 r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
                 r.seconds_baselines);
     std::printf("  %s/report.md, iterations.jsonl, summary.json, returns.png\n", r.dir.c_str());
-    std::printf("  session (the run's journal): boms select status %s/session\n", r.dir.c_str());
+    std::printf("  session (the run's journal): boms select status %s\n", shell_quote(r.dir + "/session").c_str());
   });
 }
 

@@ -97,7 +97,7 @@ void register_select(CLI::App& app) {
       ->capture_default_str();
   demo->add_option("--trials", o->trials, "Independent trials")->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  demo->add_option("--batch,-q", o->batch, "Candidates asked and evaluated per round (batch selection)")
+  demo->add_option("--batch", o->batch, "Candidates asked and evaluated per round (batch selection)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   demo->add_option("--dim", o->dim, "Dimension of the hidden embedding")->check(CLI::Range(1, 100))

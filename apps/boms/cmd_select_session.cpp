@@ -156,7 +156,7 @@ void run_init(const InitOptions& o) {
   } else {
     std::printf("session %s: %d candidates, preset %s, seed %llu, distances from %s\n", o.dir.c_str(), spec.n,
                 spec.preset.c_str(), (unsigned long long)spec.seed, spec.provenance["distances"].get<std::string>().c_str());
-    std::printf("next: boms select next %s\n", o.dir.c_str());
+    std::printf("next: boms select next %s\n", shell_quote(o.dir).c_str());
   }
 }
 
@@ -319,8 +319,14 @@ void run_repair(const std::string& dir, bool as_json) {
       bad.push_back({{"line", b.line}, {"offset", b.offset}, {"reason", b.reason}, {"moved_to", b.aside}});
     return print_json({{"session", dir}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}});
   }
-  if (r.bad.empty()) {
+  if (r.bad.empty() && r.renumbered == 0) {
     std::printf("%s: all %lld records intact, nothing to repair\n", path.c_str(), (long long)r.kept);
+    return;
+  }
+  if (r.bad.empty()) {
+    std::printf("%s: every record intact, %lld kept; %lld renumbered after a gap (a record before them is missing: "
+                "re-tell any evaluation it held)\n",
+                path.c_str(), (long long)r.kept, (long long)r.renumbered);
     return;
   }
   for (const auto& b : r.bad)
@@ -343,7 +349,8 @@ void register_select_session(CLI::App* sel) {
   init->add_option("--preset", io->preset, "BOMS preset")->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   init->add_option("--config", io->config, "TOML file with a [select] table (over --preset)");
-  init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)");
+  init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)")
+      ->check(CLI::NonNegativeNumber);
   init->add_option("--scores", io->scores,
                    "Offline score of every candidate (N numbers, larger is better), for a preset or [select] table "
                    "with score_prior > 0 (preset tuned: minus the holdout MSE; with --candidates it is read from the "
@@ -351,7 +358,7 @@ void register_select_session(CLI::App* sel) {
   init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")->capture_default_str();
   init->add_option("--kind", io->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
   init->add_option("--dataset-transitions", io->dataset_transitions, "Offline dataset size, to report the budget in %")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 50));
   init->add_flag("--json", io->json, "Machine-readable output");
   init->callback([io] { run_init(*io); });
 
@@ -377,7 +384,7 @@ void register_select_session(CLI::App* sel) {
   tell->add_option("--sem", to->sem, "Standard error of the mean (with --mean)");
   tell->add_option("--episodes", to->episodes, "Episodes behind --mean")->check(CLI::Range(1, 1 << 30));
   tell->add_option("--transitions", to->transitions, "Environment steps this evaluation used (budget)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(std::int64_t(0), std::int64_t(1) << 50));
   tell->add_option("--id", to->id, "Evaluation id (default: from candidate and values); a repeated id is refused");
   tell->add_option("--row", to->row, "Distance row file 'i: d0 d1 ...' for this candidate's first tell");
   tell->add_flag("--json", to->json, "Machine-readable output");

@@ -27,12 +27,21 @@ namespace {
   std::_Exit(2);
 }
 
-// The first subcommand name on the command line ("" when there is none: --help, --version).
+// The subcommand: the first argument that is neither an option nor the value
+// of a global option that takes one (--seed 3, --threads 2, --log-level warn);
+// "" when there is none (--help, --version). Only the first counts, so
+// `boms bench ... --out select` is a bench command.
 std::string subcommand(int argc, char** argv) {
-  static const std::set<std::string> names = {"select", "run",  "env",      "behavior", "data",
-                                              "dynamics", "mopo", "policies", "rambo"};
-  for (int i = 1; i < argc; ++i)
-    if (names.count(argv[i])) return argv[i];
+  static const std::set<std::string> with_value = {"--seed", "--threads", "--log-level"};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (with_value.count(a)) {
+      ++i;
+      continue;
+    }
+    if (!a.empty() && a[0] == '-') continue;
+    return a;
+  }
   return "";
 }
 

@@ -3,10 +3,12 @@
 #include <cstdio>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 
 namespace boms::data {
 
@@ -136,7 +138,11 @@ std::vector<std::uint8_t> read_flags(hid_t file, const std::string& name, const 
   } else if (cls == H5T_INTEGER) {
     std::vector<long long> raw(*rows);
     st = H5Dread(ds, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data());
-    for (std::int64_t i = 0; i < *rows; ++i) out[i] = raw[i] != 0;
+    for (std::int64_t i = 0; st >= 0 && i < *rows; ++i) {
+      if (raw[i] != 0 && raw[i] != 1)
+        throw InputError(path + ": " + name + " row " + std::to_string(i), "0 or 1", std::to_string(raw[i]));
+      out[i] = raw[i] != 0;
+    }
   } else if (cls == H5T_FLOAT) {
     std::vector<double> raw(*rows);
     st = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data());
@@ -260,6 +266,43 @@ void write_d4rl(const std::string& path, const Dataset& d) {
   std::filesystem::rename(tmp, path);
 }
 
+namespace {
+
+template <class T>
+void keep_rows(std::vector<T>& v, std::size_t width, const std::vector<char>& keep) {
+  if (v.empty() || width == 0) return;
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) std::copy(v.begin() + i * width, v.begin() + (i + 1) * width, v.begin() + (out++) * width);
+  v.resize(out * width);
+}
+
+}  // namespace
+
+void derive_next_observations(Dataset& d, const std::string& path) {
+  const std::size_t n = d.terminals.size(), od = static_cast<std::size_t>(d.obs_dim);
+  std::vector<char> keep(n, 0);
+  for (std::size_t i = 0; i + 1 < n; ++i) keep[i] = !d.terminals[i] && !d.timeouts[i];
+  std::vector<float> next;
+  next.reserve(n * od);
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) next.insert(next.end(), d.observations.begin() + (i + 1) * od, d.observations.begin() + (i + 2) * od);
+  const std::size_t kept = std::count(keep.begin(), keep.end(), 1);
+  keep_rows(d.observations, od, keep);
+  keep_rows(d.actions, static_cast<std::size_t>(d.act_dim), keep);
+  keep_rows(d.rewards, 1, keep);
+  keep_rows(d.terminals, 1, keep);
+  keep_rows(d.timeouts, 1, keep);
+  keep_rows(d.qpos, static_cast<std::size_t>(d.nq), keep);
+  keep_rows(d.qvel, static_cast<std::size_t>(d.nv), keep);
+  keep_rows(d.mocap, static_cast<std::size_t>(7 * d.nmocap), keep);
+  d.next_observations = std::move(next);
+  spdlog::warn("{}: no 'next_observations': each row's next observation is the next row's within its episode (as "
+               "D4RL's qlearning_dataset derives them); the {} rows that end an episode (terminal, timeout, or the "
+               "file's last row) are dropped, since the file does not hold their next observation",
+               path, n - kept);
+}
+
 Dataset read_d4rl(const std::string& path) {
   quiet_hdf5();
   if (!std::filesystem::exists(path)) throw IoError(path, "a D4RL HDF5 file", "no such file");
@@ -280,14 +323,18 @@ Dataset read_d4rl(const std::string& path) {
   rows_check("rewards", rows);
   d.actions = read_floats(file, "actions", path, &rows, &d.act_dim, false);
   rows_check("actions", rows);
-  if (!exists(file, "next_observations"))
-    throw InputError(path, "a dataset 'next_observations' (D4RL v2 layout)", "it missing");
-  int ncols = 0;
-  d.next_observations = read_floats(file, "next_observations", path, &rows, &ncols, false);
-  rows_check("next_observations", rows);
-  if (ncols != d.obs_dim)
-    throw InputError(path + ": next_observations", std::to_string(d.obs_dim) + " columns (as observations)",
-                     std::to_string(ncols));
+  const bool has_next = exists(file, "next_observations");
+  if (has_next) {
+    int ncols = 0;
+    d.next_observations = read_floats(file, "next_observations", path, &rows, &ncols, false);
+    rows_check("next_observations", rows);
+    if (ncols != d.obs_dim)
+      throw InputError(path + ": next_observations", std::to_string(d.obs_dim) + " columns (as observations)",
+                       std::to_string(ncols));
+  } else if (!exists(file, "timeouts")) {
+    throw InputError(path, "'next_observations', or 'timeouts' to derive them from the next rows (D4RL v0/v1 files)",
+                     "neither");
+  }
   d.terminals = read_flags(file, "terminals", path, &rows);
   rows_check("terminals", rows);
   if (exists(file, "timeouts")) {
@@ -320,6 +367,7 @@ Dataset read_d4rl(const std::string& path) {
       H5Literate(g, H5_INDEX_NAME, H5_ITER_NATIVE, &lidx, collect_dataset, &walk);  // real D4RL files: datasets
     }
   }
+  if (!has_next) derive_next_observations(d, path);
   d.validate(path);
   return d;
 }

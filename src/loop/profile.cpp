@@ -59,6 +59,8 @@ Profile load_profile(const std::string& name_or_path) {
   p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);
   p.fqe = rl::fqe_config_from_toml(c.section("fqe"), p.fqe);
   p.planner = rl::planner_config_from_toml(c.section("planner"), p.planner);
+  p.finetune.tune = p.mopo;
+  p.finetune = rl::finetune_config_from_toml(c.section("finetune"), p.finetune);
   auto dist = c.section("distance");
   p.distance_states = dist.get("states", p.distance_states);
   p.distance_alpha = dist.get("alpha", p.distance_alpha);
@@ -97,6 +99,16 @@ rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::st
   return m;
 }
 
+rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const std::string& kind) {
+  rl::FinetuneConfig f = p.finetune;
+  if (f.tune.rollout_length <= 0 || f.tune.penalty_coef < 0) {
+    auto [h, lambda] = rl::mopo_defaults(task, kind);
+    if (f.tune.rollout_length <= 0) f.tune.rollout_length = h;
+    if (f.tune.penalty_coef < 0) f.tune.penalty_coef = lambda;
+  }
+  return f;
+}
+
 rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind) {
   rl::RamboConfig cfg = rl::rambo_defaults(task, kind);
   const auto d = cfg.policy;
@@ -111,6 +123,8 @@ rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::
 std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind) {
   if (p.policy_method == "rambo") return rl::make_policy_learner("rambo", {}, rambo_for(p, task, kind));
   if (p.policy_method == "planner") return rl::make_policy_learner("planner", {}, {}, p.planner);
+  if (p.policy_method == "finetune")
+    return rl::make_policy_learner("finetune", {}, {}, {}, finetune_for(p, task, kind));
   return rl::make_policy_learner(p.policy_method, mopo_for(p, task, kind), {});
 }
 

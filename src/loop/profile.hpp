@@ -26,6 +26,9 @@ struct Profile {
   rl::PolicySeeds policy_seeds = rl::PolicySeeds::shared;
   rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
   rl::PlannerConfig planner;     // [planner]: the MPPI planner of [policy] method = "planner"
+  // [finetune]: the base and fine-tune of [policy] method = "finetune"; its
+  // SAC networks and rates are [mopo.sac]'s, its rollouts default to [mopo]'s.
+  rl::FinetuneConfig finetune;
   rl::FqeConfig fqe;
   int distance_states = 1000;
   double distance_alpha = 1.0;
@@ -44,6 +47,8 @@ std::string profile_path(const std::string& name);
 Profile load_profile(const std::string& name_or_path);
 // Fills the task/kind defaults (h, lambda) where the profile leaves them open.
 rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind);
+// The fine-tune's settings with the task/kind's (h, lambda) where left open.
+rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const std::string& kind);
 // RAMBO's settings: its task/kind defaults (rollouts, real ratio, adversarial
 // weight) with the profile's SAC sizes and step counts.
 rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind);

@@ -47,8 +47,8 @@ void EnsembleLinearImpl::reset_truncated_normal(torch::Generator& gen) {
 
 // ------------------------------------------------------------ EnsembleMlp
 
-EnsembleMlpImpl::EnsembleMlpImpl(int k, int in, std::vector<int> hidden, int out, Activation act)
-    : activation(act), members(k) {
+EnsembleMlpImpl::EnsembleMlpImpl(int k, int in, std::vector<int> hidden, int out, Activation act, bool ln)
+    : activation(act), members(k), layer_norm(ln) {
   int prev = in;
   hidden.push_back(out);
   for (std::size_t l = 0; l < hidden.size(); ++l) {
@@ -61,7 +61,10 @@ torch::Tensor EnsembleMlpImpl::forward(torch::Tensor x) {
   if (x.dim() == 2) x = x.unsqueeze(0).expand({members, x.size(0), x.size(1)});
   for (std::size_t l = 0; l < layers.size(); ++l) {
     x = layers[l]->forward(x);
-    if (l + 1 < layers.size()) x = activate(x, activation);
+    if (l + 1 < layers.size()) {
+      if (layer_norm) x = torch::layer_norm(x, {x.size(-1)});
+      x = activate(x, activation);
+    }
   }
   return x;
 }
@@ -152,9 +155,10 @@ torch::Tensor TanhGaussianActorImpl::log_prob(const torch::Tensor& obs, const to
 
 // ------------------------------------------------------------ Critic
 
-CriticEnsembleImpl::CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int n) : members(n) {
+CriticEnsembleImpl::CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int n, bool ln)
+    : members(n) {
   TORCH_CHECK(n >= 1, "critic ensemble: expected at least 1 member, found ", n);
-  net = register_module("net", EnsembleMlp(n, obs_dim + act_dim, hidden, 1, Activation::relu));
+  net = register_module("net", EnsembleMlp(n, obs_dim + act_dim, hidden, 1, Activation::relu, ln));
 }
 
 torch::Tensor CriticEnsembleImpl::forward(const torch::Tensor& obs, const torch::Tensor& act) {

@@ -25,14 +25,18 @@ struct EnsembleLinearImpl : torch::nn::Module {
 TORCH_MODULE(EnsembleLinear);
 
 // K MLPs in lockstep: hidden layers with an activation, a linear output layer.
+// layer_norm: each hidden layer's output is normalized over its units (no
+// learned scale or shift, so the parameters are those without it) before the
+// activation, as the critics of RLPD and of many offline fine-tuning methods.
 struct EnsembleMlpImpl : torch::nn::Module {
-  EnsembleMlpImpl(int members, int in, std::vector<int> hidden, int out, Activation act);
+  EnsembleMlpImpl(int members, int in, std::vector<int> hidden, int out, Activation act, bool layer_norm = false);
   // x: [K, B, in], or [B, in] (shared by all members).
   torch::Tensor forward(torch::Tensor x);
   void reset(torch::Generator& gen);
   std::vector<EnsembleLinear> layers;
   Activation activation;
   int members;
+  bool layer_norm = false;
 };
 TORCH_MODULE(EnsembleMlp);
 
@@ -73,7 +77,7 @@ TanhGaussianActorImpl::Sample squashed_gaussian(const torch::Tensor& mean, const
 // N Q networks Q_k(s, a) evaluated in one batched pass (N = 2: SAC's twin
 // critics; N = 10: the critic ensemble of RAVL / EDAC / Unifloral's MOPO).
 struct CriticEnsembleImpl : torch::nn::Module {
-  CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int members = 2);
+  CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int members = 2, bool layer_norm = false);
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& act);  // [N, B, 1]
   // Each member on its own actions: act [N, B, act_dim] -> [N, B, 1].
   torch::Tensor forward_per_member(const torch::Tensor& obs, const torch::Tensor& act);

@@ -39,6 +39,10 @@ struct SacConfig {
   // EDAC's diversity term: eta * mean over pairs of the cosine similarity of
   // the members' action gradients dQ_k/da, added to the critic loss (0: off).
   double eta = 0;
+  // LayerNorm (without learned scale and shift) after each hidden layer of
+  // every critic: bounds Q extrapolation, the usual guard when a critic is
+  // fine-tuned on data it was not trained on (Ball et al. 2023, RLPD).
+  bool critic_layer_norm = false;
 };
 
 // Reads the keys of a [sac] table over the defaults in `base`.
@@ -59,6 +63,33 @@ struct MopoConfig {
 MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
 // OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
 std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
+
+// [policy] method = "finetune": one base policy per candidate set, then per
+// candidate U updates of penalized SAC (MOPO's objective) on that candidate's
+// model, starting from the base's actor, critics and temperature
+// (rl/finetune.hpp). The base is trained once on the real data:
+// - "bc": the actor by behavior cloning, then base_updates of soft policy
+//   evaluation of that actor (critics only, temperature fixed at init_alpha);
+// - "bc-sac": the actor by behavior cloning, then base_updates of SAC on the
+//   real data (actor, critics and temperature).
+struct FinetuneConfig {
+  MopoConfig tune;             // the fine-tune's SAC, rollouts, h, lambda, real ratio (epochs unused)
+  std::string base = "bc";     // "bc" | "bc-sac"
+  int bc_epochs = 10;          // behavior cloning: passes over the data
+  double bc_lr = 1e-3;
+  int bc_batch = 256;
+  std::int64_t base_updates = 20000;  // critic (and, for bc-sac, actor) updates on the real data
+  std::int64_t updates = 5000;        // U: fine-tune updates per candidate (0: the base itself)
+};
+// Reads a [finetune] table over `base` (whose tune holds the profile's MOPO
+// settings): base, bc_epochs, bc_lr, bc_batch, base_updates, updates,
+// rollout_length, penalty_coef, real_ratio, rollout_freq, rollout_batch,
+// model_retain_epochs, init_alpha, critic_layer_norm.
+FinetuneConfig finetune_config_from_toml(const core::Config& t, FinetuneConfig base = {});
+std::vector<std::string> finetune_base_names();  // "bc", "bc-sac"
+// A stable text of every setting of the base (its cache file's key) and of the whole method.
+std::string finetune_base_settings(const FinetuneConfig& c);
+std::string finetune_settings(const FinetuneConfig& c);
 
 struct RamboConfig {
   MopoConfig policy;           // SAC and rollouts (penalty_coef ignored: 0)

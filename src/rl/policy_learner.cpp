@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/claim.hpp"
 #include "core/error.hpp"
@@ -120,6 +121,7 @@ LearnedPolicy RamboLearner::train(const std::string& task, const data::Dataset& 
 namespace {
 // The prior does not depend on the run seed: a planner's seed touches only its noise.
 constexpr const char* kPriorStream = "planner-prior";
+}  // namespace
 
 std::string dataset_key(const data::Dataset& d) {
   core::Fnv1a h;
@@ -130,7 +132,6 @@ std::string dataset_key(const data::Dataset& d) {
   h.add(d.terminals.data(), d.terminals.size());
   return core::hex16(h.value());
 }
-}  // namespace
 
 void PlannerLearner::use_folder(const std::string& dir) const {
   std::lock_guard<std::mutex> lock(mu_);
@@ -246,14 +247,74 @@ PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task,
   return std::make_shared<MppiPlanner>(task, model(), prior, cfg_, seed);
 }
 
-std::vector<std::string> policy_learner_names() { return {"mopo", "rambo", "planner"}; }
+// ------------------------------------------------------------ FinetuneLearner
+
+namespace {
+// The base does not depend on the run seed: a fine-tune's seed touches only the fine-tune.
+constexpr const char* kBaseStream = "finetune-base";
+}  // namespace
+
+FinetuneLearner::FinetuneLearner(FinetuneConfig cfg) : cfg_(std::move(cfg)) { check_finetune_config(cfg_); }
+
+void FinetuneLearner::use_folder(const std::string& dir) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  folder_ = dir;
+}
+
+std::string FinetuneLearner::base_name(const data::Dataset& d) const {
+  const std::string text = finetune_base_settings(cfg_) + " dims " + std::to_string(d.obs_dim) + "/" +
+                           std::to_string(d.act_dim) + " data " + dataset_key(d);
+  return "finetune-base-" + core::hex16(core::fnv1a(text));
+}
+
+std::string FinetuneLearner::base_for(const data::Dataset& d) const {
+  namespace fs = std::filesystem;
+  const std::string name = base_name(d);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto it = bases_.find(name); it != bases_.end()) return it->second;
+  const fs::path dir = folder_.empty()
+                           ? fs::temp_directory_path() / ("boms-" + name + "-" + std::to_string(::getpid()))
+                           : fs::path(folder_) / name;
+  if (!fs::exists(dir / "sac_state.pt")) {
+    fs::create_directories(dir.parent_path());
+    core::FileClaim claim(dir.string() + ".claim", /*wait=*/true);  // another worker may be training it
+    if (!fs::exists(dir / "sac_state.pt")) {
+      FinetuneBaseReport rep;
+      Sac base = train_finetune_base(d, cfg_, core::stream_seed(0, kBaseStream), &rep);
+      spdlog::info("finetune base ({}) on {} rows: BC loss {:.4f}, {} base updates, critic loss {:.4f}, Q {:.1f}, "
+                   "alpha {:.3f}",
+                   cfg_.base, rep.rows, rep.bc_loss, cfg_.base_updates, rep.critic_loss, rep.q_mean, rep.alpha);
+      const fs::path tmp = dir.string() + ".tmp";
+      fs::remove_all(tmp);
+      base.save_checkpoint(tmp.string());
+      fs::remove_all(dir);
+      fs::rename(tmp, dir);
+    }
+  }
+  bases_.emplace(name, dir.string());
+  return dir.string();
+}
+
+LearnedPolicy FinetuneLearner::train(const std::string& task, const data::Dataset& dataset,
+                                     dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
+  const std::string base = base_for(dataset);
+  MopoStats st;
+  Sac sac = finetune_from_base(task, dataset, std::move(model), cfg_, base, seed, &st);
+  LearnedPolicy p = learned_actor(sac.actor(), cfg_.tune.sac.hidden, st.mean_penalty);
+  p.artifact = std::filesystem::path(base).filename().string();
+  return p;
+}
+
+std::vector<std::string> policy_learner_names() { return {"mopo", "rambo", "planner", "finetune"}; }
 
 std::unique_ptr<PolicyLearner> make_policy_learner(const std::string& method, const MopoConfig& mopo,
-                                                   const RamboConfig& rambo, const PlannerConfig& planner) {
+                                                   const RamboConfig& rambo, const PlannerConfig& planner,
+                                                   const FinetuneConfig& finetune) {
   if (method == "mopo") return std::make_unique<MopoLearner>(mopo);
   if (method == "rambo") return std::make_unique<RamboLearner>(rambo);
   if (method == "planner") return std::make_unique<PlannerLearner>(planner);
-  throw ConfigError("policy.method", "one of mopo, rambo, planner", "'" + method + "'");
+  if (method == "finetune") return std::make_unique<FinetuneLearner>(finetune);
+  throw ConfigError("policy.method", "one of mopo, rambo, planner, finetune", "'" + method + "'");
 }
 
 }  // namespace boms::rl

@@ -3,7 +3,7 @@
 // distances under. loop::PolicyCache trains through it and keys its files by
 // the learner's settings; a profile chooses it with
 //     [policy]
-//     method = "mopo"     # or "rambo", "planner"
+//     method = "mopo"     # or "rambo", "planner", "finetune"
 // A new method is one file in rl/ implementing PolicyLearner and one line in
 // make_policy_learner (policy_learner.cpp).
 #pragma once
@@ -19,6 +19,7 @@
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/layers.hpp"
+#include "rl/finetune.hpp"
 #include "rl/mopo.hpp"
 #include "rl/planner.hpp"
 #include "rl/policy.hpp"
@@ -136,9 +137,41 @@ class PlannerLearner : public PolicyLearner {
   mutable std::map<std::string, PlannerPrior> priors_;  // by file name
 };
 
-std::vector<std::string> policy_learner_names();  // "mopo", "rambo", "planner"
+// A candidate's policy is the set's base policy (rl/finetune.hpp) fine-tuned
+// for U updates of penalized SAC in the candidate's model. The base is trained
+// once per dataset and settings, kept in the cache's folder as
+// finetune-base-HASH/ (a SAC checkpoint, written under a claim and renamed
+// into place, so concurrent workers train it once and a crash leaves none
+// half-written); per candidate only the fine-tune runs. Policy files are
+// actor files.
+class FinetuneLearner : public PolicyLearner {
+ public:
+  explicit FinetuneLearner(FinetuneConfig cfg);
+  std::string method() const override { return "finetune"; }
+  std::string settings() const override { return finetune_settings(cfg_); }
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
+                      std::uint64_t seed) const override;
+  void use_folder(const std::string& dir) const override;
+  // The base's checkpoint folder for this dataset: found in the folder, or trained (and saved there).
+  std::string base_for(const data::Dataset& dataset) const;
+  const FinetuneConfig& config() const { return cfg_; }
+
+ private:
+  std::string base_name(const data::Dataset& dataset) const;  // "finetune-base-HASH"
+  FinetuneConfig cfg_;
+  mutable std::mutex mu_;
+  mutable std::string folder_;
+  mutable std::map<std::string, std::string> bases_;  // name -> checkpoint folder (found or trained)
+};
+
+// A content hash of a dataset's arrays (16 hex digits): the key of the
+// artifacts trained once per candidate set (a planner's prior, a fine-tune's base).
+std::string dataset_key(const data::Dataset& d);
+
+std::vector<std::string> policy_learner_names();  // "mopo", "rambo", "planner", "finetune"
 // The learner of `method` with these settings; an unknown method is a ConfigError listing the known ones.
 std::unique_ptr<PolicyLearner> make_policy_learner(const std::string& method, const MopoConfig& mopo,
-                                                   const RamboConfig& rambo, const PlannerConfig& planner = {});
+                                                   const RamboConfig& rambo, const PlannerConfig& planner = {},
+                                                   const FinetuneConfig& finetune = {});
 
 }  // namespace boms::rl

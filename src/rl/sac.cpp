@@ -28,6 +28,7 @@ SacConfig sac_config_from_toml(const core::Config& t, SacConfig c) {
   c.batch_size = t.get("batch_size", c.batch_size);
   c.n_critics = t.get("n_critics", c.n_critics);
   c.eta = t.get("eta", c.eta);
+  c.critic_layer_norm = t.get("critic_layer_norm", c.critic_layer_norm);
   require_config(c.gamma > 0 && c.gamma < 1, t.source() + ": sac.gamma", "in (0, 1)", std::to_string(c.gamma));
   require_config(c.tau > 0 && c.tau <= 1, t.source() + ": sac.tau", "in (0, 1]", std::to_string(c.tau));
   require_config(c.batch_size > 0, t.source() + ": sac.batch_size", "> 0", std::to_string(c.batch_size));
@@ -43,8 +44,8 @@ Sac::Sac(int od, int ad, SacConfig cfg, std::uint64_t seed)
   if (cfg_.target_entropy == 0) cfg_.target_entropy = -double(ad);
   actor_ = nn::TanhGaussianActor(od, ad, cfg_.hidden);
   require(cfg_.n_critics >= 1, "SAC n_critics", ">= 1", std::to_string(cfg_.n_critics));
-  critic_ = nn::CriticEnsemble(od, ad, cfg_.hidden, cfg_.n_critics);
-  critic_target_ = nn::CriticEnsemble(od, ad, cfg_.hidden, cfg_.n_critics);
+  critic_ = nn::CriticEnsemble(od, ad, cfg_.hidden, cfg_.n_critics, cfg_.critic_layer_norm);
+  critic_target_ = nn::CriticEnsemble(od, ad, cfg_.hidden, cfg_.n_critics, cfg_.critic_layer_norm);
   actor_->reset(gen_);
   critic_->reset(gen_);
   nn::hard_update(*critic_target_, *critic_);

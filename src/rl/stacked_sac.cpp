@@ -24,8 +24,8 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
   require(cfg_.eta == 0 || n_ >= 2, "StackedSac eta", "0 unless n_critics >= 2", std::to_string(cfg_.eta));
   if (cfg_.target_entropy == 0) cfg_.target_entropy = -double(ad);
   actor_ = nn::EnsembleMlp(p_, od, cfg_.hidden, 2 * ad, nn::Activation::relu);
-  critic_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu);
-  critic_target_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu);
+  critic_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
+  critic_target_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
   {
     // Each learner starts from the weights and generator state of its single Sac.
     torch::NoGradGuard ng;

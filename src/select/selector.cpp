@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -19,6 +20,15 @@ void require_scores(const BomsConfig& cfg, bool have) {
     throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores: preset tuned's are "
                      "minus the holdout MSEs; a bank supplies its own)", "none");
 }
+// Returns, means and standard errors beyond this magnitude would overflow the
+// GP's squares and sums (1e308 squared is inf): they are refused, not stored.
+constexpr double kMaxMagnitude = 1e100;
+
+std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
 }  // namespace
 
 Evaluation Evaluation::from_returns(std::vector<double> returns) {
@@ -26,8 +36,9 @@ Evaluation Evaluation::from_returns(std::vector<double> returns) {
   e.episodes = static_cast<int>(returns.size());
   BOMS_REQUIRE(!returns.empty(), "evaluation", "at least one episode return", "none");
   for (std::size_t k = 0; k < returns.size(); ++k)
-    BOMS_REQUIRE(std::isfinite(returns[k]), "evaluation return " + std::to_string(k), "a finite number",
-            std::to_string(returns[k]));
+    BOMS_REQUIRE(std::isfinite(returns[k]) && std::abs(returns[k]) <= kMaxMagnitude,
+                 "evaluation return " + std::to_string(k), "a finite number of magnitude at most 1e100",
+                 short_number(returns[k]));
   double m = std::accumulate(returns.begin(), returns.end(), 0.0) / returns.size();
   e.mean = m;
   if (returns.size() >= 2) {
@@ -41,8 +52,10 @@ Evaluation Evaluation::from_returns(std::vector<double> returns) {
 }
 
 Evaluation Evaluation::from_mean_sem(double mean, double sem) {
-  BOMS_REQUIRE(std::isfinite(mean), "evaluation mean", "a finite number", std::to_string(mean));
-  BOMS_REQUIRE(std::isfinite(sem) && sem >= 0, "evaluation sem", "a finite number >= 0", std::to_string(sem));
+  BOMS_REQUIRE(std::isfinite(mean) && std::abs(mean) <= kMaxMagnitude, "evaluation mean",
+               "a finite number of magnitude at most 1e100", short_number(mean));
+  BOMS_REQUIRE(std::isfinite(sem) && sem >= 0 && sem <= kMaxMagnitude, "evaluation sem",
+               "a finite number in [0, 1e100]", short_number(sem));
   Evaluation e;
   e.mean = mean;
   e.sem = sem;

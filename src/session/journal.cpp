@@ -186,6 +186,7 @@ JournalRepair repair_journal(const std::string& path) {
 
   JournalRepair rep;
   std::vector<nlohmann::json> good;
+  std::int64_t last_seq = -1;  // the original seq of the last record kept
   std::size_t pos = 0;
   std::int64_t line_no = 0;
   while (pos < bytes.size()) {
@@ -197,12 +198,15 @@ JournalRepair repair_journal(const std::string& path) {
     std::string reason;
     if (nl == std::string::npos) {
       reason = "torn (no newline: a write was cut off)";
-    } else if (decode_line(line, body, reason) && body["seq"].get<std::int64_t>() != static_cast<std::int64_t>(good.size()) &&
-               body["seq"].get<std::int64_t>() != line_no - 1) {
-      reason = "seq " + body["seq"].dump() + " fits neither its line nor the records kept before it";
+    } else if (decode_line(line, body, reason) && body["seq"].get<std::int64_t>() <= last_seq) {
+      // Records are written with increasing seq: one at or below the last kept
+      // record's is a duplicate or out of order. A gap (a record lost before
+      // it) is fine: the record is intact, and it is renumbered.
+      reason = "seq " + body["seq"].dump() + " is not after the last kept record's (" + std::to_string(last_seq) + ")";
     }
     if (reason.empty()) {
-      if (body["seq"].get<std::int64_t>() != static_cast<std::int64_t>(good.size())) ++rep.renumbered;
+      last_seq = body["seq"].get<std::int64_t>();
+      if (last_seq != static_cast<std::int64_t>(good.size())) ++rep.renumbered;
       good.push_back(std::move(body));
     } else {
       JournalRepair::Bad b;
@@ -224,7 +228,7 @@ JournalRepair repair_journal(const std::string& path) {
     pos = end;
   }
   rep.kept = static_cast<std::int64_t>(good.size());
-  if (rep.bad.empty()) return rep;
+  if (rep.bad.empty() && rep.renumbered == 0) return rep;
   std::string text;
   for (std::size_t i = 0; i < good.size(); ++i) {
     good[i]["seq"] = static_cast<std::int64_t>(i);

@@ -10,8 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <spdlog/spdlog.h>
 
+#include "core/claim.hpp"
 #include "core/config.hpp"
 #include "core/hash.hpp"
 #include "core/rng.hpp"
@@ -51,6 +53,59 @@ void write_file_synced(const std::string& path, const std::string& text) {
   ::fsync(fd);
   ::close(fd);
   fs::rename(tmp, path);
+}
+
+// The session is built in a temporary folder beside `dir` and moved into
+// place under a lock: a failed or killed init leaves no session (at most a
+// hidden temporary folder, removed by the next init of that name), and of two
+// racing inits exactly one succeeds. Into an absent or empty folder the whole
+// folder is renamed; into a folder with other files, the distance file and
+// then the journal are hard-linked (a link never replaces an existing file),
+// so the journal's appearance is the commit.
+void install_session(const std::string& dir, const json& init, const std::string* distances_text) {
+  const fs::path target = fs::path(dir).lexically_normal();
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string name = target.filename().string();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw IoError(parent.string(), "a folder that can be created", ec.message());
+  if (fs::exists(target) && !fs::is_directory(target)) throw InputError(dir, "a folder for the session", "a file");
+  core::FileClaim lock((parent / ("." + name + ".init-lock")).string(), /*wait=*/true);
+  const auto refuse = [&] {
+    return InputError(dir, "a folder without a session (init never overwrites one)",
+                      "an existing " + std::string(Session::kJournal) + " (made by another init?)");
+  };
+  if (fs::exists(target / Session::kJournal)) throw refuse();
+  const std::string stale = "." + name + ".init-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind(stale, 0) == 0 && f != "." + name + ".init-lock") fs::remove_all(e.path(), ec);
+  }
+  const fs::path tmp = parent / (stale + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+  fs::create_directories(tmp, ec);
+  if (ec) throw IoError(tmp.string(), "a folder that can be created", ec.message());
+  try {
+    if (distances_text) write_file_synced((tmp / Session::kDistances).string(), *distances_text);
+    Journal::create((tmp / Session::kJournal).string(), init);
+    if (!fs::exists(target) || fs::is_empty(target)) {
+      fs::rename(tmp, target, ec);
+      if (ec) throw refuse();
+    } else {
+      if (distances_text) {
+        fs::create_hard_link(tmp / Session::kDistances, target / Session::kDistances, ec);
+        if (ec) throw InputError(dir, "a folder without a " + std::string(Session::kDistances), "one already there");
+      }
+      fs::create_hard_link(tmp / Session::kJournal, target / Session::kJournal, ec);
+      if (ec) {
+        if (distances_text) fs::remove(target / Session::kDistances);
+        throw refuse();
+      }
+      fs::remove_all(tmp);
+    }
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
 }
 
 select::BomsConfig config_of(const std::string& preset, const std::string& toml, const std::string& source,
@@ -133,9 +188,6 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   if (spec.distances)
     require(spec.distances->n == spec.n, "select init: distances", std::to_string(spec.n) + " candidates",
             std::to_string(spec.distances->n));
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw IoError(dir, "a folder that can be created", ec.message());
   json init;
   init["type"] = "init";
   init["format"] = kFormat;
@@ -148,15 +200,19 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   init["provenance"] = spec.provenance;
   init["scores"] = spec.scores ? json(*spec.scores) : json(nullptr);
   if (spec.distances) {
-    const std::string dpath = (fs::path(dir) / kDistances).string();
-    write_file_synced(dpath, spec.distances_text);
     init["distances"] = {{"file", kDistances},
                          {"crc32", hex8(crc32(spec.distances_text))},
                          {"form", spec.distances->full ? "matrix" : "rows"}};
   } else {
     init["distances"] = nullptr;
   }
-  Journal::create(jpath, init);
+  try {
+    (void)init.dump();
+  } catch (const json::exception&) {
+    throw InputError("select init", "file names and settings in UTF-8",
+                     "a byte that is not UTF-8 (in a path given to --distances, --scores, --candidates or --config?)");
+  }
+  install_session(dir, init, spec.distances ? &spec.distances_text : nullptr);
 }
 
 Session::Session(std::string dir, Journal j) : dir_(std::move(dir)), journal_(std::move(j)) {}
@@ -199,8 +255,8 @@ void Session::replay() {
   if (!seedv.is_number_unsigned() && !(seedv.is_number_integer() && seedv.get<std::int64_t>() >= 0))
     throw IoError(jpath + ":1.seed", "an integer >= 0", seedv.dump());
   const std::uint64_t seed = seedv.get<std::uint64_t>();
-  // Journals from before the field have generation 1: a `tuned` session of
-  // sessions 8-13 reopens without the covariate it never had scores for.
+  // Journals from before the field have generation 1: a `tuned` session made
+  // before the validation covariate reopens without the scores it never had.
   const int generation = recs[0].body.contains("preset_generation")
                              ? static_cast<int>(init.integer("preset_generation", 1, select::kPresetGeneration))
                              : 1;
@@ -350,7 +406,8 @@ int Session::next() {
 Told Session::tell(const TellInput& in) {
   require(in.candidate >= 0 && in.candidate < n(), "tell: candidate", "an index in [0, " + std::to_string(n()) + ")",
           std::to_string(in.candidate));
-  require(in.transitions >= 0, "tell: transitions", ">= 0", std::to_string(in.transitions));
+  require(in.transitions >= 0 && in.transitions <= (std::int64_t(1) << 50), "tell: transitions",
+          "an integer in [0, 2^50]", std::to_string(in.transitions));
   const std::string id = in.id ? *in.id : evaluation_id(in.candidate, in.evaluation, in.transitions);
   require(!id.empty() && id.size() <= 200, "tell: --id", "1 to 200 characters", std::to_string(id.size()));
   if (auto it = ids_.find(id); it != ids_.end())
