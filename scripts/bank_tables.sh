@@ -2,15 +2,20 @@
 # The tables of docs/RESULTS.md from the committed banks (results/banks/*.json)
 # into results/banks/tables/. CTest `BankTables.CommittedTablesRegenerate`
 # runs the same command into a temporary folder and requires identical files.
+# Reported tables use trial seeds from --seed 0; tuning replays use other
+# seeds (scripts/tune_select.sh), so no table is read on the seeds that chose
+# a preset. The kernel variants are replayed beside Random (for the paired
+# marks); their premise is in the main premise table.
 # usage: scripts/bank_tables.sh BOMS_BINARY OUT_DIR
 set -eu
 BOMS=${1:-build/bin/boms}
 OUT=${2:-results/banks/tables}
 BANKS=$(ls results/banks/*.json)
-"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,random,validation,ope --trials 50 --T 20 --K 5 \
+"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-authors,random,validation,ope --trials 200 --T 20 --K 5 \
   --kernel paper --out "$OUT" > /dev/null
 for v in rms fixed-model-based weights paper-l5 paper-l20 paper-alpha0.1 paper-alpha10; do
   mkdir -p "$OUT/kernel-$v"
-  "$BOMS" --seed 0 bench --bank $BANKS --methods boms --trials 50 --T 20 --K 5 --kernel "$v" --out "$OUT/kernel-$v" > /dev/null
+  "$BOMS" --seed 0 bench --bank $BANKS --methods boms,random --trials 200 --T 20 --K 5 --kernel "$v" --shuffles 0 \
+    --out "$OUT/kernel-$v" > /dev/null
   rm -f "$OUT/kernel-$v/premise.md" "$OUT/kernel-$v/premise.csv" "$OUT/kernel-$v/curves.csv"  # kept once
 done

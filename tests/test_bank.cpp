@@ -181,6 +181,50 @@ TEST(BankPremise, NearestNeighbourGapRatioByHand) {
   EXPECT_THROW(kernel_premise(b, "paper", 0, 0, 0), InputError);
 }
 
+// Paired differences over the same trial seeds: the mean and standard error
+// of a - b over the trials both finished; a sign only beyond 2 standard errors.
+TEST(BankTables, PairedDifferencesAndTheirMarks) {
+  RegretCell a, b;
+  a.values = {1, 2, 3, NAN, 5};
+  b.values = {2, 4, 6, 1, NAN};
+  const Paired p = paired_difference(a, b);  // differences -1, -2, -3 over 3 trials
+  EXPECT_EQ(p.trials, 3);
+  EXPECT_DOUBLE_EQ(p.mean, -2.0);
+  EXPECT_DOUBLE_EQ(p.se, 1.0 / std::sqrt(3.0));
+  EXPECT_EQ(p.sign, -1);  // -2 + 2 x 0.577 < 0: a ahead
+  RegretCell c;
+  c.values = {1, 2, 3, 4, 5};
+  RegretCell d;
+  d.values = {2, 1, 4, 3, 5};  // differences -1, 1, -1, 1, 0: mean 0
+  EXPECT_EQ(paired_difference(c, d).sign, 0);
+  RegretCell short_cell;
+  short_cell.values = {1};
+  EXPECT_THROW(paired_difference(c, short_cell), InputError);
+
+  // In a table: BOMS cells carry the marks against Random, Validation and OPE.
+  BenchOptions o;
+  o.methods = {"boms", "random", "validation"};
+  o.trials = 20;
+  o.trial.T = 2;
+  o.trial.K = 3;
+  o.at = {2};
+  o.shuffles = 50;
+  const auto t = bench_tables({three()}, o);
+  EXPECT_NE(t.regret_md.find("+R / -R: ahead of / behind Random"), std::string::npos);
+  const auto row = t.regret_md.substr(t.regret_md.find("| hand-made"));
+  const auto boms_cell = row.substr(0, row.find('|', 2 + row.find('|', 1)));
+  // Validation picks the worst candidate of three() (regret 100): BOMS is ahead of it.
+  EXPECT_NE(boms_cell.find("+V"), std::string::npos) << row;
+  // The premise's null: range and permutation p-value.
+  const auto pr = kernel_premise(three(), "paper", 500, 1, 1);
+  EXPECT_LE(pr.null_lo, pr.shuffled);
+  EXPECT_GE(pr.null_hi, pr.shuffled);
+  EXPECT_GT(pr.p_value, 0.0);
+  EXPECT_LE(pr.p_value, 1.0);
+  EXPECT_GE(pr.p_value, 1.0 / 501);
+  EXPECT_NE(t.premise_md.find("| p |"), std::string::npos);
+}
+
 TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   BenchOptions o;
   o.methods = {"random", "validation", "ope"};
@@ -196,7 +240,7 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(t.regret_md.find("| hand-made (N = 3) |"), std::string::npos);
   EXPECT_NE(t.regret_md.find("| 100.0 +- 0.0 | 50.0 +- 0.0 |"), std::string::npos);  // Validation, OPE
   EXPECT_NE(t.regret_md.find("mean over datasets"), std::string::npos);
-  EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,4"), std::string::npos);
+  EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,0.0000,4,0,0,0,0"), std::string::npos) << t.regret_csv;
   EXPECT_NE(t.premise_csv.find("hand-made,paper,1.0000,"), std::string::npos);
   // Rewards: only banks with D4RL references; scores of the known picks.
   EXPECT_EQ(t.rewards_csv, "dataset,method,T,mean,sd,trials\n");  // three() has none

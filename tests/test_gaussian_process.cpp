@@ -193,6 +193,67 @@ TEST(GaussianProcess, IndefiniteKernelIsClippedToTheNearestPsdMatrix) {
   EXPECT_EQ(gp2.extend_count(), 0);
 }
 
+// Rows that disagree as the RAMBO banks' do (each computed under another
+// policy): points 0 and 1 are at distance 0 from each other, candidate 2 is at
+// distance 0 from point 0 by point 0's row but far from point 1 by point 1's.
+// No GP has that joint covariance ([[1, 1, 1], [1, 1, 0], [1, 0, 1]] is
+// indefinite), and the posterior variance of candidate 2 comes out about
+// -(1 - n) / (2 n) for noise n. clamp sets it to 0 and counts it; project
+// gives the posterior of the nearest PSD joint matrix: its variance is >= 0
+// and equals the dense formula on that matrix; consistent candidates are
+// untouched, and a random problem with consistent rows counts none.
+TEST(GaussianProcess, NegativeVariancesAreCountedAndProjectedConsistently) {
+  MatrixXd rows(2, 4);
+  rows << 0, 0, 0, 3, 0, 0, 50, 3;
+  VectorXd y(2), noise = VectorXd::Constant(2, 1e-3);
+  y << 1.0, 0.5;
+  Kernel k;
+  k.type = KernelType::matern12;
+  k.lengthscale = 1.0;
+  auto build = [&](NegativeVariance m) {
+    GaussianProcess gp(4, k);
+    gp.set_negative_variance(m);
+    for (int i = 0; i < 2; ++i) gp.add_point(i, rows.row(i).transpose(), y[i], noise[i]);
+    return gp;
+  };
+  GaussianProcess clamp = build(NegativeVariance::clamp);
+  EXPECT_EQ(GaussianProcess(4).negative_variance(), NegativeVariance::clamp);  // the default
+  EXPECT_EQ(clamp.variance()[2], 0.0);
+  EXPECT_EQ(clamp.negative_variances(), 1);
+  EXPECT_EQ(clamp.negative_variance_total(), 1);
+  clamp.mean();
+  EXPECT_EQ(clamp.negative_variance_total(), 1) << "a posterior is counted once";
+
+  GaussianProcess proj = build(NegativeVariance::project);
+  const VectorXd var = proj.variance(), mean = proj.mean();
+  EXPECT_EQ(proj.negative_variances(), 1);
+  EXPECT_GE(var[2], 0.0);
+  // The dense formula on the nearest PSD joint matrix of (point 0, point 1, candidate 2).
+  MatrixXd m(3, 3);
+  m << k(0), k(0), k(0), k(0), k(0), k(50), k(0), k(50), k(0);
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(m);
+  const MatrixXd psd = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  const MatrixXd a = psd.topLeftCorner(2, 2) + MatrixXd(noise.asDiagonal());
+  const VectorXd b = psd.col(2).head(2);
+  EXPECT_NEAR(mean[2], b.dot(a.ldlt().solve(y)), 1e-9);
+  EXPECT_NEAR(var[2], std::max(0.0, psd(2, 2) - b.dot(a.ldlt().solve(b))), 1e-9);
+  // Candidate 3 (distance 3 from both points) is consistent: the same in both modes.
+  EXPECT_NEAR(var[3], clamp.variance()[3], 1e-15);
+  EXPECT_NEAR(mean[3], clamp.mean()[3], 1e-15);
+  EXPECT_GT(var[3], 0.0);
+  // Symmetric rows from points on a line: nothing to count.
+  MatrixXd line(3, 5);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 5; ++j) line(i, j) = std::abs(i - j) * 0.3;
+  GaussianProcess ok(5, k);
+  ok.set_negative_variance(NegativeVariance::project);
+  for (int i = 0; i < 3; ++i) ok.add_point(i, line.row(i).transpose(), 0.1 * i, 1e-2);
+  ok.variance();
+  EXPECT_EQ(ok.negative_variance_total(), 0);
+  EXPECT_EQ(parse_negative_variance("project"), NegativeVariance::project);
+  EXPECT_THROW(parse_negative_variance("zero"), InputError);
+}
+
 TEST(GaussianProcess, RejectsBadInput) {
   GaussianProcess gp(4);
   VectorXd ok = VectorXd::Ones(4), short_row = VectorXd::Ones(3), nan_row = VectorXd::Ones(4);

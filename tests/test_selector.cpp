@@ -116,6 +116,58 @@ TEST(Boms, RepeatedPicksMergeIntoOnePoint) {
   EXPECT_EQ(b.recommend().candidate, 0);
 }
 
+// repeats = "separate" standardizes over every tell, "merged" over the
+// evaluated candidates: with tells 0 and 2 of candidate 0 and 10 of candidate
+// 1, the prior mean (the posterior mean of a candidate far from both) is the
+// mean of the tells, 4, against the mean of the candidates' means, 5.5; the
+// points keep their means either way.
+TEST(Boms, SeparateRepeatsStandardizeOverEveryTell) {
+  for (auto mode : {Repeats::merged, Repeats::separate}) {
+    BomsConfig cfg = preset("paper");
+    cfg.lengthscale_mode = LengthscaleMode::fixed;
+    cfg.lengthscale = 0.1;
+    cfg.repeats = mode;
+    BomsSelector b(3, cfg, core::Rng(1));
+    VectorXd r0(3), r1(3);
+    r0 << 0, 1, 50;
+    r1 << 1, 0, 50;
+    b.tell(0, Evaluation::from_mean_sem(0.0, 0.0), &r0);
+    b.tell(0, Evaluation::from_mean_sem(2.0, 0.0), nullptr);
+    b.tell(1, Evaluation::from_mean_sem(10.0, 0.0), &r1);
+    const auto post = b.posterior();
+    EXPECT_NEAR(post.mean[2], mode == Repeats::merged ? 5.5 : 4.0, 1e-6) << to_string(mode);
+    EXPECT_NEAR(post.mean[0], 1.0, 1e-2);
+    EXPECT_NEAR(post.mean[1], 10.0, 1e-2);
+    EXPECT_EQ(b.records()[0].tell_means, (std::vector<double>{0.0, 2.0}));
+  }
+  EXPECT_EQ(parse_repeats("separate"), Repeats::separate);
+  EXPECT_THROW(parse_repeats("both"), InputError);
+}
+
+// The authors' implementation as a preset; its whole-matrix distances are
+// symmetrized and replace any row told, and it refuses to run on rows alone.
+TEST(Presets, AuthorsMatchTheirCode) {
+  const BomsConfig a = preset("authors");
+  EXPECT_EQ(a.kernel, KernelType::matern12);  // exp(-d / 2)
+  EXPECT_EQ(a.lengthscale_mode, LengthscaleMode::fixed);
+  EXPECT_DOUBLE_EQ(a.lengthscale, 2.0);
+  EXPECT_DOUBLE_EQ(a.noise_floor, 1.0);
+  EXPECT_EQ(a.acquisition.type, AcquisitionType::ucb_constant);
+  EXPECT_DOUBLE_EQ(a.acquisition.ucb_coef, 2.5);
+  EXPECT_EQ(a.repeats, Repeats::separate);
+  EXPECT_EQ(a.distances, DistanceSource::matrix);
+  EXPECT_THROW(BomsSelector(3, a, core::Rng(1)), InputError);
+  MatrixXd full(3, 3);
+  full << 0, 1, 4, 3, 0, 2, 0, 2, 0;  // asymmetric
+  BomsSelector b(3, a, core::Rng(1), full);
+  EXPECT_FALSE(b.needs_row(0));
+  VectorXd other = VectorXd::Constant(3, 9.0);
+  other[1] = 0;
+  b.tell(1, Evaluation::from_mean_sem(1.0, 0.1), &other);  // the matrix's row, not this one
+  EXPECT_DOUBLE_EQ(b.gp().distance(0, 0), 2.0);  // (d(1, 0) + d(0, 1)) / 2
+  EXPECT_DOUBLE_EQ(b.gp().distance(0, 2), 2.0);
+}
+
 TEST(Boms, FullDistanceMatrixSuppliesRows) {
   core::Rng rng(2);
   SyntheticProblem p = SyntheticProblem::make(20, 2, 0.0, rng);

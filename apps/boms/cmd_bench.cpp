@@ -27,13 +27,15 @@ void register_bench(CLI::App& app) {
   auto* b = app.add_subcommand("bench", "Replay selection on banks: normalized regret tables (the paper's format) and "
                                         "the kernel's premise");
   b->add_option("--bank", c->banks, "Bank files (boms-bank/1 JSON), one per dataset")->required();
-  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, boms-custom (needs --select), random, validation, ope")
+  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, boms-authors, boms-custom (needs --select), random, validation, ope")
       ->delimiter(',')->default_str("boms,random,validation,ope");
   b->add_option("--trials", c->o.trials, "Trials per method and bank")->check(CLI::Range(1, 100000))->capture_default_str();
   b->add_option("--T", c->o.trial.T, "Evaluations per trial (the largest T column)")->check(CLI::Range(1, 100000))
       ->capture_default_str();
   b->add_option("--K", c->o.trial.K, "Stored returns drawn (without replacement) per evaluation")
       ->check(CLI::Range(1, 100000))->capture_default_str();
+  b->add_option("--shuffles", c->o.shuffles, "Relabellings of the returns for the premise's permutation null")
+      ->check(CLI::Range(0, 1000000))->capture_default_str();
   b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use")->capture_default_str();
   b->add_option("--select", c->select, "TOML file whose [select] table configures boms-custom (keys as in boms run's "
                                        "[select]; its preset key is the base); labelled by the file's name");
@@ -42,7 +44,7 @@ void register_bench(CLI::App& app) {
     for (const auto& m : c->o.methods) {
       const auto names = bank::method_names();
       if (std::find(names.begin(), names.end(), m) == names.end())
-        throw InputError("--methods", "a list of boms, boms-tuned, boms-custom, random, validation, ope", "'" + m + "'");
+        throw InputError("--methods", "a list of boms, boms-tuned, boms-authors, boms-custom, random, validation, ope", "'" + m + "'");
     }
     const bool custom = std::find(c->o.methods.begin(), c->o.methods.end(), "boms-custom") != c->o.methods.end();
     if (custom != !c->select.empty())

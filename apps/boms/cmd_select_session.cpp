@@ -293,6 +293,12 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
     std::printf("note: the kernel matrix of the evaluated candidates is not positive semidefinite (eigenvalue %.3g); "
                 "the GP uses its nearest PSD matrix ([select] indefinite = \"clip\")\n",
                 j["kernel_clipped"]["smallest_eigenvalue_removed"].get<double>());
+  if (j.contains("negative_variances") && j["negative_variances"]["total"].get<long long>() > 0)
+    std::printf("note: %d unevaluated candidate(s) now, %lld over the session's posteriors, had a negative posterior "
+                "variance (distance rows under different policies are inconsistent); handled by %s ([select] "
+                "negative_variance)\n",
+                j["negative_variances"]["now"].get<int>(), j["negative_variances"]["total"].get<long long>(),
+                j["negative_variances"]["handled_by"].get<std::string>().c_str());
   std::printf("recommended: candidate %d (observed mean %.4g)\n\n", j["best"]["candidate"].get<int>(),
               j["best"]["observed_mean"].get<double>());
   std::vector<json> rows(j["posterior"].begin(), j["posterior"].end());

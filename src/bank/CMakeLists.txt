@@ -2,4 +2,4 @@
 # from stored returns and distance matrices. No torch, no MuJoCo.
 boms_layer(bank
   SOURCES bank.cpp trials.cpp tables.cpp
-  DEPS boms_select boms_core nlohmann_json::nlohmann_json)
+  DEPS boms_select boms_core nlohmann_json::nlohmann_json Threads::Threads)

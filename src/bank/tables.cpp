@@ -17,19 +17,46 @@ std::string fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
-// "mean +- sd", with the failed trials named; "n/a" when none finished.
+// "mean +- standard error", with the failed, clipped and negative-variance
+// trials named; "n/a" when none finished.
 std::string cell_text(const RegretCell& c) {
   if (c.trials == 0) return "n/a (" + std::to_string(c.failed) + " trials failed: kernel not PSD)";
-  std::string s = fmt("%.1f +- %.1f", c.mean, c.sd);
+  std::string s = fmt("%.1f +- %.1f", c.mean, c.se);
   if (c.failed > 0) s += " (" + std::to_string(c.failed) + " failed)";
   if (c.clipped > 0) s += " (" + std::to_string(c.clipped) + " clipped)";
+  if (c.negative > 0) s += " (" + std::to_string(c.negative) + " neg. var.)";
   return s;
+}
+
+bool is_boms(const std::string& m) { return m.rfind("boms", 0) == 0; }
+
+// Marks of a BOMS cell against the baselines in the same table: "+R" when its
+// regret is below Random's at the same T by more than 2 standard errors of the
+// paired difference over the same trial seeds, "-R" when above; V for
+// Validation and O for OPE (their one pick, at every T); B for the paper
+// preset (in the cells of the other BOMS variants).
+std::string marks(const std::string& m, int T, const std::map<std::string, std::map<int, RegretCell>>& cells) {
+  if (!is_boms(m)) return "";
+  std::string out;
+  const std::pair<const char*, const char*> base[] = {
+      {"boms", "B"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}};
+  for (const auto& [name, tag] : base) {
+    if (m == name) continue;
+    auto it = cells.find(name);
+    if (it == cells.end() || it->second.empty()) continue;
+    const RegretCell& b = it->second.count(T) ? it->second.at(T) : it->second.rbegin()->second;
+    const Paired p = paired_difference(cells.at(m).at(T), b);
+    if (p.sign < 0) out += std::string(" +") + tag;
+    if (p.sign > 0) out += std::string(" -") + tag;
+  }
+  return out;
 }
 
 std::string method_label(const std::string& m, const BenchOptions& o) {
   if (m == "boms") return "BOMS";
   if (m == "boms-custom") return "BOMS (" + o.trial.custom_label + ")";
   if (m == "boms-tuned") return "BOMS (tuned)";
+  if (m == "boms-authors") return "BOMS (authors)";
   if (m == "random") return "Random";
   if (m == "validation") return "Validation";
   if (m == "ope") return "OPE";
@@ -50,6 +77,39 @@ void each_cell(const Bank& b, const BenchOptions& o, const std::vector<int>& at,
   }
 }
 
+// Every bank's regret cells, computed once per method for every t = 1..T (a
+// budget-free method: at T only) and shared by the regret table, the curves
+// and the rewards table.
+using Cells = std::vector<std::map<std::string, std::map<int, RegretCell>>>;  // bank -> method -> t -> cell
+
+Cells regret_cells(const std::vector<Bank>& banks, const BenchOptions& o) {
+  Cells all(banks.size());
+  std::vector<int> every(o.trial.T);
+  for (int k = 0; k < o.trial.T; ++k) every[k] = k + 1;
+  for (std::size_t b = 0; b < banks.size(); ++b)
+    for (const auto& m : o.methods) {
+      const std::vector<int> cols = spends_budget(m) ? every : std::vector<int>{o.trial.T};
+      const auto cells = regret_table_row(banks[b], m, o.trial, cols, o.trials, o.seed);
+      for (std::size_t k = 0; k < cols.size(); ++k) all[b][m][cols[k]] = cells[k];
+    }
+  return all;
+}
+
+// The cells of one bank's table row, method by method, at the columns `at`
+// (a budget-free method once).
+void each_cached(const std::map<std::string, std::map<int, RegretCell>>& cells, const BenchOptions& o,
+                 const std::vector<int>& at,
+                 const std::function<void(const std::string& method, int T, const RegretCell&)>& f) {
+  for (const auto& m : o.methods) {
+    const auto& by_t = cells.at(m);
+    if (!spends_budget(m)) {
+      f(m, at.back(), by_t.rbegin()->second);
+      continue;
+    }
+    for (int T : at) f(m, T, by_t.at(T));
+  }
+}
+
 }  // namespace
 
 std::vector<int> table_columns(const BenchOptions& o) {
@@ -63,20 +123,22 @@ std::vector<int> table_columns(const BenchOptions& o) {
 
 // The normalized-reward table (banks with D4RL references), from the same cells as the regret table.
 static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
-                  const std::string& head, const std::string& rule, BenchTables& t) {
+                         const Cells& all, const std::string& head, const std::string& rule, BenchTables& t) {
   // D4RL normalized scores of the picks: linear in the raw regret, so from the same cells.
   t.rewards_md = "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - random)), "
-                 "mean +- std over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
+                 "mean +- standard error over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
                  head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
   t.rewards_csv = "dataset,method,T,mean,sd,trials\n";
-  for (const Bank& b : banks) {
+  for (std::size_t bi = 0; bi < banks.size(); ++bi) {
+    const Bank& b = banks[bi];
     if (!b.has_d4rl_scores()) continue;
     const double best = b.candidates[b.best()].true_value();
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    each_cell(b, o, at, regret_table_row, [&](const std::string& m, int T, const RegretCell& cell) {
+    each_cached(all[bi], o, at, [&](const std::string& m, int T, const RegretCell& cell) {
       RegretCell score = cell;
       score.mean = b.d4rl_score(best * (1 - cell.mean / 100));
       score.sd = cell.sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+      score.se = cell.se * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
       line += " " + cell_text(score) + " |";
       t.rewards_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", score.mean) + "," +
                        fmt("%.4f", score.sd) + "," + std::to_string(cell.trials) + "\n";
@@ -90,7 +152,7 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
                          const std::string& head, const std::string& rule, BenchTables& t) {
   t.success_md = "Success rate (%) of the recommended candidate (the fraction of its stored episodes that met the task's "
-                 "success rule), mean +- std over " + std::to_string(o.trials) + " trials, the same trials as the regret "
+                 "success rule), mean +- standard error over " + std::to_string(o.trials) + " trials, the same trials as the regret "
                  "table; 'best' is the success rate of the bank's best candidate by return, 'max' the highest in the bank.\n\n" +
                  head + " best | max |\n" + rule + "---|---|\n";
   t.success_csv = "dataset,method,T,mean,sd,trials\n";
@@ -115,18 +177,21 @@ static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, BenchTables& t) {
   t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
                  "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
-                 " random relabellings of J; and locally, the mean return gap to each candidate's 3 nearest "
-                 "candidates over the mean gap of all pairs (below 1: near models have closer returns), with the "
-                 "same relabellings.\n\n| dataset | distance | Spearman | shuffled | pairs | 3-NN gap ratio | shuffled |\n"
-                 "|---|---|---|---|---|---|---|\n";
-  t.premise_csv = "dataset,variant,spearman,shuffled,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n";
+                 " random relabellings of J, the relabellings' 5-95% range, and the one-sided permutation (Mantel) p-value "
+                 "(1 + #{relabelled >= observed}) / (1 + relabellings); and locally, the mean return gap to each "
+                 "candidate's 3 nearest candidates over the mean gap of all pairs (below 1: near models have closer "
+                 "returns), with the same relabellings.\n\n| dataset | distance | Spearman | shuffled | null 5-95% | p "
+                 "| pairs | 3-NN gap ratio | shuffled |\n|---|---|---|---|---|---|---|---|---|\n";
+  t.premise_csv = "dataset,variant,spearman,shuffled,null_lo,null_hi,p_value,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n";
   for (const Bank& b : banks)
     for (const auto& [variant, d] : b.distances) {
       const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
       t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
-                      fmt("%+.3f", p.shuffled) + " | " + std::to_string(p.pairs) + " | " + fmt("%.2f", p.neighbour_gap) +
-                      " | " + fmt("%.2f", p.neighbour_gap_shuffled) + " |\n";
+                      fmt("%+.3f", p.shuffled) + " | " + fmt("[%+.2f, ", p.null_lo) + fmt("%+.2f]", p.null_hi) + " | " +
+                      fmt("%.4f", p.p_value) + " | " + std::to_string(p.pairs) + " | " +
+                      fmt("%.2f", p.neighbour_gap) + " | " + fmt("%.2f", p.neighbour_gap_shuffled) + " |\n";
       t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
+                       fmt("%.4f", p.null_lo) + "," + fmt("%.4f", p.null_hi) + "," + fmt("%.5f", p.p_value) + "," +
                        std::to_string(p.pairs) + "," + fmt("%.4f", p.neighbour_gap) + "," +
                        fmt("%.4f", p.neighbour_gap_shuffled) + "\n";
     }
@@ -150,34 +215,45 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       rule += "---|";
     }
   }
-  t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- std over " +
-                std::to_string(o.trials) + " trials, K = " + std::to_string(o.trial.K) + ", BOMS distance '" +
-                o.trial.variant + "'.\n\n" + head + "\n" + rule + "\n";
-  t.regret_csv = "dataset,method,T,mean,sd,trials,failed,clipped\n";
+  t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
+                std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) + "), K = " +
+                std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
+                "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
+                "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
+                "B: BOMS (paper preset; in the other BOMS rows). "
+                "'neg. var.': trials in which some posterior variance came out negative.\n\n" +
+                head + "\n" + rule + "\n";
+  t.regret_csv = "dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
-  for (const Bank& b : banks) {
+  const Cells all = regret_cells(banks, o);
+  for (std::size_t bi = 0; bi < banks.size(); ++bi) {
+    const Bank& b = banks[bi];
+    std::map<std::string, std::map<int, RegretCell>> cells;  // method -> T -> cell, at the table's columns
+    each_cached(all[bi], o, at, [&](const std::string& m, int T, const RegretCell& cell) { cells[m][T] = cell; });
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
-    each_cell(b, o, at, regret_table_row, [&](const std::string& m, int T, const RegretCell& cell) {
-      line += " " + cell_text(cell) + " |";
-      t.regret_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", cell.mean) + "," +
-                      fmt("%.4f", cell.sd) + "," + std::to_string(cell.trials) + "," + std::to_string(cell.failed) +
-                      "," + std::to_string(cell.clipped) + "\n";
-      const std::string key = m + "/" + std::to_string(T);
-      if (!column_means.count(key)) keys.push_back(key);
-      if (cell.trials > 0) column_means[key].push_back(cell.mean);
-    });
+    for (const auto& m : o.methods)
+      for (const auto& [T, cell] : cells[m]) {
+        line += " " + cell_text(cell) + marks(m, T, cells) + " |";
+        t.regret_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", cell.mean) + "," +
+                        fmt("%.4f", cell.sd) + "," + fmt("%.4f", cell.se) + "," + std::to_string(cell.trials) + "," +
+                        std::to_string(cell.failed) + "," + std::to_string(cell.clipped) + "," +
+                        std::to_string(cell.negative) + "," + std::to_string(cell.negatives) + "\n";
+        const std::string key = m + "/" + std::to_string(T);
+        if (!column_means.count(key)) keys.push_back(key);
+        if (cell.trials > 0) column_means[key].push_back(cell.mean);
+      }
     t.regret_md += line + "\n";
   }
   t.curves_csv = "dataset,method,t,mean,sd\n";
-  std::vector<int> every(o.trial.T);
-  for (int k = 0; k < o.trial.T; ++k) every[k] = k + 1;
-  for (const Bank& b : banks)
+  for (std::size_t bi = 0; bi < banks.size(); ++bi)
     for (const auto& m : o.methods) {
-      const auto cells = regret_table_row(b, m, o.trial, every, o.trials, o.seed);
-      for (int k = 0; k < o.trial.T; ++k)
-        t.curves_csv += b.dataset + "," + m + "," + std::to_string(k + 1) + "," + fmt("%.4f", cells[k].mean) + "," +
-                        fmt("%.4f", cells[k].sd) + "\n";
+      const auto& by_t = all[bi].at(m);
+      for (int k = 1; k <= o.trial.T; ++k) {
+        const RegretCell& c = spends_budget(m) ? by_t.at(k) : by_t.rbegin()->second;
+        t.curves_csv += banks[bi].dataset + "," + m + "," + std::to_string(k) + "," + fmt("%.4f", c.mean) + "," +
+                        fmt("%.4f", c.sd) + "\n";
+      }
     }
   if (banks.size() > 1) {
     std::string line = "| mean over datasets |";
@@ -189,7 +265,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     }
     t.regret_md += line + "\n";
   }
-  rewards_part(banks, o, at, head, rule, t);
+  rewards_part(banks, o, at, all, head, rule, t);
   success_part(banks, o, at, head, rule, t);
   premise_part(banks, o, t);
   return t;

@@ -18,7 +18,7 @@ struct BenchOptions {
   TrialOptions trial;               // trial.T: the largest T; K; the BOMS methods' distance variant
   std::vector<int> at{5, 10, 20};   // the T columns (those above trial.T are dropped, trial.T added)
   std::uint64_t seed = 0;           // trial k uses stream ("bank-trial", k)
-  int shuffles = 100;               // for the premise's shuffled baseline
+  int shuffles = 2000;              // relabellings for the premise's null (its mean, 5-95% range, p-value)
 };
 
 struct BenchTables {

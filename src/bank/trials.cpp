@@ -5,6 +5,8 @@
 #include <functional>
 #include <memory>
 #include <numeric>
+#include <exception>
+#include <thread>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -21,9 +23,16 @@ Eigen::VectorXd bank_scores(const Bank& b, bool validation) {
   return score;
 }
 
-// A BOMS selector; with score_prior > 0 it gets the bank's offline scores.
-std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::BomsConfig& cfg, core::Rng rng) {
-  auto s = std::make_unique<select::BomsSelector>(b.n(), cfg, rng.derive("selector"));
+// A BOMS selector; with score_prior > 0 it gets the bank's offline scores;
+// with distances = "matrix" (preset authors) the bank's rows of `variant` as
+// a whole matrix (the selector symmetrizes it): the approximation of the
+// authors' one matrix under the first pick's policy, since a bank stores no
+// matrix per policy.
+std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::BomsConfig& cfg, core::Rng rng,
+                                                const std::string& variant) {
+  std::optional<Eigen::MatrixXd> full;
+  if (cfg.distances == select::DistanceSource::matrix) full = b.distance(variant, "--kernel");
+  auto s = std::make_unique<select::BomsSelector>(b.n(), cfg, rng.derive("selector"), std::move(full));
   if (cfg.score_prior > 0) s->set_scores(bank_scores(b, cfg.score == "validation"));
   return s;
 }
@@ -31,11 +40,12 @@ std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::Bom
 std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method, const TrialOptions& o,
                                                 core::Rng rng) {
   const int n = b.n();
-  if (method == "boms" || method == "boms-tuned")
-    return boms_selector(b, select::preset(method == "boms" ? "paper" : "tuned"), rng);
+  if (method == "boms" || method == "boms-tuned" || method == "boms-authors")
+    return boms_selector(b, select::preset(method == "boms" ? "paper" : method == "boms-tuned" ? "tuned" : "authors"),
+                         rng, o.variant);
   if (method == "boms-custom") {
     if (!o.custom) throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)", "none");
-    return boms_selector(b, *o.custom, rng);
+    return boms_selector(b, *o.custom, rng, o.variant);
   }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
   const Eigen::VectorXd score = bank_scores(b, method == "validation");
@@ -59,7 +69,9 @@ select::Evaluation draw(const BankCandidate& c, int K, core::Rng& rng, int index
 
 }  // namespace
 
-std::vector<std::string> method_names() { return {"boms", "boms-tuned", "boms-custom", "random", "validation", "ope"}; }
+std::vector<std::string> method_names() {
+  return {"boms", "boms-tuned", "boms-authors", "boms-custom", "random", "validation", "ope"};
+}
 bool spends_budget(const std::string& m) { return m != "validation" && m != "ope"; }
 
 double normalized_regret(const Bank& bank, double regret) {
@@ -70,13 +82,14 @@ double normalized_regret(const Bank& bank, double regret) {
 }
 
 std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                                 bool* clipped) {
+                                 bool* clipped, long long* negatives) {
   if (clipped) *clipped = false;
+  if (negatives) *negatives = 0;
   require(o.T >= 1, "--T", ">= 1", std::to_string(o.T));
   core::Rng rng(seed);
   auto sel = make_selector(bank, method, o, rng);
   if (!spends_budget(method)) return std::vector<int>(o.T, sel->recommend().candidate);
-  const bool boms = method == "boms" || method == "boms-tuned" || method == "boms-custom";
+  const bool boms = method.rfind("boms", 0) == 0;
   const Eigen::MatrixXd* d = boms ? &bank.distance(o.variant, "--kernel") : nullptr;
   core::Rng draws = rng.derive("returns");
   std::vector<int> picks;
@@ -91,7 +104,10 @@ std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, co
     }
     picks.push_back(sel->recommend().candidate);
   }
-  if (auto* b = dynamic_cast<select::BomsSelector*>(sel.get()); b && clipped) *clipped = b->gp().spectrum_clips() > 0;
+  if (auto* b = dynamic_cast<select::BomsSelector*>(sel.get())) {
+    if (clipped) *clipped = b->gp().spectrum_clips() > 0;
+    if (negatives) *negatives = b->gp().negative_variance_total();
+  }
   return picks;
 }
 
@@ -113,25 +129,65 @@ std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, 
   TrialOptions run = o;
   run.T = *std::max_element(at.begin(), at.end());
   std::vector<std::vector<double>> by_t(at.size());
-  int failed = 0, clipped = 0;
-  for (int k = 0; k < trials; ++k) {
+  std::vector<std::vector<double>> per_trial(at.size(), std::vector<double>(trials, NAN));
+  int failed = 0, clipped = 0, negative = 0;
+  long long negatives = 0;
+  // The trials are independent (each has its own seed): run on every core,
+  // then read in trial order, so the cells do not depend on the thread count.
+  struct Outcome {
     std::vector<int> picks;
-    bool clip = false;
-    try {
-      picks = run_trial_picks(bank, method, run, core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)), &clip);
-    } catch (const NumericalError&) {
-      ++failed;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
+    bool clip = false, failed = false;
+    long long neg = 0;
+    std::exception_ptr error;  // anything but a NumericalError: rethrown after the workers finish
+  };
+  std::vector<Outcome> out(trials);
+  auto run_range = [&](int from, int to) {
+    for (int k = from; k < to; ++k) {
+      try {
+        out[k].picks = run_trial_picks(bank, method, run,
+                                       core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)),
+                                       &out[k].clip, &out[k].neg);
+      } catch (const NumericalError&) {
+        out[k].failed = true;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
+      } catch (...) {
+        out[k].error = std::current_exception();
+        return;
+      }
+    }
+  };
+  const int workers = std::max(1, std::min<int>(trials, static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(run_range, trials * w / workers, trials * (w + 1) / workers);
+  run_range(0, trials / workers);
+  for (auto& t : pool) t.join();
+  for (const auto& o : out)
+    if (o.error) std::rethrow_exception(o.error);
+  for (int k = 0; k < trials; ++k) {
+    if (out[k].failed) {
+      ++failed;
       continue;
     }
+    const std::vector<int>& picks = out[k].picks;
+    const bool clip = out[k].clip;
+    const long long neg = out[k].neg;
     clipped += clip;
-    for (std::size_t a = 0; a < at.size(); ++a) by_t[a].push_back(value(picks[at[a] - 1]));
+    negative += neg > 0;
+    negatives += neg;
+    for (std::size_t a = 0; a < at.size(); ++a) {
+      by_t[a].push_back(value(picks[at[a] - 1]));
+      per_trial[a][k] = by_t[a].back();
+    }
   }
   std::vector<RegretCell> cells;
-  for (const auto& v : by_t) {
+  for (std::size_t a = 0; a < at.size(); ++a) {
+    const auto& v = by_t[a];
     RegretCell c;
+    c.values = std::move(per_trial[a]);
     c.trials = static_cast<int>(v.size());
     c.failed = failed;
     c.clipped = clipped;
+    c.negative = negative;
+    c.negatives = negatives;
     if (v.empty()) {
       c.mean = c.sd = NAN;
       cells.push_back(c);
@@ -141,6 +197,7 @@ std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, 
     double ss = 0;
     for (double x : v) ss += (x - c.mean) * (x - c.mean);
     c.sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
+    c.se = c.sd / std::sqrt(double(v.size()));
     cells.push_back(c);
   }
   return cells;
@@ -158,7 +215,7 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
 std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
                                           const std::vector<int>& at, int trials, std::uint64_t seed) {
   require(bank.has_successes(), "bank " + bank.dataset + ": success rates",
-          "every candidate's episode successes (a task with a success rule, bank built since session 15)",
+          "every candidate's episode successes (a task with a success rule; banks built before successes were stored lack them)",
           "candidates without them");
   return pick_cells(bank, method, o, at, trials, seed,
                     [&](int p) { return 100.0 * bank.candidates[p].success_rate(); });
@@ -193,6 +250,24 @@ double spearman(const std::vector<double>& x, const std::vector<double>& y) {
     syy += (ry[i] - my) * (ry[i] - my);
   }
   return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+}
+
+Paired paired_difference(const RegretCell& a, const RegretCell& b) {
+  require(a.values.size() == b.values.size(), "paired comparison", "cells of the same trials",
+          std::to_string(a.values.size()) + " and " + std::to_string(b.values.size()) + " trials");
+  std::vector<double> d;
+  for (std::size_t k = 0; k < a.values.size(); ++k)
+    if (std::isfinite(a.values[k]) && std::isfinite(b.values[k])) d.push_back(a.values[k] - b.values[k]);
+  Paired p;
+  p.trials = static_cast<int>(d.size());
+  if (d.empty()) return p;
+  p.mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
+  double ss = 0;
+  for (double x : d) ss += (x - p.mean) * (x - p.mean);
+  p.se = d.size() > 1 ? std::sqrt(ss / (d.size() - 1) / d.size()) : 0.0;
+  if (p.mean + 2 * p.se < 0) p.sign = -1;
+  if (p.mean - 2 * p.se > 0) p.sign = +1;
+  return p;
 }
 
 Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed,
@@ -241,14 +316,25 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
   p.neighbour_gap = gap_ratio(J);
   core::Rng rng = core::Rng(seed).derive("premise-shuffle");
   double sum = 0, gsum = 0;
+  std::vector<double> null;
+  int above = 0;
   for (int s = 0; s < shuffles; ++s) {
     const auto perm = rng.permutation(n);
     std::vector<double> v(n);
     for (int i = 0; i < n; ++i) v[i] = J[perm[i]];
-    sum += statistic(v);
+    null.push_back(statistic(v));
+    sum += null.back();
+    above += null.back() >= p.spearman;
     gsum += gap_ratio(v);
   }
   p.shuffled = shuffles > 0 ? sum / shuffles : 0.0;
+  p.p_value = (1.0 + above) / (1.0 + shuffles);
+  if (!null.empty()) {
+    std::sort(null.begin(), null.end());
+    auto quantile = [&](double q) { return null[static_cast<std::size_t>(std::floor(q * (null.size() - 1)))]; };
+    p.null_lo = quantile(0.05);
+    p.null_hi = quantile(0.95);
+  }
   p.neighbour_gap_shuffled = shuffles > 0 ? gsum / shuffles : 1.0;
   return p;
 }

@@ -39,16 +39,21 @@ std::vector<double> run_trial(const Bank& bank, const std::string& method, const
                               bool* clipped = nullptr);
 
 // The candidate each method recommends after each of the T evaluations.
+// negatives (optional): the BOMS GP's negative posterior variances, summed over the trial's posteriors.
 std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                                 bool* clipped = nullptr);
+                                 bool* clipped = nullptr, long long* negatives = nullptr);
 
 double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
 
 struct RegretCell {
   double mean = 0, sd = 0;  // over the trials that finished, normalized (success_table_row: in percent)
+  double se = 0;            // standard error of the mean: sd / sqrt(trials)
+  std::vector<double> values;  // per trial k (NaN where it failed), for paired comparisons over the same seeds
   int trials = 0;           // trials that finished
   int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD, indefinite = "error")
   int clipped = 0;          // finished trials whose GP clipped an indefinite kernel matrix's spectrum
+  int negative = 0;         // finished trials in which some candidate's posterior variance came out negative
+  long long negatives = 0;  // those variances, summed over the trials' posteriors ([select] negative_variance)
 };
 // Normalized regret at each T in `at` (or the budget-free value), over
 // `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).
@@ -69,12 +74,26 @@ std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& m
 // short lengthscale relies on, which the all-pairs statistic can miss.
 struct Premise {
   double spearman = 0, shuffled = 0;
+  // The relabelling null: its 5% and 95% quantiles, and the one-sided
+  // permutation (Mantel) p-value (1 + #{null >= spearman}) / (1 + shuffles).
+  double null_lo = 0, null_hi = 0, p_value = 1;
   int pairs = 0;
   int neighbours = 0;
   double neighbour_gap = 0, neighbour_gap_shuffled = 0;
 };
 Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffles, std::uint64_t seed,
                        int neighbours = -1);  // -1: min(3, N - 1)
+
+// A paired comparison of two methods' cells over the same trial seeds (the
+// trials both finished): the mean of a - b and its standard error; `ahead`
+// is -1 when a's value is below b's by more than 2 standard errors (lower
+// regret: a ahead of b), +1 when above by more, 0 otherwise.
+struct Paired {
+  double mean = 0, se = 0;
+  int trials = 0;
+  int sign = 0;
+};
+Paired paired_difference(const RegretCell& a, const RegretCell& b);
 double spearman(const std::vector<double>& x, const std::vector<double>& y);  // average ranks for ties
 
 }  // namespace boms::bank

@@ -41,6 +41,20 @@ IndefiniteMode parse_indefinite_mode(const std::string& s) {
 
 std::string to_string(IndefiniteMode m) { return m == IndefiniteMode::clip ? "clip" : "error"; }
 
+NegativeVariance parse_negative_variance(const std::string& s) {
+  if (s == "clamp") return NegativeVariance::clamp;
+  if (s == "project") return NegativeVariance::project;
+  throw InputError("negative_variance", "clamp or project", "'" + s + "'");
+}
+
+std::string to_string(NegativeVariance m) { return m == NegativeVariance::clamp ? "clamp" : "project"; }
+
+void GaussianProcess::set_negative_variance(NegativeVariance m) {
+  if (m == negative_mode_) return;
+  negative_mode_ = m;
+  mean_ok_ = var_ok_ = false;
+}
+
 void GaussianProcess::set_indefinite(IndefiniteMode m) {
   if (m == indefinite_) return;
   indefinite_ = m;
@@ -243,25 +257,62 @@ void GaussianProcess::ensure_weights() {
 }
 
 const VectorXd& GaussianProcess::mean() {
-  ensure_weights();
-  if (!mean_ok_) {
-    mean_ = n_points() ? VectorXd(V_.transpose() * w_) : VectorXd::Zero(n_);
-    mean_ok_ = true;
-  }
+  ensure_posterior();
   return mean_;
 }
 
 const VectorXd& GaussianProcess::variance() {
-  ensure_factor();
-  if (!var_ok_) {
-    VectorXd prior = VectorXd::Constant(n_, kernel_(0.0));
-    if (tau2_ > 0) prior += tau2_ * z_.array().square().matrix();
-    if (clipped_)
-      for (int q = 0; q < n_points(); ++q) prior[points_[q]] = ktt_clipped_(q, q);
-    var_ = n_points() ? VectorXd((prior.array() - sq_.array()).max(0.0)) : prior;
-    var_ok_ = true;
-  }
+  ensure_posterior();
   return var_;
+}
+
+void GaussianProcess::ensure_posterior() {
+  ensure_weights();
+  if (mean_ok_ && var_ok_) return;
+  const int t = n_points();
+  mean_ = t ? VectorXd(V_.transpose() * w_) : VectorXd::Zero(n_);
+  VectorXd prior = VectorXd::Constant(n_, kernel_(0.0));
+  if (tau2_ > 0) prior += tau2_ * z_.array().square().matrix();
+  if (clipped_)
+    for (int q = 0; q < t; ++q) prior[points_[q]] = ktt_clipped_(q, q);
+  var_ = t ? VectorXd(prior - sq_) : prior;
+  negatives_ = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (!(var_[j] < -1e-9 * std::max(prior[j], 1e-300))) {
+      var_[j] = std::max(var_[j], 0.0);
+      continue;
+    }
+    ++negatives_;
+    if (negative_mode_ == NegativeVariance::project && point_index_[j] < 0) {
+      project_candidate(j, prior[j]);
+    } else {
+      var_[j] = 0.0;
+    }
+  }
+  negatives_total_ += negatives_;
+  mean_ok_ = var_ok_ = true;
+}
+
+void GaussianProcess::project_candidate(int j, double prior_var) {
+  const int t = n_points();
+  const MatrixXd kx = prior_cross_used();
+  MatrixXd m(t + 1, t + 1);
+  for (int q = 0; q < t; ++q) m.col(q).head(t) = kx.col(points_[q]);
+  m.topLeftCorner(t, t) = 0.5 * (m.topLeftCorner(t, t) + m.topLeftCorner(t, t).transpose()).eval();
+  m.col(t).head(t) = kx.col(j);
+  m.row(t).head(t) = kx.col(j).transpose();
+  m(t, t) = prior_var;
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(m);
+  MatrixXd psd = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  psd = 0.5 * (psd + psd.transpose());
+  MatrixXd a = psd.topLeftCorner(t, t);
+  a.diagonal() += noise_;
+  double jitter = 0;
+  const MatrixXd l = cholesky_with_jitter(a, &jitter, "projected kernel matrix");
+  const VectorXd b = l.triangularView<Eigen::Lower>().solve(VectorXd(psd.col(t).head(t)));
+  const VectorXd w = l.triangularView<Eigen::Lower>().solve(y_);
+  mean_[j] = b.dot(w);
+  var_[j] = std::max(psd(t, t) - b.squaredNorm(), 0.0);
 }
 
 const MatrixXd& GaussianProcess::whitened_cross() {

@@ -36,6 +36,23 @@ enum class IndefiniteMode { clip, error };
 IndefiniteMode parse_indefinite_mode(const std::string& s);  // clip | error
 std::string to_string(IndefiniteMode m);
 
+// What the posterior does for a candidate whose variance comes out negative
+// (k(0) - k_j' (K_tt + N)^-1 k_j < 0: the covariances of the points with
+// candidate j, taken from the points' own distance rows, and those among the
+// points, from the symmetrized rows, form no positive semidefinite joint
+// matrix; rows computed under different policies do that). Either way every
+// such candidate is counted (negative_variances).
+// - clamp: its variance is set to 0 (boms before 0.3; UCB then ranks it by
+//   its mean alone);
+// - project: its joint prior matrix with the points, [[K_tt, k_j], [k_j',
+//   k(0)]], is replaced by the nearest positive semidefinite one (Frobenius
+//   norm, eigenvalues clipped at 0), and its posterior mean and variance are
+//   those of that matrix: consistent by construction, variance >= 0 up to
+//   round-off. Candidates whose joint matrix is consistent are unchanged.
+enum class NegativeVariance { clamp, project };
+NegativeVariance parse_negative_variance(const std::string& s);  // clamp | project
+std::string to_string(NegativeVariance m);
+
 class GaussianProcess {
  public:
   explicit GaussianProcess(int n_candidates, Kernel kernel = {});
@@ -83,6 +100,14 @@ class GaussianProcess {
   // Log marginal likelihood of the targets under the current kernel and noise.
   double log_marginal_likelihood();
 
+  void set_negative_variance(NegativeVariance m);
+  NegativeVariance negative_variance() const { return negative_mode_; }
+  // Candidates whose posterior variance came out below -1e-9 x its prior
+  // variance in the latest posterior (before clamp or project), and the sum
+  // of those counts over every posterior computed so far.
+  int negative_variances() const { return negatives_; }
+  long long negative_variance_total() const { return negatives_total_; }
+
   void set_indefinite(IndefiniteMode m);
   IndefiniteMode indefinite() const { return indefinite_; }
   // Factorizations that clipped the spectrum so far, and the most negative
@@ -99,6 +124,8 @@ class GaussianProcess {
   void ensure_factor();
   void refactor();
   void ensure_weights();
+  void ensure_posterior();                  // mean_ and var_ together (project needs both)
+  void project_candidate(int j, double prior_var);  // mean_[j], var_[j] from the nearest PSD joint matrix
   Eigen::MatrixXd prior_cross() const;  // t x N prior covariances of the points with all candidates
   Eigen::MatrixXd prior_cross_used() const;  // the same, the points' columns clipped when clipped_
 
@@ -120,6 +147,9 @@ class GaussianProcess {
   double jitter_ = 0.0;
   int refactors_ = 0, extends_ = 0;
   IndefiniteMode indefinite_ = IndefiniteMode::clip;
+  NegativeVariance negative_mode_ = NegativeVariance::clamp;
+  int negatives_ = 0;
+  long long negatives_total_ = 0;
   bool clipped_ = false;  // the current factor is of a clipped matrix: extend by refactoring
   int clips_ = 0;
   double clipped_eig_ = 0.0;

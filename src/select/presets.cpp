@@ -18,7 +18,7 @@ auto config_choice(const core::Config& t, const std::string& key, const std::str
 }
 }  // namespace
 
-std::vector<std::string> preset_names() { return {"paper", "tuned"}; }
+std::vector<std::string> preset_names() { return {"paper", "tuned", "authors"}; }
 
 BomsConfig preset(const std::string& name, int generation) {
   require(generation >= 1 && generation <= kPresetGeneration, "preset generation",
@@ -35,6 +35,23 @@ BomsConfig preset(const std::string& name, int generation) {
     c.acquisition.beta_scale = 1.0;
     c.recommend = RecommendMode::best_observed;
     c.allow_repeats = true;
+    return c;
+  }
+  if (name == "authors") {
+    // The BOMS authors' implementation (rl-bandits-lab/BOMS), where it differs
+    // from the paper's text (docs/SELECTION.md): K = exp(-d / 2) with no
+    // lengthscale, noise variance 1 on standardized returns, UCB with a fixed
+    // kappa of 2.5, repeats as separate observations, and the whole distance
+    // matrix, symmetric, before the first evaluation.
+    c = preset("paper", generation);
+    c.kernel = KernelType::matern12;
+    c.lengthscale_mode = LengthscaleMode::fixed;
+    c.lengthscale = 2.0;
+    c.noise_floor = 1.0;
+    c.acquisition.type = AcquisitionType::ucb_constant;
+    c.acquisition.ucb_coef = 2.5;
+    c.repeats = Repeats::separate;
+    c.distances = DistanceSource::matrix;
     return c;
   }
   if (name == "tuned") {
@@ -57,7 +74,7 @@ BomsConfig preset(const std::string& name, int generation) {
     c.score_first = false;
     return c;
   }
-  throw InputError("preset", "one of paper, tuned", "'" + name + "'");
+  throw InputError("preset", "one of paper, tuned, authors", "'" + name + "'");
 }
 
 BomsConfig config_from_toml(const core::Config& t, const std::string& base, int generation) {
@@ -80,6 +97,10 @@ BomsConfig config_from_toml(const core::Config& t, const std::string& base, int 
   c.score = t.get("score", c.score);
   c.score_first = t.get("score_first", c.score_first);
   c.indefinite = config_choice(t, "indefinite", to_string(c.indefinite), parse_indefinite_mode);
+  c.negative_variance =
+      config_choice(t, "negative_variance", to_string(c.negative_variance), parse_negative_variance);
+  c.repeats = config_choice(t, "repeats", to_string(c.repeats), parse_repeats);
+  c.distances = config_choice(t, "distances", to_string(c.distances), parse_distance_source);
   require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score", "fqe or validation",
                  "'" + c.score + "'");
   require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0", std::to_string(c.score_prior));

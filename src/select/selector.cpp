@@ -87,6 +87,20 @@ LengthscaleMode parse_lengthscale_mode(const std::string& s) {
   if (s == "fitted") return LengthscaleMode::fitted;
   throw InputError("lengthscale", "one of fixed, median, fitted", "'" + s + "'");
 }
+Repeats parse_repeats(const std::string& s) {
+  if (s == "merged") return Repeats::merged;
+  if (s == "separate") return Repeats::separate;
+  throw InputError("repeats", "merged or separate", "'" + s + "'");
+}
+std::string to_string(Repeats r) { return r == Repeats::merged ? "merged" : "separate"; }
+
+DistanceSource parse_distance_source(const std::string& s) {
+  if (s == "rows") return DistanceSource::rows;
+  if (s == "matrix") return DistanceSource::matrix;
+  throw InputError("distances", "rows or matrix", "'" + s + "'");
+}
+std::string to_string(DistanceSource d) { return d == DistanceSource::rows ? "rows" : "matrix"; }
+
 NoiseMode parse_noise_mode(const std::string& s) {
   if (s == "fixed") return NoiseMode::fixed;
   if (s == "known") return NoiseMode::known;
@@ -182,6 +196,7 @@ void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
     r.all_sem_known = false;
   }
   r.returns.insert(r.returns.end(), e.returns.begin(), e.returns.end());
+  r.tell_means.push_back(e.mean);
   history_.push_back(c);
   ++n_tells_;
   // A tell resolves its pending entry. A single ask is re-planned after any
@@ -210,6 +225,15 @@ Recommendation Selector::best_observed() const {
 BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<MatrixXd> full)
     : Selector(n), cfg_(cfg), rng_(std::move(rng)), full_(std::move(full)), gp_(n) {
   gp_.set_indefinite(cfg_.indefinite);
+  gp_.set_negative_variance(cfg_.negative_variance);
+  if (cfg_.distances == DistanceSource::matrix) {
+    if (!full_)
+      throw InputError("BOMS with [select] distances = \"matrix\" (preset authors)",
+                       "a whole N x N distance matrix before the first evaluation (a distance file holding one, or "
+                       "a bank)",
+                       "distance rows only");
+    full_ = (0.5 * (*full_ + full_->transpose())).eval();
+  }
   if (full_) {
     BOMS_REQUIRE(full_->rows() == n && full_->cols() == n, "full distance matrix",
             std::to_string(n) + "x" + std::to_string(n),
@@ -317,7 +341,11 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
 
 void BomsSelector::on_tell(int c, const Evaluation&, const VectorXd* row) {
   if (gp_.point_of(c) < 0) {
-    VectorXd r = row ? *row : provided_.count(c) ? provided_.at(c) : VectorXd(full_->row(c).transpose());
+    const bool matrix = cfg_.distances == DistanceSource::matrix;
+    VectorXd r = matrix ? VectorXd(full_->row(c).transpose())
+                 : row  ? *row
+                 : provided_.count(c) ? provided_.at(c)
+                                      : VectorXd(full_->row(c).transpose());
     // Targets and noise are set right after in update_model.
     gp_.add_point(c, r, 0.0, cfg_.noise_floor);
     std::vector<double> fresh;
@@ -336,12 +364,30 @@ void BomsSelector::update_model() {
   const auto& pts = gp_.points();
   const int t = static_cast<int>(pts.size());
   VectorXd m(t);
-  for (int p = 0; p < t; ++p) m[p] = records()[pts[p]].mean();
-  y_mean_ = m.mean();
-  y_std_ = 1.0;
-  if (t >= 2) {
-    double sd = std::sqrt((m.array() - y_mean_).square().sum() / (t - 1));
-    if (sd >= 1e-8) y_std_ = sd;
+  if (cfg_.repeats == Repeats::separate) {
+    // Every tell an observation: standardized over all tells; a point's target is its tells' mean.
+    std::vector<double> all;
+    for (int p = 0; p < t; ++p) {
+      const auto& tm = records()[pts[p]].tell_means;
+      all.insert(all.end(), tm.begin(), tm.end());
+      m[p] = std::accumulate(tm.begin(), tm.end(), 0.0) / tm.size();
+    }
+    y_mean_ = std::accumulate(all.begin(), all.end(), 0.0) / all.size();
+    y_std_ = 1.0;
+    if (all.size() >= 2) {
+      double ss = 0;
+      for (double x : all) ss += (x - y_mean_) * (x - y_mean_);
+      const double sd = std::sqrt(ss / (all.size() - 1));
+      if (sd >= 1e-8) y_std_ = sd;
+    }
+  } else {
+    for (int p = 0; p < t; ++p) m[p] = records()[pts[p]].mean();
+    y_mean_ = m.mean();
+    y_std_ = 1.0;
+    if (t >= 2) {
+      double sd = std::sqrt((m.array() - y_mean_).square().sum() / (t - 1));
+      if (sd >= 1e-8) y_std_ = sd;
+    }
   }
   VectorXd y = (m.array() - y_mean_) / y_std_;
   VectorXd noise(t);

@@ -55,6 +55,7 @@ struct CandidateRecord {
   double weighted = 0.0;             // sum of mean/sem^2
   bool all_sem_known = true;
   std::vector<double> returns;       // every episode return seen
+  std::vector<double> tell_means;    // each tell's mean, in order (repeats = "separate")
   double mean() const;               // pooled mean
   std::optional<double> variance() const;  // variance of the pooled mean, when known
 };
@@ -112,6 +113,29 @@ class Selector {
   int n_tells_ = 0;
 };
 
+// Repeated evaluations of one candidate in the GP:
+// - merged: one point at the pooled mean, noise noise_floor / tells; the
+//   targets are standardized over the evaluated candidates (boms's default);
+// - separate: each tell an observation of noise noise_floor, standardized over
+//   all tells, as the BOMS authors' code registers them. For a Gaussian
+//   likelihood, m observations of f(c) with noise s^2 give the same posterior
+//   as their mean with noise s^2 / m, so the GP keeps one point at the mean of
+//   the tells' means; what differs is the standardization (and the target: the
+//   tells' mean, not the episode-weighted mean).
+enum class Repeats { merged, separate };
+Repeats parse_repeats(const std::string& s);  // merged | separate
+std::string to_string(Repeats r);
+
+// Where the GP's covariances come from:
+// - rows: each evaluated candidate's own distance row (the paper's Algorithm 1);
+// - matrix: a whole N x N matrix, symmetrized, before any evaluation (the
+//   authors' code computes it once, under the first pick's policy); a bank
+//   replay uses the bank's rows symmetrized, since the banks store no matrix
+//   per policy; a session needs a full matrix in its distance file.
+enum class DistanceSource { rows, matrix };
+DistanceSource parse_distance_source(const std::string& s);  // rows | matrix
+std::string to_string(DistanceSource d);
+
 enum class LengthscaleMode { fixed, median, fitted };
 enum class NoiseMode { fixed, known };
 LengthscaleMode parse_lengthscale_mode(const std::string& s);  // fixed | median | fitted
@@ -145,6 +169,13 @@ struct BomsConfig {
   // different policies need not form a Euclidean distance): clip its spectrum
   // (the default; counted in gp().spectrum_clips()) or stop with an error.
   IndefiniteMode indefinite = IndefiniteMode::clip;
+  // An unevaluated candidate whose posterior variance comes out negative (its
+  // joint prior with the points is not PSD): clamp it to 0, or project the
+  // joint matrix onto the PSD cone (GaussianProcess; counted either way in
+  // gp().negative_variance_total()).
+  NegativeVariance negative_variance = NegativeVariance::clamp;
+  Repeats repeats = Repeats::merged;
+  DistanceSource distances = DistanceSource::rows;
 };
 
 // The posterior of every candidate in raw return units (index = candidate).

@@ -188,6 +188,9 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   if (spec.distances)
     require(spec.distances->n == spec.n, "select init: distances", std::to_string(spec.n) + " candidates",
             std::to_string(spec.distances->n));
+  require(cfg.distances == select::DistanceSource::rows || (spec.distances && spec.distances->full),
+          "select init: preset " + spec.preset + " ([select] distances = \"matrix\")",
+          "--distances FILE holding a whole N x N matrix", spec.distances ? "distance rows only" : "no distance file");
   json init;
   init["type"] = "init";
   init["format"] = kFormat;
@@ -495,6 +498,11 @@ json Session::summary() {
     // clipped to its nearest PSD matrix ([select] indefinite = "clip").
     if (selector_->gp().clipped())
       s["kernel_clipped"] = {{"smallest_eigenvalue_removed", selector_->gp().clipped_eigenvalue()}};
+    // Unevaluated candidates whose posterior variance came out negative (rows
+    // under different policies): now, and summed over the session's replayed posteriors.
+    s["negative_variances"] = {{"now", selector_->gp().negative_variances()},
+                               {"total", selector_->gp().negative_variance_total()},
+                               {"handled_by", select::to_string(selector_->config().negative_variance)}};
   } else {
     s["best"] = nullptr;
   }
