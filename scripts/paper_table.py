@@ -68,6 +68,24 @@ def paper_key(label):
     return best
 
 
+def read_marks(path):
+    """(dataset, column header) -> the cell's marks ("+R", "-V", ...) from regret.md."""
+    marks, head = {}, None
+    for line in open(path):
+        if not line.startswith("| "):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] == "dataset":
+            head = cells
+            continue
+        if head is None or cells[0].startswith("mean over"):
+            continue
+        name = cells[0].split(" (N = ")[0]
+        for h, c in zip(head[1:], cells[1:]):
+            marks[(name, h)] = {w for w in c.split() if len(w) == 2 and w[0] in "+-" and w[1].isalpha()}
+    return marks
+
+
 def read_means(path, method, T):
     out, order = {}, []
     for r in csv.DictReader(open(path)):
@@ -106,21 +124,32 @@ def main():
         if r["dataset"] not in order:
             order.append(r["dataset"])
         cells[(r["dataset"], r["method"], int(r["T"]))] = float(r["mean"])
-    print("| bank | BOMS T = 5 / 10 / 20 | tuned T = 20 | Random T = 20 | Validation | OPE "
+    marks = read_marks(os.path.join(d, "regret.md"))
+    print("| bank | BOMS T = 5 / 10 / 20 | tuned T = 20 | authors T = 20 | Random T = 20 | Validation | OPE "
           "| paper: BOMS T = 5 / 10 / 20 | paper: Validation | paper: OPE |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    ahead = {"boms": 0, "boms-tuned": 0}
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    ahead = {"boms": 0, "boms-tuned": 0, "boms-authors": 0}
+    paired = {"boms": 0, "boms-tuned": 0, "boms-authors": 0}
+    label = {"boms": "BOMS", "boms-tuned": "BOMS (tuned)", "boms-authors": "BOMS (authors)"}
+    beats_random = {5: 0, 10: 0}
     for b in order:
         g = lambda m, T: cells.get((b, m, T), float("nan"))
         p = PAPER.get(paper_key(b), ("",) * 5)
         print(f"| {b} | {g('boms', 5):.1f} / {g('boms', 10):.1f} / {g('boms', 20):.1f} | {g('boms-tuned', 20):.1f} "
-              f"| {g('random', 20):.1f} | {g('validation', 20):.1f} | {g('ope', 20):.1f} "
+              f"| {g('boms-authors', 20):.1f} | {g('random', 20):.1f} | {g('validation', 20):.1f} | {g('ope', 20):.1f} "
               f"| {' / '.join(p[:3])} | {p[3]} | {p[4]} |")
         for m in ahead:
             others = [g(o, 20) for o in ("random", "validation", "ope")]
             ahead[m] += all(g(m, 20) < x for x in others)
-    print(f"\nAhead of Validation, OPE and Random at T = 20 (strictly): BOMS on {ahead['boms']} of {len(order)} banks, "
-          f"tuned BOMS on {ahead['boms-tuned']} of {len(order)}.")
+            paired[m] += {"+R", "+V", "+O"} <= marks.get((b, f"{label[m]} T = 20"), set())
+        for T in beats_random:
+            beats_random[T] += "+R" in marks.get((b, f"BOMS T = {T}"), set())
+    n = len(order)
+    print(f"\nAhead of Validation, OPE and Random at T = 20, each by more than 2 standard errors of the paired "
+          f"difference: BOMS on {paired['boms']} of {n} banks, tuned on {paired['boms-tuned']}, authors on "
+          f"{paired['boms-authors']} (by the means alone: {ahead['boms']}, {ahead['boms-tuned']}, "
+          f"{ahead['boms-authors']}). BOMS ahead of Random by 2 standard errors at T = 5: {beats_random[5]} of {n}, "
+          f"at T = 10: {beats_random[10]} of {n}.")
     success = os.path.join(d, "success.csv")
     if os.path.exists(success):
         sc = {}

@@ -6,6 +6,7 @@
 
 #include "core/log.hpp"
 #include "core/process.hpp"
+#include "session/session.hpp"
 
 namespace boms::loop {
 
@@ -13,6 +14,19 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// The run's session's count of negative posterior variances (select status's
+// `negative_variances`), or null when the session cannot be read.
+json negative_variances(const RunContext& c) {
+  try {
+    auto s = session::Session::open(c.session_dir(), session::Journal::Mode::read);
+    const json j = s.summary();
+    if (j.contains("negative_variances")) return j["negative_variances"];
+  } catch (const std::exception& e) {
+    spdlog::warn("report: the session's negative-variance count is not available: {}", e.what());
+  }
+  return nullptr;
+}
 
 json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle) {
   const RunReport& r = c.report;
@@ -29,6 +43,7 @@ json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle)
                          {"policies", r.seconds_policies}, {"evaluation", r.seconds_evaluation},
                          {"distance", r.seconds_distance}, {"baselines", r.seconds_baselines}}}};
   s["score_name"] = c.spec->score_name;
+  s["negative_variances"] = negative_variances(c);
   const bool success = c.spec->hooks != nullptr;  // tasks with a success rule (pen, door)
   if (success) s["chosen_success_rate"] = r.chosen_success;
   if (b) {
@@ -103,6 +118,12 @@ void write_markdown(const RunContext& c, const BaselinePicks* b, const json* ora
   if (oracle) oracle_lines(md, c, b, *oracle);
   md << "\nOnline budget: " << c.report.budget_transitions << " transitions (" << c.report.budget_percent
      << "% of the offline dataset). Baseline picks are evaluated for this report and not charged.\n\n";
+  const json neg = negative_variances(c);
+  if (neg.is_object() && neg.value("total", 0LL) > 0)
+    md << "The GP's posterior variance came out negative for " << neg["total"].get<long long>()
+       << " unevaluated candidate(s) over the run's posteriors (distance rows under different policies are "
+          "inconsistent); handled by `"
+       << neg["handled_by"].get<std::string>() << "` ([select] negative_variance).\n\n";
   md << "Session (the run's journal; `boms select status " << c.session_dir() << "`): session/. Iterations: "
         "iterations.jsonl. Plot: returns.png.\n";
 }
