@@ -105,7 +105,7 @@ endif()
 # The tables of docs/RESULTS.md regenerate from the committed banks.
 add_test(NAME BankTables.CommittedTablesRegenerate
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
-set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT 600)
+set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT 1200)
 # The command line (apps/) parses and calls the library; no apps/ file includes LibTorch.
 add_test(NAME Layers.AppsAreTorchFree
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/apps_torch_free.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

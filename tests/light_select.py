@@ -33,6 +33,15 @@ def main():
         s = os.path.join(tmp, "s")
         r = run("select", "init", s, "--distances", os.path.join(tmp, "d.txt"), "--seed", "2")
         check(r.returncode == 0, f"init without boms-full ({r.stderr.strip()[:80]})")
+        # Bytes that are not UTF-8 in --id or a session path: bad input (exit 2), nothing written.
+        before = open(os.path.join(s, "journal.jsonl"), "rb").read()
+        r = subprocess.run([os.fsencode(alone), b"--quiet", b"select", b"tell", os.fsencode(s), b"--candidate", b"1",
+                            b"--returns", b"5,6", b"--id", b"id\xff"], capture_output=True)
+        check(r.returncode == 2 and b"UTF-8" in r.stderr, f"--id with a non-UTF-8 byte refused ({r.stderr[:80]!r})")
+        r = subprocess.run([os.fsencode(alone), b"--quiet", b"select", b"init", os.fsencode(tmp) + b"/s\xfe",
+                            b"--distances", os.fsencode(os.path.join(tmp, "d.txt"))], capture_output=True)
+        check(r.returncode == 2 and b"UTF-8" in r.stderr, f"a non-UTF-8 session folder refused ({r.stderr[:80]!r})")
+        check(open(os.path.join(s, "journal.jsonl"), "rb").read() == before, "nothing written by the refused tell")
         for k in range(3):
             r = run("select", "next", s)
             c = r.stdout.split()[0] if r.returncode == 0 else "?"

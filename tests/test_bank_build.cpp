@@ -84,15 +84,18 @@ TEST(BankBuild, PlannerPoliciesFillEveryEntry) {
 
 // Finetune policies (configs/profiles/tiny-finetune.toml) through the bank
 // builder: the base is trained once for the set, every entry is filled, and
-// the bank records the method.
+// the bank records the method; in a run folder whose entries were computed
+// with other (MOPO) policies, none of those entries is reused.
 TEST(BankBuild, FinetunePoliciesFillEveryEntry) {
   nn::set_threads(1);
   clear_launcher();
   auto o = tiny("finetune");
-  o.run.profile = "tiny-finetune";
   fs::remove_all(o.run.runs_dir + "/finetune");
+  const auto mopo = campaign::build_bank(o);  // the same run folder with MOPO policies first
+  EXPECT_EQ(mopo.computed, mopo.n);
+  o.run.profile = "tiny-finetune";
   const auto r = campaign::build_bank(o);
-  EXPECT_EQ(r.computed, r.n);
+  EXPECT_EQ(r.computed, r.n) << "entries of the MOPO policies were reused for the finetune bank";
   const bank::Bank b = bank::read_bank(r.bank_file);
   ASSERT_EQ(b.n(), 6);
   EXPECT_EQ(b.built_with.at("policy_method"), "finetune");
@@ -110,7 +113,7 @@ TEST(BankBuild, FinetunePoliciesFillEveryEntry) {
     actors += e.path().extension() == ".pt";
   }
   EXPECT_EQ(bases, 1);
-  EXPECT_EQ(actors, 6);
+  EXPECT_EQ(actors, 12);  // 6 MOPO and 6 finetune policies, keyed apart
 }
 
 // --rows: only the named distance variants are computed and stored (the

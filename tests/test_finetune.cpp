@@ -161,6 +161,32 @@ TEST(Finetune, TheModelAndTheSeedDecideTheFineTune) {
             }()).settings());
 }
 
+// bc_weight pulls the fine-tuned actor toward the data: with a large weight
+// its deterministic actions stay closer to the data's than without it.
+TEST(Finetune, TheBcWeightKeepsTheFineTuneNearTheData) {
+  nn::set_threads(1);
+  const std::string dir = test::tmpdir("finetune-bc-weight");
+  const auto d = synthetic_data(400, 21);
+  auto cfg = small_finetune();
+  cfg.bc_epochs = 20;
+  cfg.updates = 150;
+  cfg.tune.sac.actor_lr = 3e-3;  // a fast actor, so that the pull shows within a few updates
+  const auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), kOd}, torch::kFloat);
+  const auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {d.size(), kAd}, torch::kFloat);
+  auto gap = [&](double w) {
+    auto c = cfg;
+    c.bc_weight = w;
+    rl::FinetuneLearner learner(c);
+    learner.use_folder(dir);
+    auto p = learner.train("hopper", d, random_ensemble(5), 3);
+    torch::NoGradGuard ng;
+    return (p.actor->deterministic(obs) - act).abs().mean().item<double>();
+  };
+  const double free = gap(0.0), pulled = gap(5.0);
+  std::printf("fine-tune: mean |a - a_data| %.3f without the pull, %.3f with bc_weight 5\n", free, pulled);
+  EXPECT_LT(pulled, 0.7 * free);
+}
+
 // Behavior cloning gives the base the data's policy: its deterministic action
 // is far closer to the data's actions than the untrained actor's.
 TEST(Finetune, TheBaseClonesTheDataPolicy) {
@@ -249,5 +275,6 @@ TEST(Finetune, ProfileSettingsAndBadValues) {
   refused("base = \"td3\"", "finetune.base", "one of bc, bc-sac");
   refused("updates = -1", "finetune.updates", ">= 0");
   refused("real_ratio = 1.5", "finetune.real_ratio", "in [0, 1]");
+  refused("bc_weight = -1", "finetune.bc_weight", ">= 0");
   refused("layers = 3", "finetune.layers", "");
 }

@@ -87,12 +87,40 @@ TEST(Journal, EveryTruncationOfTheLastRecordIsATornTailNeverUsed) {
   std::string head;
   for (int i = 0; i < 3; ++i) head += encode_record({{"seq", i}, {"v", i}});
   std::string last = encode_record({{"seq", 3}, {"v", 3}});
-  for (std::size_t cut = 1; cut < last.size(); ++cut) {
+  for (std::size_t cut = 1; cut + 1 < last.size(); ++cut) {
     auto c = parse_journal(head + last.substr(0, cut), "mem");
     ASSERT_EQ(c.records.size(), 3u) << "cut " << cut;
     EXPECT_TRUE(c.tail.bad);
     EXPECT_EQ(c.good_bytes, static_cast<std::int64_t>(head.size()));
   }
+  // Only the newline missing: the checksum proves the record whole, so it is kept.
+  auto c = parse_journal(head + last.substr(0, last.size() - 1), "mem");
+  ASSERT_EQ(c.records.size(), 4u);
+  EXPECT_FALSE(c.tail.bad);
+  EXPECT_TRUE(c.missing_newline);
+  EXPECT_EQ(c.records[3].body["v"], 3);
+}
+
+// A whole last record without its newline is kept by a reader and by repair,
+// and the next append completes its line first: every line is a record.
+TEST(Journal, AWholeLastRecordWithoutItsNewlineIsKeptAndCompleted) {
+  const std::string dir = temp_dir("no-newline");
+  fs::create_directories(dir);
+  const std::string jp = dir + "/journal.jsonl";
+  std::string text;
+  for (int i = 0; i < 3; ++i) text += encode_record({{"seq", i}, {"v", i}});
+  write(jp, text.substr(0, text.size() - 1));
+  EXPECT_TRUE(repair_journal(jp).bad.empty());
+  {
+    auto j = Journal::open(jp, Journal::Mode::write);
+    EXPECT_EQ(j.contents().records.size(), 3u);
+    j.append({{"v", 3}});
+  }
+  EXPECT_EQ(read(jp), text + encode_record({{"seq", 3}, {"v", 3}}));
+  auto j = Journal::open(jp, Journal::Mode::read);
+  EXPECT_EQ(j.contents().records.size(), 4u);
+  EXPECT_FALSE(j.contents().missing_newline);
+  fs::remove_all(dir);
 }
 
 TEST(Journal, EveryFlippedByteIsDetected) {

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include "cmd_select_models.hpp"
 #include "core/error.hpp"
@@ -56,6 +57,18 @@ std::string shell_quote(const std::string& text) {
   return out + "'";
 }
 
+void require_utf8(const std::string& text, const std::string& where) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const unsigned char c = text[i];
+    const int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= text.size();
+    for (int k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    if (!ok) throw InputError(where, "UTF-8 text", "a byte that is not UTF-8 at offset " + std::to_string(i));
+    i += len;
+  }
+}
+
 int run_app(CLI::App& app, int argc, char** argv) {
   app.parse_complete_callback([] { apply_global_options(); });
   try {
@@ -70,6 +83,10 @@ int run_app(CLI::App& app, int argc, char** argv) {
     return 3;  // distinct, so scripts retrying a tell can treat it as "already recorded"
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the system refuses (too long, a file where a folder goes, no permission): bad input.
+    std::fprintf(stderr, "error: %s: expected a usable path, found: %s\n", e.path1().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -29,6 +29,8 @@ void init_app(CLI::App& app);
 // characters no shell treats specially, else in single quotes (a quote inside
 // written '\''), so a printed follow-up command can be pasted safely.
 std::string shell_quote(const std::string& text);
+// InputError naming `where` unless `text` is valid UTF-8 (journal records are JSON).
+void require_utf8(const std::string& text, const std::string& where);
 
 void register_select(CLI::App& app);
 void register_select_session(CLI::App* select);  // init, next, tell, status, best

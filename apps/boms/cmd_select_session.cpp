@@ -3,6 +3,7 @@
 // Torch-free: what needs models (rows from candidates, policies to deploy)
 // goes through cmd_select_models.hpp, which the light `boms` answers by
 // handing the command to boms-full.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -39,8 +40,15 @@ std::vector<double> parse_list(const std::string& s, const std::string& where) {
   while (std::getline(ss, tok, ',')) {
     std::size_t used = 0;
     double x = 0;
+    // Decimal only (as distance files): std::stod would read "0x10" as 16, "inf" and "nan" too.
+    const bool decimal = tok.find_first_not_of("0123456789+-.eE ") == std::string::npos;
+    std::string word;
+    for (char ch : tok)
+      if (ch != ' ' && ch != '+' && ch != '-') word += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (word == "inf" || word == "infinity" || word == "nan")
+      throw InputError(where + " entry " + std::to_string(v.size()), "a finite number", tok);
     try {
-      x = std::stod(tok, &used);
+      if (decimal) x = std::stod(tok, &used);
     } catch (const std::exception&) {
       used = 0;
     }
@@ -67,7 +75,7 @@ struct InitOptions {
 // N numbers separated by white space or commas; '#' starts a comment.
 std::vector<double> parse_scores(const std::string& text, const std::string& file, int n) {
   std::vector<double> v;
-  std::istringstream lines(text);
+  std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);  // without a byte-order mark
   std::string line;
   int lineno = 0;
   while (std::getline(lines, line)) {
@@ -96,6 +104,7 @@ std::vector<double> parse_scores(const std::string& text, const std::string& fil
 }
 
 void run_init(const InitOptions& o) {
+  require_utf8(o.dir, "select init: the session folder");
   session::SessionSpec spec;
   spec.preset = o.preset;
   spec.seed = o.seed ? *o.seed : globals().seed;
@@ -215,6 +224,7 @@ struct TellOptions {
 };
 
 void run_tell(const TellOptions& o) {
+  require_utf8(o.dir, "select tell: the session folder");
   session::TellInput in;
   in.candidate = o.candidate;
   if (!o.returns.empty() && (o.mean || o.sem)) throw InputError("tell", "--returns or --mean/--sem", "both");
@@ -226,7 +236,10 @@ void run_tell(const TellOptions& o) {
   } else {
     throw InputError("tell", "--returns r1,r2,... or both --mean M and --sem S", "neither");
   }
-  if (!o.id.empty()) in.id = o.id;
+  if (!o.id.empty()) {
+    require_utf8(o.id, "select tell --id");
+    in.id = o.id;
+  }
   in.transitions = o.transitions;
   auto s = Session::open(o.dir, Journal::Mode::write);
   require(o.candidate >= 0 && o.candidate < s.n(), "--candidate", "an index in [0, " + std::to_string(s.n()) + ")",

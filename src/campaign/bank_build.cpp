@@ -76,6 +76,10 @@ bool entry_done(const loop::RunContext& c, const std::string& work, int i, const
   try {
     json j = json::parse(std::ifstream(p));
     if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return false;
+    // An entry of another policy (the same run folder built with another
+    // learner, settings or seeds mode) is recomputed: the policy file's name
+    // holds the learner's settings.
+    if (j.at("policy").get<std::string>() != c.cache->path(i)) return false;
     // Each row holds the distances to every candidate: one computed for a set of
     // another size (a manifest that grew since) is recomputed, never assembled.
     for (const auto& v : variants)

@@ -1,5 +1,7 @@
 #include "core/hash.hpp"
 
+#include <filesystem>
+
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -21,6 +23,8 @@ std::string hex8(std::uint32_t v) {
 }
 
 std::string read_text(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path, what, "a folder");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path, what, "no such file or unreadable");
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -80,9 +80,13 @@ struct FinetuneConfig {
   int bc_batch = 256;
   std::int64_t base_updates = 20000;  // critic (and, for bc-sac, actor) updates on the real data
   std::int64_t updates = 5000;        // U: fine-tune updates per candidate (0: the base itself)
+  // Pull toward the data in the fine-tune's actor loss: bc_weight x mean|Q| x
+  // the mean -log pi(a | s) of a real minibatch (TD3+BC's normalization; 0.4
+  // is its alpha = 2.5). 0: plain penalized SAC.
+  double bc_weight = 0.0;
 };
 // Reads a [finetune] table over `base` (whose tune holds the profile's MOPO
-// settings): base, bc_epochs, bc_lr, bc_batch, base_updates, updates,
+// settings): base, bc_epochs, bc_lr, bc_batch, base_updates, updates, bc_weight,
 // rollout_length, penalty_coef, real_ratio, rollout_freq, rollout_batch,
 // model_retain_epochs, init_alpha, critic_layer_norm.
 FinetuneConfig finetune_config_from_toml(const core::Config& t, FinetuneConfig base = {});

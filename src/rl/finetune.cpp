@@ -20,6 +20,7 @@ void check_finetune_config(const FinetuneConfig& c, const std::string& w) {
   require_config(c.bc_batch > 0, w + "bc_batch", "> 0", std::to_string(c.bc_batch));
   require_config(c.base_updates >= 0, w + "base_updates", ">= 0", std::to_string(c.base_updates));
   require_config(c.updates >= 0, w + "updates", ">= 0 (0: the base policy itself)", std::to_string(c.updates));
+  require_config(c.bc_weight >= 0, w + "bc_weight", ">= 0", std::to_string(c.bc_weight));
   require_config(c.tune.real_ratio >= 0 && c.tune.real_ratio <= 1, w + "real_ratio", "in [0, 1]",
                  std::to_string(c.tune.real_ratio));
   require_config(c.tune.rollout_freq > 0, w + "rollout_freq", "> 0", std::to_string(c.tune.rollout_freq));
@@ -34,6 +35,7 @@ FinetuneConfig finetune_config_from_toml(const core::Config& t, FinetuneConfig c
   c.bc_batch = t.get("bc_batch", c.bc_batch);
   c.base_updates = t.get("base_updates", c.base_updates);
   c.updates = t.get("updates", c.updates);
+  c.bc_weight = t.get("bc_weight", c.bc_weight);
   c.tune.rollout_length = t.get("rollout_length", c.tune.rollout_length);
   c.tune.penalty_coef = t.get("penalty_coef", c.tune.penalty_coef);
   c.tune.real_ratio = t.get("real_ratio", c.tune.real_ratio);
@@ -63,6 +65,7 @@ std::string finetune_settings(const FinetuneConfig& c) {
   o << "finetune " << finetune_base_settings(c) << " U " << c.updates << " h " << m.rollout_length << " lambda "
     << m.penalty_coef << " pk " << m.penalty_kind << " rr " << m.real_ratio << " rf " << m.rollout_freq << " rb "
     << m.rollout_batch << " retain " << m.model_retain_epochs;
+  if (c.bc_weight > 0) o << " bc_weight " << c.bc_weight;  // non-default only: earlier keys stay
   return o.str();
 }
 
@@ -133,6 +136,11 @@ Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics
     ReplayBuffer fake(model_buffer_capacity(cfg.tune), d.obs_dim, d.act_dim);
     auto& actor = sac.actor();
     auto act_of = [&](const torch::Tensor& obs) { return actor->sample(obs, sac.generator()).action; };
+    if (cfg.bc_weight > 0)
+      sac.set_actor_regularizer([&](const torch::Tensor& q_scale) {
+        const Batch b = real.sample(cfg.tune.sac.batch_size, sac.generator());
+        return cfg.bc_weight * q_scale * -actor->log_prob(b.obs, b.act.clamp(-1 + 1e-4, 1 - 1e-4)).mean();
+      });
     for (std::int64_t u = 0; u < cfg.updates; ++u) {
       if (u % cfg.tune.rollout_freq == 0) mopo_rollout(task, model, cfg.tune, real, fake, act_of, sac.generator(), st);
       const SacStats ss = sac.update(mopo_batch(cfg.tune, real, fake, sac.generator()));
@@ -140,6 +148,7 @@ Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics
       st.q_std = ss.q_std;
       st.alpha = ss.alpha;
     }
+    sac.set_actor_regularizer({});  // it refers to this block's buffer
   }
   st.updates = cfg.updates;
   if (stats) *stats = st;

@@ -100,6 +100,7 @@ SacStats Sac::update(const Batch& b) {
   auto qpi = std::get<0>(critic_->forward(b.obs, s.action).min(0));
   auto alpha = log_alpha_.exp().detach();
   auto actor_loss = (alpha * s.log_prob - qpi).mean();
+  if (actor_reg_) actor_loss = actor_loss + actor_reg_(qpi.detach().abs().mean());
   auto grads = torch::autograd::grad({actor_loss}, actor_params_);
   for (std::size_t i = 0; i < actor_params_.size(); ++i) actor_params_[i].mutable_grad() = grads[i];
   actor_opt_->step();

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,13 @@ class Sac {
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
 
+  // An extra term of the actor loss, called at every update with the batch's
+  // mean |Q| of the policy's actions (detached): a fine-tune's pull toward the
+  // data (rl/finetune.hpp). Empty: plain SAC.
+  void set_actor_regularizer(std::function<torch::Tensor(const torch::Tensor& q_scale)> f) {
+    actor_reg_ = std::move(f);
+  }
+
   // Hooks for extensions: the critic target for a batch (no grad).
   torch::Tensor critic_target(const Batch& b);
   // EDAC's diversity term for a batch (with grad, before eta): the mean over
@@ -64,6 +72,7 @@ class Sac {
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
   std::vector<torch::Tensor> actor_params_;
   std::int64_t updates_ = 0;
+  std::function<torch::Tensor(const torch::Tensor&)> actor_reg_;
 };
 
 // The actor's cosine schedule: lr = base * (1 + cos(pi * min(1, updates / steps))) / 2 (nothing when steps <= 0).

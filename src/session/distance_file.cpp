@@ -60,6 +60,7 @@ void check_row(const Eigen::VectorXd& row, int c, int n, const std::string& wher
 }
 
 DistanceInput parse_distances(std::string_view text, const std::string& source, int expected_n) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // a UTF-8 byte-order mark (spreadsheets write one)
   std::vector<std::pair<int, std::vector<double>>> lines;  // (row index or -1, numbers)
   std::vector<int> line_no;
   std::size_t pos = 0;

@@ -135,6 +135,21 @@ JournalContents parse_journal(std::string_view bytes, const std::string& source)
     std::size_t nl = bytes.find('\n', pos);
     const bool last = nl == std::string_view::npos || nl + 1 == bytes.size();
     if (nl == std::string_view::npos) {
+      // Without its newline a record is kept only when its checksum proves it whole.
+      nlohmann::json body;
+      std::string reason;
+      if (decode_line(bytes.substr(pos), body, reason) &&
+          body["seq"].get<std::int64_t>() == static_cast<std::int64_t>(c.records.size())) {
+        JournalRecord r;
+        r.seq = static_cast<std::int64_t>(c.records.size());
+        r.body = std::move(body);
+        r.offset = static_cast<std::int64_t>(pos);
+        r.length = static_cast<std::int64_t>(bytes.size() - pos);
+        c.records.push_back(std::move(r));
+        c.good_bytes = static_cast<std::int64_t>(bytes.size());
+        c.missing_newline = true;
+        return c;
+      }
       c.tail = {true, static_cast<std::int64_t>(pos), static_cast<std::int64_t>(bytes.size() - pos),
                 "line " + std::to_string(line_no) + " is torn (no newline: a write was cut off)"};
       return c;
@@ -196,9 +211,11 @@ JournalRepair repair_journal(const std::string& path) {
     std::string_view line(bytes.data() + pos, (nl == std::string::npos ? bytes.size() : nl) - pos);
     nlohmann::json body;
     std::string reason;
-    if (nl == std::string::npos) {
+    if (nl == std::string::npos && !decode_line(line, body, reason)) {
       reason = "torn (no newline: a write was cut off)";
-    } else if (decode_line(line, body, reason) && body["seq"].get<std::int64_t>() <= last_seq) {
+    } else if ((nl != std::string::npos && !decode_line(line, body, reason)) || !reason.empty()) {
+      // decode_line said why
+    } else if (body["seq"].get<std::int64_t>() <= last_seq) {
       // Records are written with increasing seq: one at or below the last kept
       // record's is a duplicate or out of order. A gap (a record lost before
       // it) is fine: the record is intact, and it is renumbered.
@@ -332,6 +349,12 @@ void Journal::drop_bad_tail() {
 const JournalRecord& Journal::append(nlohmann::json body) {
   if (mode_ != Mode::write) throw IoError(path_, "a journal opened for writing", "read-only");
   if (contents_.tail.bad) drop_bad_tail();
+  if (contents_.missing_newline) {  // the whole last record without its newline: complete it first
+    if (::pwrite(fd_, "\n", 1, static_cast<off_t>(contents_.good_bytes)) != 1 || ::fsync(fd_) != 0)
+      throw IoError(path_, "a writable journal", "cannot complete the last record's line: " + errno_text());
+    contents_.good_bytes += 1;
+    contents_.missing_newline = false;
+  }
   body["seq"] = static_cast<std::int64_t>(contents_.records.size());
   std::string line = encode_record(body);
   auto& h = hook();

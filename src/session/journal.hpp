@@ -41,6 +41,9 @@ struct JournalContents {
   std::vector<JournalRecord> records;
   JournalTail tail;
   std::int64_t good_bytes = 0;  // length of the valid prefix
+  // The last record is whole (its checksum holds) but lacks its newline: it
+  // is kept, and the next append writes the newline first.
+  bool missing_newline = false;
 };
 
 // The line for a record body (must be a JSON object holding "seq").
