@@ -110,7 +110,7 @@ TEST(BankBuild, FinetunePoliciesFillEveryEntry) {
   for (const auto& e : fs::directory_iterator(r.work_dir + "/../policies")) {
     const std::string f = e.path().filename().string();
     bases += f.rfind("finetune-base-", 0) == 0 && fs::is_directory(e.path());
-    actors += e.path().extension() == ".pt";
+    actors += e.path().extension() == ".pt" && f != "model-free.pt";  // the fixed-policy rows' own policy
   }
   EXPECT_EQ(bases, 1);
   EXPECT_EQ(actors, 12);  // 6 MOPO and 6 finetune policies, keyed apart
