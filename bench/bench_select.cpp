@@ -48,7 +48,7 @@ void BM_BomsIterationPaper(benchmark::State& s) { iteration(s, preset("paper"));
 void BM_BomsIterationTuned(benchmark::State& s) { iteration(s, preset("tuned")); }
 void BM_BomsIterationTunedNoCovariate(benchmark::State& s) {
   BomsConfig cfg = preset("tuned");
-  cfg.score_prior = 0;  // the tuned preset of sessions 8-13
+  cfg.score_prior = 0;  // the tuned preset of boms 0.2 (preset generation 1)
   iteration(s, cfg);
 }
 

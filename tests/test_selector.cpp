@@ -305,7 +305,7 @@ TEST(Presets, TunedCarriesTheValidationCovariate) {
   EXPECT_DOUBLE_EQ(t.score_prior, 0.25);
   EXPECT_EQ(t.score, "validation");
   EXPECT_FALSE(t.score_first);
-  const BomsConfig g1 = preset("tuned", 1);  // sessions 8-13: the same without the covariate
+  const BomsConfig g1 = preset("tuned", 1);  // generation 1: the same without the covariate
   EXPECT_DOUBLE_EQ(g1.score_prior, 0.0);
   EXPECT_EQ(g1.lengthscale_mode, LengthscaleMode::fitted);
   EXPECT_THROW(preset("tuned", 0), InputError);

@@ -348,7 +348,7 @@ TEST(Session, ReplayReproducesTheInMemorySelectorExactly) {
 }
 
 // A preset's meaning is fixed for a session by the generation in its init
-// record: a `tuned` journal written before the field existed (sessions 8-13,
+// record: a `tuned` journal written before the field existed (preset generation 1,
 // no scores) reopens as generation 1, without the covariate, and asks what
 // that selector asks; a new `tuned` session without scores is refused at
 // init; a generation from a newer boms is refused with the field named.
@@ -371,7 +371,7 @@ TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
     b.erase("crc32");
     write(jp, encode_record(b));
   };
-  init.erase("preset_generation");  // as written by sessions 8-13
+  init.erase("preset_generation");  // as written before the field existed
   init["scores"] = nullptr;
   rewrite(init);
   select::BomsSelector ref(n, select::preset("tuned", 1), core::Rng(5).derive("select"), spec.distances->full);

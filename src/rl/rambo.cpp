@@ -67,7 +67,7 @@ Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::Probabil
 
 double Rambo::pretrain_bc() {
   // The minibatch order is seeded from the adversary's generator (the order itself
-  // changed when this code moved to rl/bc.cpp, session 8).
+  // changed when this code moved to rl/bc.cpp).
   const auto seed = static_cast<std::uint64_t>(torch::randint(0, 1LL << 62, {1}, gen_, torch::kLong).item<std::int64_t>());
   return behavior_clone(sac().actor(), data_, cfg_.bc_epochs, cfg_.bc_batch, cfg_.bc_lr, seed);
 }

@@ -68,7 +68,7 @@ BomsConfig preset(const std::string& name, int generation) {
     c.recommend = RecommendMode::posterior_mean;
     c.allow_repeats = false;
     c.lengthscale_mode = LengthscaleMode::fitted;
-    if (generation < 2) return c;  // before session 14: no covariate
+    if (generation < 2) return c;  // generation 1 (boms 0.2 and earlier): no covariate
     c.score_prior = 0.25;
     c.score = "validation";
     c.score_first = false;

@@ -19,7 +19,7 @@ namespace boms::select {
 // A preset's definition changes when it is re-tuned, and each change bumps
 // kPresetGeneration. A session journal records the generation it was made
 // under, so that reopening it rebuilds the selector it had: generation 1 is
-// `tuned` without the covariate (sessions 8-13), 2 is the present one.
+// `tuned` without the covariate (boms 0.2 and earlier), 2 is the present one.
 inline constexpr int kPresetGeneration = 2;
 BomsConfig preset(const std::string& name, int generation = kPresetGeneration);
 std::vector<std::string> preset_names();
