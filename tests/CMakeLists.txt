@@ -57,6 +57,11 @@ if(BOMS_PYTHON_MODULE)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python_module.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
   set_tests_properties(PythonModule.SessionsPosteriorErrorsBatches PROPERTIES LABELS python TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  # The README's (and the guide's) fenced blocks marked `fast` run as written.
+  add_test(NAME ReadmeCommands.FastBlocksRun
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/readme_commands.py $<TARGET_FILE:boms>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(ReadmeCommands.FastBlocksRun PROPERTIES LABELS readme TIMEOUT 300)
 endif()
 
 # No function over 80 lines in src/, apps/ or python/ (signatures may wrap).
