@@ -306,6 +306,42 @@ TEST(Session, InitIsAtomicAndOneOfTwoRacingInitsWins) {
   fs::remove_all(dir);
 }
 
+// A record whose checksum holds but whose content is impossible given the
+// records before it (a tell of candidate 919 of 10, then a repeated id)
+// makes the session unopenable; repair_session moves each aside, keeps the
+// rest, and the session opens with the tells it had.
+TEST(Session, RepairMovesAsideIntactRecordsTheSessionRefuses) {
+  const std::string dir = temp_dir("impossible");
+  Session::create(dir, matrix_spec(10));
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    s.tell(tell_of(1, {1, 2}));
+    s.tell(tell_of(2, {3, 4}));
+  }
+  const std::string jp = (fs::path(dir) / Session::kJournal).string();
+  auto j = Journal::open(jp, Journal::Mode::read).contents();
+  json last = j.records.back().body;  // a tell
+  ASSERT_EQ(last["type"], "tell");
+  json bad = last;
+  bad["seq"] = static_cast<std::int64_t>(j.records.size());
+  bad["candidate"] = 919;
+  bad["id"] = "impossible";
+  json dup = last;
+  dup["seq"] = static_cast<std::int64_t>(j.records.size() + 1);  // the same id as the last tell
+  json fine = last;
+  fine["seq"] = static_cast<std::int64_t>(j.records.size() + 2);
+  fine["candidate"] = 3;
+  fine["id"] = "after";
+  write(jp, read(jp) + encode_record(bad) + encode_record(dup) + encode_record(fine));
+  EXPECT_THROW(Session::open(dir, Journal::Mode::read), IoError);
+  const auto r = repair_session(dir);
+  ASSERT_EQ(r.bad.size(), 2u);
+  EXPECT_NE(r.bad[0].reason.find("the session refuses it"), std::string::npos) << r.bad[0].reason;
+  EXPECT_EQ(Session::open(dir, Journal::Mode::read).selector().n_tells(), 3);  // the two tells and the one after
+  EXPECT_TRUE(repair_session(dir).bad.empty());
+  fs::remove_all(dir);
+}
+
 TEST(Session, ASecondWriterWaitsForTheLockThenTimesOutClearly) {
   const std::string dir = temp_dir("lock");
   Session::create(dir, matrix_spec(5));

@@ -331,7 +331,7 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
 
 void run_repair(const std::string& dir, bool as_json) {
   const std::string path = (fs::path(dir) / Session::kJournal).string();
-  auto r = session::repair_journal(path);
+  auto r = session::repair_session(dir);
   if (as_json) {
     json bad = json::array();
     for (const auto& b : r.bad)

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -509,6 +510,52 @@ json Session::summary() {
   s["posterior"] = table;
   if (tail().bad) s["ignored_tail"] = tail().reason;
   return s;
+}
+
+namespace {
+// The 1-based journal line an IoError of a replay names ("<journal>:<line>[...]"), or 0.
+std::int64_t line_named(const std::string& where, const std::string& jpath) {
+  const std::string prefix = jpath + ":";
+  if (where.rfind(prefix, 0) != 0) return 0;
+  std::int64_t line = 0;
+  for (std::size_t i = prefix.size(); i < where.size() && std::isdigit(static_cast<unsigned char>(where[i])); ++i)
+    line = line * 10 + (where[i] - '0');
+  return line;
+}
+}  // namespace
+
+JournalRepair repair_session(const std::string& dir) {
+  const std::string jpath = (fs::path(dir) / Session::kJournal).string();
+  JournalRepair total = repair_journal(jpath);
+  for (;;) {
+    std::int64_t line = 0;
+    std::string reason;
+    try {
+      Session::open(dir, Journal::Mode::read);
+      return total;
+    } catch (const IoError& e) {
+      line = line_named(e.where(), jpath);
+      reason = e.what();
+      if (line <= 1) throw;  // not a record's content, or the init record: nothing to move aside
+    }
+    // Move line `line` aside; repair_journal then closes the seq gap.
+    const std::string bytes = read_text(jpath, "the session's journal");
+    std::size_t pos = 0;
+    for (std::int64_t l = 1; l < line; ++l) pos = bytes.find('\n', pos) + 1;
+    const std::size_t end = std::min(bytes.find('\n', pos), bytes.size() - 1) + 1;
+    JournalRepair::Bad b;
+    b.line = line;
+    b.offset = static_cast<std::int64_t>(pos);
+    b.reason = "intact, but the session refuses it: " + reason;
+    b.aside = jpath + ".bad-" + std::to_string(pos);
+    write_file_synced(b.aside, bytes.substr(pos, end - pos));
+    write_file_synced(jpath, bytes.substr(0, pos) + bytes.substr(end));
+    total.bad.push_back(b);
+    const JournalRepair again = repair_journal(jpath);
+    total.renumbered += again.renumbered;
+    total.kept = again.kept;
+    total.bad.insert(total.bad.end(), again.bad.begin(), again.bad.end());
+  }
 }
 
 }  // namespace boms::session

@@ -116,4 +116,11 @@ class Session {
 // The default evaluation id: a checksum of the candidate and the values told.
 std::string evaluation_id(int candidate, const select::Evaluation& e, std::int64_t transitions);
 
+// `boms select repair`: repair_journal (torn, damaged, duplicated records),
+// then the session is replayed, and a record it refuses although its
+// checksum holds (content impossible given the records before it: a tell
+// of candidate 919 of 30, a repeated id) is moved aside as well, one at a
+// time, until the session opens. The init record is never moved.
+JournalRepair repair_session(const std::string& dir);
+
 }  // namespace boms::session
