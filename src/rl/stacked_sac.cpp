@@ -31,7 +31,10 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
     torch::NoGradGuard ng;
     for (int p = 0; p < p_; ++p) {
       Sac one(od, ad, cfg_, seeds[p]);
-      gens_.push_back(one.generator().clone());
+      // A fresh generator given the state (Generator::clone leaks its copy under LeakSanitizer: 2.6 KB each).
+      torch::Generator g = nn::make_generator(0);
+      g.set_state(one.generator().get_state());
+      gens_.push_back(g);
       const auto& lin = one.actor()->trunk->linears;
       for (std::size_t l = 0; l < lin.size(); ++l) {
         actor_->layers[l]->weight[p].copy_(lin[l]->weight.t());
