@@ -55,8 +55,17 @@ set_tests_properties(CliOptions.GlobalOptionsInEitherPosition PROPERTIES LABELS 
 if(BOMS_PYTHON_MODULE)
   add_test(NAME PythonModule.SessionsPosteriorErrorsBatches
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python_module.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+  # Under the sanitizers the module needs the ASan runtime loaded before the
+  # interpreter's libraries ("ASan runtime does not come first"), and
+  # Python's own allocations are not ours to report.
+  set(BOMS_PYTHON_TEST_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  if(BOMS_SANITIZE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE BOMS_ASAN_LIB OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND BOMS_PYTHON_TEST_ENV "LD_PRELOAD=${BOMS_ASAN_LIB}" "ASAN_OPTIONS=detect_leaks=0")
+  endif()
   set_tests_properties(PythonModule.SessionsPosteriorErrorsBatches PROPERTIES LABELS python TIMEOUT 300
-                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+                       ENVIRONMENT "${BOMS_PYTHON_TEST_ENV}")
   # The README's (and the guide's) fenced blocks marked `fast` run as written.
   add_test(NAME ReadmeCommands.FastBlocksRun
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/readme_commands.py $<TARGET_FILE:boms>
@@ -110,7 +119,12 @@ endif()
 # The tables of docs/RESULTS.md regenerate from the committed banks.
 add_test(NAME BankTables.CommittedTablesRegenerate
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
-set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT 1200)
+if(BOMS_SANITIZE)
+  set(BOMS_TABLES_TIMEOUT 5400)  # the sanitized replays are about 10x slower
+else()
+  set(BOMS_TABLES_TIMEOUT 1200)
+endif()
+set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT ${BOMS_TABLES_TIMEOUT})
 # The command line (apps/) parses and calls the library; no apps/ file includes LibTorch.
 add_test(NAME Layers.AppsAreTorchFree
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/apps_torch_free.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
