@@ -342,6 +342,73 @@ TEST(Session, RepairMovesAsideIntactRecordsTheSessionRefuses) {
   fs::remove_all(dir);
 }
 
+// kill -9 during init and during repair, 100 rounds each: afterwards the
+// folder holds either no session (and a new init succeeds) or a complete one
+// that opens; a repair killed midway loses no record it had kept.
+TEST(Session, KilledInitsAndRepairsLeaveNothingOrAWholeSession) {
+  std::mt19937 rng(11);
+  const std::string dir = temp_dir("killed-init");
+  int complete = 0, empty = 0;
+  for (int round = 0; round < 100; ++round) {
+    fs::remove_all(dir);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      try {
+        Session::create(dir, matrix_spec(40));
+      } catch (...) {
+        ::_exit(1);
+      }
+      ::_exit(0);
+    }
+    ::usleep(std::uniform_int_distribution<int>(0, 15000)(rng));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    if (fs::exists(fs::path(dir) / Session::kJournal)) {
+      EXPECT_EQ(Session::open(dir, Journal::Mode::read).n(), 40) << "round " << round;
+      ++complete;
+    } else {
+      Session::create(dir, matrix_spec(40));  // nothing blocks a new init
+      ++empty;
+    }
+  }
+  std::printf("killed inits: %d left a complete session, %d none (then init succeeded)\n", complete, empty);
+  // Repairs of a journal with a damaged middle record, killed at random: every
+  // intact tell survives (in the journal, or moved aside with nothing lost).
+  int survived = 0;
+  for (int round = 0; round < 100; ++round) {
+    fs::remove_all(dir);
+    Session::create(dir, matrix_spec(10));
+    {
+      auto s = Session::open(dir, Journal::Mode::write);
+      for (int c = 0; c < 6; ++c) s.tell(tell_of(c, {double(c), double(c) + 1}));
+    }
+    const std::string jp = (fs::path(dir) / Session::kJournal).string();
+    std::string bytes = read(jp);
+    const std::size_t third = bytes.find('\n', bytes.find('\n', bytes.find('\n') + 1) + 1) + 5;
+    bytes[third] = static_cast<char>(bytes[third] ^ 0x04);  // damage one record in the middle
+    write(jp, bytes);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      try {
+        repair_session(dir);
+      } catch (...) {
+        ::_exit(1);
+      }
+      ::_exit(0);
+    }
+    ::usleep(std::uniform_int_distribution<int>(0, 3000)(rng));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    repair_session(dir);  // finish what the killed one started
+    const auto s = Session::open(dir, Journal::Mode::read);
+    EXPECT_GE(s.selector().n_tells(), 5) << "round " << round;  // at most the damaged tell is gone
+    survived += s.selector().n_tells() >= 5;
+  }
+  EXPECT_EQ(survived, 100);
+  EXPECT_GT(complete + empty, 0);
+  fs::remove_all(dir);
+}
+
 TEST(Session, ASecondWriterWaitsForTheLockThenTimesOutClearly) {
   const std::string dir = temp_dir("lock");
   Session::create(dir, matrix_spec(5));
