@@ -13,6 +13,12 @@ the count of banks where BOMS is ahead of Validation, OPE and Random at T = 20.
 Where TABLES_DIR/success.csv exists (banks of pen or door), the same picks'
 success rates (%), next to the paper's door success row.
 
+With --premise DIR...: for each tables folder, the banks whose paper-distance
+premise has a permutation p < 0.05, and the (variant, bank) pairs that do
+(premise.csv). With --variant DIR...: for each folder of
+scripts/select_variants.sh, the banks where the variant's BOMS row is ahead
+of / behind the paper preset at T = 20 (+B / -B in regret.md).
+
 With --alpha: BOMS (paper preset) at T = 20 with alpha = 10, 1 and 0.1 (the
 kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
 the paper's Table 5 at T = 20, and the alpha with the lowest regret on each.
@@ -113,8 +119,33 @@ def alpha_table(d):
               f"| {' / '.join(p) if p else ''} | {best([float(x) for x in p]) if p else ''} |")
 
 
+def premise_counts(dirs):
+    for d in dirs:
+        rows = list(csv.DictReader(open(os.path.join(d, "premise.csv"))))
+        paper = [r for r in rows if r["variant"] == "paper"]
+        sig = [r["dataset"] for r in paper if float(r["p_value"]) < 0.05]
+        pairs = sum(float(r["p_value"]) < 0.05 for r in rows)
+        print(f"{d}: paper distance p < 0.05 on {len(sig)} of {len(paper)} banks {sig}; "
+              f"any variant: {pairs} of {len(rows)} (variant, bank) pairs")
+
+
+def variant_counts(dirs):
+    for d in dirs:
+        marks = read_marks(os.path.join(d, "regret.md"))
+        cols = {h for (_, h) in marks if h.startswith("BOMS (") and h.endswith("T = 20")}
+        banks = sorted({b for (b, _) in marks})
+        for c in sorted(cols):
+            ahead = sum("+B" in marks[(b, c)] for b in banks)
+            behind = sum("-B" in marks[(b, c)] for b in banks)
+            print(f"{d}: {c}: ahead of the paper preset on {ahead}, behind on {behind}, of {len(banks)} banks")
+
+
 def main():
     args = sys.argv[1:]
+    if args and args[0] == "--premise":
+        return premise_counts(args[1:])
+    if args and args[0] == "--variant":
+        return variant_counts(args[1:])
     if args and args[0] == "--alpha":
         return alpha_table(args[1] if len(args) > 1 else "results/banks/tables")
     d = args[0] if args else "results/banks/tables"

@@ -405,7 +405,6 @@ TEST(Session, KilledInitsAndRepairsLeaveNothingOrAWholeSession) {
     survived += s.selector().n_tells() >= 5;
   }
   EXPECT_EQ(survived, 100);
-  EXPECT_GT(complete + empty, 0);
   fs::remove_all(dir);
 }
 

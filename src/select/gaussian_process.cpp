@@ -277,6 +277,7 @@ void GaussianProcess::ensure_posterior() {
     for (int q = 0; q < t; ++q) prior[points_[q]] = ktt_clipped_(q, q);
   var_ = t ? VectorXd(prior - sq_) : prior;
   negatives_ = 0;
+  Eigen::MatrixXd kx;  // the prior cross-covariances, only when a candidate is projected
   for (int j = 0; j < n_; ++j) {
     if (!(var_[j] < -1e-9 * std::max(prior[j], 1e-300))) {
       var_[j] = std::max(var_[j], 0.0);
@@ -284,7 +285,8 @@ void GaussianProcess::ensure_posterior() {
     }
     ++negatives_;
     if (negative_mode_ == NegativeVariance::project && point_index_[j] < 0) {
-      project_candidate(j, prior[j]);
+      if (kx.size() == 0) kx = prior_cross_used();
+      project_candidate(j, prior[j], kx);
     } else {
       var_[j] = 0.0;
     }
@@ -293,9 +295,8 @@ void GaussianProcess::ensure_posterior() {
   mean_ok_ = var_ok_ = true;
 }
 
-void GaussianProcess::project_candidate(int j, double prior_var) {
+void GaussianProcess::project_candidate(int j, double prior_var, const MatrixXd& kx) {
   const int t = n_points();
-  const MatrixXd kx = prior_cross_used();
   MatrixXd m(t + 1, t + 1);
   for (int q = 0; q < t; ++q) m.col(q).head(t) = kx.col(points_[q]);
   m.topLeftCorner(t, t) = 0.5 * (m.topLeftCorner(t, t) + m.topLeftCorner(t, t).transpose()).eval();

@@ -125,7 +125,8 @@ class GaussianProcess {
   void refactor();
   void ensure_weights();
   void ensure_posterior();                  // mean_ and var_ together (project needs both)
-  void project_candidate(int j, double prior_var);  // mean_[j], var_[j] from the nearest PSD joint matrix
+  // mean_[j], var_[j] from the nearest PSD joint matrix; kx: prior_cross_used(), computed once per posterior.
+  void project_candidate(int j, double prior_var, const Eigen::MatrixXd& kx);
   Eigen::MatrixXd prior_cross() const;  // t x N prior covariances of the points with all candidates
   Eigen::MatrixXd prior_cross_used() const;  // the same, the points' columns clipped when clipped_
 

@@ -16,6 +16,7 @@
 
 #include "core/claim.hpp"
 #include "core/config.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "core/rng.hpp"
 #include "select/presets.hpp"
@@ -38,23 +39,6 @@ std::string now_utc() {
   return b;
 }
 
-void write_file_synced(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(tmp, "a writable file", "cannot create");
-  std::size_t done = 0;
-  while (done < text.size()) {
-    ssize_t w = ::write(fd, text.data() + done, text.size() - done);
-    if (w < 0) {
-      ::close(fd);
-      throw IoError(tmp, "a writable file", "write failed");
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  ::fsync(fd);
-  ::close(fd);
-  fs::rename(tmp, path);
-}
 
 // The session is built in a temporary folder beside `dir` and moved into
 // place under a lock: a failed or killed init leaves no session (at most a
@@ -86,7 +70,7 @@ void install_session(const std::string& dir, const json& init, const std::string
   fs::create_directories(tmp, ec);
   if (ec) throw IoError(tmp.string(), "a folder that can be created", ec.message());
   try {
-    if (distances_text) write_file_synced((tmp / Session::kDistances).string(), *distances_text);
+    if (distances_text) core::write_file_atomic((tmp / Session::kDistances).string(), *distances_text);
     Journal::create((tmp / Session::kJournal).string(), init);
     if (!fs::exists(target) || fs::is_empty(target)) {
       fs::rename(tmp, target, ec);
@@ -548,8 +532,8 @@ JournalRepair repair_session(const std::string& dir) {
     b.offset = static_cast<std::int64_t>(pos);
     b.reason = "intact, but the session refuses it: " + reason;
     b.aside = jpath + ".bad-" + std::to_string(pos);
-    write_file_synced(b.aside, bytes.substr(pos, end - pos));
-    write_file_synced(jpath, bytes.substr(0, pos) + bytes.substr(end));
+    core::write_file_atomic(b.aside, bytes.substr(pos, end - pos));
+    core::write_file_atomic(jpath, bytes.substr(0, pos) + bytes.substr(end));
     total.bad.push_back(b);
     const JournalRepair again = repair_journal(jpath);
     total.renumbered += again.renumbered;
