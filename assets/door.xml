@@ -1,5 +1,5 @@
 <!-- Meta-World door-open (v2/v3 sawyer_door_pull.xml), rebuilt from primitives for boms.
-     Facts: ../shared/specs/metaworld-door.md (Metaworld v2.0.0 xyz_base.xml, doorlockB.xml,
+     Facts from (Farama-Foundation/Metaworld, v2.0.0 xyz_base.xml, doorlockB.xml,
      basic_scene.xml, xyz_motor.xml). What differs from the original (docs/TASKS.md):
      - visual meshes, cameras, lights and the massless or near-massless helper bodies
        (screen, cameras, itb frames, right_l*_2) are left out: none collides or weighs;

@@ -1,4 +1,4 @@
-<!-- HalfCheetah (Gymnasium HalfCheetah-v4 semantics), written from shared/specs/mujoco-tasks.md.
+<!-- HalfCheetah (Gymnasium HalfCheetah-v4 semantics), written from the public facts of Gymnasium's v4 model (Farama-Foundation/Gymnasium, gymnasium/envs/mujoco/assets/).
      Local coordinates; angles in radians; total mass set to 14. -->
 <mujoco model="half_cheetah">
   <compiler angle="radian" inertiafromgeom="true" settotalmass="14" autolimits="true"/>

@@ -1,4 +1,4 @@
-<!-- Hopper (Gymnasium Hopper-v4 semantics), written from shared/specs/mujoco-tasks.md.
+<!-- Hopper (Gymnasium Hopper-v4 semantics), written from the public facts of Gymnasium's v4 model (Farama-Foundation/Gymnasium, gymnasium/envs/mujoco/assets/).
      Local coordinates; angles in degrees. -->
 <mujoco model="hopper">
   <compiler angle="degree" inertiafromgeom="true" autolimits="true"/>

@@ -1,5 +1,5 @@
 <!-- Adroit pen (D4RL pen-v0/v1), rebuilt from primitives for boms.
-     Facts: ../shared/specs/adroit-pen.md (D4RL DAPG_pen.xml / DAPG_Adroit.xml,
+     Facts from (vikashplus/Adroit and D4RL DAPG_pen.xml / DAPG_Adroit.xml,
      Gymnasium-Robotics adroit_hand). What differs from the original:
      - visual meshes, touch sites, sensors and cameras are left out (no physics role:
        every mesh geom has contype = conaffinity = 0 and every body an explicit inertial);

@@ -1,4 +1,4 @@
-<!-- Walker2d (Gymnasium Walker2d-v4 semantics), written from shared/specs/mujoco-tasks.md.
+<!-- Walker2d (Gymnasium Walker2d-v4 semantics), written from the public facts of Gymnasium's v4 model (Farama-Foundation/Gymnasium, gymnasium/envs/mujoco/assets/).
      Local coordinates; angles in degrees. -->
 <mujoco model="walker2d">
   <compiler angle="degree" inertiafromgeom="true" autolimits="true"/>

@@ -2,8 +2,8 @@
 # A [select] variant of the paper preset against the preset itself on every
 # committed bank folder, on held-out trial seeds (--seed 1000; the reported
 # tables use --seed 0), 200 trials, T = 20, each folder with its tables' K:
-#   results/select/negative-variance: negative_variance = "project" (project.toml)
-#   results/select/repeats:           repeats = "separate" (separate.toml)
+#   results/select/negative-variance: negative_variance = "project" (configs/experiments/select/negative-variance/project.toml)
+#   results/select/repeats:           repeats = "separate" (configs/experiments/select/repeats/separate.toml)
 # usage: scripts/select_variants.sh BOMS_BINARY [OUT_ROOT]
 set -eu
 BOMS=${1:-build/bin/boms}
@@ -16,7 +16,7 @@ run() {  # toml out folder K name
 }
 for v in negative-variance/project repeats/separate; do
   out="$ROOT/$(dirname $v)"
-  toml="results/select/$v.toml"
+  toml="configs/experiments/select/$v.toml"
   run "$toml" "$out" results/banks 5 mujoco
   run "$toml" "$out" results/banks/rambo 5 rambo
   run "$toml" "$out" results/banks/adroit 20 adroit

@@ -71,6 +71,11 @@ if(BOMS_PYTHON_MODULE)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/readme_commands.py $<TARGET_FILE:boms>
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(ReadmeCommands.FastBlocksRun PROPERTIES LABELS readme TIMEOUT 300)
+  # Every option of every command in docs/GUIDE.md's tables, and none that is gone.
+  add_test(NAME GuideOptions.EveryOptionDocumented
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/guide_options.py $<TARGET_FILE:boms>
+                   --check ${PROJECT_SOURCE_DIR}/docs/GUIDE.md)
+  set_tests_properties(GuideOptions.EveryOptionDocumented PROPERTIES LABELS readme TIMEOUT 300)
 endif()
 
 # No function over 80 lines in src/, apps/ or python/ (signatures may wrap).

@@ -26,10 +26,12 @@ def regenerate(boms, source, script, committed):
         for dirpath, _, files in os.walk(committed):
             rel = os.path.relpath(dirpath, committed)
             for f in files:
+                if f == "README.md":  # what made the folder, not a table
+                    continue
                 new = os.path.join(tmp, rel, f)
                 if not os.path.exists(new) or not filecmp.cmp(os.path.join(dirpath, f), new, shallow=False):
                     bad.append(os.path.normpath(os.path.join(os.path.relpath(committed, source), rel, f)))
-        print("%s: %d committed table files, %d differ" % (script, sum(len(f) for _, _, f in os.walk(committed)), len(bad)))
+        print("%s: %d committed table files, %d differ" % (script, sum(len([x for x in f if x != "README.md"]) for _, _, f in os.walk(committed)), len(bad)))
         return bad
 
 

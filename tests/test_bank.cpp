@@ -13,6 +13,7 @@
 #include "bank/tables.hpp"
 #include "bank/trials.hpp"
 #include "core/error.hpp"
+#include "core/rng.hpp"
 
 using namespace boms;
 using namespace boms::bank;
@@ -35,6 +36,36 @@ Bank three() {
     for (int j = 0; j < 3; ++j) d(i, j) = std::abs(J[i] - J[j]) / 10;
   flat.diagonal().setZero();
   b.distances = {{"paper", d}, {"flat", flat}};
+  return b;
+}
+
+// N candidates with true values from a seed, a random symmetric "paper"
+// distance, and per policy i a matrix that shares row i (and column i) with it
+// and differs elsewhere.
+Bank random_bank(int n, std::uint64_t seed, bool per_policy) {
+  core::Rng rng(seed);
+  Bank b;
+  b.dataset = "random";
+  b.task = "hopper";
+  b.kind = "medium";
+  auto sym = [&](double scale) {
+    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) d(i, j) = d(j, i) = scale * (0.1 + rng.uniform());
+    return d;
+  };
+  for (int i = 0; i < n; ++i) {
+    const double J = 100 * rng.uniform();
+    b.candidates.push_back({"p.pt", {J - 5, J, J + 5}, 0.1 + rng.uniform(), rng.uniform(), {}});
+  }
+  b.distances["paper"] = sym(1.0);
+  if (per_policy)
+    for (int i = 0; i < n; ++i) {
+      Eigen::MatrixXd m = sym(3.0);
+      m.row(i) = b.distances["paper"].row(i);
+      m.col(i) = b.distances["paper"].row(i).transpose();
+      b.policy_matrices["paper"].push_back(m);
+    }
   return b;
 }
 
@@ -293,7 +324,7 @@ TEST(BankTables, SuccessTableScoresTheSameTrialsPicksByTheirSuccessRate) {
 TEST(BankFile, SameDatasetBanksGetDistinctLabels) {
   std::vector<Bank> v(4, three());
   v[0].built_with["profile"] = "small";
-  v[1].built_with["profile"] = "results/profiles/small-h50.toml";
+  v[1].built_with["profile"] = "configs/banks/hopper/small-h50.toml";
   v[2].built_with["profile"] = "small";
   v[2].built_with["seed"] = "1";
   v[3].dataset = "other";
@@ -330,6 +361,58 @@ TEST(BankFile, RoundTripsThroughJson) {
   s.candidates[0].successes = {1, 0, 1};
   write_bank(tmp("successes.json"), s);
   EXPECT_EQ(read_bank(tmp("successes.json")).candidates[0].successes, (std::vector<int>{1, 0, 1}));
+}
+
+// The matrices under every policy survive the file; one that does not hold its
+// candidate's row, or a list of the wrong length, is refused naming it.
+TEST(BankFile, PolicyMatricesRoundTripAndAreChecked) {
+  const Bank b = random_bank(5, 3, true);
+  write_bank(tmp("matrices.json"), b);
+  const Bank r = read_bank(tmp("matrices.json"));
+  ASSERT_EQ(r.policy_matrices.at("paper").size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(r.policy_matrices.at("paper")[i], b.policy_matrices.at("paper")[i]);
+  EXPECT_TRUE(read_bank(tmp("three.json")).policy_matrices.empty());  // optional: banks before 0.3 have none
+  Bank bad = b;
+  bad.policy_matrices["paper"][2](2, 4) += 0.5;
+  try {
+    parse_bank(bank_json(bad), "bank B.json");
+    ADD_FAILURE() << "a matrix that does not hold its candidate's row was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("policy_matrices.paper[2][2]"), std::string::npos) << e.what();
+  }
+  bad = b;
+  bad.policy_matrices["paper"].pop_back();
+  EXPECT_THROW(parse_bank(bank_json(bad), "bank B.json"), InputError);
+  bad = b;
+  bad.policy_matrices["flat"] = b.policy_matrices.at("paper");  // no such distance variant
+  EXPECT_THROW(parse_bank(bank_json(bad), "bank B.json"), InputError);
+}
+
+// The authors' preset replays with the matrix under the first pick's policy:
+// each trial equals the trial on a bank whose distances are that matrix; a
+// bank whose matrices are all its distances replays as one without them.
+TEST(BankTrials, AuthorsReplayUsesTheFirstPicksMatrix) {
+  TrialOptions o;
+  o.T = 8;
+  o.K = 2;
+  const Bank with = random_bank(12, 7, true);
+  Bank rows_only = with;
+  rows_only.policy_matrices.clear();
+  int differ = 0;
+  for (std::uint64_t s = 0; s < 20; ++s) {
+    const auto picks = run_trial_picks(with, "boms-authors", o, s);
+    Bank first = rows_only;
+    first.distances["paper"] = with.policy_matrices.at("paper")[picks[0]];
+    EXPECT_EQ(run_trial_picks(first, "boms-authors", o, s), picks) << "seed " << s;
+    differ += run_trial_picks(rows_only, "boms-authors", o, s) != picks;
+    EXPECT_EQ(run_trial_picks(with, "boms", o, s), run_trial_picks(rows_only, "boms", o, s))  // rows: unchanged
+        << "seed " << s;
+  }
+  EXPECT_GT(differ, 0) << "the per-policy matrices changed no trial: the test would pass trivially";
+  Bank same = rows_only;
+  for (int i = 0; i < 12; ++i) same.policy_matrices["paper"].push_back(rows_only.distances["paper"]);
+  for (std::uint64_t s = 0; s < 5; ++s)
+    EXPECT_EQ(run_trial_picks(same, "boms-authors", o, s), run_trial_picks(rows_only, "boms-authors", o, s));
 }
 
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {

@@ -147,13 +147,18 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   clear_launcher();
   auto o = tiny("one");
   fs::remove_all(o.run.runs_dir + "/one");
+  const fs::path was = fs::current_path();
+  fs::current_path(root());  // the bank's provenance paths, all under it, are stored relative to it
   const auto r = campaign::build_bank(o);
+  fs::current_path(was);
   EXPECT_EQ(r.computed, r.n);
   EXPECT_EQ(r.reused, 0);
   const bank::Bank b = bank::read_bank(r.bank_file);
   ASSERT_EQ(b.n(), 6);  // tiny: 2 seeds x 3 epochs
   EXPECT_EQ(b.task, "hopper");
   EXPECT_EQ(b.built_with.at("episodes"), "3");
+  EXPECT_EQ(b.built_with.at("dataset").rfind("data/", 0), 0u) << b.built_with.at("dataset");
+  EXPECT_EQ(b.built_with.at("manifest"), "runs/one/candidates/manifest.json");
   for (const auto& c : b.candidates) {
     EXPECT_EQ(c.returns.size(), 3u);
     EXPECT_GT(c.holdout_mse, 0.0);
@@ -164,6 +169,12 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   for (const auto& v : campaign::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
   EXPECT_GT(b.distances.at("paper")(0, 1), 0.0);
   EXPECT_NE(b.distances.at("paper-alpha10")(0, 1), b.distances.at("paper")(0, 1));
+  // The whole paper matrix under each candidate's policy, holding that candidate's row.
+  ASSERT_EQ(b.policy_matrices.at("paper").size(), 6u);
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 6; ++k)
+      EXPECT_NEAR(b.policy_matrices.at("paper")[i](i, k), b.distances.at("paper")(i, k), 1e-5) << i << "," << k;
+  EXPECT_GT((b.policy_matrices.at("paper")[0] - b.policy_matrices.at("paper")[1]).cwiseAbs().maxCoeff(), 0.0);
 
   // Again: nothing recomputed. One entry removed: exactly that one recomputed, same bank.
   const auto again = campaign::build_bank(o);

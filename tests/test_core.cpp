@@ -7,6 +7,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/process.hpp"
@@ -20,6 +21,25 @@ TEST(Error, MessageSaysWhereExpectedFound) {
   EXPECT_EQ(e.where(), "file.toml: key 'x'");
   EXPECT_THROW(require(false, "w", "e", "f"), InputError);
   EXPECT_NO_THROW(require(true, "w", "e", "f"));
+}
+
+// Provenance paths: relative ones stay, ones under the working folder become
+// relative to it, ones under $HOME become "~/...", the rest are kept.
+TEST(Files, ReadablePathDropsTheMachinesPrefixes) {
+  namespace fs = std::filesystem;
+  const std::string cwd = fs::current_path().string();
+  EXPECT_EQ(boms::core::readable_path("configs/profiles/small.toml"), "configs/profiles/small.toml");
+  EXPECT_EQ(boms::core::readable_path(""), "");
+  EXPECT_EQ(boms::core::readable_path(cwd + "/runs/x/manifest.json"), "runs/x/manifest.json");
+  EXPECT_EQ(boms::core::readable_path(cwd + "/runs/../configs/a.toml"), "configs/a.toml");
+  EXPECT_EQ(boms::core::readable_path(cwd), ".");
+  const char* old = std::getenv("HOME");
+  const std::string saved = old ? old : "";
+  ::setenv("HOME", "/nonexistent-home-for-test", 1);
+  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-test/.cache/boms/d.hdf5"), "~/.cache/boms/d.hdf5");
+  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-testX/d.hdf5"), "/nonexistent-home-for-testX/d.hdf5");
+  EXPECT_EQ(boms::core::readable_path("/opt/data/d.hdf5"), "/opt/data/d.hdf5");
+  if (old) ::setenv("HOME", saved.c_str(), 1); else ::unsetenv("HOME");
 }
 
 TEST(Rng, SameSeedSameStreamDifferentNamesDiffer) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "distance/model_distance.hpp"
 
@@ -72,6 +73,41 @@ TEST(Distance, AlphaWeightsTheRewardTermAndRmsIsEuclidean) {
   for (int i = 0; i < 5; ++i) d.row(i) = distance_row(stacked, i, states, actions, rms, 1).transpose();
   EXPECT_LT((d - d.transpose()).cwiseAbs().maxCoeff(), 1e-4);  // same noise, same actions: symmetric
   for (double l : {0.1, 1.0, 10.0}) EXPECT_GT(min_kernel_eigenvalue(d, l), -1e-8);
+}
+
+// The whole matrix under one policy holds every model's row under it: row i is
+// distance_row(i) for the same seed, the diagonal is 0, the paper distance is
+// symmetric (|a - b| = |b - a| on the same samples), and multi-step is refused.
+TEST(Distance, MatrixUnderOnePolicyHoldsEveryRow) {
+  auto models = random_models(7, 20);
+  StackedModels stacked(models);
+  auto g = nn::make_generator(3);
+  auto states = torch::randn({150, 4}, g);
+  nn::TanhGaussianActor pi(4, 2, std::vector<int>{16});
+  pi->reset(g);
+  auto actions = actor_actions(pi, 9);
+  for (auto kind : {DistanceKind::paper, DistanceKind::rms}) {
+    DistanceConfig cfg;
+    cfg.kind = kind;
+    cfg.alpha = 0.5;
+    cfg.chunk = 3;
+    const Eigen::MatrixXd m = distance_matrix(stacked, states, actions, cfg, 42);
+    ASSERT_EQ(m.rows(), 7);
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_EQ(m(i, i), 0.0);
+      const Eigen::VectorXd row = distance_row(stacked, i, states, actions, cfg, 42);
+      for (int j = 0; j < 7; ++j) {
+        EXPECT_NEAR(m(i, j), row[j], 1e-5 * (1 + row[j])) << "kind " << int(kind) << " " << i << "," << j;
+        EXPECT_NEAR(m(i, j), m(j, i), 1e-5 * (1 + m(i, j)));
+        if (i != j) EXPECT_GT(m(i, j), 1e-3);
+      }
+    }
+    // Another seed draws other samples: another matrix.
+    EXPECT_GT((distance_matrix(stacked, states, actions, cfg, 43) - m).cwiseAbs().maxCoeff(), 1e-4);
+  }
+  DistanceConfig multi;
+  multi.rollout_length = 3;
+  EXPECT_THROW(distance_matrix(stacked, states, actions, multi, 42), InputError);
 }
 
 TEST(Distance, WeightDistance) {

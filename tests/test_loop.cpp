@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <fcntl.h>
@@ -84,7 +85,31 @@ TEST(Profiles, AllProfilesLoadWithStrictKeys) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("run.episodez"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(loop::load_profile("nonexistent-profile"), IoError);
+  try {  // the error lists the profiles found by name
+    loop::load_profile("nonexistent-profile");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("small-finetune"), std::string::npos) << e.what();
+  }
+}
+
+// Every profile a doc or a results/ README names lives under configs/ and
+// loads with strict keys: those found by name, the banks' and the sweeps'.
+TEST(Profiles, EveryProfileUnderConfigsLoads) {
+  const auto names = loop::profile_names();
+  for (const char* p : {"tiny", "quick", "small", "paper", "small-finetune", "small-planner"})
+    EXPECT_NE(std::find(names.begin(), names.end(), p), names.end()) << p;
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  for (const auto& n : names) EXPECT_NO_THROW(loop::load_profile(n)) << n;
+  int files = 0;
+  for (const char* sub : {"configs/banks", "configs/experiments"})
+    for (const auto& e : fs::recursive_directory_iterator(fs::path(BOMS_SOURCE_DIR) / sub)) {
+      if (e.path().extension() != ".toml" || e.path().string().find("/experiments/select/") != std::string::npos)
+        continue;  // the [select] files are not profiles
+      EXPECT_NO_THROW(loop::load_profile(e.path().string())) << e.path();
+      ++files;
+    }
+  EXPECT_GE(files, 25);
 }
 
 TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {

@@ -7,8 +7,11 @@
 
 #include "cli_common.hpp"
 #include "core/error.hpp"
-#include "data/paths.hpp"
+#include "core/files.hpp"
 #include "campaign/bank_build.hpp"
+#include "data/paths.hpp"
+#include "envs/task.hpp"
+#include "loop/profile.hpp"
 #include "nn/threads.hpp"
 
 namespace boms::cli {
@@ -26,7 +29,7 @@ void register_bank(CLI::App& app) {
   auto* b = bank->add_subcommand("build", "Build (or resume) the bank of TASK-KIND: one entry per candidate, then "
                                           "results/banks/TASK-KIND-PROFILE.json");
   b->add_option("dataset", c->dataset_name, "TASK-KIND, e.g. hopper-medium")->required();
-  b->add_option("--profile", c->o.run.profile, "Profile (sizes, the policy learner, FQE)")->capture_default_str();
+  b->add_option("--profile", c->o.run.profile, "Profile (sizes, the policy learner, FQE): " + envs::name_list(loop::profile_names()) + ", or a .toml path")->capture_default_str();
   b->add_option("--episodes", c->o.episodes, "Evaluation episodes stored per candidate")->check(CLI::Range(1, 100000))
       ->capture_default_str();
   b->add_option("--workers", c->o.workers, "Local processes (default: one per core; ignored under mpirun/srun)")
@@ -51,11 +54,11 @@ void register_bank(CLI::App& app) {
     c->o.run.kind = n.kind;
     c->o.run.seed = globals().seed;
     c->o.command = "boms --seed " + std::to_string(globals().seed) + " bank build " + c->dataset_name + " --profile " +
-                   c->o.run.profile + " --episodes " + std::to_string(c->o.episodes);
+                   core::readable_path(c->o.run.profile) + " --episodes " + std::to_string(c->o.episodes);
     for (auto [flag, v] : {std::pair{" --candidates ", &c->o.run.manifest}, std::pair{" --dataset-file ", &c->o.run.dataset_file},
                            std::pair{" --name ", &c->o.run.name}, std::pair{" --out ", &c->o.out},
                            std::pair{" --policies ", &c->o.policies}})
-      if (!v->empty()) c->o.command += flag + *v;
+      if (!v->empty()) c->o.command += flag + core::readable_path(*v);
     if (!c->o.rows.empty()) {
       c->o.command += " --rows ";
       for (std::size_t k = 0; k < c->o.rows.size(); ++k) c->o.command += (k ? "," : "") + c->o.rows[k];

@@ -6,6 +6,7 @@
 #include "data/paths.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
+#include "loop/profile.hpp"
 #include "nn/threads.hpp"
 
 namespace boms::cli {
@@ -18,7 +19,7 @@ void register_run(CLI::App& app) {
                   "Dataset kind (each task's own: boms env info TASK)")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(data::kKinds), std::end(data::kKinds))))
       ->capture_default_str();
-  run->add_option("--profile", o->profile, "tiny, quick, small, paper, or a .toml path")->capture_default_str();
+  run->add_option("--profile", o->profile, envs::name_list(loop::profile_names()) + ", or a .toml path")->capture_default_str();
   run->add_option("--T", o->iterations, "Selection iterations (default: the profile's)")->check(CLI::Range(1, 100000));
   run->add_option("--episodes,-K", o->episodes, "Episodes per evaluation (default: the profile's)")
       ->check(CLI::Range(1, 100000));

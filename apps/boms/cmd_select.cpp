@@ -104,7 +104,7 @@ void register_select(CLI::App& app) {
       ->capture_default_str();
   demo->add_option("--noise", o->noise, "Std of one episode return")->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  demo->add_option("--preset", o->preset, "BOMS preset: paper or tuned")
+  demo->add_option("--preset", o->preset, "BOMS preset: paper, tuned or authors")
       ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");

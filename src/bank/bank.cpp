@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 
 namespace boms::bank {
@@ -145,6 +146,27 @@ Bank parse_bank(const std::string& text, const std::string& where) {
   const json& ds = field(j, "distances", where);
   if (!ds.is_object() || ds.empty()) throw InputError(where + ".distances", "an object of N x N matrices, one per kernel variant", ds.dump().substr(0, 40));
   for (const auto& [k, m] : ds.items()) b.distances[k] = read_matrix(m, b.n(), where + ".distances." + k);
+  if (j.contains("policy_matrices")) {
+    const json& pm = j.at("policy_matrices");
+    const std::string w = where + ".policy_matrices";
+    if (!pm.is_object()) throw InputError(w, "an object: variant -> one N x N matrix per candidate", pm.dump().substr(0, 40));
+    for (const auto& [k, list] : pm.items()) {
+      if (!b.distances.count(k)) throw InputError(w + "." + k, "a variant that the bank's distances hold", "'" + k + "'");
+      if (!list.is_array() || static_cast<int>(list.size()) != b.n())
+        throw InputError(w + "." + k, std::to_string(b.n()) + " matrices (one per candidate's policy)",
+                         list.is_array() ? std::to_string(list.size()) : list.dump().substr(0, 40));
+      for (int i = 0; i < b.n(); ++i) {
+        const std::string wi = w + "." + k + "[" + std::to_string(i) + "]";
+        Eigen::MatrixXd m = read_matrix(list[i], b.n(), wi);
+        const double gap = (m.row(i) - b.distances.at(k).row(i)).cwiseAbs().maxCoeff();
+        if (gap > 1e-4 * (1.0 + b.distances.at(k).row(i).cwiseAbs().maxCoeff()))
+          throw InputError(wi + "[" + std::to_string(i) + "]", "the row distances." + k + "[" + std::to_string(i) +
+                           "] (the matrix under candidate " + std::to_string(i) + "'s policy holds its row)",
+                           "a row that differs by " + std::to_string(gap));
+        b.policy_matrices[k].push_back(std::move(m));
+      }
+    }
+  }
   return b;
 }
 
@@ -174,18 +196,28 @@ std::string bank_json(const Bank& b) {
     ds[k] = rows;
   }
   j["distances"] = ds;
+  if (!b.policy_matrices.empty()) {
+    json pm = json::object();
+    for (const auto& [k, list] : b.policy_matrices) {
+      json ms = json::array();
+      for (const auto& m : list) {
+        json rows = json::array();
+        for (int i = 0; i < m.rows(); ++i) {
+          std::vector<double> r(m.cols());
+          for (int c = 0; c < m.cols(); ++c) r[c] = m(i, c);
+          rows.push_back(r);
+        }
+        ms.push_back(rows);
+      }
+      pm[k] = ms;
+    }
+    j["policy_matrices"] = pm;
+  }
   return j.dump(1) + "\n";
 }
 
 void write_bank(const std::string& path, const Bank& b) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(tmp, "a writable file", "cannot open");
-    out << bank_json(b);
-    if (!out) throw IoError(tmp, "a complete write", "write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  core::write_file_atomic(path, bank_json(b));
 }
 
 namespace {

@@ -4,7 +4,8 @@
 // per candidate its policy reference, its evaluation-episode returns one by
 // one (and for tasks with a success rule whether each succeeded), its holdout
 // MSE and FQE estimate, and N x N distance matrices, one per
-// kernel variant, row i computed under candidate i's own policy.
+// kernel variant, row i computed under candidate i's own policy (and, in
+// banks from 0.3 on, the whole matrix under each candidate's policy).
 #pragma once
 
 #include <Eigen/Core>
@@ -33,6 +34,11 @@ struct Bank {
   std::map<std::string, std::string> built_with;  // profile, code version, command, ...
   std::vector<BankCandidate> candidates;
   std::map<std::string, Eigen::MatrixXd> distances;  // kernel variant -> N x N
+  // Optional ("policy_matrices"): per kernel variant, for each candidate i the
+  // whole N x N matrix under i's policy (its row i is distances[variant]'s row
+  // i). A replay of the authors' preset uses the first pick's; banks built
+  // before 0.3 have none, and such a replay symmetrizes the rows instead.
+  std::map<std::string, std::vector<Eigen::MatrixXd>> policy_matrices;
   // D4RL's reference returns of the task (normalized score = 100 (J - random) /
   // (expert - random)); optional in the file ("d4rl_scores"), NaN when absent.
   double d4rl_random = NAN, d4rl_expert = NAN;

@@ -197,6 +197,18 @@ static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, 
     }
 }
 
+// Which distances the authors' preset gets on each bank: the matrix under the
+// first pick's policy where the bank stores one per policy, else its rows.
+std::string authors_note(const std::vector<Bank>& banks, const BenchOptions& o) {
+  if (std::find(o.methods.begin(), o.methods.end(), "boms-authors") == o.methods.end()) return "";
+  std::string with, without;
+  for (const auto& b : banks) (b.policy_matrices.count(o.trial.variant) ? with : without) += (b.dataset + ", ");
+  auto list = [](std::string s) { return s.empty() ? std::string("none") : s.substr(0, s.size() - 2); };
+  return "BOMS (authors) gets one whole distance matrix before its first evaluation, symmetrized: the matrix under "
+         "the first pick's policy on the banks that store one per policy (" + list(with) +
+         "), else the bank's rows, each under its own policy, as an approximation (" + list(without) + ").\n\n";
+}
+
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) {
   require(!banks.empty(), "boms bench", "at least one --bank", "none");
   require(!o.methods.empty(), "--methods", "at least one method", "none");
@@ -222,7 +234,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
                 "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
                 "B: BOMS (paper preset; in the other BOMS rows). "
                 "'neg. var.': trials in which some posterior variance came out negative.\n\n" +
-                head + "\n" + rule + "\n";
+                authors_note(banks, o) + head + "\n" + rule + "\n";
   t.regret_csv = "dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;

@@ -25,9 +25,10 @@ Eigen::VectorXd bank_scores(const Bank& b, bool validation) {
 
 // A BOMS selector; with score_prior > 0 it gets the bank's offline scores;
 // with distances = "matrix" (preset authors) the bank's rows of `variant` as
-// a whole matrix (the selector symmetrizes it): the approximation of the
-// authors' one matrix under the first pick's policy, since a bank stores no
-// matrix per policy.
+// a whole matrix (the selector symmetrizes it). Where the bank stores the
+// matrix under every candidate's policy (policy_matrices), run_trial_picks
+// replaces it after the first ask by the first pick's, as the authors' code
+// computes it; on banks without them the symmetrized rows approximate it.
 std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::BomsConfig& cfg, core::Rng rng,
                                                 const std::string& variant) {
   std::optional<Eigen::MatrixXd> full;
@@ -93,8 +94,13 @@ std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, co
   const Eigen::MatrixXd* d = boms ? &bank.distance(o.variant, "--kernel") : nullptr;
   core::Rng draws = rng.derive("returns");
   std::vector<int> picks;
+  auto* boms_sel = dynamic_cast<select::BomsSelector*>(sel.get());
+  const auto per_policy = bank.policy_matrices.find(o.variant);
+  const bool first_pick_matrix = boms_sel && boms_sel->config().distances == select::DistanceSource::matrix &&
+                                 per_policy != bank.policy_matrices.end();
   for (int t = 0; t < o.T; ++t) {
     const int c = sel->ask();
+    if (t == 0 && first_pick_matrix) boms_sel->set_full_distances(per_policy->second[c]);
     const auto e = draw(bank.candidates[c], o.K, draws, c);
     if (d) {
       const Eigen::VectorXd row = d->row(c).transpose();

@@ -6,11 +6,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "bank/bank.hpp"
 #include "core/claim.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/process.hpp"
 #include "core/progress.hpp"
@@ -65,6 +67,9 @@ std::vector<RowVariant> chosen_variants(const std::vector<std::string>& names) {
   return out;
 }
 
+// The variant whose whole matrix under each policy a bank stores (policy_matrices).
+constexpr const char* kMatrixVariant = "paper";
+
 // Evaluation indices of the bank's episodes: apart from a run's t = 1, 2, ... and its baselines.
 constexpr std::uint64_t kBankEvaluation = 4000000;
 
@@ -90,6 +95,39 @@ bool entry_done(const loop::RunContext& c, const std::string& work, int i, const
   }
 }
 
+// The paper variant's whole matrix under this policy (the same samples as its
+// row), for replays of the authors' preset, which uses the first pick's matrix.
+json policy_matrices(const loop::RunContext& c, const rl::PolicyPtr& policy, std::uint64_t rseed,
+                     const std::vector<RowVariant>& variants) {
+  json out = json::object();
+  for (const auto& v : variants) {
+    if (v.name != kMatrixVariant) continue;
+    distance::DistanceConfig cfg = c.rows->config();
+    cfg.kind = v.kind;
+    cfg.alpha = v.alpha;
+    cfg.rollout_length = v.l;
+    const Eigen::MatrixXd m = c.rows->matrix(policy, rseed, cfg);
+    json rows = json::array();
+    for (int a = 0; a < m.rows(); ++a) {
+      std::vector<double> r(m.cols());
+      for (int b = 0; b < m.cols(); ++b) r[b] = m(a, b);
+      rows.push_back(r);
+    }
+    out[v.name] = rows;
+  }
+  return out;
+}
+
+// An entry's matrix under its policy, when it holds one (entries of earlier versions do not).
+std::optional<Eigen::MatrixXd> entry_matrix(const json& j, int n) {
+  if (!j.contains("matrices") || !j.at("matrices").contains(kMatrixVariant)) return std::nullopt;
+  const json& m = j.at("matrices").at(kMatrixVariant);
+  Eigen::MatrixXd d(n, n);
+  for (int a = 0; a < n; ++a)
+    for (int k = 0; k < n; ++k) d(a, k) = m.at(a).at(k).get<double>();
+  return d;
+}
+
 void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker,
                    const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
@@ -106,13 +144,13 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
     const Eigen::VectorXd r = c.rows->row(i, policy, rseed, cfg);
     rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
+  const json matrices = policy_matrices(c, policy, rseed, variants);
   json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", online.returns},
             {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows},
             {"worker", worker}};  // which worker or rank computed it (not part of the bank)
   if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
-  const std::string p = entry_path(work, i), tmp = p + ".tmp";
-  std::ofstream(tmp) << j.dump() << "\n";
-  fs::rename(tmp, p);
+  if (!matrices.empty()) j["matrices"] = matrices;
+  core::write_file_atomic(entry_path(work, i), j.dump() + "\n");
 }
 
 // The candidates a worker owns. With [run] policy_batch B > 1 the policies are
@@ -174,9 +212,15 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
   b.dataset = o.run.dataset_file.empty() ? c.spec->name + "-" + c.options.kind : fs::path(o.run.dataset_file).stem().string();
   b.task = c.spec->name;
   b.kind = c.options.kind;
-  b.built_with = {{"profile", c.profile.name},   {"profile_file", c.profile.source}, {"code_version", BOMS_CODE_VERSION},
-                  {"command", o.command},        {"seed", std::to_string(c.options.seed)},
-                  {"dataset", c.dataset_path},   {"manifest", c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest},
+  // Paths as another machine reads them: relative to the working folder or "~/...".
+  const std::string manifest = c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
+  b.built_with = {{"profile", c.profile.name},
+                  {"profile_file", core::readable_path(c.profile.source)},
+                  {"code_version", BOMS_CODE_VERSION},
+                  {"command", o.command},
+                  {"seed", std::to_string(c.options.seed)},
+                  {"dataset", core::readable_path(c.dataset_path)},
+                  {"manifest", core::readable_path(manifest)},
                   {"episodes", std::to_string(o.episodes)},
                   {"policy_method", c.cache->learner().method()},
                   {"policy_settings", c.cache->learner().settings()},
@@ -191,8 +235,12 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
     b.built_with["rows"] = names;
   }
   for (const auto& v : variants) b.distances[v.name] = Eigen::MatrixXd::Zero(n, n);
+  std::vector<Eigen::MatrixXd> per_policy;  // kept only when every entry holds its matrix
+  bool all_matrices = true;
   for (int i = 0; i < n; ++i) {
     json j = json::parse(std::ifstream(entry_path(work, i)));
+    if (auto m = all_matrices ? entry_matrix(j, n) : std::nullopt) per_policy.push_back(std::move(*m));
+    else all_matrices = false;  // an entry of an earlier version: no matrices for this bank
     bank::BankCandidate bc;
     bc.policy = fs::relative(j.at("policy").get<std::string>(), fs::absolute(o.out).parent_path()).string();
     bc.returns = j.at("returns").get<std::vector<double>>();
@@ -205,6 +253,7 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
       for (int k = 0; k < n; ++k) b.distances[v.name](i, k) = r[k];
     }
   }
+  if (all_matrices && !per_policy.empty()) b.policy_matrices[kMatrixVariant] = std::move(per_policy);
   b.distances["weights"] = fixed_matrix(c, "weights");
   b.distances["fixed-model-based"] = fixed_matrix(c, "model-based");
   b.distances["fixed-model-free"] = fixed_matrix(c, "model-free");

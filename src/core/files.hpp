@@ -1,7 +1,8 @@
 // Writing a file so that a reader sees the old content or the new one, never
-// a part: the text goes to PATH.tmp-PID beside it, is flushed to disk (fsync), and is renamed
-// over PATH. Every failure (a folder at PATH, no space, no permission) is an
-// IoError naming PATH, and no temporary file is left behind.
+// a part: the text goes to PATH.tmp-PID beside it, is flushed to disk (fsync),
+// is renamed over PATH, and the folder is fsynced so that the rename survives
+// a power cut too. Every failure (a folder at PATH, no space, no permission)
+// is an IoError naming PATH, and no temporary file is left behind.
 #pragma once
 
 #include <string>
@@ -9,5 +10,11 @@
 namespace boms::core {
 
 void write_file_atomic(const std::string& path, const std::string& text);
+
+// PATH as a record that another machine can read: a relative path stays as
+// given; an absolute one under the working folder becomes relative to it,
+// one under $HOME becomes "~/..."; any other absolute path is kept. For the
+// provenance that banks and run summaries store (never to open a file).
+std::string readable_path(const std::string& path);
 
 }  // namespace boms::core

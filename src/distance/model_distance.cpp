@@ -86,6 +86,38 @@ std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int 
   return {obs.unsqueeze(0) + sample.narrow(2, 0, od), sample.select(2, od)};
 }
 
+Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor& states,
+                                const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                                const DistanceConfig& cfg, std::uint64_t seed) {
+  require(cfg.rollout_length <= 1, "distance_matrix", "one-step distances (rollout_length 1)",
+          "rollout_length " + std::to_string(cfg.rollout_length));
+  torch::NoGradGuard ng;
+  const int n = models.size();
+  const auto s = states.size(0);
+  const int od = static_cast<int>(states.size(1));
+  auto gen = nn::make_generator(seed);
+  const CommonNoise noise = CommonNoise::draw(static_cast<int>(s), od + 1, gen);  // distance_row's first draw
+  const auto a = actions_of(states);
+  std::vector<torch::Tensor> obs, rew;
+  for (int first = 0; first < n; first += cfg.chunk) {
+    const int count = std::min(cfg.chunk, n - first);
+    auto [no, r] = sample_step(models, first, count, states, a, noise);
+    obs.push_back(no);
+    rew.push_back(r);
+  }
+  const auto all_obs = torch::cat(obs), all_rew = torch::cat(rew);  // [N, S, od], [N, S]
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) {
+    auto ds = all_obs - all_obs[j].unsqueeze(0), dr = all_rew - all_rew[j].unsqueeze(0);
+    torch::Tensor v = cfg.kind == DistanceKind::paper ? (ds.norm(2, {2}) + cfg.alpha * dr.abs()).mean(1)
+                                                      : (ds.pow(2).sum(2) + cfg.alpha * cfg.alpha * dr.pow(2)).mean(1).sqrt();
+    v = v.to(torch::kDouble).contiguous();
+    for (int k = 0; k < n; ++k) d(j, k) = v.data_ptr<double>()[k];
+    d(j, j) = 0.0;
+  }
+  return d;
+}
+
 Eigen::VectorXd distance_row(const StackedModels& models, int selected, const torch::Tensor& states,
                              const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
                              const DistanceConfig& cfg, std::uint64_t seed) {

@@ -67,6 +67,16 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
                              const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
                              const DistanceConfig& cfg, std::uint64_t seed);
 
+// The whole N x N matrix under one policy: entry (j, k) is d(M_j, M_k) on the
+// states with pi_t's actions, one-step (cfg.rollout_length must be 1), with
+// the same common noise as distance_row for that seed, so row `i` of it is
+// distance_row(i) (to float round-off) and the diagonal is 0. It needs no
+// more model predictions than one row: N samples, then every pair of them.
+// The authors' code computes this matrix under the first pick's policy.
+Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor& states,
+                                const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                                const DistanceConfig& cfg, std::uint64_t seed);
+
 // The same distance between two single models, without stacking (reference
 // for tests and for callers with only two models).
 double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b, const torch::Tensor& states,

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
@@ -27,9 +28,7 @@ void save_kept(const std::string& file, const std::vector<Candidate>& kept) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& c : kept)
     a.push_back({{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file}, {"hash", c.hash}});
-  const std::string tmp = file + ".tmp";
-  std::ofstream(tmp) << a.dump(1) << "\n";
-  fs::rename(tmp, file);
+  core::write_file_atomic(file, a.dump(1) + "\n");
 }
 
 // The kept list up to the checkpointed epoch (later entries are recomputed).

@@ -1,5 +1,6 @@
 #include "dynamics/manifest.hpp"
 
+#include "core/files.hpp"
 #include "core/hash.hpp"
 
 #include <nlohmann/json.hpp>
@@ -63,13 +64,7 @@ void CandidateSet::save(const std::string& p) {
                              {"hash", c.hash}}
             : nlohmann::json{{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file},
                              {"hash", c.hash}, {"policy", c.policy}});
-  std::string tmp = p + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw IoError(p, "a writable manifest path", "cannot open");
-    f << j.dump(2) << "\n";
-  }
-  fs::rename(tmp, p);
+  core::write_file_atomic(p, j.dump(2) + "\n");
   dir = fs::path(p).parent_path().string();
 }
 

@@ -38,6 +38,11 @@ Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint6
   return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), cfg, seed);
 }
 
+Eigen::MatrixXd DistanceRows::matrix(const rl::PolicyPtr& policy, std::uint64_t seed,
+                                     const distance::DistanceConfig& cfg) const {
+  return distance::distance_matrix(*stacked_, states_, rl::state_actions(policy, false, seed), cfg, seed);
+}
+
 struct CandidateRows::Impl {
   dynamics::CandidateSet set;
   data::Dataset q;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/files.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "data/dataset.hpp"
@@ -23,8 +24,7 @@ struct OracleFile {
   std::string path;
   json j = json::object();
   void save() const {
-    std::ofstream(path + ".tmp") << j.dump(1) << "\n";
-    fs::rename(path + ".tmp", path);
+    core::write_file_atomic(path, j.dump(1) + "\n");
   }
 };
 

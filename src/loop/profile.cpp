@@ -19,8 +19,8 @@ namespace boms::loop {
 
 namespace fs = std::filesystem;
 
-std::string profile_path(const std::string& name) {
-  if (name.find('/') != std::string::npos || name.ends_with(".toml")) return name;
+namespace {
+std::vector<fs::path> config_dirs() {
   std::vector<fs::path> dirs;
   if (const char* e = std::getenv("BOMS_CONFIGS")) dirs.emplace_back(e);
   std::error_code ec;
@@ -30,13 +30,34 @@ std::string profile_path(const std::string& name) {
     dirs.push_back(exe.parent_path() / ".." / "share" / "boms" / "configs");
   }
   dirs.emplace_back(BOMS_SOURCE_CONFIGS);
+  return dirs;
+}
+}  // namespace
+
+std::vector<std::string> profile_names() {
+  std::vector<std::string> names;
+  for (const auto& d : config_dirs()) {
+    std::error_code ec;
+    for (fs::directory_iterator it(d / "profiles", ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".toml") names.push_back(it->path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+std::string profile_path(const std::string& name) {
+  if (name.find('/') != std::string::npos || name.ends_with(".toml")) return name;
   std::string tried;
-  for (const auto& d : dirs) {
+  for (const auto& d : config_dirs()) {
     fs::path p = d / "profiles" / (name + ".toml");
     if (fs::exists(p)) return fs::weakly_canonical(p).string();
     tried += (tried.empty() ? "" : ", ") + p.string();
   }
-  throw IoError("profile '" + name + "'", "one of tiny, quick, small, paper (or a path to a .toml)", "none at: " + tried);
+  std::string known;
+  for (const auto& n : profile_names()) known += (known.empty() ? "" : ", ") + n;
+  throw IoError("profile '" + name + "'", "one of " + (known.empty() ? std::string("(none found)") : known) + " (or a path to a .toml)",
+                "none at: " + tried);
 }
 
 Profile load_profile(const std::string& name_or_path) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dynamics/ensemble_config.hpp"
 #include "rl/configs.hpp"
@@ -44,6 +45,9 @@ struct Profile {
 
 // Finds configs/profiles/<name>.toml ($BOMS_CONFIGS, <exe>/../configs, the source tree).
 std::string profile_path(const std::string& name);
+// The profiles found by name (the .toml files of the configs folders that
+// profile_path searches), sorted: "paper", "quick", "small", "tiny", ...
+std::vector<std::string> profile_names();
 Profile load_profile(const std::string& name_or_path);
 // Fills the task/kind defaults (h, lambda) where the profile leaves them open.
 rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/process.hpp"
 #include "session/session.hpp"
@@ -38,7 +39,7 @@ json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle)
             {"profile", c.profile.name}, {"candidates", c.n()}, {"T", c.T}, {"episodes", c.K},
             {"chosen", r.chosen}, {"chosen_return", r.chosen_return}, {"chosen_normalized", r.chosen_normalized},
             {"budget_transitions", r.budget_transitions}, {"budget_percent", r.budget_percent},
-            {"dataset", c.dataset_path}, {"session", c.session_dir()},
+            {"dataset", core::readable_path(c.dataset_path)}, {"session", core::readable_path(c.session_dir())},
             {"seconds", {{"dataset", r.seconds_dataset}, {"dynamics", r.seconds_dynamics},
                          {"policies", r.seconds_policies}, {"evaluation", r.seconds_evaluation},
                          {"distance", r.seconds_distance}, {"baselines", r.seconds_baselines}}}};

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "dynamics/manifest.hpp"
@@ -198,8 +199,7 @@ void write_iterations_view(const RunContext& c) {
     text += v.dump() + "\n";
   }
   const std::string path = c.dir + "/iterations.jsonl";
-  std::ofstream(path + ".tmp") << text;
-  fs::rename(path + ".tmp", path);
+  core::write_file_atomic(path, text);
 }
 
 SessionResult session_result(const RunContext& c) {

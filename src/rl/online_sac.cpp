@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "envs/env.hpp"
 #include "rl/policy.hpp"
@@ -32,16 +33,12 @@ OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConf
 }
 
 void write_curve_csv(const std::string& path, const std::vector<EvalPoint>& curve) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw IoError(path, "a writable CSV file", "cannot open");
-    f << "step,mean_return,std_return,normalized_score,wall_seconds,alpha,critic_loss\n";
-    for (const auto& e : curve)
-      f << e.step << "," << e.mean_return << "," << e.std_return << "," << e.normalized << "," << e.wall_seconds
-        << "," << e.alpha << "," << e.critic_loss << "\n";
-  }
-  fs::rename(tmp, path);
+  std::ostringstream f;
+  f << "step,mean_return,std_return,normalized_score,wall_seconds,alpha,critic_loss\n";
+  for (const auto& e : curve)
+    f << e.step << "," << e.mean_return << "," << e.std_return << "," << e.normalized << "," << e.wall_seconds << ","
+      << e.alpha << "," << e.critic_loss << "\n";
+  core::write_file_atomic(path, f.str());
 }
 
 std::vector<EvalPoint> read_curve_csv(const std::string& path) {

@@ -8,6 +8,7 @@
 
 #include "core/claim.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "core/rng.hpp"
 #include "rl/actor_file.hpp"
@@ -199,13 +200,7 @@ void PlannerLearner::save(const LearnedPolicy& p, const std::string& path, int o
   nlohmann::json j = {{"format", "boms-planner/1"}, {"settings", settings()}, {"prior", prior},
                       {"seed", std::to_string(planner->seed())},  {"obs_dim", od}, {"act_dim", ad}};
   for (const auto& [k, v] : meta) j["meta"][k] = v;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << "\n";
-    if (!out) throw IoError(tmp, "a writable planner policy file", "write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  core::write_file_atomic(path, j.dump(1) + "\n");
 }
 
 PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task, int od, int ad,

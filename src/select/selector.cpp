@@ -339,6 +339,14 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
   return argmax(scores, rng_, allowed);
 }
 
+void BomsSelector::set_full_distances(const MatrixXd& full) {
+  BOMS_REQUIRE(n_tells() == 0, "set_full_distances", "no tell yet", std::to_string(n_tells()) + " tells");
+  BOMS_REQUIRE(full.rows() == n_ && full.cols() == n_ && full.allFinite() && (full.array() >= 0).all(),
+               "full distance matrix", std::to_string(n_) + "x" + std::to_string(n_) + ", finite entries >= 0",
+               std::to_string(full.rows()) + "x" + std::to_string(full.cols()));
+  full_ = cfg_.distances == DistanceSource::matrix ? MatrixXd(0.5 * (full + full.transpose())) : full;
+}
+
 void BomsSelector::on_tell(int c, const Evaluation&, const VectorXd* row) {
   if (gp_.point_of(c) < 0) {
     const bool matrix = cfg_.distances == DistanceSource::matrix;

@@ -198,6 +198,10 @@ class BomsSelector : public Selector {
   // before the first tell. Required then: ask() refuses to go on without it.
   void set_scores(const Eigen::VectorXd& scores);
   bool has_scores() const { return scores_.size() > 0; }
+  // Replaces the whole distance matrix before the first tell (symmetrized when
+  // distances = "matrix"): the authors compute it under the first pick's
+  // policy, so a replay asks first, then gives that policy's matrix.
+  void set_full_distances(const Eigen::MatrixXd& full);
   PosteriorSummary posterior();  // raw units, all N
   GaussianProcess& gp() { return gp_; }
   const BomsConfig& config() const { return cfg_; }
