@@ -472,6 +472,7 @@ TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
     json b = body;
     b.erase("crc32");
     write(jp, encode_record(b));
+    fs::remove(jp + ".acked");  // a session made before 0.3 has no count of acknowledged records
   };
   init.erase("preset_generation");  // as written before the field existed
   init["scores"] = nullptr;
@@ -568,24 +569,61 @@ TEST(Session, TornLastRecordIsReportedIgnoredAndMovedAside) {
     s.tell(tell_of(2, {3, 4}));
   }
   const std::string jp = (fs::path(dir) / Session::kJournal).string();
-  std::string bytes = read(jp);
-  write(jp, bytes.substr(0, bytes.size() - 17));  // cut the last tell
+  // A third tell cut off by a crash before it was acknowledged: half its line.
+  write(jp, read(jp) + "{\"seq\":3,\"type\":\"tell\",\"candidate\":4,\"ret");
   {
     auto s = Session::open(dir, Journal::Mode::read);
     EXPECT_TRUE(s.tail().bad);
-    EXPECT_EQ(s.selector().n_tells(), 1);
+    EXPECT_EQ(s.selector().n_tells(), 2);
   }
   {
     auto s = Session::open(dir, Journal::Mode::write);
-    s.tell(tell_of(2, {3, 4}));  // the user re-tells it: accepted, the torn one was never used
+    s.tell(tell_of(4, {5, 6}));  // the user re-tells it: accepted, the torn one was never used
   }
   auto s = Session::open(dir, Journal::Mode::read);
   EXPECT_FALSE(s.tail().bad);
-  EXPECT_EQ(s.selector().n_tells(), 2);
+  EXPECT_EQ(s.selector().n_tells(), 3);
   bool aside = false;
   for (auto& e : fs::directory_iterator(dir)) aside |= e.path().filename().string().rfind("journal.jsonl.bad-", 0) == 0;
   EXPECT_TRUE(aside);
   fs::remove_all(dir);
+}
+
+// Acknowledged records cut off the end of the journal (a truncation, an older
+// copy put back) are not taken for a torn write: the count of acknowledged
+// records beside the journal says how many are missing, the session refuses
+// to open naming them and `repair`, and repair goes on from what is left.
+TEST(Session, AcknowledgedRecordsCutOffTheEndAreReportedNotIgnored) {
+  for (const bool mid_record : {false, true}) {
+    const std::string dir = temp_dir(mid_record ? "cut-mid" : "cut-whole");
+    Session::create(dir, matrix_spec(10));
+    {
+      auto s = Session::open(dir, Journal::Mode::write);
+      for (int c = 1; c <= 4; ++c) s.tell(tell_of(c, {1.0 * c, 2.0 * c}));
+    }
+    const std::string jp = (fs::path(dir) / Session::kJournal).string();
+    const std::string bytes = read(jp);
+    std::size_t cut = bytes.size() - 1;  // the last two tells: whole lines, or one and a half
+    for (int k = 0; k < 2; ++k) cut = bytes.rfind('\n', cut - 1);
+    write(jp, bytes.substr(0, cut + 1 + (mid_record ? 20 : 0)));
+    try {
+      Session::open(dir, Journal::Mode::read);
+      ADD_FAILURE() << "a journal missing two acknowledged tells was opened";
+    } catch (const IoError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("5 records"), std::string::npos) << m;
+      EXPECT_NE(m.find("3..4 are lost"), std::string::npos) << m;
+      EXPECT_NE(m.find("repair"), std::string::npos) << m;
+    }
+    const auto rep = repair_session(dir);
+    EXPECT_EQ(rep.kept, 3);
+    EXPECT_EQ(rep.missing + static_cast<std::int64_t>(rep.bad.size()), 2) << "each lost tell reported";
+    EXPECT_EQ(rep.bad.size(), mid_record ? 1u : 0u);
+    auto s = Session::open(dir, Journal::Mode::write);
+    EXPECT_EQ(s.selector().n_tells(), 2);
+    s.tell(tell_of(5, {1, 2}));  // and it goes on
+    fs::remove_all(dir);
+  }
 }
 
 // Kill the writer at random points, hundreds of times: inside the journal

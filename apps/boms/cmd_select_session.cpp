@@ -336,9 +336,15 @@ void run_repair(const std::string& dir, bool as_json) {
     json bad = json::array();
     for (const auto& b : r.bad)
       bad.push_back({{"line", b.line}, {"offset", b.offset}, {"reason", b.reason}, {"moved_to", b.aside}});
-    return print_json({{"session", dir}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}});
+    return print_json(
+        {{"session", dir}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}, {"missing", r.missing}});
   }
+  if (r.missing > 0)
+    std::printf("%s: %lld acknowledged record(s) are no longer in the file (its end was cut off); the session goes on "
+                "from the %lld kept. Re-tell the evaluations they held.\n",
+                path.c_str(), (long long)r.missing, (long long)r.kept);
   if (r.bad.empty() && r.renumbered == 0) {
+    if (r.missing > 0) return;
     std::printf("%s: all %lld records intact, nothing to repair\n", path.c_str(), (long long)r.kept);
     return;
   }

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdlib>
@@ -95,6 +96,25 @@ void fsync_dir(const std::string& file) {
   }
 }
 
+// The count of acknowledged records, kept beside the journal (<journal>.acked,
+// one fixed-width line rewritten in place after each append's fsync): a
+// journal that holds fewer records than were acknowledged lost its end (a
+// truncation, an older copy put back), which its bytes alone cannot show.
+std::string acked_path(const std::string& journal) { return journal + ".acked"; }
+
+// -1: no count (a session made before 0.3, or an unreadable file: no check).
+std::int64_t read_acked(const std::string& journal) {
+  const int fd = ::open(acked_path(journal).c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  char buf[32] = {};
+  const ssize_t r = ::pread(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  if (r <= 0) return -1;
+  char* end = nullptr;
+  const long long n = std::strtoll(buf, &end, 10);
+  return end != buf && (*end == '\n' || *end == '\0') && n >= 0 ? n : -1;
+}
+
 void write_all(int fd, const std::string& s, const std::string& path) {
   std::size_t done = 0;
   while (done < s.size()) {
@@ -105,6 +125,20 @@ void write_all(int fd, const std::string& s, const std::string& path) {
     }
     done += static_cast<std::size_t>(w);
   }
+}
+
+// Best effort: the records are durable in the journal already; without the
+// count only the truncation check is lost, so a failure is a warning.
+void write_acked(const std::string& journal, std::int64_t n) {
+  const std::string p = acked_path(journal);
+  const bool existed = ::access(p.c_str(), F_OK) == 0;
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  char line[24];
+  std::snprintf(line, sizeof line, "%020lld\n", static_cast<long long>(n));
+  const bool ok = fd >= 0 && ::pwrite(fd, line, 21, 0) == 21 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) spdlog::warn("{}: could not record the count of acknowledged records ({})", p, errno_text());
+  else if (!existed) fsync_dir(p);
 }
 
 }  // namespace
@@ -245,7 +279,12 @@ JournalRepair repair_journal(const std::string& path) {
     pos = end;
   }
   rep.kept = static_cast<std::int64_t>(good.size());
-  if (rep.bad.empty() && rep.renumbered == 0) return rep;
+  const std::int64_t acked = read_acked(path);
+  rep.missing = std::max<std::int64_t>(0, acked - rep.kept - static_cast<std::int64_t>(rep.bad.size()));
+  if (rep.bad.empty() && rep.renumbered == 0) {
+    if (acked > rep.kept) write_acked(path, rep.kept);  // a lost end: the session goes on from what is left
+    return rep;
+  }
   std::string text;
   for (std::size_t i = 0; i < good.size(); ++i) {
     good[i]["seq"] = static_cast<std::int64_t>(i);
@@ -259,6 +298,7 @@ JournalRepair repair_journal(const std::string& path) {
   ::close(t);
   if (::rename(tmp.c_str(), path.c_str()) != 0) throw IoError(path, "a journal that can be replaced", errno_text());
   fsync_dir(path);
+  if (acked >= 0) write_acked(path, rep.kept);
   return rep;
 }
 
@@ -323,6 +363,13 @@ void Journal::read_all() {
     done += static_cast<std::size_t>(r);
   }
   contents_ = parse_journal(bytes, path_);
+  const std::int64_t acked = read_acked(path_);
+  const auto have = static_cast<std::int64_t>(contents_.records.size());
+  if (acked > have)
+    throw IoError(path_, std::to_string(acked) + " records (the count acknowledged so far, " + acked_path(path_) + ")",
+                  std::to_string(have) + ": record(s) " + std::to_string(have) + ".." + std::to_string(acked - 1) +
+                      " are lost (the file was truncated, or an older copy put back). `boms select repair SESSION` "
+                      "goes on without them; re-tell the evaluations they held");
   if (contents_.tail.bad)
     spdlog::warn("{}: the last record is ignored: {}{}", path_, contents_.tail.reason,
                  mode_ == Mode::write ? " (it is moved aside before the next write)" : "");
@@ -372,6 +419,7 @@ const JournalRecord& Journal::append(nlohmann::json body) {
   if (h) h(FaultPoint::after_write, line);
   if (::fsync(fd_) != 0) throw IoError(path_, "a journal that can be synced to disk", "fsync failed: " + errno_text());
   if (h) h(FaultPoint::after_fsync, line);
+  write_acked(path_, static_cast<std::int64_t>(contents_.records.size()) + 1);
   JournalRecord r;
   r.seq = static_cast<std::int64_t>(contents_.records.size());
   body.erase("crc32");

@@ -56,7 +56,8 @@ JournalContents parse_journal(std::string_view bytes, const std::string& source)
 // <journal>.bad-<offset>, keeps every other record in order (renumbering seq
 // where a removed line left a gap), and replaces the journal atomically. Takes
 // the exclusive lock without waiting. The first record (the session's init)
-// must be intact. Nothing is written when nothing is bad.
+// must be intact. Nothing is written when nothing is bad (except the count of
+// acknowledged records, set to what is kept when the journal lost its end).
 struct JournalRepair {
   struct Bad {
     std::int64_t line = 0, offset = 0;
@@ -64,6 +65,9 @@ struct JournalRepair {
   };
   std::vector<Bad> bad;
   std::int64_t kept = 0, renumbered = 0;
+  // Acknowledged records no longer in the file at all (its end was cut off):
+  // the count beside the journal is set to what is kept, and the session goes on.
+  std::int64_t missing = 0;
 };
 JournalRepair repair_journal(const std::string& path);
 

@@ -537,6 +537,7 @@ JournalRepair repair_session(const std::string& dir) {
     total.bad.push_back(b);
     const JournalRepair again = repair_journal(jpath);
     total.renumbered += again.renumbered;
+    total.missing += again.missing;
     total.kept = again.kept;
     total.bad.insert(total.bad.end(), again.bad.begin(), again.bad.end());
   }
