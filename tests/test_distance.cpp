@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
+#include <sstream>
+#include <set>
+#include <fstream>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "distance/model_distance.hpp"
+#include "distance/variants.hpp"
 
 using namespace boms;
 using namespace boms::distance;
@@ -108,6 +112,35 @@ TEST(Distance, MatrixUnderOnePolicyHoldsEveryRow) {
   DistanceConfig multi;
   multi.rollout_length = 3;
   EXPECT_THROW(distance_matrix(stacked, states, actions, multi, 42), InputError);
+}
+
+// One table of variants: names unique, each source's variants listed, the
+// run's --distance-policy values derived from it, and every variant the table
+// scripts replay (scripts/bank_tables.sh's loop) a registered one.
+TEST(DistanceVariants, OneTableThatTheScriptsAndCommandsRead) {
+  const auto names = distance_variant_names();
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  EXPECT_EQ(names.front(), "paper");
+  EXPECT_EQ(distance_variant("paper-l20", "test").config.rollout_length, 20);
+  EXPECT_EQ(distance_variant("paper-alpha0.1", "test").config.alpha, 0.1);
+  EXPECT_EQ(distance_variant("rms", "test").config.kind, DistanceKind::rms);
+  EXPECT_EQ(distance_policies(),
+            (std::vector<std::string>{"current", "weights", "model-based", "model-free", "uniform"}));
+  try {
+    distance_variant("paper-l7", "--kernel");
+    ADD_FAILURE() << "an unknown variant was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fixed-uniform"), std::string::npos) << e.what();
+  }
+  std::ifstream script(std::string(BOMS_SOURCE_DIR) + "/scripts/bank_tables.sh");
+  std::string line, loop;
+  while (std::getline(script, line))
+    if (line.rfind("for v in ", 0) == 0) loop = line.substr(9, line.find(';') - 9);
+  ASSERT_FALSE(loop.empty()) << "no variant loop in scripts/bank_tables.sh";
+  std::istringstream words(loop);
+  int seen = 0;
+  for (std::string w; words >> w; ++seen) EXPECT_NO_THROW(distance_variant(w, "scripts/bank_tables.sh")) << w;
+  EXPECT_GE(seen, 5);
 }
 
 TEST(Distance, WeightDistance) {

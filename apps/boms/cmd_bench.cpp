@@ -12,6 +12,7 @@
 #include "core/files.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "distance/variants.hpp"
 #include "select/presets.hpp"
 
 namespace boms::cli {
@@ -36,7 +37,7 @@ void register_bench(CLI::App& app) {
       ->check(CLI::Range(1, 100000))->capture_default_str();
   b->add_option("--shuffles", c->o.shuffles, "Relabellings of the returns for the premise's permutation null")
       ->check(CLI::Range(0, 1000000))->capture_default_str();
-  b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use")->capture_default_str();
+  b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use: " + distance::distance_variant_help())->capture_default_str();
   b->add_option("--select", c->select, "TOML file whose [select] table configures boms-custom (keys as in boms run's "
                                        "[select]; its preset key is the base); labelled by the file's name");
   b->add_option("--out", c->out, "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");

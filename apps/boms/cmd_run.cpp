@@ -4,6 +4,7 @@
 
 #include "cli_common.hpp"
 #include "data/paths.hpp"
+#include "distance/variants.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
 #include "loop/profile.hpp"
@@ -31,9 +32,9 @@ void register_run(CLI::App& app) {
   run->add_flag("--resume", o->resume, "Continue an interrupted run from its last completed iteration");
   run->add_flag("!--no-baselines", o->baselines, "Skip the Validation and OPE picks of the report");
   run->add_option("--distance-policy", o->distance_policy,
-                  "Distance actions: current (pi_t, BOMS) or a fixed-policy ablation: model-based, model-free, "
-                  "uniform (10 rollouts x 100 steps per model), weights (weight/bias distance)")
-      ->check(CLI::IsMember({"current", "model-based", "model-free", "uniform", "weights"}))
+                  "Distance actions: current (pi_t, BOMS) or a fixed-policy ablation (10 rollouts x 100 steps per "
+                  "model) or weights: " + envs::name_list(distance::distance_policies()))
+      ->check(CLI::IsMember(distance::distance_policies()))
       ->capture_default_str();
   run->add_flag("--oracle", o->oracle,
                 "Also evaluate every candidate's policy online and compute the full N x N distance matrices "

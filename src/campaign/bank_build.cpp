@@ -18,6 +18,8 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "distance/model_distance.hpp"
+#include "distance/variants.hpp"
+#include "envs/task.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/run_setup.hpp"
 #include "nn/layers.hpp"
@@ -35,34 +37,25 @@ using nlohmann::json;
 
 namespace {
 
-struct RowVariant {
-  const char* name;
-  distance::DistanceKind kind;
-  double alpha;
-  int l;
-};
-// The paper's distance at alpha 0.1 / 1 / 10 (l = 1) and l = 1 / 5 / 20 (alpha = 1), and the RMS variant.
-const std::vector<RowVariant>& row_variants() {
-  static const std::vector<RowVariant> v = {
-      {"paper", distance::DistanceKind::paper, 1.0, 1},        {"paper-alpha0.1", distance::DistanceKind::paper, 0.1, 1},
-      {"paper-alpha10", distance::DistanceKind::paper, 10.0, 1}, {"paper-l5", distance::DistanceKind::paper, 1.0, 5},
-      {"paper-l20", distance::DistanceKind::paper, 1.0, 20},     {"rms", distance::DistanceKind::rms, 1.0, 1}};
-  return v;
-}
+using RowVariant = distance::DistanceVariant;
 
-// The variants `names` asks for (all when empty); an unknown name is an InputError listing the known.
+// The per-candidate variants (rows under each candidate's own policy) `names`
+// asks for, all when empty; an unknown or a matrix-only name is an InputError.
 std::vector<RowVariant> chosen_variants(const std::vector<std::string>& names) {
-  if (names.empty()) return row_variants();
   std::vector<RowVariant> out;
+  const auto own = distance::DistanceVariant::Source::own_policy;
+  if (names.empty()) {
+    for (const auto& v : distance::distance_variants())
+      if (v.source == own) out.push_back(v);
+    return out;
+  }
   for (const auto& n : names) {
-    const auto& all = row_variants();
-    auto it = std::find_if(all.begin(), all.end(), [&](const RowVariant& v) { return v.name == n; });
-    if (it == all.end()) {
-      std::string known;
-      for (const auto& v : all) known += std::string(known.empty() ? "" : ", ") + v.name;
-      throw InputError("bank build --rows", "distance variants among " + known, "'" + n + "'");
-    }
-    if (std::none_of(out.begin(), out.end(), [&](const RowVariant& v) { return v.name == n; })) out.push_back(*it);
+    const RowVariant& v = distance::distance_variant(n, "bank build --rows");
+    if (v.source != own)
+      throw InputError("bank build --rows", "a per-candidate distance variant among " +
+                                                 envs::name_list(distance::distance_variant_names(own)),
+                       "'" + n + "' (a matrix every bank holds)");
+    if (std::none_of(out.begin(), out.end(), [&](const RowVariant& x) { return x.name == n; })) out.push_back(v);
   }
   return out;
 }
@@ -103,9 +96,9 @@ json policy_matrices(const loop::RunContext& c, const rl::PolicyPtr& policy, std
   for (const auto& v : variants) {
     if (v.name != kMatrixVariant) continue;
     distance::DistanceConfig cfg = c.rows->config();
-    cfg.kind = v.kind;
-    cfg.alpha = v.alpha;
-    cfg.rollout_length = v.l;
+    cfg.kind = v.config.kind;
+    cfg.alpha = v.config.alpha;
+    cfg.rollout_length = v.config.rollout_length;
     const Eigen::MatrixXd m = c.rows->matrix(policy, rseed, cfg);
     json rows = json::array();
     for (int a = 0; a < m.rows(); ++a) {
@@ -138,9 +131,9 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
   json rows = json::object();
   for (const auto& v : variants) {
     distance::DistanceConfig cfg = c.rows->config();
-    cfg.kind = v.kind;
-    cfg.alpha = v.alpha;
-    cfg.rollout_length = v.l;
+    cfg.kind = v.config.kind;
+    cfg.alpha = v.config.alpha;
+    cfg.rollout_length = v.config.rollout_length;
     const Eigen::VectorXd r = c.rows->row(i, policy, rseed, cfg);
     rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
@@ -254,10 +247,8 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
     }
   }
   if (all_matrices && !per_policy.empty()) b.policy_matrices[kMatrixVariant] = std::move(per_policy);
-  b.distances["weights"] = fixed_matrix(c, "weights");
-  b.distances["fixed-model-based"] = fixed_matrix(c, "model-based");
-  b.distances["fixed-model-free"] = fixed_matrix(c, "model-free");
-  b.distances["fixed-uniform"] = fixed_matrix(c, "uniform");
+  for (const auto& v : distance::distance_variants())
+    if (v.source != distance::DistanceVariant::Source::own_policy) b.distances[v.name] = fixed_matrix(c, v.policy);
   return b;
 }
 
@@ -272,12 +263,13 @@ int env_int(const char* name) {
 }  // namespace
 
 std::vector<std::string> bank_row_variants() {
-  std::vector<std::string> v;
-  for (const auto& r : row_variants()) v.push_back(r.name);
-  return v;
+  return distance::distance_variant_names(distance::DistanceVariant::Source::own_policy);
 }
 std::vector<std::string> bank_matrix_variants() {
-  return {"weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"};
+  std::vector<std::string> v;
+  for (const auto& d : distance::distance_variants())
+    if (d.source != distance::DistanceVariant::Source::own_policy) v.push_back(d.name);
+  return v;
 }
 
 std::pair<int, int> launcher_rank() {

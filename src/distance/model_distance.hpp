@@ -12,22 +12,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "distance/config.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/layers.hpp"
 
 namespace boms::distance {
-
-enum class DistanceKind {
-  paper,  // mean of norms (the paper)
-  rms,    // sqrt of the mean of squared differences of the stacked [s', alpha r]: Euclidean, so RBF is PSD
-};
-
-struct DistanceConfig {
-  DistanceKind kind = DistanceKind::paper;
-  double alpha = 1.0;       // weight of the reward difference
-  int rollout_length = 1;   // l: 1 = one-step (the paper); > 1 = multi-step ablation
-  int chunk = 16;           // candidates per batched pass (memory bound)
-};
 
 // All candidates' networks stacked into one ensemble of N * K members, so a
 // distance row is a few batched passes instead of N separate ones.

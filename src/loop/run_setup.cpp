@@ -12,7 +12,9 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "distance/variants.hpp"
 #include "dynamics/candidate_training.hpp"
+#include "envs/task.hpp"
 #include "rl/actor_file.hpp"
 #include "datagen/datasets.hpp"
 #include "rl/mopo.hpp"
@@ -35,10 +37,9 @@ void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profil
   if (const auto* d = spec.defaults(o.kind))
     spdlog::info("{}-{} defaults: MOPO h = {}, lambda = {}; RAMBO h = {}, adversarial weight = {} (from {})",
                  spec.name, o.kind, d->mopo_h, d->mopo_lambda, d->rambo_h, d->rambo_adv_weight, d->source);
-  const std::vector<std::string> policies = {"current", "model-based", "model-free", "uniform", "weights"};
+  const std::vector<std::string> policies = distance::distance_policies();
   if (std::find(policies.begin(), policies.end(), o.distance_policy) == policies.end())
-    throw InputError("--distance-policy", "one of current, model-based, model-free, uniform, weights",
-                     "'" + o.distance_policy + "'");
+    throw InputError("--distance-policy", "one of " + envs::name_list(policies), "'" + o.distance_policy + "'");
 }
 
 std::string run_name(const RunOptions& o, const envs::TaskSpec& spec, const Profile& p) {

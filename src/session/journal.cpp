@@ -218,6 +218,27 @@ JournalContents parse_journal(std::string_view bytes, const std::string& source)
   return c;
 }
 
+namespace {
+
+// The journal rewritten atomically with `good`, renumbered from 0.
+void replace_records(const std::string& path, std::vector<nlohmann::json>& good) {
+  std::string text;
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    good[i]["seq"] = static_cast<std::int64_t>(i);
+    text += encode_record(good[i]);
+  }
+  const std::string tmp = path + ".repair-tmp";
+  int t = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (t < 0) throw IoError(tmp, "a writable file next to the journal", errno_text());
+  write_all(t, text, tmp);
+  ::fsync(t);
+  ::close(t);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) throw IoError(path, "a journal that can be replaced", errno_text());
+  fsync_dir(path);
+}
+
+}  // namespace
+
 JournalRepair repair_journal(const std::string& path) {
   int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
   if (fd < 0) throw IoError(path, "an existing session journal", "cannot open: " + errno_text());
@@ -285,19 +306,7 @@ JournalRepair repair_journal(const std::string& path) {
     if (acked > rep.kept) write_acked(path, rep.kept);  // a lost end: the session goes on from what is left
     return rep;
   }
-  std::string text;
-  for (std::size_t i = 0; i < good.size(); ++i) {
-    good[i]["seq"] = static_cast<std::int64_t>(i);
-    text += encode_record(good[i]);
-  }
-  const std::string tmp = path + ".repair-tmp";
-  int t = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (t < 0) throw IoError(tmp, "a writable file next to the journal", errno_text());
-  write_all(t, text, tmp);
-  ::fsync(t);
-  ::close(t);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) throw IoError(path, "a journal that can be replaced", errno_text());
-  fsync_dir(path);
+  replace_records(path, good);
   if (acked >= 0) write_acked(path, rep.kept);
   return rep;
 }
