@@ -17,5 +17,6 @@ for v in rms fixed-model-based weights paper-l5 paper-l20 paper-alpha0.1 paper-a
   mkdir -p "$OUT/kernel-$v"
   "$BOMS" --seed 0 bench --bank $BANKS --methods boms,random --trials 200 --T 20 --K 5 --kernel "$v" --shuffles 0 \
     --out "$OUT/kernel-$v" > /dev/null
-  rm -f "$OUT/kernel-$v/premise.md" "$OUT/kernel-$v/premise.csv" "$OUT/kernel-$v/curves.csv"  # kept once
+  rm -f "$OUT/kernel-$v/premise.md" "$OUT/kernel-$v/premise.csv" "$OUT/kernel-$v/curves.csv" \
+    "$OUT/kernel-$v/banks.md" "$OUT/kernel-$v/banks.csv"  # kept once
 done

@@ -12,7 +12,8 @@ run() {  # toml out folder K name
   mkdir -p "$2/$5"
   "$BOMS" --seed 1000 bench --bank $(ls "$3"/*.json) --methods boms,boms-custom,random --select "$1" \
     --trials 200 --T 20 --K "$4" --kernel paper --shuffles 0 --out "$2/$5" > /dev/null
-  rm -f "$2/$5/premise.md" "$2/$5/premise.csv" "$2/$5/curves.csv" "$2/$5/rewards.md" "$2/$5/rewards.csv"
+  rm -f "$2/$5/premise.md" "$2/$5/premise.csv" "$2/$5/curves.csv" "$2/$5/rewards.md" "$2/$5/rewards.csv" \
+    "$2/$5/banks.md" "$2/$5/banks.csv"
 }
 for v in negative-variance/project repeats/separate; do
   out="$ROOT/$(dirname $v)"

@@ -18,7 +18,8 @@ mkdir -p "$OUT"
   v=$(basename "$1" .toml)
   "$2" --seed 1000 bench --bank $4 --methods boms-custom,random --select "$1" --trials 200 --T 20 --K 5 \
     --kernel paper --out "$3/$v" > /dev/null
-  rm -f "$3/$v/premise.md" "$3/$v/premise.csv" "$3/$v/curves.csv" "$3/$v/rewards.md" "$3/$v/rewards.csv"
+  rm -f "$3/$v/premise.md" "$3/$v/premise.csv" "$3/$v/curves.csv" "$3/$v/rewards.md" "$3/$v/rewards.csv" \
+    "$3/$v/banks.md" "$3/$v/banks.csv"
 ' sh {} "$BOMS" "$OUT" "$BANKS"
 /usr/bin/python3 - "$OUT" <<'PY'
 import csv, os, sys

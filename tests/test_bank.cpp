@@ -415,6 +415,26 @@ TEST(BankTrials, AuthorsReplayUsesTheFirstPicksMatrix) {
     EXPECT_EQ(run_trial_picks(same, "boms-authors", o, s), run_trial_picks(rows_only, "boms-authors", o, s));
 }
 
+// How many candidates the stored returns cannot tell from the best: by hand on
+// three candidates, then with a second one within one standard error.
+TEST(BankTables, BanksTableSaysWhetherTheBestIsIdentifiable) {
+  Bank b = three();  // true values 10, 0, 5; standard errors 1 / sqrt(3)
+  EXPECT_EQ(within_one_se_of_best(b), 1);
+  BenchOptions o;
+  o.methods = {"random"};
+  o.trials = 2;
+  o.trial.T = 2;
+  o.trial.K = 2;
+  o.shuffles = 0;
+  auto t = bench_tables({b}, o);
+  EXPECT_NE(t.banks_md.find("| hand-made | 3 | 3 | 0: 10.0 +- 0.6 | 5.0 | 1 | yes |"), std::string::npos) << t.banks_md;
+  b.candidates[2].returns = {9, 9.5, 10};  // 9.5 +- 0.29: 0.5 below the best, within sqrt(1/3 + 1/12) = 0.65
+  EXPECT_EQ(within_one_se_of_best(b), 2);
+  t = bench_tables({b}, o);
+  EXPECT_NE(t.banks_md.find("| 2 | no |"), std::string::npos) << t.banks_md;
+  EXPECT_NE(t.banks_csv.find("hand-made,3,3,3,0,10.0000,0.5774,9.5000,2"), std::string::npos) << t.banks_csv;
+}
+
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {
   const std::string good = bank_json(three());
   auto refused = [&](const std::string& from, const std::string& to, const std::string& names) {

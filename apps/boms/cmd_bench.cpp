@@ -71,13 +71,13 @@ void register_bench(CLI::App& app) {
     std::vector<std::pair<std::string, const std::string*>> files = {
         {"regret.md", &t.regret_md},   {"regret.csv", &t.regret_csv},   {"premise.md", &t.premise_md},
         {"premise.csv", &t.premise_csv}, {"curves.csv", &t.curves_csv}, {"rewards.md", &t.rewards_md},
-        {"rewards.csv", &t.rewards_csv}};
+        {"rewards.csv", &t.rewards_csv}, {"banks.md", &t.banks_md},     {"banks.csv", &t.banks_csv}};
     if (success) {  // banks of tasks with a success rule (pen, door)
       files.emplace_back("success.md", &t.success_md);
       files.emplace_back("success.csv", &t.success_csv);
     }
     for (const auto& [name, text] : files) core::write_file_atomic(c->out + "/" + name, *text);
-    std::printf("%s\nwrote %s/{regret,rewards,%spremise}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str(),
+    std::printf("%s\nwrote %s/{regret,rewards,%spremise,banks}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str(),
                 success ? "success," : "");
   });
 }

@@ -1,6 +1,7 @@
 #include "bank/tables.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -209,6 +210,57 @@ std::string authors_note(const std::vector<Bank>& banks, const BenchOptions& o) 
          "), else the bank's rows, each under its own policy, as an approximation (" + list(without) + ").\n\n";
 }
 
+namespace {
+double stored_se(const BankCandidate& c) {
+  const double n = static_cast<double>(c.returns.size()), m = c.true_value();
+  if (n < 2) return 0.0;
+  double ss = 0;
+  for (double r : c.returns) ss += (r - m) * (r - m);
+  return std::sqrt(ss / (n - 1) / n);
+}
+
+void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
+  t.banks_md = "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
+               "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
+               "difference from the best's (the best included); more than one means the best is not identifiable "
+               "from the stored returns, and regret below the gaps between them is noise.\n\n"
+               "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of the best | best identifiable |\n"
+               "|---|---|---|---|---|---|---|\n";
+  t.banks_csv = "dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n";
+  for (const auto& b : banks) {
+    const int best = b.best(), k = within_one_se_of_best(b);
+    std::vector<double> J;
+    std::size_t lo = b.candidates[0].returns.size(), hi = lo;
+    for (const auto& c : b.candidates) {
+      J.push_back(c.true_value());
+      lo = std::min(lo, c.returns.size());
+      hi = std::max(hi, c.returns.size());
+    }
+    std::sort(J.begin(), J.end());
+    const double median = J.size() % 2 ? J[J.size() / 2] : 0.5 * (J[J.size() / 2 - 1] + J[J.size() / 2]);
+    const auto& c = b.candidates[best];
+    const std::string per = lo == hi ? std::to_string(lo) : std::to_string(lo) + "-" + std::to_string(hi);
+    t.banks_md += "| " + b.dataset + " | " + std::to_string(b.n()) + " | " + per + " | " + std::to_string(best) + ": " +
+                  fmt("%.1f", c.true_value()) + " +- " + fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) +
+                  " | " + std::to_string(k) + " | " + (k == 1 ? "yes" : "no") + " |\n";
+    t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," + std::to_string(hi) + "," +
+                   std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," + fmt("%.4f", stored_se(c)) + "," +
+                   fmt("%.4f", median) + "," + std::to_string(k) + "\n";
+  }
+}
+}  // namespace
+
+int within_one_se_of_best(const Bank& b) {
+  const auto& best = b.candidates[b.best()];
+  const double jb = best.true_value(), sb = stored_se(best);
+  int k = 0;
+  for (const auto& c : b.candidates) {
+    const double s = stored_se(c);
+    k += jb - c.true_value() <= std::sqrt(s * s + sb * sb) ? 1 : 0;
+  }
+  return k;
+}
+
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) {
   require(!banks.empty(), "boms bench", "at least one --bank", "none");
   require(!o.methods.empty(), "--methods", "at least one method", "none");
@@ -280,6 +332,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   rewards_part(banks, o, at, all, head, rule, t);
   success_part(banks, o, at, head, rule, t);
   premise_part(banks, o, t);
+  banks_table(banks, t);
   return t;
 }
 

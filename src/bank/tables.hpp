@@ -27,7 +27,15 @@ struct BenchTables {
   std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
   std::string rewards_md, rewards_csv;  // D4RL normalized score of each method's pick (banks with references)
   std::string success_md, success_csv;  // success rate of each method's pick (banks that store successes: pen, door)
+  // Per bank: the best candidate's true value and standard error, and how many
+  // candidates lie within one standard error (of the difference) of it: a bank
+  // whose best is not identifiable says so.
+  std::string banks_md, banks_csv;
 };
+
+// Candidates whose true value is within one standard error of the best's:
+// J_best - J_i <= sqrt(se_i^2 + se_best^2), se = sd / sqrt(stored returns); the best included.
+int within_one_se_of_best(const Bank& b);
 
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o);
 std::vector<int> table_columns(const BenchOptions& o);  // the T columns actually used
