@@ -122,7 +122,8 @@ def main():
         return
     doc = documented(text)
     problems, count = [], 0
-    for path, s in walk(boms):
+    commands = list(walk(boms))  # every --help once
+    for path, s in commands:
         name = "boms" + "".join(" " + p for p in path)
         have = set()
         for c, _ in s.get("Options", []):
@@ -138,7 +139,7 @@ def main():
             problems.append("%s %s: in --help, not in the guide" % (name, o))
         for o in sorted(doc[name] - have):
             problems.append("%s %s: in the guide, not in --help" % (name, o))
-    for name in sorted(set(doc) - {"boms" + "".join(" " + p for p in path) for path, _ in walk(boms)}):
+    for name in sorted(set(doc) - {"boms" + "".join(" " + p for p in path) for path, _ in commands}):
         problems.append("%s: a table in the guide for a command that does not exist" % name)
     if problems:
         print("\n".join(problems))

@@ -147,10 +147,15 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   clear_launcher();
   auto o = tiny("one");
   fs::remove_all(o.run.runs_dir + "/one");
-  const fs::path was = fs::current_path();
-  fs::current_path(root());  // the bank's provenance paths, all under it, are stored relative to it
-  const auto r = campaign::build_bank(o);
-  fs::current_path(was);
+  struct Cwd {  // the bank's provenance paths, all under root(), are stored relative to it
+    fs::path was = fs::current_path();
+    ~Cwd() { fs::current_path(was); }
+  };
+  const auto r = [&] {
+    Cwd back;
+    fs::current_path(root());
+    return campaign::build_bank(o);
+  }();
   EXPECT_EQ(r.computed, r.n);
   EXPECT_EQ(r.reused, 0);
   const bank::Bank b = bank::read_bank(r.bank_file);

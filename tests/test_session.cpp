@@ -337,6 +337,7 @@ TEST(Session, RepairMovesAsideIntactRecordsTheSessionRefuses) {
   const auto r = repair_session(dir);
   ASSERT_EQ(r.bad.size(), 2u);
   EXPECT_NE(r.bad[0].reason.find("the session refuses it"), std::string::npos) << r.bad[0].reason;
+  EXPECT_EQ(r.missing, 0) << "a record moved aside is reported once, as bad, not also as missing";
   EXPECT_EQ(Session::open(dir, Journal::Mode::read).selector().n_tells(), 3);  // the two tells and the one after
   EXPECT_TRUE(repair_session(dir).bad.empty());
   fs::remove_all(dir);

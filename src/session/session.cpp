@@ -1,5 +1,7 @@
 #include "session/session.hpp"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -537,7 +539,8 @@ JournalRepair repair_session(const std::string& dir) {
     total.bad.push_back(b);
     const JournalRepair again = repair_journal(jpath);
     total.renumbered += again.renumbered;
-    total.missing += again.missing;
+    // The record moved aside above is one the count still includes: reported as bad, not as missing.
+    total.missing += std::max<std::int64_t>(0, again.missing - 1);
     total.kept = again.kept;
     total.bad.insert(total.bad.end(), again.bad.begin(), again.bad.end());
   }
