@@ -44,7 +44,20 @@ if(BOMS_FUZZ)
 endif()
 
 find_package(mujoco REQUIRED)
+# The LibTorch to build against: Debian's by default (the system paths), or
+# -DBOMS_TORCH_DIR= an unpacked LibTorch, a Python torch's
+# torch.utils.cmake_prefix_path, or the folder holding TorchConfig.cmake
+# (docs/GUIDE.md, "Training on a GPU"). CMAKE_PREFIX_PATH works as well.
+set(BOMS_TORCH_DIR "" CACHE PATH "A LibTorch to build against (a prefix, or the folder of TorchConfig.cmake)")
+if(BOMS_TORCH_DIR)
+  if(EXISTS "${BOMS_TORCH_DIR}/TorchConfig.cmake")
+    set(Torch_DIR "${BOMS_TORCH_DIR}")
+  else()
+    list(PREPEND CMAKE_PREFIX_PATH "${BOMS_TORCH_DIR}")
+  endif()
+endif()
 find_package(Torch REQUIRED)
+message(STATUS "LibTorch ${Torch_VERSION} from ${Torch_DIR}")
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_subdirectory(src/core)

@@ -6,6 +6,8 @@
 
 #include "distance/model_distance.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "bench_device.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/threads.hpp"
 #include "rl/mopo.hpp"
 #include "rl/rambo.hpp"
@@ -20,7 +22,8 @@ static void BM_EnsembleTrainStep(benchmark::State& state) {
   auto g = nn::make_generator(1);
   m->reset(g);
   torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-3));
-  auto x = torch::randn({cfg.members, b, od + ad}, g), y = torch::randn({cfg.members, b, od + 1}, g);
+  auto x = nn::to_device(torch::randn({cfg.members, b, od + ad}, g));
+  auto y = nn::to_device(torch::randn({cfg.members, b, od + 1}, g));
   for (auto _ : state) {
     auto [mean, logvar] = m->forward(x);
     auto loss = (((mean - y).pow(2) * (-logvar).exp()).mean(torch::IntArrayRef{1, 2}) + logvar.mean(torch::IntArrayRef{1, 2}))
@@ -29,6 +32,7 @@ static void BM_EnsembleTrainStep(benchmark::State& state) {
     opt.zero_grad();
     loss.backward();
     opt.step();
+    if (!nn::device().is_cpu()) (void)nn::scalar(loss);  // a GPU runs ahead: wait for the step
   }
   state.SetItemsProcessed(state.iterations() * b);  // samples (each seen by all 7 members)
 }
@@ -47,7 +51,7 @@ static void BM_DistanceRow(benchmark::State& state) {
   }
   distance::StackedModels stacked(models);
   auto g = nn::make_generator(7);
-  auto states = torch::randn({s, od}, g);
+  auto states = nn::to_device(torch::randn({s, od}, g));
   nn::TanhGaussianActor pi(od, ad, std::vector<int>{256, 256});
   pi->reset(g);
   auto actions = distance::actor_actions(pi, 3);
@@ -64,8 +68,12 @@ BENCHMARK(BM_DistanceRow)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMill
 static void BM_Sgemm(benchmark::State& state) {
   nn::set_threads(static_cast<int>(state.range(1)));
   const int n = static_cast<int>(state.range(0));
-  auto a = torch::randn({n, n}), b = torch::randn({n, n});
-  for (auto _ : state) benchmark::DoNotOptimize(torch::mm(a, b));
+  auto a = nn::to_device(torch::randn({n, n})), b = nn::to_device(torch::randn({n, n}));
+  for (auto _ : state) {
+    auto c = torch::mm(a, b);
+    if (!nn::device().is_cpu()) (void)nn::scalar(c[0][0]);
+    benchmark::DoNotOptimize(c);
+  }
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n * state.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Sgemm)->Args({256, 1})->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond);
@@ -134,4 +142,4 @@ BENCHMARK(BM_OfflinePolicyTraining)
     ->Iterations(2)
     ->Unit(benchmark::kSecond);
 
-BENCHMARK_MAIN();
+BOMS_BENCHMARK_MAIN()

@@ -3,6 +3,8 @@
 // `make bench` run (same thread settings).
 #include <benchmark/benchmark.h>
 
+#include "bench_device.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/threads.hpp"
 #include "rl/sac.hpp"
 
@@ -27,4 +29,4 @@ static void BM_SacUpdate(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_SacUpdate)->Args({64, 1})->Args({128, 1})->Args({256, 1})->Args({64, 2})->Args({256, 2})->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();
+BOMS_BENCHMARK_MAIN()

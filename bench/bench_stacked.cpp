@@ -17,6 +17,8 @@
 #include <chrono>
 #include <thread>
 
+#include "bench_device.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/threads.hpp"
 #include "rl/stacked_sac.hpp"
 
@@ -136,4 +138,4 @@ BENCHMARK(BM_Single)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Stacked)->ArgsProduct({{1, 4, 10, 30}, {64, 128, 256}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Processes)->ArgsProduct({{4, 10, 30}, {64, 128, 256}})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StackedProcesses)->ArgsProduct({{4, 10, 30}, {64, 128, 256}})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();
+BOMS_BENCHMARK_MAIN()

@@ -30,6 +30,8 @@ boms_test(test_planner SOURCES test_planner.cpp LIBS boms_datagen boms_rl)
 boms_torch_pch(test_planner)
 boms_test(test_finetune SOURCES test_finetune.cpp LIBS boms_campaign)
 boms_torch_pch(test_finetune)
+boms_test(test_device SOURCES test_device.cpp LIBS boms_campaign)
+boms_torch_pch(test_device)
 boms_test(test_distance SOURCES test_distance.cpp LIBS boms_distance)
 boms_torch_pch(test_distance)
 boms_test(test_loop SOURCES test_loop.cpp LIBS boms_campaign)
@@ -49,6 +51,9 @@ add_test(NAME SelectCli.ModelDistancesEndToEnd
 set_tests_properties(SelectCli.ModelDistancesEndToEnd PROPERTIES LABELS select_cli TIMEOUT 600)
 add_test(NAME DiagnosticsCli.RolloutAndModelCheck
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/diagnostics_cli.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+add_test(NAME DeviceCli.CpuIsTheDefaultAndBadDevicesAreRefused
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/device_cli.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(DeviceCli.CpuIsTheDefaultAndBadDevicesAreRefused PROPERTIES LABELS device TIMEOUT 300)
 add_test(NAME CliOptions.GlobalOptionsInEitherPosition
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/cli_options.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
 set_tests_properties(CliOptions.GlobalOptionsInEitherPosition PROPERTIES LABELS cli_options TIMEOUT 300)

@@ -29,13 +29,22 @@ void add_global_options(CLI::App& app) {
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
   app.add_flag("--quiet,-q", g.quiet, "No progress display; warnings and errors only");
+  app.add_option("--device", g.device,
+                 "Where networks train: cpu, cuda or cuda:N (default: the profile's [run] device, else cpu)");
   app.add_option("--log-level", g.log_level, "trace, debug, info, warn, error or off")->capture_default_str();
 }
+
+namespace {
+void (*g_hook)() = nullptr;
+}  // namespace
+
+void set_global_options_hook(void (*hook)()) { g_hook = hook; }
 
 void apply_global_options() {
   auto& g = globals();
   core::set_log_level(g.log_level);
   if (g.quiet) core::set_quiet(true);
+  if (g_hook) g_hook();
 }
 
 void init_app(CLI::App& app) {

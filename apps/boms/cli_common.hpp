@@ -13,11 +13,15 @@ struct GlobalOptions {
   bool quiet = false;            // --quiet: no progress display, warnings only
   std::string log_level = "info";
   bool json = false;             // --json where supported
+  std::string device;            // --device: cpu, cuda, cuda:N (empty: the profile's [run] device, else cpu)
 };
 
 GlobalOptions& globals();
 void add_global_options(CLI::App& app);
 void apply_global_options();
+// Run by apply_global_options once the options are parsed: the full binary
+// selects the compute device there (the light binary has none).
+void set_global_options_hook(void (*hook)());
 
 // Parses and runs; bad input exits 2 (a repeated tell 3), other failures 1.
 // NeedsFullBinary (cmd_select_models.hpp) passes through to the light main.

@@ -32,7 +32,7 @@ namespace {
 // "" when there is none (--help, --version). Only the first counts, so
 // `boms bench ... --out select` is a bench command.
 std::string subcommand(int argc, char** argv) {
-  static const std::set<std::string> with_value = {"--seed", "--threads", "--log-level"};
+  static const std::set<std::string> with_value = {"--seed", "--threads", "--log-level", "--device"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (with_value.count(a)) {

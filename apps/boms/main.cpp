@@ -2,10 +2,14 @@
 // MuJoCo. `boms` (light_main.cpp) runs the selection service itself and hands
 // everything else here.
 #include "cli_common.hpp"
+#include "nn/device.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"boms: Bayesian-optimization model selection for offline model-based RL"};
   boms::cli::init_app(app);
+  boms::cli::set_global_options_hook([] {
+    if (!boms::cli::globals().device.empty()) boms::nn::set_device(boms::cli::globals().device, "--device");
+  });
   boms::cli::register_select(app);
   boms::cli::register_env(app);
   boms::cli::register_behavior(app);

@@ -7,6 +7,7 @@
 #include "core/rng.hpp"
 #include "envs/env.hpp"
 #include "dynamics/candidates.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 #include "rl/actor_file.hpp"
 #include "rl/mopo.hpp"
@@ -20,10 +21,10 @@ torch::Tensor rows_of(const std::vector<std::vector<double>>& v) {
   float* p = t.data_ptr<float>();
   for (std::int64_t i = 0; i < n; ++i)
     for (std::int64_t j = 0; j < k; ++j) p[i * k + j] = static_cast<float>(v[i][j]);
-  return t;
+  return nn::to_device(t);
 }
 std::vector<double> column_rmse(const torch::Tensor& err) {
-  auto r = err.pow(2).mean(0).sqrt().contiguous();
+  auto r = nn::host(err.pow(2).mean(0).sqrt()).contiguous();
   return std::vector<double>(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
 }
 
@@ -57,7 +58,7 @@ void compare_on_data(dynamics::ProbabilisticEnsemble& model, const data::Dataset
   const std::int64_t n = std::min<std::int64_t>(d.size(), 5000);
   auto idx = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, n);
   auto all = [&](const std::vector<float>& v, int k) {
-    return torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx);
+    return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx));
   };
   const int od = d.obs_dim, ad = d.act_dim;
   auto dO = all(d.observations, od), dA = all(d.actions, ad), dN = all(d.next_observations, od), dR = all(d.rewards, 1);
@@ -154,7 +155,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   c.horizon = horizon;
   const int ad = env.act_dim();
   auto act_of = [&](const std::vector<double>& o) {  // the policy's deterministic action for one state
-    auto a = actor->deterministic(rows_of({o})).contiguous();
+    auto a = nn::host(actor->deterministic(rows_of({o}))).contiguous();
     return std::vector<double>(a.data_ptr<float>(), a.data_ptr<float>() + ad);
   };
   std::vector<torch::Tensor> errs, pens, pens_obs, rr, rm;
@@ -184,7 +185,8 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
                     std::min<int>(env.spec().max_episode_steps, static_cast<int>(obs.size()) + 100), c);
     len_sum += static_cast<double>(obs.size());
     auto O = rows_of(obs), A = rows_of(act), N = rows_of(next);
-    auto R = torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble).to(torch::kFloat);
+    auto R = nn::to_device(
+        torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble).to(torch::kFloat));
     auto st = model->mean_step(O, A);
     errs.push_back(torch::cat({st.next_obs - N, st.reward - R}, 1));
     pens.push_back(st.penalty);

@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
 #include "rl/policy.hpp"
@@ -23,7 +24,7 @@ struct Holdout {
     auto gen = nn::make_generator(core::Rng(seed).derive("rambo-holdout").seed());
     auto idx = torch::randint(q.size(), {std::min<std::int64_t>(1000, q.size())}, gen, torch::kLong);
     auto take = [&](const std::vector<float>& v, int w) {
-      return torch::from_blob(const_cast<float*>(v.data()), {q.size(), w}, torch::kFloat).index_select(0, idx);
+      return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {q.size(), w}, torch::kFloat).index_select(0, idx));
     };
     obs = take(q.observations, q.obs_dim);
     act = take(q.actions, q.act_dim);

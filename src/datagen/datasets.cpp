@@ -14,6 +14,7 @@
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
 #include "envs/task.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
 #include "rl/bc.hpp"
@@ -194,9 +195,9 @@ data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows
   data::Dataset d;
   d.obs_dim = buf.obs_dim();
   d.act_dim = buf.act_dim();
-  auto obs = b.obs.narrow(0, 0, rows).contiguous(), nobs = b.next_obs.narrow(0, 0, rows).contiguous();
-  auto act = b.act.narrow(0, 0, rows).contiguous(), rew = b.rew.narrow(0, 0, rows).contiguous();
-  auto done = b.done.narrow(0, 0, rows).contiguous();
+  auto rows_of = [&](const torch::Tensor& t) { return nn::host(t.narrow(0, 0, rows)).contiguous(); };
+  auto obs = rows_of(b.obs), nobs = rows_of(b.next_obs), act = rows_of(b.act), rew = rows_of(b.rew);
+  auto done = rows_of(b.done);
   d.observations.assign(obs.data_ptr<float>(), obs.data_ptr<float>() + obs.numel());
   d.next_observations.assign(nobs.data_ptr<float>(), nobs.data_ptr<float>() + nobs.numel());
   d.actions.assign(act.data_ptr<float>(), act.data_ptr<float>() + act.numel());

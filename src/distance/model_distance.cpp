@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 
 namespace boms::distance {
 
@@ -67,7 +68,7 @@ std::pair<torch::Tensor, torch::Tensor> StackedModels::predict(int first, int co
 }
 
 CommonNoise CommonNoise::draw(int states, int out_dim, torch::Generator& gen) {
-  return {torch::rand({states}, gen), torch::randn({states, out_dim}, gen)};
+  return {nn::rand({states}, gen), nn::randn({states, out_dim}, gen)};  // drawn on the host, on the device
 }
 
 std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int first, int count, const torch::Tensor& obs,
@@ -111,7 +112,7 @@ Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor
     auto ds = all_obs - all_obs[j].unsqueeze(0), dr = all_rew - all_rew[j].unsqueeze(0);
     torch::Tensor v = cfg.kind == DistanceKind::paper ? (ds.norm(2, {2}) + cfg.alpha * dr.abs()).mean(1)
                                                       : (ds.pow(2).sum(2) + cfg.alpha * cfg.alpha * dr.pow(2)).mean(1).sqrt();
-    v = v.to(torch::kDouble).contiguous();
+    v = nn::host(v.to(torch::kDouble)).contiguous();
     for (int k = 0; k < n; ++k) d(j, k) = v.data_ptr<double>()[k];
     d(j, j) = 0.0;
   }
@@ -145,7 +146,7 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
   Eigen::VectorXd row(n);
   for (int first = 0; first < n; first += cfg.chunk) {
     const int count = std::min(cfg.chunk, n - first);
-    torch::Tensor acc = torch::zeros({count});
+    torch::Tensor acc = torch::zeros({count}, nn::options());
     auto o = states.unsqueeze(0).expand({count, s, od}).contiguous();  // each model follows its own rollout
     for (int h = 0; h < l; ++h) {
       torch::Tensor no, r;
@@ -172,7 +173,7 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
     }
     acc = acc / l;
     if (cfg.kind == DistanceKind::rms) acc = acc.sqrt();
-    auto a = acc.to(torch::kDouble).contiguous();
+    auto a = nn::host(acc.to(torch::kDouble)).contiguous();
     for (int c = 0; c < count; ++c) row[first + c] = a.data_ptr<double>()[c];
   }
   row[selected] = 0.0;
@@ -196,7 +197,7 @@ double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticE
     auto e = m->elite_index.size(0);
     auto slot = (nz.u * e).floor().clamp_max(e - 1).to(torch::kLong);
     auto member = m->elite_index.index_select(0, slot);
-    auto rows = torch::arange(s, torch::kLong);
+    auto rows = torch::arange(s, torch::TensorOptions(torch::kLong).device(mean.device()));
     auto mu = mean.index({member, rows}), sd = (0.5 * logvar).exp().index({member, rows});
     auto sample = mu + sd * nz.eps;
     return std::make_pair(o + sample.narrow(1, 0, od), sample.select(1, od));
@@ -230,17 +231,18 @@ double weight_distance(const dynamics::ProbabilisticEnsemble& a, const dynamics:
 std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor, std::uint64_t seed) {
   // The same states always get the same actions within one row: draws come from a
   // generator re-seeded per call, so the row does not depend on evaluation order.
+  nn::to_device(*actor);
   return [actor, seed](const torch::Tensor& obs) mutable {
     torch::NoGradGuard ng;
     auto gen = nn::make_generator(seed);
-    return actor->sample(obs, gen).action;
+    return actor->sample(nn::to_device(obs), gen).action;
   };
 }
 
 std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, std::uint64_t seed) {
   return [act_dim, seed](const torch::Tensor& obs) {
     auto gen = nn::make_generator(seed);
-    return torch::rand({obs.size(0), act_dim}, gen) * 2 - 1;
+    return nn::rand({obs.size(0), act_dim}, gen, obs.device()) * 2 - 1;
   };
 }
 
@@ -253,11 +255,11 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
   auto gen = nn::make_generator(seed);
   auto model = m;  // shared module; step() does not change it
   std::vector<torch::Tensor> visited;
-  auto obs = starts.clone();
+  auto obs = nn::to_device(starts).clone();
   for (int t = 0; t < steps && obs.size(0) > 0; ++t) {
     visited.push_back(obs);
     auto st = model->step(obs, actions_of(obs), gen, false);
-    auto next = st.next_obs.contiguous();
+    auto next = nn::host(st.next_obs).contiguous();  // the terminal rule reads the host copy
     std::vector<std::int64_t> alive;
     std::vector<double> row(next.size(1));
     const float* p = next.data_ptr<float>();
@@ -265,7 +267,7 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
       for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
       if (!envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) alive.push_back(i);
     }
-    obs = next.index_select(0, torch::tensor(alive, torch::kLong));
+    obs = st.next_obs.index_select(0, nn::to_device(torch::tensor(alive, torch::kLong)));
   }
   return torch::cat(visited, 0);
 }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
 namespace boms::dynamics {
@@ -23,13 +24,14 @@ ProbabilisticEnsembleImpl::ProbabilisticEnsembleImpl(int od, int ad, const Ensem
     layers.push_back(register_module("l" + std::to_string(l), nn::EnsembleLinear(members, prev, widths[l])));
     prev = widths[l];
   }
-  max_logvar = register_parameter("max_logvar", torch::full({1, 1, out}, 0.5));
-  min_logvar = register_parameter("min_logvar", torch::full({1, 1, out}, -10.0));
-  scaler_mean = register_buffer("scaler_mean", torch::zeros({in}));
-  scaler_std = register_buffer("scaler_std", torch::ones({in}));
+  // Made on the device (nn/device.hpp); reset() draws on the host and copies.
+  max_logvar = register_parameter("max_logvar", torch::full({1, 1, out}, 0.5, nn::options()));
+  min_logvar = register_parameter("min_logvar", torch::full({1, 1, out}, -10.0, nn::options()));
+  scaler_mean = register_buffer("scaler_mean", torch::zeros({in}, nn::options()));
+  scaler_std = register_buffer("scaler_std", torch::ones({in}, nn::options()));
   std::vector<std::int64_t> e(std::min(cfg.elites, cfg.members));
   std::iota(e.begin(), e.end(), 0);
-  elite_index = register_buffer("elite_index", torch::tensor(e, torch::kLong));
+  elite_index = register_buffer("elite_index", nn::to_device(torch::tensor(e, torch::kLong)));
 }
 
 void ProbabilisticEnsembleImpl::reset(torch::Generator& gen) {
@@ -70,12 +72,13 @@ void ProbabilisticEnsembleImpl::set_elites(const std::vector<int>& e) {
 
 std::vector<int> ProbabilisticEnsembleImpl::elites() const {
   std::vector<int> e;
-  for (int i = 0; i < elite_index.size(0); ++i) e.push_back(static_cast<int>(elite_index[i].item<std::int64_t>()));
+  const auto idx = nn::host(elite_index).contiguous();
+  for (int i = 0; i < idx.size(0); ++i) e.push_back(static_cast<int>(idx.data_ptr<std::int64_t>()[i]));
   return e;
 }
 
 torch::Tensor ProbabilisticEnsembleImpl::decay_loss() const {
-  torch::Tensor total = torch::zeros({});
+  torch::Tensor total = torch::zeros({}, nn::options().device(layers.front()->weight.device()));
   for (std::size_t l = 0; l < layers.size(); ++l)
     total = total + 0.5 * weight_decay[l] * layers[l]->weight.pow(2).sum();
   return total;
@@ -92,10 +95,10 @@ ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Ten
   auto [mean, logvar] = predict_members(obs, act);
   auto std = (0.5 * logvar).exp();
   const auto b = obs.size(0);
-  auto pick = elite_index.index_select(0, torch::randint(elite_index.size(0), {b}, gen, torch::kLong));
-  auto rows = torch::arange(b, torch::kLong);
+  auto pick = elite_index.index_select(0, nn::randint(elite_index.size(0), {b}, gen, mean.device()));
+  auto rows = torch::arange(b, torch::TensorOptions(torch::kLong).device(mean.device()));
   auto m = mean.index({pick, rows}), s = std.index({pick, rows});  // [B, out]
-  auto sample = m + s * torch::randn(m.sizes(), gen, m.options());
+  auto sample = m + s * nn::randn(m.sizes(), gen, m.device());
   Step st;
   st.next_obs = obs + sample.narrow(1, 0, obs_dim);
   st.reward = sample.narrow(1, obs_dim, 1);
@@ -180,7 +183,7 @@ TrainingArrays training_arrays(const data::Dataset& d) {
   auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat).clone();
   auto next = torch::from_blob(const_cast<float*>(d.next_observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
   auto rew = torch::from_blob(const_cast<float*>(d.rewards.data()), {n, 1}, torch::kFloat).clone();
-  return {torch::cat({obs, act}, 1), torch::cat({next - obs, rew}, 1)};
+  return {nn::to_device(torch::cat({obs, act}, 1)), nn::to_device(torch::cat({next - obs, rew}, 1))};
 }
 
 namespace {
@@ -276,7 +279,7 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   const std::int64_t n = arrays.inputs.size(0);
   std::int64_t n_hold = std::min<std::int64_t>(static_cast<std::int64_t>(cfg.holdout_ratio * n), cfg.holdout_cap);
   n_hold = std::max<std::int64_t>(n_hold, 1);
-  auto perm = torch::randperm(n, gen, torch::kLong);
+  auto perm = nn::randperm(n, gen, arrays.inputs.device());
   auto hold_idx = perm.narrow(0, 0, n_hold), train_idx = perm.narrow(0, n_hold, n - n_hold);
   auto x_train = arrays.inputs.index_select(0, train_idx), y_train = arrays.targets.index_select(0, train_idx);
   auto x_hold = arrays.inputs.index_select(0, hold_idx), y_hold = arrays.targets.index_select(0, hold_idx);
@@ -284,7 +287,7 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   x_train = model->standardize(x_train);
   x_hold = model->standardize(x_hold);
   const std::int64_t n_train = x_train.size(0), K = cfg.members, B = cfg.batch_size;
-  auto boot = torch::randint(n_train, {K, n_train}, gen, torch::kLong);  // a bootstrap per member
+  auto boot = nn::randint(n_train, {K, n_train}, gen, x_train.device());  // a bootstrap per member
   if (!cfg.learn_max_logvar) model->max_logvar.set_requires_grad(false);
   std::vector<torch::Tensor> params;
   for (auto& q : model->parameters())
@@ -297,7 +300,7 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   for (int epoch = done + 1;; ++epoch) {
     model->train();
     // Shuffle each member's bootstrap.
-    auto order = torch::argsort(torch::rand({K, n_train}, gen), /*dim=*/1, /*descending=*/false);
+    auto order = torch::argsort(nn::rand({K, n_train}, gen, x_train.device()), /*dim=*/1, /*descending=*/false);
     auto idx = torch::gather(boot, 1, order);
     double loss_sum = 0;
     int batches = 0;
@@ -325,8 +328,8 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
       torch::NoGradGuard ng;
       model->eval();
       auto [mean, logvar] = model->forward(x_hold);
-      auto mse = (mean - y_hold.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2});
-      for (int k = 0; k < K; ++k) rep.holdout_mse.push_back(mse[k].item<double>());
+      auto mse = nn::host((mean - y_hold.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2})).to(torch::kDouble).contiguous();
+      for (int k = 0; k < K; ++k) rep.holdout_mse.push_back(mse.data_ptr<double>()[k]);
     }
     auto elites = choose_elites(rep.holdout_mse, cfg.elites);
     model->set_elites(elites);

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "loop/candidate_rows.hpp"
 #include "loop/policy_cache.hpp"
@@ -17,7 +18,7 @@ DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Datase
   auto gen = nn::make_generator(core::Rng(seed).derive("distance-states").seed());
   auto idx = torch::randint(q.size(), {n_states}, gen, torch::kLong);
   auto all = torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
-  states_ = all.index_select(0, idx).clone();
+  states_ = nn::to_device(all.index_select(0, idx).clone());
   cfg_.alpha = alpha;
 }
 

@@ -8,6 +8,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "loop/policy_cache.hpp"
+#include "nn/device.hpp"
 #include "rl/policy_learner.hpp"
 #include "select/presets.hpp"
 
@@ -89,6 +90,7 @@ Profile load_profile(const std::string& name_or_path) {
   p.iterations = run.get("T", p.iterations);
   p.episodes = run.get("episodes", p.episodes);
   p.policy_batch = run.get("policy_batch", p.policy_batch);
+  p.device = run.get("device", p.device);
   p.select = select::config_from_toml(c.section("select"));
   p.select_toml = "[select]\n" + c.section("select").toml_text() + "\n";
   c.check_all_used();
@@ -107,6 +109,7 @@ Profile load_profile(const std::string& name_or_path) {
                  }(),
                  "'" + p.policy_method + "'");
   require_config(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
+  nn::set_device_default(p.device, path + ": run.device");  // unless --device chose one
   return p;
 }
 

@@ -39,6 +39,9 @@ struct Profile {
   // OPE baseline, the oracle), train this many together as stacked networks
   // (PolicyCache::train_batch_unless_claimed). 1: one at a time.
   int policy_batch = 1;
+  // [run] device: where networks train ("cpu", "cuda", "cuda:N"; nn/device.hpp);
+  // empty: the CPU. The global --device wins over it.
+  std::string device;
   select::BomsConfig select;
   std::string select_toml;       // the profile's [select] table as TOML text ("[select]\n..."), for sessions
 };

@@ -11,6 +11,7 @@
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "distance/variants.hpp"
 #include "dynamics/candidate_training.hpp"
@@ -177,7 +178,7 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
     const std::uint64_t fseed = core::Rng(c.options.seed).derive("fixed-policy-distance").seed();
     auto sgen = nn::make_generator(fseed);
     auto all = torch::from_blob(c.q.observations.data(), {c.q.size(), c.q.obs_dim}, torch::kFloat);
-    auto starts = all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone();
+    auto starts = nn::to_device(all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone());
     full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100, c.spec->name,
                                          c.rows->config(), fseed);
   }

@@ -1,6 +1,6 @@
 
 boms_layer(nn
-  SOURCES layers.cpp serialize.cpp threads.cpp
+  SOURCES device.cpp layers.cpp serialize.cpp threads.cpp
   DEPS boms_core torch)
 target_link_libraries(boms_nn PUBLIC openblas)
 target_precompile_headers(boms_nn PRIVATE torch_pch.hpp)

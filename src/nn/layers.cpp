@@ -1,5 +1,7 @@
 #include "nn/layers.hpp"
 
+#include "nn/device_tensor.hpp"
+
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <cmath>
@@ -15,8 +17,8 @@ torch::Tensor activate(const torch::Tensor& x, Activation a) {
 // ------------------------------------------------------------ EnsembleLinear
 
 EnsembleLinearImpl::EnsembleLinearImpl(int k, int i, int o) : members(k), in(i), out(o) {
-  weight = register_parameter("weight", torch::empty({k, i, o}));
-  bias = register_parameter("bias", torch::empty({k, 1, o}));
+  weight = register_parameter("weight", torch::empty({k, i, o}, options()));
+  bias = register_parameter("bias", torch::empty({k, 1, o}, options()));
   auto g = make_generator(0);
   reset(g);
 }
@@ -26,19 +28,20 @@ torch::Tensor EnsembleLinearImpl::forward(const torch::Tensor& x) { return torch
 void EnsembleLinearImpl::reset(torch::Generator& gen) {
   torch::NoGradGuard ng;
   double b = 1.0 / std::sqrt(double(in));
-  weight.uniform_(-b, b, gen);
-  bias.uniform_(-b, b, gen);
+  nn::uniform_(weight, -b, b, gen);
+  nn::uniform_(bias, -b, b, gen);
 }
 
 void EnsembleLinearImpl::reset_truncated_normal(torch::Generator& gen) {
   torch::NoGradGuard ng;
   double std = 1.0 / (2.0 * std::sqrt(double(in)));
-  weight.normal_(0.0, std, gen);
+  nn::normal_(weight, 0.0, std, gen);
   // Resample entries beyond two standard deviations (truncated normal).
   for (int it = 0; it < 20; ++it) {
     auto bad = weight.abs() > 2 * std;
-    if (!bad.any().item<bool>()) break;
-    auto fresh = torch::empty_like(weight).normal_(0.0, std, gen);
+    if (!truth(bad.any())) break;
+    auto fresh = torch::empty_like(weight);
+    nn::normal_(fresh, 0.0, std, gen);
     weight.copy_(torch::where(bad, fresh, weight));
   }
   weight.clamp_(-2 * std, 2 * std);
@@ -73,6 +76,19 @@ void EnsembleMlpImpl::reset(torch::Generator& gen) {
   for (auto& l : layers) l->reset(gen);
 }
 
+// ------------------------------------------------------------ Linear
+
+LinearImpl::LinearImpl(int in, int out) {
+  weight = register_parameter("weight", torch::empty({out, in}, options()));
+  bias = register_parameter("bias", torch::empty({out}, options()));
+  auto g = make_generator(0);
+  const double b = 1.0 / std::sqrt(double(in));
+  nn::uniform_(weight, -b, b, g);
+  nn::uniform_(bias, -b, b, g);
+}
+
+torch::Tensor LinearImpl::forward(const torch::Tensor& x) { return torch::linear(x, weight, bias); }
+
 // ------------------------------------------------------------ Mlp
 
 MlpImpl::MlpImpl(int in, std::vector<int> hidden, int out, Activation act) : activation(act) {
@@ -80,7 +96,7 @@ MlpImpl::MlpImpl(int in, std::vector<int> hidden, int out, Activation act) : act
   int prev = in;
   hidden.push_back(out);
   for (int h : hidden) {
-    auto lin = torch::nn::Linear(prev, h);
+    auto lin = Linear(prev, h);
     layers->push_back(lin);
     linears.push_back(lin);
     prev = h;
@@ -99,8 +115,8 @@ void MlpImpl::reset(torch::Generator& gen) {
   torch::NoGradGuard ng;
   for (auto& l : linears) {
     double b = 1.0 / std::sqrt(double(l->weight.size(1)));
-    l->weight.uniform_(-b, b, gen);
-    l->bias.uniform_(-b, b, gen);
+    nn::uniform_(l->weight, -b, b, gen);
+    nn::uniform_(l->bias, -b, b, gen);
   }
 }
 
@@ -134,7 +150,7 @@ TanhGaussianActorImpl::Sample squashed_gaussian(const torch::Tensor& mean, const
 TanhGaussianActorImpl::Sample TanhGaussianActorImpl::sample(const torch::Tensor& obs, torch::Generator& gen) {
   auto out = trunk->forward(obs);
   auto mean = out.narrow(1, 0, act_dim);
-  auto eps = torch::randn(mean.sizes(), gen, mean.options());
+  auto eps = nn::randn(mean.sizes(), gen, mean.device());
   return squashed_gaussian(mean, out.narrow(1, act_dim, act_dim), eps);
 }
 

@@ -40,13 +40,22 @@ struct EnsembleMlpImpl : torch::nn::Module {
 };
 TORCH_MODULE(EnsembleMlp);
 
+// y = x W^T + b (torch::nn::Linear's layout and parameter names), its
+// parameters made on the device of nn/device.hpp and initialized by reset().
+struct LinearImpl : torch::nn::Module {
+  LinearImpl(int in, int out);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor weight, bias;  // [out, in], [out]
+};
+TORCH_MODULE(Linear);
+
 // A plain MLP (one member), for actors and value functions.
 struct MlpImpl : torch::nn::Module {
   MlpImpl(int in, std::vector<int> hidden, int out, Activation act = Activation::relu);
   torch::Tensor forward(torch::Tensor x);
   void reset(torch::Generator& gen);
   torch::nn::ModuleList layers;
-  std::vector<torch::nn::Linear> linears;
+  std::vector<Linear> linears;
   Activation activation;
 };
 TORCH_MODULE(Mlp);

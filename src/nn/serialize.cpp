@@ -6,6 +6,7 @@
 
 #include "core/hash.hpp"
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 
 namespace boms::nn {
 
@@ -34,7 +35,7 @@ torch::serialize::InputArchive open(const std::string& path) {
   if (!std::filesystem::exists(path)) throw IoError(path, "a weights file", "no such file");
   torch::serialize::InputArchive ar;
   try {
-    ar.load_from(path);
+    ar.load_from(path, torch::kCPU);  // files are device-independent: read to the host, copied to the module's device
   } catch (const c10::Error& e) {
     throw InputError(path, "a boms weights file (torch archive)", "unreadable or corrupted data");
   }
@@ -45,24 +46,33 @@ torch::serialize::InputArchive open(const std::string& path) {
 // FNV-1a 64 over every parameter and buffer (name, then bytes): saved in the
 // metadata, checked on load. The torch archive's own CRCs are not verified by
 // LibTorch 1.13, so flipped bytes would otherwise load silently.
-std::string tensor_checksum(const torch::nn::Module& m) {
+namespace {
+using Named = std::vector<std::pair<std::string, torch::Tensor>>;
+std::string checksum_of(const Named& tensors) {
   core::Fnv1a h;
-  auto add = [&](const std::string& key, const torch::Tensor& t) {
+  for (const auto& [key, t] : tensors) {
     h.add(key);
     auto c = t.detach().to(torch::kCPU).contiguous();
     h.add(c.data_ptr(), c.numel() * c.element_size());
-  };
-  for (const auto& p : m.named_parameters()) add("p/" + p.key(), p.value());
-  for (const auto& b : m.named_buffers()) add("b/" + b.key(), b.value());
+  }
   return core::hex16(h.value());
+}
+}  // namespace
+
+std::string tensor_checksum(const torch::nn::Module& m) {
+  Named all;
+  for (const auto& p : m.named_parameters()) all.emplace_back("p/" + p.key(), p.value());
+  for (const auto& b : m.named_buffers()) all.emplace_back("b/" + b.key(), b.value());
+  return checksum_of(all);
 }
 
 void save_module(const torch::nn::Module& m, const std::string& path, const std::map<std::string, std::string>& meta_in) {
   auto meta = meta_in;
   meta["tensors_fnv1a"] = tensor_checksum(m);
   torch::serialize::OutputArchive ar;
-  for (const auto& p : m.named_parameters()) ar.write("p/" + p.key(), p.value().detach());
-  for (const auto& b : m.named_buffers()) ar.write("b/" + b.key(), b.value());
+  // Written from the host whatever the device: a file loads on any device.
+  for (const auto& p : m.named_parameters()) ar.write("p/" + p.key(), p.value().detach().cpu());
+  for (const auto& b : m.named_buffers()) ar.write("b/" + b.key(), b.value().cpu());
   std::string keys;
   for (const auto& [k, v] : meta) {
     ar.write("meta/" + k, c10::IValue(v));
@@ -94,6 +104,7 @@ std::map<std::string, std::string> load_module(torch::nn::Module& m, const std::
 std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, const std::string& path) {
   auto ar = open(path);
   torch::NoGradGuard ng;
+  Named loaded;  // the file's tensors (on the host), in the module's order: the checksum is theirs
   auto load_one = [&](const std::string& key, torch::Tensor& dst) {
     torch::Tensor t;
     if (!ar.try_read(key, t))
@@ -102,6 +113,7 @@ std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, c
       throw InputError(path + ": tensor '" + key.substr(2) + "'", "shape " + shape_str(dst), "shape " + shape_str(t));
     check_finite(t, path, key.substr(2));
     dst.copy_(t);
+    loaded.emplace_back(key, t);
   };
   for (auto& p : m.named_parameters()) load_one("p/" + p.key(), p.value());
   for (auto& b : m.named_buffers()) load_one("b/" + b.key(), b.value());
@@ -121,7 +133,7 @@ std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, c
   }
   const bool has_tensors = !m.named_parameters().is_empty() || !m.named_buffers().is_empty();
   if (has_tensors && meta.count("tensors_fnv1a")) {
-    const std::string got = tensor_checksum(m);
+    const std::string got = checksum_of(loaded);
     if (got != meta["tensors_fnv1a"])
       throw InputError(path, "tensors matching the file's checksum " + meta["tensors_fnv1a"],
                        "checksum " + got + " (the file is corrupted)");
@@ -133,7 +145,7 @@ void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::stri
   torch::serialize::OutputArchive ar;
   std::string keys;
   for (const auto& [k, v] : t) {
-    ar.write("t/" + k, v.detach());
+    ar.write("t/" + k, v.detach().cpu());
     keys += k + "\n";
   }
   ar.write("keys", c10::IValue(keys));
@@ -149,7 +161,7 @@ void save_adam(const torch::optim::Adam& o, const std::string& path) {
 
 void load_adam(torch::optim::Adam& o, const std::string& path) {
   torch::serialize::InputArchive ar;
-  ar.load_from(path);
+  ar.load_from(path, device());  // the moments where the parameters are
   o.load(ar);
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
 #include "rl/policy.hpp"
@@ -43,6 +44,7 @@ nn::TanhGaussianActor load_actor_file(const std::string& path, int od, int ad) {
       throw InputError(path + ": metadata hidden", "1 to 64 layer widths", "'" + meta["hidden"] + "'");
   }
   nn::TanhGaussianActor a(od, ad, hidden);
+  nn::to_device(*a);
   nn::load_module(*a, path);
   return a;
 }

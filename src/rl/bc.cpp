@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 
 namespace boms::rl {
@@ -13,14 +14,15 @@ double behavior_clone(nn::TanhGaussianActor& actor, const data::Dataset& d, int 
   require(batch > 0 && epochs >= 0 && lr > 0, "behavior cloning", "batch > 0, epochs >= 0, lr > 0",
           "batch " + std::to_string(batch) + ", epochs " + std::to_string(epochs) + ", lr " + std::to_string(lr));
   auto gen = nn::make_generator(seed);
+  nn::to_device(*actor);
   torch::optim::Adam opt(actor->parameters(), torch::optim::AdamOptions(lr));
   const auto n = d.size();
-  auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat);
-  auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat)
+  auto obs = nn::to_device(torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat));
+  auto act = nn::to_device(torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat))
                  .clamp(-1 + 1e-4, 1 - 1e-4);
   double last = 0;
   for (int e = 0; e < epochs; ++e) {
-    auto perm = torch::randperm(n, gen, torch::kLong);
+    auto perm = nn::randperm(n, gen, obs.device());
     double sum = 0;
     int batches = 0;
     for (std::int64_t s = 0; s < n; s += batch) {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "rl/bc.hpp"
 #include "rl/replay_buffer.hpp"
 
@@ -130,6 +131,7 @@ Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics
   sac.generator().set_state(nn::make_generator(seed).get_state());  // the candidate's streams, not the base's
   MopoStats st;
   if (cfg.updates > 0) {
+    nn::to_device(*model);
     model->eval();
     ReplayBuffer real(d.size(), d.obs_dim, d.act_dim);
     real.add_batch(dataset_batch(d));

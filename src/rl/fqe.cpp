@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
@@ -63,7 +64,7 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
     std::sort(picked.begin(), picked.end());
     keep = std::move(picked);
   }
-  auto keep_t = torch::tensor(keep, torch::kLong);
+  auto keep_t = nn::to_device(torch::tensor(keep, torch::kLong));
   auto o_mean = obs.mean(0), o_std = obs.std(0, false).clamp_min(1e-6);
   double r_std = rew.std().item<double>();
   double r_scale = r_std > 1e-6 ? r_std : 1.0;  // constant rewards (e.g. alive bonus only): no scaling
@@ -76,7 +77,7 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
     an = policy.expensive() ? policy.act_states(next.index_select(0, keep_t), true, aseed)
                             : policy.act_states(next, true, aseed).index_select(0, keep_t);
     auto init_rows = initial_state_rows(d);
-    init_obs = obs.index_select(0, torch::tensor(init_rows, torch::kLong));
+    init_obs = obs.index_select(0, nn::to_device(torch::tensor(init_rows, torch::kLong)));
     pi_init = policy.act_states(init_obs, true, aseed);
   }
   auto x = norm(obs).index_select(0, keep_t), a = act.index_select(0, keep_t);
@@ -87,12 +88,14 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
   const double rmax = std::max(0.0, r.max().item<double>()) / (1 - cfg.gamma);
   nn::Mlp q(d.obs_dim + d.act_dim, cfg.hidden, 1), q_target(d.obs_dim + d.act_dim, cfg.hidden, 1);
   q->reset(gen);
+  nn::to_device(*q);
+  nn::to_device(*q_target);
   nn::hard_update(*q_target, *q);
   torch::optim::AdamW opt(q->parameters(), torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
   const auto m = x.size(0);
   FqeResult res;
   for (std::int64_t u = 0; u < cfg.updates; ++u) {
-    auto idx = torch::randint(m, {cfg.batch_size}, gen, torch::kLong);
+    auto idx = nn::randint(m, {cfg.batch_size}, gen, x.device());
     torch::Tensor target;
     {
       torch::NoGradGuard ng;

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "envs/task.hpp"
+#include "nn/device_tensor.hpp"
 
 namespace boms::rl {
 
@@ -41,7 +42,7 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
 
 torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs) {
   const auto& id = envs::task_spec(task);
-  auto next = next_obs.contiguous();
+  auto next = nn::host(next_obs).contiguous();  // the terminal rule reads the host copy
   const auto b = next.size(0);
   auto done = torch::zeros({b, 1});
   float* dp = done.data_ptr<float>();
@@ -78,6 +79,7 @@ Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::Probabilis
       fake_(model_buffer_capacity(cfg), d.obs_dim, d.act_dim) {
   check_mopo_inputs(d, cfg);
   real_.add_batch(dataset_batch(d));
+  nn::to_device(*model_);
   model_->eval();
 }
 
@@ -99,15 +101,16 @@ void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& mode
     }
     auto next = st.next_obs.contiguous();
     const auto b = next.size(0);
-    auto done = terminal_flags(task, next);
+    const auto done_host = terminal_flags(task, next);
+    auto done = nn::to_device(done_host);
     auto r = st.reward - cfg.penalty_coef * st.penalty;
     fake.add_batch({obs, act, r, next, done});
     pen_sum += st.penalty.sum().item<double>();
     rew_sum += st.reward.sum().item<double>();
     rows += b;
-    auto alive = (done.squeeze(1) < 0.5).nonzero().squeeze(1);
+    auto alive = (done_host.squeeze(1) < 0.5).nonzero().squeeze(1);
     alive_rows += alive.size(0);
-    obs = next.index_select(0, alive);
+    obs = next.index_select(0, nn::to_device(alive));
   }
   stats.mean_penalty = rows ? pen_sum / rows : 0;
   stats.mean_model_reward = rows ? rew_sum / rows : 0;

@@ -23,6 +23,7 @@ namespace boms::rl {
 Sac offline_sac(const data::Dataset& dataset, SacConfig cfg, std::int64_t updates, std::uint64_t seed);
 
 // 1 where the task's termination function ends an episode at next_obs [B, od], else 0: [B, 1].
+// On the host (read there, whatever the device of next_obs).
 torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs);
 
 struct MopoStats {

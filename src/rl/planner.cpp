@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/env.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 #include "rl/mopo.hpp"
 
@@ -61,9 +62,9 @@ PlannerPriorImpl::PlannerPriorImpl(int od, int ad, std::vector<int> h)
     : obs_dim(od), act_dim(ad), hidden(std::move(h)) {
   bc = register_module("bc", nn::Mlp(od + ad, hidden, ad));
   v = register_module("v", nn::Mlp(od, hidden, 1));
-  obs_mean = register_buffer("obs_mean", torch::zeros({od}));
-  obs_std = register_buffer("obs_std", torch::ones({od}));
-  value_scale = register_buffer("value_scale", torch::ones({1}));
+  obs_mean = register_buffer("obs_mean", torch::zeros({od}, nn::options()));
+  obs_std = register_buffer("obs_std", torch::ones({od}, nn::options()));
+  value_scale = register_buffer("value_scale", torch::ones({1}, nn::options()));
 }
 
 torch::Tensor PlannerPriorImpl::prior_logit(const torch::Tensor& obs, const torch::Tensor& prev_action) {
@@ -120,16 +121,16 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
   PlannerPrior p(od, ad, cfg.hidden);
   p->bc->reset(gen);
   p->v->reset(gen);
-  auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {n, od}, torch::kFloat).clone();
-  auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {n, ad}, torch::kFloat).clamp(-1, 1);
+  auto obs = nn::to_device(torch::from_blob(const_cast<float*>(d.observations.data()), {n, od}, torch::kFloat).clone());
+  auto act = nn::to_device(torch::from_blob(const_cast<float*>(d.actions.data()), {n, ad}, torch::kFloat).clamp(-1, 1));
   // The previous action within the episode (zeros at an episode's first row).
   const auto cont = continues_previous(d);
-  auto prev = torch::zeros({n, ad});
+  auto prev = torch::zeros({n, ad}, nn::options());
   std::vector<float> mask(cont.begin(), cont.end());  // 1 where the row continues the previous one
-  auto cmask = torch::tensor(mask);
+  auto cmask = nn::to_device(torch::tensor(mask));
   prev.narrow(0, 1, n - 1).copy_(act.narrow(0, 0, n - 1) * cmask.narrow(0, 1, n - 1).unsqueeze(1));
   const auto g = truncated_returns(d, cfg.value_horizon, cfg.value_gamma);
-  auto target = torch::tensor(std::vector<float>(g.begin(), g.end()));
+  auto target = nn::to_device(torch::tensor(std::vector<float>(g.begin(), g.end())));
   {
     torch::NoGradGuard ng;
     p->obs_mean.copy_(obs.mean(0));
@@ -142,7 +143,7 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
   torch::optim::Adam opt(p->parameters(), torch::optim::AdamOptions(cfg.prior_lr));
   double bc_loss = 0, v_loss = 0;
   for (int u = 0; u < cfg.prior_updates; ++u) {
-    auto idx = torch::randint(n, {cfg.prior_batch}, gen, torch::kLong);
+    auto idx = nn::randint(n, {cfg.prior_batch}, gen, obs.device());
     auto o = obs.index_select(0, idx);
     auto a_hat = p->prior_action(o, prev.index_select(0, idx));
     auto lb = (a_hat - act.index_select(0, idx)).pow(2).mean();
@@ -200,8 +201,9 @@ PlannerPrior load_planner_prior(const std::string& path, int od, int ad) {
 
 EnsembleModel::EnsembleModel(dynamics::ProbabilisticEnsemble model) : model_(std::move(model)) {
   torch::NoGradGuard ng;
+  nn::to_device(*model_);
   const auto elites = model_->elites();
-  auto idx = torch::tensor(std::vector<std::int64_t>(elites.begin(), elites.end()), torch::kLong);
+  auto idx = nn::to_device(torch::tensor(std::vector<std::int64_t>(elites.begin(), elites.end()), torch::kLong));
   for (auto& l : model_->layers) {
     weights_.push_back(l->weight.index_select(0, idx).contiguous());
     biases_.push_back(l->bias.index_select(0, idx).contiguous());
@@ -245,8 +247,8 @@ TrueDynamics::~TrueDynamics() = default;
 void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torch::Tensor& next, torch::Tensor& reward,
                         torch::Tensor& uncertainty) const {
   const auto E = obs.size(0), M = obs.size(1);
-  auto o = obs.reshape({E * M, od_}).to(torch::kDouble).contiguous();
-  auto a = act.reshape({E * M, ad_}).to(torch::kDouble).contiguous();
+  auto o = nn::host(obs.reshape({E * M, od_})).to(torch::kDouble).contiguous();  // MuJoCo steps on the host
+  auto a = nn::host(act.reshape({E * M, ad_})).to(torch::kDouble).contiguous();
   auto n = torch::empty({E * M, od_}, torch::kDouble);
   auto r = torch::empty({E * M}, torch::kDouble);
   const double* po = o.data_ptr<double>();
@@ -260,9 +262,9 @@ void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torc
     std::copy(res.obs.begin(), res.obs.end(), n.data_ptr<double>() + k * od_);
     r[k] = res.reward;
   }
-  next = n.to(torch::kFloat).reshape({E, M, od_});
-  reward = r.to(torch::kFloat).reshape({E, M});
-  uncertainty = torch::zeros({E, M});
+  next = nn::to_device(n.to(torch::kFloat).reshape({E, M, od_}));
+  reward = nn::to_device(r.to(torch::kFloat).reshape({E, M}));
+  uncertainty = torch::zeros({E, M}, nn::options());
 }
 
 // ------------------------------------------------------------ MppiPlanner
@@ -309,10 +311,10 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
   if (cfg_.sigma > 0) {
     std::vector<torch::Tensor> per_row;
     for (std::int64_t b = 0; b < B; ++b) per_row.push_back(torch::randn({E, P, H, ad}, gens[b]));
-    eps = torch::stack(per_row, 1).reshape({E, M, H, ad});
+    eps = nn::to_device(torch::stack(per_row, 1).reshape({E, M, H, ad}));  // drawn on the host
   }
-  auto score = torch::zeros({E, M});
-  auto alive = torch::ones({E, M});
+  auto score = torch::zeros({E, M}, nn::options());
+  auto alive = torch::ones({E, M}, nn::options());
   std::vector<torch::Tensor> actions;
   for (int t = 0; t < H; ++t) {
     auto logit = prior_->prior_logit(s, a_prev);
@@ -323,7 +325,7 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
     torch::Tensor next, r, u;
     model_->step(s, a, next, r, u);
     score = score + alive * (r - cfg_.penalty * u);
-    auto done = terminal_flags(task_, next.reshape({E * M, od})).reshape({E, M});
+    auto done = nn::to_device(terminal_flags(task_, next.reshape({E * M, od})).reshape({E, M}));
     alive = alive * (1 - done);
     actions.push_back(a);
     s = next;
@@ -348,7 +350,7 @@ std::vector<torch::Generator> MppiPlanner::noise(std::uint64_t s, std::int64_t r
 }
 
 void MppiPlanner::reset(int batch, std::uint64_t seed) {
-  prev_action_ = torch::zeros({batch, model_->act_dim()});
+  prev_action_ = torch::zeros({batch, model_->act_dim()}, nn::options());
   prev_plan_ = torch::Tensor();
   gens_ = noise(seed, batch);
 }
@@ -356,7 +358,7 @@ void MppiPlanner::reset(int batch, std::uint64_t seed) {
 torch::Tensor MppiPlanner::act(const torch::Tensor& obs, bool) {
   require(!gens_.empty() && prev_action_.size(0) == obs.size(0), "planner act",
           "reset(batch, seed) for this batch size first", std::to_string(obs.size(0)) + " rows");
-  auto p = plan(obs, prev_action_, prev_plan_, gens_);
+  auto p = plan(nn::to_device(obs), prev_action_, prev_plan_, gens_);
   prev_plan_ = p;
   prev_action_ = p.select(1, 0).clone();
   return prev_action_;
@@ -370,7 +372,9 @@ torch::Tensor MppiPlanner::act_states(const torch::Tensor& obs, bool, std::uint6
   for (std::int64_t s = 0; s < obs.size(0); s += kChunk) {
     const auto n = std::min(kChunk, obs.size(0) - s);
     std::vector<torch::Generator> g(gens.begin() + s, gens.begin() + s + n);
-    out.push_back(plan(obs.narrow(0, s, n), torch::zeros({n, model_->act_dim()}), torch::Tensor(), g).select(1, 0));
+    out.push_back(plan(nn::to_device(obs.narrow(0, s, n)), torch::zeros({n, model_->act_dim()}, nn::options()),
+                       torch::Tensor(), g)
+                      .select(1, 0));
   }
   return torch::cat(out, 0);
 }

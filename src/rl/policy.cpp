@@ -1,22 +1,25 @@
 #include "rl/policy.hpp"
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 
 
 namespace boms::rl {
 
 torch::Tensor to_tensor(const envs::RowMatrix& m) {
-  return torch::from_blob(const_cast<double*>(m.data()), {m.rows(), m.cols()}, torch::kDouble).to(torch::kFloat);
+  // One batched transfer per vectorized step: the simulation's rows onto the device.
+  return nn::to_device(torch::from_blob(const_cast<double*>(m.data()), {m.rows(), m.cols()}, torch::kDouble).to(torch::kFloat));
 }
 
 void from_tensor(const torch::Tensor& t, envs::RowMatrix& m) {
-  auto d = t.to(torch::kDouble).contiguous();
+  auto d = nn::host(t).to(torch::kDouble).contiguous();
   m.resize(d.size(0), d.size(1));
   std::copy(d.data_ptr<double>(), d.data_ptr<double>() + d.numel(), m.data());
 }
 
 envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool det, std::shared_ptr<torch::Generator> gen) {
   if (!det && !gen) gen = std::make_shared<torch::Generator>(nn::make_generator(0));
+  nn::to_device(*actor);
   return [actor, det, gen](const envs::RowMatrix& obs, envs::RowMatrix& act) mutable {
     torch::NoGradGuard ng;
     auto o = to_tensor(obs);
@@ -25,22 +28,26 @@ envs::BatchPolicy actor_policy(nn::TanhGaussianActor actor, bool det, std::share
   };
 }
 
+ActorPolicy::ActorPolicy(nn::TanhGaussianActor actor) : actor_(std::move(actor)) { nn::to_device(*actor_); }
+
 void ActorPolicy::reset(int, std::uint64_t seed) {
   gen_ = std::make_shared<torch::Generator>(nn::make_generator(seed));
 }
 
 torch::Tensor ActorPolicy::act(const torch::Tensor& obs, bool deterministic) {
   torch::NoGradGuard ng;
-  if (deterministic) return actor_->deterministic(obs);
+  const auto o = nn::to_device(obs);
+  if (deterministic) return actor_->deterministic(o);
   require(gen_ != nullptr, "actor policy", "reset(batch, seed) before stochastic actions", "no reset");
-  return actor_->sample(obs, *gen_).action;
+  return actor_->sample(o, *gen_).action;
 }
 
 torch::Tensor ActorPolicy::act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) {
   torch::NoGradGuard ng;
-  if (deterministic) return actor_->deterministic(obs);
+  const auto o = nn::to_device(obs);
+  if (deterministic) return actor_->deterministic(o);
   auto gen = nn::make_generator(seed);
-  return actor_->sample(obs, gen).action;
+  return actor_->sample(o, gen).action;
 }
 
 PolicyPtr make_actor_policy(nn::TanhGaussianActor actor) { return std::make_shared<ActorPolicy>(std::move(actor)); }

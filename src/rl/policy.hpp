@@ -36,7 +36,7 @@ using PolicyPtr = std::shared_ptr<Policy>;
 // A tanh-Gaussian actor network as a Policy.
 class ActorPolicy final : public Policy {
  public:
-  explicit ActorPolicy(nn::TanhGaussianActor actor) : actor_(std::move(actor)) {}
+  explicit ActorPolicy(nn::TanhGaussianActor actor);  // moved onto the device (nn/device.hpp)
   std::string kind() const override { return "actor"; }
   void reset(int batch, std::uint64_t seed) override;
   torch::Tensor act(const torch::Tensor& obs, bool deterministic) override;

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "nn/device_tensor.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
@@ -81,10 +82,10 @@ RamboAdvStats Rambo::adversarial_phase() {
   const int od = m.obs_dim, E = static_cast<int>(m.elite_index.size(0));
   const double gamma = cfg_.policy.sac.gamma;
   const auto n = data_.size();
-  auto all_obs = torch::from_blob(const_cast<float*>(data_.observations.data()), {n, od}, torch::kFloat);
-  auto all_act = torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat);
-  auto all_next = torch::from_blob(const_cast<float*>(data_.next_observations.data()), {n, od}, torch::kFloat);
-  auto all_rew = torch::from_blob(const_cast<float*>(data_.rewards.data()), {n, 1}, torch::kFloat);
+  auto all_obs = nn::to_device(torch::from_blob(const_cast<float*>(data_.observations.data()), {n, od}, torch::kFloat));
+  auto all_act = nn::to_device(torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat));
+  auto all_next = nn::to_device(torch::from_blob(const_cast<float*>(data_.next_observations.data()), {n, od}, torch::kFloat));
+  auto all_rew = nn::to_device(torch::from_blob(const_cast<float*>(data_.rewards.data()), {n, 1}, torch::kFloat));
   const double log2pi = std::log(2 * M_PI);
 
   // Weighted log-likelihood of (obs, act) -> sample under the elites (log of the mean likelihood).
@@ -102,18 +103,18 @@ RamboAdvStats Rambo::adversarial_phase() {
     torch::Tensor obs, act, sample, adv;
     {
       torch::NoGradGuard ng;
-      auto idx = torch::randint(n, {cfg_.adv_batch}, gen_, torch::kLong);
+      auto idx = nn::randint(n, {cfg_.adv_batch}, gen_, all_obs.device());
       obs = all_obs.index_select(0, idx);
       act = actor->sample(obs, gen_).action;
       auto [mean, logvar] = m.predict_members(obs, act);
       const auto b = obs.size(0);
-      auto pick = m.elite_index.index_select(0, torch::randint(E, {b}, gen_, torch::kLong));
-      auto rows = torch::arange(b, torch::kLong);
+      auto pick = m.elite_index.index_select(0, nn::randint(E, {b}, gen_, mean.device()));
+      auto rows = torch::arange(b, torch::TensorOptions(torch::kLong).device(mean.device()));
       auto mu = mean.index({pick, rows}), sd = (0.5 * logvar.index({pick, rows})).exp();
-      sample = mu + sd * torch::randn(mu.sizes(), gen_, mu.options());
+      sample = mu + sd * nn::randn(mu.sizes(), gen_, mu.device());
       auto next = obs + sample.narrow(1, 0, od);
       auto rew = sample.narrow(1, od, 1);
-      auto done = terminal_flags(task_, next);
+      auto done = nn::to_device(terminal_flags(task_, next));
       auto next_act = actor->sample(next, gen_).action;
       auto q_next = std::get<0>(critic->forward(next, next_act).min(0));  // [B, 1]
       auto q = std::get<0>(critic->forward(obs, act).min(0));
@@ -127,7 +128,7 @@ RamboAdvStats Rambo::adversarial_phase() {
     }
     auto adv_loss = cfg_.adv_weight * weighted_logp(obs, act, sample, adv);
     // Supervised Gaussian NLL on a real batch (all members), as in model training.
-    auto ridx = torch::randint(n, {cfg_.adv_batch}, gen_, torch::kLong);
+    auto ridx = nn::randint(n, {cfg_.adv_batch}, gen_, all_obs.device());
     auto ro = all_obs.index_select(0, ridx), ra = all_act.index_select(0, ridx);
     auto target = torch::cat({all_next.index_select(0, ridx) - ro, all_rew.index_select(0, ridx)}, 1);
     auto [mean, logvar] = m.predict_members(ro, ra);

@@ -1,6 +1,7 @@
 #include "rl/replay_buffer.hpp"
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
 namespace boms::rl {
@@ -13,7 +14,7 @@ Batch concat(const Batch& a, const Batch& b) {
 Batch dataset_batch(const data::Dataset& d) {
   const auto n = d.size();
   auto f = [](const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
-    return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone();
+    return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat).clone());
   };
   std::vector<float> done(d.terminals.begin(), d.terminals.end());
   return {f(d.observations, n, d.obs_dim), f(d.actions, n, d.act_dim), f(d.rewards, n, 1),
@@ -22,14 +23,23 @@ Batch dataset_batch(const data::Dataset& d) {
 
 ReplayBuffer::ReplayBuffer(std::int64_t cap, int od, int ad) : capacity_(cap), obs_dim_(od), act_dim_(ad) {
   require(cap > 0, "ReplayBuffer", "capacity > 0", std::to_string(cap));
-  obs_ = torch::zeros({cap, od});
-  act_ = torch::zeros({cap, ad});
-  rew_ = torch::zeros({cap, 1});
-  next_obs_ = torch::zeros({cap, od});
-  done_ = torch::zeros({cap, 1});
+  // On the device, so that model rollouts append and minibatches are drawn there.
+  obs_ = torch::zeros({cap, od}, nn::options());
+  act_ = torch::zeros({cap, ad}, nn::options());
+  rew_ = torch::zeros({cap, 1}, nn::options());
+  next_obs_ = torch::zeros({cap, od}, nn::options());
+  done_ = torch::zeros({cap, 1}, nn::options());
 }
 
 void ReplayBuffer::add(const double* o, const double* a, double r, const double* no, bool terminal) {
+  if (!obs_.is_cpu()) {  // one host row, copied into the device storage
+    auto row = [](const double* v, int n) {
+      return torch::from_blob(const_cast<double*>(v), {1, n}, torch::kDouble).to(torch::kFloat);
+    };
+    const double rd[2] = {r, terminal ? 1.0 : 0.0};
+    add_batch({row(o, obs_dim_), row(a, act_dim_), row(rd, 1), row(no, obs_dim_), row(rd + 1, 1)});
+    return;
+  }
   float* po = obs_.data_ptr<float>() + next_ * obs_dim_;
   float* pn = next_obs_.data_ptr<float>() + next_ * obs_dim_;
   float* pa = act_.data_ptr<float>() + next_ * act_dim_;
@@ -74,7 +84,7 @@ void ReplayBuffer::add_batch(const Batch& b) {
 
 Batch ReplayBuffer::sample(int b, torch::Generator& gen) const {
   require(size_ > 0, "ReplayBuffer::sample", "a non-empty buffer", "0 transitions");
-  auto idx = torch::randint(size_, {b}, gen, torch::kLong);
+  auto idx = nn::randint(size_, {b}, gen, obs_.device());
   return {obs_.index_select(0, idx), act_.index_select(0, idx), rew_.index_select(0, idx),
           next_obs_.index_select(0, idx), done_.index_select(0, idx)};
 }

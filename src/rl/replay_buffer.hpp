@@ -1,5 +1,5 @@
-// A fixed-capacity ring buffer of transitions (float32, CPU), sampled
-// uniformly into SAC batches.
+// A fixed-capacity ring buffer of transitions (float32, on the device of
+// nn/device.hpp), sampled uniformly into SAC batches.
 #pragma once
 
 #include <torch/torch.h>

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
 namespace boms::rl {
@@ -50,7 +51,10 @@ Sac::Sac(int od, int ad, SacConfig cfg, std::uint64_t seed)
   critic_->reset(gen_);
   nn::hard_update(*critic_target_, *critic_);
   for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
-  log_alpha_ = torch::full({1}, std::log(cfg_.init_alpha)).set_requires_grad(true);
+  nn::to_device(*actor_);
+  nn::to_device(*critic_);
+  nn::to_device(*critic_target_);
+  log_alpha_ = torch::full({1}, std::log(cfg_.init_alpha), nn::options()).set_requires_grad(true);
   actor_params_ = actor_->parameters();
   actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params_, torch::optim::AdamOptions(cfg_.actor_lr));
   critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
@@ -126,12 +130,13 @@ SacStats Sac::update(const Batch& b) {
 
 torch::Tensor Sac::act(const torch::Tensor& obs, bool det) {
   torch::NoGradGuard ng;
-  return det ? actor_->deterministic(obs) : actor_->sample(obs, gen_).action;
+  const auto o = nn::to_device(obs);
+  return det ? actor_->deterministic(o) : actor_->sample(o, gen_).action;
 }
 
 std::vector<double> Sac::act(const std::vector<double>& obs, bool det) {
   auto t = torch::from_blob(const_cast<double*>(obs.data()), {1, (long)obs.size()}, torch::kDouble).to(torch::kFloat);
-  auto a = act(t, det).to(torch::kDouble).contiguous();
+  auto a = nn::host(act(t, det)).to(torch::kDouble).contiguous();
   return std::vector<double>(a.data_ptr<double>(), a.data_ptr<double>() + act_dim_);
 }
 
@@ -200,6 +205,7 @@ void load_sac_parts(const std::string& dir, torch::nn::Module& actor, torch::nn:
 
 nn::TanhGaussianActor load_actor(const std::string& path, int od, int ad, std::vector<int> hidden) {
   nn::TanhGaussianActor a(od, ad, hidden);
+  nn::to_device(*a);
   nn::load_module(*a, path);
   return a;
 }

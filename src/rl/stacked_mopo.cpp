@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
 namespace boms::rl {
@@ -30,6 +31,7 @@ StackedMopo::StackedMopo(const std::string& task, const data::Dataset& d,
           std::to_string(models_.size()) + " models, " + std::to_string(seeds.size()) + " seeds");
   real_.add_batch(dataset_batch(d));
   for (auto& m : models_) {
+    nn::to_device(*m);
     m->eval();
     fake_.emplace_back(model_buffer_capacity(cfg), d.obs_dim, d.act_dim);
   }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
 namespace boms::rl {
@@ -26,6 +27,9 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
   actor_ = nn::EnsembleMlp(p_, od, cfg_.hidden, 2 * ad, nn::Activation::relu);
   critic_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
   critic_target_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
+  nn::to_device(*actor_);
+  nn::to_device(*critic_);
+  nn::to_device(*critic_target_);
   {
     // Each learner starts from the weights and generator state of its single Sac.
     torch::NoGradGuard ng;
@@ -49,7 +53,7 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
     nn::hard_update(*critic_target_, *critic_);
   }
   for (auto& t : critic_target_->parameters()) t.set_requires_grad(false);
-  log_alpha_ = torch::full({p_, 1, 1}, std::log(cfg_.init_alpha)).set_requires_grad(true);
+  log_alpha_ = torch::full({p_, 1, 1}, std::log(cfg_.init_alpha), nn::options()).set_requires_grad(true);
   actor_params_ = actor_->parameters();
   actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params_, torch::optim::AdamOptions(cfg_.actor_lr));
   critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
@@ -61,7 +65,7 @@ StackedSac::ActorOut StackedSac::sample(const torch::Tensor& obs) {
   auto out = actor_->forward(obs);  // [P, B, 2 ad]
   auto mean = out.narrow(2, 0, ad_);
   std::vector<torch::Tensor> noise;
-  for (int p = 0; p < p_; ++p) noise.push_back(torch::randn({obs.size(1), ad_}, gens_[p], mean.options()));
+  for (int p = 0; p < p_; ++p) noise.push_back(nn::randn({obs.size(1), ad_}, gens_[p], mean.device()));
   auto s = nn::squashed_gaussian(mean, out.narrow(2, ad_, ad_), torch::stack(noise));
   return {s.action, s.log_prob};
 }
@@ -121,14 +125,14 @@ std::vector<SacStats> StackedSac::update(const Batch& b) {
 
   // Per-learner statistics as one [8, P] tensor, read once (not 8 P item() calls).
   torch::NoGradGuard ng;
-  auto zeros = torch::zeros({p_});
-  auto all = torch::stack({(q - repeat_for_critics(target, n_)).pow(2).mean(torch::IntArrayRef{1, 2}).view({p_, n_}).sum(1),
+  auto zeros = torch::zeros({p_}, nn::options());
+  auto all = nn::host(torch::stack({(q - repeat_for_critics(target, n_)).pow(2).mean(torch::IntArrayRef{1, 2}).view({p_, n_}).sum(1),
                            per_actor.detach(), alpha.view({p_}), per_alpha.defined() ? per_alpha.detach() : zeros,
                            qpi.detach().mean(torch::IntArrayRef{1, 2}),
                            n_ > 1 ? q.detach().view({p_, n_, B}).std(1).mean(1) : zeros,
                            -s.log_prob.detach().mean(torch::IntArrayRef{1, 2}),
                            diversity.defined() ? diversity.detach() : zeros})
-                 .to(torch::kDouble)
+                             .to(torch::kDouble))
                  .contiguous();
   auto a = all.accessor<double, 2>();
   std::vector<SacStats> out(p_);
@@ -166,12 +170,13 @@ torch::Tensor StackedSac::sample_action(int p, const torch::Tensor& obs) {
     if (l + 1 < ls.size()) x = torch::relu(x);
   }
   auto mean = x.narrow(1, 0, ad_);
-  auto eps = torch::randn(mean.sizes(), gens_[p], mean.options());
+  auto eps = nn::randn(mean.sizes(), gens_[p], mean.device());
   return nn::squashed_gaussian(mean, x.narrow(1, ad_, ad_), eps).action;
 }
 
 nn::TanhGaussianActor StackedSac::actor(int p) const {
   nn::TanhGaussianActor a(od_, ad_, cfg_.hidden);
+  nn::to_device(*a);
   torch::NoGradGuard ng;
   auto& lin = a->trunk->linears;
   for (std::size_t l = 0; l < lin.size(); ++l) {
@@ -186,7 +191,7 @@ void StackedSac::save_actor(int p, const std::string& path, const std::map<std::
 }
 
 std::vector<double> StackedSac::alphas() const {
-  auto a = log_alpha_.detach().exp().view({p_});
+  auto a = nn::host(log_alpha_.detach().exp().view({p_}));
   std::vector<double> v(p_);
   for (int p = 0; p < p_; ++p) v[p] = a[p].item<double>();
   return v;
