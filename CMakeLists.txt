@@ -21,6 +21,20 @@ if(BOMS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# `make` (and so `make test` and CI) turns warnings into errors: a new warning
+# fails the build. A plain cmake configure leaves them warnings (other compilers
+# warn about other things).
+option(BOMS_WERROR "Treat compiler warnings as errors" OFF)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports -Wrestrict, -Wstringop-overflow and -Warray-bounds inside
+  # libstdc++'s operator+(const char*, std::string&&) where nothing overlaps or
+  # overflows (GCC bugs 105329 and 105651, fixed in GCC 13). The sanitizer
+  # build (make test-sanitize) checks bounds at run time.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow -Wno-array-bounds)
+endif()
+if(BOMS_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)

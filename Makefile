@@ -1,7 +1,7 @@
 # boms: the two commands that matter are `make run` and `make test`.
 BUILD    ?= build
 JOBS     ?= $(shell nproc)
-CMAKE_FLAGS ?=
+CMAKE_FLAGS ?= -DBOMS_WERROR=ON
 BOMS     := $(BUILD)/bin/boms
 
 .PHONY: all deps configure build run test bench python test-sanitize fuzz clean

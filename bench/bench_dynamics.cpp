@@ -4,9 +4,9 @@
 // reference of the ensemble step is bench/ensemble_reference.py.
 #include <benchmark/benchmark.h>
 
+#include "bench_device.hpp"
 #include "distance/model_distance.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
-#include "bench_device.hpp"
 #include "nn/device_tensor.hpp"
 #include "nn/threads.hpp"
 #include "rl/mopo.hpp"
@@ -26,7 +26,8 @@ static void BM_EnsembleTrainStep(benchmark::State& state) {
   auto y = nn::to_device(torch::randn({cfg.members, b, od + 1}, g));
   for (auto _ : state) {
     auto [mean, logvar] = m->forward(x);
-    auto loss = (((mean - y).pow(2) * (-logvar).exp()).mean(torch::IntArrayRef{1, 2}) + logvar.mean(torch::IntArrayRef{1, 2}))
+    auto loss = (((mean - y).pow(2) * (-logvar).exp()).mean(torch::IntArrayRef{1, 2}) +
+                 logvar.mean(torch::IntArrayRef{1, 2}))
                     .sum() +
                 0.01 * (m->max_logvar.sum() - m->min_logvar.sum()) + m->decay_loss();
     opt.zero_grad();
@@ -59,8 +60,8 @@ static void BM_DistanceRow(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(distance::distance_row(stacked, 0, states, actions, dc, 1));
   // Forward FLOPs: N models x 7 members x 1000 states x 2 x MACs per member.
   double macs = (od + ad) * 200.0 + 3 * 200.0 * 200.0 + 200.0 * 2 * (od + 1);
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(2.0 * macs * cfg.members * s * (n + 1) * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+  state.counters["GFLOP/s"] = benchmark::Counter(
+      2.0 * macs * cfg.members * s * (n + 1) * state.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DistanceRow)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond);
 
@@ -74,7 +75,8 @@ static void BM_Sgemm(benchmark::State& state) {
     if (!nn::device().is_cpu()) (void)nn::scalar(c[0][0]);
     benchmark::DoNotOptimize(c);
   }
-  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * n * n * n * state.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Sgemm)->Args({256, 1})->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond);
 // MOPO policy training, updates per second including its model rollouts

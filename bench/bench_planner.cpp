@@ -45,8 +45,14 @@ void BM_PlanStep(benchmark::State& state) {
   state.counters["s_per_env_step"] =
       benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_PlanStep)->Args({100, 4, 1})->Args({100, 4, 20})->Args({100, 4, 50})->Args({1000, 10, 1})
-    ->Args({1000, 10, 20})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PlanStep)
+    ->Args({100, 4, 1})
+    ->Args({100, 4, 20})
+    ->Args({100, 4, 50})
+    ->Args({1000, 10, 1})
+    ->Args({1000, 10, 20})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -28,5 +28,11 @@ static void BM_SacUpdate(benchmark::State& state) {
   // actions, actor fwd + bwd through the critic; ~2*params MACs per sample per pass.
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_SacUpdate)->Args({64, 1})->Args({128, 1})->Args({256, 1})->Args({64, 2})->Args({256, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SacUpdate)
+    ->Args({64, 1})
+    ->Args({128, 1})
+    ->Args({256, 1})
+    ->Args({64, 2})
+    ->Args({256, 2})
+    ->Unit(benchmark::kMillisecond);
 BOMS_BENCHMARK_MAIN()

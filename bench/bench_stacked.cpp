@@ -30,8 +30,8 @@ constexpr int kOd = 11, kAd = 3, kRows = 10000, kBatch = 256;
 rl::ReplayBuffer make_buffer() {
   rl::ReplayBuffer buf(kRows, kOd, kAd);
   auto g = nn::make_generator(2);
-  buf.add_batch({torch::randn({kRows, kOd}, g), torch::rand({kRows, kAd}, g) * 2 - 1, torch::randn({kRows, 1}, g),
-                 torch::randn({kRows, kOd}, g), torch::zeros({kRows, 1})});
+  buf.add_batch({torch::randn({kRows, kOd}, g), torch::rand({kRows, kAd}, g) * 2 - 1,
+                 torch::randn({kRows, 1}, g), torch::randn({kRows, kOd}, g), torch::zeros({kRows, 1})});
   return buf;
 }
 
@@ -83,7 +83,8 @@ static void BM_Single(benchmark::State& state) {
   rl::Sac sac(kOd, kAd, config(static_cast<int>(state.range(0))), 1);
   for (int i = 0; i < 10; ++i) sac.update(buf.sample(kBatch, sac.generator()));
   for (auto _ : state) benchmark::DoNotOptimize(sac.update(buf.sample(kBatch, sac.generator())));
-  state.counters["policy_updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["policy_updates_per_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["per_core"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
@@ -136,6 +137,14 @@ static void BM_StackedProcesses(benchmark::State& state) {
 
 BENCHMARK(BM_Single)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stacked)->ArgsProduct({{1, 4, 10, 30}, {64, 128, 256}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Processes)->ArgsProduct({{4, 10, 30}, {64, 128, 256}})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StackedProcesses)->ArgsProduct({{4, 10, 30}, {64, 128, 256}})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Processes)
+    ->ArgsProduct({{4, 10, 30}, {64, 128, 256}})
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StackedProcesses)
+    ->ArgsProduct({{4, 10, 30}, {64, 128, 256}})
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BOMS_BENCHMARK_MAIN()

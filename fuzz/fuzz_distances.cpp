@@ -9,7 +9,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     auto d = boms::session::parse_distances(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
-    if (d.full && !(d.full->allFinite() && (d.full->array() >= 0).all())) __builtin_trap();  // validation escaped
+    if (d.full && !(d.full->allFinite() && (d.full->array() >= 0).all()))
+      __builtin_trap();  // validation escaped
   } catch (const boms::Error&) {
   }
   return 0;

@@ -15,6 +15,9 @@ endif()
 # (The target is boms_python: boms_select is the select layer's library.)
 pybind11_add_module(boms_python boms_select.cpp)
 target_link_libraries(boms_python PRIVATE boms_session boms_select boms_core)
+# pybind11 links with -flto; =auto runs its LTRANS jobs in parallel (plain -flto
+# prints "lto-wrapper: warning: using serial compilation").
+target_link_options(boms_python PRIVATE -flto=auto)
 set_target_properties(boms_python PROPERTIES OUTPUT_NAME boms_select LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 message(STATUS "boms_select (Python module): ${Python_EXECUTABLE}, into ${PROJECT_BINARY_DIR}/python")
 set(BOMS_PYTHON_MODULE ON PARENT_SCOPE)

@@ -51,8 +51,9 @@ select::BomsConfig config_of(const std::string& preset, const std::optional<std:
 }
 
 // Keyword evaluation arguments -> Evaluation: returns=[...] or mean= with sem=.
-select::Evaluation evaluation_of(const std::optional<std::vector<double>>& returns, const std::optional<double>& mean,
-                                 const std::optional<double>& sem, int episodes) {
+select::Evaluation evaluation_of(const std::optional<std::vector<double>>& returns,
+                                 const std::optional<double>& mean, const std::optional<double>& sem,
+                                 int episodes) {
   if (returns && (mean || sem)) throw InputError("tell", "returns=... or mean=/sem=", "both");
   if (returns) return select::Evaluation::from_returns(*returns);
   if (!mean || !sem) throw InputError("tell", "returns=[r1, r2, ...] or both mean= and sem=", "neither");
@@ -105,17 +106,19 @@ session::Journal::Mode mode_of(const std::string& m) {
   throw InputError("Session.open: mode", "'write' or 'read'", "'" + m + "'");
 }
 
-PySession init_session(const std::string& path, std::optional<int> n, py::object distances, const std::string& preset,
-                       std::uint64_t seed, std::optional<std::string> config, py::object provenance,
-                       std::optional<std::vector<double>> scores) {
+PySession init_session(const std::string& path, std::optional<int> n, py::object distances,
+                       const std::string& preset, std::uint64_t seed, std::optional<std::string> config,
+                       py::object provenance, std::optional<std::vector<double>> scores) {
   session::SessionSpec spec;
   spec.preset = preset;
   spec.scores = std::move(scores);
   spec.seed = seed;
   if (config) spec.config_toml = *config;
   if (!provenance.is_none())
-    spec.provenance = nlohmann::json::parse(py::module_::import("json").attr("dumps")(provenance).cast<std::string>());
-  require(spec.provenance.is_object(), "Session.init: provenance", "a dict", spec.provenance.dump().substr(0, 60));
+    spec.provenance =
+        nlohmann::json::parse(py::module_::import("json").attr("dumps")(provenance).cast<std::string>());
+  require(spec.provenance.is_object(), "Session.init: provenance", "a dict",
+          spec.provenance.dump().substr(0, 60));
   if (distances.is_none()) {
     if (!n) throw InputError("Session.init", "n= (every first tell brings its row) or distances=", "neither");
     spec.n = *n;
@@ -160,15 +163,16 @@ void bind_errors(py::module_& m) {
 void bind_selector(py::module_& m) {
   py::class_<select::BomsSelector>(m, "Selector",
                                    "In-memory BOMS selector over candidates 0..n-1 (no journal; see Session)")
-      .def(py::init([](int n, const std::string& preset, std::uint64_t seed, std::optional<MatrixXd> distances,
-                       std::optional<std::string> config) {
+      .def(py::init([](int n, const std::string& preset, std::uint64_t seed,
+                       std::optional<MatrixXd> distances, std::optional<std::string> config) {
              // Seeded like a Session with the same seed, so both ask the same.
-             return std::make_unique<select::BomsSelector>(n, config_of(preset, config),
-                                                           core::Rng(seed).derive("select"), std::move(distances));
+             return std::make_unique<select::BomsSelector>(
+                 n, config_of(preset, config), core::Rng(seed).derive("select"), std::move(distances));
            }),
            py::arg("n"), py::arg("preset") = "paper", py::arg("seed") = 0, py::arg("distances") = py::none(),
            py::arg("config") = py::none(),
-           "n candidates; distances: optional N x N matrix d(M_i, M_j); config: TOML text with a [select] table")
+           "n candidates; distances: optional N x N matrix d(M_i, M_j); config: TOML text with a [select] "
+           "table")
       .def(
           "ask",
           [](select::BomsSelector& s, std::optional<int> q) {
@@ -178,8 +182,9 @@ void bind_selector(py::module_& m) {
           "The candidate to evaluate next (int), or q distinct ones to evaluate in parallel (list)")
       .def(
           "tell",
-          [](select::BomsSelector& s, int i, std::optional<std::vector<double>> returns, std::optional<double> mean,
-             std::optional<double> sem, int episodes, std::optional<VectorXd> row) {
+          [](select::BomsSelector& s, int i, std::optional<std::vector<double>> returns,
+             std::optional<double> mean, std::optional<double> sem, int episodes,
+             std::optional<VectorXd> row) {
             s.tell(i, evaluation_of(returns, mean, sem, episodes), row ? &*row : nullptr);
           },
           py::arg("i"), py::kw_only(), py::arg("returns") = py::none(), py::arg("mean") = py::none(),
@@ -190,7 +195,8 @@ void bind_selector(py::module_& m) {
       .def("provide_row", &select::BomsSelector::provide_row, py::arg("i"), py::arg("row"),
            "A candidate's distance row known before its first tell (used for batch fantasies)")
       .def("set_scores", &select::BomsSelector::set_scores, py::arg("scores"),
-           "Offline scores of all candidates (larger is better), before the first tell; needed when the preset "
+           "Offline scores of all candidates (larger is better), before the first tell; needed when the "
+           "preset "
            "or [select] table sets score_prior > 0 (preset tuned: minus each candidate's holdout MSE)")
       .def("posterior", &posterior_of, "(mean, sd) of every candidate in return units")
       .def("recommend", &recommendation_of, "The candidate to deploy now")
@@ -202,25 +208,28 @@ void bind_selector(py::module_& m) {
 
 void bind_session(py::module_& m) {
   py::class_<PySession>(m, "Session", "A crash-safe selection session (the journal of `boms select`)")
-      .def_static("init", &init_session, py::arg("path"), py::kw_only(), py::arg("n") = py::none(),
-                  py::arg("distances") = py::none(), py::arg("preset") = "paper", py::arg("seed") = 0,
-                  py::arg("config") = py::none(), py::arg("provenance") = py::none(), py::arg("scores") = py::none(),
-                  "Create a session folder and open it for writing. distances: N x N array, a distance file's "
-                  "path, or None (each first tell brings row=); scores: offline scores of all N candidates "
-                  "(for a config with score_prior > 0), kept in the journal")
+      .def_static(
+          "init", &init_session, py::arg("path"), py::kw_only(), py::arg("n") = py::none(),
+          py::arg("distances") = py::none(), py::arg("preset") = "paper", py::arg("seed") = 0,
+          py::arg("config") = py::none(), py::arg("provenance") = py::none(), py::arg("scores") = py::none(),
+          "Create a session folder and open it for writing. distances: N x N array, a distance file's "
+          "path, or None (each first tell brings row=); scores: offline scores of all N candidates "
+          "(for a config with score_prior > 0), kept in the journal")
       .def_static(
           "open",
           [](const std::string& path, const std::string& mode) {
             return PySession(session::Session::open(path, mode_of(mode)));
           },
-          py::arg("path"), py::arg("mode") = "write", "Replay a session; mode 'write' holds its lock until close()")
+          py::arg("path"), py::arg("mode") = "write",
+          "Replay a session; mode 'write' holds its lock until close()")
       .def(
           "next",
           [](PySession& p, std::optional<int> batch) {
             auto& s = p.get();
             return batch ? one_or_list(s.next_batch(*batch), true) : one_or_list({s.next()}, false);
           },
-          py::arg("batch") = py::none(), "The candidate to evaluate (journaled), or a list of `batch` distinct ones")
+          py::arg("batch") = py::none(),
+          "The candidate to evaluate (journaled), or a list of `batch` distinct ones")
       .def(
           "tell",
           [](PySession& p, int i, std::optional<std::vector<double>> returns, std::optional<double> mean,
@@ -243,11 +252,13 @@ void bind_session(py::module_& m) {
           py::arg("sem") = py::none(), py::arg("episodes") = 1, py::arg("row") = py::none(),
           py::arg("transitions") = 0, py::arg("id") = py::none(),
           "Record an evaluation durably (fsync before it returns); a repeated id raises DuplicateTell")
-      .def("status", [](PySession& p) { return json_to_python(p.get().summary()); },
-           "The summary `boms select status --json` prints")
+      .def(
+          "status", [](PySession& p) { return json_to_python(p.get().summary()); },
+          "The summary `boms select status --json` prints")
       .def("best", [](PySession& p) { return recommendation_of(p.get().selector()); })
       .def("posterior", [](PySession& p) { return posterior_of(p.get().selector()); })
-      .def("needs_row", [](PySession& p, int i) { return p.get().needs_row(i); }, py::arg("i"))
+      .def(
+          "needs_row", [](PySession& p, int i) { return p.get().needs_row(i); }, py::arg("i"))
       .def_property_readonly("n", [](PySession& p) { return p.get().n(); })
       .def_property_readonly("n_tells", [](PySession& p) { return p.get().selector().n_tells(); })
       .def_property_readonly("pending", [](PySession& p) { return p.get().selector().pending_list(); })

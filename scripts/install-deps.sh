@@ -20,6 +20,7 @@ packages=(
   python3-sklearn                       # bench/python_select.py: the scikit-learn GP it is measured against
   libhdf5-dev hdf5-tools
   openmpi-bin                           # mpiexec: bank builds over MPI ranks (tests/mpi_bank.py)
+  clang-format                          # CTest Format.SourcesMatchClangFormat (the committed .clang-format)
 )
 # `make fuzz` (scripts/install-deps.sh --fuzz): clang with libFuzzer.
 if [ "${1:-}" = "--fuzz" ]; then

@@ -83,6 +83,15 @@ if(BOMS_PYTHON_MODULE)
   set_tests_properties(GuideOptions.EveryOptionDocumented PROPERTIES LABELS readme TIMEOUT 300)
 endif()
 
+# The C++ sources formatted as the committed .clang-format says.
+find_program(BOMS_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(BOMS_CLANG_FORMAT)
+  add_test(NAME Format.SourcesMatchClangFormat
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_format.py ${BOMS_CLANG_FORMAT}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Format.SourcesMatchClangFormat PROPERTIES LABELS hygiene TIMEOUT 300)
+endif()
+
 # No function over 80 lines in src/, apps/ or python/ (signatures may wrap).
 add_test(NAME Hygiene.NoFunctionOver80Lines
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/long_functions.py src apps python

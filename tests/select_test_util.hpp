@@ -17,7 +17,8 @@ inline Eigen::MatrixXd random_rows(int n, core::Rng& rng, double asym = 0.05) {
     for (int k = 0; k < 3; ++k) z(i, k) = rng.uniform();
   Eigen::MatrixXd d(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) d(i, j) = (z.row(i) - z.row(j)).norm() + (i == j ? 0.0 : asym * rng.uniform());
+    for (int j = 0; j < n; ++j)
+      d(i, j) = (z.row(i) - z.row(j)).norm() + (i == j ? 0.0 : asym * rng.uniform());
   return d;
 }
 
@@ -37,8 +38,9 @@ struct DensePosterior {
 
 // mu = K_Nt (K_tt + diag(noise))^{-1} y, var = k(0) - diag(K_Nt (..)^{-1} K_tN),
 // cov = K_NN - K_Nt (..)^{-1} K_tN with K_NN from the symmetrized full matrix.
-inline DensePosterior dense_posterior(const select::Kernel& k, const Eigen::MatrixXd& rows, const std::vector<int>& points,
-                                      const Eigen::VectorXd& y, const Eigen::VectorXd& noise) {
+inline DensePosterior dense_posterior(const select::Kernel& k, const Eigen::MatrixXd& rows,
+                                      const std::vector<int>& points, const Eigen::VectorXd& y,
+                                      const Eigen::VectorXd& noise) {
   const int n = static_cast<int>(rows.rows()), t = static_cast<int>(points.size());
   Eigen::MatrixXd ktn(t, n), ktt(t, t);
   for (int p = 0; p < t; ++p)

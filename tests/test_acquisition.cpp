@@ -78,7 +78,8 @@ TEST(ExpectedImprovement, ClosedFormValues) {
   EXPECT_NEAR(expected_improvement(2.0, 0.0, 1.0), 1.0, 1e-12);
   EXPECT_NEAR(expected_improvement(0.0, 0.0, 1.0), 0.0, 1e-12);
   // m - best = 1, s = 2: 1 * Phi(0.5) + 2 * phi(0.5).
-  double z = 0.5, cdf = 0.5 * std::erfc(-z / std::sqrt(2.0)), pdf = std::exp(-z * z / 2) / std::sqrt(2 * M_PI);
+  double z = 0.5, cdf = 0.5 * std::erfc(-z / std::sqrt(2.0)),
+         pdf = std::exp(-z * z / 2) / std::sqrt(2 * M_PI);
   EXPECT_NEAR(expected_improvement(1.0, 4.0, 0.0), 1.0 * cdf + 2.0 * pdf, 1e-12);
 }
 

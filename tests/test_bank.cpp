@@ -2,8 +2,6 @@
 // are known, the premise statistic, and refusal of malformed bank files.
 #include <gtest/gtest.h>
 
-#include "select/presets.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +12,7 @@
 #include "bank/trials.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "select/presets.hpp"
 
 using namespace boms;
 using namespace boms::bank;
@@ -29,7 +28,9 @@ Bank three() {
   b.task = "hopper";
   b.kind = "medium";
   b.built_with = {{"profile", "none"}, {"command", "tests/test_bank.cpp"}};
-  b.candidates = {{"p0.pt", {9, 10, 11}, 0.3, 1.0, {}}, {"p1.pt", {-1, 0, 1}, 0.1, 2.0, {}}, {"p2.pt", {4, 5, 6}, 0.2, 3.0, {}}};
+  b.candidates = {{"p0.pt", {9, 10, 11}, 0.3, 1.0, {}},
+                  {"p1.pt", {-1, 0, 1}, 0.1, 2.0, {}},
+                  {"p2.pt", {4, 5, 6}, 0.2, 3.0, {}}};
   Eigen::MatrixXd d(3, 3), flat = Eigen::MatrixXd::Ones(3, 3);
   const double J[3] = {10, 0, 5};
   for (int i = 0; i < 3; ++i)
@@ -82,7 +83,7 @@ TEST(Bank, TrueValuesBestAndNormalization) {
   EXPECT_DOUBLE_EQ(b.candidates[0].true_value(), 10.0);
   EXPECT_DOUBLE_EQ(b.candidates[1].true_value(), 0.0);
   EXPECT_EQ(b.best(), 0);
-  EXPECT_DOUBLE_EQ(normalized_regret(b, 0.0), 0.0);    // the best candidate
+  EXPECT_DOUBLE_EQ(normalized_regret(b, 0.0), 0.0);     // the best candidate
   EXPECT_DOUBLE_EQ(normalized_regret(b, 10.0), 100.0);  // a return of 0
   EXPECT_DOUBLE_EQ(normalized_regret(b, 5.0), 50.0);
 }
@@ -145,7 +146,8 @@ TEST(BankTrials, CustomConfigurationReplaysAsTheSamePreset) {
   for (const char* preset : {"paper", "tuned"}) {
     o.custom = std::make_shared<const select::BomsConfig>(select::preset(preset));
     for (std::uint64_t s = 0; s < 5; ++s)
-      EXPECT_EQ(run_trial(b, "boms-custom", o, s), run_trial(b, std::string(preset) == "paper" ? "boms" : "boms-tuned", o, s))
+      EXPECT_EQ(run_trial(b, "boms-custom", o, s),
+                run_trial(b, std::string(preset) == "paper" ? "boms" : "boms-tuned", o, s))
           << preset << " seed " << s;
   }
 }
@@ -267,11 +269,13 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   Bank a = three(), b = three();
   b.dataset = "second";
   const auto t = bench_tables({a, b}, o);
-  EXPECT_NE(t.regret_md.find("| dataset | Random T = 1 | Random T = 3 | Validation | OPE |"), std::string::npos);
+  EXPECT_NE(t.regret_md.find("| dataset | Random T = 1 | Random T = 3 | Validation | OPE |"),
+            std::string::npos);
   EXPECT_NE(t.regret_md.find("| hand-made (N = 3) |"), std::string::npos);
   EXPECT_NE(t.regret_md.find("| 100.0 +- 0.0 | 50.0 +- 0.0 |"), std::string::npos);  // Validation, OPE
   EXPECT_NE(t.regret_md.find("mean over datasets"), std::string::npos);
-  EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,0.0000,4,0,0,0,0"), std::string::npos) << t.regret_csv;
+  EXPECT_NE(t.regret_csv.find("hand-made,random,3,0.0000,0.0000,0.0000,4,0,0,0,0"), std::string::npos)
+      << t.regret_csv;
   EXPECT_NE(t.premise_csv.find("hand-made,paper,1.0000,"), std::string::npos);
   // Rewards: only banks with D4RL references; scores of the known picks.
   EXPECT_EQ(t.rewards_csv, "dataset,method,T,mean,sd,trials\n");  // three() has none
@@ -279,7 +283,8 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   r.d4rl_random = 0;
   r.d4rl_expert = 20;  // score = 5 J
   const auto rt = bench_tables({r}, o);
-  EXPECT_NE(rt.rewards_csv.find("hand-made,validation,3,0.0000,0.0000,4"), std::string::npos) << rt.rewards_csv;
+  EXPECT_NE(rt.rewards_csv.find("hand-made,validation,3,0.0000,0.0000,4"), std::string::npos)
+      << rt.rewards_csv;
   EXPECT_NE(rt.rewards_csv.find("hand-made,ope,3,25.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(rt.rewards_csv.find("hand-made,random,3,50.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(rt.rewards_csv.find("hand-made,best,0,50.0000"), std::string::npos);
@@ -405,7 +410,8 @@ TEST(BankTrials, AuthorsReplayUsesTheFirstPicksMatrix) {
     first.distances["paper"] = with.policy_matrices.at("paper")[picks[0]];
     EXPECT_EQ(run_trial_picks(first, "boms-authors", o, s), picks) << "seed " << s;
     differ += run_trial_picks(rows_only, "boms-authors", o, s) != picks;
-    EXPECT_EQ(run_trial_picks(with, "boms", o, s), run_trial_picks(rows_only, "boms", o, s))  // rows: unchanged
+    EXPECT_EQ(run_trial_picks(with, "boms", o, s),
+              run_trial_picks(rows_only, "boms", o, s))  // rows: unchanged
         << "seed " << s;
   }
   EXPECT_GT(differ, 0) << "the per-policy matrices changed no trial: the test would pass trivially";
@@ -427,7 +433,8 @@ TEST(BankTables, BanksTableSaysWhetherTheBestIsIdentifiable) {
   o.trial.K = 2;
   o.shuffles = 0;
   auto t = bench_tables({b}, o);
-  EXPECT_NE(t.banks_md.find("| hand-made | 3 | 3 | 0: 10.0 +- 0.6 | 5.0 | 1 | yes |"), std::string::npos) << t.banks_md;
+  EXPECT_NE(t.banks_md.find("| hand-made | 3 | 3 | 0: 10.0 +- 0.6 | 5.0 | 1 | yes |"), std::string::npos)
+      << t.banks_md;
   b.candidates[2].returns = {9, 9.5, 10};  // 9.5 +- 0.29: 0.5 below the best, within sqrt(1/3 + 1/12) = 0.65
   EXPECT_EQ(within_one_se_of_best(b), 2);
   t = bench_tables({b}, o);

@@ -9,12 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
 #include <nlohmann/json.hpp>
 
 #include "bank/bank.hpp"
-#include "core/error.hpp"
 #include "campaign/bank_build.hpp"
+#include "core/error.hpp"
 #include "nn/threads.hpp"
 
 using namespace boms;
@@ -41,7 +40,8 @@ campaign::BankBuildOptions tiny(const std::string& name) {
 }
 
 void clear_launcher() {
-  for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID", "SLURM_NTASKS"})
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE",
+                        "SLURM_PROCID", "SLURM_NTASKS"})
     unsetenv(v);
 }
 
@@ -178,7 +178,8 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   ASSERT_EQ(b.policy_matrices.at("paper").size(), 6u);
   for (int i = 0; i < 6; ++i)
     for (int k = 0; k < 6; ++k)
-      EXPECT_NEAR(b.policy_matrices.at("paper")[i](i, k), b.distances.at("paper")(i, k), 1e-5) << i << "," << k;
+      EXPECT_NEAR(b.policy_matrices.at("paper")[i](i, k), b.distances.at("paper")(i, k), 1e-5)
+          << i << "," << k;
   EXPECT_GT((b.policy_matrices.at("paper")[0] - b.policy_matrices.at("paper")[1]).cwiseAbs().maxCoeff(), 0.0);
 
   // Again: nothing recomputed. One entry removed: exactly that one recomputed, same bank.
@@ -214,7 +215,8 @@ TEST(BankBuild, TinyBankIsCompleteAndResumesWithoutRecomputing) {
   const auto before = std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{});
   const bank::Bank b3 = bank::read_bank(campaign::build_bank(reuse).bank_file);
   EXPECT_EQ(std::distance(fs::directory_iterator(reuse.policies), fs::directory_iterator{}), before);
-  for (const auto& f : fs::directory_iterator(reuse.run.runs_dir + "/reuse/policies"))  // only the fixed-policy ablation's
+  for (const auto& f :
+       fs::directory_iterator(reuse.run.runs_dir + "/reuse/policies"))  // only the fixed-policy ablation's
     EXPECT_EQ(f.path().filename().string(), "model-free.pt");
   for (int i = 0; i < b.n(); ++i) EXPECT_EQ(b3.candidates[i].returns, b.candidates[i].returns) << i;
 }
@@ -238,7 +240,9 @@ TEST(BankBuild, PenBankStoresEachEpisodesSuccessUnderThePenRule) {
     // the +60 bonuses (over 1,200), where any other step loses at most ~1.5
     // (and a drop 5 once): a success cannot come with a negative return.
     for (std::size_t k = 0; k < c.returns.size(); ++k)
-      if (c.successes[k]) EXPECT_GT(c.returns[k], 0.0) << k;
+      if (c.successes[k]) {
+        EXPECT_GT(c.returns[k], 0.0) << k;
+      }
   }
 }
 
@@ -259,7 +263,8 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
     int rc = 0;
     try {
       const auto r = campaign::build_bank(two);
-      rc = r.bank_file.empty() ? r.computed : 101;  // exit status: how many entries it computed (it writes no bank)
+      rc = r.bank_file.empty() ? r.computed
+                               : 101;  // exit status: how many entries it computed (it writes no bank)
     } catch (...) {
       rc = 102;
     }
@@ -281,5 +286,6 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
     EXPECT_EQ(b.candidates[i].returns, one.candidates[i].returns) << i;
     EXPECT_EQ(b.candidates[i].fqe, one.candidates[i].fqe) << i;
   }
-  for (const auto& [v, d] : one.distances) EXPECT_LT((b.distances.at(v) - d).cwiseAbs().maxCoeff(), 1e-9) << v;
+  for (const auto& [v, d] : one.distances)
+    EXPECT_LT((b.distances.at(v) - d).cwiseAbs().maxCoeff(), 1e-9) << v;
 }

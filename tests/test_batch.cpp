@@ -127,7 +127,8 @@ TEST(Batch, FantasyIsTheKrigingBelieverInClosedForm) {
       fnoise[pts.size() + m] = cfg.noise_floor;
     }
     auto after = test::dense_posterior(gp.kernel(), rows, fpts, fy, fnoise);
-    EXPECT_NEAR((after.mean - before.mean).cwiseAbs().maxCoeff(), 0.0, 1e-6) << "the believer leaves the mean as is";
+    EXPECT_NEAR((after.mean - before.mean).cwiseAbs().maxCoeff(), 0.0, 1e-6)
+        << "the believer leaves the mean as is";
     for (int m = 0; m < k; ++m) EXPECT_LT(after.var[batch[m]], before.var[batch[m]]);
     const double beta = ucb_beta(n, b.n_tells() + 1 + k, cfg.acquisition.delta) * cfg.acquisition.beta_scale;
     std::vector<int> excluded(batch.begin(), batch.begin() + k);
@@ -199,7 +200,8 @@ TEST(BatchSession, HandedOutBatchSurvivesReopenAndEachTellResolvesOne) {
   spec.n = n;
   spec.seed = 3;
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) spec.distances_text += (j ? " " : "") + std::to_string(std::abs(i - j) / double(n));
+    for (int j = 0; j < n; ++j)
+      spec.distances_text += (j ? " " : "") + std::to_string(std::abs(i - j) / double(n));
     spec.distances_text += "\n";
   }
   spec.distances = session::parse_distances(spec.distances_text, "test", n);
@@ -207,7 +209,8 @@ TEST(BatchSession, HandedOutBatchSurvivesReopenAndEachTellResolvesOne) {
   auto tell = [](session::Session& s, int c) {
     session::TellInput in;
     in.candidate = c;
-    in.evaluation = Evaluation::from_returns({100.0 - std::abs(c - 13) * 10.0, 101.0 - std::abs(c - 13) * 10.0});
+    in.evaluation =
+        Evaluation::from_returns({100.0 - std::abs(c - 13) * 10.0, 101.0 - std::abs(c - 13) * 10.0});
     s.tell(in);
   };
   std::vector<int> batch;

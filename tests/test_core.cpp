@@ -1,16 +1,16 @@
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
 
 #include <filesystem>
 #include <set>
 #include <sstream>
-#include <spdlog/sinks/ostream_sink.h>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/log.hpp"
-#include "core/progress.hpp"
 #include "core/process.hpp"
+#include "core/progress.hpp"
 #include "core/rng.hpp"
 
 using namespace boms;
@@ -36,16 +36,22 @@ TEST(Files, ReadablePathDropsTheMachinesPrefixes) {
   const char* old = std::getenv("HOME");
   const std::string saved = old ? old : "";
   ::setenv("HOME", "/nonexistent-home-for-test", 1);
-  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-test/.cache/boms/d.hdf5"), "~/.cache/boms/d.hdf5");
-  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-testX/d.hdf5"), "/nonexistent-home-for-testX/d.hdf5");
+  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-test/.cache/boms/d.hdf5"),
+            "~/.cache/boms/d.hdf5");
+  EXPECT_EQ(boms::core::readable_path("/nonexistent-home-for-testX/d.hdf5"),
+            "/nonexistent-home-for-testX/d.hdf5");
   EXPECT_EQ(boms::core::readable_path("/opt/data/d.hdf5"), "/opt/data/d.hdf5");
-  if (old) ::setenv("HOME", saved.c_str(), 1); else ::unsetenv("HOME");
+  if (old)
+    ::setenv("HOME", saved.c_str(), 1);
+  else
+    ::unsetenv("HOME");
 }
 
 TEST(Rng, SameSeedSameStreamDifferentNamesDiffer) {
   core::Rng a(42), b(42);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(a.next_u64(), b.next_u64());
-  core::Rng x = core::Rng(42).derive("boms"), y = core::Rng(42).derive("boms"), z = core::Rng(42).derive("random");
+  core::Rng x = core::Rng(42).derive("boms"), y = core::Rng(42).derive("boms"),
+            z = core::Rng(42).derive("random");
   EXPECT_EQ(x.next_u64(), y.next_u64());
   EXPECT_NE(core::Rng(42).derive("boms").next_u64(), z.next_u64());
   EXPECT_NE(core::Rng(42).derive("t", 0).next_u64(), core::Rng(42).derive("t", 1).next_u64());
@@ -79,7 +85,8 @@ TEST(Rng, PermutationIsAPermutation) {
 }
 
 TEST(Config, ReadsTypedValuesAndSections) {
-  auto c = core::Config::parse("a = 1.5\nb = 3\nname = \"x\"\nflag = true\nv = [1, 2.5]\n[sec]\nk = 7\n", "t.toml");
+  auto c = core::Config::parse("a = 1.5\nb = 3\nname = \"x\"\nflag = true\nv = [1, 2.5]\n[sec]\nk = 7\n",
+                               "t.toml");
   EXPECT_DOUBLE_EQ(c.get("a", 0.0), 1.5);
   EXPECT_DOUBLE_EQ(c.get("b", 0.0), 3.0);  // integers read as numbers
   EXPECT_EQ(c.get("b", 0), 3);
@@ -177,8 +184,8 @@ TEST(Process, ArgumentsAreNeverParsedByAShell) {
   EXPECT_FALSE(fs::exists("PWNED"));
   EXPECT_FALSE(fs::exists("PWNED2"));
   EXPECT_EQ(core::run_process({"/bin/sh", "-c", "exit 7"}), 7);  // exit status comes back
-  const int missing = core::run_process({"/no/such/program"});  // glibc reports the failed exec: -1
+  const int missing = core::run_process({"/no/such/program"});   // glibc reports the failed exec: -1
   EXPECT_TRUE(missing == -1 || missing == 127) << missing;
-  EXPECT_EQ(core::run_process({"relative/path"}), -1);            // no PATH search
+  EXPECT_EQ(core::run_process({"relative/path"}), -1);  // no PATH search
   fs::remove_all(dir);
 }

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <torch/torch.h>
 
 #include <cmath>
 #include <filesystem>
@@ -7,13 +8,11 @@
 #include "core/error.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
-#include "envs/vec_env.hpp"
 #include "datagen/collect.hpp"
 #include "datagen/datasets.hpp"
+#include "envs/vec_env.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
-
-#include <torch/torch.h>
 
 using namespace boms;
 using namespace boms::data;
@@ -86,24 +85,27 @@ TEST(D4rlHdf5, RoundTripIsExact) {
 
 TEST(D4rlHdf5, ReadsFileWrittenByH5pyInD4rlLayout) {
   std::string p = tmp("h5py.hdf5");
-  int rc = python("import h5py, numpy as np\n"
-                  "n = 1000\n"
-                  "rng = np.random.default_rng(0)\n"
-                  "with h5py.File('" + p + "', 'w') as f:\n"
-                  "  f['observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
-                  "  f['next_observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
-                  "  f['actions'] = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)\n"
-                  "  f['rewards'] = np.ones((n, 1), dtype=np.float32)\n"  // [N, 1] as some D4RL files
-                  "  t = np.zeros(n, dtype=bool); t[99] = True; t[499] = True\n"
-                  "  o = np.zeros(n, dtype=bool); o[299] = True; o[799] = True; o[999] = True\n"
-                  "  f['terminals'] = t\n"
-                  "  f['timeouts'] = o\n"
-                  "  f['infos/qpos'] = np.zeros((n, 6), dtype=np.float32)\n"
-                  "  f['infos/qvel'] = np.zeros((n, 6), dtype=np.float32)\n"
-                  "  f['metadata/algorithm'] = 'SAC'\n"
-                  "  f['metadata/iteration'] = np.int64(42)\n"
-                  "  f['metadata/policy/nonlinearity'] = 'relu'\n"
-                  "  f['metadata/policy/fc0/weight'] = np.zeros((4, 4), np.float32)\n");
+  int rc = python(
+      "import h5py, numpy as np\n"
+      "n = 1000\n"
+      "rng = np.random.default_rng(0)\n"
+      "with h5py.File('" +
+      p +
+      "', 'w') as f:\n"
+      "  f['observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
+      "  f['next_observations'] = rng.normal(size=(n, 11)).astype(np.float32)\n"
+      "  f['actions'] = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)\n"
+      "  f['rewards'] = np.ones((n, 1), dtype=np.float32)\n"  // [N, 1] as some D4RL files
+      "  t = np.zeros(n, dtype=bool); t[99] = True; t[499] = True\n"
+      "  o = np.zeros(n, dtype=bool); o[299] = True; o[799] = True; o[999] = True\n"
+      "  f['terminals'] = t\n"
+      "  f['timeouts'] = o\n"
+      "  f['infos/qpos'] = np.zeros((n, 6), dtype=np.float32)\n"
+      "  f['infos/qvel'] = np.zeros((n, 6), dtype=np.float32)\n"
+      "  f['metadata/algorithm'] = 'SAC'\n"
+      "  f['metadata/iteration'] = np.int64(42)\n"
+      "  f['metadata/policy/nonlinearity'] = 'relu'\n"
+      "  f['metadata/policy/fc0/weight'] = np.zeros((4, 4), np.float32)\n");
   ASSERT_EQ(rc, 0) << "python3-h5py must be installed (scripts/install-deps.sh)";
   Dataset d = read_d4rl(p);
   EXPECT_EQ(d.size(), 1000);
@@ -129,13 +131,15 @@ TEST(D4rlHdf5, ReadsFileWrittenByH5pyInD4rlLayout) {
   EXPECT_EQ(q.size(), 997);  // the three timeout transitions dropped
   int qterms = 0;
   for (auto t : q.terminals) qterms += t;
-  EXPECT_EQ(qterms, 2);      // terminals kept
+  EXPECT_EQ(qterms, 2);  // terminals kept
 }
 
 TEST(D4rlHdf5, AcceptsFloatFlagsAndMissingTimeouts) {
   std::string p = tmp("float_flags.hdf5");
   ASSERT_EQ(python("import h5py, numpy as np\n"
-                   "with h5py.File('" + p + "', 'w') as f:\n"
+                   "with h5py.File('" +
+                   p +
+                   "', 'w') as f:\n"
                    "  f['observations'] = np.zeros((10, 3), np.float32)\n"
                    "  f['next_observations'] = np.zeros((10, 3), np.float32)\n"
                    "  f['actions'] = np.zeros((10, 2), np.float32)\n"
@@ -155,7 +159,9 @@ TEST(D4rlHdf5, AcceptsFloatFlagsAndMissingTimeouts) {
 TEST(D4rlHdf5, DerivesNextObservationsFromTheNextRow) {
   std::string p = tmp("no_next.hdf5");
   ASSERT_EQ(python("import h5py, numpy as np\n"
-                   "with h5py.File('" + p + "', 'w') as f:\n"
+                   "with h5py.File('" +
+                   p +
+                   "', 'w') as f:\n"
                    "  f['observations'] = np.arange(20, dtype=np.float32).reshape(10, 2)\n"
                    "  f['actions'] = np.arange(10, dtype=np.float32).reshape(10, 1) / 10\n"
                    "  f['rewards'] = np.arange(10, dtype=np.float32)\n"
@@ -286,8 +292,11 @@ TEST(Collect, EpisodesAreContiguousWithInfosAndTimeouts) {
   for (std::int64_t i = 0; i + 1 < d.size(); ++i) {
     bool end = d.terminals[i] || d.timeouts[i];
     bool chained = true;
-    for (int k = 0; k < 11; ++k) chained &= d.next_observations[i * 11 + k] == d.observations[(i + 1) * 11 + k];
-    if (!end) EXPECT_TRUE(chained) << "row " << i;  // within an episode, s'_i = s_{i+1}
+    for (int k = 0; k < 11; ++k)
+      chained &= d.next_observations[i * 11 + k] == d.observations[(i + 1) * 11 + k];
+    if (!end) {
+      EXPECT_TRUE(chained) << "row " << i;  // within an episode, s'_i = s_{i+1}
+    }
     boundaries += end;
     // The observation is qpos[1:] of the recorded state.
     for (int k = 0; k < 5; ++k) EXPECT_EQ(d.observations[i * 11 + k], d.qpos[i * 6 + k + 1]);
@@ -310,7 +319,7 @@ TEST(Datasets, CachedFileIsNamedBySizeAndSeed) {
   const auto b = datagen::ensure_dataset({"hopper", "random", 500, 1, dir, "", false});
   EXPECT_NE(a, b);
   auto da = data::read_d4rl(a), db = data::read_d4rl(b);
-  EXPECT_NE(da.actions, db.actions);                                    // different seeds, different data
+  EXPECT_NE(da.actions, db.actions);  // different seeds, different data
   EXPECT_EQ(datagen::ensure_dataset({"hopper", "random", 500, 0, dir, "", false}), a);  // cached
   EXPECT_EQ(data::read_d4rl(a).actions, da.actions);
   EXPECT_EQ(da.metadata.at("protocol"), "2");
@@ -426,8 +435,10 @@ TEST(Datasets, ReplayPlanReplaysEachSegmentWithItsActor) {
     }
   EXPECT_NEAR(uniform_abs, 0.5, 0.05);  // E|U(-1, 1)| = 1/2
   for (std::int64_t i = 0; i + 1 < d.size(); ++i)
-    if (!d.terminals[i] && !d.timeouts[i])
-      for (int k = 0; k < 11; ++k) ASSERT_EQ(d.next_observations[i * 11 + k], d.observations[(i + 1) * 11 + k]) << i;
+    if (!d.terminals[i] && !d.timeouts[i]) {
+      for (int k = 0; k < 11; ++k)
+        ASSERT_EQ(d.next_observations[i * 11 + k], d.observations[(i + 1) * 11 + k]) << i;
+    }
   EXPECT_EQ(datagen::replay_dataset(read, dir, 7).actions, d.actions);
   EXPECT_NE(datagen::replay_dataset(read, dir, 8).actions, d.actions);
 }
@@ -446,15 +457,21 @@ TEST(Datasets, MalformedReplayPlansAreRefusedNamingTheField) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  const std::string head = R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "total": 1000, )";
+  const std::string head =
+      R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "total": 1000, )";
   expect_refused(head + R"("policies": [{"from_step": 200, "file": "plus.pt"}]})", "policies[0].from_step");
-  expect_refused(head + R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 300, "file": "minus.pt"}]})",
-                 "policies[1].from_step");
-  expect_refused(head + R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 1000, "file": "minus.pt"}]})",
-                 "before total");
+  expect_refused(
+      head +
+          R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 300, "file": "minus.pt"}]})",
+      "policies[1].from_step");
+  expect_refused(
+      head +
+          R"("policies": [{"from_step": 300, "file": "plus.pt"}, {"from_step": 1000, "file": "minus.pt"}]})",
+      "before total");
   expect_refused(head + R"("policies": [{"from_step": 300}]})", "policies[0]");
   expect_refused(head + R"("policies": []})", "policies");
-  expect_refused(R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "policies": []})", "total");
+  expect_refused(R"({"format": "boms-replay-plan/1", "task": "hopper", "start_steps": 300, "policies": []})",
+                 "total");
   expect_refused(R"({"format": "other", "task": "hopper"})", "format");
   expect_refused("{not json", "unparsable JSON");
   // A plan naming an actor file that is not there fails before any rollout.

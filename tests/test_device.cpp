@@ -4,8 +4,8 @@
 // device asked for. The audit runs on LibTorch's meta device (shapes without
 // data), which every CPU build has: a tensor made on the host where the
 // device was asked for fails the first operation that mixes the two.
-#include <gtest/gtest.h>
 #include <ATen/core/dispatch/Dispatcher.h>
+#include <gtest/gtest.h>
 #include <torch/library.h>
 
 #include <filesystem>
@@ -46,7 +46,8 @@ void meta_via_host(const c10::OperatorHandle& op, torch::jit::Stack* stack) {
       stand_ins.emplace_back(t, c);
       return c;
     }
-    TORCH_CHECK(t.dim() == 0, "Expected all tensors to be on the same device, but found at least two devices, meta and ",
+    TORCH_CHECK(t.dim() == 0,
+                "Expected all tensors to be on the same device, but found at least two devices, meta and ",
                 t.device(), "! (", op.schema().name(), ")");
     return t;
   };
@@ -288,13 +289,15 @@ TEST_F(DeviceAudit, FqePlannerDistanceRowsAndEvaluation) {
   auto states = nn::to_device(torch::zeros({8, kOd}));
   distance::DistanceConfig dc;
   EXPECT_EQ(distance::distance_row(stacked, 0, states, distance::actor_actions(actor, 3), dc, 18).size(), 2);
-  EXPECT_EQ(distance::distance_matrix(stacked, states, rl::state_actions(policy, false, 3), dc, 19).rows(), 2);
+  EXPECT_EQ(distance::distance_matrix(stacked, states, rl::state_actions(policy, false, 3), dc, 19).rows(),
+            2);
   dc.rollout_length = 2;
   EXPECT_EQ(distance::distance_row(stacked, 1, states, distance::uniform_actions(kAd, 4), dc, 20).size(), 2);
   (void)distance::rollout_states(models[0], states, distance::uniform_actions(kAd, 5), 3, "hopper", 21);
 
   // Evaluation: MuJoCo on the host, one batched transfer each way per step.
-  auto stats = envs::run_episodes(envs::Model::load(envs::task_spec("hopper")), rl::batch_policy(policy, true, 22), 2, 23);
+  auto stats = envs::run_episodes(envs::Model::load(envs::task_spec("hopper")),
+                                  rl::batch_policy(policy, true, 22), 2, 23);
   EXPECT_EQ(stats.returns.size(), 2u);
 }
 

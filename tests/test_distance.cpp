@@ -1,7 +1,8 @@
 #include <gtest/gtest.h>
-#include <sstream>
-#include <set>
+
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -103,7 +104,9 @@ TEST(Distance, MatrixUnderOnePolicyHoldsEveryRow) {
       for (int j = 0; j < 7; ++j) {
         EXPECT_NEAR(m(i, j), row[j], 1e-5 * (1 + row[j])) << "kind " << int(kind) << " " << i << "," << j;
         EXPECT_NEAR(m(i, j), m(j, i), 1e-5 * (1 + m(i, j)));
-        if (i != j) EXPECT_GT(m(i, j), 1e-3);
+        if (i != j) {
+          EXPECT_GT(m(i, j), 1e-3);
+        }
       }
     }
     // Another seed draws other samples: another matrix.

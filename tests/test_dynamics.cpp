@@ -1,19 +1,18 @@
 #include <gtest/gtest.h>
-
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-
-#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "dynamics/candidate_training.hpp"
 #include "dynamics/candidates.hpp"
-#include "envs/task.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "nn/threads.hpp"
 
 using namespace boms;
@@ -31,7 +30,8 @@ data::Dataset linear_system(int n, std::uint64_t seed) {
     double m0 = s0 + 0.1 * (0.5 * s0 - s1 + a), m1 = s1 + 0.1 * (s0 + 0.2 * s1 - 2 * a);
     d.observations.insert(d.observations.end(), {float(s0), float(s1)});
     d.actions.push_back(float(a));
-    d.next_observations.insert(d.next_observations.end(), {float(m0 + 0.01 * rng.normal()), float(m1 + 0.1 * rng.normal())});
+    d.next_observations.insert(d.next_observations.end(),
+                               {float(m0 + 0.01 * rng.normal()), float(m1 + 0.1 * rng.normal())});
     d.rewards.push_back(float(s0 + a));
     d.terminals.push_back(0);
     d.timeouts.push_back(0);
@@ -55,7 +55,8 @@ TEST(Ensemble, FitsLinearSystemAndVarianceTracksNoise) {
   nn::set_threads(1);
   auto d = linear_system(6000, 1);
   int epochs = 0;
-  auto m = train_ensemble(d, small_config(), 3, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs = r.epoch; });
+  auto m = train_ensemble(d, small_config(), 3,
+                          [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs = r.epoch; });
   EXPECT_GT(epochs, 5);
   auto test = linear_system(500, 99);
   auto arrays = training_arrays(test);
@@ -90,7 +91,7 @@ TEST(Ensemble, StopRuleStopsExactlyAsSpecified) {
   EXPECT_FALSE(r.update({1.0, 1.0}));      // first epoch always improves
   EXPECT_FALSE(r.update({0.995, 0.995}));  // 0.5%: not enough -> 1
   EXPECT_EQ(r.epochs_since_improvement(), 1);
-  EXPECT_FALSE(r.update({0.98, 1.0}));     // member 0 improves by 2% -> 0
+  EXPECT_FALSE(r.update({0.98, 1.0}));  // member 0 improves by 2% -> 0
   EXPECT_EQ(r.epochs_since_improvement(), 0);
   EXPECT_FALSE(r.update({0.975, 0.9921875}));  // 0.51% and 0.78%: neither > 1% -> 1
   EXPECT_FALSE(r.update({0.975, 0.9921875}));  // -> 2
@@ -195,9 +196,11 @@ TEST(Ensemble, PairwiseDiffEnsembleStdAndObsOnlyPenaltiesByHand) {
     double best = 0, alea = 0, alea_obs = 0;
     for (int i = 0; i < K; ++i) {
       alea = std::max(alea, std[i][b].norm().item<double>());
-      alea_obs = std::max(alea_obs, std[i][b].narrow(0, 0, od).norm().item<double>());  // without the reward's std
+      alea_obs =
+          std::max(alea_obs, std[i][b].narrow(0, 0, od).norm().item<double>());  // without the reward's std
       for (int j = 0; j < K; ++j)
-        best = std::max(best, (mean[i][b].narrow(0, 0, od) - mean[j][b].narrow(0, 0, od)).norm().item<double>());
+        best =
+            std::max(best, (mean[i][b].narrow(0, 0, od) - mean[j][b].narrow(0, 0, od)).norm().item<double>());
     }
     double var = 0;
     for (int d = 0; d < od; ++d) {
@@ -242,16 +245,17 @@ TEST(Ensemble, CheckpointedTrainingResumesToTheUninterruptedWeights) {
   fs::create_directories(dir);
   const std::string state = (dir / "state.json").string();
   EXPECT_EQ(checkpointed_epoch(state), 0);
-  EXPECT_THROW(train_ensemble(d, cfg, 7,
-                              [](const EpochReport& r, ProbabilisticEnsemble&) {
-                                if (r.epoch == 3) throw std::runtime_error("interrupted");
-                              },
-                              state),
+  EXPECT_THROW(train_ensemble(
+                   d, cfg, 7,
+                   [](const EpochReport& r, ProbabilisticEnsemble&) {
+                     if (r.epoch == 3) throw std::runtime_error("interrupted");
+                   },
+                   state),
                std::runtime_error);
   EXPECT_EQ(checkpointed_epoch(state), 2);
   std::vector<int> epochs;
-  auto resumed =
-      train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  auto resumed = train_ensemble(
+      d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
   EXPECT_EQ(epochs, (std::vector<int>{3, 4, 5}));
   EXPECT_TRUE(same_weights(through, resumed));
   EXPECT_EQ(checkpointed_epoch(state), 5);
@@ -259,13 +263,14 @@ TEST(Ensemble, CheckpointedTrainingResumesToTheUninterruptedWeights) {
   EXPECT_FALSE(fs::exists(state + ".4.model"));  // only the last epoch's files are kept
   // A finished checkpoint trains nothing more and returns the final model.
   epochs.clear();
-  auto again =
-      train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  auto again = train_ensemble(
+      d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
   EXPECT_TRUE(epochs.empty());
   EXPECT_TRUE(same_weights(through, again));
   // A lower epoch cap than the checkpoint's epoch trains nothing more either.
   cfg.max_epochs = 3;
-  train_ensemble(d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
+  train_ensemble(
+      d, cfg, 7, [&](const EpochReport& r, ProbabilisticEnsemble&) { epochs.push_back(r.epoch); }, state);
   EXPECT_TRUE(epochs.empty());
   cfg.max_epochs = 5;
   // A checkpoint of another run is refused, not silently mixed in.
@@ -293,7 +298,8 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
     for (int k = 0; k < spec.obs_dim; ++k) raw.observations.push_back(float(rng.normal()));
     for (int k = 0; k < spec.act_dim; ++k) raw.actions.push_back(float(rng.uniform(-1, 1)));
     for (int k = 0; k < spec.obs_dim; ++k)
-      raw.next_observations.push_back(raw.observations[i * spec.obs_dim + k] + 0.1f * raw.actions[i * spec.act_dim]);
+      raw.next_observations.push_back(raw.observations[i * spec.obs_dim + k] +
+                                      0.1f * raw.actions[i * spec.act_dim]);
     raw.rewards.push_back(1.0f);
     raw.terminals.push_back(0);
     raw.timeouts.push_back(i % 100 == 99);

@@ -19,12 +19,23 @@ TEST(Masses, CompiledBodyMassesMatchSpec) {
   const std::map<std::string, std::map<std::string, double>> spec = {
       {"hopper", {{"torso", 3.6652}, {"thigh", 4.0579}, {"leg", 2.7814}, {"foot", 5.3156}}},
       {"walker2d",
-       {{"torso", 3.6652}, {"thigh", 4.0579}, {"leg", 2.7814}, {"foot", 3.1667},
-        {"thigh_left", 4.0579}, {"leg_left", 2.7814}, {"foot_left", 3.1667}}},
+       {{"torso", 3.6652},
+        {"thigh", 4.0579},
+        {"leg", 2.7814},
+        {"foot", 3.1667},
+        {"thigh_left", 4.0579},
+        {"leg_left", 2.7814},
+        {"foot_left", 3.1667}}},
       {"halfcheetah",
-       {{"torso", 6.2502}, {"bthigh", 1.5435}, {"bshin", 1.5874}, {"bfoot", 1.0954}, {"fthigh", 1.4381},
-        {"fshin", 1.2008}, {"ffoot", 0.8845}}}};
-  const std::map<std::string, double> totals = {{"hopper", 15.82}, {"walker2d", 23.677}, {"halfcheetah", 14.0}};
+       {{"torso", 6.2502},
+        {"bthigh", 1.5435},
+        {"bshin", 1.5874},
+        {"bfoot", 1.0954},
+        {"fthigh", 1.4381},
+        {"fshin", 1.2008},
+        {"ffoot", 0.8845}}}};
+  const std::map<std::string, double> totals = {
+      {"hopper", 15.82}, {"walker2d", 23.677}, {"halfcheetah", 14.0}};
   for (const auto& [task, bodies] : spec) {
     auto m = model(task);
     auto names = m->body_names();
@@ -67,7 +78,8 @@ TEST(Observation, IsQposWithoutXThenClippedQvel) {
     ASSERT_EQ(static_cast<int>(obs.size()), e.obs_dim());
     for (int i = 1; i < e.nq(); ++i) EXPECT_EQ(obs[i - 1], qpos[i]) << task;
     double clip = task == "halfcheetah" ? INFINITY : 10.0;
-    for (int i = 0; i < e.nv(); ++i) EXPECT_EQ(obs[e.nq() - 1 + i], std::clamp(qvel[i], -clip, clip)) << task << i;
+    for (int i = 0; i < e.nv(); ++i)
+      EXPECT_EQ(obs[e.nq() - 1 + i], std::clamp(qvel[i], -clip, clip)) << task << i;
   }
 }
 
@@ -203,7 +215,9 @@ TEST(Truncation, HalfcheetahRandomRunsExactly1000Steps) {
   StepResult r;
   for (int t = 0; t < 1000; ++t) {
     r = e.step(std::vector<double>(6, 0.0));
-    if (t < 999) EXPECT_FALSE(r.truncated) << t;
+    if (t < 999) {
+      EXPECT_FALSE(r.truncated) << t;
+    }
   }
   EXPECT_TRUE(r.truncated);
   EXPECT_FALSE(r.terminated);
@@ -274,7 +288,8 @@ TEST(BadInput, ActionsOfWrongSizeOrNonFinite) {
     e.step(std::vector<double>(2, 0.0));
     FAIL();
   } catch (const InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("expected 3 values, found 2 values"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("expected 3 values, found 2 values"), std::string::npos)
+        << err.what();
   }
   std::vector<double> a(3, 0.0);
   a[1] = NAN;
@@ -293,7 +308,8 @@ TEST(BadInput, MissingOrMalformedAssetNamesThePath) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/hopper.xml"), std::string::npos);
   }
   std::string bad = std::string(BOMS_BINARY_DIR) + "/bad_model.xml";
-  std::ofstream(bad) << "<mujoco><worldbody><body><geom type='capsule' size='x'/></body></worldbody></mujoco>";
+  std::ofstream(bad)
+      << "<mujoco><worldbody><body><geom type='capsule' size='x'/></body></worldbody></mujoco>";
   try {
     Model::load_file(task_spec("hopper"), bad);
     FAIL();
@@ -354,7 +370,7 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
   EXPECT_TRUE(task_spec("inverted_pendulum").offline.empty());
   // pen's kinds are Adroit's (D4RL files for now: its protocol waits for our pen expert).
   EXPECT_EQ(task_spec("pen").kinds(), (std::vector<std::string>{"cloned", "expert", "mixed", "human"}));
-  EXPECT_EQ(task_spec("pen").eval_episodes, 20);   // the paper's K for pen; others use their profile's
+  EXPECT_EQ(task_spec("pen").eval_episodes, 20);  // the paper's K for pen; others use their profile's
   EXPECT_EQ(task_spec("hopper").eval_episodes, 0);
   // door's kinds are made by its scripted behaviors (no medium-replay, no random).
   EXPECT_EQ(task_spec("door").kinds(), (std::vector<std::string>{"medium-expert", "medium", "expert"}));
@@ -378,7 +394,8 @@ TEST(TaskRegistry, EveryTaskIsOneEntryWithItsRulesAndOfflineDefaults) {
     EXPECT_EQ(e->rambo_h, me->rambo_h) << name;
     EXPECT_EQ(e->rambo_adv_weight, me->rambo_adv_weight) << name;
     EXPECT_NE(std::string(e->source).find("medium-expert"), std::string::npos) << name;
-    EXPECT_NE(std::string(task_spec(name).defaults("random")->source).find("mopo"), std::string::npos) << name;
+    EXPECT_NE(std::string(task_spec(name).defaults("random")->source).find("mopo"), std::string::npos)
+        << name;
   }
   EXPECT_EQ(task_spec("hopper").defaults("medium-replay-v2"), nullptr);
   EXPECT_EQ(task_spec("half_cheetah").name, "halfcheetah");

@@ -43,7 +43,8 @@ data::Dataset synthetic_data(int rows, std::uint64_t seed) {
   auto obs = 0.1 * torch::randn({rows, kOd}, gen);
   obs.select(1, 0).add_(1.25);
   auto next = obs + 0.01 * torch::randn({rows, kOd}, gen);
-  auto act = torch::tanh(0.8 * torch::stack({obs.select(1, 1) - obs.select(1, 2), obs.select(1, 3), -obs.select(1, 4)}, 1) * 10);
+  auto act = torch::tanh(
+      0.8 * torch::stack({obs.select(1, 1) - obs.select(1, 2), obs.select(1, 3), -obs.select(1, 4)}, 1) * 10);
   data::Dataset d;
   d.obs_dim = kOd;
   d.act_dim = kAd;
@@ -155,10 +156,11 @@ TEST(Finetune, TheModelAndTheSeedDecideTheFineTune) {
   EXPECT_GT(max_diff(m1.actor, base), 1e-6) << "the fine-tune changed nothing";
   EXPECT_GT(m1.mean_penalty, 0.0);
   EXPECT_NE(learner.settings(), rl::FinetuneLearner([&] {
-              auto c = cfg;
-              c.updates = 26;
-              return c;
-            }()).settings());
+                                  auto c = cfg;
+                                  c.updates = 26;
+                                  return c;
+                                }())
+                                    .settings());
 }
 
 // bc_weight pulls the fine-tuned actor toward the data: with a large weight
@@ -171,7 +173,8 @@ TEST(Finetune, TheBcWeightKeepsTheFineTuneNearTheData) {
   cfg.bc_epochs = 20;
   cfg.updates = 150;
   cfg.tune.sac.actor_lr = 3e-3;  // a fast actor, so that the pull shows within a few updates
-  const auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), kOd}, torch::kFloat);
+  const auto obs =
+      torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), kOd}, torch::kFloat);
   const auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {d.size(), kAd}, torch::kFloat);
   auto gap = [&](double w) {
     auto c = cfg;
@@ -195,7 +198,8 @@ TEST(Finetune, TheBaseClonesTheDataPolicy) {
   auto cfg = small_finetune();
   cfg.tune.sac.hidden = {64, 64};
   cfg.bc_epochs = 30;
-  const auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), kOd}, torch::kFloat);
+  const auto obs =
+      torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), kOd}, torch::kFloat);
   const auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {d.size(), kAd}, torch::kFloat);
   auto error = [&](rl::Sac& s) {
     torch::NoGradGuard ng;

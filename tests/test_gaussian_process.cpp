@@ -47,7 +47,8 @@ TEST_P(GpClosedForm, PosteriorEqualsDenseComputation) {
   auto [seed, type] = GetParam();
   Problem p = random_problem(seed, 40, 12, type);
   GaussianProcess gp(40, p.kernel);
-  for (int i = 0; i < 12; ++i) gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+  for (int i = 0; i < 12; ++i)
+    gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
   auto d = test::dense_posterior(p.kernel, p.rows, p.points, p.y, p.noise);
   EXPECT_LT((gp.mean() - d.mean).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((gp.variance() - d.var).cwiseAbs().maxCoeff(), 1e-9);
@@ -98,7 +99,8 @@ TEST(GaussianProcess, SymmetrizesDistancesBetweenPoints) {
 TEST(GaussianProcess, LogMarginalLikelihoodMatchesClosedForm) {
   Problem p = random_problem(5, 20, 6, KernelType::rbf);
   GaussianProcess gp(20, p.kernel);
-  for (int i = 0; i < 6; ++i) gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
+  for (int i = 0; i < 6; ++i)
+    gp.add_point(p.points[i], p.rows.row(p.points[i]).transpose(), p.y[i], p.noise[i]);
   MatrixXd k(6, 6);
   for (int a = 0; a < 6; ++a)
     for (int b = 0; b < 6; ++b) k(a, b) = p.kernel(test::used_distance(p.rows, p.points, a, p.points[b]));
@@ -164,7 +166,8 @@ TEST(GaussianProcess, IndefiniteKernelIsClippedToTheNearestPsdMatrix) {
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) k(a, b) = gp.kernel()(rows(a, b));
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(k);
-  const MatrixXd kp = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  const MatrixXd kp =
+      es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   const MatrixXd a = kp + MatrixXd(noise.asDiagonal());
   const VectorXd alpha = a.ldlt().solve(y);
   const VectorXd k3 = VectorXd::Constant(3, gp.kernel()(1.0));
@@ -232,7 +235,8 @@ TEST(GaussianProcess, NegativeVariancesAreCountedAndProjectedConsistently) {
   MatrixXd m(3, 3);
   m << k(0), k(0), k(0), k(0), k(0), k(50), k(0), k(50), k(0);
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(m);
-  const MatrixXd psd = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  const MatrixXd psd =
+      es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   const MatrixXd a = psd.topLeftCorner(2, 2) + MatrixXd(noise.asDiagonal());
   const VectorXd b = psd.col(2).head(2);
   EXPECT_NEAR(mean[2], b.dot(a.ldlt().solve(y)), 1e-9);

@@ -49,8 +49,9 @@ TEST(Fitting, BeatsEveryGridPointAndRecoversLengthscale) {
         Kernel g;
         g.lengthscale = l;
         g.outputscale = s;
-        double obj = log_marginal_likelihood(g, d, y, VectorXd::Constant(t, nz)) + opt.lengthscale.log_density(l) +
-                     opt.outputscale.log_density(s) + opt.noise.log_density(nz);
+        double obj = log_marginal_likelihood(g, d, y, VectorXd::Constant(t, nz)) +
+                     opt.lengthscale.log_density(l) + opt.outputscale.log_density(s) +
+                     opt.noise.log_density(nz);
         EXPECT_GE(fr.objective, obj - 1e-6);
       }
 }

@@ -1,38 +1,37 @@
-#include <algorithm>
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
-
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
+#include "campaign/rambo_candidates.hpp"
 #include "core/error.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "datagen/collect.hpp"
+#include "datagen/datasets.hpp"
 #include "dynamics/candidates.hpp"
 #include "dynamics/manifest.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
+#include "loop/profile.hpp"
+#include "nn/layers.hpp"
+#include "nn/threads.hpp"
 #include "rl/actor_file.hpp"
-#include "datagen/collect.hpp"
-#include "datagen/datasets.hpp"
 #include "rl/policy.hpp"
 #include "rl/policy_learner.hpp"
 #include "rl/stacked_mopo.hpp"
-#include "loop/profile.hpp"
-#include "campaign/rambo_candidates.hpp"
-#include "nn/layers.hpp"
-#include "nn/threads.hpp"
 #include "session/session.hpp"
 
 using namespace boms;
@@ -104,7 +103,8 @@ TEST(Profiles, EveryProfileUnderConfigsLoads) {
   int files = 0;
   for (const char* sub : {"configs/banks", "configs/experiments"})
     for (const auto& e : fs::recursive_directory_iterator(fs::path(BOMS_SOURCE_DIR) / sub)) {
-      if (e.path().extension() != ".toml" || e.path().string().find("/experiments/select/") != std::string::npos)
+      if (e.path().extension() != ".toml" ||
+          e.path().string().find("/experiments/select/") != std::string::npos)
         continue;  // the [select] files are not profiles
       EXPECT_NO_THROW(loop::load_profile(e.path().string())) << e.path();
       ++files;
@@ -165,7 +165,11 @@ TEST(BomsRun, TinyProfileLogIsCompleteAndConsistent) {
   EXPECT_GE(rep.validation_pick, 0);
   EXPECT_GE(rep.ope_pick, 0);
   // A second run into the same folder without --resume is refused.
-  EXPECT_THROW(loop::run_boms([&] { auto p = o; return p; }()), InputError);
+  EXPECT_THROW(loop::run_boms([&] {
+                 auto p = o;
+                 return p;
+               }()),
+               InputError);
 }
 
 TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
@@ -196,7 +200,9 @@ TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
   std::set<std::string> policies_before;
   // (.pt only: a policy the kill interrupted leaves its unlocked .claim file behind, harmlessly)
   for (auto& e : fs::directory_iterator(o.runs_dir + "/" + o.name + "/policies"))
-    if (e.path().extension() == ".pt") policies_before.insert(e.path().filename().string() + std::to_string(fs::last_write_time(e).time_since_epoch().count()));
+    if (e.path().extension() == ".pt")
+      policies_before.insert(e.path().filename().string() +
+                             std::to_string(fs::last_write_time(e).time_since_epoch().count()));
   int done = static_cast<int>(before.size());
   o.resume = true;
   o.iterations = done + 2;
@@ -206,7 +212,8 @@ TEST(BomsRun, ResumeAfterKillContinuesWithoutRetrainingPolicies) {
   for (int k = 0; k < done; ++k) EXPECT_EQ(after[k].dump(), before[k].dump());  // kept as they were
   EXPECT_EQ(after[done].at("t").get<int>(), done + 1);
   EXPECT_EQ(after[done].at("budget_transitions").get<std::int64_t>(),
-            before.back().at("budget_transitions").get<std::int64_t>() + after[done].at("transitions").get<std::int64_t>());
+            before.back().at("budget_transitions").get<std::int64_t>() +
+                after[done].at("transitions").get<std::int64_t>());
   // Policies of the candidates evaluated before the kill were reused, not retrained (files untouched).
   int untouched = 0;
   for (auto& e : fs::directory_iterator(o.runs_dir + "/" + o.name + "/policies"))
@@ -258,8 +265,8 @@ TEST(BomsRun, SessionIsTheRunsStateAndReadableWhileItRuns) {
   ASSERT_EQ(recs.size(), tells.size());
   // The last note's posterior is the replayed selector's.
   const int last = tells.back().at("candidate").get<int>();
-  EXPECT_NEAR(tells.back().at("note").at("posterior").at("mean").get<double>(), s.selector().posterior().mean[last],
-              1e-9);
+  EXPECT_NEAR(tells.back().at("note").at("posterior").at("mean").get<double>(),
+              s.selector().posterior().mean[last], 1e-9);
   EXPECT_EQ(s.init().at("provenance").at("distances").get<std::string>(), "model");
 }
 
@@ -425,7 +432,8 @@ TEST(PolicyCache, SharedSeedsGiveTheSameModelTheSamePolicy) {
   EXPECT_NE(own.seed_of(0), own.seed_of(1));
   EXPECT_EQ(own.seed_of(0), loop::mopo_policy_seed(7, twins.candidates[0].hash)) << "the 0.2 derivation";
   EXPECT_NE(shared.path(0), own.path(0)) << "the modes are keyed apart";
-  EXPECT_EQ(own.path(0), loop::PolicyCache(dir, twins, t.d, t.cfg, 7).path(0)) << "per-candidate keeps the old keys";
+  EXPECT_EQ(own.path(0), loop::PolicyCache(dir, twins, t.d, t.cfg, 7).path(0))
+      << "per-candidate keeps the old keys";
   EXPECT_EQ(max_diff(shared), 0.0) << "same model, same seed streams: the same policy";
   EXPECT_GT(max_diff(own), 1e-3) << "same model, different seeds: different policies";
   EXPECT_EQ(shared.trained() + own.trained(), 4);
@@ -480,7 +488,8 @@ TEST(PolicyCache, WaitsForAnotherProcessTrainingTheSamePolicy) {
       ::usleep(1500 * 1000);
       if (holder_delivers) {
         int out = ::open(tmp.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-        if (out < 0 || ::write(out, bytes.data(), bytes.size()) != static_cast<ssize_t>(bytes.size())) ::_exit(1);
+        if (out < 0 || ::write(out, bytes.data(), bytes.size()) != static_cast<ssize_t>(bytes.size()))
+          ::_exit(1);
         ::close(out);
         if (::rename(tmp.c_str(), target.c_str()) != 0) ::_exit(1);
       }
@@ -582,9 +591,12 @@ TEST(PolicyCache, AnInterruptedBatchResumesFromItsState) {
   EXPECT_EQ(state.rfind(resumed_dir + "/", 0), 0u);
   struct Stop {};
   try {
-    rl::StackedMopo(t.set.task, t.d, models, t.cfg, seeds).train([](int epoch, const std::vector<rl::MopoStats>&) {
-      if (epoch == 2) throw Stop{};
-    }, state);
+    rl::StackedMopo(t.set.task, t.d, models, t.cfg, seeds)
+        .train(
+            [](int epoch, const std::vector<rl::MopoStats>&) {
+              if (epoch == 2) throw Stop{};
+            },
+            state);
     FAIL() << "not interrupted";
   } catch (const Stop&) {
   }
@@ -598,7 +610,8 @@ TEST(PolicyCache, AnInterruptedBatchResumesFromItsState) {
     auto a = rl::load_actor_file(whole.path(i), t.set.obs_dim, t.set.act_dim);
     auto b = rl::load_actor_file(resumed.path(i), t.set.obs_dim, t.set.act_dim);
     auto pa = a->parameters(), pb = b->parameters();
-    for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k])) << "candidate " << i << " tensor " << k;
+    for (std::size_t k = 0; k < pa.size(); ++k)
+      EXPECT_TRUE(torch::equal(pa[k], pb[k])) << "candidate " << i << " tensor " << k;
   }
   try {
     bad.train_batch_unless_claimed({0, 1});
@@ -675,7 +688,8 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   }
   EXPECT_NE(loaded.candidates[0].hash, loaded.candidates[2].hash) << "two starts, two models";
   loop::PolicyCache cache(t.dir + "/rambo-starts-cache", loaded, t.d, t.cfg, 0);
-  for (int i = 0; i < loaded.size(); ++i) EXPECT_TRUE(cache.has(i)) << "candidate " << i << " brings its policy";
+  for (int i = 0; i < loaded.size(); ++i)
+    EXPECT_TRUE(cache.has(i)) << "candidate " << i << " brings its policy";
 
   trained.clear();
   auto again = campaign::train_rambo_candidate_starts(t.set, starts, t.d, cfg, out, 1, 100, 1, 3, on_eval);
@@ -700,9 +714,11 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   EXPECT_EQ(trained, starts);
   EXPECT_EQ(every2.size(), 2);
 
-  EXPECT_THROW(campaign::train_rambo_candidate_starts(t.set, {0, 0}, t.d, cfg, out, 1, 100, 1, 3, on_eval), InputError);
-  EXPECT_THROW(campaign::train_rambo_candidate_starts(t.set, {t.set.size()}, t.d, cfg, out, 1, 100, 1, 3, on_eval),
+  EXPECT_THROW(campaign::train_rambo_candidate_starts(t.set, {0, 0}, t.d, cfg, out, 1, 100, 1, 3, on_eval),
                InputError);
+  EXPECT_THROW(
+      campaign::train_rambo_candidate_starts(t.set, {t.set.size()}, t.d, cfg, out, 1, 100, 1, 3, on_eval),
+      InputError);
 }
 
 TEST(BomsRun, ReproduceCommandKeepsEveryResultChangingOption) {
@@ -715,9 +731,10 @@ TEST(BomsRun, ReproduceCommandKeepsEveryResultChangingOption) {
   o.baselines = false;
   o.oracle = true;
   const auto c = loop::reproduce_command(o, "walker2d", "small", 10, 5);
-  EXPECT_EQ(c, "boms --seed 3 run --task walker2d --kind medium-replay --profile small --T 10 --episodes 5 "
-               "--dataset '/data/my file'\\''s.hdf5' --candidates runs/x/candidates/manifest.json "
-               "--distance-policy model-free --no-baselines --oracle");
+  EXPECT_EQ(c,
+            "boms --seed 3 run --task walker2d --kind medium-replay --profile small --T 10 --episodes 5 "
+            "--dataset '/data/my file'\\''s.hdf5' --candidates runs/x/candidates/manifest.json "
+            "--distance-policy model-free --no-baselines --oracle");
   loop::RunOptions d;
   EXPECT_EQ(loop::reproduce_command(d, "hopper", "quick", 5, 5),
             "boms --seed 0 run --task hopper --kind medium --profile quick --T 5 --episodes 5");
@@ -767,8 +784,10 @@ TEST(BomsRun, RandomAndExpertKindsRunWithTheirOwnDefaults) {
     std::ifstream in(rep.dir + "/summary.json");
     const auto s = nlohmann::json::parse(in);
     EXPECT_EQ(s.at("kind").get<std::string>(), kind);
-    EXPECT_EQ(s.at("offline_defaults_from").get<std::string>(), envs::task_spec("hopper").defaults(kind)->source);
-    EXPECT_NE(s.at("dataset").get<std::string>().find(std::string("hopper-") + kind), std::string::npos) << kind;
+    EXPECT_EQ(s.at("offline_defaults_from").get<std::string>(),
+              envs::task_spec("hopper").defaults(kind)->source);
+    EXPECT_NE(s.at("dataset").get<std::string>().find(std::string("hopper-") + kind), std::string::npos)
+        << kind;
   }
 }
 
@@ -780,7 +799,9 @@ TEST(BomsRun, ResumedRunKeepsItsEarlierStageTimes) {
   o.iterations = 1;
   o.baselines = false;
   const auto first = loop::run_boms(o);
-  auto seconds = [&] { return nlohmann::json::parse(std::ifstream(first.dir + "/summary.json")).at("seconds"); };
+  auto seconds = [&] {
+    return nlohmann::json::parse(std::ifstream(first.dir + "/summary.json")).at("seconds");
+  };
   const auto s1 = seconds();
   ASSERT_GT(s1.at("dynamics").get<double>(), 0.0);
   o.resume = true;

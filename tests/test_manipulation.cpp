@@ -72,12 +72,12 @@ TEST(Pen, ResetObservationLayoutAndTargetRule) {
   for (std::uint64_t seed : {0u, 1u, 7u}) {
     auto o = e.reset(seed);
     ASSERT_EQ(o.size(), 45u);
-    for (int i = 0; i < 24; ++i) EXPECT_EQ(o[i], 0.0) << i;     // hand qpos = 0
-    EXPECT_NEAR(o[24], 0.0, 1e-12);                              // pen body origin
+    for (int i = 0; i < 24; ++i) EXPECT_EQ(o[i], 0.0) << i;  // hand qpos = 0
+    EXPECT_NEAR(o[24], 0.0, 1e-12);                          // pen body origin
     EXPECT_NEAR(o[25], -0.2, 1e-12);
     EXPECT_NEAR(o[26], 0.25, 1e-12);
-    for (int i = 27; i < 33; ++i) EXPECT_EQ(o[i], 0.0) << i;     // pen at rest
-    EXPECT_NEAR(o[33], std::sin(1.57), 1e-9);                    // pen along world x (euler 0 1.57 0)
+    for (int i = 27; i < 33; ++i) EXPECT_EQ(o[i], 0.0) << i;  // pen at rest
+    EXPECT_NEAR(o[33], std::sin(1.57), 1e-9);                 // pen along world x (euler 0 1.57 0)
     EXPECT_NEAR(o[35], std::cos(1.57), 1e-9);
     // Target: roll r, pitch p ~ U[-1, 1] drawn in that order, axis (sin p, -sin r cos p, cos r cos p).
     core::Rng rng(seed);
@@ -135,7 +135,8 @@ TEST(Pen, ActionsMapToCtrlRangesAndStepsAgreeWithTheRewardRule) {
   const mjModel* m = e.model().raw();
   // a = +2 is clipped to +1: ctrl at the top of each ctrlrange; a = -1: the bottom.
   auto r = e.step(std::vector<double>(24, 2.0));
-  for (int i = 0; i < 24; ++i) EXPECT_NEAR(e.raw_data()->ctrl[i], m->actuator_ctrlrange[2 * i + 1], 1e-12) << i;
+  for (int i = 0; i < 24; ++i)
+    EXPECT_NEAR(e.raw_data()->ctrl[i], m->actuator_ctrlrange[2 * i + 1], 1e-12) << i;
   e.step(std::vector<double>(24, -1.0));
   for (int i = 0; i < 24; ++i) EXPECT_NEAR(e.raw_data()->ctrl[i], m->actuator_ctrlrange[2 * i], 1e-12) << i;
   // THJ4's ctrlrange is the class default (-1, 1), not its joint range.
@@ -178,7 +179,8 @@ TEST(Door, CompiledMassesHandleFrameAndWeld) {
   EXPECT_EQ(m->nq(), 10);
   EXPECT_EQ(raw->nu, 2);
   const int panel = mj_name2id(raw, mjOBJ_BODY, "door_link");
-  // The spec's check of the original: door panel 2.2298 kg (density 1000), COM (0.2237, -0.0204, 0) from the hinge.
+  // The spec's check of the original: door panel 2.2298 kg (density 1000), COM (0.2237, -0.0204, 0) from the
+  // hinge.
   EXPECT_NEAR(raw->body_mass[panel], 2.2298, 1e-4);
   EXPECT_NEAR(raw->body_ipos[3 * panel + 0], 0.2237, 1e-4);
   EXPECT_NEAR(raw->body_ipos[3 * panel + 1], -0.0204, 1e-4);
@@ -256,7 +258,8 @@ TEST(Door, RewardClosedFormsOnHandSetStates) {
   // The hand at the in-place point door + (0.05, 0.03, -0.01): radius 0.058 <= 0.12, so
   // above = in_place = ready = 1; with a closed grip (+1) the grab term is 1.
   const double at[3] = {0.25, 0.73, 0.14};
-  const double opened0 = 0.8 * tol(2 * pi / 3, 0, 0.5, pi / 3);  // closed door: only the tail of the tolerance
+  const double opened0 =
+      0.8 * tol(2 * pi / 3, 0, 0.5, pi / 3);  // closed door: only the tail of the tolerance
   auto r = tasks::door_outcome(door_obs(at, handle, goal_x).data(), 0.0, 1.0);
   EXPECT_NEAR(r.reward, 2.0 + 8.0 * opened0, 1e-12);
   EXPECT_NEAR(opened0, 0.8 / (1 + 9 * std::pow((2 * pi / 3 - 0.5) / (pi / 3), 2)), 1e-15);

@@ -1,18 +1,17 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
-#include <cmath>
-
+#include "campaign/model_check.hpp"
+#include "datagen/collect.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/threads.hpp"
-#include "datagen/collect.hpp"
 #include "rl/fqe.hpp"
-#include "campaign/model_check.hpp"
 #include "rl/mopo.hpp"
+#include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 #include "rl/stacked_mopo.hpp"
-#include "rl/policy.hpp"
 
 using namespace boms;
 
@@ -122,7 +121,6 @@ TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
   EXPECT_NEAR(est.estimate, mc, 0.15 * mc);
 }
 
-
 // The adversarial phase lowers the model's advantage-weighted log-likelihood
 // (it makes high-advantage transitions less likely), which the supervised
 // term alone does not do.
@@ -170,7 +168,7 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   const int episodes = 10, horizon = 3;
   ASSERT_TRUE(s.raw.has_infos());
   auto c = campaign::check_model("inverted_pendulum", s.model, actor, s.raw, episodes, horizon, 7);
-  ASSERT_EQ(c.rmse_policy.size(), 5u);  // 4 delta obs + reward
+  ASSERT_EQ(c.rmse_policy.size(), 5u);    // 4 delta obs + reward
   EXPECT_EQ(c.real_terminals, episodes);  // every episode ends by a fall, none by the 1000-step limit
   EXPECT_NEAR(c.mean_length * episodes, double(c.transitions), 1e-9);
   // Each fall lies in `horizon` windows (fewer at an episode's start).
@@ -237,7 +235,8 @@ TEST(StackedMopo, EqualsSingleMopoRunsWithTheSameSeeds) {
   for (int p = 0; p < 2; ++p) {
     rl::Mopo one("inverted_pendulum", s.d, models[p], mc, seeds[p]);
     one.train();
-    EXPECT_NEAR(one.stats().mean_penalty, stacked.stats()[p].mean_penalty, 1e-5 * (1 + one.stats().mean_penalty));
+    EXPECT_NEAR(one.stats().mean_penalty, stacked.stats()[p].mean_penalty,
+                1e-5 * (1 + one.stats().mean_penalty));
     EXPECT_NEAR(one.stats().rollout_survival, stacked.stats()[p].rollout_survival, 1e-9);
     auto a = one.sac().actor()->parameters(), b = stacked.sac().actor(p)->parameters();
     for (std::size_t i = 0; i < a.size(); ++i)
@@ -272,9 +271,11 @@ TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
   {
     rl::StackedMopo first("inverted_pendulum", s.d, models, mc, seeds);
     try {
-      first.train([](int epoch, const std::vector<rl::MopoStats>&) {
-        if (epoch == 3) throw Stop{};  // dies during epoch 3's report: the checkpoint holds epoch 2
-      }, dir, 1);
+      first.train(
+          [](int epoch, const std::vector<rl::MopoStats>&) {
+            if (epoch == 3) throw Stop{};  // dies during epoch 3's report: the checkpoint holds epoch 2
+          },
+          dir, 1);
       FAIL() << "not interrupted";
     } catch (const Stop&) {
     }
@@ -287,7 +288,8 @@ TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
   EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 4);
   for (int p = 0; p < 2; ++p) {
     auto a = full.sac().actor(p)->parameters(), b = resumed.sac().actor(p)->parameters();
-    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "policy " << p << " tensor " << i;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      EXPECT_TRUE(torch::equal(a[i], b[i])) << "policy " << p << " tensor " << i;
     EXPECT_EQ(full.stats()[p].updates, resumed.stats()[p].updates);
     EXPECT_EQ(full.stats()[p].mean_penalty, resumed.stats()[p].mean_penalty);
     EXPECT_EQ(full.stats()[p].q_mean, resumed.stats()[p].q_mean);

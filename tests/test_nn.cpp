@@ -5,9 +5,9 @@
 #include <fstream>
 
 #include "core/error.hpp"
-#include "test_util.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
+#include "test_util.hpp"
 
 using namespace boms;
 
@@ -65,7 +65,8 @@ TEST(CriticEnsemble, MembersAreIndependentNetworks) {
 
 TEST(Serialize, RoundTripAndShapeMismatchNamesTensor) {
   auto dir = tmpdir("serialize");
-  nn::TanhGaussianActor a(4, 2, std::vector<int>{16, 16}), b(4, 2, std::vector<int>{16, 16}), wrong(4, 2, std::vector<int>{8, 16});
+  nn::TanhGaussianActor a(4, 2, std::vector<int>{16, 16}), b(4, 2, std::vector<int>{16, 16}),
+      wrong(4, 2, std::vector<int>{8, 16});
   auto g = nn::make_generator(3);
   a->reset(g);
   nn::save_module(*a, dir + "/a.pt", {{"task", "x"}});

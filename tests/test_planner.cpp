@@ -130,7 +130,7 @@ TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   cfg.value_horizon = 20;
   cfg.horizon = 10;
   cfg.population = 32;
-  cfg.sigma = 1.5;  // on the prior's pre-tanh output: the random data's prior is near 0
+  cfg.sigma = 1.5;   // on the prior's pre-tanh output: the random data's prior is near 0
   cfg.kappa = 10.0;  // near the best trajectory: averaging balancing actions of both signs cancels them
   rl::PlannerPriorReport rep;
   auto prior = rl::train_planner_prior(d, cfg, 3, &rep);
@@ -187,7 +187,8 @@ TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
   d.obs_dim = od;
   d.act_dim = ad;
   for (int r = 0; r < 4; ++r) {
-    for (int k = 0; k < od; ++k) d.observations.push_back(0.1f * (r + k)), d.next_observations.push_back(0.1f * (r + k + 1));
+    for (int k = 0; k < od; ++k)
+      d.observations.push_back(0.1f * (r + k)), d.next_observations.push_back(0.1f * (r + k + 1));
     for (int k = 0; k < ad; ++k) d.actions.push_back(0.2f);
     d.rewards.push_back(1.0f);
     d.terminals.push_back(r == 3);
@@ -211,7 +212,8 @@ TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
     }
   };
   refused("not json", "bad.planner.json", cfg);
-  refused(R"({"format": "boms-planner/1", "prior": 3, "seed": "1"})", "prior, seed and settings as text", cfg);
+  refused(R"({"format": "boms-planner/1", "prior": 3, "seed": "1"})", "prior, seed and settings as text",
+          cfg);
   std::ifstream in(good);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   rl::PlannerConfig other = cfg;

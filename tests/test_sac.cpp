@@ -5,13 +5,13 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
-#include "test_util.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/serialize.hpp"
 #include "nn/threads.hpp"
 #include "rl/online_sac.hpp"
 #include "rl/policy.hpp"
 #include "rl/stacked_sac.hpp"
+#include "test_util.hpp"
 
 using namespace boms;
 
@@ -141,10 +141,10 @@ TEST(Sac, DiversityTermOnHandSetGradients) {
     b.act = torch::rand({8, ad}, g) * 1.8 - 0.9;
     return sac.diversity_loss(b).item<double>();
   };
-  EXPECT_NEAR(term({{1, 0, 0}, {1, 0, 0}, {1, 0, 0}}), 3.0, 1e-5);        // identical: N
-  EXPECT_NEAR(term({{1, 0, 0}, {0, 2, 0}, {0, 0, -3}}), 0.0, 1e-5);       // orthogonal: 0
-  EXPECT_NEAR(term({{1, 1}, {-2, -2}}), -2.0, 1e-5);                      // opposite: -1 per ordered pair
-  EXPECT_NEAR(term({{1, 0}, {1, 1}}), 2.0 * std::sqrt(0.5), 1e-5);        // 45 degrees
+  EXPECT_NEAR(term({{1, 0, 0}, {1, 0, 0}, {1, 0, 0}}), 3.0, 1e-5);   // identical: N
+  EXPECT_NEAR(term({{1, 0, 0}, {0, 2, 0}, {0, 0, -3}}), 0.0, 1e-5);  // orthogonal: 0
+  EXPECT_NEAR(term({{1, 1}, {-2, -2}}), -2.0, 1e-5);                 // opposite: -1 per ordered pair
+  EXPECT_NEAR(term({{1, 0}, {1, 1}}), 2.0 * std::sqrt(0.5), 1e-5);   // 45 degrees
 }
 
 TEST(Sac, LearnsInvertedPendulum) {
@@ -155,7 +155,8 @@ TEST(Sac, LearnsInvertedPendulum) {
   rl::OnlineSacTrainer tr("inverted_pendulum", pendulum_config(), 0);
   auto curve = tr.run();
   ASSERT_FALSE(curve.empty());
-  auto random = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")), envs::random_policy(1), 10, 1);
+  auto random = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
+                                   envs::random_policy(1), 10, 1);
   std::printf("inverted pendulum: random %.1f, SAC after %lld steps %.1f\n", random.mean_return(),
               (long long)curve.back().step, curve.back().mean_return);
   EXPECT_LT(random.mean_return(), 50);
@@ -205,7 +206,8 @@ TEST(OnlineSac, CurveCsvWithBadCellsIsRejectedWithItsLine) {
     ASSERT_EQ(c.size(), 2u);  // a CRLF line end is fine
     EXPECT_EQ(c[1].step, 1200);
   }
-  for (const char* bad : {"1200,11abc,1,20,6,3.0,1100\n", "1200,,1,20,6,3.0,1100\n", "1200,11,1,20,6,3.0\n"}) {
+  for (const char* bad :
+       {"1200,11abc,1,20,6,3.0,1100\n", "1200,,1,20,6,3.0,1100\n", "1200,11,1,20,6,3.0\n"}) {
     std::ofstream(dir + "/bad.csv") << header << good << bad;
     try {
       rl::read_curve_csv(dir + "/bad.csv");
@@ -260,7 +262,9 @@ TEST(StackedSac, EqualsSingleLearnersWithTheSameSeeds) {
     EXPECT_LT((sa - sb).abs().max().item<double>(), 1e-5);
   }
   // The learners differ from one another (the test would pass trivially otherwise).
-  EXPECT_GT((stacked.actor(0)->parameters()[0] - stacked.actor(1)->parameters()[0]).abs().max().item<double>(), 1e-2);
+  EXPECT_GT(
+      (stacked.actor(0)->parameters()[0] - stacked.actor(1)->parameters()[0]).abs().max().item<double>(),
+      1e-2);
 }
 
 TEST(SacConfig, OutOfRangeAndWrongTypedValuesAreBothConfigErrors) {

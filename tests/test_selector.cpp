@@ -47,8 +47,8 @@ TEST(Boms, BeatsRandomOnSyntheticProblemAndShuffledDistancesDoNot) {
   double boms = mean_regret("boms", 10, 50, false);
   double random = mean_regret("random", 10, 50, false);
   double broken = mean_regret("boms", 10, 50, true);
-  std::printf("mean regret at T=10 over 50 trials: BOMS %.1f, Random %.1f, BOMS on shuffled distances %.1f\n", boms,
-              random, broken);
+  std::printf("mean regret at T=10 over 50 trials: BOMS %.1f, Random %.1f, BOMS on shuffled distances %.1f\n",
+              boms, random, broken);
   EXPECT_LT(boms, random - margin);
   EXPECT_GT(broken, random - margin) << "a kernel without information must not pass the same bar";
 }
@@ -164,7 +164,7 @@ TEST(Presets, AuthorsMatchTheirCode) {
   VectorXd other = VectorXd::Constant(3, 9.0);
   other[1] = 0;
   b.tell(1, Evaluation::from_mean_sem(1.0, 0.1), &other);  // the matrix's row, not this one
-  EXPECT_DOUBLE_EQ(b.gp().distance(0, 0), 2.0);  // (d(1, 0) + d(0, 1)) / 2
+  EXPECT_DOUBLE_EQ(b.gp().distance(0, 0), 2.0);            // (d(1, 0) + d(0, 1)) / 2
   EXPECT_DOUBLE_EQ(b.gp().distance(0, 2), 2.0);
 }
 
@@ -223,7 +223,7 @@ TEST(RandomSelector, ExactExpectedBestMatchesEnumerationAndSimulation) {
     }
     EXPECT_NEAR(select::random_expected_best(v, T), sum / subsets, 1e-12) << T;
   }
-  EXPECT_NEAR(select::random_expected_best(v, 1), 4.0, 1e-12);   // the plain mean
+  EXPECT_NEAR(select::random_expected_best(v, 1), 4.0, 1e-12);  // the plain mean
   EXPECT_DOUBLE_EQ(select::random_expected_best(v, 99), 10.0);  // T > N: sees every candidate
   double sim = 0;
   const int draws = 4000;
@@ -268,7 +268,8 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   EXPECT_EQ(p.acquisition.type, AcquisitionType::ucb);
   EXPECT_EQ(p.recommend, RecommendMode::best_observed);
   EXPECT_THROW(preset("fancy"), InputError);
-  auto cfg = core::Config::parse("[select]\npreset = \"paper\"\nkernel = \"matern12\"\nucb_coef = 5\n", "x.toml");
+  auto cfg =
+      core::Config::parse("[select]\npreset = \"paper\"\nkernel = \"matern12\"\nucb_coef = 5\n", "x.toml");
   BomsConfig c = config_from_toml(cfg.section("select"));
   EXPECT_EQ(c.kernel, KernelType::matern12);
   EXPECT_DOUBLE_EQ(c.acquisition.ucb_coef, 5.0);
@@ -277,7 +278,8 @@ TEST(Presets, PaperMatchesAlgorithm1AndTomlOverrides) {
   config_from_toml(bad.section("select"));
   EXPECT_THROW(bad.check_all_used(), ConfigError);
   auto badv = core::Config::parse("[select]\nacquisition = \"pi\"\n", "z.toml");
-  EXPECT_THROW(config_from_toml(badv.section("select")), ConfigError);  // as a wrong-typed or out-of-range value
+  EXPECT_THROW(config_from_toml(badv.section("select")),
+               ConfigError);  // as a wrong-typed or out-of-range value
   auto badr = core::Config::parse("[select]\nlengthscale = -1.0\n", "r.toml");
   EXPECT_THROW(config_from_toml(badr.section("select")), ConfigError);
   auto bads = core::Config::parse("[select]\nscore_prior = -0.5\n", "s.toml");
@@ -391,8 +393,9 @@ TEST(Boms, ScorePriorLearnsTheScoresDirectionFromEvaluations) {
       b.push_back(value[j]);
     }
   const VectorXd va = Eigen::Map<VectorXd>(a.data(), a.size()), vb = Eigen::Map<VectorXd>(b.data(), b.size());
-  const double corr = ((va.array() - va.mean()) * (vb.array() - vb.mean())).sum() /
-                      std::sqrt((va.array() - va.mean()).square().sum() * (vb.array() - vb.mean()).square().sum());
+  const double corr =
+      ((va.array() - va.mean()) * (vb.array() - vb.mean())).sum() /
+      std::sqrt((va.array() - va.mean()).square().sum() * (vb.array() - vb.mean()).square().sum());
   EXPECT_GT(corr, 0.99) << "the posterior mean of unevaluated candidates follows -score";
   // Without the score term, the posterior of unevaluated candidates is flat.
   BomsConfig off = cfg;

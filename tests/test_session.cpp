@@ -72,7 +72,8 @@ TellInput tell_of(int c, std::vector<double> returns, std::optional<std::string>
 
 TEST(Journal, RecordsRoundTripWithChecksums) {
   std::string bytes;
-  for (int i = 0; i < 5; ++i) bytes += encode_record({{"seq", i}, {"type", "tell"}, {"x", 0.1 * i}, {"s", "a\"b\n"}});
+  for (int i = 0; i < 5; ++i)
+    bytes += encode_record({{"seq", i}, {"type", "tell"}, {"x", 0.1 * i}, {"s", "a\"b\n"}});
   auto c = parse_journal(bytes, "mem");
   ASSERT_EQ(c.records.size(), 5u);
   EXPECT_FALSE(c.tail.bad);
@@ -201,7 +202,8 @@ TEST(Journal, RepairMovesBadRecordsAsideAndKeepsTheRest) {
 }
 
 TEST(Journal, MissingOrReorderedRecordsAreErrors) {
-  std::string a = encode_record({{"seq", 0}}), b = encode_record({{"seq", 1}}), c = encode_record({{"seq", 2}});
+  std::string a = encode_record({{"seq", 0}}), b = encode_record({{"seq", 1}}),
+              c = encode_record({{"seq", 2}});
   EXPECT_THROW(parse_journal(a + c + b, "mem"), IoError);
   try {
     parse_journal(a + c + encode_record({{"seq", 3}}), "j.jsonl");
@@ -224,8 +226,8 @@ TEST(DistanceFile, MatrixAndRowForms) {
   EXPECT_THROW(parse_distances("0 1\n1 0\n", "m", 3), InputError);  // manifest says 3
   EXPECT_THROW(parse_distances("0 1\n1 nan\n", "m"), InputError);
   EXPECT_THROW(parse_distances("0 -1\n1 0\n", "m"), InputError);
-  EXPECT_THROW(parse_distances("0 1\n1 0.5\n", "m"), InputError);  // d(i, i) != 0
-  EXPECT_THROW(parse_distances("0 1\n1: 1 0\n", "m"), InputError);  // mixed forms
+  EXPECT_THROW(parse_distances("0 1\n1 0.5\n", "m"), InputError);      // d(i, i) != 0
+  EXPECT_THROW(parse_distances("0 1\n1: 1 0\n", "m"), InputError);     // mixed forms
   EXPECT_THROW(parse_distances("0: 0 1\n0: 0 1\n", "m"), InputError);  // duplicate row
   EXPECT_THROW(parse_distances("\n# nothing\n", "m"), InputError);
 }
@@ -338,7 +340,8 @@ TEST(Session, RepairMovesAsideIntactRecordsTheSessionRefuses) {
   ASSERT_EQ(r.bad.size(), 2u);
   EXPECT_NE(r.bad[0].reason.find("the session refuses it"), std::string::npos) << r.bad[0].reason;
   EXPECT_EQ(r.missing, 0) << "a record moved aside is reported once, as bad, not also as missing";
-  EXPECT_EQ(Session::open(dir, Journal::Mode::read).selector().n_tells(), 3);  // the two tells and the one after
+  EXPECT_EQ(Session::open(dir, Journal::Mode::read).selector().n_tells(),
+            3);  // the two tells and the one after
   EXPECT_TRUE(repair_session(dir).bad.empty());
   fs::remove_all(dir);
 }
@@ -478,7 +481,8 @@ TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
   init.erase("preset_generation");  // as written before the field existed
   init["scores"] = nullptr;
   rewrite(init);
-  select::BomsSelector ref(n, select::preset("tuned", 1), core::Rng(5).derive("select"), spec.distances->full);
+  select::BomsSelector ref(n, select::preset("tuned", 1), core::Rng(5).derive("select"),
+                           spec.distances->full);
   for (int t = 0; t < 4; ++t) {
     auto s = Session::open(dir, Journal::Mode::write);
     const int c = s.next();
@@ -585,7 +589,8 @@ TEST(Session, TornLastRecordIsReportedIgnoredAndMovedAside) {
   EXPECT_FALSE(s.tail().bad);
   EXPECT_EQ(s.selector().n_tells(), 3);
   bool aside = false;
-  for (auto& e : fs::directory_iterator(dir)) aside |= e.path().filename().string().rfind("journal.jsonl.bad-", 0) == 0;
+  for (auto& e : fs::directory_iterator(dir))
+    aside |= e.path().filename().string().rfind("journal.jsonl.bad-", 0) == 0;
   EXPECT_TRUE(aside);
   fs::remove_all(dir);
 }
@@ -684,7 +689,8 @@ TEST(Session, CrashInjectionLosesNoAcknowledgedEvaluation) {
     char tmp[4096];
     for (ssize_t got; (got = ::read(fds[0], tmp, sizeof tmp)) > 0;) buf.append(tmp, got);
     ::close(fds[0]);
-    for (std::size_t p = 0, q; (q = buf.find('\n', p)) != std::string::npos; p = q + 1) acked.insert(buf.substr(p, q - p));
+    for (std::size_t p = 0, q; (q = buf.find('\n', p)) != std::string::npos; p = q + 1)
+      acked.insert(buf.substr(p, q - p));
     // Reopen and check.
     auto s = Session::open(dir, Journal::Mode::write);
     torn_seen += s.tail().bad;
@@ -692,7 +698,8 @@ TEST(Session, CrashInjectionLosesNoAcknowledgedEvaluation) {
     auto contents = parse_journal(read((fs::path(dir) / Session::kJournal).string()), "journal");
     for (const auto& rec : contents.records)
       if (rec.body["type"] == "tell") present.insert(rec.body["id"].get<std::string>());
-    for (const auto& id : acked) ASSERT_TRUE(present.count(id)) << "acknowledged evaluation " << id << " lost in round " << round;
+    for (const auto& id : acked)
+      ASSERT_TRUE(present.count(id)) << "acknowledged evaluation " << id << " lost in round " << round;
     ASSERT_EQ(static_cast<std::size_t>(s.selector().n_tells()), present.size());
     // ...and the session continues.
     int c = s.next();
@@ -701,8 +708,9 @@ TEST(Session, CrashInjectionLosesNoAcknowledgedEvaluation) {
   }
   RecordProperty("killed_inside", killed_inside);
   RecordProperty("killed_outside", killed_outside);
-  std::printf("crash injection: %d rounds, %d killed inside the writer, %d by SIGKILL, %d torn tails, %zu acked\n",
-              rounds, killed_inside, killed_outside, torn_seen, acked.size());
+  std::printf(
+      "crash injection: %d rounds, %d killed inside the writer, %d by SIGKILL, %d torn tails, %zu acked\n",
+      rounds, killed_inside, killed_outside, torn_seen, acked.size());
   EXPECT_GT(killed_inside, 100);
   EXPECT_GT(killed_outside, 20);
   EXPECT_GT(torn_seen, 10);
@@ -722,7 +730,8 @@ TEST(Session, ParallelTellsSerializeNoneLostOrDuplicated) {
         for (int k = 0; k < each; ++k) {
           auto s = Session::open(dir, Journal::Mode::write);  // one command per tell, like the CLI
           int c = (w * each + k) % n;
-          s.tell(tell_of(c, {true_return(c, n) + w, true_return(c, n) + k}, "w" + std::to_string(w) + "-" + std::to_string(k)));
+          s.tell(tell_of(c, {true_return(c, n) + w, true_return(c, n) + k},
+                         "w" + std::to_string(w) + "-" + std::to_string(k)));
         }
       } catch (const std::exception& e) {
         std::fprintf(stderr, "writer %d: %s\n", w, e.what());

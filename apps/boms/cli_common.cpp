@@ -58,8 +58,9 @@ void init_app(CLI::App& app) {
 }
 
 std::string shell_quote(const std::string& text) {
-  const bool plain = !text.empty() && text.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                                              "0123456789_./-=:,+@%") == std::string::npos;
+  const bool plain = !text.empty() && text.find_first_not_of(
+                                          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                          "0123456789_./-=:,+@%") == std::string::npos;
   if (plain) return text;
   std::string out = "'";
   for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -84,7 +85,7 @@ int run_app(CLI::App& app, int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints help, the version, or the error
-    return rc == 0 ? 0 : 2;       // a bad command line is bad input: exit 2, as every other
+    return rc == 0 ? 0 : 2;      // a bad command line is bad input: exit 2, as every other
   } catch (const NeedsFullBinary&) {
     throw;
   } catch (const session::DuplicateTell& e) {
@@ -95,7 +96,8 @@ int run_app(CLI::App& app, int argc, char** argv) {
     return 2;
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the system refuses (too long, a file where a folder goes, no permission): bad input.
-    std::fprintf(stderr, "error: %s: expected a usable path, found: %s\n", e.path1().c_str(), e.code().message().c_str());
+    std::fprintf(stderr, "error: %s: expected a usable path, found: %s\n", e.path1().c_str(),
+                 e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -8,12 +8,12 @@
 namespace boms::cli {
 
 struct GlobalOptions {
-  std::uint64_t seed = 0;        // --seed: root of every random stream
-  int threads = 0;               // --threads: 0 = the per-component default
-  bool quiet = false;            // --quiet: no progress display, warnings only
+  std::uint64_t seed = 0;  // --seed: root of every random stream
+  int threads = 0;         // --threads: 0 = the per-component default
+  bool quiet = false;      // --quiet: no progress display, warnings only
   std::string log_level = "info";
-  bool json = false;             // --json where supported
-  std::string device;            // --device: cpu, cuda, cuda:N (empty: the profile's [run] device, else cpu)
+  bool json = false;   // --json where supported
+  std::string device;  // --device: cpu, cuda, cuda:N (empty: the profile's [run] device, else cpu)
 };
 
 GlobalOptions& globals();

@@ -9,77 +9,107 @@
 #include "bank/bank.hpp"
 #include "bank/tables.hpp"
 #include "cli_common.hpp"
-#include "core/files.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "distance/variants.hpp"
 #include "select/presets.hpp"
 
 namespace boms::cli {
 
+namespace {
+
+struct BenchCli {
+  std::vector<std::string> banks;
+  bank::BenchOptions o;
+  std::string out;
+  std::string select;
+};
+
+// --methods are known names; --select is given exactly with boms-custom, whose config it reads.
+void check_methods_and_custom(BenchCli& c) {
+  for (const auto& m : c.o.methods) {
+    const auto names = bank::method_names();
+    if (std::find(names.begin(), names.end(), m) == names.end())
+      throw InputError("--methods",
+                       "a list of boms, boms-tuned, boms-authors, boms-custom, random, validation, ope",
+                       "'" + m + "'");
+  }
+  const bool custom = std::find(c.o.methods.begin(), c.o.methods.end(), "boms-custom") != c.o.methods.end();
+  if (custom != !c.select.empty())
+    throw InputError("--select", "a [select] file exactly when --methods lists boms-custom",
+                     custom ? "boms-custom without --select" : "--select without boms-custom in --methods");
+  if (custom) {
+    auto cfg = core::Config::load_file(c.select);
+    c.o.trial.custom =
+        std::make_shared<const select::BomsConfig>(select::config_from_toml(cfg.section("select")));
+    cfg.check_all_used();
+    c.o.trial.custom_label = std::filesystem::path(c.select).stem().string();
+  }
+}
+
+void run_bench(BenchCli& c) {
+  check_methods_and_custom(c);
+  c.o.seed = globals().seed;
+  std::vector<bank::Bank> banks;
+  for (const auto& f : c.banks) banks.push_back(bank::read_bank(f));
+  bank::disambiguate_labels(banks);
+  const auto t = bank::bench_tables(banks, c.o);
+  const bool success =
+      std::any_of(banks.begin(), banks.end(), [](const bank::Bank& b) { return b.has_successes(); });
+  if (c.out.empty()) {
+    std::printf("%s\n%s%s", t.regret_md.c_str(), success ? (t.success_md + "\n").c_str() : "",
+                t.premise_md.c_str());
+    return;
+  }
+  std::filesystem::create_directories(c.out);
+  std::vector<std::pair<std::string, const std::string*>> files = {
+      {"regret.md", &t.regret_md},     {"regret.csv", &t.regret_csv}, {"premise.md", &t.premise_md},
+      {"premise.csv", &t.premise_csv}, {"curves.csv", &t.curves_csv}, {"rewards.md", &t.rewards_md},
+      {"rewards.csv", &t.rewards_csv}, {"banks.md", &t.banks_md},     {"banks.csv", &t.banks_csv}};
+  if (success) {  // banks of tasks with a success rule (pen, door)
+    files.emplace_back("success.md", &t.success_md);
+    files.emplace_back("success.csv", &t.success_csv);
+  }
+  for (const auto& [name, text] : files) core::write_file_atomic(c.out + "/" + name, *text);
+  std::printf("%s\nwrote %s/{regret,rewards,%spremise,banks}.{md,csv} and curves.csv\n", t.regret_md.c_str(),
+              c.out.c_str(), success ? "success," : "");
+}
+
+}  // namespace
+
 void register_bench(CLI::App& app) {
-  struct BenchCli {
-    std::vector<std::string> banks;
-    bank::BenchOptions o;
-    std::string out;
-    std::string select;
-  };
   auto c = std::make_shared<BenchCli>();
-  auto* b = app.add_subcommand("bench", "Replay selection on banks: normalized regret tables (the paper's format) and "
-                                        "the kernel's premise");
+  auto* b = app.add_subcommand("bench",
+                               "Replay selection on banks: normalized regret tables (the paper's format) and "
+                               "the kernel's premise");
   b->add_option("--bank", c->banks, "Bank files (boms-bank/1 JSON), one per dataset")->required();
-  b->add_option("--methods", c->o.methods, "Methods: boms, boms-tuned, boms-authors, boms-custom (needs --select), random, validation, ope")
-      ->delimiter(',')->default_str("boms,random,validation,ope");
-  b->add_option("--trials", c->o.trials, "Trials per method and bank")->check(CLI::Range(1, 100000))->capture_default_str();
-  b->add_option("--T", c->o.trial.T, "Evaluations per trial (the largest T column)")->check(CLI::Range(1, 100000))
+  b->add_option(
+       "--methods", c->o.methods,
+       "Methods: boms, boms-tuned, boms-authors, boms-custom (needs --select), random, validation, ope")
+      ->delimiter(',')
+      ->default_str("boms,random,validation,ope");
+  b->add_option("--trials", c->o.trials, "Trials per method and bank")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--T", c->o.trial.T, "Evaluations per trial (the largest T column)")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   b->add_option("--K", c->o.trial.K, "Stored returns drawn (without replacement) per evaluation")
-      ->check(CLI::Range(1, 100000))->capture_default_str();
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   b->add_option("--shuffles", c->o.shuffles, "Relabellings of the returns for the premise's permutation null")
-      ->check(CLI::Range(0, 1000000))->capture_default_str();
-  b->add_option("--kernel", c->o.trial.variant, "The bank's distance variant the BOMS methods use: " + distance::distance_variant_help())->capture_default_str();
-  b->add_option("--select", c->select, "TOML file whose [select] table configures boms-custom (keys as in boms run's "
-                                       "[select]; its preset key is the base); labelled by the file's name");
-  b->add_option("--out", c->out, "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
-  b->callback([c] {
-    for (const auto& m : c->o.methods) {
-      const auto names = bank::method_names();
-      if (std::find(names.begin(), names.end(), m) == names.end())
-        throw InputError("--methods", "a list of boms, boms-tuned, boms-authors, boms-custom, random, validation, ope", "'" + m + "'");
-    }
-    const bool custom = std::find(c->o.methods.begin(), c->o.methods.end(), "boms-custom") != c->o.methods.end();
-    if (custom != !c->select.empty())
-      throw InputError("--select", "a [select] file exactly when --methods lists boms-custom",
-                       custom ? "boms-custom without --select" : "--select without boms-custom in --methods");
-    if (custom) {
-      auto cfg = core::Config::load_file(c->select);
-      c->o.trial.custom = std::make_shared<const select::BomsConfig>(select::config_from_toml(cfg.section("select")));
-      cfg.check_all_used();
-      c->o.trial.custom_label = std::filesystem::path(c->select).stem().string();
-    }
-    c->o.seed = globals().seed;
-    std::vector<bank::Bank> banks;
-    for (const auto& f : c->banks) banks.push_back(bank::read_bank(f));
-    bank::disambiguate_labels(banks);
-    const auto t = bank::bench_tables(banks, c->o);
-    const bool success = std::any_of(banks.begin(), banks.end(), [](const bank::Bank& b) { return b.has_successes(); });
-    if (c->out.empty()) {
-      std::printf("%s\n%s%s", t.regret_md.c_str(), success ? (t.success_md + "\n").c_str() : "", t.premise_md.c_str());
-      return;
-    }
-    std::filesystem::create_directories(c->out);
-    std::vector<std::pair<std::string, const std::string*>> files = {
-        {"regret.md", &t.regret_md},   {"regret.csv", &t.regret_csv},   {"premise.md", &t.premise_md},
-        {"premise.csv", &t.premise_csv}, {"curves.csv", &t.curves_csv}, {"rewards.md", &t.rewards_md},
-        {"rewards.csv", &t.rewards_csv}, {"banks.md", &t.banks_md},     {"banks.csv", &t.banks_csv}};
-    if (success) {  // banks of tasks with a success rule (pen, door)
-      files.emplace_back("success.md", &t.success_md);
-      files.emplace_back("success.csv", &t.success_csv);
-    }
-    for (const auto& [name, text] : files) core::write_file_atomic(c->out + "/" + name, *text);
-    std::printf("%s\nwrote %s/{regret,rewards,%spremise,banks}.{md,csv} and curves.csv\n", t.regret_md.c_str(), c->out.c_str(),
-                success ? "success," : "");
-  });
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  b->add_option("--kernel", c->o.trial.variant,
+                "The bank's distance variant the BOMS methods use: " + distance::distance_variant_help())
+      ->capture_default_str();
+  b->add_option("--select", c->select,
+                "TOML file whose [select] table configures boms-custom (keys as in boms run's "
+                "[select]; its preset key is the base); labelled by the file's name");
+  b->add_option("--out", c->out,
+                "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
+  b->callback([c] { run_bench(*c); });
 }
 
 }  // namespace boms::cli

@@ -1,11 +1,10 @@
 // `boms data make TASK-KIND` and `boms data info FILE`.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "core/error.hpp"
@@ -13,9 +12,9 @@
 #include "core/progress.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
+#include "datagen/datasets.hpp"
 #include "envs/task.hpp"
 #include "nn/threads.hpp"
-#include "datagen/datasets.hpp"
 
 namespace boms::cli {
 
@@ -51,7 +50,8 @@ void data_make(const DataOptions& o) {
   data::write_d4rl(path, d);
   auto s = data::summarize(d);
   std::printf("%s: %lld transitions, %d episodes, mean return %.1f (normalized %.1f)\n", path.c_str(),
-              (long long)s.transitions, s.episodes, s.mean_return, envs::normalized_score(spec, s.mean_return));
+              (long long)s.transitions, s.episodes, s.mean_return,
+              envs::normalized_score(spec, s.mean_return));
 }
 
 void data_info(const DataOptions& o) {
@@ -75,7 +75,8 @@ void data_info(const DataOptions& o) {
   const std::int64_t training = d.size() - timeouts;  // qlearning_view drops exactly the timeout rows
   if (outside > 0) {
     char msg[256];
-    std::snprintf(msg, sizeof msg, "%lld action entries outside the control range [-1, 1] (actions span [%g, %g])",
+    std::snprintf(msg, sizeof msg,
+                  "%lld action entries outside the control range [-1, 1] (actions span [%g, %g])",
                   (long long)outside, amin, amax);
     if (o.strict) throw InputError(o.file + ": actions", "every entry in [-1, 1] (--strict)", msg);
     spdlog::warn("{}: {}", o.file, msg);
@@ -88,23 +89,37 @@ void data_info(const DataOptions& o) {
     }
   }
   if (o.json) {
-    nlohmann::json j = {{"file", o.file}, {"transitions", s.transitions}, {"obs_dim", d.obs_dim},
-                        {"act_dim", d.act_dim}, {"episodes", s.episodes}, {"terminated_episodes", s.terminated},
-                        {"mean_return", s.mean_return}, {"std_return", s.std_return}, {"min_return", s.min_return},
-                        {"max_return", s.max_return}, {"mean_length", s.mean_length}, {"has_infos", d.has_infos()},
-                        {"timeouts", timeouts}, {"training_transitions", training},
-                        {"actions_outside_range", outside}, {"action_min", amin}, {"action_max", amax},
+    nlohmann::json j = {{"file", o.file},
+                        {"transitions", s.transitions},
+                        {"obs_dim", d.obs_dim},
+                        {"act_dim", d.act_dim},
+                        {"episodes", s.episodes},
+                        {"terminated_episodes", s.terminated},
+                        {"mean_return", s.mean_return},
+                        {"std_return", s.std_return},
+                        {"min_return", s.min_return},
+                        {"max_return", s.max_return},
+                        {"mean_length", s.mean_length},
+                        {"has_infos", d.has_infos()},
+                        {"timeouts", timeouts},
+                        {"training_transitions", training},
+                        {"actions_outside_range", outside},
+                        {"action_min", amin},
+                        {"action_max", amax},
                         {"metadata", d.metadata}};
     if (std::isfinite(norm)) j["normalized_score"] = norm;
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
   std::printf("%s\n", o.file.c_str());
-  std::printf("  transitions %lld, obs_dim %d, act_dim %d, infos %s\n", (long long)s.transitions, d.obs_dim, d.act_dim,
-              d.has_infos() ? "qpos/qvel" : "none");
-  std::printf("  episodes %d (%d by termination), mean length %.1f\n", s.episodes, s.terminated, s.mean_length);
-  std::printf("  timeouts %lld; training view (timeout transitions dropped, as D4RL's qlearning_dataset) %lld "
-              "transitions\n", (long long)timeouts, (long long)training);
+  std::printf("  transitions %lld, obs_dim %d, act_dim %d, infos %s\n", (long long)s.transitions, d.obs_dim,
+              d.act_dim, d.has_infos() ? "qpos/qvel" : "none");
+  std::printf("  episodes %d (%d by termination), mean length %.1f\n", s.episodes, s.terminated,
+              s.mean_length);
+  std::printf(
+      "  timeouts %lld; training view (timeout transitions dropped, as D4RL's qlearning_dataset) %lld "
+      "transitions\n",
+      (long long)timeouts, (long long)training);
   std::printf("  actions in [%g, %g]%s\n", amin, amax,
               outside ? (", " + std::to_string(outside) + " entries outside [-1, 1]").c_str() : "");
   if (s.episodes > 0)
@@ -132,25 +147,31 @@ void register_data(CLI::App& app) {
   auto* data = app.add_subcommand("data", "D4RL-style datasets: make by protocol, inspect");
   data->require_subcommand(1);
   auto o = std::make_shared<DataOptions>();
-  auto* make = data->add_subcommand("make", "Make TASK-KIND (kinds: " + kind_list() + "; tasks: " +
-                                                   envs::name_list(envs::task_names()) + ")");
+  auto* make = data->add_subcommand("make", "Make TASK-KIND (kinds: " + kind_list() +
+                                                "; tasks: " + envs::name_list(envs::task_names()) + ")");
   make->add_option("name", o->name, "e.g. hopper-medium")->required();
-  auto* size = make->add_option("--size", o->size, "Transitions (medium-expert: per part; medium-replay: refused, "
-                                                   "its replay plan decides)")
+  auto* size = make->add_option("--size", o->size,
+                                "Transitions (medium-expert: per part; medium-replay: refused, "
+                                "its replay plan decides)")
                    ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 40))
                    ->capture_default_str();
   make->add_option("--data-dir", o->data_dir, "Cache directory (default " + data::default_data_dir() + ")");
-  make->add_option("--run", o->run, "medium-replay from this behavior run's own replay buffer (default: the committed replay plan, assets/behavior/TASK-replay.json)");
+  make->add_option("--run", o->run,
+                   "medium-replay from this behavior run's own replay buffer (default: the committed replay "
+                   "plan, assets/behavior/TASK-replay.json)");
   make->add_flag("--force", o->force, "Rebuild even if cached");
   make->callback([o, size] {
     o->size_given = size->count() > 0;
     data_make(*o);
   });
-  auto* info = data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");
+  auto* info =
+      data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");
   info->add_option("file", o->file, "A D4RL-format .hdf5 file")->required();
-  info->add_option("--task", o->task, "Check the file's dims against this task (" + envs::name_list(envs::task_names()) + ")");
+  info->add_option("--task", o->task,
+                   "Check the file's dims against this task (" + envs::name_list(envs::task_names()) + ")");
   info->add_flag("--json", o->json, "Print JSON");
-  info->add_flag("--strict", o->strict, "Refuse actions outside the control range [-1, 1] (default: a warning)");
+  info->add_flag("--strict", o->strict,
+                 "Refuse actions outside the control range [-1, 1] (default: a warning)");
   info->callback([o] { data_info(*o); });
 }
 

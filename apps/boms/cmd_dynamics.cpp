@@ -25,15 +25,20 @@ struct DynOptions {
 }  // namespace
 
 void register_dynamics(CLI::App& app) {
-  auto* dyn = app.add_subcommand("dynamics", "Probabilistic dynamics ensembles; their checkpoints are the candidates");
+  auto* dyn = app.add_subcommand("dynamics",
+                                 "Probabilistic dynamics ensembles; their checkpoints are the candidates");
   dyn->require_subcommand(1);
   auto o = std::make_shared<DynOptions>();
-  auto* t = dyn->add_subcommand("train", "Train ensembles (one per seed), keep the last K epochs, write a manifest");
+  auto* t = dyn->add_subcommand("train",
+                                "Train ensembles (one per seed), keep the last K epochs, write a manifest");
   t->add_option("--dataset", o->dataset, "D4RL-format .hdf5 file")->required();
   t->add_option("--task", o->task, "Task of the dataset (default: the file's metadata/task)");
   t->add_option("--seeds", o->seeds, "Training seeds")->check(CLI::Range(1, 1000))->capture_default_str();
-  t->add_option("--keep-last", o->keep_last, "Checkpoints kept per seed")->check(CLI::Range(1, 100000))->capture_default_str();
-  t->add_option("--max-epochs", o->max_epochs, "Cap on epochs per seed (0: stop rule only)")->check(CLI::NonNegativeNumber);
+  t->add_option("--keep-last", o->keep_last, "Checkpoints kept per seed")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  t->add_option("--max-epochs", o->max_epochs, "Cap on epochs per seed (0: stop rule only)")
+      ->check(CLI::NonNegativeNumber);
   t->add_option("--config", o->config, "TOML file with a [dynamics] table");
   t->add_option("--out", o->out, "Output folder (default runs/candidates-<dataset name>)");
   t->callback([o] {
@@ -41,8 +46,7 @@ void register_dynamics(CLI::App& app) {
     auto raw = data::read_d4rl(o->dataset);
     std::string task = o->task;
     if (task.empty()) {
-      if (!raw.metadata.count("task"))
-        throw InputError(o->dataset, "metadata/task, or --task", "neither");
+      if (!raw.metadata.count("task")) throw InputError(o->dataset, "metadata/task, or --task", "neither");
       task = raw.metadata.at("task");
     }
     dynamics::EnsembleConfig cfg;
@@ -52,7 +56,8 @@ void register_dynamics(CLI::App& app) {
     }
     if (o->max_epochs > 0) cfg.max_epochs = o->max_epochs;
     std::string out = o->out.empty() ? "runs/candidates-" + fs::path(o->dataset).stem().string() : o->out;
-    auto set = dynamics::train_candidates(raw, task, o->dataset, cfg, o->seeds, o->keep_last, globals().seed, out);
+    auto set =
+        dynamics::train_candidates(raw, task, o->dataset, cfg, o->seeds, o->keep_last, globals().seed, out);
     std::printf("%d candidates: %s/manifest.json\n", set.size(), out.c_str());
   });
 }

@@ -1,8 +1,7 @@
 // `boms env ...`: the MuJoCo tasks.
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "core/rng.hpp"
@@ -31,10 +30,16 @@ void env_info(const EnvOptions& o) {
   double total = 0;
   for (double m : masses) total += m;
   if (o.json) {
-    nlohmann::json j = {{"task", spec.name},        {"obs_dim", spec.obs_dim},     {"act_dim", spec.act_dim},
-                        {"dt", model->dt()},         {"frame_skip", spec.frame_skip}, {"nq", model->nq()},
-                        {"nv", model->nv()},         {"max_episode_steps", spec.max_episode_steps},
-                        {"total_mass", total},       {"asset", envs::asset_path(spec.asset)},
+    nlohmann::json j = {{"task", spec.name},
+                        {"obs_dim", spec.obs_dim},
+                        {"act_dim", spec.act_dim},
+                        {"dt", model->dt()},
+                        {"frame_skip", spec.frame_skip},
+                        {"nq", model->nq()},
+                        {"nv", model->nv()},
+                        {"max_episode_steps", spec.max_episode_steps},
+                        {"total_mass", total},
+                        {"asset", envs::asset_path(spec.asset)},
                         {"dataset_kinds", spec.kinds()}};
     for (std::size_t b = 0; b < names.size(); ++b) j["body_mass"][names[b]] = masses[b];
     std::printf("%s\n", j.dump(2).c_str());
@@ -62,14 +67,17 @@ void env_rollout(const EnvOptions& o) {
     policy = envs::scripted_policy(spec);
   } else {
     nn::set_threads(globals().threads);
-    policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic, core::stream_seed(seed, "env-policy-noise"));
+    policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic,
+                                   core::stream_seed(seed, "env-policy-noise"));
   }
   if (o.noise > 0 || o.epsilon > 0)
-    policy = envs::noisy_policy(std::move(policy), o.noise, core::stream_seed(seed, "env-action-noise"), o.epsilon);
+    policy = envs::noisy_policy(std::move(policy), o.noise, core::stream_seed(seed, "env-action-noise"),
+                                o.epsilon);
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {
-    nlohmann::json j = {{"task", spec.name}, {"policy", o.policy}, {"stochastic", o.stochastic}, {"seed", seed},
-                        {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
+    nlohmann::json j = {
+        {"task", spec.name},     {"policy", o.policy},    {"stochastic", o.stochastic},     {"seed", seed},
+        {"returns", st.returns}, {"lengths", st.lengths}, {"mean_return", st.mean_return()}};
     if (spec.hooks) {
       j["successes"] = st.successes;
       j["success_rate"] = st.success_rate();
@@ -79,7 +87,8 @@ void env_rollout(const EnvOptions& o) {
   }
   std::printf("%s, policy %s, %d episodes, seed %llu\n", spec.name.c_str(), o.policy.c_str(), o.episodes,
               (unsigned long long)seed);
-  std::printf("%8s  %12s  %8s  %-11s%s\n", "episode", "return", "length", "ended by", spec.hooks ? "  success" : "");
+  std::printf("%8s  %12s  %8s  %-11s%s\n", "episode", "return", "length", "ended by",
+              spec.hooks ? "  success" : "");
   for (int k = 0; k < o.episodes; ++k)
     std::printf("%8d  %12.2f  %8d  %-11s%s\n", k, st.returns[k], st.lengths[k],
                 st.terminated[k] ? "termination" : "truncation",
@@ -101,9 +110,13 @@ void register_env(CLI::App& app) {
   info->callback([o] { env_info(*o); });
   auto* roll = env->add_subcommand("rollout", "Run episodes with a policy; print returns and lengths");
   roll->add_option("task", o->task, envs::name_list(envs::all_task_names()))->required();
-  roll->add_option("--policy", o->policy, "Policy to run: random, scripted (door), or an actor file (.pt) saved by boms (deterministic unless --stochastic)")
+  roll->add_option("--policy", o->policy,
+                   "Policy to run: random, scripted (door), or an actor file (.pt) saved by boms "
+                   "(deterministic unless --stochastic)")
       ->capture_default_str();
-  roll->add_option("--episodes,-n", o->episodes, "Episodes")->check(CLI::Range(1, 100000))->capture_default_str();
+  roll->add_option("--episodes,-n", o->episodes, "Episodes")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   roll->add_option("--noise", o->noise, "Add N(0, noise^2) to every action value (clipped to [-1, 1])")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();

@@ -5,12 +5,12 @@
 #include <fstream>
 #include <memory>
 
+#include "campaign/policy_eval.hpp"
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
-#include "campaign/policy_eval.hpp"
 #include "loop/profile.hpp"
 
 namespace boms::cli {
@@ -25,17 +25,21 @@ void register_policies(CLI::App& app) {
     int batch = 1;
   };
   auto co = std::make_shared<CacheOptions>();
-  auto* pol = app.add_subcommand("policies", "MOPO policies of a candidate set, cached as boms run caches them");
+  auto* pol =
+      app.add_subcommand("policies", "MOPO policies of a candidate set, cached as boms run caches them");
   pol->require_subcommand(1);
   auto* pt = pol->add_subcommand("train", "Train every candidate's MOPO policy missing from a cache folder");
   pt->add_option("--candidates", co->manifest, "Candidate manifest")->required();
   pt->add_option("--dataset", co->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
-  pt->add_option("--profile", co->profile, "Profile for the MOPO settings (as the run's)")->capture_default_str();
+  pt->add_option("--profile", co->profile, "Profile for the MOPO settings (as the run's)")
+      ->capture_default_str();
   pt->add_option("--kind", co->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
   pt->add_option("--cache", co->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
   pt->add_flag("--reverse", co->reverse, "Go from the last candidate to the first (a second process)");
-  pt->add_option("--batch", co->batch, "Train this many policies together as stacked networks (one process, one core)")
-      ->check(CLI::Range(1, 10000))->capture_default_str();
+  pt->add_option("--batch", co->batch,
+                 "Train this many policies together as stacked networks (one process, one core)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   pt->callback([co] {
     auto in = load_inputs(co->manifest, co->dataset, co->profile);
     auto& set = in.set;
@@ -45,8 +49,10 @@ void register_policies(CLI::App& app) {
                             p.policy_seeds);
     for (int k = 0; k < set.size(); k += co->batch) {
       std::vector<int> chunk;
-      for (int j = k; j < std::min(set.size(), k + co->batch); ++j) chunk.push_back(co->reverse ? set.size() - 1 - j : j);
-      for (int i : cache.train_batch_unless_claimed(chunk))  // skips cached ones and those another process holds
+      for (int j = k; j < std::min(set.size(), k + co->batch); ++j)
+        chunk.push_back(co->reverse ? set.size() - 1 - j : j);
+      for (int i :
+           cache.train_batch_unless_claimed(chunk))  // skips cached ones and those another process holds
         std::printf("candidate %d: %s\n", i, cache.path(i).c_str());
       std::fflush(stdout);
     }
@@ -57,13 +63,16 @@ void register_policies(CLI::App& app) {
     int episodes = 5;
   };
   auto eo = std::make_shared<EvalOptions>();
-  auto* pe = pol->add_subcommand("eval", "Evaluate every cached policy online: the true spread of a candidate set");
+  auto* pe =
+      pol->add_subcommand("eval", "Evaluate every cached policy online: the true spread of a candidate set");
   pe->add_option("--candidates", eo->manifest, "Candidate manifest")->required();
   pe->add_option("--dataset", eo->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
   pe->add_option("--profile", eo->profile, "Profile of the cached MOPO policies")->capture_default_str();
   pe->add_option("--kind", eo->kind, "Dataset kind of the cached MOPO policies")->capture_default_str();
   pe->add_option("--cache", eo->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
-  pe->add_option("--episodes", eo->episodes, "Episodes per policy")->check(CLI::Range(1, 10000))->capture_default_str();
+  pe->add_option("--episodes", eo->episodes, "Episodes per policy")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   pe->add_option("--out", eo->out, "Write the table as CSV here");
   pe->callback([eo] {
     auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
@@ -74,13 +83,15 @@ void register_policies(CLI::App& app) {
     const std::string csv = campaign::policy_returns_csv(rows, in.set);
     std::printf("%s", csv.c_str());
     if (!eo->out.empty()) std::ofstream(eo->out) << csv;
-    if (rows.empty()) throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");
+    if (rows.empty())
+      throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");
     std::vector<double> means;
     for (const auto& r : rows) means.push_back(r.mean);
     const auto sp = loop::spread_of(means);
-    std::printf("# %zu of %d candidates have a policy: best %.1f, median %.1f, worst %.1f; dataset mean episode "
-                "return %.1f\n",
-                means.size(), in.set.size(), sp.best, sp.median, sp.worst, data::summarize(in.raw).mean_return);
+    std::printf(
+        "# %zu of %d candidates have a policy: best %.1f, median %.1f, worst %.1f; dataset mean episode "
+        "return %.1f\n",
+        means.size(), in.set.size(), sp.best, sp.median, sp.worst, data::summarize(in.raw).mean_return);
   });
 }
 

@@ -7,11 +7,11 @@
 #include <memory>
 #include <vector>
 
+#include "campaign/rambo_candidates.hpp"
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
 #include "loop/profile.hpp"
-#include "campaign/rambo_candidates.hpp"
 
 namespace boms::cli {
 
@@ -46,21 +46,24 @@ void rambo_train(const RamboOptions& o) {
   };
   if (!starts) {
     const int index = o.indices[0];
-    campaign::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
-                                 globals().seed, [&](const campaign::RamboEpoch& e) { print(index, e); });
+    campaign::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every,
+                                     o.eval_episodes, globals().seed,
+                                     [&](const campaign::RamboEpoch& e) { print(index, e); });
     return;
   }
-  campaign::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every, o.eval_episodes,
-                                     globals().seed, print);
+  campaign::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every,
+                                         o.eval_episodes, globals().seed, print);
 }
 
 }  // namespace
 
 void register_rambo(CLI::App& app) {
-  auto* r = app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");
+  auto* r =
+      app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");
   r->require_subcommand(1);
   auto ro = std::make_shared<RamboOptions>();
-  auto* rt = r->add_subcommand("train", "RAMBO from candidate INDEX; saves model + policy pairs as a new candidate set");
+  auto* rt = r->add_subcommand(
+      "train", "RAMBO from candidate INDEX; saves model + policy pairs as a new candidate set");
   rt->add_option("--candidates", ro->manifest, "Manifest of the pretrained ensemble(s)")->required();
   rt->add_option("--index", ro->indices,
                  "Candidate(s) to start from; several (0,10,20) train one after the other into OUT/start-I, "
@@ -79,9 +82,14 @@ void register_rambo(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   rt->add_option("--bc-epochs", ro->bc_epochs, "Behavior-cloning epochs before training (default 50)")
       ->check(CLI::NonNegativeNumber);
-  rt->add_option("--eval-every", ro->eval_every, "Epochs between evaluations")->check(CLI::PositiveNumber)->capture_default_str();
-  rt->add_option("--eval-episodes", ro->eval_episodes, "Episodes per evaluation")->check(CLI::PositiveNumber)->capture_default_str();
-  rt->add_option("--out", ro->out, "Folder for the RAMBO candidates (manifest.json, epoch_*.pt, policy_*.pt)")->required();
+  rt->add_option("--eval-every", ro->eval_every, "Epochs between evaluations")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  rt->add_option("--eval-episodes", ro->eval_episodes, "Episodes per evaluation")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  rt->add_option("--out", ro->out, "Folder for the RAMBO candidates (manifest.json, epoch_*.pt, policy_*.pt)")
+      ->required();
   rt->callback([ro] { rambo_train(*ro); });
 }
 

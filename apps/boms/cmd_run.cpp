@@ -14,14 +14,16 @@ namespace boms::cli {
 
 void register_run(CLI::App& app) {
   auto o = std::make_shared<loop::RunOptions>();
-  auto* run = app.add_subcommand("run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
+  auto* run = app.add_subcommand(
+      "run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
   run->add_option("--task", o->task, envs::name_list(envs::task_names()))->capture_default_str();
-  run->add_option("--kind", o->kind,
-                  "Dataset kind (each task's own: boms env info TASK)")
+  run->add_option("--kind", o->kind, "Dataset kind (each task's own: boms env info TASK)")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(data::kKinds), std::end(data::kKinds))))
       ->capture_default_str();
-  run->add_option("--profile", o->profile, envs::name_list(loop::profile_names()) + ", or a .toml path")->capture_default_str();
-  run->add_option("--T", o->iterations, "Selection iterations (default: the profile's)")->check(CLI::Range(1, 100000));
+  run->add_option("--profile", o->profile, envs::name_list(loop::profile_names()) + ", or a .toml path")
+      ->capture_default_str();
+  run->add_option("--T", o->iterations, "Selection iterations (default: the profile's)")
+      ->check(CLI::Range(1, 100000));
   run->add_option("--episodes,-K", o->episodes, "Episodes per evaluation (default: the profile's)")
       ->check(CLI::Range(1, 100000));
   run->add_option("--dataset", o->dataset_file, "A D4RL .hdf5 file instead of making the dataset");
@@ -31,9 +33,11 @@ void register_run(CLI::App& app) {
   run->add_option("--data-dir", o->data_dir, "Dataset cache");
   run->add_flag("--resume", o->resume, "Continue an interrupted run from its last completed iteration");
   run->add_flag("!--no-baselines", o->baselines, "Skip the Validation and OPE picks of the report");
-  run->add_option("--distance-policy", o->distance_policy,
-                  "Distance actions: current (pi_t, BOMS) or a fixed-policy ablation (10 rollouts x 100 steps per "
-                  "model) or weights: " + envs::name_list(distance::distance_policies()))
+  run->add_option(
+         "--distance-policy", o->distance_policy,
+         "Distance actions: current (pi_t, BOMS) or a fixed-policy ablation (10 rollouts x 100 steps per "
+         "model) or weights: " +
+             envs::name_list(distance::distance_policies()))
       ->check(CLI::IsMember(distance::distance_policies()))
       ->capture_default_str();
   run->add_flag("--oracle", o->oracle,
@@ -44,22 +48,28 @@ void register_run(CLI::App& app) {
     o->seed = globals().seed;
     auto r = loop::run_boms(*o);
     const auto& spec = envs::task_spec(o->task);
-    std::printf("\nBOMS on %s-%s: %d candidates, %d iterations\n", o->task.c_str(), o->kind.c_str(), r.candidates,
-                r.iterations);
-    std::printf("  chosen candidate %d: online return %.1f (%s %.1f)\n", r.chosen, r.chosen_return, spec.score_name,
-                r.chosen_normalized);
-    if (spec.hooks) std::printf("  success rate of the chosen candidate's episodes: %.2f\n", r.chosen_success);
-    std::printf("  budget: %lld transitions (%.2f%% of the dataset)\n", (long long)r.budget_transitions, r.budget_percent);
+    std::printf("\nBOMS on %s-%s: %d candidates, %d iterations\n", o->task.c_str(), o->kind.c_str(),
+                r.candidates, r.iterations);
+    std::printf("  chosen candidate %d: online return %.1f (%s %.1f)\n", r.chosen, r.chosen_return,
+                spec.score_name, r.chosen_normalized);
+    if (spec.hooks)
+      std::printf("  success rate of the chosen candidate's episodes: %.2f\n", r.chosen_success);
+    std::printf("  budget: %lld transitions (%.2f%% of the dataset)\n", (long long)r.budget_transitions,
+                r.budget_percent);
     if (r.validation_pick >= 0)
-      std::printf("  Validation would pick %d: return %.1f; OPE (FQE) would pick %d: return %.1f (not charged)\n",
-                  r.validation_pick, r.validation_return, r.ope_pick, r.ope_return);
+      std::printf(
+          "  Validation would pick %d: return %.1f; OPE (FQE) would pick %d: return %.1f (not charged)\n",
+          r.validation_pick, r.validation_return, r.ope_pick, r.ope_return);
     if (r.validation_pick >= 0 && spec.hooks)
       std::printf("  their success rates: Validation %.2f, OPE %.2f\n", r.validation_success, r.ope_success);
-    std::printf("  time: dataset %.0fs, dynamics %.0fs, policies %.0fs, evaluation %.0fs, distances %.0fs, baselines %.0fs\n",
-                r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
-                r.seconds_baselines);
+    std::printf(
+        "  time: dataset %.0fs, dynamics %.0fs, policies %.0fs, evaluation %.0fs, distances %.0fs, baselines "
+        "%.0fs\n",
+        r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
+        r.seconds_baselines);
     std::printf("  %s/report.md, iterations.jsonl, summary.json, returns.png\n", r.dir.c_str());
-    std::printf("  session (the run's journal): boms select status %s\n", shell_quote(r.dir + "/session").c_str());
+    std::printf("  session (the run's journal): boms select status %s\n",
+                shell_quote(r.dir + "/session").c_str());
   });
 }
 

@@ -39,8 +39,10 @@ void run_demo(const DemoOptions& o) {
     label = o.config;
   }
   if (cfg.score_prior > 0) {  // e.g. preset tuned's validation covariate
-    spdlog::warn("select demo: the synthetic candidates have no offline score (no holdout MSE, no FQE), so the "
-                 "score covariate is off here (score_prior {} -> 0)", cfg.score_prior);
+    spdlog::warn(
+        "select demo: the synthetic candidates have no offline score (no holdout MSE, no FQE), so the "
+        "score covariate is off here (score_prior {} -> 0)",
+        cfg.score_prior);
     cfg.score_prior = 0;
     label += ", no score covariate";
   }
@@ -62,14 +64,16 @@ void run_demo(const DemoOptions& o) {
     progress.advance();
   }
   progress.finish();
-  std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates, o.dim);
+  std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates,
+              o.dim);
   std::printf("episode noise std %.0f, %d episodes per evaluation, %d trials, preset '%s', seed %llu.\n",
               o.noise, o.episodes, o.trials, label.c_str(), (unsigned long long)globals().seed);
   if (o.batch == 1) {
     std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
     std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
   } else {
-    std::printf("Batches of %d (kriging believer), told together; mean inference regret after round t\n", o.batch);
+    std::printf("Batches of %d (kriging believer), told together; mean inference regret after round t\n",
+                o.batch);
     std::printf("(evaluations = %d t):\n\n", o.batch);
     std::printf("%4s  %11s  %12s  %12s\n", "t", "evaluations", "BOMS", "Random");
   }
@@ -88,29 +92,36 @@ void register_select(CLI::App& app) {
   auto* sel = app.add_subcommand("select", "The selection core: GP, kernels, acquisitions, ask/tell");
   sel->require_subcommand(1);
   auto o = std::make_shared<DemoOptions>();
-  auto* demo = sel->add_subcommand("demo", "BOMS vs Random on a synthetic candidate set, regret per iteration");
-  demo->add_option("--candidates,-N", o->candidates, "Number of candidates")->check(CLI::Range(2, 100000))
+  auto* demo =
+      sel->add_subcommand("demo", "BOMS vs Random on a synthetic candidate set, regret per iteration");
+  demo->add_option("--candidates,-N", o->candidates, "Number of candidates")
+      ->check(CLI::Range(2, 100000))
       ->capture_default_str();
-  demo->add_option("--T", o->iterations, "Selection iterations (rounds, with --batch) per trial")->check(CLI::Range(1, 10000))
+  demo->add_option("--T", o->iterations, "Selection iterations (rounds, with --batch) per trial")
+      ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  demo->add_option("--episodes,-K", o->episodes, "Episodes per evaluation")->check(CLI::Range(1, 10000))
+  demo->add_option("--episodes,-K", o->episodes, "Episodes per evaluation")
+      ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  demo->add_option("--trials", o->trials, "Independent trials")->check(CLI::Range(1, 100000))
+  demo->add_option("--trials", o->trials, "Independent trials")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   demo->add_option("--batch", o->batch, "Candidates asked and evaluated per round (batch selection)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  demo->add_option("--dim", o->dim, "Dimension of the hidden embedding")->check(CLI::Range(1, 100))
+  demo->add_option("--dim", o->dim, "Dimension of the hidden embedding")
+      ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  demo->add_option("--noise", o->noise, "Std of one episode return")->check(CLI::NonNegativeNumber)
+  demo->add_option("--noise", o->noise, "Std of one episode return")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   demo->add_option("--preset", o->preset, "BOMS preset: paper, tuned or authors")
       ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");
   demo->callback([o] {
-    require(o->batch <= o->candidates, "--batch", "at most --candidates (" + std::to_string(o->candidates) + ")",
-            std::to_string(o->batch));
+    require(o->batch <= o->candidates, "--batch",
+            "at most --candidates (" + std::to_string(o->candidates) + ")", std::to_string(o->batch));
     run_demo(*o);
   });
   register_select_session(sel);

@@ -26,9 +26,10 @@ class Models : public ModelBackend {
     // A `boms run` session keeps its policies in the run folder; a select session in its own.
     const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
                                                         : (fs::path(s.dir()) / "policies").string();
-    rows_ = std::make_unique<loop::CandidateRows>(p.at("manifest").get<std::string>(), p.at("dataset").get<std::string>(),
-                                                  p.at("profile").get<std::string>(), p.at("kind").get<std::string>(),
-                                                  policies, s.init().at("seed").get<std::uint64_t>(), s.n());
+    rows_ = std::make_unique<loop::CandidateRows>(
+        p.at("manifest").get<std::string>(), p.at("dataset").get<std::string>(),
+        p.at("profile").get<std::string>(), p.at("kind").get<std::string>(), policies,
+        s.init().at("seed").get<std::uint64_t>(), s.n());
   }
   Eigen::VectorXd row(int c, std::uint64_t stream) override { return rows_->row(c, stream); }
   std::string policy_file(int c) override { return rows_->policy_file(c); }

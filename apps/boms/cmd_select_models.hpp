@@ -20,7 +20,7 @@ class ModelBackend {
  public:
   virtual ~ModelBackend() = default;
   virtual Eigen::VectorXd row(int candidate, std::uint64_t stream) = 0;  // d(M_c, .) under pi_c
-  virtual std::string policy_file(int candidate) = 0;                   // trains it if needed
+  virtual std::string policy_file(int candidate) = 0;                    // trains it if needed
 };
 
 // nullptr for a session without model distances.

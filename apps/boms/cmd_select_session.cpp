@@ -14,11 +14,11 @@
 
 #include "cli_common.hpp"
 #include "cmd_select_models.hpp"
-#include "dynamics/manifest.hpp"
-#include "core/hash.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/rng.hpp"
+#include "dynamics/manifest.hpp"
 #include "select/presets.hpp"
 #include "session/session.hpp"
 
@@ -44,7 +44,8 @@ std::vector<double> parse_list(const std::string& s, const std::string& where) {
     const bool decimal = tok.find_first_not_of("0123456789+-.eE ") == std::string::npos;
     std::string word;
     for (char ch : tok)
-      if (ch != ' ' && ch != '+' && ch != '-') word += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      if (ch != ' ' && ch != '+' && ch != '-')
+        word += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     if (word == "inf" || word == "infinity" || word == "nan")
       throw InputError(where + " entry " + std::to_string(v.size()), "a finite number", tok);
     try {
@@ -55,7 +56,8 @@ std::vector<double> parse_list(const std::string& s, const std::string& where) {
     while (used < tok.size() && tok[used] == ' ') ++used;
     if (tok.empty() || used != tok.size())
       throw InputError(where + " entry " + std::to_string(v.size()), "a number", "'" + tok + "'");
-    if (!std::isfinite(x)) throw InputError(where + " entry " + std::to_string(v.size()), "a finite number", tok);
+    if (!std::isfinite(x))
+      throw InputError(where + " entry " + std::to_string(v.size()), "a finite number", tok);
     v.push_back(x);
   }
   if (v.empty()) throw InputError(where, "comma-separated numbers, e.g. 1012.5,998.1", "'" + s + "'");
@@ -75,7 +77,8 @@ struct InitOptions {
 // N numbers separated by white space or commas; '#' starts a comment.
 std::vector<double> parse_scores(const std::string& text, const std::string& file, int n) {
   std::vector<double> v;
-  std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);  // without a byte-order mark
+  std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3)
+                                                              : text);  // without a byte-order mark
   std::string line;
   int lineno = 0;
   while (std::getline(lines, line)) {
@@ -124,7 +127,8 @@ void run_init(const InitOptions& o) {
       spec.provenance["scores_source"] = "minus the holdout MSE of each candidate in the manifest";
     }
     if (o.n && o.n != set.size())
-      throw InputError("--n", std::to_string(set.size()) + " (the manifest's candidates) or nothing", std::to_string(o.n));
+      throw InputError("--n", std::to_string(set.size()) + " (the manifest's candidates) or nothing",
+                       std::to_string(o.n));
     spec.n = set.size();
     spec.provenance["manifest"] = fs::absolute(o.manifest).string();
     spec.provenance["manifest_hash"] = dynamics::file_hash(o.manifest);
@@ -135,13 +139,15 @@ void run_init(const InitOptions& o) {
   } else if (o.n > 0) {
     spec.n = o.n;
   } else if (!o.distances.empty()) {
-    spec.n = session::parse_distances(read_text(o.distances, "a distance file"), o.distances).n;  // N from the file
+    spec.n = session::parse_distances(read_text(o.distances, "a distance file"), o.distances)
+                 .n;  // N from the file
   } else {
     throw InputError("select init", "--candidates MANIFEST, --distances FILE or --n N", "none of them");
   }
   if (o.dataset_transitions > 0) spec.provenance["dataset_transitions"] = o.dataset_transitions;
   if (!o.scores.empty()) {
-    spec.scores = parse_scores(read_text(o.scores, "a score file (one number per candidate)"), o.scores, spec.n);
+    spec.scores =
+        parse_scores(read_text(o.scores, "a score file (one number per candidate)"), o.scores, spec.n);
     spec.provenance["scores_source"] = fs::absolute(o.scores).string();
   }
   if (!o.distances.empty()) {
@@ -152,7 +158,8 @@ void run_init(const InitOptions& o) {
   } else if (!o.manifest.empty()) {
     spec.provenance["distances"] = "model";  // rows from the models and each candidate's MOPO policy
     if (!fs::exists(spec.provenance["dataset"].get<std::string>()))
-      throw InputError(o.manifest + ": dataset", "the dataset the candidates were trained on (for distance rows)",
+      throw InputError(o.manifest + ": dataset",
+                       "the dataset the candidates were trained on (for distance rows)",
                        "'" + spec.provenance["dataset"].get<std::string>() + "' does not exist");
     check_model_profile(o.profile);
   } else {
@@ -160,11 +167,15 @@ void run_init(const InitOptions& o) {
   }
   Session::create(o.dir, spec);
   if (o.json) {
-    print_json({{"session", o.dir}, {"candidates", spec.n}, {"distances", spec.provenance["distances"]},
-                {"preset", spec.preset}, {"seed", spec.seed}});
+    print_json({{"session", o.dir},
+                {"candidates", spec.n},
+                {"distances", spec.provenance["distances"]},
+                {"preset", spec.preset},
+                {"seed", spec.seed}});
   } else {
     std::printf("session %s: %d candidates, preset %s, seed %llu, distances from %s\n", o.dir.c_str(), spec.n,
-                spec.preset.c_str(), (unsigned long long)spec.seed, spec.provenance["distances"].get<std::string>().c_str());
+                spec.preset.c_str(), (unsigned long long)spec.seed,
+                spec.provenance["distances"].get<std::string>().c_str());
     std::printf("next: boms select next %s\n", shell_quote(o.dir).c_str());
   }
 }
@@ -176,7 +187,9 @@ json candidate_info(const Session& s, int c) {
     try {
       auto set = dynamics::CandidateSet::load(p.at("manifest").get<std::string>());
       if (c < set.size())
-        j.update({{"seed", set.candidates[c].seed}, {"epoch", set.candidates[c].epoch}, {"file", set.path(c)},
+        j.update({{"seed", set.candidates[c].seed},
+                  {"epoch", set.candidates[c].epoch},
+                  {"file", set.path(c)},
                   {"holdout_mse", set.candidates[c].holdout_mse}});
     } catch (const Error&) {
     }
@@ -190,7 +203,8 @@ void run_next(const std::string& dir, bool want_policy, bool as_json, int batch)
   std::unique_ptr<ModelBackend> m;
   if (want_policy) {
     m = model_backend(s);
-    if (!m) throw InputError("next --policy", "a session made from a manifest without --distances", "another kind");
+    if (!m)
+      throw InputError("next --policy", "a session made from a manifest without --distances", "another kind");
   }
   json all = json::array();
   for (int c : cs) {
@@ -242,13 +256,16 @@ void run_tell(const TellOptions& o) {
   }
   in.transitions = o.transitions;
   auto s = Session::open(o.dir, Journal::Mode::write);
-  require(o.candidate >= 0 && o.candidate < s.n(), "--candidate", "an index in [0, " + std::to_string(s.n()) + ")",
-          std::to_string(o.candidate));
+  require(o.candidate >= 0 && o.candidate < s.n(), "--candidate",
+          "an index in [0, " + std::to_string(s.n()) + ")", std::to_string(o.candidate));
   if (!o.row.empty()) {
     auto d = session::parse_distances(read_text(o.row, "a distance row file"), o.row, s.n());
-    if (d.rows.count(o.candidate)) in.row = d.rows.at(o.candidate);
-    else throw InputError(o.row, "a line '" + std::to_string(o.candidate) + ": d0 d1 ...' for the told candidate",
-                          "no row for candidate " + std::to_string(o.candidate));
+    if (d.rows.count(o.candidate))
+      in.row = d.rows.at(o.candidate);
+    else
+      throw InputError(o.row,
+                       "a line '" + std::to_string(o.candidate) + ": d0 d1 ...' for the told candidate",
+                       "no row for candidate " + std::to_string(o.candidate));
   } else if (s.needs_row(o.candidate)) {
     auto m = model_backend(s);
     if (!m)
@@ -257,11 +274,15 @@ void run_tell(const TellOptions& o) {
     in.row = m->row(o.candidate, static_cast<std::uint64_t>(s.selector().n_tells()));
   }
   auto told = s.tell(in);
-  json j = {{"recorded", true}, {"record", told.seq + 1}, {"id", told.id}, {"candidate", told.candidate},
-            {"mean", in.evaluation.mean}, {"tells", s.selector().n_tells()}};
+  json j = {{"recorded", true},
+            {"record", told.seq + 1},
+            {"id", told.id},
+            {"candidate", told.candidate},
+            {"mean", in.evaluation.mean},
+            {"tells", s.selector().n_tells()}};
   if (o.json) return print_json(j);
-  std::printf("recorded evaluation %s of candidate %d (mean %.4g; %d tells in the session)\n", told.id.c_str(),
-              told.candidate, in.evaluation.mean, s.selector().n_tells());
+  std::printf("recorded evaluation %s of candidate %d (mean %.4g; %d tells in the session)\n",
+              told.id.c_str(), told.candidate, in.evaluation.mean, s.selector().n_tells());
 }
 
 void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
@@ -279,8 +300,9 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
       return;
     }
     std::printf("%d\n# observed mean %.4g, posterior mean %.4g (rule %s) after %d tells, %lld episodes\n",
-                b["candidate"].get<int>(), b["observed_mean"].get<double>(), b["posterior_mean"].get<double>(),
-                b["rule"].get<std::string>().c_str(), j["tells"].get<int>(), j["episodes"].get<long long>());
+                b["candidate"].get<int>(), b["observed_mean"].get<double>(),
+                b["posterior_mean"].get<double>(), b["rule"].get<std::string>().c_str(),
+                j["tells"].get<int>(), j["episodes"].get<long long>());
     return;
   }
   if (as_json) return print_json(j);
@@ -296,36 +318,41 @@ void run_status(const std::string& dir, bool best_only, bool as_json, int top) {
     for (const auto& c : j["pending_all"]) std::printf(" %d", c.get<int>());
     std::printf("\n");
   }
-  if (j.contains("ignored_tail")) std::printf("warning: the journal's last record is ignored: %s\n",
-                                              j["ignored_tail"].get<std::string>().c_str());
+  if (j.contains("ignored_tail"))
+    std::printf("warning: the journal's last record is ignored: %s\n",
+                j["ignored_tail"].get<std::string>().c_str());
   if (j["best"].is_null()) {
     std::printf("no evaluations yet\n");
     return;
   }
   if (j.contains("kernel_clipped"))
-    std::printf("note: the kernel matrix of the evaluated candidates is not positive semidefinite (eigenvalue %.3g); "
-                "the GP uses its nearest PSD matrix ([select] indefinite = \"clip\")\n",
-                j["kernel_clipped"]["smallest_eigenvalue_removed"].get<double>());
+    std::printf(
+        "note: the kernel matrix of the evaluated candidates is not positive semidefinite (eigenvalue %.3g); "
+        "the GP uses its nearest PSD matrix ([select] indefinite = \"clip\")\n",
+        j["kernel_clipped"]["smallest_eigenvalue_removed"].get<double>());
   if (j.contains("negative_variances") && j["negative_variances"]["total"].get<long long>() > 0)
-    std::printf("note: %d unevaluated candidate(s) now, %lld over the session's posteriors, had a negative posterior "
-                "variance (distance rows under different policies are inconsistent); handled by %s ([select] "
-                "negative_variance)\n",
-                j["negative_variances"]["now"].get<int>(), j["negative_variances"]["total"].get<long long>(),
-                j["negative_variances"]["handled_by"].get<std::string>().c_str());
+    std::printf(
+        "note: %d unevaluated candidate(s) now, %lld over the session's posteriors, had a negative posterior "
+        "variance (distance rows under different policies are inconsistent); handled by %s ([select] "
+        "negative_variance)\n",
+        j["negative_variances"]["now"].get<int>(), j["negative_variances"]["total"].get<long long>(),
+        j["negative_variances"]["handled_by"].get<std::string>().c_str());
   std::printf("recommended: candidate %d (observed mean %.4g)\n\n", j["best"]["candidate"].get<int>(),
               j["best"]["observed_mean"].get<double>());
   std::vector<json> rows(j["posterior"].begin(), j["posterior"].end());
   std::stable_sort(rows.begin(), rows.end(), [](const json& a, const json& b) {
     return a["posterior_mean"].get<double>() > b["posterior_mean"].get<double>();
   });
-  std::printf("%9s  %14s  %12s  %5s  %14s\n", "candidate", "posterior mean", "posterior sd", "tells", "observed mean");
+  std::printf("%9s  %14s  %12s  %5s  %14s\n", "candidate", "posterior mean", "posterior sd", "tells",
+              "observed mean");
   int unevaluated = 0;
   for (const auto& r : rows) {
     if (r["tells"].get<int>() == 0 && unevaluated++ >= top) continue;
     char obs[32] = "-";
     if (r.contains("observed_mean")) std::snprintf(obs, sizeof obs, "%.4g", r["observed_mean"].get<double>());
-    std::printf("%9d  %14.4g  %12.4g  %5d  %14s\n", r["candidate"].get<int>(), r["posterior_mean"].get<double>(),
-                r["posterior_sd"].get<double>(), r["tells"].get<int>(), obs);
+    std::printf("%9d  %14.4g  %12.4g  %5d  %14s\n", r["candidate"].get<int>(),
+                r["posterior_mean"].get<double>(), r["posterior_sd"].get<double>(), r["tells"].get<int>(),
+                obs);
   }
 }
 
@@ -336,65 +363,85 @@ void run_repair(const std::string& dir, bool as_json) {
     json bad = json::array();
     for (const auto& b : r.bad)
       bad.push_back({{"line", b.line}, {"offset", b.offset}, {"reason", b.reason}, {"moved_to", b.aside}});
-    return print_json(
-        {{"session", dir}, {"bad", bad}, {"kept", r.kept}, {"renumbered", r.renumbered}, {"missing", r.missing}});
+    return print_json({{"session", dir},
+                       {"bad", bad},
+                       {"kept", r.kept},
+                       {"renumbered", r.renumbered},
+                       {"missing", r.missing}});
   }
   if (r.missing > 0)
-    std::printf("%s: %lld acknowledged record(s) are no longer in the file (its end was cut off); the session goes on "
-                "from the %lld kept. Re-tell the evaluations they held.\n",
-                path.c_str(), (long long)r.missing, (long long)r.kept);
+    std::printf(
+        "%s: %lld acknowledged record(s) are no longer in the file (its end was cut off); the session goes "
+        "on "
+        "from the %lld kept. Re-tell the evaluations they held.\n",
+        path.c_str(), (long long)r.missing, (long long)r.kept);
   if (r.bad.empty() && r.renumbered == 0) {
     if (r.missing > 0) return;
     std::printf("%s: all %lld records intact, nothing to repair\n", path.c_str(), (long long)r.kept);
     return;
   }
   if (r.bad.empty()) {
-    std::printf("%s: every record intact, %lld kept; %lld renumbered after a gap (a record before them is missing: "
-                "re-tell any evaluation it held)\n",
-                path.c_str(), (long long)r.kept, (long long)r.renumbered);
+    std::printf(
+        "%s: every record intact, %lld kept; %lld renumbered after a gap (a record before them is missing: "
+        "re-tell any evaluation it held)\n",
+        path.c_str(), (long long)r.kept, (long long)r.renumbered);
     return;
   }
   for (const auto& b : r.bad)
-    std::printf("line %lld (byte %lld): %s -> moved to %s\n", (long long)b.line, (long long)b.offset, b.reason.c_str(),
-                b.aside.c_str());
-  std::printf("%s: %zu bad record(s) moved aside, %lld kept (%lld renumbered). Re-tell any evaluation the moved "
-              "records held.\n",
-              path.c_str(), r.bad.size(), (long long)r.kept, (long long)r.renumbered);
+    std::printf("line %lld (byte %lld): %s -> moved to %s\n", (long long)b.line, (long long)b.offset,
+                b.reason.c_str(), b.aside.c_str());
+  std::printf(
+      "%s: %zu bad record(s) moved aside, %lld kept (%lld renumbered). Re-tell any evaluation the moved "
+      "records held.\n",
+      path.c_str(), r.bad.size(), (long long)r.kept, (long long)r.renumbered);
 }
 
 }  // namespace
 
-void register_select_session(CLI::App* sel) {
+namespace {
+void register_init(CLI::App* sel) {
   auto io = std::make_shared<InitOptions>();
   auto* init = sel->add_subcommand("init", "Start a crash-safe ask/tell session in folder SESSION");
   init->add_option("session", io->dir, "Session folder (created)")->required();
-  init->add_option("--candidates", io->manifest, "Candidate manifest (N and, without --distances, model distances)");
+  init->add_option("--candidates", io->manifest,
+                   "Candidate manifest (N and, without --distances, model distances)");
   init->add_option("--n", io->n, "Number of candidates (without a manifest)")->check(CLI::Range(1, 100000));
   init->add_option("--distances", io->distances, "Distance file: an N x N matrix or rows 'i: d0 d1 ...'");
-  init->add_option("--preset", io->preset, "BOMS preset")->check(CLI::IsMember(select::preset_names()))
+  init->add_option("--preset", io->preset, "BOMS preset")
+      ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   init->add_option("--config", io->config, "TOML file with a [select] table (over --preset)");
   init->add_option("--seed", io->seed, "Seed of the selector (default: the global --seed)")
       ->check(CLI::NonNegativeNumber);
-  init->add_option("--scores", io->scores,
-                   "Offline score of every candidate (N numbers, larger is better), for a preset or [select] table "
-                   "with score_prior > 0 (preset tuned: minus the holdout MSE; with --candidates it is read from the "
-                   "manifest)");
-  init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")->capture_default_str();
+  init->add_option(
+      "--scores", io->scores,
+      "Offline score of every candidate (N numbers, larger is better), for a preset or [select] table "
+      "with score_prior > 0 (preset tuned: minus the holdout MSE; with --candidates it is read from the "
+      "manifest)");
+  init->add_option("--profile", io->profile, "Profile for MOPO policies (model distances)")
+      ->capture_default_str();
   init->add_option("--kind", io->kind, "Dataset kind, for MOPO's (h, lambda)")->capture_default_str();
-  init->add_option("--dataset-transitions", io->dataset_transitions, "Offline dataset size, to report the budget in %")
+  init->add_option("--dataset-transitions", io->dataset_transitions,
+                   "Offline dataset size, to report the budget in %")
       ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 50));
   init->add_flag("--json", io->json, "Machine-readable output");
   init->callback([io] { run_init(*io); });
+}
+}  // namespace
+
+void register_select_session(CLI::App* sel) {
+  register_init(sel);
 
   auto nd = std::make_shared<std::string>();
   auto np = std::make_shared<bool>(false);
   auto nj = std::make_shared<bool>(false);
   auto* next = sel->add_subcommand("next", "The candidate to evaluate next (the same until a tell)");
   next->add_option("session", *nd, "Session folder")->required();
-  next->add_flag("--policy", *np, "Model sessions: train (or load) its MOPO policy and print the file to deploy");
+  next->add_flag("--policy", *np,
+                 "Model sessions: train (or load) its MOPO policy and print the file to deploy");
   auto nb = std::make_shared<int>(1);
-  next->add_option("--batch", *nb, "Hand out this many distinct candidates to evaluate in parallel (pending ones first)")
+  next->add_option("--batch", *nb,
+                   "Hand out this many distinct candidates to evaluate in parallel (pending ones first)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   next->add_flag("--json", *nj, "Machine-readable output");
@@ -410,7 +457,8 @@ void register_select_session(CLI::App* sel) {
   tell->add_option("--episodes", to->episodes, "Episodes behind --mean")->check(CLI::Range(1, 1 << 30));
   tell->add_option("--transitions", to->transitions, "Environment steps this evaluation used (budget)")
       ->check(CLI::Range(std::int64_t(0), std::int64_t(1) << 50));
-  tell->add_option("--id", to->id, "Evaluation id (default: from candidate and values); a repeated id is refused");
+  tell->add_option("--id", to->id,
+                   "Evaluation id (default: from candidate and values); a repeated id is refused");
   tell->add_option("--row", to->row, "Distance row file 'i: d0 d1 ...' for this candidate's first tell");
   tell->add_flag("--json", to->json, "Machine-readable output");
   tell->callback([to] { run_tell(*to); });
@@ -419,18 +467,21 @@ void register_select_session(CLI::App* sel) {
     auto d = std::make_shared<std::string>();
     auto j = std::make_shared<bool>(false);
     auto top = std::make_shared<int>(10);
-    auto* c = sel->add_subcommand(best ? "best" : "status",
-                                  best ? "The recommended candidate so far"
-                                       : "Posterior table, recommendation and budget spent");
+    auto* c = sel->add_subcommand(
+        best ? "best" : "status",
+        best ? "The recommended candidate so far" : "Posterior table, recommendation and budget spent");
     c->add_option("session", *d, "Session folder")->required();
     c->add_flag("--json", *j, "Machine-readable output (every candidate)");
-    if (!best) c->add_option("--top", *top, "Unevaluated candidates to list, by posterior mean")->capture_default_str();
+    if (!best)
+      c->add_option("--top", *top, "Unevaluated candidates to list, by posterior mean")
+          ->capture_default_str();
     c->callback([d, j, top, best] { run_status(*d, best, *j, *top); });
   }
 
   auto rd = std::make_shared<std::string>();
   auto rj = std::make_shared<bool>(false);
-  auto* rep = sel->add_subcommand("repair", "Move a session's damaged journal records aside (each reported) and keep the rest");
+  auto* rep = sel->add_subcommand(
+      "repair", "Move a session's damaged journal records aside (each reported) and keep the rest");
   rep->add_option("session", *rd, "Session folder")->required();
   rep->add_flag("--json", *rj, "Machine-readable output");
   rep->callback([rd, rj] { run_repair(*rd, *rj); });

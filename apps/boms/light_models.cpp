@@ -1,8 +1,8 @@
 // The light `boms` binary's answers where `boms select` needs models: hand
 // the command to boms-full (light_main.cpp catches this).
-#include "cmd_select_models.hpp"
-
 #include <nlohmann/json.hpp>
+
+#include "cmd_select_models.hpp"
 
 namespace boms::cli {
 

@@ -1,12 +1,11 @@
 #include "bank/bank.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -21,7 +20,8 @@ using nlohmann::json;
 constexpr const char* kFormat = "boms-bank/1";
 
 const json& field(const json& j, const char* key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) throw InputError(where + "." + key, "a field '" + std::string(key) + "'", "none");
+  if (!j.is_object() || !j.contains(key))
+    throw InputError(where + "." + key, "a field '" + std::string(key) + "'", "none");
   return j.at(key);
 }
 
@@ -42,7 +42,8 @@ BankCandidate read_candidate(const json& c, const std::string& where) {
   BankCandidate b;
   b.policy = text_field(c, "policy", where);
   const json& r = field(c, "returns", where);
-  if (!r.is_array() || r.empty()) throw InputError(where + ".returns", "a non-empty array of episode returns", r.dump());
+  if (!r.is_array() || r.empty())
+    throw InputError(where + ".returns", "a non-empty array of episode returns", r.dump());
   for (std::size_t k = 0; k < r.size(); ++k)
     b.returns.push_back(finite_number(r[k], where + ".returns[" + std::to_string(k) + "]"));
   b.holdout_mse = finite_number(field(c, "holdout_mse", where), where + ".holdout_mse");
@@ -51,7 +52,8 @@ BankCandidate read_candidate(const json& c, const std::string& where) {
   if (c.contains("successes")) {
     const json& s = c.at("successes");
     if (!s.is_array() || s.size() != r.size())
-      throw InputError(where + ".successes", "an array of " + std::to_string(r.size()) + " 0/1 values (one per return)",
+      throw InputError(where + ".successes",
+                       "an array of " + std::to_string(r.size()) + " 0/1 values (one per return)",
                        s.is_array() ? std::to_string(s.size()) + " values" : s.dump().substr(0, 40));
     for (std::size_t k = 0; k < s.size(); ++k) {
       if (!s[k].is_number_integer() || (s[k].get<int>() != 0 && s[k].get<int>() != 1))
@@ -64,17 +66,22 @@ BankCandidate read_candidate(const json& c, const std::string& where) {
 
 Eigen::MatrixXd read_matrix(const json& m, int n, const std::string& where) {
   if (!m.is_array() || static_cast<int>(m.size()) != n)
-    throw InputError(where, std::to_string(n) + " rows (one per candidate)", m.is_array() ? std::to_string(m.size()) : m.dump().substr(0, 40));
+    throw InputError(where, std::to_string(n) + " rows (one per candidate)",
+                     m.is_array() ? std::to_string(m.size()) : m.dump().substr(0, 40));
   Eigen::MatrixXd d(n, n);
   for (int i = 0; i < n; ++i) {
     const std::string wi = where + "[" + std::to_string(i) + "]";
     if (!m[i].is_array() || static_cast<int>(m[i].size()) != n)
-      throw InputError(wi, std::to_string(n) + " distances", m[i].is_array() ? std::to_string(m[i].size()) : m[i].dump().substr(0, 40));
+      throw InputError(wi, std::to_string(n) + " distances",
+                       m[i].is_array() ? std::to_string(m[i].size()) : m[i].dump().substr(0, 40));
     for (int j = 0; j < n; ++j) {
       d(i, j) = finite_number(m[i][j], wi + "[" + std::to_string(j) + "]");
-      if (d(i, j) < 0) throw InputError(wi + "[" + std::to_string(j) + "]", "a distance >= 0", std::to_string(d(i, j)));
+      if (d(i, j) < 0)
+        throw InputError(wi + "[" + std::to_string(j) + "]", "a distance >= 0", std::to_string(d(i, j)));
     }
-    if (d(i, i) != 0) throw InputError(wi + "[" + std::to_string(i) + "]", "0 (a model's distance to itself)", std::to_string(d(i, i)));
+    if (d(i, i) != 0)
+      throw InputError(wi + "[" + std::to_string(i) + "]", "0 (a model's distance to itself)",
+                       std::to_string(d(i, i)));
   }
   return d;
 }
@@ -107,7 +114,8 @@ const Eigen::MatrixXd& Bank::distance(const std::string& variant, const std::str
   if (it == distances.end()) {
     std::string have;
     for (const auto& [k, v] : distances) have += (have.empty() ? "" : ", ") + k;
-    throw InputError(where, "a distance variant of the bank " + dataset + " (" + have + ")", "'" + variant + "'");
+    throw InputError(where, "a distance variant of the bank " + dataset + " (" + have + ")",
+                     "'" + variant + "'");
   }
   return it->second;
 }
@@ -117,23 +125,27 @@ Bank parse_bank(const std::string& text, const std::string& where) {
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {
-    throw InputError(where, "a JSON bank file (" + std::string(kFormat) + ")", std::string("unparsable: ") + e.what());
+    throw InputError(where, "a JSON bank file (" + std::string(kFormat) + ")",
+                     std::string("unparsable: ") + e.what());
   }
   if (!j.is_object()) throw InputError(where, "a JSON object", j.dump().substr(0, 40));
   const std::string format = text_field(j, "format", where);
-  if (format != kFormat) throw InputError(where + ".format", std::string("'") + kFormat + "'", "'" + format + "'");
+  if (format != kFormat)
+    throw InputError(where + ".format", std::string("'") + kFormat + "'", "'" + format + "'");
   Bank b;
   b.dataset = text_field(j, "dataset", where);
   b.task = text_field(j, "task", where);
   b.kind = text_field(j, "kind", where);
   const json& bw = field(j, "built_with", where);
-  if (!bw.is_object()) throw InputError(where + ".built_with", "an object of strings", bw.dump().substr(0, 40));
+  if (!bw.is_object())
+    throw InputError(where + ".built_with", "an object of strings", bw.dump().substr(0, 40));
   for (const auto& [k, v] : bw.items()) {
     if (!v.is_string()) throw InputError(where + ".built_with." + k, "a string", v.dump());
     b.built_with[k] = v.get<std::string>();
   }
   const json& cs = field(j, "candidates", where);
-  if (!cs.is_array() || cs.size() < 2) throw InputError(where + ".candidates", "an array of at least 2 candidates", cs.dump().substr(0, 40));
+  if (!cs.is_array() || cs.size() < 2)
+    throw InputError(where + ".candidates", "an array of at least 2 candidates", cs.dump().substr(0, 40));
   for (std::size_t i = 0; i < cs.size(); ++i)
     b.candidates.push_back(read_candidate(cs[i], where + ".candidates[" + std::to_string(i) + "]"));
   if (j.contains("d4rl_scores")) {
@@ -141,17 +153,22 @@ Bank parse_bank(const std::string& text, const std::string& where) {
     b.d4rl_random = finite_number(field(s, "random", where + ".d4rl_scores"), where + ".d4rl_scores.random");
     b.d4rl_expert = finite_number(field(s, "expert", where + ".d4rl_scores"), where + ".d4rl_scores.expert");
     if (b.d4rl_expert == b.d4rl_random)
-      throw InputError(where + ".d4rl_scores", "an expert reference different from the random one", "both " + std::to_string(b.d4rl_random));
+      throw InputError(where + ".d4rl_scores", "an expert reference different from the random one",
+                       "both " + std::to_string(b.d4rl_random));
   }
   const json& ds = field(j, "distances", where);
-  if (!ds.is_object() || ds.empty()) throw InputError(where + ".distances", "an object of N x N matrices, one per kernel variant", ds.dump().substr(0, 40));
+  if (!ds.is_object() || ds.empty())
+    throw InputError(where + ".distances", "an object of N x N matrices, one per kernel variant",
+                     ds.dump().substr(0, 40));
   for (const auto& [k, m] : ds.items()) b.distances[k] = read_matrix(m, b.n(), where + ".distances." + k);
   if (j.contains("policy_matrices")) {
     const json& pm = j.at("policy_matrices");
     const std::string w = where + ".policy_matrices";
-    if (!pm.is_object()) throw InputError(w, "an object: variant -> one N x N matrix per candidate", pm.dump().substr(0, 40));
+    if (!pm.is_object())
+      throw InputError(w, "an object: variant -> one N x N matrix per candidate", pm.dump().substr(0, 40));
     for (const auto& [k, list] : pm.items()) {
-      if (!b.distances.count(k)) throw InputError(w + "." + k, "a variant that the bank's distances hold", "'" + k + "'");
+      if (!b.distances.count(k))
+        throw InputError(w + "." + k, "a variant that the bank's distances hold", "'" + k + "'");
       if (!list.is_array() || static_cast<int>(list.size()) != b.n())
         throw InputError(w + "." + k, std::to_string(b.n()) + " matrices (one per candidate's policy)",
                          list.is_array() ? std::to_string(list.size()) : list.dump().substr(0, 40));
@@ -160,8 +177,10 @@ Bank parse_bank(const std::string& text, const std::string& where) {
         Eigen::MatrixXd m = read_matrix(list[i], b.n(), wi);
         const double gap = (m.row(i) - b.distances.at(k).row(i)).cwiseAbs().maxCoeff();
         if (gap > 1e-4 * (1.0 + b.distances.at(k).row(i).cwiseAbs().maxCoeff()))
-          throw InputError(wi + "[" + std::to_string(i) + "]", "the row distances." + k + "[" + std::to_string(i) +
-                           "] (the matrix under candidate " + std::to_string(i) + "'s policy holds its row)",
+          throw InputError(wi + "[" + std::to_string(i) + "]",
+                           "the row distances." + k + "[" + std::to_string(i) +
+                               "] (the matrix under candidate " + std::to_string(i) +
+                               "'s policy holds its row)",
                            "a row that differs by " + std::to_string(gap));
         b.policy_matrices[k].push_back(std::move(m));
       }
@@ -176,7 +195,11 @@ Bank read_bank(const std::string& path) {
 }
 
 std::string bank_json(const Bank& b) {
-  json j = {{"format", kFormat}, {"dataset", b.dataset}, {"task", b.task}, {"kind", b.kind}, {"built_with", b.built_with}};
+  json j = {{"format", kFormat},
+            {"dataset", b.dataset},
+            {"task", b.task},
+            {"kind", b.kind},
+            {"built_with", b.built_with}};
   json cs = json::array();
   for (const auto& c : b.candidates) {
     json e = {{"policy", c.policy}, {"returns", c.returns}, {"holdout_mse", c.holdout_mse}, {"fqe", c.fqe}};
@@ -216,9 +239,7 @@ std::string bank_json(const Bank& b) {
   return j.dump(1) + "\n";
 }
 
-void write_bank(const std::string& path, const Bank& b) {
-  core::write_file_atomic(path, bank_json(b));
-}
+void write_bank(const std::string& path, const Bank& b) { core::write_file_atomic(path, bank_json(b)); }
 
 namespace {
 std::map<std::string, int> label_counts(const std::vector<Bank>& banks) {

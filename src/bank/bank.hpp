@@ -17,19 +17,19 @@
 namespace boms::bank {
 
 struct BankCandidate {
-  std::string policy;            // the policy file the returns came from (relative to the bank)
-  std::vector<double> returns;   // evaluation episodes, one by one
-  double holdout_mse = 0;        // the Validation baseline's score (lower is better)
-  double fqe = 0;                // the OPE baseline's estimate (higher is better)
+  std::string policy;           // the policy file the returns came from (relative to the bank)
+  std::vector<double> returns;  // evaluation episodes, one by one
+  double holdout_mse = 0;       // the Validation baseline's score (lower is better)
+  double fqe = 0;               // the OPE baseline's estimate (higher is better)
   // Per episode 1 if it met the task's success rule (pen, door), one per
   // stored return; empty for tasks without one (optional in the file).
   std::vector<int> successes;
-  double true_value() const;     // mean of all stored returns
-  double success_rate() const;   // mean of `successes`; NaN when there are none
+  double true_value() const;    // mean of all stored returns
+  double success_rate() const;  // mean of `successes`; NaN when there are none
 };
 
 struct Bank {
-  std::string dataset;           // label, e.g. "hopper-medium"
+  std::string dataset;  // label, e.g. "hopper-medium"
   std::string task, kind;
   std::map<std::string, std::string> built_with;  // profile, code version, command, ...
   std::vector<BankCandidate> candidates;
@@ -42,11 +42,13 @@ struct Bank {
   // D4RL's reference returns of the task (normalized score = 100 (J - random) /
   // (expert - random)); optional in the file ("d4rl_scores"), NaN when absent.
   double d4rl_random = NAN, d4rl_expert = NAN;
-  bool has_d4rl_scores() const { return std::isfinite(d4rl_random) && std::isfinite(d4rl_expert) && d4rl_expert != d4rl_random; }
+  bool has_d4rl_scores() const {
+    return std::isfinite(d4rl_random) && std::isfinite(d4rl_expert) && d4rl_expert != d4rl_random;
+  }
   double d4rl_score(double J) const { return 100.0 * (J - d4rl_random) / (d4rl_expert - d4rl_random); }
   int n() const { return static_cast<int>(candidates.size()); }
-  int best() const;              // the candidate with the highest true value
-  bool has_successes() const;    // every candidate stores its episodes' successes
+  int best() const;            // the candidate with the highest true value
+  bool has_successes() const;  // every candidate stores its episodes' successes
   const Eigen::MatrixXd& distance(const std::string& variant, const std::string& where) const;
 };
 
@@ -54,7 +56,7 @@ struct Bank {
 // and the field (e.g. "bank B.json: candidates[3].returns").
 Bank read_bank(const std::string& path);
 Bank parse_bank(const std::string& text, const std::string& where);
-std::string bank_json(const Bank& b);  // the file's text (read_bank(write) == b)
+std::string bank_json(const Bank& b);                     // the file's text (read_bank(write) == b)
 void write_bank(const std::string& path, const Bank& b);  // atomic: temporary file, then rename
 
 // Table labels: banks of the same dataset (e.g. two profiles on one candidate

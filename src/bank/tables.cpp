@@ -36,7 +36,8 @@ bool is_boms(const std::string& m) { return m.rfind("boms", 0) == 0; }
 // paired difference over the same trial seeds, "-R" when above; V for
 // Validation and O for OPE (their one pick, at every T); B for the paper
 // preset (in the cells of the other BOMS variants).
-std::string marks(const std::string& m, int T, const std::map<std::string, std::map<int, RegretCell>>& cells) {
+std::string marks(const std::string& m, int T,
+                  const std::map<std::string, std::map<int, RegretCell>>& cells) {
   if (!is_boms(m)) return "";
   std::string out;
   const std::pair<const char*, const char*> base[] = {
@@ -64,8 +65,8 @@ std::string method_label(const std::string& m, const BenchOptions& o) {
   return m;
 }
 
-using RowFn = std::vector<RegretCell> (*)(const Bank&, const std::string&, const TrialOptions&, const std::vector<int>&,
-                                           int, std::uint64_t);
+using RowFn = std::vector<RegretCell> (*)(const Bank&, const std::string&, const TrialOptions&,
+                                          const std::vector<int>&, int, std::uint64_t);
 
 // Every cell of one bank's row, method by method: a budgeted method at each T
 // of `at`, a budget-free one once (at the largest T).
@@ -126,9 +127,12 @@ std::vector<int> table_columns(const BenchOptions& o) {
 static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
                          const Cells& all, const std::string& head, const std::string& rule, BenchTables& t) {
   // D4RL normalized scores of the picks: linear in the raw regret, so from the same cells.
-  t.rewards_md = "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - random)), "
-                 "mean +- standard error over " + std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
-                 head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
+  t.rewards_md =
+      "D4RL normalized score of the recommended candidate's true value (100 (J - random) / (expert - "
+      "random)), "
+      "mean +- standard error over " +
+      std::to_string(o.trials) + " trials; 'best' is the bank's best candidate.\n\n" +
+      head.substr(0, head.size()) + " best |\n" + rule + "---|\n";
   t.rewards_csv = "dataset,method,T,mean,sd,trials\n";
   for (std::size_t bi = 0; bi < banks.size(); ++bi) {
     const Bank& b = banks[bi];
@@ -152,10 +156,15 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 // The success-rate table (banks storing episode successes), from the same trials as the regret table.
 static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, const std::vector<int>& at,
                          const std::string& head, const std::string& rule, BenchTables& t) {
-  t.success_md = "Success rate (%) of the recommended candidate (the fraction of its stored episodes that met the task's "
-                 "success rule), mean +- standard error over " + std::to_string(o.trials) + " trials, the same trials as the regret "
-                 "table; 'best' is the success rate of the bank's best candidate by return, 'max' the highest in the bank.\n\n" +
-                 head + " best | max |\n" + rule + "---|---|\n";
+  t.success_md =
+      "Success rate (%) of the recommended candidate (the fraction of its stored episodes that met the "
+      "task's "
+      "success rule), mean +- standard error over " +
+      std::to_string(o.trials) +
+      " trials, the same trials as the regret "
+      "table; 'best' is the success rate of the bank's best candidate by return, 'max' the highest in the "
+      "bank.\n\n" +
+      head + " best | max |\n" + rule + "---|---|\n";
   t.success_csv = "dataset,method,T,mean,sd,trials\n";
   for (const Bank& b : banks) {
     if (!b.has_successes()) continue;
@@ -176,25 +185,30 @@ static void success_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 
 // The kernel premise per bank and distance variant.
 static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, BenchTables& t) {
-  t.premise_md = "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
-                 "|J_i - J_j| over all ordered pairs, next to its mean over " + std::to_string(o.shuffles) +
-                 " random relabellings of J, the relabellings' 5-95% range, and the one-sided permutation (Mantel) p-value "
-                 "(1 + #{relabelled >= observed}) / (1 + relabellings); and locally, the mean return gap to each "
-                 "candidate's 3 nearest candidates over the mean gap of all pairs (below 1: near models have closer "
-                 "returns), with the same relabellings.\n\n| dataset | distance | Spearman | shuffled | null 5-95% | p "
-                 "| pairs | 3-NN gap ratio | shuffled |\n|---|---|---|---|---|---|---|---|---|\n";
-  t.premise_csv = "dataset,variant,spearman,shuffled,null_lo,null_hi,p_value,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n";
+  t.premise_md =
+      "Kernel premise: Spearman's rank correlation between d(i, j) (row i under candidate i's policy) and "
+      "|J_i - J_j| over all ordered pairs, next to its mean over " +
+      std::to_string(o.shuffles) +
+      " random relabellings of J, the relabellings' 5-95% range, and the one-sided permutation (Mantel) "
+      "p-value "
+      "(1 + #{relabelled >= observed}) / (1 + relabellings); and locally, the mean return gap to each "
+      "candidate's 3 nearest candidates over the mean gap of all pairs (below 1: near models have closer "
+      "returns), with the same relabellings.\n\n| dataset | distance | Spearman | shuffled | null 5-95% | p "
+      "| pairs | 3-NN gap ratio | shuffled |\n|---|---|---|---|---|---|---|---|---|\n";
+  t.premise_csv =
+      "dataset,variant,spearman,shuffled,null_lo,null_hi,p_value,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n";
   for (const Bank& b : banks)
     for (const auto& [variant, d] : b.distances) {
       const auto p = kernel_premise(b, variant, o.shuffles, o.seed);
       t.premise_md += "| " + b.dataset + " | " + variant + " | " + fmt("%+.3f", p.spearman) + " | " +
-                      fmt("%+.3f", p.shuffled) + " | " + fmt("[%+.2f, ", p.null_lo) + fmt("%+.2f]", p.null_hi) + " | " +
-                      fmt("%.4f", p.p_value) + " | " + std::to_string(p.pairs) + " | " +
-                      fmt("%.2f", p.neighbour_gap) + " | " + fmt("%.2f", p.neighbour_gap_shuffled) + " |\n";
-      t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," + fmt("%.4f", p.shuffled) + "," +
-                       fmt("%.4f", p.null_lo) + "," + fmt("%.4f", p.null_hi) + "," + fmt("%.5f", p.p_value) + "," +
-                       std::to_string(p.pairs) + "," + fmt("%.4f", p.neighbour_gap) + "," +
-                       fmt("%.4f", p.neighbour_gap_shuffled) + "\n";
+                      fmt("%+.3f", p.shuffled) + " | " + fmt("[%+.2f, ", p.null_lo) +
+                      fmt("%+.2f]", p.null_hi) + " | " + fmt("%.4f", p.p_value) + " | " +
+                      std::to_string(p.pairs) + " | " + fmt("%.2f", p.neighbour_gap) + " | " +
+                      fmt("%.2f", p.neighbour_gap_shuffled) + " |\n";
+      t.premise_csv += b.dataset + "," + variant + "," + fmt("%.4f", p.spearman) + "," +
+                       fmt("%.4f", p.shuffled) + "," + fmt("%.4f", p.null_lo) + "," + fmt("%.4f", p.null_hi) +
+                       "," + fmt("%.5f", p.p_value) + "," + std::to_string(p.pairs) + "," +
+                       fmt("%.4f", p.neighbour_gap) + "," + fmt("%.4f", p.neighbour_gap_shuffled) + "\n";
     }
 }
 
@@ -203,11 +217,14 @@ static void premise_part(const std::vector<Bank>& banks, const BenchOptions& o, 
 std::string authors_note(const std::vector<Bank>& banks, const BenchOptions& o) {
   if (std::find(o.methods.begin(), o.methods.end(), "boms-authors") == o.methods.end()) return "";
   std::string with, without;
-  for (const auto& b : banks) (b.policy_matrices.count(o.trial.variant) ? with : without) += (b.dataset + ", ");
+  for (const auto& b : banks)
+    (b.policy_matrices.count(o.trial.variant) ? with : without) += (b.dataset + ", ");
   auto list = [](std::string s) { return s.empty() ? std::string("none") : s.substr(0, s.size() - 2); };
-  return "BOMS (authors) gets one whole distance matrix before its first evaluation, symmetrized: the matrix under "
-         "the first pick's policy on the banks that store one per policy (" + list(with) +
-         "), else the bank's rows, each under its own policy, as an approximation (" + list(without) + ").\n\n";
+  return "BOMS (authors) gets one whole distance matrix before its first evaluation, symmetrized: the matrix "
+         "under "
+         "the first pick's policy on the banks that store one per policy (" +
+         list(with) + "), else the bank's rows, each under its own policy, as an approximation (" +
+         list(without) + ").\n\n";
 }
 
 namespace {
@@ -220,12 +237,14 @@ double stored_se(const BankCandidate& c) {
 }
 
 void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
-  t.banks_md = "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
-               "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
-               "difference from the best's (the best included); more than one means the best is not identifiable "
-               "from the stored returns, and regret below the gaps between them is noise.\n\n"
-               "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of the best | best identifiable |\n"
-               "|---|---|---|---|---|---|---|\n";
+  t.banks_md =
+      "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
+      "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
+      "difference from the best's (the best included); more than one means the best is not identifiable "
+      "from the stored returns, and regret below the gaps between them is noise.\n\n"
+      "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of "
+      "the best | best identifiable |\n"
+      "|---|---|---|---|---|---|---|\n";
   t.banks_csv = "dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n";
   for (const auto& b : banks) {
     const int best = b.best(), k = within_one_se_of_best(b);
@@ -240,12 +259,13 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
     const double median = J.size() % 2 ? J[J.size() / 2] : 0.5 * (J[J.size() / 2 - 1] + J[J.size() / 2]);
     const auto& c = b.candidates[best];
     const std::string per = lo == hi ? std::to_string(lo) : std::to_string(lo) + "-" + std::to_string(hi);
-    t.banks_md += "| " + b.dataset + " | " + std::to_string(b.n()) + " | " + per + " | " + std::to_string(best) + ": " +
-                  fmt("%.1f", c.true_value()) + " +- " + fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) +
-                  " | " + std::to_string(k) + " | " + (k == 1 ? "yes" : "no") + " |\n";
-    t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," + std::to_string(hi) + "," +
-                   std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," + fmt("%.4f", stored_se(c)) + "," +
-                   fmt("%.4f", median) + "," + std::to_string(k) + "\n";
+    t.banks_md += "| " + b.dataset + " | " + std::to_string(b.n()) + " | " + per + " | " +
+                  std::to_string(best) + ": " + fmt("%.1f", c.true_value()) + " +- " +
+                  fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) + " | " + std::to_string(k) +
+                  " | " + (k == 1 ? "yes" : "no") + " |\n";
+    t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," +
+                   std::to_string(hi) + "," + std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," +
+                   fmt("%.4f", stored_se(c)) + "," + fmt("%.4f", median) + "," + std::to_string(k) + "\n";
   }
 }
 }  // namespace
@@ -279,14 +299,15 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       rule += "---|";
     }
   }
-  t.regret_md = "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
-                std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) + "), K = " +
-                std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
-                "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
-                "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
-                "B: BOMS (paper preset; in the other BOMS rows). "
-                "'neg. var.': trials in which some posterior variance came out negative.\n\n" +
-                authors_note(banks, o) + head + "\n" + rule + "\n";
+  t.regret_md =
+      "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
+      std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) +
+      "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
+      "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
+      "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
+      "B: BOMS (paper preset; in the other BOMS rows). "
+      "'neg. var.': trials in which some posterior variance came out negative.\n\n" +
+      authors_note(banks, o) + head + "\n" + rule + "\n";
   t.regret_csv = "dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
@@ -294,15 +315,17 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   for (std::size_t bi = 0; bi < banks.size(); ++bi) {
     const Bank& b = banks[bi];
     std::map<std::string, std::map<int, RegretCell>> cells;  // method -> T -> cell, at the table's columns
-    each_cached(all[bi], o, at, [&](const std::string& m, int T, const RegretCell& cell) { cells[m][T] = cell; });
+    each_cached(all[bi], o, at,
+                [&](const std::string& m, int T, const RegretCell& cell) { cells[m][T] = cell; });
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
     for (const auto& m : o.methods)
       for (const auto& [T, cell] : cells[m]) {
         line += " " + cell_text(cell) + marks(m, T, cells) + " |";
         t.regret_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", cell.mean) + "," +
-                        fmt("%.4f", cell.sd) + "," + fmt("%.4f", cell.se) + "," + std::to_string(cell.trials) + "," +
-                        std::to_string(cell.failed) + "," + std::to_string(cell.clipped) + "," +
-                        std::to_string(cell.negative) + "," + std::to_string(cell.negatives) + "\n";
+                        fmt("%.4f", cell.sd) + "," + fmt("%.4f", cell.se) + "," +
+                        std::to_string(cell.trials) + "," + std::to_string(cell.failed) + "," +
+                        std::to_string(cell.clipped) + "," + std::to_string(cell.negative) + "," +
+                        std::to_string(cell.negatives) + "\n";
         const std::string key = m + "/" + std::to_string(T);
         if (!column_means.count(key)) keys.push_back(key);
         if (cell.trials > 0) column_means[key].push_back(cell.mean);
@@ -315,8 +338,8 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       const auto& by_t = all[bi].at(m);
       for (int k = 1; k <= o.trial.T; ++k) {
         const RegretCell& c = spends_budget(m) ? by_t.at(k) : by_t.rbegin()->second;
-        t.curves_csv += banks[bi].dataset + "," + m + "," + std::to_string(k) + "," + fmt("%.4f", c.mean) + "," +
-                        fmt("%.4f", c.sd) + "\n";
+        t.curves_csv += banks[bi].dataset + "," + m + "," + std::to_string(k) + "," + fmt("%.4f", c.mean) +
+                        "," + fmt("%.4f", c.sd) + "\n";
       }
     }
   if (banks.size() > 1) {

@@ -15,10 +15,10 @@ namespace boms::bank {
 struct BenchOptions {
   std::vector<std::string> methods{"boms", "random", "validation", "ope"};
   int trials = 10;
-  TrialOptions trial;               // trial.T: the largest T; K; the BOMS methods' distance variant
-  std::vector<int> at{5, 10, 20};   // the T columns (those above trial.T are dropped, trial.T added)
-  std::uint64_t seed = 0;           // trial k uses stream ("bank-trial", k)
-  int shuffles = 2000;              // relabellings for the premise's null (its mean, 5-95% range, p-value)
+  TrialOptions trial;              // trial.T: the largest T; K; the BOMS methods' distance variant
+  std::vector<int> at{5, 10, 20};  // the T columns (those above trial.T are dropped, trial.T added)
+  std::uint64_t seed = 0;          // trial k uses stream ("bank-trial", k)
+  int shuffles = 2000;             // relabellings for the premise's null (its mean, 5-95% range, p-value)
 };
 
 struct BenchTables {
@@ -26,7 +26,8 @@ struct BenchTables {
   std::string curves_csv;               // dataset,method,t,mean,sd: every t = 1..T (scripts/plot_regret.py)
   std::string premise_md, premise_csv;  // Spearman(d, |dJ|) per bank and variant, and shuffled
   std::string rewards_md, rewards_csv;  // D4RL normalized score of each method's pick (banks with references)
-  std::string success_md, success_csv;  // success rate of each method's pick (banks that store successes: pen, door)
+  std::string success_md,
+      success_csv;  // success rate of each method's pick (banks that store successes: pen, door)
   // Per bank: the best candidate's true value and standard error, and how many
   // candidates lie within one standard error (of the difference) of it: a bank
   // whose best is not identifiable says so.

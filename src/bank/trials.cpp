@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <numeric>
-#include <exception>
 #include <thread>
 
 #include "core/error.hpp"
@@ -38,14 +38,19 @@ std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::Bom
   return s;
 }
 
-std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method, const TrialOptions& o,
-                                                core::Rng rng) {
+std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method,
+                                                const TrialOptions& o, core::Rng rng) {
   const int n = b.n();
   if (method == "boms" || method == "boms-tuned" || method == "boms-authors")
-    return boms_selector(b, select::preset(method == "boms" ? "paper" : method == "boms-tuned" ? "tuned" : "authors"),
+    return boms_selector(b,
+                         select::preset(method == "boms"         ? "paper"
+                                        : method == "boms-tuned" ? "tuned"
+                                                                 : "authors"),
                          rng, o.variant);
   if (method == "boms-custom") {
-    if (!o.custom) throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)", "none");
+    if (!o.custom)
+      throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)",
+                       "none");
     return boms_selector(b, *o.custom, rng, o.variant);
   }
   if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
@@ -60,8 +65,8 @@ std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string
 // K of candidate c's stored returns, drawn without replacement.
 select::Evaluation draw(const BankCandidate& c, int K, core::Rng& rng, int index) {
   const int m = static_cast<int>(c.returns.size());
-  require(K >= 1 && K <= m, "bank candidate " + std::to_string(index) + ": K", "in [1, " + std::to_string(m) +
-          "] (its stored returns)", std::to_string(K));
+  require(K >= 1 && K <= m, "bank candidate " + std::to_string(index) + ": K",
+          "in [1, " + std::to_string(m) + "] (its stored returns)", std::to_string(K));
   const auto perm = rng.permutation(m);
   std::vector<double> r;
   for (int k = 0; k < K; ++k) r.push_back(c.returns[perm[k]]);
@@ -77,13 +82,15 @@ bool spends_budget(const std::string& m) { return m != "validation" && m != "ope
 
 double normalized_regret(const Bank& bank, double regret) {
   const double best = bank.candidates[bank.best()].true_value();
-  require(best > 0, "bank " + bank.dataset, "a best candidate with a positive return (the paper's normalization: "
-          "100 is a return of 0)", std::to_string(best));
+  require(best > 0, "bank " + bank.dataset,
+          "a best candidate with a positive return (the paper's normalization: "
+          "100 is a return of 0)",
+          std::to_string(best));
   return 100.0 * regret / best;
 }
 
-std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                                 bool* clipped, long long* negatives) {
+std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                 std::uint64_t seed, bool* clipped, long long* negatives) {
   if (clipped) *clipped = false;
   if (negatives) *negatives = 0;
   require(o.T >= 1, "--T", ">= 1", std::to_string(o.T));
@@ -117,17 +124,57 @@ std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, co
   return picks;
 }
 
-std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                              bool* clipped) {
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o,
+                              std::uint64_t seed, bool* clipped) {
   const double best = bank.candidates[bank.best()].true_value();
   std::vector<double> regret;
-  for (int p : run_trial_picks(bank, method, o, seed, clipped)) regret.push_back(best - bank.candidates[p].true_value());
+  for (int p : run_trial_picks(bank, method, o, seed, clipped))
+    regret.push_back(best - bank.candidates[p].true_value());
   return regret;
 }
 
 namespace {
 
 // Mean and sd over the trials of value(pick after t evaluations) at each t in `at`.
+struct TrialOutcome {
+  std::vector<int> picks;
+  bool clip = false, failed = false;
+  long long neg = 0;
+  std::exception_ptr error;  // anything but a NumericalError: rethrown after the workers finish
+};
+
+// The trials are independent (each has its own seed): run on every core,
+// then read in trial order, so the cells do not depend on the thread count.
+std::vector<TrialOutcome> run_trials_in_parallel(const Bank& bank, const std::string& method,
+                                                 const TrialOptions& run, int trials, std::uint64_t seed) {
+  std::vector<TrialOutcome> out(trials);
+  auto run_range = [&](int from, int to) {
+    for (int k = from; k < to; ++k) {
+      try {
+        out[k].picks = run_trial_picks(bank, method, run,
+                                       core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)),
+                                       &out[k].clip, &out[k].neg);
+      } catch (const NumericalError&) {
+        // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
+        out[k].failed = true;
+      } catch (...) {
+        out[k].error = std::current_exception();
+        return;
+      }
+    }
+  };
+  const int workers =
+      std::max(1, std::min<int>(trials, static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w)
+    pool.emplace_back(run_range, trials * w / workers, trials * (w + 1) / workers);
+  run_range(0, trials / workers);
+  for (auto& t : pool) t.join();
+  for (const auto& o : out)
+    if (o.error) std::rethrow_exception(o.error);
+  return out;
+}
+
 std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, const TrialOptions& o,
                                    const std::vector<int>& at, int trials, std::uint64_t seed,
                                    const std::function<double(int)>& value) {
@@ -138,36 +185,7 @@ std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, 
   std::vector<std::vector<double>> per_trial(at.size(), std::vector<double>(trials, NAN));
   int failed = 0, clipped = 0, negative = 0;
   long long negatives = 0;
-  // The trials are independent (each has its own seed): run on every core,
-  // then read in trial order, so the cells do not depend on the thread count.
-  struct Outcome {
-    std::vector<int> picks;
-    bool clip = false, failed = false;
-    long long neg = 0;
-    std::exception_ptr error;  // anything but a NumericalError: rethrown after the workers finish
-  };
-  std::vector<Outcome> out(trials);
-  auto run_range = [&](int from, int to) {
-    for (int k = from; k < to; ++k) {
-      try {
-        out[k].picks = run_trial_picks(bank, method, run,
-                                       core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)),
-                                       &out[k].clip, &out[k].neg);
-      } catch (const NumericalError&) {
-        out[k].failed = true;  // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
-      } catch (...) {
-        out[k].error = std::current_exception();
-        return;
-      }
-    }
-  };
-  const int workers = std::max(1, std::min<int>(trials, static_cast<int>(std::thread::hardware_concurrency())));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(run_range, trials * w / workers, trials * (w + 1) / workers);
-  run_range(0, trials / workers);
-  for (auto& t : pool) t.join();
-  for (const auto& o : out)
-    if (o.error) std::rethrow_exception(o.error);
+  const auto out = run_trials_in_parallel(bank, method, run, trials, seed);
   for (int k = 0; k < trials; ++k) {
     if (out[k].failed) {
       ++failed;
@@ -221,7 +239,8 @@ std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& me
 std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
                                           const std::vector<int>& at, int trials, std::uint64_t seed) {
   require(bank.has_successes(), "bank " + bank.dataset + ": success rates",
-          "every candidate's episode successes (a task with a success rule; banks built before successes were stored lack them)",
+          "every candidate's episode successes (a task with a success rule; banks built before successes "
+          "were stored lack them)",
           "candidates without them");
   return pick_cells(bank, method, o, at, trials, seed,
                     [&](int p) { return 100.0 * bank.candidates[p].success_rate(); });
@@ -281,8 +300,8 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
   const Eigen::MatrixXd& d = bank.distance(variant, "premise");
   const int n = bank.n();
   if (neighbours == -1) neighbours = std::min(3, n - 1);
-  require(neighbours >= 1 && neighbours < n, "premise neighbours", "in [1, N - 1] (N = " + std::to_string(n) + ")",
-          std::to_string(neighbours));
+  require(neighbours >= 1 && neighbours < n, "premise neighbours",
+          "in [1, N - 1] (N = " + std::to_string(n) + ")", std::to_string(neighbours));
   // Each candidate's nearest others by its own row (ties by index).
   std::vector<std::vector<int>> near(n);
   for (int i = 0; i < n; ++i) {
@@ -337,7 +356,9 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
   p.p_value = (1.0 + above) / (1.0 + shuffles);
   if (!null.empty()) {
     std::sort(null.begin(), null.end());
-    auto quantile = [&](double q) { return null[static_cast<std::size_t>(std::floor(q * (null.size() - 1)))]; };
+    auto quantile = [&](double q) {
+      return null[static_cast<std::size_t>(std::floor(q * (null.size() - 1)))];
+    };
     p.null_lo = quantile(0.05);
     p.null_hi = quantile(0.95);
   }

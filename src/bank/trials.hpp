@@ -24,9 +24,9 @@ std::vector<std::string> method_names();
 bool spends_budget(const std::string& method);
 
 struct TrialOptions {
-  int T = 20;                      // evaluations
-  int K = 5;                       // stored returns drawn per evaluation
-  std::string variant = "paper";   // distance matrix of the bank used by the BOMS methods
+  int T = 20;                     // evaluations
+  int K = 5;                      // stored returns drawn per evaluation
+  std::string variant = "paper";  // distance matrix of the bank used by the BOMS methods
   // "boms-custom": BOMS with this configuration (`boms bench --select FILE`), labelled BOMS (custom_label).
   std::shared_ptr<const select::BomsConfig> custom;
   std::string custom_label = "custom";
@@ -35,25 +35,28 @@ struct TrialOptions {
 // Regret after each of the T evaluations (t = 1..T), raw units.
 // clipped (optional): set to whether BOMS's GP had to clip the spectrum of an
 // indefinite kernel matrix in this trial (select::IndefiniteMode::clip).
-std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                              bool* clipped = nullptr);
+std::vector<double> run_trial(const Bank& bank, const std::string& method, const TrialOptions& o,
+                              std::uint64_t seed, bool* clipped = nullptr);
 
 // The candidate each method recommends after each of the T evaluations.
 // negatives (optional): the BOMS GP's negative posterior variances, summed over the trial's posteriors.
-std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o, std::uint64_t seed,
-                                 bool* clipped = nullptr, long long* negatives = nullptr);
+std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o,
+                                 std::uint64_t seed, bool* clipped = nullptr, long long* negatives = nullptr);
 
 double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
 
 struct RegretCell {
   double mean = 0, sd = 0;  // over the trials that finished, normalized (success_table_row: in percent)
   double se = 0;            // standard error of the mean: sd / sqrt(trials)
-  std::vector<double> values;  // per trial k (NaN where it failed), for paired comparisons over the same seeds
-  int trials = 0;           // trials that finished
-  int failed = 0;           // trials stopped by a NumericalError (a kernel matrix that is not PSD, indefinite = "error")
-  int clipped = 0;          // finished trials whose GP clipped an indefinite kernel matrix's spectrum
-  int negative = 0;         // finished trials in which some candidate's posterior variance came out negative
-  long long negatives = 0;  // those variances, summed over the trials' posteriors ([select] negative_variance)
+  std::vector<double>
+      values;      // per trial k (NaN where it failed), for paired comparisons over the same seeds
+  int trials = 0;  // trials that finished
+  int failed =
+      0;  // trials stopped by a NumericalError (a kernel matrix that is not PSD, indefinite = "error")
+  int clipped = 0;   // finished trials whose GP clipped an indefinite kernel matrix's spectrum
+  int negative = 0;  // finished trials in which some candidate's posterior variance came out negative
+  long long negatives =
+      0;  // those variances, summed over the trials' posteriors ([select] negative_variance)
 };
 // Normalized regret at each T in `at` (or the budget-free value), over
 // `trials` trials with seeds derived from `seed` (stream ("bank-trial", k)).

@@ -52,10 +52,12 @@ std::vector<RowVariant> chosen_variants(const std::vector<std::string>& names) {
   for (const auto& n : names) {
     const RowVariant& v = distance::distance_variant(n, "bank build --rows");
     if (v.source != own)
-      throw InputError("bank build --rows", "a per-candidate distance variant among " +
-                                                 envs::name_list(distance::distance_variant_names(own)),
-                       "'" + n + "' (a matrix every bank holds)");
-    if (std::none_of(out.begin(), out.end(), [&](const RowVariant& x) { return x.name == n; })) out.push_back(v);
+      throw InputError(
+          "bank build --rows",
+          "a per-candidate distance variant among " + envs::name_list(distance::distance_variant_names(own)),
+          "'" + n + "' (a matrix every bank holds)");
+    if (std::none_of(out.begin(), out.end(), [&](const RowVariant& x) { return x.name == n; }))
+      out.push_back(v);
   }
   return out;
 }
@@ -66,9 +68,12 @@ constexpr const char* kMatrixVariant = "paper";
 // Evaluation indices of the bank's episodes: apart from a run's t = 1, 2, ... and its baselines.
 constexpr std::uint64_t kBankEvaluation = 4000000;
 
-std::string entry_path(const std::string& work, int i) { return work + "/candidate-" + std::to_string(i) + ".json"; }
+std::string entry_path(const std::string& work, int i) {
+  return work + "/candidate-" + std::to_string(i) + ".json";
+}
 
-bool entry_done(const loop::RunContext& c, const std::string& work, int i, const std::vector<RowVariant>& variants) {
+bool entry_done(const loop::RunContext& c, const std::string& work, int i,
+                const std::vector<RowVariant>& variants) {
   const std::string p = entry_path(work, i);
   if (!fs::exists(p)) return false;
   try {
@@ -126,7 +131,8 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
   auto policy = c.cache->get_or_train(i);
   loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
   const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
-  const double fqe = rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
+  const double fqe =
+      rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
   const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
   json rows = json::object();
   for (const auto& v : variants) {
@@ -138,8 +144,12 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
     rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
   const json matrices = policy_matrices(c, policy, rseed, variants);
-  json j = {{"hash", c.set.candidates[i].hash}, {"policy", c.cache->path(i)}, {"returns", online.returns},
-            {"holdout_mse", c.set.candidates[i].holdout_mse}, {"fqe", fqe}, {"rows", rows},
+  json j = {{"hash", c.set.candidates[i].hash},
+            {"policy", c.cache->path(i)},
+            {"returns", online.returns},
+            {"holdout_mse", c.set.candidates[i].holdout_mse},
+            {"fqe", fqe},
+            {"rows", rows},
             {"worker", worker}};  // which worker or rank computed it (not part of the bank)
   if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
   if (!matrices.empty()) j["matrices"] = matrices;
@@ -172,7 +182,8 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
       if (k % of != worker) continue;
       std::vector<int> chunk;
       for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
-        if (!entry_done(c, work, i, variants) && !c.cache->has(i)) chunk.push_back(i);  // a chunk whose policies exist logs nothing
+        if (!entry_done(c, work, i, variants) && !c.cache->has(i))
+          chunk.push_back(i);  // a chunk whose policies exist logs nothing
       if (chunk.empty()) continue;
       spdlog::info("worker {}: training the policies of candidates {}-{} together (chunk {} of {})", worker,
                    chunk.front(), chunk.back(), k + 1, (c.n() + batch - 1) / batch);
@@ -202,11 +213,13 @@ Eigen::MatrixXd fixed_matrix(loop::RunContext& c, const std::string& policy) {
 
 bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuildOptions& o) {
   bank::Bank b;
-  b.dataset = o.run.dataset_file.empty() ? c.spec->name + "-" + c.options.kind : fs::path(o.run.dataset_file).stem().string();
+  b.dataset = o.run.dataset_file.empty() ? c.spec->name + "-" + c.options.kind
+                                         : fs::path(o.run.dataset_file).stem().string();
   b.task = c.spec->name;
   b.kind = c.options.kind;
   // Paths as another machine reads them: relative to the working folder or "~/...".
-  const std::string manifest = c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
+  const std::string manifest =
+      c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
   b.built_with = {{"profile", c.profile.name},
                   {"profile_file", core::readable_path(c.profile.source)},
                   {"code_version", BOMS_CODE_VERSION},
@@ -232,14 +245,17 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
   bool all_matrices = true;
   for (int i = 0; i < n; ++i) {
     json j = json::parse(std::ifstream(entry_path(work, i)));
-    if (auto m = all_matrices ? entry_matrix(j, n) : std::nullopt) per_policy.push_back(std::move(*m));
-    else all_matrices = false;  // an entry of an earlier version: no matrices for this bank
+    if (auto m = all_matrices ? entry_matrix(j, n) : std::nullopt)
+      per_policy.push_back(std::move(*m));
+    else
+      all_matrices = false;  // an entry of an earlier version: no matrices for this bank
     bank::BankCandidate bc;
     bc.policy = fs::relative(j.at("policy").get<std::string>(), fs::absolute(o.out).parent_path()).string();
     bc.returns = j.at("returns").get<std::vector<double>>();
     bc.holdout_mse = j.at("holdout_mse").get<double>();
     bc.fqe = j.at("fqe").get<double>();
-    if (j.contains("successes")) bc.successes = j.at("successes").get<std::vector<int>>();  // entries of older builds have none
+    if (j.contains("successes"))
+      bc.successes = j.at("successes").get<std::vector<int>>();  // entries of older builds have none
     b.candidates.push_back(bc);
     for (const auto& v : variants) {
       const auto r = j.at("rows").at(v.name).get<std::vector<double>>();
@@ -248,7 +264,8 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
   }
   if (all_matrices && !per_policy.empty()) b.policy_matrices[kMatrixVariant] = std::move(per_policy);
   for (const auto& v : distance::distance_variants())
-    if (v.source != distance::DistanceVariant::Source::own_policy) b.distances[v.name] = fixed_matrix(c, v.policy);
+    if (v.source != distance::DistanceVariant::Source::own_policy)
+      b.distances[v.name] = fixed_matrix(c, v.policy);
   return b;
 }
 
@@ -273,15 +290,16 @@ std::vector<std::string> bank_matrix_variants() {
 }
 
 std::pair<int, int> launcher_rank() {
-  for (auto [r, s] : {std::pair{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"}, std::pair{"PMI_RANK", "PMI_SIZE"},
-                      std::pair{"SLURM_PROCID", "SLURM_NTASKS"}}) {
+  for (auto [r, s] : {std::pair{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"},
+                      std::pair{"PMI_RANK", "PMI_SIZE"}, std::pair{"SLURM_PROCID", "SLURM_NTASKS"}}) {
     const int rank = env_int(r), size = env_int(s);
     if (rank >= 0 && size >= 1 && rank < size) return {rank, size};
   }
   return {0, 1};
 }
 
-BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::vector<std::string>(int)>& worker_command) {
+BankBuildReport build_bank(const BankBuildOptions& in,
+                           const std::function<std::vector<std::string>(int)>& worker_command) {
   BankBuildOptions o = in;
   require(o.episodes >= 1, "--episodes", ">= 1", std::to_string(o.episodes));
   require(o.of >= 1 && o.worker >= 0 && o.worker < o.of, "--worker/--of", "0 <= worker < of",
@@ -291,13 +309,13 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
     o.worker = rank;
     o.of = size;
   }
-  o.run.resume = true;        // a bank build always continues its own folder
+  o.run.resume = true;  // a bank build always continues its own folder
   o.run.baselines = false;
   o.run.oracle = false;
   o.run.distance_policy = "current";
   if (o.run.name.empty())
-    o.run.name = "bank-" + o.run.task + "-" + o.run.kind + "-" + fs::path(o.run.profile).stem().string() + "-s" +
-                 std::to_string(o.run.seed);
+    o.run.name = "bank-" + o.run.task + "-" + o.run.kind + "-" + fs::path(o.run.profile).stem().string() +
+                 "-s" + std::to_string(o.run.seed);
   // Under a launcher every rank starts at once: rank 0 makes the dataset and the
   // candidates, the others wait for its marker, then load them.
   const std::string marker = o.run.runs_dir + "/" + o.run.name + "/bank/prepared";
@@ -307,11 +325,13 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
   }
   auto c = loop::prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
   if (!o.policies.empty())
-    c->cache = std::make_unique<loop::PolicyCache>(o.policies, c->set, c->q, loop::learner_for(c->profile, c->spec->name, o.run.kind),
+    c->cache = std::make_unique<loop::PolicyCache>(o.policies, c->set, c->q,
+                                                   loop::learner_for(c->profile, c->spec->name, o.run.kind),
                                                    o.run.seed, c->profile.policy_seeds);
   fs::create_directories(c->dir + "/bank");
   if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";
-  if (o.out.empty()) o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
+  if (o.out.empty())
+    o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
   BankBuildReport rep;
   rep.n = c->n();
   rep.work_dir = c->dir + "/bank";
@@ -323,13 +343,16 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
   if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)
     for (int k = 1; k < o.workers; ++k) {
       const int pid = core::spawn_process(worker_command(k), /*quiet=*/true);
-      if (pid < 0) spdlog::warn("could not start local bank worker {}; continuing with fewer", k);
-      else children.push_back(pid);
+      if (pid < 0)
+        spdlog::warn("could not start local bank worker {}; continuing with fewer", k);
+      else
+        children.push_back(pid);
     }
   const int of = children.empty() ? o.of : static_cast<int>(children.size()) + 1;
   rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of, variants);
   for (int pid : children)
-    if (const int rc = core::wait_process(pid); rc != 0) spdlog::warn("a local bank worker exited with status {}", rc);
+    if (const int rc = core::wait_process(pid); rc != 0)
+      spdlog::warn("a local bank worker exited with status {}", rc);
   if (o.worker != 0) return rep;
 
   // Worker 0 completes what is left (a worker that died released its claims), then assembles.
@@ -343,7 +366,8 @@ BankBuildReport build_bank(const BankBuildOptions& in, const std::function<std::
   fs::create_directories(fs::absolute(o.out).parent_path());
   bank::write_bank(o.out, assemble(*c, rep.work_dir, o));
   rep.bank_file = o.out;
-  spdlog::info("bank {}: {} candidates ({} computed here, {} found finished)", o.out, rep.n, rep.computed, rep.reused);
+  spdlog::info("bank {}: {} candidates ({} computed here, {} found finished)", o.out, rep.n, rep.computed,
+               rep.reused);
   return rep;
 }
 

@@ -17,14 +17,14 @@
 namespace boms::campaign {
 
 struct BankBuildOptions {
-  loop::RunOptions run;              // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
-  int episodes = 50;           // evaluation episodes per candidate
-  int workers = 1;             // local processes (this one included); ignored under an MPI launcher
-  int worker = 0, of = 1;      // this process's share (--worker/--of, or the launcher's rank and size)
-  std::string out;             // the bank file ("" = results/banks/<task>-<kind>-<profile>.json)
-  std::string policies;        // a policy cache to use (e.g. runs/NAME/policies of a run with the same
-                               // profile and seed: its policies are reused); "" = the work folder's
-  std::string command;         // the command line, recorded in the bank
+  loop::RunOptions run;    // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
+  int episodes = 50;       // evaluation episodes per candidate
+  int workers = 1;         // local processes (this one included); ignored under an MPI launcher
+  int worker = 0, of = 1;  // this process's share (--worker/--of, or the launcher's rank and size)
+  std::string out;         // the bank file ("" = results/banks/<task>-<kind>-<profile>.json)
+  std::string policies;    // a policy cache to use (e.g. runs/NAME/policies of a run with the same
+                           // profile and seed: its policies are reused); "" = the work folder's
+  std::string command;     // the command line, recorded in the bank
   // The per-candidate distance variants to compute (bank_row_variants names);
   // empty: all of them. Multi-step variants query the policy at every step in
   // every model, which is costly for a planner.
@@ -32,8 +32,8 @@ struct BankBuildOptions {
 };
 
 struct BankBuildReport {
-  std::string bank_file;       // written by worker 0 only ("" elsewhere)
-  std::string work_dir;        // runs/<name>/bank
+  std::string bank_file;                // written by worker 0 only ("" elsewhere)
+  std::string work_dir;                 // runs/<name>/bank
   int n = 0, computed = 0, reused = 0;  // candidates; computed by this process; found finished
 };
 

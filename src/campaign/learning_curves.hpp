@@ -14,11 +14,11 @@ namespace boms::campaign {
 
 struct CurveOptions {
   std::string manifest, dataset, profile = "small", kind = "medium";
-  std::vector<int> candidates;         // manifest indices
-  std::vector<std::uint64_t> seeds;    // SAC seeds; every candidate x seed pair is one policy
-  int epochs = 0;                      // > 0: override the profile's MOPO epochs
+  std::vector<int> candidates;       // manifest indices
+  std::vector<std::uint64_t> seeds;  // SAC seeds; every candidate x seed pair is one policy
+  int epochs = 0;                    // > 0: override the profile's MOPO epochs
   int eval_every = 2, eval_episodes = 5;
-  std::string save_dir;                // non-empty: each policy's final actor goes here
+  std::string save_dir;  // non-empty: each policy's final actor goes here
   // non-empty: the whole training state is checkpointed here at every
   // evaluation; a folder that holds one resumes from it (rows continue after
   // the checkpoint's epoch, exactly as an uninterrupted run).
@@ -32,20 +32,22 @@ struct CurveRow {
   std::int64_t updates = 0;
   double mean_return = 0, std_return = 0, mean_length = 0;
   double penalty = 0, model_reward = 0, survival = 0, q_mean = 0, q_std = 0, alpha = 0;
-  double seconds = 0;                  // since training started (all policies together)
+  double seconds = 0;  // since training started (all policies together)
 };
 
 // The name of a saved final actor: candidate_<I>_seed_<S>.pt.
 std::string curve_actor_name(int candidate, std::uint64_t seed);
 
 // Trains every pair, calls on_row for each evaluation as it happens, and returns all rows.
-std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o, const std::function<void(const CurveRow&)>& on_row = {});
+std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o,
+                                           const std::function<void(const CurveRow&)>& on_row = {});
 
 // CSV header and row (the format `boms mopo curves` prints).
 // `boms mopo train`: one MOPO policy of candidate `index` (o.candidates and
 // o.seeds unused), SAC seeded with `seed` itself, evaluated every eval_every
 // epochs and at the end (episode seeds 1000 + epoch); `out` non-empty: the final actor.
-std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::uint64_t seed, const std::string& out,
+std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::uint64_t seed,
+                                       const std::string& out,
                                        const std::function<void(const CurveRow&)>& on_row = {});
 // The epoch a `state_dir` checkpoint ends with (0: none).
 int curve_checkpoint_epoch(const std::string& state_dir);

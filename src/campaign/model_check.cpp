@@ -5,8 +5,8 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
-#include "envs/env.hpp"
 #include "dynamics/candidates.hpp"
+#include "envs/env.hpp"
 #include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 #include "rl/actor_file.hpp"
@@ -16,7 +16,8 @@ namespace boms::campaign {
 
 namespace {
 torch::Tensor rows_of(const std::vector<std::vector<double>>& v) {
-  const auto n = static_cast<std::int64_t>(v.size()), k = static_cast<std::int64_t>(v.empty() ? 0 : v[0].size());
+  const auto n = static_cast<std::int64_t>(v.size()),
+             k = static_cast<std::int64_t>(v.empty() ? 0 : v[0].size());
   auto t = torch::empty({n, k});
   float* p = t.data_ptr<float>();
   for (std::int64_t i = 0; i < n; ++i)
@@ -31,8 +32,8 @@ std::vector<double> column_rmse(const torch::Tensor& err) {
 // Closed loop: the episode's first state replayed inside the model (mean
 // prediction, the policy's deterministic actions) until the termination
 // function fires or `cap` steps.
-void replay_in_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
-                     const std::vector<double>& first, int cap, ModelCheck& c) {
+void replay_in_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+                     nn::TanhGaussianActor& actor, const std::vector<double>& first, int cap, ModelCheck& c) {
   auto s = rows_of({first});
   double mret = 0;
   int len = 0;
@@ -47,9 +48,11 @@ void replay_in_model(const std::string& task, dynamics::ProbabilisticEnsemble& m
   c.model_returns.push_back(mret);
 }
 
-torch::Tensor obs_penalty(dynamics::ProbabilisticEnsemble& model, const torch::Tensor& o, const torch::Tensor& a) {
+torch::Tensor obs_penalty(dynamics::ProbabilisticEnsemble& model, const torch::Tensor& o,
+                          const torch::Tensor& a) {
   auto [mean, logvar] = model->predict_members(o, a);
-  return dynamics::ProbabilisticEnsembleImpl::penalty_of("aleatoric_obs", mean, (0.5 * logvar).exp(), model->obs_dim);
+  return dynamics::ProbabilisticEnsembleImpl::penalty_of("aleatoric_obs", mean, (0.5 * logvar).exp(),
+                                                         model->obs_dim);
 }
 
 // A fixed sample of (at most 5,000) dataset transitions, for comparison with the policy's.
@@ -58,10 +61,12 @@ void compare_on_data(dynamics::ProbabilisticEnsemble& model, const data::Dataset
   const std::int64_t n = std::min<std::int64_t>(d.size(), 5000);
   auto idx = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, n);
   auto all = [&](const std::vector<float>& v, int k) {
-    return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx));
+    return nn::to_device(
+        torch::from_blob(const_cast<float*>(v.data()), {d.size(), k}, torch::kFloat).index_select(0, idx));
   };
   const int od = d.obs_dim, ad = d.act_dim;
-  auto dO = all(d.observations, od), dA = all(d.actions, ad), dN = all(d.next_observations, od), dR = all(d.rewards, 1);
+  auto dO = all(d.observations, od), dA = all(d.actions, ad), dN = all(d.next_observations, od),
+       dR = all(d.rewards, 1);
   auto dst = model->mean_step(dO, dA);
   c.rmse_data = column_rmse(torch::cat({dst.next_obs - dN, dst.reward - dR}, 1));
   c.penalty_data = dst.penalty.mean().item<double>();
@@ -82,8 +87,9 @@ void count_terminals(const torch::Tensor& flags, const std::vector<bool>& term, 
 }
 
 // Open loop: from every state, the real actions replayed for h steps in the model.
-void open_loop_windows(const std::string& task, dynamics::ProbabilisticEnsemble& model, const torch::Tensor& O,
-                       const torch::Tensor& A, const std::vector<bool>& term, int horizon, ModelCheck& c) {
+void open_loop_windows(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+                       const torch::Tensor& O, const torch::Tensor& A, const std::vector<bool>& term,
+                       int horizon, ModelCheck& c) {
   const auto T = static_cast<std::int64_t>(term.size());
   for (std::int64_t t = 0; t < T; ++t) {
     const std::int64_t end = std::min<std::int64_t>(T, t + horizon);
@@ -109,14 +115,16 @@ void open_loop_windows(const std::string& task, dynamics::ProbabilisticEnsemble&
 // The policy in the real environment from 20 dataset states (qpos, qvel, and
 // mocap poses where the task has them) instead of reset states.
 void runs_from_data(envs::Env& env, const data::Dataset& d, at::Generator& gen,
-                    const std::function<std::vector<double>(const std::vector<double>&)>& act_of, std::uint64_t seed,
-                    ModelCheck& c) {
+                    const std::function<std::vector<double>(const std::vector<double>&)>& act_of,
+                    std::uint64_t seed, ModelCheck& c) {
   auto pick = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, std::min<std::int64_t>(d.size(), 20));
   for (std::int64_t k = 0; k < pick.size(0); ++k) {
     const std::int64_t i = pick[k].item<std::int64_t>();
     env.reset(core::stream_seed(seed, "model-check-from-data", static_cast<std::uint64_t>(k)));
-    env.set_state(std::span<const double>(std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
-                  std::span<const double>(std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
+    env.set_state(std::span<const double>(
+                      std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
+                  std::span<const double>(
+                      std::vector<double>(d.qvel.begin() + i * d.nv, d.qvel.begin() + (i + 1) * d.nv)));
     if (d.has_mocap() && d.nmocap == env.nmocap()) {  // manipulation: the state outside qpos too
       const int w = 7 * d.nmocap;
       env.set_mocap(std::vector<double>(d.mocap.begin() + i * w, d.mocap.begin() + (i + 1) * w));
@@ -137,8 +145,9 @@ void runs_from_data(envs::Env& env, const data::Dataset& d, at::Generator& gen,
 }
 }  // namespace
 
-ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
-                       const data::Dataset& d, int episodes, int horizon, std::uint64_t seed) {
+ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+                       nn::TanhGaussianActor& actor, const data::Dataset& d, int episodes, int horizon,
+                       std::uint64_t seed) {
   require(episodes > 0, "model check episodes", "> 0", std::to_string(episodes));
   require(horizon > 0, "model check horizon", "> 0", std::to_string(horizon));
   require(d.size() > 0, "model check dataset", "at least one transition", "none");
@@ -185,8 +194,9 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
                     std::min<int>(env.spec().max_episode_steps, static_cast<int>(obs.size()) + 100), c);
     len_sum += static_cast<double>(obs.size());
     auto O = rows_of(obs), A = rows_of(act), N = rows_of(next);
-    auto R = nn::to_device(
-        torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble).to(torch::kFloat));
+    auto R =
+        nn::to_device(torch::from_blob(rew.data(), {static_cast<std::int64_t>(rew.size()), 1}, torch::kDouble)
+                          .to(torch::kFloat));
     auto st = model->mean_step(O, A);
     errs.push_back(torch::cat({st.next_obs - N, st.reward - R}, 1));
     pens.push_back(st.penalty);
@@ -211,8 +221,9 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   return c;
 }
 
-ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
-                                  const data::Dataset& d, int episodes, int horizon, std::uint64_t seed) {
+ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index,
+                                  const std::string& policy_file, const data::Dataset& d, int episodes,
+                                  int horizon, std::uint64_t seed) {
   auto actor = rl::load_actor_file(policy_file, set.obs_dim, set.act_dim);
   auto model = dynamics::load_model(set, index);
   return check_model(set.task, model, actor, d, episodes, horizon, seed);

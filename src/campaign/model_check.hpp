@@ -18,14 +18,15 @@ namespace boms::campaign {
 
 struct ModelCheck {
   int episodes = 0, horizon = 0;
-  std::int64_t transitions = 0;   // real transitions of the policy
+  std::int64_t transitions = 0;  // real transitions of the policy
   double mean_return = 0, mean_length = 0;
   // Per output (delta obs dims, then reward): RMSE of the mean prediction
   // on the policy's transitions and on a sample of dataset transitions.
   std::vector<double> rmse_policy, rmse_data;
   double penalty_policy = 0, penalty_data = 0;  // mean MOPO penalty (max_k ||std_k||)
-  double penalty_obs_policy = 0, penalty_obs_data = 0;  // the same over the next-state dims only (aleatoric_obs)
-  double reward_real = 0, reward_model = 0;     // mean per step on the policy's transitions
+  double penalty_obs_policy = 0,
+         penalty_obs_data = 0;               // the same over the next-state dims only (aleatoric_obs)
+  double reward_real = 0, reward_model = 0;  // mean per step on the policy's transitions
   // One step: real terminal transitions, and how many of them the model's
   // predicted next state also flags; model flags on real non-terminal ones.
   std::int64_t real_terminals = 0, caught_terminals = 0, false_terminals = 0;
@@ -47,10 +48,12 @@ struct ModelCheck {
   std::vector<double> from_data_returns;  // summed real reward over those steps
 };
 
-ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model, nn::TanhGaussianActor& actor,
-                       const data::Dataset& d, int episodes, int horizon, std::uint64_t seed);
+ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+                       nn::TanhGaussianActor& actor, const data::Dataset& d, int episodes, int horizon,
+                       std::uint64_t seed);
 // The same for candidate `index` of a set and the actor saved in `policy_file`.
-ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index, const std::string& policy_file,
-                                  const data::Dataset& d, int episodes, int horizon, std::uint64_t seed);
+ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index,
+                                  const std::string& policy_file, const data::Dataset& d, int episodes,
+                                  int horizon, std::uint64_t seed);
 
 }  // namespace boms::campaign

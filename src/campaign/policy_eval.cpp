@@ -8,7 +8,8 @@
 
 namespace boms::campaign {
 
-std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache, const dynamics::CandidateSet& set,
+std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache,
+                                                   const dynamics::CandidateSet& set,
                                                    loop::OnlineEvaluator& evaluator) {
   std::vector<PolicyReturn> rows;
   for (int i = 0; i < set.size(); ++i) {
@@ -31,8 +32,8 @@ std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dyna
     for (double x : r.returns) rs += (rs.empty() ? "" : " ") + std::to_string(x);
     const auto& c = set.candidates[r.candidate];
     char line[256];
-    std::snprintf(line, sizeof line, "%d,%d,%d,%.6g,%.2f,%.2f,", r.candidate, c.seed, c.epoch, c.holdout_mse, r.mean,
-                  r.eval_seconds);
+    std::snprintf(line, sizeof line, "%d,%d,%d,%.6g,%.2f,%.2f,", r.candidate, c.seed, c.epoch, c.holdout_mse,
+                  r.mean, r.eval_seconds);
     csv += line + rs + "\n";
   }
   return csv;

@@ -23,7 +23,8 @@ struct PolicyReturn {
 
 // Candidates without a cached policy are left out (nothing is trained).
 // Evaluation index 3e6 + i, as the oracle's.
-std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache, const dynamics::CandidateSet& set,
+std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache,
+                                                   const dynamics::CandidateSet& set,
                                                    loop::OnlineEvaluator& evaluator);
 // candidate,seed,epoch,holdout_mse,mean_return,returns (space-separated)
 std::string policy_returns_csv(const std::vector<PolicyReturn>& rows, const dynamics::CandidateSet& set);

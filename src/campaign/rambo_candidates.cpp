@@ -5,9 +5,9 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/rng.hpp"
-#include "nn/device_tensor.hpp"
 #include "dynamics/candidates.hpp"
 #include "envs/vec_env.hpp"
+#include "nn/device_tensor.hpp"
 #include "rl/policy.hpp"
 #include "rl/rambo.hpp"
 
@@ -24,7 +24,8 @@ struct Holdout {
     auto gen = nn::make_generator(core::Rng(seed).derive("rambo-holdout").seed());
     auto idx = torch::randint(q.size(), {std::min<std::int64_t>(1000, q.size())}, gen, torch::kLong);
     auto take = [&](const std::vector<float>& v, int w) {
-      return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {q.size(), w}, torch::kFloat).index_select(0, idx));
+      return nn::to_device(
+          torch::from_blob(const_cast<float*>(v.data()), {q.size(), w}, torch::kFloat).index_select(0, idx));
     };
     obs = take(q.observations, q.obs_dim);
     act = take(q.actions, q.act_dim);
@@ -51,9 +52,10 @@ dynamics::CandidateSet without_candidates(const dynamics::CandidateSet& set) {
 
 }  // namespace
 
-dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index, const data::Dataset& q,
-                                              const rl::RamboConfig& cfg, const std::string& out, int save_every,
-                                              int eval_every, int eval_episodes, std::uint64_t seed,
+dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index,
+                                              const data::Dataset& q, const rl::RamboConfig& cfg,
+                                              const std::string& out, int save_every, int eval_every,
+                                              int eval_episodes, std::uint64_t seed,
                                               const std::function<void(const RamboEpoch&)>& on_eval) {
   rl::Rambo rambo(set.task, q, dynamics::load_model(set, index), cfg, seed);
   fs::create_directories(out);
@@ -72,13 +74,15 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
       c.file = name;
       c.policy = pol;
       dynamics::save_candidate(rambo.model(), (fs::path(out) / name).string(), c.seed, epoch, c.holdout_mse);
-      rambo.sac().save_actor((fs::path(out) / pol).string(), {{"task", set.task}, {"rambo_epoch", std::to_string(epoch)}});
+      rambo.sac().save_actor((fs::path(out) / pol).string(),
+                             {{"task", set.task}, {"rambo_epoch", std::to_string(epoch)}});
       c.hash = dynamics::file_hash((fs::path(out) / name).string());
       result.candidates.push_back(c);
       result.save((fs::path(out) / "manifest.json").string());
     }
     if (epoch % eval_every && epoch != cfg.policy.epochs) return;
-    auto ev = envs::run_episodes(env, rl::actor_policy(rambo.sac().actor(), true), eval_episodes, 1000 + epoch);
+    auto ev =
+        envs::run_episodes(env, rl::actor_policy(rambo.sac().actor(), true), eval_episodes, 1000 + epoch);
     if (on_eval) on_eval({epoch, st.updates, ev.mean_return(), a});
   });
   spdlog::info("{} RAMBO candidates in {}/manifest.json", result.size(), out);
@@ -103,7 +107,8 @@ dynamics::CandidateSet train_rambo_candidate_starts(
     require(indices[k] >= 0 && indices[k] < set.size(), "RAMBO start index",
             "in [0, " + std::to_string(set.size()) + ")", std::to_string(indices[k]));
     for (std::size_t m = 0; m < k; ++m)
-      require(indices[m] != indices[k], "RAMBO start indices", "distinct", std::to_string(indices[k]) + " twice");
+      require(indices[m] != indices[k], "RAMBO start indices", "distinct",
+              std::to_string(indices[k]) + " twice");
   }
   const std::vector<int> expected = rambo_saved_epochs(cfg.policy.epochs, save_every);
   fs::create_directories(out);
@@ -124,8 +129,9 @@ dynamics::CandidateSet train_rambo_candidate_starts(
       spdlog::info("RAMBO start {}: already trained ({} candidates)", index, done.size());
     } else {
       spdlog::info("RAMBO start {} ({} of {})", index, k + 1, indices.size());
-      done = train_rambo_candidates(set, index, q, cfg, (fs::path(out) / sub).string(), save_every, eval_every,
-                                    eval_episodes, core::stream_seed(seed, "rambo-start", static_cast<std::uint64_t>(index)),
+      done = train_rambo_candidates(set, index, q, cfg, (fs::path(out) / sub).string(), save_every,
+                                    eval_every, eval_episodes,
+                                    core::stream_seed(seed, "rambo-start", static_cast<std::uint64_t>(index)),
                                     [&](const RamboEpoch& e) {
                                       if (on_eval) on_eval(index, e);
                                     });

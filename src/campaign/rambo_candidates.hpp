@@ -25,9 +25,10 @@ struct RamboEpoch {
 };
 
 // on_eval: after each evaluation (every eval_every epochs and the last).
-dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index, const data::Dataset& q,
-                                              const rl::RamboConfig& cfg, const std::string& out, int save_every,
-                                              int eval_every, int eval_episodes, std::uint64_t seed,
+dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set, int index,
+                                              const data::Dataset& q, const rl::RamboConfig& cfg,
+                                              const std::string& out, int save_every, int eval_every,
+                                              int eval_episodes, std::uint64_t seed,
                                               const std::function<void(const RamboEpoch&)>& on_eval);
 
 // The epochs one start saves as candidates: every save_every epochs and the last.

@@ -60,13 +60,20 @@ std::string Config::toml_text() const {
 namespace {
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date or time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date or time";
   }
 }
 }  // namespace
@@ -90,8 +97,7 @@ std::int64_t Config::get(const std::string& key, std::int64_t fallback) const {
 
 int Config::get(const std::string& key, int fallback) const {
   std::int64_t v = get(key, static_cast<std::int64_t>(fallback));
-  if (v < INT32_MIN || v > INT32_MAX)
-    throw ConfigError(path_of(key), "a 32-bit integer", std::to_string(v));
+  if (v < INT32_MIN || v > INT32_MAX) throw ConfigError(path_of(key), "a 32-bit integer", std::to_string(v));
   return static_cast<int>(v);
 }
 
@@ -124,9 +130,12 @@ std::vector<double> Config::get(const std::string& key, const std::vector<double
   std::vector<double> out;
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::node& e = *arr->get(i);
-    if (auto v = e.value_exact<double>()) out.push_back(*v);
-    else if (auto w = e.value_exact<std::int64_t>()) out.push_back(static_cast<double>(*w));
-    else throw ConfigError(path_of(key) + "[" + std::to_string(i) + "]", "a number", type_name(e));
+    if (auto v = e.value_exact<double>())
+      out.push_back(*v);
+    else if (auto w = e.value_exact<std::int64_t>())
+      out.push_back(static_cast<double>(*w));
+    else
+      throw ConfigError(path_of(key) + "[" + std::to_string(i) + "]", "a number", type_name(e));
   }
   return out;
 }

@@ -8,12 +8,12 @@ Error::Error(std::string where, std::string expected, std::string found)
       expected_(std::move(expected)),
       found_(std::move(found)) {}
 
-void require(bool cond, const std::string& where, const std::string& expected,
-             const std::string& found) {
+void require(bool cond, const std::string& where, const std::string& expected, const std::string& found) {
   if (!cond) throw InputError(where, expected, found);
 }
 
-void require_config(bool cond, const std::string& where, const std::string& expected, const std::string& found) {
+void require_config(bool cond, const std::string& where, const std::string& expected,
+                    const std::string& found) {
   if (!cond) throw ConfigError(where, expected, found);
 }
 

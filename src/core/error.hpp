@@ -38,17 +38,17 @@ class IoError : public Error {
 };
 
 // Throws InputError(where, expected, found) unless cond holds.
-void require(bool cond, const std::string& where, const std::string& expected,
-             const std::string& found);
+void require(bool cond, const std::string& where, const std::string& expected, const std::string& found);
 // require() for hot paths (the selector's ask/tell): the message arguments are
 // evaluated only when the check fails, so a passing check formats nothing.
-#define BOMS_REQUIRE(cond, where, expected, found)                     \
-  do {                                                                 \
+#define BOMS_REQUIRE(cond, where, expected, found)                       \
+  do {                                                                   \
     if (!(cond)) throw ::boms::InputError((where), (expected), (found)); \
   } while (0)
 
 // The same for a configuration value: ConfigError, like a value of the wrong
 // type, so a config file's out-of-range and wrong-typed values are one kind of error.
-void require_config(bool cond, const std::string& where, const std::string& expected, const std::string& found);
+void require_config(bool cond, const std::string& where, const std::string& expected,
+                    const std::string& found);
 
 }  // namespace boms

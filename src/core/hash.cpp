@@ -1,8 +1,7 @@
 #include "core/hash.hpp"
 
-#include <filesystem>
-
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 

@@ -37,6 +37,8 @@ int wait_process(int pid) {
   return -1;
 }
 
-int run_process(const std::vector<std::string>& argv, bool quiet) { return wait_process(spawn_process(argv, quiet)); }
+int run_process(const std::vector<std::string>& argv, bool quiet) {
+  return wait_process(spawn_process(argv, quiet));
+}
 
 }  // namespace boms::core

@@ -53,9 +53,12 @@ void Progress::note(const std::string& s) { note_ = s; }
 
 std::string Progress::format_seconds(double s) {
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
-  else if (s >= 60) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%.1fs", s);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  else if (s >= 60)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1fs", s);
   return buf;
 }
 
@@ -64,8 +67,9 @@ std::string Progress::status() const {
   const double rate = el > 0 ? done_ / el : 0.0;
   const std::string eta = (rate > 0 && total_ > 0) ? format_seconds((total_ - done_) / rate) : "?";
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%s  %lld/%lld %s  %.3g %s/s  elapsed %s  ETA %s", label_.c_str(), (long long)done_,
-                (long long)total_, unit_.c_str(), rate, unit_.c_str(), format_seconds(el).c_str(), eta.c_str());
+  std::snprintf(buf, sizeof buf, "%s  %lld/%lld %s  %.3g %s/s  elapsed %s  ETA %s", label_.c_str(),
+                (long long)done_, (long long)total_, unit_.c_str(), rate, unit_.c_str(),
+                format_seconds(el).c_str(), eta.c_str());
   return note_.empty() ? std::string(buf) : std::string(buf) + "  " + note_;
 }
 

@@ -21,10 +21,10 @@ class Progress {
  public:
   Progress(std::string label, std::int64_t total, std::string unit = "it");
   ~Progress();
-  void advance(std::int64_t n = 1);  // n more units done
-  void set(std::int64_t done);       // absolute count
-  void note(const std::string& s);   // short status text shown after the counters
-  void finish();                     // final line (only when enabled)
+  void advance(std::int64_t n = 1);          // n more units done
+  void set(std::int64_t done);               // absolute count
+  void note(const std::string& s);           // short status text shown after the counters
+  void finish();                             // final line (only when enabled)
   bool enabled() const { return enabled_; }  // drawing on a terminal
   // "label  k/n unit  rate unit/s  elapsed E  ETA R  note", as drawn or logged.
   std::string status() const;

@@ -31,9 +31,7 @@ std::uint64_t stream_seed(std::uint64_t seed, std::string_view name, std::uint64
 }
 
 double Rng::uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(engine_); }
-double Rng::uniform(double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(engine_);
-}
+double Rng::uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
 double Rng::normal() { return normal_(engine_); }
 int Rng::integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(engine_); }
 

@@ -21,11 +21,11 @@ class Rng {
   // A child stream for the index-th member of a family (trial k, worker k, ...).
   Rng derive(std::string_view name, std::uint64_t index) const;
 
-  double uniform();                            // in [0, 1)
-  double uniform(double lo, double hi);        // in [lo, hi)
-  double normal();                             // standard normal
-  int integer(int lo, int hi_inclusive);       // uniform integer in [lo, hi]
-  std::vector<int> permutation(int n);         // uniform random permutation of 0..n-1
+  double uniform();                       // in [0, 1)
+  double uniform(double lo, double hi);   // in [lo, hi)
+  double normal();                        // standard normal
+  int integer(int lo, int hi_inclusive);  // uniform integer in [lo, hi]
+  std::vector<int> permutation(int n);    // uniform random permutation of 0..n-1
   std::uint64_t next_u64() { return engine_(); }
   Engine& engine() { return engine_; }
 

@@ -1,9 +1,9 @@
 #include "data/d4rl_hdf5.hpp"
 
-#include <cstdio>
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <vector>
 
@@ -93,8 +93,8 @@ bool exists(hid_t file, const std::string& name) {
 }
 
 // Reads a float matrix [N, cols] (cols = 0: a vector [N] or [N, 1]).
-std::vector<float> read_floats(hid_t file, const std::string& name, const std::string& path, std::int64_t* rows,
-                               int* cols, bool vector) {
+std::vector<float> read_floats(hid_t file, const std::string& name, const std::string& path,
+                               std::int64_t* rows, int* cols, bool vector) {
   if (!exists(file, name)) throw InputError(path, "a dataset '" + name + "' (D4RL layout)", "it missing");
   H ds(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
   H type(H5Dget_type(ds), H5Tclose);
@@ -113,11 +113,13 @@ std::vector<float> read_floats(hid_t file, const std::string& name, const std::s
   *rows = static_cast<std::int64_t>(s.dims[0]);
   std::vector<float> v(static_cast<std::size_t>(*rows) * *cols);
   if (!v.empty() && H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-    throw InputError(path + ": " + name, "readable float data", "an HDF5 read error (truncated or corrupted file?)");
+    throw InputError(path + ": " + name, "readable float data",
+                     "an HDF5 read error (truncated or corrupted file?)");
   return v;
 }
 
-std::vector<std::uint8_t> read_flags(hid_t file, const std::string& name, const std::string& path, std::int64_t* rows) {
+std::vector<std::uint8_t> read_flags(hid_t file, const std::string& name, const std::string& path,
+                                     std::int64_t* rows) {
   if (!exists(file, name)) throw InputError(path, "a dataset '" + name + "' (D4RL layout)", "it missing");
   H ds(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
   Shape s = shape_of(ds);
@@ -154,7 +156,9 @@ std::vector<std::uint8_t> read_flags(hid_t file, const std::string& name, const 
   } else {
     throw InputError(path + ": " + name, "bool, integer or float flags", "another HDF5 type");
   }
-  if (st < 0) throw InputError(path + ": " + name, "readable data", "an HDF5 read error (truncated or corrupted file?)");
+  if (st < 0)
+    throw InputError(path + ": " + name, "readable data",
+                     "an HDF5 read error (truncated or corrupted file?)");
   return out;
 }
 
@@ -219,7 +223,8 @@ herr_t collect_dataset(hid_t group, const char* name, const H5L_info_t*, void* o
       }
     } else {
       std::string s(H5Tget_size(t), '\0');
-      if (H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) >= 0) (*w->meta)[key] = std::string(s.c_str());
+      if (H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) >= 0)
+        (*w->meta)[key] = std::string(s.c_str());
     }
   } else if (cls == H5T_INTEGER || cls == H5T_FLOAT) {
     double v = 0;
@@ -253,7 +258,8 @@ void write_d4rl(const std::string& path, const Dataset& d) {
       write_array(file, "infos/qpos", H5T_NATIVE_FLOAT, d.qpos.data(), n, d.nq, path);
       write_array(file, "infos/qvel", H5T_NATIVE_FLOAT, d.qvel.data(), n, d.nv, path);
     }
-    if (d.has_mocap()) write_array(file, "infos/mocap", H5T_NATIVE_FLOAT, d.mocap.data(), n, 7 * d.nmocap, path);
+    if (d.has_mocap())
+      write_array(file, "infos/mocap", H5T_NATIVE_FLOAT, d.mocap.data(), n, 7 * d.nmocap, path);
     H g(H5Gcreate2(file, "metadata", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     for (const auto& [k, v] : d.metadata) {
       H st(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -286,7 +292,8 @@ void derive_next_observations(Dataset& d, const std::string& path) {
   std::vector<float> next;
   next.reserve(n * od);
   for (std::size_t i = 0; i < n; ++i)
-    if (keep[i]) next.insert(next.end(), d.observations.begin() + (i + 1) * od, d.observations.begin() + (i + 2) * od);
+    if (keep[i])
+      next.insert(next.end(), d.observations.begin() + (i + 1) * od, d.observations.begin() + (i + 2) * od);
   const std::size_t kept = std::count(keep.begin(), keep.end(), 1);
   keep_rows(d.observations, od, keep);
   keep_rows(d.actions, static_cast<std::size_t>(d.act_dim), keep);
@@ -297,10 +304,11 @@ void derive_next_observations(Dataset& d, const std::string& path) {
   keep_rows(d.qvel, static_cast<std::size_t>(d.nv), keep);
   keep_rows(d.mocap, static_cast<std::size_t>(7 * d.nmocap), keep);
   d.next_observations = std::move(next);
-  spdlog::warn("{}: no 'next_observations': each row's next observation is the next row's within its episode (as "
-               "D4RL's qlearning_dataset derives them); the {} rows that end an episode (terminal, timeout, or the "
-               "file's last row) are dropped, since the file does not hold their next observation",
-               path, n - kept);
+  spdlog::warn(
+      "{}: no 'next_observations': each row's next observation is the next row's within its episode (as "
+      "D4RL's qlearning_dataset derives them); the {} rows that end an episode (terminal, timeout, or the "
+      "file's last row) are dropped, since the file does not hold their next observation",
+      path, n - kept);
 }
 
 Dataset read_d4rl(const std::string& path) {
@@ -332,8 +340,9 @@ Dataset read_d4rl(const std::string& path) {
       throw InputError(path + ": next_observations", std::to_string(d.obs_dim) + " columns (as observations)",
                        std::to_string(ncols));
   } else if (!exists(file, "timeouts")) {
-    throw InputError(path, "'next_observations', or 'timeouts' to derive them from the next rows (D4RL v0/v1 files)",
-                     "neither");
+    throw InputError(
+        path, "'next_observations', or 'timeouts' to derive them from the next rows (D4RL v0/v1 files)",
+        "neither");
   }
   d.terminals = read_flags(file, "terminals", path, &rows);
   rows_check("terminals", rows);
@@ -354,7 +363,8 @@ Dataset read_d4rl(const std::string& path) {
     d.mocap = read_floats(file, "infos/mocap", path, &rows, &width, false);
     rows_check("infos/mocap", rows);
     if (width % 7 != 0)
-      throw InputError(path + ":infos/mocap", "7 values (pos, quat) per mocap body", std::to_string(width) + " columns");
+      throw InputError(path + ":infos/mocap", "7 values (pos, quat) per mocap body",
+                       std::to_string(width) + " columns");
     d.nmocap = width / 7;
   }
   if (exists(file, "metadata")) {
@@ -364,7 +374,8 @@ Dataset read_d4rl(const std::string& path) {
       H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_NATIVE, &idx, collect_attr, &d.metadata);
       MetaWalk walk{&d.metadata, ""};
       hsize_t lidx = 0;
-      H5Literate(g, H5_INDEX_NAME, H5_ITER_NATIVE, &lidx, collect_dataset, &walk);  // real D4RL files: datasets
+      H5Literate(g, H5_INDEX_NAME, H5_ITER_NATIVE, &lidx, collect_dataset,
+                 &walk);  // real D4RL files: datasets
     }
   }
   if (!has_next) derive_next_observations(d, path);
@@ -372,10 +383,12 @@ Dataset read_d4rl(const std::string& path) {
   return d;
 }
 
-void check_dims(const Dataset& d, int obs_dim, int act_dim, const std::string& where, const std::string& task) {
+void check_dims(const Dataset& d, int obs_dim, int act_dim, const std::string& where,
+                const std::string& task) {
   if (d.obs_dim != obs_dim || d.act_dim != act_dim)
-    throw InputError(where, "observations of width " + std::to_string(obs_dim) + " and actions of width " +
-                                std::to_string(act_dim) + " (task " + task + ")",
+    throw InputError(where,
+                     "observations of width " + std::to_string(obs_dim) + " and actions of width " +
+                         std::to_string(act_dim) + " (task " + task + ")",
                      "widths " + std::to_string(d.obs_dim) + " and " + std::to_string(d.act_dim));
 }
 

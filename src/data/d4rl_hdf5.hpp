@@ -22,6 +22,7 @@ Dataset read_d4rl(const std::string& path);
 // with the count.
 void derive_next_observations(Dataset& d, const std::string& where);
 // Throws InputError unless the dataset's dims are obs_dim/act_dim.
-void check_dims(const Dataset& d, int obs_dim, int act_dim, const std::string& where, const std::string& task);
+void check_dims(const Dataset& d, int obs_dim, int act_dim, const std::string& where,
+                const std::string& task);
 
 }  // namespace boms::data

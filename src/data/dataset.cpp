@@ -47,7 +47,9 @@ Dataset Dataset::head(std::int64_t n) const {
   d.nq = nq;
   d.nv = nv;
   d.metadata = metadata;
-  auto take = [n](const auto& v, int w) { return std::vector<typename std::decay_t<decltype(v)>::value_type>(v.begin(), v.begin() + n * w); };
+  auto take = [n](const auto& v, int w) {
+    return std::vector<typename std::decay_t<decltype(v)>::value_type>(v.begin(), v.begin() + n * w);
+  };
   d.observations = take(observations, obs_dim);
   d.actions = take(actions, act_dim);
   d.next_observations = take(next_observations, obs_dim);
@@ -67,8 +69,10 @@ void Dataset::validate(const std::string& where) const {
   const std::int64_t n = size();
   auto len = [&](const char* key, std::size_t got, std::int64_t width) {
     if (static_cast<std::int64_t>(got) != n * width)
-      throw InputError(where + ": " + key, std::to_string(n) + " rows (as many as observations) of width " + std::to_string(width),
-                       std::to_string(width ? got / width : got) + " rows");
+      throw InputError(
+          where + ": " + key,
+          std::to_string(n) + " rows (as many as observations) of width " + std::to_string(width),
+          std::to_string(width ? got / width : got) + " rows");
   };
   len("observations", observations.size(), obs_dim);
   len("actions", actions.size(), act_dim);
@@ -83,8 +87,9 @@ void Dataset::validate(const std::string& where) const {
   auto finite = [&](const char* key, const std::vector<float>& v, int width) {
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i]))
-        throw InputError(where + ": " + key + " row " + std::to_string(i / width) + " column " + std::to_string(i % width),
-                         "a finite number", std::to_string(v[i]));
+        throw InputError(
+            where + ": " + key + " row " + std::to_string(i / width) + " column " + std::to_string(i % width),
+            "a finite number", std::to_string(v[i]));
   };
   finite("observations", observations, obs_dim);
   finite("actions", actions, act_dim);
@@ -144,7 +149,8 @@ Dataset qlearning_view(const Dataset& d) {
                           d.observations.begin() + (i + 1) * d.obs_dim);
     q.next_observations.insert(q.next_observations.end(), d.next_observations.begin() + i * d.obs_dim,
                                d.next_observations.begin() + (i + 1) * d.obs_dim);
-    q.actions.insert(q.actions.end(), d.actions.begin() + i * d.act_dim, d.actions.begin() + (i + 1) * d.act_dim);
+    q.actions.insert(q.actions.end(), d.actions.begin() + i * d.act_dim,
+                     d.actions.begin() + (i + 1) * d.act_dim);
     q.rewards.push_back(d.rewards[i]);
     q.terminals.push_back(d.terminals[i]);
     q.timeouts.push_back(0);

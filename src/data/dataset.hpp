@@ -38,10 +38,10 @@ struct Dataset {
 
 struct EpisodeSummary {
   std::int64_t transitions = 0;
-  int episodes = 0;           // complete episodes (ended by a terminal or a timeout)
+  int episodes = 0;  // complete episodes (ended by a terminal or a timeout)
   double mean_return = 0, std_return = 0, min_return = 0, max_return = 0;
   double mean_length = 0;
-  int terminated = 0;         // episodes that ended by termination
+  int terminated = 0;  // episodes that ended by termination
 };
 
 // Episodes are split at terminals and timeouts; a trailing partial episode is not counted.

@@ -20,7 +20,8 @@ DatasetName parse_dataset_name(const std::string& name) {
   for (const char* k : kKinds) {
     const std::string suffix = std::string("-") + k;
     all += (all.empty() ? "" : ", ") + std::string(k);
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
         suffix.size() > best.size() + 1)
       best = k;
   }

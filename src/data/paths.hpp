@@ -13,6 +13,7 @@ struct DatasetName {
 };
 DatasetName parse_dataset_name(const std::string& name);
 // Locomotion's D4RL kinds, then Adroit's (pen: human, cloned, expert; mixed is the BOMS paper's).
-const char* const kKinds[] = {"random", "medium", "medium-replay", "expert", "medium-expert", "human", "cloned", "mixed"};
+const char* const kKinds[] = {"random",        "medium", "medium-replay", "expert",
+                              "medium-expert", "human",  "cloned",        "mixed"};
 
 }  // namespace boms::data

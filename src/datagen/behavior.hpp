@@ -19,9 +19,9 @@ using rl::EvalPoint;
 
 // Trains a behavior policy online (rl::OnlineSacTrainer), resuming from
 // out_dir's checkpoint; on_step sees every step and each evaluation.
-std::vector<EvalPoint> train_behavior(const std::string& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed,
-                                      const std::string& out_dir,
-                                      const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step);
+std::vector<EvalPoint> train_behavior(
+    const std::string& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed, const std::string& out_dir,
+    const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step);
 
 struct BehaviorChoice {
   EvalPoint expert;  // the best evaluation of the run

@@ -7,7 +7,8 @@ namespace boms::datagen {
 using envs::Env;
 
 data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& policy, std::int64_t n,
-                              std::uint64_t seed, int n_envs, const std::function<void(std::int64_t)>& on_progress) {
+                              std::uint64_t seed, int n_envs,
+                              const std::function<void(std::int64_t)>& on_progress) {
   require(n > 0, "collect_dataset", "a positive number of transitions", std::to_string(n));
   const auto& spec = envs::task_spec(task);
   envs::VecEnv vec(envs::Model::load(spec), n_envs);
@@ -59,7 +60,9 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
       e.timeouts.push_back(s.truncated[i] && !s.terminated[i]);
       if (!vec.active(i)) {
         d.append(e);
-        e = data::Dataset{d.obs_dim, d.act_dim};
+        e = data::Dataset();
+        e.obs_dim = d.obs_dim;
+        e.act_dim = d.act_dim;
         e.nq = d.nq;
         e.nv = d.nv;
         e.nmocap = d.nmocap;

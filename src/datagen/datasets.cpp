@@ -1,27 +1,25 @@
 #include "datagen/datasets.hpp"
 
-#include "rl/replay_buffer.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "core/rng.hpp"
 #include "core/progress.hpp"
+#include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "data/paths.hpp"
+#include "datagen/behavior.hpp"
+#include "datagen/collect.hpp"
 #include "envs/task.hpp"
 #include "nn/device_tensor.hpp"
 #include "nn/layers.hpp"
 #include "nn/serialize.hpp"
-#include "rl/bc.hpp"
-#include "datagen/behavior.hpp"
 #include "rl/actor_file.hpp"
-#include "datagen/collect.hpp"
+#include "rl/bc.hpp"
 #include "rl/policy.hpp"
+#include "rl/replay_buffer.hpp"
 
 namespace boms::datagen {
 
@@ -35,21 +33,25 @@ namespace {
 constexpr const char* kProtocol = "2";
 }  // namespace
 
-std::string dataset_path(const std::string& dir, const std::string& name, std::int64_t size, std::uint64_t seed) {
+std::string dataset_path(const std::string& dir, const std::string& name, std::int64_t size,
+                         std::uint64_t seed) {
   std::string suffix = size == 1000000 ? "" : "-" + std::to_string(size);
   if (seed != 0) suffix += "-s" + std::to_string(seed);
   return dir + "/" + name + suffix + ".hdf5";
 }
 
 namespace {
-data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size, std::uint64_t seed) {
+data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size,
+                           std::uint64_t seed) {
   envs::BatchPolicy policy;
   if (kind == "random") {
     policy = envs::random_policy(core::stream_seed(seed, "dataset-actions"));
-  } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind, core::stream_seed(seed, "dataset-actions"))) {
+  } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind,
+                                                     core::stream_seed(seed, "dataset-actions"))) {
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
-    auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
+    auto gen =
+        std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
     policy = rl::actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
   core::Progress progress("data " + task + "-" + kind, size, "transitions");
@@ -66,8 +68,8 @@ data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows) {
   return d;
 }
 
-data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator, std::int64_t size,
-                             std::uint64_t seed, const ClonedProtocol& p) {
+data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator,
+                             std::int64_t size, std::uint64_t seed, const ClonedProtocol& p) {
   const auto& spec = envs::task_spec(task);
   require(size >= 2, "cloned dataset size", ">= 2 transitions", std::to_string(size));
   require(p.demos >= 1, "cloned protocol demos", ">= 1", std::to_string(p.demos));
@@ -84,10 +86,12 @@ data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& d
   nn::TanhGaussianActor bc(spec.obs_dim, spec.act_dim, std::vector<int>{p.hidden, p.hidden});
   auto init = nn::make_generator(core::stream_seed(seed, "cloned-bc-init"));
   bc->reset(init);
-  const double loss = rl::behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
-  spdlog::info("{}-cloned: behavior cloning on {} demo episodes ({} rows), final loss {:.3f}", spec.name, ends,
-               demos.size(), loss);
-  auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "cloned-actions")));
+  const double loss =
+      rl::behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
+  spdlog::info("{}-cloned: behavior cloning on {} demo episodes ({} rows), final loss {:.3f}", spec.name,
+               ends, demos.size(), loss);
+  auto gen =
+      std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "cloned-actions")));
   core::Progress progress("data " + spec.name + "-cloned (imitation rollouts)", size / 2, "transitions");
   auto rollouts = collect_dataset(task, rl::actor_policy(bc, false, gen), size / 2 + spec.max_episode_steps,
                                   core::stream_seed(seed, "cloned-rollouts"), 10,
@@ -112,36 +116,41 @@ ReplayPlan read_replay_plan(const std::string& path) {
     throw InputError(path, "a replay plan (JSON)", std::string("unparsable JSON: ") + e.what());
   }
   auto field = [&](const char* key) -> const nlohmann::json& {
-    if (!j.is_object() || !j.contains(key)) throw InputError(path + ": " + key, "a field '" + std::string(key) + "'", "none");
+    if (!j.is_object() || !j.contains(key))
+      throw InputError(path + ": " + key, "a field '" + std::string(key) + "'", "none");
     return j.at(key);
   };
   auto integer = [&](const nlohmann::json& v, const std::string& where) {
-    if (!v.is_number_integer() || v.get<std::int64_t>() < 0) throw InputError(where, "a non-negative integer", v.dump());
+    if (!v.is_number_integer() || v.get<std::int64_t>() < 0)
+      throw InputError(where, "a non-negative integer", v.dump());
     return v.get<std::int64_t>();
   };
-  require(field("format") == "boms-replay-plan/1", path + ": format", "\"boms-replay-plan/1\"", field("format").dump());
+  require(field("format") == "boms-replay-plan/1", path + ": format", "\"boms-replay-plan/1\"",
+          field("format").dump());
   ReplayPlan p;
   p.task = field("task").is_string() ? field("task").get<std::string>() : "";
   require(!p.task.empty(), path + ": task", "a task name", field("task").dump());
   p.start_steps = integer(field("start_steps"), path + ": start_steps");
   p.total = integer(field("total"), path + ": total");
-  require(p.total > p.start_steps, path + ": total", "more rows than start_steps (" + std::to_string(p.start_steps) + ")",
-          std::to_string(p.total));
+  require(p.total > p.start_steps, path + ": total",
+          "more rows than start_steps (" + std::to_string(p.start_steps) + ")", std::to_string(p.total));
   const auto& pol = field("policies");
   require(pol.is_array() && !pol.empty(), path + ": policies", "a non-empty array", pol.dump().substr(0, 80));
   for (std::size_t k = 0; k < pol.size(); ++k) {
     std::string where = path + ": policies[" + std::to_string(k) + "]";
-    if (!pol[k].is_object() || !pol[k].contains("from_step") || !pol[k].contains("file") || !pol[k]["file"].is_string())
+    if (!pol[k].is_object() || !pol[k].contains("from_step") || !pol[k].contains("file") ||
+        !pol[k]["file"].is_string())
       throw InputError(where, "{\"from_step\": N, \"file\": \"...\"}", pol[k].dump().substr(0, 80));
-    ReplayPlan::Segment s{integer(pol[k]["from_step"], where + ".from_step"), pol[k]["file"].get<std::string>()};
+    ReplayPlan::Segment s{integer(pol[k]["from_step"], where + ".from_step"),
+                          pol[k]["file"].get<std::string>()};
     if (k == 0)
-      require(s.from_step == p.start_steps, where + ".from_step", "start_steps (" + std::to_string(p.start_steps) + ")",
-              std::to_string(s.from_step));
+      require(s.from_step == p.start_steps, where + ".from_step",
+              "start_steps (" + std::to_string(p.start_steps) + ")", std::to_string(s.from_step));
     else
       require(s.from_step > p.policies.back().from_step, where + ".from_step",
               "a step after " + std::to_string(p.policies.back().from_step), std::to_string(s.from_step));
-    require(s.from_step < p.total, where + ".from_step", "a step before total (" + std::to_string(p.total) + ")",
-            std::to_string(s.from_step));
+    require(s.from_step < p.total, where + ".from_step",
+            "a step before total (" + std::to_string(p.total) + ")", std::to_string(s.from_step));
     p.policies.push_back(std::move(s));
   }
   return p;
@@ -150,8 +159,12 @@ ReplayPlan read_replay_plan(const std::string& path) {
 void write_replay_plan(const std::string& path, const ReplayPlan& p, const std::string& made_by) {
   nlohmann::json pol = nlohmann::json::array();
   for (const auto& s : p.policies) pol.push_back({{"from_step", s.from_step}, {"file", s.file}});
-  nlohmann::json j = {{"format", "boms-replay-plan/1"}, {"task", p.task}, {"start_steps", p.start_steps},
-                      {"total", p.total}, {"policies", pol}, {"made_by", made_by}};
+  nlohmann::json j = {{"format", "boms-replay-plan/1"},
+                      {"task", p.task},
+                      {"start_steps", p.start_steps},
+                      {"total", p.total},
+                      {"policies", pol},
+                      {"made_by", made_by}};
   std::string tmp = path + ".tmp";
   std::ofstream(tmp) << j.dump(2) << "\n";
   fs::rename(tmp, path);
@@ -161,11 +174,13 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
                              const std::function<void(std::int64_t)>& on_progress) {
   const auto& spec = envs::task_spec(plan.task);
   std::vector<envs::BatchPolicy> actors;
-  auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "replay-actions")));
+  auto gen =
+      std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "replay-actions")));
   for (const auto& s : plan.policies) {
     std::string file = (fs::path(folder) / s.file).string();
     if (!fs::exists(file))
-      throw IoError(file, "the actor the replay plan names for step " + std::to_string(s.from_step), "no such file");
+      throw IoError(file, "the actor the replay plan names for step " + std::to_string(s.from_step),
+                    "no such file");
     actors.push_back(rl::actor_policy(rl::load_actor_file(file, spec.obs_dim, spec.act_dim), false, gen));
   }
   envs::BatchPolicy uniform = envs::random_policy(core::stream_seed(seed, "replay-uniform"));
@@ -174,7 +189,8 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
   // step; each segment replays its first snapshot).
   auto step = std::make_shared<std::int64_t>(0);
   auto seg = std::make_shared<std::size_t>(0);
-  envs::BatchPolicy policy = [&plan, actors, uniform, step, seg](const envs::RowMatrix& obs, envs::RowMatrix& act) {
+  envs::BatchPolicy policy = [&plan, actors, uniform, step, seg](const envs::RowMatrix& obs,
+                                                                 envs::RowMatrix& act) {
     if (*step < plan.start_steps) {
       uniform(obs, act);
     } else {
@@ -210,14 +226,14 @@ data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows
     if (i + 1 < rows) {
       boundary = false;
       for (int k = 0; k < d.obs_dim; ++k)
-        if (nobs.data_ptr<float>()[i * d.obs_dim + k] != obs.data_ptr<float>()[(i + 1) * d.obs_dim + k]) boundary = true;
+        if (nobs.data_ptr<float>()[i * d.obs_dim + k] != obs.data_ptr<float>()[(i + 1) * d.obs_dim + k])
+          boundary = true;
     }
     d.timeouts[i] = boundary && !d.terminals[i];
   }
   d.metadata["task"] = task;
   return d;
 }
-
 
 namespace {
 // What a medium-replay file was made from ("" for the other kinds), kept in
@@ -237,18 +253,24 @@ data::Dataset load_or_make(const DatasetRequest& r, const std::string& kind) {
 
 data::Dataset make_dataset(const DatasetRequest& r) {
   const auto& spec = envs::task_spec(r.task);
-  struct { std::string kind; } n{r.kind};
+  struct {
+    std::string kind;
+  } n{r.kind};
   std::uint64_t seed = core::Rng(r.seed).derive("data-" + n.kind).seed();
   data::Dataset d;
   if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
     d = collect_with(spec.name, n.kind, r.size, seed);
   } else if (n.kind == "human") {
     throw InputError("dataset " + spec.name + "-human",
-                     "a D4RL file passed with --dataset (boms makes no human demonstrations)", "no such protocol");
+                     "a D4RL file passed with --dataset (boms makes no human demonstrations)",
+                     "no such protocol");
   } else if (n.kind == "cloned") {
-    auto gen = std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "demonstrator")));
-    d = cloned_dataset(spec.name, rl::actor_policy(load_behavior_actor(spec.name, "expert"), false, gen), r.size, seed);
-  } else if (n.kind == "mixed") {  // the BOMS paper's pen-mixed: half cloned, half expert, cut at episode ends
+    auto gen =
+        std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "demonstrator")));
+    d = cloned_dataset(spec.name, rl::actor_policy(load_behavior_actor(spec.name, "expert"), false, gen),
+                       r.size, seed);
+  } else if (n.kind ==
+             "mixed") {  // the BOMS paper's pen-mixed: half cloned, half expert, cut at episode ends
     d = head_to_episode_end(load_or_make(r, "cloned"), r.size / 2);
     d.append(head_to_episode_end(load_or_make(r, "expert"), r.size - d.size()));
   } else if (n.kind == "medium-expert") {
@@ -260,14 +282,16 @@ data::Dataset make_dataset(const DatasetRequest& r) {
       plan_path = envs::asset_path("behavior/" + spec.name + "-replay.json");
     } catch (const IoError&) {
       throw InputError("dataset " + spec.name + "-medium-replay",
-                       "a committed replay plan, assets/behavior/" + spec.name + "-replay.json (or --run DIR: a behavior "
-                       "run whose replay buffer to read)",
+                       "a committed replay plan, assets/behavior/" + spec.name +
+                           "-replay.json (or --run DIR: a behavior "
+                           "run whose replay buffer to read)",
                        "none: make it with scripts/replay-runs.sh build/bin/boms " + spec.name);
     }
     ReplayPlan plan = read_replay_plan(plan_path);
     require(plan.task == spec.name, plan_path + ": task", spec.name, plan.task);
     core::Progress progress("data " + spec.name + "-medium-replay", plan.total, "transitions");
-    d = replay_dataset(plan, fs::path(plan_path).parent_path().string(), seed, [&](std::int64_t n) { progress.set(n); });
+    d = replay_dataset(plan, fs::path(plan_path).parent_path().string(), seed,
+                       [&](std::int64_t n) { progress.set(n); });
     progress.finish();
   } else {  // medium-replay: a behavior run's own replay buffer up to the medium checkpoint
     std::string run = r.run_dir;
@@ -279,7 +303,8 @@ data::Dataset make_dataset(const DatasetRequest& r) {
     if (!fs::exists(buf_path))
       throw IoError(buf_path, "the replay buffer of the behavior run (medium-replay is rebuilt from it)",
                     "no such file; re-run: boms --seed 0 --threads 1 behavior train " + spec.name +
-                        " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " + run);
+                        " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " +
+                        run);
     rl::ReplayBuffer full = rl::ReplayBuffer::from_file(buf_path, spec.obs_dim, spec.act_dim);
     d = dataset_from_replay(full, medium_step, spec.name);
   }
@@ -303,7 +328,8 @@ std::string ensure_dataset(const DatasetRequest& r) {
     const std::string want = replay_source(r), have = src == meta.end() ? "" : src->second;
     if (it != meta.end() && it->second == kProtocol && have == want) return path;
     if (have != want)
-      spdlog::warn("{}: made from {} (this request: {}); rebuilding it", path, have.empty() ? "a run's buffer" : have, want);
+      spdlog::warn("{}: made from {} (this request: {}); rebuilding it", path,
+                   have.empty() ? "a run's buffer" : have, want);
     else
       spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
                    it == meta.end() ? "1" : it->second, kProtocol);

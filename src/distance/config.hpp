@@ -12,9 +12,9 @@ enum class DistanceKind {
 
 struct DistanceConfig {
   DistanceKind kind = DistanceKind::paper;
-  double alpha = 1.0;       // weight of the reward difference
-  int rollout_length = 1;   // l: 1 = one-step (the paper); > 1 = multi-step ablation
-  int chunk = 16;           // candidates per batched pass (memory bound)
+  double alpha = 1.0;      // weight of the reward difference
+  int rollout_length = 1;  // l: 1 = one-step (the paper); > 1 = multi-step ablation
+  int chunk = 16;          // candidates per batched pass (memory bound)
 };
 
 }  // namespace boms::distance

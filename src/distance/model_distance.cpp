@@ -1,12 +1,11 @@
 #include "distance/model_distance.hpp"
 
-#include "envs/task.hpp"
-
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "envs/task.hpp"
 #include "nn/device_tensor.hpp"
 
 namespace boms::distance {
@@ -50,8 +49,8 @@ std::pair<torch::Tensor, torch::Tensor> StackedModels::predict(int first, int co
                                                                const torch::Tensor& act) const {
   torch::NoGradGuard ng;
   const auto s = obs.size(0);
-  auto in = torch::cat({obs, act}, 1).unsqueeze(0);                                  // [1, S, in]
-  auto x = (in - mean_.narrow(0, first, count)) / std_.narrow(0, first, count);      // [count, S, in]
+  auto in = torch::cat({obs, act}, 1).unsqueeze(0);                              // [1, S, in]
+  auto x = (in - mean_.narrow(0, first, count)) / std_.narrow(0, first, count);  // [count, S, in]
   x = x.unsqueeze(1).expand({count, k_, s, x.size(2)}).reshape({count * k_, s, x.size(2)});
   for (std::size_t l = 0; l < w_.size(); ++l) {
     x = torch::baddbmm(b_[l].narrow(0, first * k_, count * k_), x, w_[l].narrow(0, first * k_, count * k_));
@@ -71,16 +70,17 @@ CommonNoise CommonNoise::draw(int states, int out_dim, torch::Generator& gen) {
   return {nn::rand({states}, gen), nn::randn({states, out_dim}, gen)};  // drawn on the host, on the device
 }
 
-std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int first, int count, const torch::Tensor& obs,
-                                                    const torch::Tensor& act, const CommonNoise& noise) {
+std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int first, int count,
+                                                    const torch::Tensor& obs, const torch::Tensor& act,
+                                                    const CommonNoise& noise) {
   auto [mean, logvar] = m.predict(first, count, obs, act);  // [c, K, S, out]
   const auto s = obs.size(0);
   const auto e = m.elites().size(1);
-  auto slot = (noise.u * e).floor().clamp_max(e - 1).to(torch::kLong);     // [S]
-  auto el = m.elites().narrow(0, first, count);                            // [c, E]
-  auto member = el.index_select(1, slot);                                  // [c, S]
+  auto slot = (noise.u * e).floor().clamp_max(e - 1).to(torch::kLong);  // [S]
+  auto el = m.elites().narrow(0, first, count);                         // [c, E]
+  auto member = el.index_select(1, slot);                               // [c, S]
   auto idx = member.view({count, 1, s, 1}).expand({count, 1, s, mean.size(3)});
-  auto mu = mean.gather(1, idx).squeeze(1);                                // [c, S, out]
+  auto mu = mean.gather(1, idx).squeeze(1);  // [c, S, out]
   auto sd = (0.5 * logvar).exp().gather(1, idx).squeeze(1);
   auto sample = mu + sd * noise.eps.unsqueeze(0);
   const int od = static_cast<int>(obs.size(1));
@@ -110,8 +110,9 @@ Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, n);
   for (int j = 0; j < n; ++j) {
     auto ds = all_obs - all_obs[j].unsqueeze(0), dr = all_rew - all_rew[j].unsqueeze(0);
-    torch::Tensor v = cfg.kind == DistanceKind::paper ? (ds.norm(2, {2}) + cfg.alpha * dr.abs()).mean(1)
-                                                      : (ds.pow(2).sum(2) + cfg.alpha * cfg.alpha * dr.pow(2)).mean(1).sqrt();
+    torch::Tensor v = cfg.kind == DistanceKind::paper
+                          ? (ds.norm(2, {2}) + cfg.alpha * dr.abs()).mean(1)
+                          : (ds.pow(2).sum(2) + cfg.alpha * cfg.alpha * dr.pow(2)).mean(1).sqrt();
     v = nn::host(v.to(torch::kDouble)).contiguous();
     for (int k = 0; k < n; ++k) d(j, k) = v.data_ptr<double>()[k];
     d(j, j) = 0.0;
@@ -180,9 +181,10 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
   return row;
 }
 
-double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b, const torch::Tensor& states,
-                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, const DistanceConfig& cfg,
-                     std::uint64_t seed) {
+double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b,
+                     const torch::Tensor& states,
+                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                     const DistanceConfig& cfg, std::uint64_t seed) {
   torch::NoGradGuard ng;
   const int l = std::max(cfg.rollout_length, 1);
   const auto s = states.size(0);
@@ -222,13 +224,15 @@ double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticE
 double weight_distance(const dynamics::ProbabilisticEnsemble& a, const dynamics::ProbabilisticEnsemble& b) {
   torch::NoGradGuard ng;
   auto pa = a->parameters(), pb = b->parameters();
-  require(pa.size() == pb.size(), "weight_distance", "models of one architecture", "different parameter lists");
+  require(pa.size() == pb.size(), "weight_distance", "models of one architecture",
+          "different parameter lists");
   double sq = 0;
   for (std::size_t i = 0; i < pa.size(); ++i) sq += (pa[i] - pb[i]).pow(2).sum().item<double>();
   return std::sqrt(sq);
 }
 
-std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor, std::uint64_t seed) {
+std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor,
+                                                                 std::uint64_t seed) {
   // The same states always get the same actions within one row: draws come from a
   // generator re-seeded per call, so the row does not depend on evaluation order.
   nn::to_device(*actor);
@@ -274,15 +278,20 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
 
 Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
                                     const StackedModels& stacked, const torch::Tensor& starts,
-                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
-                                    const std::string& task, const DistanceConfig& cfg, std::uint64_t seed) {
+                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                                    int steps, const std::string& task, const DistanceConfig& cfg,
+                                    std::uint64_t seed) {
   const int n = stacked.size();
   require(static_cast<int>(models.size()) == n, "fixed_policy_matrix", std::to_string(n) + " models",
           std::to_string(models.size()));
   Eigen::MatrixXd d(n, n);
   for (int i = 0; i < n; ++i) {
-    auto states = rollout_states(models[i], starts, actions_of, steps, task, core::stream_seed(seed, "fixed-policy-rollout", static_cast<std::uint64_t>(i)));
-    d.row(i) = distance_row(stacked, i, states, actions_of, cfg, core::stream_seed(seed, "fixed-policy-row", static_cast<std::uint64_t>(i))).transpose();
+    auto states =
+        rollout_states(models[i], starts, actions_of, steps, task,
+                       core::stream_seed(seed, "fixed-policy-rollout", static_cast<std::uint64_t>(i)));
+    d.row(i) = distance_row(stacked, i, states, actions_of, cfg,
+                            core::stream_seed(seed, "fixed-policy-row", static_cast<std::uint64_t>(i)))
+                   .transpose();
   }
   return d;
 }

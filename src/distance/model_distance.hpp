@@ -68,16 +68,18 @@ Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor
 
 // The same distance between two single models, without stacking (reference
 // for tests and for callers with only two models).
-double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b, const torch::Tensor& states,
-                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, const DistanceConfig& cfg,
-                     std::uint64_t seed);
+double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b,
+                     const torch::Tensor& states,
+                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                     const DistanceConfig& cfg, std::uint64_t seed);
 
 // Weight/bias distance (the paper's "Weight Bias" ablation): L2 norm of the
 // difference of all flattened parameters.
 double weight_distance(const dynamics::ProbabilisticEnsemble& a, const dynamics::ProbabilisticEnsemble& b);
 
 // Actions from an actor: stochastic draws (pi_t(s), the paper) with a fixed generator.
-std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor, std::uint64_t seed);
+std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor,
+                                                                 std::uint64_t seed);
 // Uniform random actions in [-1, 1] (the "Exploratory Policy" ablation).
 std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, std::uint64_t seed);
 
@@ -94,8 +96,9 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
 // states of rollouts in M_i under that policy.
 Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
                                     const StackedModels& stacked, const torch::Tensor& starts,
-                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
-                                    const std::string& task, const DistanceConfig& cfg, std::uint64_t seed);
+                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
+                                    int steps, const std::string& task, const DistanceConfig& cfg,
+                                    std::uint64_t seed);
 
 // The smallest eigenvalue of the RBF kernel matrix exp(-D^2 / 2 l^2) of a
 // distance matrix, symmetrized as (D + D^T) / 2 (negative = not PSD).

@@ -21,19 +21,23 @@ const std::vector<DistanceVariant>& distance_variants() {
   const auto paper = DistanceKind::paper;
   static const std::vector<DistanceVariant> v = {
       {"paper", "the paper's distance, one step, alpha 1", S::own_policy, cfg(paper, 1.0, 1), ""},
-      {"paper-alpha0.1", "the paper's distance with the reward term weighted 0.1", S::own_policy, cfg(paper, 0.1, 1), ""},
-      {"paper-alpha10", "the paper's distance with the reward term weighted 10", S::own_policy, cfg(paper, 10.0, 1), ""},
+      {"paper-alpha0.1", "the paper's distance with the reward term weighted 0.1", S::own_policy,
+       cfg(paper, 0.1, 1), ""},
+      {"paper-alpha10", "the paper's distance with the reward term weighted 10", S::own_policy,
+       cfg(paper, 10.0, 1), ""},
       {"paper-l5", "the paper's distance over 5-step model rollouts", S::own_policy, cfg(paper, 1.0, 5), ""},
-      {"paper-l20", "the paper's distance over 20-step model rollouts", S::own_policy, cfg(paper, 1.0, 20), ""},
+      {"paper-l20", "the paper's distance over 20-step model rollouts", S::own_policy, cfg(paper, 1.0, 20),
+       ""},
       {"rms", "root mean square of [s', r] differences (Euclidean: its RBF kernel is PSD)", S::own_policy,
        cfg(DistanceKind::rms, 1.0, 1), ""},
       {"weights", "L2 distance of the models' weights and biases (no policy)", S::weights, cfg(paper, 1.0, 1),
        "weights"},
-      {"fixed-model-based", "every row under the policy of the lowest-validation-loss candidate", S::fixed_policy,
-       cfg(paper, 1.0, 1), "model-based"},
-      {"fixed-model-free", "every row under SAC trained on the dataset alone", S::fixed_policy, cfg(paper, 1.0, 1),
-       "model-free"},
-      {"fixed-uniform", "every row under uniform random actions", S::fixed_policy, cfg(paper, 1.0, 1), "uniform"},
+      {"fixed-model-based", "every row under the policy of the lowest-validation-loss candidate",
+       S::fixed_policy, cfg(paper, 1.0, 1), "model-based"},
+      {"fixed-model-free", "every row under SAC trained on the dataset alone", S::fixed_policy,
+       cfg(paper, 1.0, 1), "model-free"},
+      {"fixed-uniform", "every row under uniform random actions", S::fixed_policy, cfg(paper, 1.0, 1),
+       "uniform"},
   };
   return v;
 }

@@ -21,15 +21,15 @@ struct DistanceVariant {
   std::string name;         // the bank's key and --kernel's value
   std::string description;  // for help texts and docs
   Source source;
-  DistanceConfig config;    // kind, alpha, rollout length (own_policy and fixed_policy)
-  std::string policy;       // fixed_policy / weights: the --distance-policy value (model-based, ..., weights)
+  DistanceConfig config;  // kind, alpha, rollout length (own_policy and fixed_policy)
+  std::string policy;     // fixed_policy / weights: the --distance-policy value (model-based, ..., weights)
 };
 
 const std::vector<DistanceVariant>& distance_variants();
 // The variant by name; an unknown name is an InputError naming `where` and listing the known ones.
 const DistanceVariant& distance_variant(const std::string& name, const std::string& where);
-std::vector<std::string> distance_variant_names();                                  // every variant, in order
-std::vector<std::string> distance_variant_names(DistanceVariant::Source source);     // those of one source
+std::vector<std::string> distance_variant_names();                                // every variant, in order
+std::vector<std::string> distance_variant_names(DistanceVariant::Source source);  // those of one source
 // `boms run --distance-policy` values: "current" (pi_t) and each fixed policy's or weights' name.
 std::vector<std::string> distance_policies();
 // "paper (...), rms (...), ..." for a help text.

@@ -1,11 +1,8 @@
 #include "dynamics/candidate_training.hpp"
 
-#include "dynamics/candidates.hpp"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -14,6 +11,7 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "dynamics/candidates.hpp"
 #include "envs/task.hpp"
 
 namespace boms::dynamics {
@@ -27,7 +25,11 @@ namespace {
 void save_kept(const std::string& file, const std::vector<Candidate>& kept) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& c : kept)
-    a.push_back({{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file}, {"hash", c.hash}});
+    a.push_back({{"seed", c.seed},
+                 {"epoch", c.epoch},
+                 {"holdout_mse", c.holdout_mse},
+                 {"file", c.file},
+                 {"hash", c.hash}});
   core::write_file_atomic(file, a.dump(1) + "\n");
 }
 
@@ -58,9 +60,9 @@ std::vector<Candidate> load_kept(const std::string& file, int up_to_epoch) {
 // marker is skipped; an unfinished one continues after its last checkpointed
 // epoch (seedS/training-state.json, removed when the seed finishes), so an
 // interrupted run loses at most one epoch.
-CandidateSet train_candidates(const data::Dataset& raw, const std::string& task, const std::string& dataset_path,
-                                        const EnsembleConfig& cfg, int seeds, int keep_last,
-                                        std::uint64_t root_seed, const std::string& out) {
+CandidateSet train_candidates(const data::Dataset& raw, const std::string& task,
+                              const std::string& dataset_path, const EnsembleConfig& cfg, int seeds,
+                              int keep_last, std::uint64_t root_seed, const std::string& out) {
   const auto& spec = envs::task_spec(task);
   data::check_dims(raw, spec.obs_dim, spec.act_dim, dataset_path, spec.name);
   auto d = data::qlearning_view(raw);
@@ -88,25 +90,28 @@ CandidateSet train_candidates(const data::Dataset& raw, const std::string& task,
       const int resumed = checkpointed_epoch(state);
       kept = load_kept(kept_file, resumed);
       if (resumed > 0) spdlog::info("seed {}: resuming after epoch {}", s, resumed);
-      core::Progress progress("dynamics seed " + std::to_string(s), cfg.max_epochs > 0 ? cfg.max_epochs : 0, "epochs");
+      core::Progress progress("dynamics seed " + std::to_string(s), cfg.max_epochs > 0 ? cfg.max_epochs : 0,
+                              "epochs");
       progress.set(resumed);
-      train_ensemble(d, cfg, core::Rng(root_seed).derive("dynamics", s).seed(),
-                               [&](const EpochReport& r, ProbabilisticEnsemble& m) {
-                                 char name[32];
-                                 std::snprintf(name, sizeof name, "epoch_%04d.pt", r.epoch);
-                                 std::string file = sdir + "/" + name;
-                                 save_candidate(m, file, s, r.epoch, r.elite_holdout_mse);
-                                 kept.push_back({s, r.epoch, r.elite_holdout_mse, std::string("seed") + std::to_string(s) + "/" + name,
-                                                 file_hash(file), ""});
-                                 if (static_cast<int>(kept.size()) > keep_last) {
-                                   fs::remove(out + "/" + kept.front().file);
-                                   kept.erase(kept.begin());
-                                 }
-                                 save_kept(kept_file, kept);
-                                 progress.set(r.epoch);
-                                 spdlog::debug("seed {} epoch {}: train loss {:.4f}, elite holdout MSE {:.5f}", s, r.epoch,
-                                               r.train_loss, r.elite_holdout_mse);
-                               }, state);
+      train_ensemble(
+          d, cfg, core::Rng(root_seed).derive("dynamics", s).seed(),
+          [&](const EpochReport& r, ProbabilisticEnsemble& m) {
+            char name[32];
+            std::snprintf(name, sizeof name, "epoch_%04d.pt", r.epoch);
+            std::string file = sdir + "/" + name;
+            save_candidate(m, file, s, r.epoch, r.elite_holdout_mse);
+            kept.push_back({s, r.epoch, r.elite_holdout_mse,
+                            std::string("seed") + std::to_string(s) + "/" + name, file_hash(file), ""});
+            if (static_cast<int>(kept.size()) > keep_last) {
+              fs::remove(out + "/" + kept.front().file);
+              kept.erase(kept.begin());
+            }
+            save_kept(kept_file, kept);
+            progress.set(r.epoch);
+            spdlog::debug("seed {} epoch {}: train loss {:.4f}, elite holdout MSE {:.5f}", s, r.epoch,
+                          r.train_loss, r.elite_holdout_mse);
+          },
+          state);
       progress.finish();
       CandidateSet one = set;
       one.candidates = kept;

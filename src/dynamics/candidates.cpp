@@ -12,9 +12,12 @@ void save_candidate(ProbabilisticEnsemble& m, const std::string& path, int seed,
     e += std::to_string(x);
   }
   nn::save_module(*m, path,
-                  {{"seed", std::to_string(seed)}, {"epoch", std::to_string(epoch)},
-                   {"holdout_mse", std::to_string(mse)}, {"elites", e},
-                   {"obs_dim", std::to_string(m->obs_dim)}, {"act_dim", std::to_string(m->act_dim)}});
+                  {{"seed", std::to_string(seed)},
+                   {"epoch", std::to_string(epoch)},
+                   {"holdout_mse", std::to_string(mse)},
+                   {"elites", e},
+                   {"obs_dim", std::to_string(m->obs_dim)},
+                   {"act_dim", std::to_string(m->act_dim)}});
 }
 
 ProbabilisticEnsemble load_model(const CandidateSet& set, int i) {
@@ -23,7 +26,8 @@ ProbabilisticEnsemble load_model(const CandidateSet& set, int i) {
   std::string f = set.path(i);
   std::string h = file_hash(f);
   if (h != set.candidates[i].hash)
-    throw InputError(f, "content hash " + set.candidates[i].hash + " (from the manifest)", "hash " + h + " (file changed?)");
+    throw InputError(f, "content hash " + set.candidates[i].hash + " (from the manifest)",
+                     "hash " + h + " (file changed?)");
   ProbabilisticEnsemble m(set.obs_dim, set.act_dim, set.model);
   auto meta = nn::load_module(*m, f);
   if (meta.count("obs_dim") && meta["obs_dim"] != std::to_string(set.obs_dim))

@@ -13,6 +13,7 @@ namespace boms::dynamics {
 ProbabilisticEnsemble load_model(const CandidateSet& set, int i);
 
 // Saves a model with its training metadata.
-void save_candidate(ProbabilisticEnsemble& m, const std::string& path, int seed, int epoch, double holdout_mse);
+void save_candidate(ProbabilisticEnsemble& m, const std::string& path, int seed, int epoch,
+                    double holdout_mse);
 
 }  // namespace boms::dynamics

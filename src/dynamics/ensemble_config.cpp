@@ -25,11 +25,14 @@ EnsembleConfig ensemble_config_from_toml(const core::Config& t, EnsembleConfig c
   c.learn_max_logvar = t.get("learn_max_logvar", c.learn_max_logvar);
   const std::string w = t.source() + ": dynamics.";
   require_config(c.members >= 1, w + "members", ">= 1", std::to_string(c.members));
-  require_config(c.elites >= 1 && c.elites <= c.members, w + "elites", "in [1, members]", std::to_string(c.elites));
+  require_config(c.elites >= 1 && c.elites <= c.members, w + "elites", "in [1, members]",
+                 std::to_string(c.elites));
   require_config(!c.hidden.empty(), w + "hidden", "at least one layer", "none");
   require_config(c.weight_decay.size() == c.hidden.size() + 1, w + "weight_decay",
-          std::to_string(c.hidden.size() + 1) + " values (one per layer)", std::to_string(c.weight_decay.size()));
-  require_config(c.holdout_ratio > 0 && c.holdout_ratio < 1, w + "holdout_ratio", "in (0, 1)", std::to_string(c.holdout_ratio));
+                 std::to_string(c.hidden.size() + 1) + " values (one per layer)",
+                 std::to_string(c.weight_decay.size()));
+  require_config(c.holdout_ratio > 0 && c.holdout_ratio < 1, w + "holdout_ratio", "in (0, 1)",
+                 std::to_string(c.holdout_ratio));
   return c;
 }
 

@@ -1,17 +1,15 @@
 #include "dynamics/manifest.hpp"
 
-#include "core/files.hpp"
-#include "core/hash.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
+#include "core/hash.hpp"
 
 namespace boms::dynamics {
 
@@ -58,12 +56,17 @@ void CandidateSet::save(const std::string& p) {
   j["act_dim"] = act_dim;
   j["model"] = {{"members", model.members}, {"elites", model.elites}, {"hidden", model.hidden}};
   for (const auto& c : candidates)
-    j["candidates"].push_back(
-        c.policy.empty()
-            ? nlohmann::json{{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file},
-                             {"hash", c.hash}}
-            : nlohmann::json{{"seed", c.seed}, {"epoch", c.epoch}, {"holdout_mse", c.holdout_mse}, {"file", c.file},
-                             {"hash", c.hash}, {"policy", c.policy}});
+    j["candidates"].push_back(c.policy.empty() ? nlohmann::json{{"seed", c.seed},
+                                                                {"epoch", c.epoch},
+                                                                {"holdout_mse", c.holdout_mse},
+                                                                {"file", c.file},
+                                                                {"hash", c.hash}}
+                                               : nlohmann::json{{"seed", c.seed},
+                                                                {"epoch", c.epoch},
+                                                                {"holdout_mse", c.holdout_mse},
+                                                                {"file", c.file},
+                                                                {"hash", c.hash},
+                                                                {"policy", c.policy}});
   core::write_file_atomic(p, j.dump(2) + "\n");
   dir = fs::path(p).parent_path().string();
 }
@@ -94,11 +97,12 @@ struct Fields {
     const json& v = field(o, key, where);
     if (!v.is_number_integer())
       throw InputError(p + ": " + where + "." + key, "an integer", kind(v) + " " + v.dump());
-    long x = v.is_number_unsigned() ? (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi) ? hi + 1 : v.get<long>())
-                                    : v.get<long>();
+    long x = v.is_number_unsigned()
+                 ? (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi) ? hi + 1 : v.get<long>())
+                 : v.get<long>();
     if (x < lo || x > hi)
-      throw InputError(p + ": " + where + "." + key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
-                       v.dump());
+      throw InputError(p + ": " + where + "." + key,
+                       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v.dump());
     return static_cast<int>(x);
   }
   std::string string(const json& o, const std::string& key, const std::string& where) const {
@@ -110,7 +114,8 @@ struct Fields {
   std::string relative_path(const json& o, const std::string& key, const std::string& where) const {
     std::string f = string(o, key, where);
     if (f.empty() || fs::path(f).is_absolute())
-      throw InputError(p + ": " + where + "." + key, "a non-empty path relative to the manifest's folder", "'" + f + "'");
+      throw InputError(p + ": " + where + "." + key, "a non-empty path relative to the manifest's folder",
+                       "'" + f + "'");
     return f;
   }
 };
@@ -124,7 +129,8 @@ EnsembleConfig parse_model(const Fields& F, const json& m) {
                      std::to_string(c.elites));
   const json& hidden = F.field(m, "hidden", "model");
   if (!hidden.is_array() || hidden.empty() || hidden.size() > 64)
-    throw InputError(F.p + ": model.hidden", "an array of 1 to 64 layer widths", Fields::kind(hidden) + " " + hidden.dump());
+    throw InputError(F.p + ": model.hidden", "an array of 1 to 64 layer widths",
+                     Fields::kind(hidden) + " " + hidden.dump());
   c.hidden.clear();
   for (std::size_t l = 0; l < hidden.size(); ++l) {
     if (!hidden[l].is_number_integer() || hidden[l].get<long>() < 1 || hidden[l].get<long>() > 100000)
@@ -176,7 +182,8 @@ CandidateSet CandidateSet::parse(const std::string& text, const std::string& p) 
   s.model = parse_model(F, F.field(j, "model", "manifest"));
   const json& list = F.field(j, "candidates", "manifest");
   if (!list.is_array() || list.empty())
-    throw InputError(p + ": candidates", "a non-empty array", Fields::kind(list) + (list.is_array() ? " (empty)" : ""));
+    throw InputError(p + ": candidates", "a non-empty array",
+                     Fields::kind(list) + (list.is_array() ? " (empty)" : ""));
   for (std::size_t i = 0; i < list.size(); ++i)
     s.candidates.push_back(parse_candidate(F, list[i], "candidates[" + std::to_string(i) + "]"));
   return s;

@@ -27,7 +27,7 @@ struct CandidateSet {
   int obs_dim = 0, act_dim = 0;
   EnsembleConfig model;  // architecture (members, elites, hidden)
   std::vector<Candidate> candidates;
-  std::string dir;       // folder of the manifest (set by load/save)
+  std::string dir;  // folder of the manifest (set by load/save)
 
   int size() const { return static_cast<int>(candidates.size()); }
   // Reads and validates a manifest; errors name the file and field.

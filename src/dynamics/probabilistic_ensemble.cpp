@@ -4,9 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <numeric>
-
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "core/error.hpp"
 #include "nn/device_tensor.hpp"
@@ -14,14 +13,15 @@
 
 namespace boms::dynamics {
 
-
 ProbabilisticEnsembleImpl::ProbabilisticEnsembleImpl(int od, int ad, const EnsembleConfig& cfg)
     : obs_dim(od), act_dim(ad), members(cfg.members), weight_decay(cfg.weight_decay) {
   int in = od + ad, out = od + 1, prev = in;
   std::vector<int> widths = cfg.hidden;
   widths.push_back(2 * out);
   for (std::size_t l = 0; l < widths.size(); ++l) {
-    layers.push_back(register_module("l" + std::to_string(l), nn::EnsembleLinear(members, prev, widths[l])));
+    std::string name = "l";  // appended, not "l" + ...: GCC 12 warns falsely (array-bounds) on the sum
+    name += std::to_string(l);
+    layers.push_back(register_module(name, nn::EnsembleLinear(members, prev, widths[l])));
     prev = widths[l];
   }
   // Made on the device (nn/device.hpp); reset() draws on the host and copies.
@@ -89,7 +89,8 @@ std::pair<torch::Tensor, torch::Tensor> ProbabilisticEnsembleImpl::predict_membe
   return forward(standardize(torch::cat({obs, act}, 1)));
 }
 
-ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Tensor& obs, const torch::Tensor& act,
+ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::step(const torch::Tensor& obs,
+                                                                const torch::Tensor& act,
                                                                 torch::Generator& gen, bool with_penalty) {
   torch::NoGradGuard ng;
   auto [mean, logvar] = predict_members(obs, act);
@@ -131,7 +132,8 @@ torch::Tensor ProbabilisticEnsembleImpl::penalty_of(const std::string& kind, con
   throw InputError("penalty kind", penalty_kind_list(), "'" + kind + "'");
 }
 
-ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::mean_step(const torch::Tensor& obs, const torch::Tensor& act) {
+ProbabilisticEnsembleImpl::Step ProbabilisticEnsembleImpl::mean_step(const torch::Tensor& obs,
+                                                                     const torch::Tensor& act) {
   torch::NoGradGuard ng;
   auto [mean, logvar] = predict_members(obs, act);
   auto m = mean.index_select(0, elite_index).mean(0);
@@ -179,9 +181,11 @@ std::vector<int> choose_elites(const std::vector<double>& mse, int elites) {
 
 TrainingArrays training_arrays(const data::Dataset& d) {
   const auto n = d.size();
-  auto obs = torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
+  auto obs =
+      torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
   auto act = torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat).clone();
-  auto next = torch::from_blob(const_cast<float*>(d.next_observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
+  auto next =
+      torch::from_blob(const_cast<float*>(d.next_observations.data()), {n, d.obs_dim}, torch::kFloat).clone();
   auto rew = torch::from_blob(const_cast<float*>(d.rewards.data()), {n, 1}, torch::kFloat).clone();
   return {nn::to_device(torch::cat({obs, act}, 1)), nn::to_device(torch::cat({next - obs, rew}, 1))};
 }
@@ -190,11 +194,16 @@ namespace {
 
 // What a training checkpoint must agree with to be resumed.
 nlohmann::json training_identity(std::uint64_t seed, std::int64_t n, const EnsembleConfig& cfg) {
-  return {{"seed", std::to_string(seed)}, {"transitions", n}, {"members", cfg.members}, {"hidden", cfg.hidden},
+  return {{"seed", std::to_string(seed)},
+          {"transitions", n},
+          {"members", cfg.members},
+          {"hidden", cfg.hidden},
           {"batch_size", cfg.batch_size}};
 }
 
-std::string epoch_base(const std::string& state_file, int epoch) { return state_file + "." + std::to_string(epoch); }
+std::string epoch_base(const std::string& state_file, int epoch) {
+  return state_file + "." + std::to_string(epoch);
+}
 
 nlohmann::json read_state_file(const std::string& state_file) {
   std::ifstream in(state_file);
@@ -212,9 +221,9 @@ nlohmann::json read_state_file(const std::string& state_file) {
 }
 
 // Writes epoch E's files, then points state_file at them, then drops epoch E - 1's.
-void save_training_state(const std::string& state_file, const nlohmann::json& identity, int epoch, bool stopped,
-                         ProbabilisticEnsemble& model, const torch::optim::Adam& opt, torch::Generator& gen,
-                         const StopRule& stop) {
+void save_training_state(const std::string& state_file, const nlohmann::json& identity, int epoch,
+                         bool stopped, ProbabilisticEnsemble& model, const torch::optim::Adam& opt,
+                         torch::Generator& gen, const StopRule& stop) {
   const std::string base = epoch_base(state_file, epoch);
   nn::save_module(*model, base + ".model");
   nn::save_adam(opt, base + ".adam");
@@ -228,13 +237,14 @@ void save_training_state(const std::string& state_file, const nlohmann::json& id
   const std::string tmp = state_file + ".tmp";
   std::ofstream(tmp) << j.dump(1) << "\n";
   std::filesystem::rename(tmp, state_file);
-  for (const char* ext : {".model", ".adam", ".state"}) std::filesystem::remove(epoch_base(state_file, epoch - 1) + ext);
+  for (const char* ext : {".model", ".adam", ".state"})
+    std::filesystem::remove(epoch_base(state_file, epoch - 1) + ext);
 }
 
 // Restores a checkpoint into the freshly set-up training; returns {epoch, stopped} ({0, false}: none).
 std::pair<int, bool> load_training_state(const std::string& state_file, const nlohmann::json& identity,
-                                         ProbabilisticEnsemble& model, torch::optim::Adam& opt, torch::Generator& gen,
-                                         StopRule& stop) {
+                                         ProbabilisticEnsemble& model, torch::optim::Adam& opt,
+                                         torch::Generator& gen, StopRule& stop) {
   if (state_file.empty() || !std::filesystem::exists(state_file)) return {0, false};
   const auto j = read_state_file(state_file);
   for (const auto& [k, v] : identity.items())
@@ -264,24 +274,41 @@ int checkpointed_epoch(const std::string& state_file) {
 void remove_training_state(const std::string& state_file) {
   if (!std::filesystem::exists(state_file)) return;
   const int e = checkpointed_epoch(state_file);
-  for (const char* ext : {".model", ".adam", ".state"}) std::filesystem::remove(epoch_base(state_file, e) + ext);
+  for (const char* ext : {".model", ".adam", ".state"})
+    std::filesystem::remove(epoch_base(state_file, e) + ext);
   std::filesystem::remove(state_file);
 }
 
-ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
-                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
-                                     const std::string& state_file) {
+namespace {
+// Each member's mean squared error on the holdout rows (eval mode, no gradients).
+std::vector<double> holdout_mse(ProbabilisticEnsemble& model, const torch::Tensor& x,
+                                const torch::Tensor& y) {
+  torch::NoGradGuard ng;
+  model->eval();
+  auto [mean, logvar] = model->forward(x);
+  auto mse =
+      nn::host((mean - y.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2})).to(torch::kDouble).contiguous();
+  return std::vector<double>(mse.data_ptr<double>(), mse.data_ptr<double>() + mse.numel());
+}
+}  // namespace
+
+ProbabilisticEnsemble train_ensemble(
+    const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
+    const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
+    const std::string& state_file) {
   require(d.size() >= 10, "train_ensemble", "a dataset of at least 10 transitions", std::to_string(d.size()));
   auto gen = nn::make_generator(seed);
   ProbabilisticEnsemble model(d.obs_dim, d.act_dim, cfg);
   model->reset(gen);
   auto arrays = training_arrays(d);
   const std::int64_t n = arrays.inputs.size(0);
-  std::int64_t n_hold = std::min<std::int64_t>(static_cast<std::int64_t>(cfg.holdout_ratio * n), cfg.holdout_cap);
+  std::int64_t n_hold =
+      std::min<std::int64_t>(static_cast<std::int64_t>(cfg.holdout_ratio * n), cfg.holdout_cap);
   n_hold = std::max<std::int64_t>(n_hold, 1);
   auto perm = nn::randperm(n, gen, arrays.inputs.device());
   auto hold_idx = perm.narrow(0, 0, n_hold), train_idx = perm.narrow(0, n_hold, n - n_hold);
-  auto x_train = arrays.inputs.index_select(0, train_idx), y_train = arrays.targets.index_select(0, train_idx);
+  auto x_train = arrays.inputs.index_select(0, train_idx),
+       y_train = arrays.targets.index_select(0, train_idx);
   auto x_hold = arrays.inputs.index_select(0, hold_idx), y_hold = arrays.targets.index_select(0, hold_idx);
   model->set_scaler(x_train.mean(0), x_train.std(0, false));
   x_train = model->standardize(x_train);
@@ -300,7 +327,8 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
   for (int epoch = done + 1;; ++epoch) {
     model->train();
     // Shuffle each member's bootstrap.
-    auto order = torch::argsort(nn::rand({K, n_train}, gen, x_train.device()), /*dim=*/1, /*descending=*/false);
+    auto order =
+        torch::argsort(nn::rand({K, n_train}, gen, x_train.device()), /*dim=*/1, /*descending=*/false);
     auto idx = torch::gather(boot, 1, order);
     double loss_sum = 0;
     int batches = 0;
@@ -313,8 +341,8 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
       auto inv_var = (-logvar).exp();
       auto mse_loss = ((mean - yb).pow(2) * inv_var).mean(torch::IntArrayRef{1, 2});
       auto var_loss = logvar.mean(torch::IntArrayRef{1, 2});
-      auto loss = (mse_loss + var_loss).sum() + cfg.logvar_coef * (model->max_logvar.sum() - model->min_logvar.sum()) +
-                  model->decay_loss();
+      auto loss = (mse_loss + var_loss).sum() +
+                  cfg.logvar_coef * (model->max_logvar.sum() - model->min_logvar.sum()) + model->decay_loss();
       opt.zero_grad();
       loss.backward();
       opt.step();
@@ -324,20 +352,15 @@ ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfi
     EpochReport rep;
     rep.epoch = epoch;
     rep.train_loss = loss_sum / std::max(batches, 1);
-    {
-      torch::NoGradGuard ng;
-      model->eval();
-      auto [mean, logvar] = model->forward(x_hold);
-      auto mse = nn::host((mean - y_hold.unsqueeze(0)).pow(2).mean(torch::IntArrayRef{1, 2})).to(torch::kDouble).contiguous();
-      for (int k = 0; k < K; ++k) rep.holdout_mse.push_back(mse.data_ptr<double>()[k]);
-    }
+    rep.holdout_mse = holdout_mse(model, x_hold, y_hold);
     auto elites = choose_elites(rep.holdout_mse, cfg.elites);
     model->set_elites(elites);
     for (int e : elites) rep.elite_holdout_mse += rep.holdout_mse[e] / elites.size();
     bool s = stop.update(rep.holdout_mse);
     rep.stop = (s && epoch >= cfg.min_epochs) || (cfg.max_epochs > 0 && epoch >= cfg.max_epochs);
     if (on_epoch) on_epoch(rep, model);
-    if (!state_file.empty()) save_training_state(state_file, identity, epoch, rep.stop, model, opt, gen, stop);
+    if (!state_file.empty())
+      save_training_state(state_file, identity, epoch, rep.stop, model, opt, gen, stop);
     if (rep.stop) break;
   }
   return model;

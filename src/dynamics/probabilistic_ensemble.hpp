@@ -12,13 +12,11 @@
 #include <vector>
 
 #include "core/config.hpp"
-#include "dynamics/ensemble_config.hpp"
 #include "data/dataset.hpp"
+#include "dynamics/ensemble_config.hpp"
 #include "nn/layers.hpp"
 
 namespace boms::dynamics {
-
-
 
 struct ProbabilisticEnsembleImpl : torch::nn::Module {
   ProbabilisticEnsembleImpl(int obs_dim, int act_dim, const EnsembleConfig& cfg);
@@ -33,7 +31,8 @@ struct ProbabilisticEnsembleImpl : torch::nn::Module {
     torch::Tensor penalty;   // [B, 1]: max over members of ||std|| (MOPO's aleatoric uncertainty)
   };
   // One sampled step: a random elite per sample, a Gaussian draw from it.
-  Step step(const torch::Tensor& obs, const torch::Tensor& act, torch::Generator& gen, bool with_penalty = true);
+  Step step(const torch::Tensor& obs, const torch::Tensor& act, torch::Generator& gen,
+            bool with_penalty = true);
   // Other uncertainty measures for the penalty (OfflineRL-Kit's uncertainty modes), from all members:
   //   "aleatoric": max_k ||std_k|| (MOPO, the default, as in step());
   //   "aleatoric_obs": the same over the next-state dims only (not the reward's std);
@@ -41,8 +40,8 @@ struct ProbabilisticEnsembleImpl : torch::nn::Module {
   //   "ensemble_std": sqrt(sum over next-state dims of the variance of the members' means).
   static const std::vector<std::string>& penalty_kinds();  // the names above, in that order
   static std::string penalty_kind_list();                  // "aleatoric, aleatoric_obs, ... or ensemble_std"
-  static torch::Tensor penalty_of(const std::string& kind, const torch::Tensor& mean, const torch::Tensor& std,
-                                  int obs_dim);
+  static torch::Tensor penalty_of(const std::string& kind, const torch::Tensor& mean,
+                                  const torch::Tensor& std, int obs_dim);
   // Mean prediction of the elites' mean, for tests and deterministic use.
   Step mean_step(const torch::Tensor& obs, const torch::Tensor& act);
   void set_scaler(const torch::Tensor& mean, const torch::Tensor& std);
@@ -56,7 +55,7 @@ struct ProbabilisticEnsembleImpl : torch::nn::Module {
   int obs_dim, act_dim, members;
   std::vector<double> weight_decay;
   std::vector<nn::EnsembleLinear> layers;
-  torch::Tensor max_logvar, min_logvar;  // [1, 1, out], learned soft bounds
+  torch::Tensor max_logvar, min_logvar;                // [1, 1, out], learned soft bounds
   torch::Tensor scaler_mean, scaler_std, elite_index;  // buffers
 };
 TORCH_MODULE(ProbabilisticEnsemble);
@@ -98,9 +97,10 @@ std::vector<int> choose_elites(const std::vector<double>& holdout_mse, int elite
 // same file, data, config and seed skips the finished epochs and continues
 // exactly as the uninterrupted run would; a state written for another seed,
 // data size or ensemble shape is refused with an InputError.
-ProbabilisticEnsemble train_ensemble(const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
-                                     const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
-                                     const std::string& state_file = "");
+ProbabilisticEnsemble train_ensemble(
+    const data::Dataset& d, const EnsembleConfig& cfg, std::uint64_t seed,
+    const std::function<void(const EpochReport&, ProbabilisticEnsemble&)>& on_epoch,
+    const std::string& state_file = "");
 // The last epoch checkpointed in state_file (0 when there is none).
 int checkpointed_epoch(const std::string& state_file);
 // Deletes state_file and the epoch files it names (after training finished).

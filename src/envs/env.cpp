@@ -57,26 +57,33 @@ std::string asset_path(const std::string& file) {
 
 // ----------------------------------------------------------------- Model
 
-std::shared_ptr<const Model> Model::load(const TaskSpec& spec) { return load_file(spec, asset_path(spec.asset)); }
+std::shared_ptr<const Model> Model::load(const TaskSpec& spec) {
+  return load_file(spec, asset_path(spec.asset));
+}
 
 std::shared_ptr<const Model> Model::load_file(const TaskSpec& spec, const std::string& path) {
   if (!fs::exists(path)) throw IoError(path, "an MJCF file for task " + spec.name, "no such file");
   char err[1024] = {0};
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
-  if (!m) throw InputError(path, "a valid MJCF model for task " + spec.name, std::string("MuJoCo error: ") + err);
+  if (!m)
+    throw InputError(path, "a valid MJCF model for task " + spec.name, std::string("MuJoCo error: ") + err);
   if (spec.hooks) {
     if (m->nu != spec.hooks->nu || m->nq != spec.hooks->nq) {
       std::string found = "nq=" + std::to_string(m->nq) + " nu=" + std::to_string(m->nu);
       mj_deleteModel(m);
-      throw InputError(path, "a model with nq=" + std::to_string(spec.hooks->nq) + " and nu=" +
-                                 std::to_string(spec.hooks->nu) + " (task " + spec.name + ")",
+      throw InputError(path,
+                       "a model with nq=" + std::to_string(spec.hooks->nq) +
+                           " and nu=" + std::to_string(spec.hooks->nu) + " (task " + spec.name + ")",
                        found);
     }
   } else if (m->nu != spec.act_dim || m->nq - spec.obs_qpos_skip != spec.obs_dim - m->nv) {
-    std::string found = "nq=" + std::to_string(m->nq) + " nv=" + std::to_string(m->nv) + " nu=" + std::to_string(m->nu);
+    std::string found =
+        "nq=" + std::to_string(m->nq) + " nv=" + std::to_string(m->nv) + " nu=" + std::to_string(m->nu);
     mj_deleteModel(m);
-    throw InputError(path, "a model with " + std::to_string(spec.act_dim) + " actuators and obs_dim " +
-                               std::to_string(spec.obs_dim) + " = (nq - " + std::to_string(spec.obs_qpos_skip) + ") + nv",
+    throw InputError(path,
+                     "a model with " + std::to_string(spec.act_dim) + " actuators and obs_dim " +
+                         std::to_string(spec.obs_dim) + " = (nq - " + std::to_string(spec.obs_qpos_skip) +
+                         ") + nv",
                      found);
   }
   if (spec.hooks && spec.hooks->prepare) {
@@ -237,7 +244,8 @@ std::vector<double> Env::mocap() const {
 
 void Env::set_mocap(std::span<const double> p) {
   if (static_cast<int>(p.size()) != 7 * nmocap())
-    throw InputError(spec().name + " set_mocap", std::to_string(7 * nmocap()) + " values (pos, quat per mocap body)",
+    throw InputError(spec().name + " set_mocap",
+                     std::to_string(7 * nmocap()) + " values (pos, quat per mocap body)",
                      std::to_string(p.size()));
   for (int b = 0; b < nmocap(); ++b) {
     for (int k = 0; k < 3; ++k) d_->mocap_pos[3 * b + k] = p[7 * b + k];
@@ -251,8 +259,8 @@ std::vector<double> Env::qvel() const { return std::vector<double>(d_->qvel, d_-
 
 void Env::set_state(std::span<const double> qpos, std::span<const double> qvel) {
   if (static_cast<int>(qpos.size()) != nq() || static_cast<int>(qvel.size()) != nv())
-    throw InputError(spec().name + " set_state", "qpos of " + std::to_string(nq()) + " and qvel of " +
-                                                     std::to_string(nv()) + " values",
+    throw InputError(spec().name + " set_state",
+                     "qpos of " + std::to_string(nq()) + " and qvel of " + std::to_string(nv()) + " values",
                      std::to_string(qpos.size()) + " and " + std::to_string(qvel.size()));
   for (int i = 0; i < nq(); ++i) d_->qpos[i] = qpos[i];
   for (int i = 0; i < nv(); ++i) d_->qvel[i] = qvel[i];

@@ -27,16 +27,16 @@ std::string asset_path(const std::string& file);  // IoError naming every place 
 // The compiled model of a task, shared read-only by any number of envs.
 class Model {
  public:
-  static std::shared_ptr<const Model> load(const TaskSpec& spec);        // from asset_dir()
+  static std::shared_ptr<const Model> load(const TaskSpec& spec);  // from asset_dir()
   static std::shared_ptr<const Model> load_file(const TaskSpec& spec, const std::string& path);
   ~Model();
   const mjModel_* raw() const { return m_; }
   const TaskSpec& spec() const { return *spec_; }
   int nq() const;
   int nv() const;
-  double dt() const;  // timestep * frame_skip, seconds
-  std::vector<std::string> body_names() const;   // without the world body
-  std::vector<double> body_masses() const;       // kg, same order
+  double dt() const;                            // timestep * frame_skip, seconds
+  std::vector<std::string> body_names() const;  // without the world body
+  std::vector<double> body_masses() const;      // kg, same order
 
  private:
   Model() = default;
@@ -45,12 +45,12 @@ class Model {
 };
 
 struct StepInfo {
-  double x_position = 0;     // qpos[0] after the step
-  double x_velocity = 0;     // (x after - x before) / dt
-  double reward_forward = 0; // forward_weight * x_velocity
-  double reward_ctrl = 0;    // -ctrl_cost_weight * |a|^2
-  double reward_healthy = 0; // healthy_reward
-  bool success = false;      // tasks with hooks: the step's success test (TaskHooks)
+  double x_position = 0;      // qpos[0] after the step
+  double x_velocity = 0;      // (x after - x before) / dt
+  double reward_forward = 0;  // forward_weight * x_velocity
+  double reward_ctrl = 0;     // -ctrl_cost_weight * |a|^2
+  double reward_healthy = 0;  // healthy_reward
+  bool success = false;       // tasks with hooks: the step's success test (TaskHooks)
 };
 
 struct StepResult {

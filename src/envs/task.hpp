@@ -20,13 +20,14 @@ namespace boms::envs {
 
 // Offline-RL defaults for one D4RL dataset kind of a task.
 struct OfflineDefaults {
-  std::string kind;             // "medium", "medium-replay", "medium-expert", ...
-  int mopo_h = 5;               // MOPO rollout length and penalty (OfflineRL-Kit, D4RL v2)
+  std::string kind;  // "medium", "medium-replay", "medium-expert", ...
+  int mopo_h = 5;    // MOPO rollout length and penalty (OfflineRL-Kit, D4RL v2)
   double mopo_lambda = 1.0;
-  int rambo_h = 5;              // RAMBO rollout length and adversarial weight
+  int rambo_h = 5;  // RAMBO rollout length and adversarial weight
   double rambo_adv_weight = 0.0;
   // Where (h, lambda) come from, shown in the run log and the report.
-  const char* source = "OfflineRL-Kit (yihaosun1124/OfflineRL-Kit, README: suggested MOPO hyper-parameters for D4RL v2)";
+  const char* source =
+      "OfflineRL-Kit (yihaosun1124/OfflineRL-Kit, README: suggested MOPO hyper-parameters for D4RL v2)";
 };
 
 enum class ResetRule {
@@ -58,7 +59,8 @@ struct TaskHooks {
   void (*act)(const mjModel_* m, mjData_* d, const double* action) = nullptr;
   void (*observe)(const mjModel_* m, const mjData_* d, double* obs) = nullptr;
   // Reward, termination and success of the step just taken (obs: its observation).
-  StepOutcome (*outcome)(const mjModel_* m, const mjData_* d, const double* action, const double* obs) = nullptr;
+  StepOutcome (*outcome)(const mjModel_* m, const mjData_* d, const double* action,
+                         const double* obs) = nullptr;
   // A scripted controller from the observation alone (door: our expert), or nullptr.
   void (*scripted)(const double* obs, double* action) = nullptr;
   // Behavior policies made from it for the dataset protocol: per dataset
@@ -81,12 +83,12 @@ struct TaskHooks {
 };
 
 struct TaskSpec {
-  std::string name;          // "hopper"
-  std::string asset;         // "hopper.xml"
-  int frame_skip;            // mj_step calls per env step
-  int obs_dim;               // qpos[1:] + qvel
-  int act_dim;               // actuators, each in [-1, 1]
-  double forward_weight;     // reward = w_f * x_vel + healthy - w_c * |a|^2
+  std::string name;       // "hopper"
+  std::string asset;      // "hopper.xml"
+  int frame_skip;         // mj_step calls per env step
+  int obs_dim;            // qpos[1:] + qvel
+  int act_dim;            // actuators, each in [-1, 1]
+  double forward_weight;  // reward = w_f * x_vel + healthy - w_c * |a|^2
   double ctrl_cost_weight;
   double healthy_reward;     // 0 for halfcheetah
   double qvel_clip;          // 0: no clipping in the observation
@@ -100,8 +102,8 @@ struct TaskSpec {
   bool (*healthy)(const double* qpos, const double* qvel, int nq, int nv) = nullptr;
   // Termination from an observation alone (model rollouts).
   bool (*terminal_obs)(const double* obs, int obs_dim) = nullptr;
-  std::vector<OfflineDefaults> offline;  // empty: a task without datasets (tests only)
-  const TaskHooks* hooks = nullptr;      // manipulation tasks; nullptr: the locomotion rule
+  std::vector<OfflineDefaults> offline = {};  // empty: a task without datasets (tests only)
+  const TaskHooks* hooks = nullptr;           // manipulation tasks; nullptr: the locomotion rule
   // Episodes per online evaluation in `boms run` when --episodes is not given
   // (pen: 20, as the paper); 0: the profile's.
   int eval_episodes = 0;

@@ -66,7 +66,8 @@ void VecEnv::step(const RowMatrix& a, VecStep& out) {
 }
 
 double EpisodeStats::success_rate() const {
-  return successes.empty() ? 0.0 : std::accumulate(successes.begin(), successes.end(), 0.0) / successes.size();
+  return successes.empty() ? 0.0
+                           : std::accumulate(successes.begin(), successes.end(), 0.0) / successes.size();
 }
 
 double EpisodeStats::mean_return() const {
@@ -122,14 +123,16 @@ BatchPolicy scripted_policy(const TaskSpec& task) {
 
 BatchPolicy noisy_policy(BatchPolicy base, double noise, std::uint64_t seed, double epsilon) {
   require(noise >= 0 && std::isfinite(noise), "noisy_policy", "a noise scale >= 0", std::to_string(noise));
-  require(epsilon >= 0 && epsilon <= 1, "noisy_policy", "a random-action probability in [0, 1]", std::to_string(epsilon));
+  require(epsilon >= 0 && epsilon <= 1, "noisy_policy", "a random-action probability in [0, 1]",
+          std::to_string(epsilon));
   auto rng = std::make_shared<core::Rng>(seed);
   return [base = std::move(base), noise, epsilon, rng](const RowMatrix& obs, RowMatrix& act) {
     base(obs, act);
     for (int i = 0; i < act.rows(); ++i) {
       const bool random = epsilon > 0 && rng->uniform() < epsilon;
       for (int j = 0; j < act.cols(); ++j)
-        act(i, j) = random ? rng->uniform(-1.0, 1.0) : std::clamp(act(i, j) + noise * rng->normal(), -1.0, 1.0);
+        act(i, j) =
+            random ? rng->uniform(-1.0, 1.0) : std::clamp(act(i, j) + noise * rng->normal(), -1.0, 1.0);
     }
   };
 }

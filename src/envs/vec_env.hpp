@@ -16,13 +16,13 @@ namespace boms::envs {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct VecStep {
-  RowMatrix obs;                     // n x obs_dim: observation after the step (before any autoreset)
-  Eigen::VectorXd reward;            // n
-  std::vector<char> terminated;      // n
-  std::vector<char> truncated;       // n
-  std::vector<char> stepped;         // n: 1 if env i was active and stepped
-  Eigen::VectorXd x_velocity;        // n
-  std::vector<char> success;         // n: the step's success test (tasks with hooks)
+  RowMatrix obs;                 // n x obs_dim: observation after the step (before any autoreset)
+  Eigen::VectorXd reward;        // n
+  std::vector<char> terminated;  // n
+  std::vector<char> truncated;   // n
+  std::vector<char> stepped;     // n: 1 if env i was active and stepped
+  Eigen::VectorXd x_velocity;    // n
+  std::vector<char> success;     // n: the step's success test (tasks with hooks)
 };
 
 class VecEnv {
@@ -50,10 +50,11 @@ class VecEnv {
 using BatchPolicy = std::function<void(const RowMatrix& obs, RowMatrix& actions)>;
 
 struct EpisodeStats {
-  std::vector<double> returns;  // undiscounted, one per episode
-  std::vector<int> lengths;     // steps
-  std::vector<char> terminated; // 1 if the episode ended by termination, 0 by truncation
-  std::vector<char> successes;  // 1 if the episode succeeded (TaskHooks::success_steps; always 0 for locomotion)
+  std::vector<double> returns;   // undiscounted, one per episode
+  std::vector<int> lengths;      // steps
+  std::vector<char> terminated;  // 1 if the episode ended by termination, 0 by truncation
+  std::vector<char>
+      successes;  // 1 if the episode succeeded (TaskHooks::success_steps; always 0 for locomotion)
   double mean_return() const;
   double success_rate() const;  // fraction of successful episodes
 };

@@ -34,7 +34,8 @@ Eigen::VectorXd fqe_scores(RunContext& c, json& fqe) {
     const std::string& key = c.set.candidates[i].hash;
     if (!fqe.contains(key)) {
       fqe[key] = rl::fqe_estimate(c.q, c.cache->get_or_train(i), c.profile.fqe, c.options.seed,
-                                 c.profile.planner.fqe_rows).estimate;
+                                  c.profile.planner.fqe_rows)
+                     .estimate;
       std::ofstream(path) << fqe.dump(2) << "\n";
     }
     scores[i] = fqe[key].get<double>();
@@ -55,7 +56,8 @@ json read_fqe(const RunContext& c) {
 
 void train_in_batches(PolicyCache& cache, const std::vector<int>& need, int batch) {
   if (batch <= 1 || need.size() < 2) return;
-  core::Progress pp("MOPO policies, " + std::to_string(batch) + " at a time", static_cast<int>(need.size()), "policies");
+  core::Progress pp("MOPO policies, " + std::to_string(batch) + " at a time", static_cast<int>(need.size()),
+                    "policies");
   for (std::size_t k = 0; k < need.size(); k += batch) {
     std::vector<int> chunk(need.begin() + k, need.begin() + std::min(need.size(), k + batch));
     cache.train_batch_unless_claimed(chunk);
@@ -68,9 +70,10 @@ BaselinePicks run_baselines(RunContext& c) {
   auto t0 = std::chrono::steady_clock::now();
   BaselinePicks b;
   const std::vector<double> neg_mse = c.set.validation_scores();
-  b.validation = select::ScoreRankedSelector("Validation", Eigen::Map<const Eigen::VectorXd>(neg_mse.data(), c.n()))
-                     .recommend()
-                     .candidate;
+  b.validation =
+      select::ScoreRankedSelector("Validation", Eigen::Map<const Eigen::VectorXd>(neg_mse.data(), c.n()))
+          .recommend()
+          .candidate;
   // Evaluation indices 1e6 and 2e6: seeds of their own, apart from the loop's t = 1, 2, ...
   const OnlineResult v = c.evaluator->evaluate(c.cache->get_or_train(b.validation), 1000000);
   b.validation_return = mean_of(v.returns);

@@ -16,7 +16,7 @@ struct BaselinePicks {
   int validation = -1, ope = -1;
   double validation_return = 0, ope_return = 0;
   double validation_success = 0, ope_success = 0;  // success rates (NaN for tasks without a success rule)
-  nlohmann::json fqe = nlohmann::json::object();  // candidate hash -> FQE estimate
+  nlohmann::json fqe = nlohmann::json::object();   // candidate hash -> FQE estimate
 };
 
 BaselinePicks run_baselines(RunContext& c);

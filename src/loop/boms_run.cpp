@@ -2,10 +2,8 @@
 
 #include <cctype>
 #include <cstring>
-
-#include <nlohmann/json.hpp>
-
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "core/progress.hpp"
@@ -30,7 +28,8 @@ std::string shell_word(const std::string& s) {
 }
 }  // namespace
 
-std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T, int K) {
+std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T,
+                              int K) {
   std::string c = "boms --seed " + std::to_string(o.seed) + " run --task " + shell_word(task) + " --kind " +
                   shell_word(o.kind) + " --profile " + shell_word(profile) + " --T " + std::to_string(T) +
                   " --episodes " + std::to_string(K);

@@ -15,24 +15,24 @@ struct RunOptions {
   std::string task = "hopper";
   std::string kind = "medium";
   std::string profile = "quick";
-  int iterations = 0;          // T; 0: the profile's
-  int episodes = 0;            // K; 0: the profile's
+  int iterations = 0;  // T; 0: the profile's
+  int episodes = 0;    // K; 0: the profile's
   std::uint64_t seed = 0;
-  std::string dataset_file;    // a D4RL .hdf5 instead of making one
-  std::string manifest;        // bring your own candidates
-  std::string name;            // run folder name (default TASK-KIND-PROFILE-sSEED)
+  std::string dataset_file;  // a D4RL .hdf5 instead of making one
+  std::string manifest;      // bring your own candidates
+  std::string name;          // run folder name (default TASK-KIND-PROFILE-sSEED)
   std::string runs_dir = "runs";
   std::string data_dir;
   bool resume = false;
-  bool baselines = true;       // Validation and OPE picks for the report
+  bool baselines = true;  // Validation and OPE picks for the report
   // Actions (and states) of the distance: "current" = pi_t, the paper's BOMS;
   // fixed-policy ablations, each a full N x N matrix up front: "model-based"
   // (the MOPO policy of the lowest-holdout-MSE candidate), "model-free" (SAC on
   // the dataset alone), "uniform" (random actions), on 10 rollouts x 100 steps
   // in each M_i; and "weights" (weight/bias distance).
   std::string distance_policy = "current";
-  bool oracle = false;         // also evaluate every candidate online and compute the full
-                               // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
+  bool oracle = false;  // also evaluate every candidate online and compute the full
+                        // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
 };
 
 struct RunReport {
@@ -55,6 +55,7 @@ RunReport run_boms(const RunOptions& o);
 
 // The command line that reruns `o` (every option that changes the result;
 // arguments with shell metacharacters single-quoted), for report.md.
-std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T, int K);
+std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T,
+                              int K);
 
 }  // namespace boms::loop

@@ -17,7 +17,7 @@ class CandidateRows {
                 const std::string& kind, const std::string& policies_dir, std::uint64_t seed, int expected_n);
   ~CandidateRows();
   Eigen::VectorXd row(int candidate, std::uint64_t stream);  // d(M_c, .) under pi_c
-  std::string policy_file(int candidate);                   // trains it if needed
+  std::string policy_file(int candidate);                    // trains it if needed
 
  private:
   struct Impl;

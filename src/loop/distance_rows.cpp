@@ -2,22 +2,23 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
-#include "nn/device_tensor.hpp"
 #include "data/d4rl_hdf5.hpp"
 #include "loop/candidate_rows.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
+#include "nn/device_tensor.hpp"
 
 namespace boms::loop {
 
-DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& q, int n_states, double alpha,
-                           std::uint64_t seed)
+DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& q, int n_states,
+                           double alpha, std::uint64_t seed)
     : seed_(seed) {
   for (int i = 0; i < set.size(); ++i) models_.push_back(dynamics::load_model(set, i));
   stacked_ = std::make_unique<distance::StackedModels>(models_);
   auto gen = nn::make_generator(core::Rng(seed).derive("distance-states").seed());
   auto idx = torch::randint(q.size(), {n_states}, gen, torch::kLong);
-  auto all = torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
+  auto all =
+      torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
   states_ = nn::to_device(all.index_select(0, idx).clone());
   cfg_.alpha = alpha;
 }
@@ -52,9 +53,9 @@ struct CandidateRows::Impl {
   std::unique_ptr<DistanceRows> rows;
 };
 
-CandidateRows::CandidateRows(const std::string& manifest, const std::string& dataset, const std::string& profile,
-                             const std::string& kind, const std::string& policies_dir, std::uint64_t seed,
-                             int expected_n)
+CandidateRows::CandidateRows(const std::string& manifest, const std::string& dataset,
+                             const std::string& profile, const std::string& kind,
+                             const std::string& policies_dir, std::uint64_t seed, int expected_n)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.set = dynamics::CandidateSet::load(manifest);
@@ -63,9 +64,10 @@ CandidateRows::CandidateRows(const std::string& manifest, const std::string& dat
                      std::to_string(m.set.size()) + ": the manifest changed");
   m.q = data::qlearning_view(data::read_d4rl(dataset));
   m.profile = load_profile(profile);
-  m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind), seed,
-                                       m.profile.policy_seeds);
-  m.rows = std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance_states, m.profile.distance_alpha, seed);
+  m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind),
+                                          seed, m.profile.policy_seeds);
+  m.rows =
+      std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance_states, m.profile.distance_alpha, seed);
 }
 
 CandidateRows::~CandidateRows() = default;

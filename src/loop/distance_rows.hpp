@@ -39,7 +39,8 @@ class DistanceRows {
   Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                       const distance::DistanceConfig& cfg) const;
   // The whole N x N matrix under `policy` (one-step cfg), whose row c is row(c, policy, seed, cfg).
-  Eigen::MatrixXd matrix(const rl::PolicyPtr& policy, std::uint64_t seed, const distance::DistanceConfig& cfg) const;
+  Eigen::MatrixXd matrix(const rl::PolicyPtr& policy, std::uint64_t seed,
+                         const distance::DistanceConfig& cfg) const;
 
  private:
   std::vector<dynamics::ProbabilisticEnsemble> models_;

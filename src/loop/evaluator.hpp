@@ -20,7 +20,7 @@ namespace boms::loop {
 struct OnlineResult {
   std::vector<double> returns;
   std::int64_t transitions = 0;
-  std::vector<int> successes;  // per episode 0/1, for tasks with a success rule (pen, door); empty otherwise
+  std::vector<int> successes;   // per episode 0/1, for tasks with a success rule (pen, door); empty otherwise
   double success_rate() const;  // NaN when there is no success rule
 };
 

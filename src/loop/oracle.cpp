@@ -23,9 +23,7 @@ namespace {
 struct OracleFile {
   std::string path;
   json j = json::object();
-  void save() const {
-    core::write_file_atomic(path, j.dump(1) + "\n");
-  }
+  void save() const { core::write_file_atomic(path, j.dump(1) + "\n"); }
 };
 
 void evaluate_all(RunContext& c, OracleFile& f) {
@@ -62,7 +60,8 @@ void matrices_and_psd(RunContext& c, OracleFile& f) {
   for (const char* kind : {"paper", "rms"}) {
     const std::string key = std::string("matrix_") + kind;
     if (!f.j.contains(key)) {
-      const auto k = std::string(kind) == "paper" ? distance::DistanceKind::paper : distance::DistanceKind::rms;
+      const auto k =
+          std::string(kind) == "paper" ? distance::DistanceKind::paper : distance::DistanceKind::rms;
       std::vector<std::vector<double>> m;
       for (int i = 0; i < N; ++i) {
         const std::uint64_t dseed = core::Rng(c.options.seed).derive("oracle-distance", i).seed();
@@ -97,8 +96,8 @@ void write_csv(const RunContext& c, const std::vector<double>& means, const json
   for (int i = 0; i < c.n(); ++i) {
     const auto& cd = c.set.candidates[i];
     csv << i << "," << cd.seed << "," << cd.epoch << "," << cd.holdout_mse << ","
-        << (fqe.contains(cd.hash) ? std::to_string(fqe[cd.hash].get<double>()) : std::string("")) << "," << means[i]
-        << "\n";
+        << (fqe.contains(cd.hash) ? std::to_string(fqe[cd.hash].get<double>()) : std::string("")) << ","
+        << means[i] << "\n";
   }
 }
 
@@ -112,7 +111,9 @@ json run_oracle(RunContext& c, const json& fqe) {
   std::vector<double> means(c.n());
   for (int i = 0; i < c.n(); ++i) means[i] = f.j["returns"][c.set.candidates[i].hash]["mean"].get<double>();
   const Spread sp = spread_of(means);
-  f.j["spread"] = {{"best", sp.best}, {"median", sp.median}, {"worst", sp.worst},
+  f.j["spread"] = {{"best", sp.best},
+                   {"median", sp.median},
+                   {"worst", sp.worst},
                    {"dataset_mean_episode_return", data::summarize(c.raw).mean_return}};
   f.j["random"] = random_baseline(c, means);
   f.save();

@@ -1,34 +1,36 @@
 #include "loop/policy_cache.hpp"
 
-#include "core/claim.hpp"
-#include "core/error.hpp"
-#include "core/hash.hpp"
-#include "core/rng.hpp"
-
-#include <chrono>
-#include <cerrno>
-#include <cstring>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <sstream>
 
+#include "core/claim.hpp"
+#include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/log.hpp"
-#include "envs/task.hpp"
-#include "rl/actor_file.hpp"
+#include "core/rng.hpp"
 #include "dynamics/candidates.hpp"
+#include "envs/task.hpp"
 #include "nn/layers.hpp"
-#include "rl/policy_learner.hpp"
+#include "rl/actor_file.hpp"
 #include "rl/policy.hpp"
+#include "rl/policy_learner.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::loop {
 
 namespace fs = std::filesystem;
 
-std::string mopo_config_hash(const rl::MopoConfig& c) { return core::hex16(core::fnv1a(rl::MopoLearner(c).settings())); }
+std::string mopo_config_hash(const rl::MopoConfig& c) {
+  return core::hex16(core::fnv1a(rl::MopoLearner(c).settings()));
+}
 
 std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_hash) {
   return core::Rng(seed).derive("mopo-policy/" + candidate_hash).seed();
@@ -60,21 +62,30 @@ std::string cache_key(const rl::PolicyLearner& learner, rl::PolicySeeds seeds) {
 }  // namespace
 
 PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q,
-                         std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed, rl::PolicySeeds seeds)
-    : dir_(std::move(dir)), cfg_hash_(cache_key(*learner, seeds)), set_(set), data_(q), learner_(std::move(learner)),
-      seed_(seed), seeds_(seeds) {
+                         std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed,
+                         rl::PolicySeeds seeds)
+    : dir_(std::move(dir)),
+      cfg_hash_(cache_key(*learner, seeds)),
+      set_(set),
+      data_(q),
+      learner_(std::move(learner)),
+      seed_(seed),
+      seeds_(seeds) {
   fs::create_directories(dir_);
   learner_->use_folder(dir_);
 }
 
-PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q, rl::MopoConfig cfg,
-                         std::uint64_t seed, rl::PolicySeeds seeds)
+PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& q,
+                         rl::MopoConfig cfg, std::uint64_t seed, rl::PolicySeeds seeds)
     : PolicyCache(std::move(dir), set, q, std::make_shared<rl::MopoLearner>(std::move(cfg)), seed, seeds) {}
 
-std::uint64_t PolicyCache::seed_of(int i) const { return policy_seed(seed_, set_.candidates.at(i).hash, seeds_); }
+std::uint64_t PolicyCache::seed_of(int i) const {
+  return policy_seed(seed_, set_.candidates.at(i).hash, seeds_);
+}
 
 std::string PolicyCache::path(int i) const {
-  if (!set_.candidates.at(i).policy.empty()) return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
+  if (!set_.candidates.at(i).policy.empty())
+    return set_.policy_path(i);  // the candidate brings its policy (RAMBO)
   return dir_ + "/" + set_.candidates.at(i).hash + "-" + cfg_hash_ + learner_->file_suffix();
 }
 
@@ -91,14 +102,16 @@ using Claim = core::FileClaim;  // an flock on PATH.claim while one process trai
 
 void PolicyCache::require_trainable(int i) const {
   if (!set_.candidates.at(i).policy.empty())  // it brings its own policy (RAMBO), which is missing
-    throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names", "no such file");
+    throw IoError(path(i), "the policy file candidate " + std::to_string(i) + " of the manifest names",
+                  "no such file");
 }
 
 std::shared_ptr<rl::Policy> PolicyCache::load(int i) const {
   const std::string p = path(i);
   if (!set_.candidates.at(i).policy.empty())  // the candidate's own policy (RAMBO): an actor file
     return rl::make_actor_policy(rl::load_actor_file(p, set_.obs_dim, set_.act_dim));
-  return learner_->load(p, set_.task, set_.obs_dim, set_.act_dim, [this, i] { return dynamics::load_model(set_, i); });
+  return learner_->load(p, set_.task, set_.obs_dim, set_.act_dim,
+                        [this, i] { return dynamics::load_model(set_, i); });
 }
 
 std::shared_ptr<rl::Policy> PolicyCache::get_or_train(int i) {
@@ -112,8 +125,11 @@ std::shared_ptr<rl::Policy> PolicyCache::get_or_train(int i) {
 
 void PolicyCache::save(int i, const rl::LearnedPolicy& p) const {
   learner_->save(p, path(i), set_.obs_dim, set_.act_dim,
-                 {{"task", set_.task}, {"candidate_hash", set_.candidates[i].hash},
-                  {"method", learner_->method()}, {"mopo_config", cfg_hash_}, {"seeds", policy_seeds_name(seeds_)}});
+                 {{"task", set_.task},
+                  {"candidate_hash", set_.candidates[i].hash},
+                  {"method", learner_->method()},
+                  {"mopo_config", cfg_hash_},
+                  {"seeds", policy_seeds_name(seeds_)}});
 }
 
 std::shared_ptr<rl::Policy> PolicyCache::train(int i) {
@@ -161,8 +177,8 @@ std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>&
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
   trained_ += static_cast<int>(mine.size());
-  spdlog::info("{} {} policies trained together in {:.1f}s ({:.1f}s each)", mine.size(), learner_->method(), s,
-               s / mine.size());
+  spdlog::info("{} {} policies trained together in {:.1f}s ({:.1f}s each)", mine.size(), learner_->method(),
+               s, s / mine.size());
   return mine;
 }
 

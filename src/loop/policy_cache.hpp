@@ -15,9 +15,9 @@
 #include "rl/configs.hpp"
 
 namespace boms::rl {
-class PolicyLearner;    // rl/policy_learner.hpp
+class PolicyLearner;  // rl/policy_learner.hpp
 struct LearnedPolicy;
-class Policy;           // rl/policy.hpp
+class Policy;  // rl/policy.hpp
 }  // namespace boms::rl
 
 namespace boms::loop {
@@ -30,8 +30,8 @@ class PolicyCache {
               std::shared_ptr<const rl::PolicyLearner> learner, std::uint64_t seed,
               rl::PolicySeeds seeds = rl::PolicySeeds::per_candidate);
   // The MOPO learner with these settings.
-  PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning, rl::MopoConfig cfg,
-              std::uint64_t seed, rl::PolicySeeds seeds = rl::PolicySeeds::per_candidate);
+  PolicyCache(std::string dir, const dynamics::CandidateSet& set, const data::Dataset& qlearning,
+              rl::MopoConfig cfg, std::uint64_t seed, rl::PolicySeeds seeds = rl::PolicySeeds::per_candidate);
   rl::PolicySeeds seeds() const { return seeds_; }
   // The seed candidate `i`'s policy is trained with (policy_seed of the run seed).
   std::uint64_t seed_of(int candidate) const;
@@ -58,7 +58,7 @@ class PolicyCache {
   std::vector<int> train_batch_unless_claimed(const std::vector<int>& candidates);
   // DIR/batch-HASH.state, HASH of the learner's settings, the run seed and the candidates' hashes.
   std::string batch_state_dir(const std::vector<int>& candidates) const;
-  int trained() const { return trained_; }      // policies trained by this process
+  int trained() const { return trained_; }  // policies trained by this process
   double train_seconds() const { return seconds_; }
 
  private:

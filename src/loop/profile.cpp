@@ -1,7 +1,6 @@
 #include "loop/profile.hpp"
 
 #include <algorithm>
-
 #include <cstdlib>
 #include <filesystem>
 
@@ -57,7 +56,8 @@ std::string profile_path(const std::string& name) {
   }
   std::string known;
   for (const auto& n : profile_names()) known += (known.empty() ? "" : ", ") + n;
-  throw IoError("profile '" + name + "'", "one of " + (known.empty() ? std::string("(none found)") : known) + " (or a path to a .toml)",
+  throw IoError("profile '" + name + "'",
+                "one of " + (known.empty() ? std::string("(none found)") : known) + " (or a path to a .toml)",
                 "none at: " + tried);
 }
 
@@ -96,18 +96,20 @@ Profile load_profile(const std::string& name_or_path) {
   c.check_all_used();
   require_config(p.data_size > 0, path + ": data.size", "> 0", std::to_string(p.data_size));
   require_config(p.seeds > 0 && p.keep_last > 0, path + ": candidates", "seeds > 0 and keep_last > 0",
-          std::to_string(p.seeds) + ", " + std::to_string(p.keep_last));
+                 std::to_string(p.seeds) + ", " + std::to_string(p.keep_last));
   require_config(p.iterations > 0 && p.episodes > 0, path + ": run", "T > 0 and episodes > 0",
-          std::to_string(p.iterations) + ", " + std::to_string(p.episodes));
+                 std::to_string(p.iterations) + ", " + std::to_string(p.episodes));
   require_config(p.policy_batch >= 1, path + ": run.policy_batch", ">= 1", std::to_string(p.policy_batch));
   const auto methods = rl::policy_learner_names();
-  require_config(std::find(methods.begin(), methods.end(), p.policy_method) != methods.end(), path + ": policy.method",
-                 "one of " + [&] {
-                   std::string s;
-                   for (const auto& m : methods) s += (s.empty() ? "" : ", ") + m;
-                   return s;
-                 }(),
-                 "'" + p.policy_method + "'");
+  require_config(
+      std::find(methods.begin(), methods.end(), p.policy_method) != methods.end(), path + ": policy.method",
+      "one of " +
+          [&] {
+            std::string s;
+            for (const auto& m : methods) s += (s.empty() ? "" : ", ") + m;
+            return s;
+          }(),
+      "'" + p.policy_method + "'");
   require_config(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
   nn::set_device_default(p.device, path + ": run.device");  // unless --device chose one
   return p;
@@ -144,12 +146,21 @@ rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::
   return cfg;
 }
 
-std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind) {
-  if (p.policy_method == "rambo") return rl::make_policy_learner("rambo", {}, rambo_for(p, task, kind));
-  if (p.policy_method == "planner") return rl::make_policy_learner("planner", {}, {}, p.planner);
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task,
+                                                     const std::string& kind) {
+  // Named defaults, not temporaries: GCC 12 reads the temporaries' vectors as
+  // maybe uninitialized (a false -Wmaybe-uninitialized).
+  static const rl::MopoConfig kMopo;
+  static const rl::RamboConfig kRambo;
+  static const rl::PlannerConfig kPlanner;
+  static const rl::FinetuneConfig kFinetune;
+  if (p.policy_method == "rambo")
+    return rl::make_policy_learner("rambo", kMopo, rambo_for(p, task, kind), kPlanner, kFinetune);
+  if (p.policy_method == "planner")
+    return rl::make_policy_learner("planner", kMopo, kRambo, p.planner, kFinetune);
   if (p.policy_method == "finetune")
-    return rl::make_policy_learner("finetune", {}, {}, {}, finetune_for(p, task, kind));
-  return rl::make_policy_learner(p.policy_method, mopo_for(p, task, kind), {});
+    return rl::make_policy_learner("finetune", kMopo, kRambo, kPlanner, finetune_for(p, task, kind));
+  return rl::make_policy_learner(p.policy_method, mopo_for(p, task, kind), kRambo, kPlanner, kFinetune);
 }
 
 }  // namespace boms::loop

@@ -18,23 +18,23 @@ class PolicyLearner;  // rl/policy_learner.hpp
 namespace boms::loop {
 
 struct Profile {
-  std::string name, source;      // "quick", the file it came from
+  std::string name, source;  // "quick", the file it came from
   std::int64_t data_size = 1000000;
   dynamics::EnsembleConfig dynamics;
   int seeds = 3, keep_last = 50;
   std::string policy_method = "mopo";  // [policy] method: the rl::PolicyLearner of the candidates' policies
   // [policy] seeds = "shared" | "per-candidate" (rl::PolicySeeds; loop::policy_seed).
   rl::PolicySeeds policy_seeds = rl::PolicySeeds::shared;
-  rl::MopoConfig mopo;           // rollout_length 0 / penalty_coef < 0: the task/kind default
-  rl::PlannerConfig planner;     // [planner]: the MPPI planner of [policy] method = "planner"
+  rl::MopoConfig mopo;        // rollout_length 0 / penalty_coef < 0: the task/kind default
+  rl::PlannerConfig planner;  // [planner]: the MPPI planner of [policy] method = "planner"
   // [finetune]: the base and fine-tune of [policy] method = "finetune"; its
   // SAC networks and rates are [mopo.sac]'s, its rollouts default to [mopo]'s.
   rl::FinetuneConfig finetune;
   rl::FqeConfig fqe;
   int distance_states = 1000;
   double distance_alpha = 1.0;
-  int iterations = 20;           // T
-  int episodes = 5;              // K
+  int iterations = 20;  // T
+  int episodes = 5;     // K
   // [run] policy_batch: when a run needs many candidates' policies at once (the
   // OPE baseline, the oracle), train this many together as stacked networks
   // (PolicyCache::train_batch_unless_claimed). 1: one at a time.
@@ -43,7 +43,7 @@ struct Profile {
   // empty: the CPU. The global --device wins over it.
   std::string device;
   select::BomsConfig select;
-  std::string select_toml;       // the profile's [select] table as TOML text ("[select]\n..."), for sessions
+  std::string select_toml;  // the profile's [select] table as TOML text ("[select]\n..."), for sessions
 };
 
 // Finds configs/profiles/<name>.toml ($BOMS_CONFIGS, <exe>/../configs, the source tree).
@@ -60,6 +60,7 @@ rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const
 // weight) with the profile's SAC sizes and step counts.
 rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind);
 // The profile's policy learner ([policy] method) for this task and dataset kind.
-std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task, const std::string& kind);
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task,
+                                                     const std::string& kind);
 
 }  // namespace boms::loop

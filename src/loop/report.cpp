@@ -32,32 +32,50 @@ json negative_variances(const RunContext& c) {
 json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle) {
   const RunReport& r = c.report;
   auto norm = [&](double x) { return envs::normalized_score(*c.spec, x); };
-  json s = {{"task", c.spec->name}, {"kind", c.options.kind},  // with --dataset: the kind of MOPO's (h, lambda)
-            {"dataset_label", c.options.dataset_file.empty() ? c.spec->name + "-" + c.options.kind
-                                                             : fs::path(c.options.dataset_file).filename().string()},
-            {"offline_defaults_from", c.spec->defaults(c.options.kind) ? c.spec->defaults(c.options.kind)->source : ""},
-            {"profile", c.profile.name}, {"candidates", c.n()}, {"T", c.T}, {"episodes", c.K},
-            {"chosen", r.chosen}, {"chosen_return", r.chosen_return}, {"chosen_normalized", r.chosen_normalized},
-            {"budget_transitions", r.budget_transitions}, {"budget_percent", r.budget_percent},
-            {"dataset", core::readable_path(c.dataset_path)}, {"session", core::readable_path(c.session_dir())},
-            {"seconds", {{"dataset", r.seconds_dataset}, {"dynamics", r.seconds_dynamics},
-                         {"policies", r.seconds_policies}, {"evaluation", r.seconds_evaluation},
-                         {"distance", r.seconds_distance}, {"baselines", r.seconds_baselines}}}};
+  json s = {{"task", c.spec->name},
+            {"kind", c.options.kind},  // with --dataset: the kind of MOPO's (h, lambda)
+            {"dataset_label", c.options.dataset_file.empty()
+                                  ? c.spec->name + "-" + c.options.kind
+                                  : fs::path(c.options.dataset_file).filename().string()},
+            {"offline_defaults_from",
+             c.spec->defaults(c.options.kind) ? c.spec->defaults(c.options.kind)->source : ""},
+            {"profile", c.profile.name},
+            {"candidates", c.n()},
+            {"T", c.T},
+            {"episodes", c.K},
+            {"chosen", r.chosen},
+            {"chosen_return", r.chosen_return},
+            {"chosen_normalized", r.chosen_normalized},
+            {"budget_transitions", r.budget_transitions},
+            {"budget_percent", r.budget_percent},
+            {"dataset", core::readable_path(c.dataset_path)},
+            {"session", core::readable_path(c.session_dir())},
+            {"seconds",
+             {{"dataset", r.seconds_dataset},
+              {"dynamics", r.seconds_dynamics},
+              {"policies", r.seconds_policies},
+              {"evaluation", r.seconds_evaluation},
+              {"distance", r.seconds_distance},
+              {"baselines", r.seconds_baselines}}}};
   s["score_name"] = c.spec->score_name;
   s["negative_variances"] = negative_variances(c);
   const bool success = c.spec->hooks != nullptr;  // tasks with a success rule (pen, door)
   if (success) s["chosen_success_rate"] = r.chosen_success;
   if (b) {
-    s["baselines"] = {{"validation", {{"candidate", b->validation}, {"return", b->validation_return},
-                                      {"normalized", norm(b->validation_return)}}},
-                      {"ope", {{"candidate", b->ope}, {"return", b->ope_return}, {"normalized", norm(b->ope_return)}}}};
+    s["baselines"] = {
+        {"validation",
+         {{"candidate", b->validation},
+          {"return", b->validation_return},
+          {"normalized", norm(b->validation_return)}}},
+        {"ope", {{"candidate", b->ope}, {"return", b->ope_return}, {"normalized", norm(b->ope_return)}}}};
     if (success) {
       s["baselines"]["validation"]["success_rate"] = b->validation_success;
       s["baselines"]["ope"]["success_rate"] = b->ope_success;
     }
   }
   if (oracle)
-    s["oracle"] = {{"spread", (*oracle)["spread"]}, {"random", (*oracle)["random"]},
+    s["oracle"] = {{"spread", (*oracle)["spread"]},
+                   {"random", (*oracle)["random"]},
                    {"min_kernel_eigenvalue_paper", (*oracle)["min_kernel_eigenvalue_paper"]},
                    {"min_kernel_eigenvalue_rms", (*oracle)["min_kernel_eigenvalue_rms"]}};
   return s;
@@ -67,21 +85,24 @@ void oracle_lines(std::ofstream& md, const RunContext& c, const BaselinePicks* b
   const auto& sp = o["spread"];
   const double best = sp["best"].get<double>();
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "\nOracle (every candidate's policy, %d episodes each; oracle.csv): best %.1f, median %.1f, worst "
-                "%.1f; the dataset's mean episode return %.1f. Regret of the picks above: BOMS %.1f",
-                c.K, best, sp["median"].get<double>(), sp["worst"].get<double>(),
-                sp["dataset_mean_episode_return"].get<double>(), best - c.report.chosen_return);
+  std::snprintf(
+      buf, sizeof buf,
+      "\nOracle (every candidate's policy, %d episodes each; oracle.csv): best %.1f, median %.1f, worst "
+      "%.1f; the dataset's mean episode return %.1f. Regret of the picks above: BOMS %.1f",
+      c.K, best, sp["median"].get<double>(), sp["worst"].get<double>(),
+      sp["dataset_mean_episode_return"].get<double>(), best - c.report.chosen_return);
   md << buf;
   if (b) {
-    std::snprintf(buf, sizeof buf, ", Validation %.1f, OPE %.1f", best - b->validation_return, best - b->ope_return);
+    std::snprintf(buf, sizeof buf, ", Validation %.1f, OPE %.1f", best - b->validation_return,
+                  best - b->ope_return);
     md << buf;
   }
-  std::snprintf(buf, sizeof buf, "; Random with the same T = %d (its exact expectation, on the oracle's evaluations) %.1f",
-                o["random"]["T"].get<int>(),
-                best - o["random"]["mean_return"].get<double>());
-  md << buf << " (returns are noisy K-episode means).\n\nMinimum eigenvalue of the RBF kernel matrix of the full "
-               "distance matrix (symmetrized), at the median distance as lengthscale: paper distance "
+  std::snprintf(buf, sizeof buf,
+                "; Random with the same T = %d (its exact expectation, on the oracle's evaluations) %.1f",
+                o["random"]["T"].get<int>(), best - o["random"]["mean_return"].get<double>());
+  md << buf
+     << " (returns are noisy K-episode means).\n\nMinimum eigenvalue of the RBF kernel matrix of the full "
+        "distance matrix (symmetrized), at the median distance as lengthscale: paper distance "
      << o["min_kernel_eigenvalue_paper"]["1.0x_median"].get<double>() << ", RMS distance "
      << o["min_kernel_eigenvalue_rms"]["1.0x_median"].get<double>() << " (negative: not PSD).\n";
 }
@@ -91,11 +112,12 @@ void write_markdown(const RunContext& c, const BaselinePicks* b, const json* ora
   auto norm = [&](double x) { return envs::normalized_score(*c.spec, x); };
   md << "# BOMS run " << c.name << "\n\n";
   // A user's file is labelled by the file, not as data this run made by protocol.
-  const std::string data_label = c.options.dataset_file.empty()
-                                     ? c.spec->name + "-" + c.options.kind
-                                     : c.spec->name + " on " + fs::path(c.options.dataset_file).filename().string();
-  md << "Task " << data_label << ", profile " << c.profile.name << ", seed " << c.options.seed << ", " << c.n()
-     << " candidates, T = " << c.T << ", K = " << c.K << " episodes per evaluation.\n\n";
+  const std::string data_label =
+      c.options.dataset_file.empty()
+          ? c.spec->name + "-" + c.options.kind
+          : c.spec->name + " on " + fs::path(c.options.dataset_file).filename().string();
+  md << "Task " << data_label << ", profile " << c.profile.name << ", seed " << c.options.seed << ", "
+     << c.n() << " candidates, T = " << c.T << ", K = " << c.K << " episodes per evaluation.\n\n";
   md << "Reproduce: `" << reproduce_command(c.options, c.spec->name, c.profile.name, c.T, c.K) << "`\n\n";
   const bool success = c.spec->hooks != nullptr;  // tasks with a success rule: the door table's column
   md << "| selection | candidate | seed/epoch | online return | " << c.spec->score_name << " |"
@@ -125,7 +147,8 @@ void write_markdown(const RunContext& c, const BaselinePicks* b, const json* ora
        << " unevaluated candidate(s) over the run's posteriors (distance rows under different policies are "
           "inconsistent); handled by `"
        << neg["handled_by"].get<std::string>() << "` ([select] negative_variance).\n\n";
-  md << "Session (the run's journal; `boms select status " << c.session_dir() << "`): session/. Iterations: "
+  md << "Session (the run's journal; `boms select status " << c.session_dir()
+     << "`): session/. Iterations: "
         "iterations.jsonl. Plot: returns.png.\n";
 }
 

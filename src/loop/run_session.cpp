@@ -1,11 +1,10 @@
 #include "loop/run_session.hpp"
 
-#include <limits>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -33,7 +32,8 @@ session::SessionSpec run_session_spec(const RunContext& c, const std::optional<E
   spec.preset = "paper";  // the profile's [select] table is over `paper`, as load_profile reads it
   spec.config_toml = c.profile.select_toml;
   spec.seed = c.options.seed;
-  const std::string manifest = c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
+  const std::string manifest =
+      c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;
   spec.provenance = {{"run", absolute(c.dir)},
                      {"manifest", absolute(manifest)},
                      {"manifest_hash", dynamics::file_hash(manifest)},
@@ -50,7 +50,8 @@ session::SessionSpec run_session_spec(const RunContext& c, const std::optional<E
   // (check_run_select refused score = "fqe" before anything was trained).
   if (c.profile.select.score_prior > 0) spec.scores = c.set.validation_scores();
   if (full) {
-    spec.distances_text = session::format_matrix(*full, "boms run --distance-policy " + c.options.distance_policy);
+    spec.distances_text =
+        session::format_matrix(*full, "boms run --distance-policy " + c.options.distance_policy);
     spec.distances = session::parse_distances(spec.distances_text, "the fixed-policy matrix", c.n());
   }
   return spec;
@@ -62,8 +63,12 @@ json posterior_note(select::BomsSelector& sel, int c) {
   auto rec = sel.recommend();
   int argmax_mu = 0;
   post.mean.maxCoeff(&argmax_mu);
-  return {{"posterior", {{"mean", post.mean[c]}, {"sd", post.sd[c]}, {"argmax_mean", argmax_mu},
-                         {"max_mean", post.mean.maxCoeff()}, {"max_sd", post.sd.maxCoeff()}}},
+  return {{"posterior",
+           {{"mean", post.mean[c]},
+            {"sd", post.sd[c]},
+            {"argmax_mean", argmax_mu},
+            {"max_mean", post.mean.maxCoeff()},
+            {"max_sd", post.sd.maxCoeff()}}},
           {"recommended", rec.candidate},
           {"recommended_observed_mean", rec.observed_mean}};
 }
@@ -91,8 +96,8 @@ void import_old_log(const RunContext& c, const std::string& path) {
     session::TellInput in;
     in.candidate = r.at("candidate").get<int>();
     if (const int asked = s.next(); asked != in.candidate) {
-      spdlog::warn("{}:{}: the selector now asks {} where the record has {}; using the record", path, n, asked,
-                   in.candidate);
+      spdlog::warn("{}:{}: the selector now asks {} where the record has {}; using the record", path, n,
+                   asked, in.candidate);
       s.selector().restore_pending(in.candidate);
     }
     in.evaluation = select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>());
@@ -108,17 +113,19 @@ void import_old_log(const RunContext& c, const std::string& path) {
     in.annotate = [cand = in.candidate](select::BomsSelector& sel) { return posterior_note(sel, cand); };
     s.tell(in);
   }
-  spdlog::info("{}: {} iterations of an older boms imported into {}", path, s.selector().n_tells(), c.session_dir());
+  spdlog::info("{}: {} iterations of an older boms imported into {}", path, s.selector().n_tells(),
+               c.session_dir());
 }
 
 }  // namespace
 
 void check_run_select(const Profile& p) {
   if (p.select.score_prior > 0)
-    require_config(p.select.score == "validation", p.source + ": select.score",
-                   "\"validation\" in `boms run` (minus the holdout MSE, known for every candidate); FQE needs every "
-                   "candidate's policy: use it in a bank replay (`boms bench --bank`) or `boms select init --scores`",
-                   "'" + p.select.score + "'");
+    require_config(
+        p.select.score == "validation", p.source + ": select.score",
+        "\"validation\" in `boms run` (minus the holdout MSE, known for every candidate); FQE needs every "
+        "candidate's policy: use it in a bank replay (`boms bench --bank`) or `boms select init --scores`",
+        "'" + p.select.score + "'");
 }
 
 int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full) {
@@ -127,7 +134,8 @@ int open_run_session(RunContext& c, const std::optional<Eigen::MatrixXd>& full) 
     if (fs::exists(c.dir + "/iterations.jsonl")) import_old_log(c, c.dir + "/iterations.jsonl");
   }
   auto s = Session::open(c.session_dir(), Journal::Mode::read);
-  require(s.n() == c.n(), c.session_dir(), std::to_string(c.n()) + " candidates (this run's)", std::to_string(s.n()));
+  require(s.n() == c.n(), c.session_dir(), std::to_string(c.n()) + " candidates (this run's)",
+          std::to_string(s.n()));
   const int tells = s.selector().n_tells();
   if (tells > 0) spdlog::info("resumed {} after iteration {}", c.dir, tells);
   return tells;
@@ -171,7 +179,8 @@ void run_iteration(RunContext& c) {
   }
   write_iterations_view(c);
   char note[128];
-  std::snprintf(note, sizeof note, "t=%d candidate %d return %.1f best %.1f", t, cand, in.evaluation.mean, best);
+  std::snprintf(note, sizeof note, "t=%d candidate %d return %.1f best %.1f", t, cand, in.evaluation.mean,
+                best);
   spdlog::info("{}", note);
 }
 
@@ -184,13 +193,20 @@ void write_iterations_view(const RunContext& c) {
   for (const json& r : s.tells()) {
     ++t;
     const int cand = r.at("candidate").get<int>();
-    auto e = r.contains("returns") ? select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>())
-                                   : select::Evaluation::from_mean_sem(r.at("mean").get<double>(), r.at("sem").get<double>());
+    auto e = r.contains("returns")
+                 ? select::Evaluation::from_returns(r.at("returns").get<std::vector<double>>())
+                 : select::Evaluation::from_mean_sem(r.at("mean").get<double>(), r.at("sem").get<double>());
     budget += r.at("transitions").get<std::int64_t>();
-    json v = {{"candidate", cand}, {"seed", c.set.candidates[cand].seed}, {"epoch", c.set.candidates[cand].epoch},
-              {"returns", e.returns}, {"mean_return", e.mean}, {"sem", e.sem.value_or(0.0)},
-              {"transitions", r.at("transitions")}, {"budget_transitions", budget},
-              {"budget_percent", 100.0 * budget / c.raw.size()}, {"id", r.at("id")}};
+    json v = {{"candidate", cand},
+              {"seed", c.set.candidates[cand].seed},
+              {"epoch", c.set.candidates[cand].epoch},
+              {"returns", e.returns},
+              {"mean_return", e.mean},
+              {"sem", e.sem.value_or(0.0)},
+              {"transitions", r.at("transitions")},
+              {"budget_transitions", budget},
+              {"budget_percent", 100.0 * budget / c.raw.size()},
+              {"id", r.at("id")}};
     if (r.contains("note")) v.update(r.at("note"));
     v["t"] = t;
     // The row the GP holds for the candidate (its first tell's, or the session's distance file's).

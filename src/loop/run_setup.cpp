@@ -11,13 +11,13 @@
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
-#include "nn/device_tensor.hpp"
 #include "data/d4rl_hdf5.hpp"
+#include "datagen/datasets.hpp"
 #include "distance/variants.hpp"
 #include "dynamics/candidate_training.hpp"
 #include "envs/task.hpp"
+#include "nn/device_tensor.hpp"
 #include "rl/actor_file.hpp"
-#include "datagen/datasets.hpp"
 #include "rl/mopo.hpp"
 #include "rl/policy.hpp"
 
@@ -40,13 +40,15 @@ void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profil
                  spec.name, o.kind, d->mopo_h, d->mopo_lambda, d->rambo_h, d->rambo_adv_weight, d->source);
   const std::vector<std::string> policies = distance::distance_policies();
   if (std::find(policies.begin(), policies.end(), o.distance_policy) == policies.end())
-    throw InputError("--distance-policy", "one of " + envs::name_list(policies), "'" + o.distance_policy + "'");
+    throw InputError("--distance-policy", "one of " + envs::name_list(policies),
+                     "'" + o.distance_policy + "'");
 }
 
 std::string run_name(const RunOptions& o, const envs::TaskSpec& spec, const Profile& p) {
-  std::string name = o.name.empty() ? spec.name + "-" + o.kind + "-" + p.name + "-s" + std::to_string(o.seed) +
-                                          (o.distance_policy == "current" ? "" : "-" + o.distance_policy)
-                                    : o.name;
+  std::string name = o.name.empty()
+                         ? spec.name + "-" + o.kind + "-" + p.name + "-s" + std::to_string(o.seed) +
+                               (o.distance_policy == "current" ? "" : "-" + o.distance_policy)
+                         : o.name;
   // A run name is one folder inside the runs folder: no path separators, not "." or "..".
   require(!name.empty() && name.find('/') == std::string::npos && name != "." && name != "..", "--name",
           "a folder name without '/' (not '.' or '..')", "'" + name + "'");
@@ -56,14 +58,23 @@ std::string run_name(const RunOptions& o, const envs::TaskSpec& spec, const Prof
 void make_folder(RunContext& c) {
   const std::string journal = c.session_dir() + "/journal.jsonl", old_log = c.dir + "/iterations.jsonl";
   if (fs::exists(journal) && !c.options.resume)
-    throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)", "an existing run " + journal);
+    throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)",
+                     "an existing run " + journal);
   if (!fs::exists(journal) && fs::exists(old_log) && !c.options.resume)
-    throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)", "an existing run log " + old_log);
+    throw InputError("run folder " + c.dir, "a new run (or --resume to continue it)",
+                     "an existing run log " + old_log);
   fs::create_directories(c.dir);
   const RunOptions& o = c.options;
-  json cfg = {{"task", c.spec->name}, {"kind", o.kind}, {"profile", c.profile.name},
-              {"profile_file", c.profile.source}, {"T", c.T}, {"episodes", c.K}, {"seed", o.seed},
-              {"dataset_file", o.dataset_file}, {"manifest", o.manifest}, {"distance_policy", o.distance_policy}};
+  json cfg = {{"task", c.spec->name},
+              {"kind", o.kind},
+              {"profile", c.profile.name},
+              {"profile_file", c.profile.source},
+              {"T", c.T},
+              {"episodes", c.K},
+              {"seed", o.seed},
+              {"dataset_file", o.dataset_file},
+              {"manifest", o.manifest},
+              {"distance_policy", o.distance_policy}};
   std::ofstream(c.dir + "/config.json") << cfg.dump(2) << "\n";
   fs::copy_file(c.profile.source, c.dir + "/profile.toml", fs::copy_options::overwrite_existing);
 }
@@ -92,7 +103,8 @@ void load_data(RunContext& c) {
   const RunOptions& o = c.options;
   c.dataset_path = o.dataset_file;
   if (c.dataset_path.empty())
-    c.dataset_path = datagen::ensure_dataset({c.spec->name, o.kind, c.profile.data_size, o.seed, o.data_dir, "", false});
+    c.dataset_path =
+        datagen::ensure_dataset({c.spec->name, o.kind, c.profile.data_size, o.seed, o.data_dir, "", false});
   c.raw = data::read_d4rl(c.dataset_path);
   data::check_dims(c.raw, c.spec->obs_dim, c.spec->act_dim, c.dataset_path, c.spec->name);
   c.q = data::qlearning_view(c.raw);
@@ -104,8 +116,8 @@ void load_candidates(RunContext& c) {
   auto t0 = std::chrono::steady_clock::now();
   const RunOptions& o = c.options;
   const Profile& p = c.profile;
-  c.set = o.manifest.empty() ? dynamics::train_candidates(c.raw, c.spec->name, c.dataset_path, p.dynamics, p.seeds,
-                                                          p.keep_last, o.seed, c.dir + "/candidates")
+  c.set = o.manifest.empty() ? dynamics::train_candidates(c.raw, c.spec->name, c.dataset_path, p.dynamics,
+                                                          p.seeds, p.keep_last, o.seed, c.dir + "/candidates")
                              : dynamics::CandidateSet::load(o.manifest);
   if (c.set.obs_dim != c.spec->obs_dim || c.set.act_dim != c.spec->act_dim)
     throw InputError(o.manifest, "candidates for task " + c.spec->name,
@@ -130,7 +142,9 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   c->T = o.iterations > 0 ? o.iterations : c->profile.iterations;
   // Episodes per evaluation: --episodes, else the task's own (pen: the paper's
   // K = 20 of 100-step episodes), else the profile's.
-  c->K = o.episodes > 0 ? o.episodes : c->spec->eval_episodes > 0 ? c->spec->eval_episodes : c->profile.episodes;
+  c->K = o.episodes > 0               ? o.episodes
+         : c->spec->eval_episodes > 0 ? c->spec->eval_episodes
+                                      : c->profile.episodes;
   c->name = run_name(o, *c->spec, c->profile);
   c->dir = o.runs_dir + "/" + c->name;
   c->report.dir = c->dir;
@@ -150,7 +164,8 @@ namespace {
 // Actions of a fixed-policy ablation (not "weights", which needs none).
 std::function<torch::Tensor(const torch::Tensor&)> fixed_actions(RunContext& c, std::uint64_t fseed) {
   const std::string& which = c.options.distance_policy;
-  if (which == "model-based") return rl::state_actions(c.cache->get_or_train(c.set.lowest_holdout_mse()), false, fseed);
+  if (which == "model-based")
+    return rl::state_actions(c.cache->get_or_train(c.set.lowest_holdout_mse()), false, fseed);
   if (which == "uniform") return distance::uniform_actions(c.spec->act_dim, fseed);
   // model-free: SAC on the dataset alone, trained once per run folder.
   const std::string mf = c.dir + "/policies/model-free.pt";
@@ -178,13 +193,14 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
     const std::uint64_t fseed = core::Rng(c.options.seed).derive("fixed-policy-distance").seed();
     auto sgen = nn::make_generator(fseed);
     auto all = torch::from_blob(c.q.observations.data(), {c.q.size(), c.q.obs_dim}, torch::kFloat);
-    auto starts = nn::to_device(all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone());
-    full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100, c.spec->name,
-                                         c.rows->config(), fseed);
+    auto starts =
+        nn::to_device(all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone());
+    full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100,
+                                         c.spec->name, c.rows->config(), fseed);
   }
   c.report.seconds_distance += core::seconds_since(t0);
-  spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", c.options.distance_policy, N, N,
-               core::seconds_since(t0));
+  spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", c.options.distance_policy, N,
+               N, core::seconds_since(t0));
   return full;
 }
 

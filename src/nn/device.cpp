@@ -28,14 +28,15 @@ std::string devices_available() {
 
 void set_device(const std::string& spec, const std::string& where) {
   static const std::regex form("cpu|cuda(:[0-9]{1,3})?");
-  if (!std::regex_match(spec, form))
-    throw InputError(where, "cpu, cuda or cuda:N", "'" + spec + "'");
+  if (!std::regex_match(spec, form)) throw InputError(where, "cpu, cuda or cuda:N", "'" + spec + "'");
   torch::Device d(spec);
   if (d.is_cuda()) {
     if (!torch::cuda::is_available())
       throw InputError(where, "a device this LibTorch can run on (" + devices_available() + ")",
-                       "'" + spec + "', but this LibTorch " TORCH_VERSION " has no CUDA (a CPU-only build, or no GPU "
-                       "visible); build against a CUDA LibTorch (docs/GUIDE.md, 'Training on a GPU')");
+                       "'" + spec +
+                           "', but this LibTorch " TORCH_VERSION
+                           " has no CUDA (a CPU-only build, or no GPU "
+                           "visible); build against a CUDA LibTorch (docs/GUIDE.md, 'Training on a GPU')");
     const int n = static_cast<int>(torch::cuda::device_count());
     if (d.has_index() && d.index() >= n)
       throw InputError(where, "a CUDA device index below " + std::to_string(n), "'" + spec + "'");
@@ -53,7 +54,9 @@ std::string device_name() { return state().device.str(); }
 bool device_chosen() { return state().chosen; }
 
 torch::Device device() { return state().device; }
-torch::TensorOptions options(torch::ScalarType dtype) { return torch::TensorOptions().dtype(dtype).device(device()); }
+torch::TensorOptions options(torch::ScalarType dtype) {
+  return torch::TensorOptions().dtype(dtype).device(device());
+}
 torch::Tensor to_device(const torch::Tensor& t) { return t.device() == device() ? t : t.to(device()); }
 
 torch::Tensor host(const torch::Tensor& t) {

@@ -24,7 +24,8 @@ bool truth(const torch::Tensor& t);
 // numbers, are those of the same call on the host).
 torch::Tensor randn(at::IntArrayRef sizes, torch::Generator& gen, torch::Device on = device());
 torch::Tensor rand(at::IntArrayRef sizes, torch::Generator& gen, torch::Device on = device());
-torch::Tensor randint(std::int64_t high, at::IntArrayRef sizes, torch::Generator& gen, torch::Device on = device());
+torch::Tensor randint(std::int64_t high, at::IntArrayRef sizes, torch::Generator& gen,
+                      torch::Device on = device());
 torch::Tensor randperm(std::int64_t n, torch::Generator& gen, torch::Device on = device());
 // In place, drawn on the host: t ~ U(lo, hi) or N(mean, std) elementwise.
 void uniform_(torch::Tensor& t, double lo, double hi, torch::Generator& gen);

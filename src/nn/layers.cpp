@@ -1,10 +1,10 @@
 #include "nn/layers.hpp"
 
-#include "nn/device_tensor.hpp"
-
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <cmath>
+
+#include "nn/device_tensor.hpp"
 
 namespace boms::nn {
 
@@ -55,7 +55,9 @@ EnsembleMlpImpl::EnsembleMlpImpl(int k, int in, std::vector<int> hidden, int out
   int prev = in;
   hidden.push_back(out);
   for (std::size_t l = 0; l < hidden.size(); ++l) {
-    layers.push_back(register_module("l" + std::to_string(l), EnsembleLinear(k, prev, hidden[l])));
+    std::string name = "l";  // appended, not "l" + ...: GCC 12 warns falsely (stringop-overflow) on the sum
+    name += std::to_string(l);
+    layers.push_back(register_module(name, EnsembleLinear(k, prev, hidden[l])));
     prev = hidden[l];
   }
 }

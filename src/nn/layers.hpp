@@ -29,7 +29,8 @@ TORCH_MODULE(EnsembleLinear);
 // learned scale or shift, so the parameters are those without it) before the
 // activation, as the critics of RLPD and of many offline fine-tuning methods.
 struct EnsembleMlpImpl : torch::nn::Module {
-  EnsembleMlpImpl(int members, int in, std::vector<int> hidden, int out, Activation act, bool layer_norm = false);
+  EnsembleMlpImpl(int members, int in, std::vector<int> hidden, int out, Activation act,
+                  bool layer_norm = false);
   // x: [K, B, in], or [B, in] (shared by all members).
   torch::Tensor forward(torch::Tensor x);
   void reset(torch::Generator& gen);
@@ -86,7 +87,8 @@ TanhGaussianActorImpl::Sample squashed_gaussian(const torch::Tensor& mean, const
 // N Q networks Q_k(s, a) evaluated in one batched pass (N = 2: SAC's twin
 // critics; N = 10: the critic ensemble of RAVL / EDAC / Unifloral's MOPO).
 struct CriticEnsembleImpl : torch::nn::Module {
-  CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int members = 2, bool layer_norm = false);
+  CriticEnsembleImpl(int obs_dim, int act_dim, std::vector<int> hidden, int members = 2,
+                     bool layer_norm = false);
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& act);  // [N, B, 1]
   // Each member on its own actions: act [N, B, act_dim] -> [N, B, 1].
   torch::Tensor forward_per_member(const torch::Tensor& obs, const torch::Tensor& act);

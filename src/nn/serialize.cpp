@@ -1,11 +1,12 @@
 #include "nn/serialize.hpp"
 
-#include <cstdio>
 #include <unistd.h>
+
+#include <cstdio>
 #include <filesystem>
 
-#include "core/hash.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "nn/device_tensor.hpp"
 
 namespace boms::nn {
@@ -35,7 +36,8 @@ torch::serialize::InputArchive open(const std::string& path) {
   if (!std::filesystem::exists(path)) throw IoError(path, "a weights file", "no such file");
   torch::serialize::InputArchive ar;
   try {
-    ar.load_from(path, torch::kCPU);  // files are device-independent: read to the host, copied to the module's device
+    ar.load_from(
+        path, torch::kCPU);  // files are device-independent: read to the host, copied to the module's device
   } catch (const c10::Error& e) {
     throw InputError(path, "a boms weights file (torch archive)", "unreadable or corrupted data");
   }
@@ -66,7 +68,8 @@ std::string tensor_checksum(const torch::nn::Module& m) {
   return checksum_of(all);
 }
 
-void save_module(const torch::nn::Module& m, const std::string& path, const std::map<std::string, std::string>& meta_in) {
+void save_module(const torch::nn::Module& m, const std::string& path,
+                 const std::map<std::string, std::string>& meta_in) {
   auto meta = meta_in;
   meta["tensors_fnv1a"] = tensor_checksum(m);
   torch::serialize::OutputArchive ar;
@@ -108,9 +111,11 @@ std::map<std::string, std::string> load_module_unchecked(torch::nn::Module& m, c
   auto load_one = [&](const std::string& key, torch::Tensor& dst) {
     torch::Tensor t;
     if (!ar.try_read(key, t))
-      throw InputError(path + ": tensor '" + key.substr(2) + "'", "present with shape " + shape_str(dst), "missing");
+      throw InputError(path + ": tensor '" + key.substr(2) + "'", "present with shape " + shape_str(dst),
+                       "missing");
     if (!t.sizes().equals(dst.sizes()))
-      throw InputError(path + ": tensor '" + key.substr(2) + "'", "shape " + shape_str(dst), "shape " + shape_str(t));
+      throw InputError(path + ": tensor '" + key.substr(2) + "'", "shape " + shape_str(dst),
+                       "shape " + shape_str(t));
     check_finite(t, path, key.substr(2));
     dst.copy_(t);
     loaded.emplace_back(key, t);

@@ -31,7 +31,8 @@ int meta_int(const std::string& v, const std::string& where) {
 nn::TanhGaussianActor load_actor_file(const std::string& path, int od, int ad) {
   auto meta = nn::read_metadata(path);
   if (meta.count("obs_dim") && meta_int(meta["obs_dim"], path + ": metadata obs_dim") != od)
-    throw InputError(path, "an actor for observations of width " + std::to_string(od), "width " + meta["obs_dim"]);
+    throw InputError(path, "an actor for observations of width " + std::to_string(od),
+                     "width " + meta["obs_dim"]);
   if (meta.count("act_dim") && meta_int(meta["act_dim"], path + ": metadata act_dim") != ad)
     throw InputError(path, "an actor for actions of width " + std::to_string(ad), "width " + meta["act_dim"]);
   std::vector<int> hidden{256, 256};
@@ -70,7 +71,8 @@ double actor_max_abs_diff(const std::string& a, const std::string& b, int od, in
 void reseal_actor_file(const std::string& path) {
   auto meta = nn::read_metadata(path);
   for (const char* k : {"obs_dim", "act_dim"})
-    if (!meta.count(k)) throw InputError(path, std::string("an actor file with metadata '") + k + "'", "none");
+    if (!meta.count(k))
+      throw InputError(path, std::string("an actor file with metadata '") + k + "'", "none");
   auto actor = load_actor_file(path, std::stoi(meta["obs_dim"]), std::stoi(meta["act_dim"]));
   nn::save_module(*actor, path, meta);
 }

@@ -11,15 +11,18 @@ namespace boms::rl {
 double behavior_clone(nn::TanhGaussianActor& actor, const data::Dataset& d, int epochs, int batch, double lr,
                       std::uint64_t seed) {
   require(d.size() > 0, "behavior cloning", "a non-empty dataset", "0 rows");
-  require(batch > 0 && epochs >= 0 && lr > 0, "behavior cloning", "batch > 0, epochs >= 0, lr > 0",
-          "batch " + std::to_string(batch) + ", epochs " + std::to_string(epochs) + ", lr " + std::to_string(lr));
+  require(
+      batch > 0 && epochs >= 0 && lr > 0, "behavior cloning", "batch > 0, epochs >= 0, lr > 0",
+      "batch " + std::to_string(batch) + ", epochs " + std::to_string(epochs) + ", lr " + std::to_string(lr));
   auto gen = nn::make_generator(seed);
   nn::to_device(*actor);
   torch::optim::Adam opt(actor->parameters(), torch::optim::AdamOptions(lr));
   const auto n = d.size();
-  auto obs = nn::to_device(torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat));
-  auto act = nn::to_device(torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat))
-                 .clamp(-1 + 1e-4, 1 - 1e-4);
+  auto obs = nn::to_device(
+      torch::from_blob(const_cast<float*>(d.observations.data()), {n, d.obs_dim}, torch::kFloat));
+  auto act =
+      nn::to_device(torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat))
+          .clamp(-1 + 1e-4, 1 - 1e-4);
   double last = 0;
   for (int e = 0; e < epochs; ++e) {
     auto perm = nn::randperm(n, gen, obs.device());

@@ -24,13 +24,13 @@ enum class PolicySeeds { shared, per_candidate };
 struct SacConfig {
   std::vector<int> hidden{256, 256};  // actor and each critic
   double gamma = 0.99;
-  double tau = 0.005;          // soft target update every step
+  double tau = 0.005;  // soft target update every step
   double actor_lr = 1e-4;
   double critic_lr = 3e-4;
   double alpha_lr = 1e-4;
   double init_alpha = 1.0;
   bool auto_alpha = true;
-  double target_entropy = 0;   // 0: -act_dim
+  double target_entropy = 0;      // 0: -act_dim
   std::int64_t cosine_steps = 0;  // > 0: actor lr cosine-annealed to 0 over this many updates
   int batch_size = 256;
   // Critic ensemble: n_critics Q networks, the Bellman target and the actor use
@@ -54,8 +54,8 @@ struct MopoConfig {
   int steps_per_epoch = 1000;
   int rollout_freq = 1000;
   int rollout_batch = 50000;
-  int rollout_length = 5;       // h
-  double penalty_coef = 1.0;    // lambda
+  int rollout_length = 5;                  // h
+  double penalty_coef = 1.0;               // lambda
   std::string penalty_kind = "aleatoric";  // see ProbabilisticEnsembleImpl::penalty_of
   double real_ratio = 0.05;
   int model_retain_epochs = 5;  // model buffer keeps this many rollout batches
@@ -73,9 +73,9 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
 // - "bc-sac": the actor by behavior cloning, then base_updates of SAC on the
 //   real data (actor, critics and temperature).
 struct FinetuneConfig {
-  MopoConfig tune;             // the fine-tune's SAC, rollouts, h, lambda, real ratio (epochs unused)
-  std::string base = "bc";     // "bc" | "bc-sac"
-  int bc_epochs = 10;          // behavior cloning: passes over the data
+  MopoConfig tune;          // the fine-tune's SAC, rollouts, h, lambda, real ratio (epochs unused)
+  std::string base = "bc";  // "bc" | "bc-sac"
+  int bc_epochs = 10;       // behavior cloning: passes over the data
   double bc_lr = 1e-3;
   int bc_batch = 256;
   std::int64_t base_updates = 20000;  // critic (and, for bc-sac, actor) updates on the real data
@@ -96,12 +96,12 @@ std::string finetune_base_settings(const FinetuneConfig& c);
 std::string finetune_settings(const FinetuneConfig& c);
 
 struct RamboConfig {
-  MopoConfig policy;           // SAC and rollouts (penalty_coef ignored: 0)
-  int bc_epochs = 50;          // behavior-cloning pretraining of the actor
+  MopoConfig policy;   // SAC and rollouts (penalty_coef ignored: 0)
+  int bc_epochs = 50;  // behavior-cloning pretraining of the actor
   double bc_lr = 1e-4;
   int bc_batch = 256;
-  int adv_every = 1000;        // policy updates between adversarial model phases
-  int adv_steps = 1000;        // model gradient steps per phase
+  int adv_every = 1000;  // policy updates between adversarial model phases
+  int adv_steps = 1000;  // model gradient steps per phase
   int adv_batch = 256;
   double adv_lr = 3e-4;
   double adv_weight = -1;      // < 0: the task/kind default (rambo_adv_weight)
@@ -118,8 +118,8 @@ double rambo_adv_weight(const std::string& task, const std::string& kind);
 struct OnlineSacConfig {
   SacConfig sac;
   std::int64_t total_steps = 1000000;
-  std::int64_t start_steps = 10000;     // uniform random actions before this many steps
-  std::int64_t update_after = 1000;     // no updates before this many steps
+  std::int64_t start_steps = 10000;  // uniform random actions before this many steps
+  std::int64_t update_after = 1000;  // no updates before this many steps
   std::int64_t buffer_size = 1000000;
   std::int64_t eval_every = 10000;
   int eval_episodes = 5;
@@ -129,9 +129,9 @@ OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConf
 
 // What one adversarial model phase did (RAMBO).
 struct RamboAdvStats {
-  double adv_loss = 0;        // adv_weight * mean(log p * normalized advantage), last step
-  double sl_loss = 0;         // supervised NLL on real data, last step
-  double weighted_logp = 0;   // mean(log p * normalized advantage), first step of the phase
+  double adv_loss = 0;           // adv_weight * mean(log p * normalized advantage), last step
+  double sl_loss = 0;            // supervised NLL on real data, last step
+  double weighted_logp = 0;      // mean(log p * normalized advantage), first step of the phase
   double weighted_logp_end = 0;  // the same after the phase (on the same batch)
 };
 
@@ -150,18 +150,18 @@ FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig base = {});
 // hopper-medium settings (Zhan et al. 2022, zhanzxy5/MOPP run_planning.sh);
 // MBOP's are H 10, N 1000, kappa 0.9, sigma 0.08, beta 0.6.
 struct PlannerConfig {
-  int horizon = 4;           // H
-  int population = 100;      // N (rounded up to a multiple of the model's elites)
-  double sigma = 0.25;       // std of the Gaussian noise on the prior's pre-tanh output
-  double kappa = 0.3;        // MPPI weights softmax(kappa * score)
-  double beta = 0.0;         // mixing with the previous plan
-  double penalty = 1.0;      // lambda on the member's ||std|| at each step
+  int horizon = 4;       // H
+  int population = 100;  // N (rounded up to a multiple of the model's elites)
+  double sigma = 0.25;   // std of the Gaussian noise on the prior's pre-tanh output
+  double kappa = 0.3;    // MPPI weights softmax(kappa * score)
+  double beta = 0.0;     // mixing with the previous plan
+  double penalty = 1.0;  // lambda on the member's ||std|| at each step
   // The data-trained parts (once per candidate set): BC prior b(s, a_prev) and value V(s).
   std::vector<int> hidden{256, 256};
   int prior_updates = 20000;
   int prior_batch = 256;
   double prior_lr = 1e-3;
-  int value_horizon = 100;   // V(s) fits sum_{k < value_horizon} gamma^k r_{t+k} of the data
+  int value_horizon = 100;  // V(s) fits sum_{k < value_horizon} gamma^k r_{t+k} of the data
   double value_gamma = 0.99;
   // FQE of a planner plans once on this many sampled dataset rows (their next
   // states and the initial states) and fits on those rows only.

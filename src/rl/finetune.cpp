@@ -14,13 +14,14 @@ std::vector<std::string> finetune_base_names() { return {"bc", "bc-sac"}; }
 
 void check_finetune_config(const FinetuneConfig& c, const std::string& w) {
   const auto names = finetune_base_names();
-  require_config(std::find(names.begin(), names.end(), c.base) != names.end(), w + "base", "one of bc, bc-sac",
-                 "'" + c.base + "'");
+  require_config(std::find(names.begin(), names.end(), c.base) != names.end(), w + "base",
+                 "one of bc, bc-sac", "'" + c.base + "'");
   require_config(c.bc_epochs >= 0, w + "bc_epochs", ">= 0", std::to_string(c.bc_epochs));
   require_config(c.bc_lr > 0, w + "bc_lr", "> 0", std::to_string(c.bc_lr));
   require_config(c.bc_batch > 0, w + "bc_batch", "> 0", std::to_string(c.bc_batch));
   require_config(c.base_updates >= 0, w + "base_updates", ">= 0", std::to_string(c.base_updates));
-  require_config(c.updates >= 0, w + "updates", ">= 0 (0: the base policy itself)", std::to_string(c.updates));
+  require_config(c.updates >= 0, w + "updates", ">= 0 (0: the base policy itself)",
+                 std::to_string(c.updates));
   require_config(c.bc_weight >= 0, w + "bc_weight", ">= 0", std::to_string(c.bc_weight));
   require_config(c.tune.real_ratio >= 0 && c.tune.real_ratio <= 1, w + "real_ratio", "in [0, 1]",
                  std::to_string(c.tune.real_ratio));
@@ -52,10 +53,10 @@ FinetuneConfig finetune_config_from_toml(const core::Config& t, FinetuneConfig c
 std::string finetune_base_settings(const FinetuneConfig& c) {
   const SacConfig& s = c.tune.sac;
   std::ostringstream o;
-  o << "base " << c.base << " bc " << c.bc_epochs << ' ' << c.bc_lr << ' ' << c.bc_batch << " u " << c.base_updates
-    << " sac " << s.gamma << ' ' << s.tau << ' ' << s.actor_lr << ' ' << s.critic_lr << ' ' << s.alpha_lr << ' '
-    << s.init_alpha << ' ' << s.auto_alpha << ' ' << s.batch_size << ' ' << s.n_critics << ' ' << s.eta << " ln "
-    << s.critic_layer_norm;
+  o << "base " << c.base << " bc " << c.bc_epochs << ' ' << c.bc_lr << ' ' << c.bc_batch << " u "
+    << c.base_updates << " sac " << s.gamma << ' ' << s.tau << ' ' << s.actor_lr << ' ' << s.critic_lr << ' '
+    << s.alpha_lr << ' ' << s.init_alpha << ' ' << s.auto_alpha << ' ' << s.batch_size << ' ' << s.n_critics
+    << ' ' << s.eta << " ln " << s.critic_layer_norm;
   for (int h : s.hidden) o << " h" << h;
   return o.str();
 }
@@ -63,9 +64,9 @@ std::string finetune_base_settings(const FinetuneConfig& c) {
 std::string finetune_settings(const FinetuneConfig& c) {
   const MopoConfig& m = c.tune;
   std::ostringstream o;
-  o << "finetune " << finetune_base_settings(c) << " U " << c.updates << " h " << m.rollout_length << " lambda "
-    << m.penalty_coef << " pk " << m.penalty_kind << " rr " << m.real_ratio << " rf " << m.rollout_freq << " rb "
-    << m.rollout_batch << " retain " << m.model_retain_epochs;
+  o << "finetune " << finetune_base_settings(c) << " U " << c.updates << " h " << m.rollout_length
+    << " lambda " << m.penalty_coef << " pk " << m.penalty_kind << " rr " << m.real_ratio << " rf "
+    << m.rollout_freq << " rb " << m.rollout_batch << " retain " << m.model_retain_epochs;
   if (c.bc_weight > 0) o << " bc_weight " << c.bc_weight;  // non-default only: earlier keys stay
   return o.str();
 }
@@ -88,7 +89,8 @@ Sac train_finetune_base(const data::Dataset& d, const FinetuneConfig& cfg, std::
   Sac sac(d.obs_dim, d.act_dim, constant_rate(cfg.tune.sac), seed);
   FinetuneBaseReport rep;
   rep.rows = d.size();
-  rep.bc_loss = behavior_clone(sac.actor(), d, cfg.bc_epochs, cfg.bc_batch, cfg.bc_lr, seed ^ 0x9e3779b97f4a7c15ULL);
+  rep.bc_loss =
+      behavior_clone(sac.actor(), d, cfg.bc_epochs, cfg.bc_batch, cfg.bc_lr, seed ^ 0x9e3779b97f4a7c15ULL);
   ReplayBuffer real(d.size(), d.obs_dim, d.act_dim);
   real.add_batch(dataset_batch(d));
   const int b = cfg.tune.sac.batch_size;
@@ -123,7 +125,8 @@ Sac train_finetune_base(const data::Dataset& d, const FinetuneConfig& cfg, std::
 }
 
 Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
-                       const FinetuneConfig& cfg, const std::string& base_dir, std::uint64_t seed, MopoStats* stats) {
+                       const FinetuneConfig& cfg, const std::string& base_dir, std::uint64_t seed,
+                       MopoStats* stats) {
   check_finetune_config(cfg);
   check_mopo_inputs(d, cfg.tune);
   Sac sac(d.obs_dim, d.act_dim, constant_rate(cfg.tune.sac), seed);
@@ -144,7 +147,8 @@ Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics
         return cfg.bc_weight * q_scale * -actor->log_prob(b.obs, b.act.clamp(-1 + 1e-4, 1 - 1e-4)).mean();
       });
     for (std::int64_t u = 0; u < cfg.updates; ++u) {
-      if (u % cfg.tune.rollout_freq == 0) mopo_rollout(task, model, cfg.tune, real, fake, act_of, sac.generator(), st);
+      if (u % cfg.tune.rollout_freq == 0)
+        mopo_rollout(task, model, cfg.tune, real, fake, act_of, sac.generator(), st);
       const SacStats ss = sac.update(mopo_batch(cfg.tune, real, fake, sac.generator()));
       st.q_mean = ss.q_mean;
       st.q_std = ss.q_std;

@@ -40,8 +40,8 @@ Sac train_finetune_base(const data::Dataset& dataset, const FinetuneConfig& cfg,
 // cfg.updates penalized SAC updates with rollouts in `model` (MOPO's batches:
 // real_ratio real rows, the rest model rows). updates = 0 returns the base's
 // actor unchanged. stats (optional) gets the last rollout's numbers.
-Sac finetune_from_base(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
-                       const FinetuneConfig& cfg, const std::string& base_dir, std::uint64_t seed,
-                       MopoStats* stats = nullptr);
+Sac finetune_from_base(const std::string& task, const data::Dataset& dataset,
+                       dynamics::ProbabilisticEnsemble model, const FinetuneConfig& cfg,
+                       const std::string& base_dir, std::uint64_t seed, MopoStats* stats = nullptr);
 
 }  // namespace boms::rl

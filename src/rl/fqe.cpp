@@ -33,13 +33,14 @@ std::vector<std::int64_t> initial_state_rows(const data::Dataset& d) {
   return rows;
 }
 
-FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg, std::uint64_t seed) {
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg,
+                       std::uint64_t seed) {
   ActorPolicy p(std::move(actor));
   return fqe_estimate(d, p, cfg, seed);
 }
 
-FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg, std::uint64_t seed,
-                       int expensive_rows) {
+FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg,
+                       std::uint64_t seed, int expensive_rows) {
   require(policy != nullptr, "FQE", "a policy", "none");
   return fqe_estimate(d, *policy, cfg, seed, expensive_rows);
 }

@@ -11,18 +11,17 @@
 #include <vector>
 
 #include "core/config.hpp"
-#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "nn/layers.hpp"
+#include "rl/configs.hpp"
 #include "rl/policy.hpp"
 
 namespace boms::rl {
 
-
 struct FqeResult {
-  double estimate = 0;      // discounted return, reward units
+  double estimate = 0;  // discounted return, reward units
   int initial_states = 0;
-  std::int64_t rows = 0;    // transitions fitted on
+  std::int64_t rows = 0;  // transitions fitted on
   double final_loss = 0;
 };
 
@@ -33,9 +32,10 @@ struct FqeResult {
 // state) instead of all of them: fewer rows to fit, one plan per state.
 FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& cfg, std::uint64_t seed,
                        int expensive_rows = 5000);
-FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg, std::uint64_t seed,
-                       int expensive_rows = 5000);
-FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg, std::uint64_t seed);
+FqeResult fqe_estimate(const data::Dataset& d, const PolicyPtr& policy, const FqeConfig& cfg,
+                       std::uint64_t seed, int expensive_rows = 5000);
+FqeResult fqe_estimate(const data::Dataset& d, nn::TanhGaussianActor actor, const FqeConfig& cfg,
+                       std::uint64_t seed);
 
 // Indices of episode starts: row 0 and every row after a terminal or timeout.
 std::vector<std::int64_t> initial_state_rows(const data::Dataset& d);

@@ -22,8 +22,10 @@ MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
   c.model_retain_epochs = t.get("model_retain_epochs", c.model_retain_epochs);
   const std::string w = t.source() + ": mopo.";
   require_config(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
-  require_config(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)", std::to_string(c.rollout_length));
-  require_config(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]", std::to_string(c.real_ratio));
+  require_config(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)",
+                 std::to_string(c.rollout_length));
+  require_config(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]",
+                 std::to_string(c.real_ratio));
   const auto& kinds = dynamics::ProbabilisticEnsembleImpl::penalty_kinds();
   require_config(std::find(kinds.begin(), kinds.end(), c.penalty_kind) != kinds.end(), w + "penalty_kind",
                  dynamics::ProbabilisticEnsembleImpl::penalty_kind_list(), "'" + c.penalty_kind + "'");
@@ -35,8 +37,9 @@ std::pair<int, double> mopo_defaults(const std::string& task, const std::string&
   if (const auto* d = spec.defaults(kind)) return {d->mopo_h, d->mopo_lambda};
   std::string kinds;
   for (const auto& k : spec.kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
-  throw InputError("MOPO defaults", "a dataset kind with (h, lambda) in the task's registry entry (" + spec.name +
-                                        ": " + (kinds.empty() ? "none, a task without datasets" : kinds) + ")",
+  throw InputError("MOPO defaults",
+                   "a dataset kind with (h, lambda) in the task's registry entry (" + spec.name + ": " +
+                       (kinds.empty() ? "none, a task without datasets" : kinds) + ")",
                    "'" + task + "-" + kind + "'");
 }
 
@@ -65,16 +68,20 @@ Sac offline_sac(const data::Dataset& d, SacConfig cfg, std::int64_t updates, std
   return sac;
 }
 
-Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
-           std::uint64_t seed)
+Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
+           MopoConfig cfg, std::uint64_t seed)
     : task_(task),
       cfg_(cfg),
       model_(std::move(model)),
-      sac_(d.obs_dim, d.act_dim, [&] {
-        SacConfig s = cfg.sac;
-        if (s.cosine_steps == 0) s.cosine_steps = static_cast<std::int64_t>(cfg.epochs) * cfg.steps_per_epoch;
-        return s;
-      }(), seed),
+      sac_(
+          d.obs_dim, d.act_dim,
+          [&] {
+            SacConfig s = cfg.sac;
+            if (s.cosine_steps == 0)
+              s.cosine_steps = static_cast<std::int64_t>(cfg.epochs) * cfg.steps_per_epoch;
+            return s;
+          }(),
+          seed),
       real_(std::max<std::int64_t>(d.size(), 1), d.obs_dim, d.act_dim),
       fake_(model_buffer_capacity(cfg), d.obs_dim, d.act_dim) {
   check_mopo_inputs(d, cfg);
@@ -96,8 +103,8 @@ void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& mode
     auto st = model->step(obs, act, gen, cfg.penalty_kind == "aleatoric");
     if (cfg.penalty_kind != "aleatoric") {
       auto [mean, logvar] = model->predict_members(obs, act);
-      st.penalty = dynamics::ProbabilisticEnsembleImpl::penalty_of(cfg.penalty_kind, mean, (0.5 * logvar).exp(),
-                                                                   model->obs_dim);
+      st.penalty = dynamics::ProbabilisticEnsembleImpl::penalty_of(cfg.penalty_kind, mean,
+                                                                   (0.5 * logvar).exp(), model->obs_dim);
     }
     auto next = st.next_obs.contiguous();
     const auto b = next.size(0);
@@ -117,10 +124,12 @@ void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& mode
   stats.rollout_survival = rows ? double(alive_rows) / rows : 0;
 }
 
-Batch mopo_batch(const MopoConfig& cfg, const ReplayBuffer& real, const ReplayBuffer& fake, torch::Generator& gen) {
+Batch mopo_batch(const MopoConfig& cfg, const ReplayBuffer& real, const ReplayBuffer& fake,
+                 torch::Generator& gen) {
   const int real_b = static_cast<int>(std::lround(cfg.sac.batch_size * cfg.real_ratio));
   const int fake_b = cfg.sac.batch_size - real_b;
-  if (real_b > 0 && fake_b > 0 && fake.size() > 0) return concat(real.sample(real_b, gen), fake.sample(fake_b, gen));
+  if (real_b > 0 && fake_b > 0 && fake.size() > 0)
+    return concat(real.sample(real_b, gen), fake.sample(fake_b, gen));
   if (fake_b > 0 && fake.size() > 0) return fake.sample(cfg.sac.batch_size, gen);
   return real.sample(cfg.sac.batch_size, gen);
 }
@@ -133,7 +142,8 @@ void check_mopo_inputs(const data::Dataset& d, const MopoConfig& cfg) {
 }
 
 std::int64_t model_buffer_capacity(const MopoConfig& cfg) {
-  return std::max<std::int64_t>(static_cast<std::int64_t>(cfg.rollout_batch) * cfg.rollout_length * cfg.model_retain_epochs, 1);
+  return std::max<std::int64_t>(
+      static_cast<std::int64_t>(cfg.rollout_batch) * cfg.rollout_length * cfg.model_retain_epochs, 1);
 }
 
 void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch,
@@ -144,7 +154,8 @@ void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch,
   for (int epoch = 1; epoch <= cfg_.epochs; ++epoch) {
     for (int s = 0; s < cfg_.steps_per_epoch; ++s, ++step) {
       if (before_update) before_update(step);
-      if (step % cfg_.rollout_freq == 0) mopo_rollout(task_, model_, cfg_, real_, fake_, act_of, sac_.generator(), stats_);
+      if (step % cfg_.rollout_freq == 0)
+        mopo_rollout(task_, model_, cfg_, real_, fake_, act_of, sac_.generator(), stats_);
       const SacStats ss = sac_.update(mopo_batch(cfg_, real_, fake_, sac_.generator()));
       stats_.q_mean = ss.q_mean;
       stats_.alpha = ss.alpha;

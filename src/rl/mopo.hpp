@@ -10,13 +10,12 @@
 #include <string>
 
 #include "core/config.hpp"
-#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "rl/configs.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::rl {
-
 
 // SAC on the dataset alone (no model): the "Model-free Policy" of the paper's
 // distance ablations. `updates` SAC updates on batches of real transitions.
@@ -31,9 +30,9 @@ struct MopoStats {
   double mean_penalty = 0;       // over the last rollout
   double mean_model_reward = 0;  // unpenalized, last rollout
   double rollout_survival = 0;   // fraction of rollout rows not terminated
-  double q_mean = 0;             // mean Q(s, a) of the last SAC batch (diagnostic: blow-up = model exploitation)
-  double q_std = 0;              // std over the critic ensemble of Q(s, a) on the last SAC batch
-  double alpha = 0;              // SAC temperature after the last update
+  double q_mean = 0;  // mean Q(s, a) of the last SAC batch (diagnostic: blow-up = model exploitation)
+  double q_std = 0;   // std over the critic ensemble of Q(s, a) on the last SAC batch
+  double alpha = 0;   // SAC temperature after the last update
 };
 
 // One MOPO rollout: cfg.rollout_batch start states from `real`, cfg.rollout_length
@@ -46,7 +45,8 @@ void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& mode
                   MopoStats& stats);
 // One SAC batch of cfg.sac.batch_size rows: cfg.real_ratio of them from `real`,
 // the rest from `fake` (all real while fake is empty).
-Batch mopo_batch(const MopoConfig& cfg, const ReplayBuffer& real, const ReplayBuffer& fake, torch::Generator& gen);
+Batch mopo_batch(const MopoConfig& cfg, const ReplayBuffer& real, const ReplayBuffer& fake,
+                 torch::Generator& gen);
 // InputError unless the dataset has rows and h, lambda and the rollout period are resolved and valid.
 void check_mopo_inputs(const data::Dataset& d, const MopoConfig& cfg);
 // The model buffer's capacity: rollout_batch * h * model_retain_epochs rows.
@@ -55,8 +55,8 @@ std::int64_t model_buffer_capacity(const MopoConfig& cfg);
 class Mopo {
  public:
   // dataset: the qlearning view (timeouts dropped).
-  Mopo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model, MopoConfig cfg,
-       std::uint64_t seed);
+  Mopo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
+       MopoConfig cfg, std::uint64_t seed);
   // Runs all epochs; on_epoch(epoch, stats) after each; before_update(step)
   // before every SAC update (RAMBO's adversarial phases hook in here).
   void train(const std::function<void(int, const MopoStats&)>& on_epoch = {},

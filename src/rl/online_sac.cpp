@@ -36,8 +36,8 @@ void write_curve_csv(const std::string& path, const std::vector<EvalPoint>& curv
   std::ostringstream f;
   f << "step,mean_return,std_return,normalized_score,wall_seconds,alpha,critic_loss\n";
   for (const auto& e : curve)
-    f << e.step << "," << e.mean_return << "," << e.std_return << "," << e.normalized << "," << e.wall_seconds << ","
-      << e.alpha << "," << e.critic_loss << "\n";
+    f << e.step << "," << e.mean_return << "," << e.std_return << "," << e.normalized << "," << e.wall_seconds
+      << "," << e.alpha << "," << e.critic_loss << "\n";
   core::write_file_atomic(path, f.str());
 }
 
@@ -67,13 +67,15 @@ std::vector<EvalPoint> read_curve_csv(const std::string& path) {
         throw InputError(path + ":" + std::to_string(lineno), "numbers", "'" + cell + "'");
       v.push_back(x);
     }
-    if (v.size() != 7) throw InputError(path + ":" + std::to_string(lineno), "7 columns", std::to_string(v.size()));
+    if (v.size() != 7)
+      throw InputError(path + ":" + std::to_string(lineno), "7 columns", std::to_string(v.size()));
     out.push_back({static_cast<std::int64_t>(v[0]), v[1], v[2], v[3], v[4], v[5], v[6]});
   }
   return out;
 }
 
-OnlineSacTrainer::OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed, std::string out)
+OnlineSacTrainer::OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed,
+                                   std::string out)
     : task_(task),
       cfg_(cfg),
       seed_(seed),
@@ -127,7 +129,8 @@ bool OnlineSacTrainer::try_resume() {
   return true;
 }
 
-std::vector<EvalPoint> OnlineSacTrainer::run(const std::function<void(std::int64_t, const EvalPoint*)>& on_step) {
+std::vector<EvalPoint> OnlineSacTrainer::run(
+    const std::function<void(std::int64_t, const EvalPoint*)>& on_step) {
   if (!out_.empty()) fs::create_directories(out_ + "/policies");
   try_resume();
   envs::Env env(task_);
@@ -136,7 +139,9 @@ std::vector<EvalPoint> OnlineSacTrainer::run(const std::function<void(std::int64
   core::Rng first = rng.derive("episode", episode++);
   auto obs = env.reset(first);
   const auto t0 = std::chrono::steady_clock::now();
-  auto wall = [&] { return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto wall = [&] {
+    return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   std::vector<double> act(env.act_dim());
   envs::StepResult r;
   SacStats last;
@@ -163,7 +168,9 @@ std::vector<EvalPoint> OnlineSacTrainer::run(const std::function<void(std::int64
       ep = &curve_.back();
       if (!out_.empty()) {
         sac_.save_actor(out_ + "/policies/step_" + std::to_string(step_) + ".pt",
-                        {{"task", task_}, {"step", std::to_string(step_)}, {"mean_return", std::to_string(e.mean_return)}});
+                        {{"task", task_},
+                         {"step", std::to_string(step_)},
+                         {"mean_return", std::to_string(e.mean_return)}});
         write_curve_csv(out_ + "/curve.csv", curve_);
       }
     }

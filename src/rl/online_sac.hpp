@@ -11,20 +11,20 @@
 #include <vector>
 
 #include "core/config.hpp"
-#include "rl/eval_curve.hpp"
 #include "rl/configs.hpp"
+#include "rl/eval_curve.hpp"
 #include "rl/sac.hpp"
 
 namespace boms::rl {
 
-
-
 class OnlineSacTrainer {
  public:
   // out_dir: where curve.csv, policies/step_<N>.pt and checkpoint/ go ("" = nowhere).
-  OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed, std::string out_dir = "");
+  OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed,
+                   std::string out_dir = "");
   // Trains up to total_steps (resuming if out_dir holds a checkpoint); returns the curve.
-  std::vector<EvalPoint> run(const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step = {});
+  std::vector<EvalPoint> run(
+      const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step = {});
   Sac& sac() { return sac_; }
   std::int64_t step() const { return step_; }
   bool resumed() const { return resumed_; }
@@ -44,6 +44,5 @@ class OnlineSacTrainer {
   double wall_offset_ = 0;
   bool resumed_ = false;
 };
-
 
 }  // namespace boms::rl

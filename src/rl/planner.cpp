@@ -29,20 +29,24 @@ PlannerConfig planner_config_from_toml(const core::Config& t, PlannerConfig c) {
   c.value_gamma = t.get("value_gamma", c.value_gamma);
   c.fqe_rows = t.get("fqe_rows", c.fqe_rows);
   const std::string w = t.source() + ": planner.";
-  require_config(c.horizon >= 1 && c.horizon <= 1000, w + "horizon", "in [1, 1000]", std::to_string(c.horizon));
+  require_config(c.horizon >= 1 && c.horizon <= 1000, w + "horizon", "in [1, 1000]",
+                 std::to_string(c.horizon));
   require_config(c.population >= 1 && c.population <= 100000, w + "population", "in [1, 100000]",
                  std::to_string(c.population));
   require_config(c.sigma >= 0 && std::isfinite(c.sigma), w + "sigma", ">= 0", std::to_string(c.sigma));
   require_config(c.kappa >= 0 && std::isfinite(c.kappa), w + "kappa", ">= 0", std::to_string(c.kappa));
   require_config(c.beta >= 0 && c.beta <= 1, w + "beta", "in [0, 1]", std::to_string(c.beta));
-  require_config(c.penalty >= 0 && std::isfinite(c.penalty), w + "penalty", ">= 0", std::to_string(c.penalty));
+  require_config(c.penalty >= 0 && std::isfinite(c.penalty), w + "penalty", ">= 0",
+                 std::to_string(c.penalty));
   require_config(!c.hidden.empty(), w + "hidden", "at least one layer width", "[]");
-  for (int x : c.hidden) require_config(x >= 1 && x <= 65536, w + "hidden", "widths in [1, 65536]", std::to_string(x));
+  for (int x : c.hidden)
+    require_config(x >= 1 && x <= 65536, w + "hidden", "widths in [1, 65536]", std::to_string(x));
   require_config(c.prior_updates >= 0, w + "prior_updates", ">= 0", std::to_string(c.prior_updates));
   require_config(c.prior_batch >= 1, w + "prior_batch", ">= 1", std::to_string(c.prior_batch));
   require_config(c.prior_lr > 0, w + "prior_lr", "> 0", std::to_string(c.prior_lr));
   require_config(c.value_horizon >= 1, w + "value_horizon", ">= 1", std::to_string(c.value_horizon));
-  require_config(c.value_gamma > 0 && c.value_gamma <= 1, w + "value_gamma", "in (0, 1]", std::to_string(c.value_gamma));
+  require_config(c.value_gamma > 0 && c.value_gamma <= 1, w + "value_gamma", "in (0, 1]",
+                 std::to_string(c.value_gamma));
   require_config(c.fqe_rows >= 1, w + "fqe_rows", ">= 1", std::to_string(c.fqe_rows));
   return c;
 }
@@ -51,11 +55,12 @@ std::string planner_settings(const PlannerConfig& c) {
   std::string h;
   for (int x : c.hidden) h += std::to_string(x) + ",";
   return "planner H=" + std::to_string(c.horizon) + " N=" + std::to_string(c.population) +
-         " sigma=" + std::to_string(c.sigma) + " kappa=" + std::to_string(c.kappa) + " beta=" + std::to_string(c.beta) +
-         " penalty=" + std::to_string(c.penalty) + " hidden=" + h + " prior_updates=" + std::to_string(c.prior_updates) +
+         " sigma=" + std::to_string(c.sigma) + " kappa=" + std::to_string(c.kappa) +
+         " beta=" + std::to_string(c.beta) + " penalty=" + std::to_string(c.penalty) + " hidden=" + h +
+         " prior_updates=" + std::to_string(c.prior_updates) +
          " prior_batch=" + std::to_string(c.prior_batch) + " prior_lr=" + std::to_string(c.prior_lr) +
-         " value_horizon=" + std::to_string(c.value_horizon) + " value_gamma=" + std::to_string(c.value_gamma) +
-         " fqe_rows=" + std::to_string(c.fqe_rows);
+         " value_horizon=" + std::to_string(c.value_horizon) +
+         " value_gamma=" + std::to_string(c.value_gamma) + " fqe_rows=" + std::to_string(c.fqe_rows);
 }
 
 PlannerPriorImpl::PlannerPriorImpl(int od, int ad, std::vector<int> h)
@@ -121,8 +126,10 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
   PlannerPrior p(od, ad, cfg.hidden);
   p->bc->reset(gen);
   p->v->reset(gen);
-  auto obs = nn::to_device(torch::from_blob(const_cast<float*>(d.observations.data()), {n, od}, torch::kFloat).clone());
-  auto act = nn::to_device(torch::from_blob(const_cast<float*>(d.actions.data()), {n, ad}, torch::kFloat).clamp(-1, 1));
+  auto obs = nn::to_device(
+      torch::from_blob(const_cast<float*>(d.observations.data()), {n, od}, torch::kFloat).clone());
+  auto act = nn::to_device(
+      torch::from_blob(const_cast<float*>(d.actions.data()), {n, ad}, torch::kFloat).clamp(-1, 1));
   // The previous action within the episode (zeros at an episode's first row).
   const auto cont = continues_previous(d);
   auto prev = torch::zeros({n, ad}, nn::options());
@@ -147,7 +154,9 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
     auto o = obs.index_select(0, idx);
     auto a_hat = p->prior_action(o, prev.index_select(0, idx));
     auto lb = (a_hat - act.index_select(0, idx)).pow(2).mean();
-    auto lv = (p->v->forward((o - p->obs_mean) / p->obs_std).squeeze(-1) - scaled.index_select(0, idx)).pow(2).mean();
+    auto lv = (p->v->forward((o - p->obs_mean) / p->obs_std).squeeze(-1) - scaled.index_select(0, idx))
+                  .pow(2)
+                  .mean();
     opt.zero_grad();
     (lb + lv).backward();
     opt.step();
@@ -162,8 +171,11 @@ void save_planner_prior(PlannerPrior& p, const std::string& path, const std::str
   std::string hidden;
   for (int h : p->hidden) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);
   nn::save_module(*p, path,
-                  {{"kind", "planner-prior"}, {"obs_dim", std::to_string(p->obs_dim)},
-                   {"act_dim", std::to_string(p->act_dim)}, {"hidden", hidden}, {"settings", settings}});
+                  {{"kind", "planner-prior"},
+                   {"obs_dim", std::to_string(p->obs_dim)},
+                   {"act_dim", std::to_string(p->act_dim)},
+                   {"hidden", hidden},
+                   {"settings", settings}});
 }
 
 PlannerPrior load_planner_prior(const std::string& path, int od, int ad) {
@@ -187,7 +199,8 @@ PlannerPrior load_planner_prior(const std::string& path, int od, int ad) {
       used = 0;
     }
     if (used == 0 || used != w.size() || x < 1 || x > 65536)
-      throw InputError(path + ": metadata hidden", "comma-separated layer widths in [1, 65536]", "'" + h + "'");
+      throw InputError(path + ": metadata hidden", "comma-separated layer widths in [1, 65536]",
+                       "'" + h + "'");
     hidden.push_back(x);
     s = e + 1;
   }
@@ -203,7 +216,8 @@ EnsembleModel::EnsembleModel(dynamics::ProbabilisticEnsemble model) : model_(std
   torch::NoGradGuard ng;
   nn::to_device(*model_);
   const auto elites = model_->elites();
-  auto idx = nn::to_device(torch::tensor(std::vector<std::int64_t>(elites.begin(), elites.end()), torch::kLong));
+  auto idx =
+      nn::to_device(torch::tensor(std::vector<std::int64_t>(elites.begin(), elites.end()), torch::kLong));
   for (auto& l : model_->layers) {
     weights_.push_back(l->weight.index_select(0, idx).contiguous());
     biases_.push_back(l->bias.index_select(0, idx).contiguous());
@@ -244,8 +258,8 @@ TrueDynamics::TrueDynamics(const std::string& task) : impl_(std::make_unique<Imp
 
 TrueDynamics::~TrueDynamics() = default;
 
-void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torch::Tensor& next, torch::Tensor& reward,
-                        torch::Tensor& uncertainty) const {
+void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torch::Tensor& next,
+                        torch::Tensor& reward, torch::Tensor& uncertainty) const {
   const auto E = obs.size(0), M = obs.size(1);
   auto o = nn::host(obs.reshape({E * M, od_})).to(torch::kDouble).contiguous();  // MuJoCo steps on the host
   auto a = nn::host(act.reshape({E * M, ad_})).to(torch::kDouble).contiguous();
@@ -271,20 +285,26 @@ void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torc
 
 MppiPlanner::MppiPlanner(std::string task, dynamics::ProbabilisticEnsemble model, PlannerPrior prior,
                          PlannerConfig cfg, std::uint64_t seed)
-    : MppiPlanner(std::move(task), std::make_shared<EnsembleModel>(std::move(model)), std::move(prior), std::move(cfg),
-                  seed) {}
+    : MppiPlanner(std::move(task), std::make_shared<EnsembleModel>(std::move(model)), std::move(prior),
+                  std::move(cfg), seed) {}
 
 MppiPlanner::MppiPlanner(std::string task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior,
                          PlannerConfig cfg, std::uint64_t seed)
-    : task_(std::move(task)), model_(std::move(model)), prior_(std::move(prior)), cfg_(std::move(cfg)), seed_(seed) {
+    : task_(std::move(task)),
+      model_(std::move(model)),
+      prior_(std::move(prior)),
+      cfg_(std::move(cfg)),
+      seed_(seed) {
   require(cfg_.horizon >= 1 && cfg_.population >= 1 && cfg_.sigma >= 0 && cfg_.kappa >= 0 && cfg_.beta >= 0 &&
               cfg_.beta <= 1 && cfg_.penalty >= 0,
-          "planner settings", "horizon >= 1, population >= 1, sigma >= 0, kappa >= 0, beta in [0, 1], penalty >= 0",
+          "planner settings",
+          "horizon >= 1, population >= 1, sigma >= 0, kappa >= 0, beta in [0, 1], penalty >= 0",
           "H " + std::to_string(cfg_.horizon) + ", N " + std::to_string(cfg_.population));
   require(prior_->obs_dim == model_->obs_dim() && prior_->act_dim == model_->act_dim(), "planner",
           "a prior and a model of the same dims", "different dims");
   elites_ = model_->members();
-  per_member_ = (cfg_.population + elites_ - 1) / elites_;  // the population rounded up to a multiple of the members
+  per_member_ =
+      (cfg_.population + elites_ - 1) / elites_;  // the population rounded up to a multiple of the members
 }
 
 torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& prev_action,
@@ -335,7 +355,7 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
   // Over the population of each state: [B, E * P].
   auto by_state = score.reshape({E, B, P}).permute({1, 0, 2}).reshape({B, E * P});
   auto w = torch::softmax(cfg_.kappa * by_state, 1);  // kappa 0: the plain mean
-  auto A = torch::stack(actions, 2)                                      // [E, M, H, ad]
+  auto A = torch::stack(actions, 2)                   // [E, M, H, ad]
                .reshape({E, B, P, H, ad})
                .permute({1, 0, 2, 3, 4})
                .reshape({B, E * P, H, ad});
@@ -345,7 +365,8 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
 std::vector<torch::Generator> MppiPlanner::noise(std::uint64_t s, std::int64_t rows) const {
   const core::Rng root = core::Rng(seed_).derive("planner-noise", s);
   std::vector<torch::Generator> g;
-  for (std::int64_t b = 0; b < rows; ++b) g.push_back(nn::make_generator(root.derive("row", static_cast<std::uint64_t>(b)).seed()));
+  for (std::int64_t b = 0; b < rows; ++b)
+    g.push_back(nn::make_generator(root.derive("row", static_cast<std::uint64_t>(b)).seed()));
   return g;
 }
 
@@ -372,8 +393,8 @@ torch::Tensor MppiPlanner::act_states(const torch::Tensor& obs, bool, std::uint6
   for (std::int64_t s = 0; s < obs.size(0); s += kChunk) {
     const auto n = std::min(kChunk, obs.size(0) - s);
     std::vector<torch::Generator> g(gens.begin() + s, gens.begin() + s + n);
-    out.push_back(plan(nn::to_device(obs.narrow(0, s, n)), torch::zeros({n, model_->act_dim()}, nn::options()),
-                       torch::Tensor(), g)
+    out.push_back(plan(nn::to_device(obs.narrow(0, s, n)),
+                       torch::zeros({n, model_->act_dim()}, nn::options()), torch::Tensor(), g)
                       .select(1, 0));
   }
   return torch::cat(out, 0);

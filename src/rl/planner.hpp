@@ -78,8 +78,8 @@ class PlanningModel {
   virtual int act_dim() const = 0;
   // obs [E, M, od], act [E, M, ad] -> next obs [E, M, od], reward [E, M] and
   // the uncertainty penalized by the planner [E, M].
-  virtual void step(const torch::Tensor& obs, const torch::Tensor& act, torch::Tensor& next, torch::Tensor& reward,
-                    torch::Tensor& uncertainty) const = 0;
+  virtual void step(const torch::Tensor& obs, const torch::Tensor& act, torch::Tensor& next,
+                    torch::Tensor& reward, torch::Tensor& uncertainty) const = 0;
 };
 
 // A candidate's ensemble: its elites, each trajectory on one elite's mean
@@ -124,8 +124,8 @@ class MppiPlanner final : public Policy {
   // seed derives its generator from it.
   MppiPlanner(std::string task, dynamics::ProbabilisticEnsemble model, PlannerPrior prior, PlannerConfig cfg,
               std::uint64_t seed);
-  MppiPlanner(std::string task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior, PlannerConfig cfg,
-              std::uint64_t seed);
+  MppiPlanner(std::string task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior,
+              PlannerConfig cfg, std::uint64_t seed);
   std::string kind() const override { return "planner"; }
   void reset(int batch, std::uint64_t seed) override;
   // One planning step per row; `deterministic` is ignored: a planner's
@@ -136,8 +136,8 @@ class MppiPlanner final : public Policy {
   // The plans [B, horizon, ad] for states [B, od] with previous actions and
   // previous plans (undefined: none). Row b draws its noise from gens[b]
   // alone, so a batch plans exactly as its rows one by one would.
-  torch::Tensor plan(const torch::Tensor& obs, const torch::Tensor& prev_action, const torch::Tensor& prev_plan,
-                     std::vector<torch::Generator>& gens);
+  torch::Tensor plan(const torch::Tensor& obs, const torch::Tensor& prev_action,
+                     const torch::Tensor& prev_plan, std::vector<torch::Generator>& gens);
   const PlannerConfig& config() const { return cfg_; }
   std::uint64_t seed() const { return seed_; }
   // The generators of rows 0..rows-1 of reset(rows, s) / act_states(obs, d, s).

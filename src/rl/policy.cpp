@@ -3,12 +3,12 @@
 #include "core/error.hpp"
 #include "nn/device_tensor.hpp"
 
-
 namespace boms::rl {
 
 torch::Tensor to_tensor(const envs::RowMatrix& m) {
   // One batched transfer per vectorized step: the simulation's rows onto the device.
-  return nn::to_device(torch::from_blob(const_cast<double*>(m.data()), {m.rows(), m.cols()}, torch::kDouble).to(torch::kFloat));
+  return nn::to_device(torch::from_blob(const_cast<double*>(m.data()), {m.rows(), m.cols()}, torch::kDouble)
+                           .to(torch::kFloat));
 }
 
 void from_tensor(const torch::Tensor& t, envs::RowMatrix& m) {
@@ -50,7 +50,9 @@ torch::Tensor ActorPolicy::act_states(const torch::Tensor& obs, bool determinist
   return actor_->sample(o, gen).action;
 }
 
-PolicyPtr make_actor_policy(nn::TanhGaussianActor actor) { return std::make_shared<ActorPolicy>(std::move(actor)); }
+PolicyPtr make_actor_policy(nn::TanhGaussianActor actor) {
+  return std::make_shared<ActorPolicy>(std::move(actor));
+}
 
 nn::TanhGaussianActor actor_of(const Policy& p, const std::string& where) {
   if (auto* a = dynamic_cast<const ActorPolicy*>(&p)) return a->actor();
@@ -59,7 +61,9 @@ nn::TanhGaussianActor actor_of(const Policy& p, const std::string& where) {
 
 std::function<torch::Tensor(const torch::Tensor&)> state_actions(PolicyPtr policy, bool deterministic,
                                                                  std::uint64_t seed) {
-  return [policy, deterministic, seed](const torch::Tensor& obs) { return policy->act_states(obs, deterministic, seed); };
+  return [policy, deterministic, seed](const torch::Tensor& obs) {
+    return policy->act_states(obs, deterministic, seed);
+  };
 }
 
 envs::BatchPolicy batch_policy(PolicyPtr policy, bool deterministic, std::uint64_t seed) {

@@ -1,20 +1,21 @@
 #include "rl/policy_learner.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "core/claim.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/hash.hpp"
+#include "core/log.hpp"
+#include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "rl/actor_file.hpp"
 #include "rl/sac.hpp"
-#include "core/log.hpp"
-#include "core/progress.hpp"
 #include "rl/stacked_mopo.hpp"
 
 namespace boms::rl {
@@ -44,8 +45,8 @@ std::vector<LearnedPolicy> PolicyLearner::train_batch(const std::string& task, c
                                                       const std::vector<std::uint64_t>& seeds,
                                                       const BatchTraining& how) const {
   std::vector<LearnedPolicy> out;
-  core::Progress progress(how.label.empty() ? method() + " policies" : how.label, static_cast<int>(models.size()),
-                          "policies");
+  core::Progress progress(how.label.empty() ? method() + " policies" : how.label,
+                          static_cast<int>(models.size()), "policies");
   for (std::size_t k = 0; k < models.size(); ++k) {
     out.push_back(train(task, dataset, std::move(models[k]), seeds.at(k)));
     progress.advance();
@@ -59,9 +60,10 @@ namespace {
 // Every MOPO setting as text; the defaults keep the cache keys of earlier versions.
 std::string mopo_settings(const MopoConfig& c) {
   std::ostringstream s;
-  s << c.epochs << ' ' << c.steps_per_epoch << ' ' << c.rollout_freq << ' ' << c.rollout_batch << ' ' << c.rollout_length
-    << ' ' << c.penalty_coef << ' ' << c.real_ratio << ' ' << c.model_retain_epochs << ' ' << c.sac.gamma << ' '
-    << c.sac.tau << ' ' << c.sac.actor_lr << ' ' << c.sac.critic_lr << ' ' << c.sac.alpha_lr << ' ' << c.sac.batch_size;
+  s << c.epochs << ' ' << c.steps_per_epoch << ' ' << c.rollout_freq << ' ' << c.rollout_batch << ' '
+    << c.rollout_length << ' ' << c.penalty_coef << ' ' << c.real_ratio << ' ' << c.model_retain_epochs << ' '
+    << c.sac.gamma << ' ' << c.sac.tau << ' ' << c.sac.actor_lr << ' ' << c.sac.critic_lr << ' '
+    << c.sac.alpha_lr << ' ' << c.sac.batch_size;
   for (int h : c.sac.hidden) s << " h" << h;
   // Non-default settings only, so the defaults keep earlier cache keys.
   if (c.penalty_kind != "aleatoric") s << " pk " << c.penalty_kind;
@@ -98,15 +100,16 @@ std::vector<LearnedPolicy> MopoLearner::train_batch(const std::string& task, con
   mopo.train([&](int epoch, const std::vector<MopoStats>&) { progress.set(epoch); }, how.checkpoint_dir);
   progress.finish();
   std::vector<LearnedPolicy> out;
-  for (std::size_t k = 0; k < seeds.size(); ++k) out.push_back(learned_actor(mopo.sac().actor(static_cast<int>(k)), cfg_.sac.hidden));
+  for (std::size_t k = 0; k < seeds.size(); ++k)
+    out.push_back(learned_actor(mopo.sac().actor(static_cast<int>(k)), cfg_.sac.hidden));
   return out;
 }
 
 std::string RamboLearner::settings() const {
   std::ostringstream s;
-  s << "rambo " << mopo_settings(cfg_.policy) << " bc " << cfg_.bc_epochs << ' ' << cfg_.bc_lr << ' ' << cfg_.bc_batch
-    << " adv " << cfg_.adv_every << ' ' << cfg_.adv_steps << ' ' << cfg_.adv_batch << ' ' << cfg_.adv_lr << ' '
-    << cfg_.adv_weight << ' ' << cfg_.logvar_coef;
+  s << "rambo " << mopo_settings(cfg_.policy) << " bc " << cfg_.bc_epochs << ' ' << cfg_.bc_lr << ' '
+    << cfg_.bc_batch << " adv " << cfg_.adv_every << ' ' << cfg_.adv_steps << ' ' << cfg_.adv_batch << ' '
+    << cfg_.adv_lr << ' ' << cfg_.adv_weight << ' ' << cfg_.logvar_coef;
   return s.str();
 }
 
@@ -155,8 +158,9 @@ PlannerPrior PlannerLearner::prior_for(const data::Dataset& d) const {
   auto train_it = [&] {
     PlannerPriorReport rep;
     auto p = train_planner_prior(d, cfg_, core::stream_seed(0, kPriorStream), &rep);
-    spdlog::info("planner prior trained on {} rows ({} updates): BC loss {:.4f}, value loss {:.4f} (scale {:.1f})",
-                 rep.rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
+    spdlog::info(
+        "planner prior trained on {} rows ({} updates): BC loss {:.4f}, value loss {:.4f} (scale {:.1f})",
+        rep.rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
     return p;
   };
   PlannerPrior p{nullptr};
@@ -190,15 +194,20 @@ LearnedPolicy PlannerLearner::train(const std::string& task, const data::Dataset
 void PlannerLearner::save(const LearnedPolicy& p, const std::string& path, int od, int ad,
                           const std::map<std::string, std::string>& meta) const {
   auto* planner = dynamic_cast<const MppiPlanner*>(p.policy.get());
-  require(planner != nullptr, "saving a planner policy", "an rl::MppiPlanner", p.policy ? p.policy->kind() : "none");
+  require(planner != nullptr, "saving a planner policy", "an rl::MppiPlanner",
+          p.policy ? p.policy->kind() : "none");
   const std::string prior = p.artifact;
   require(!prior.empty(), "saving a planner policy", "the name of its prior file", "none");
   {
     std::lock_guard<std::mutex> lock(mu_);
     require(!folder_.empty(), "saving a planner policy", "a folder for its prior (use_folder)", "none");
   }
-  nlohmann::json j = {{"format", "boms-planner/1"}, {"settings", settings()}, {"prior", prior},
-                      {"seed", std::to_string(planner->seed())},  {"obs_dim", od}, {"act_dim", ad}};
+  nlohmann::json j = {{"format", "boms-planner/1"},
+                      {"settings", settings()},
+                      {"prior", prior},
+                      {"seed", std::to_string(planner->seed())},
+                      {"obs_dim", od},
+                      {"act_dim", ad}};
   for (const auto& [k, v] : meta) j["meta"][k] = v;
   core::write_file_atomic(path, j.dump(1) + "\n");
 }
@@ -276,9 +285,10 @@ std::string FinetuneLearner::base_for(const data::Dataset& d) const {
     if (!fs::exists(dir / "sac_state.pt")) {
       FinetuneBaseReport rep;
       Sac base = train_finetune_base(d, cfg_, core::stream_seed(0, kBaseStream), &rep);
-      spdlog::info("finetune base ({}) on {} rows: BC loss {:.4f}, {} base updates, critic loss {:.4f}, Q {:.1f}, "
-                   "alpha {:.3f}",
-                   cfg_.base, rep.rows, rep.bc_loss, cfg_.base_updates, rep.critic_loss, rep.q_mean, rep.alpha);
+      spdlog::info(
+          "finetune base ({}) on {} rows: BC loss {:.4f}, {} base updates, critic loss {:.4f}, Q {:.1f}, "
+          "alpha {:.3f}",
+          cfg_.base, rep.rows, rep.bc_loss, cfg_.base_updates, rep.critic_loss, rep.q_mean, rep.alpha);
       const fs::path tmp = dir.string() + ".tmp";
       fs::remove_all(tmp);
       base.save_checkpoint(tmp.string());

@@ -30,9 +30,9 @@ namespace boms::rl {
 struct LearnedPolicy {
   PolicyPtr policy;                      // what is evaluated (every learner sets it)
   nn::TanhGaussianActor actor{nullptr};  // network learners: the actor (policy wraps it)
-  std::vector<int> hidden;  // the actor's hidden sizes (for saving it)
-  double mean_penalty = 0;  // MOPO's last-epoch mean penalty (0 where the method has none)
-  std::string artifact;     // a set-level file it uses (a planner's prior), in the cache's folder
+  std::vector<int> hidden;               // the actor's hidden sizes (for saving it)
+  double mean_penalty = 0;               // MOPO's last-epoch mean penalty (0 where the method has none)
+  std::string artifact;  // a set-level file it uses (a planner's prior), in the cache's folder
 };
 // A network learner's result: policy = the actor as an rl::ActorPolicy.
 LearnedPolicy learned_actor(nn::TanhGaussianActor actor, std::vector<int> hidden, double mean_penalty = 0);
@@ -80,8 +80,8 @@ class MopoLearner : public PolicyLearner {
   explicit MopoLearner(MopoConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "mopo"; }
   std::string settings() const override;
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
-                      std::uint64_t seed) const override;
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+                      dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   // Stacked, with a progress line per epoch; resumes from how.checkpoint_dir.
   std::vector<LearnedPolicy> train_batch(const std::string& task, const data::Dataset& dataset,
                                          std::vector<dynamics::ProbabilisticEnsemble> models,
@@ -100,8 +100,8 @@ class RamboLearner : public PolicyLearner {
   explicit RamboLearner(RamboConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "rambo"; }
   std::string settings() const override;
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
-                      std::uint64_t seed) const override;
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+                      dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
 
  private:
   RamboConfig cfg_;
@@ -117,8 +117,8 @@ class PlannerLearner : public PolicyLearner {
   explicit PlannerLearner(PlannerConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "planner"; }
   std::string settings() const override { return planner_settings(cfg_); }
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
-                      std::uint64_t seed) const override;
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+                      dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   std::string file_suffix() const override { return ".planner.json"; }
   void save(const LearnedPolicy& p, const std::string& path, int obs_dim, int act_dim,
             const std::map<std::string, std::string>& meta) const override;
@@ -149,8 +149,8 @@ class FinetuneLearner : public PolicyLearner {
   explicit FinetuneLearner(FinetuneConfig cfg);
   std::string method() const override { return "finetune"; }
   std::string settings() const override { return finetune_settings(cfg_); }
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
-                      std::uint64_t seed) const override;
+  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+                      dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   void use_folder(const std::string& dir) const override;
   // The base's checkpoint folder for this dataset: found in the folder, or trained (and saved there).
   std::string base_for(const data::Dataset& dataset) const;
@@ -171,7 +171,8 @@ std::string dataset_key(const data::Dataset& d);
 std::vector<std::string> policy_learner_names();  // "mopo", "rambo", "planner", "finetune"
 // The learner of `method` with these settings; an unknown method is a ConfigError listing the known ones.
 std::unique_ptr<PolicyLearner> make_policy_learner(const std::string& method, const MopoConfig& mopo,
-                                                   const RamboConfig& rambo, const PlannerConfig& planner = {},
+                                                   const RamboConfig& rambo,
+                                                   const PlannerConfig& planner = {},
                                                    const FinetuneConfig& finetune = {});
 
 }  // namespace boms::rl

@@ -1,14 +1,12 @@
 #include "rl/rambo.hpp"
 
-#include "rl/bc.hpp"
-
-#include "envs/task.hpp"
-
 #include <cmath>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "envs/task.hpp"
 #include "nn/device_tensor.hpp"
+#include "rl/bc.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
@@ -50,8 +48,8 @@ RamboConfig rambo_defaults(const std::string& task, const std::string& kind) {
   return c;
 }
 
-Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model, RamboConfig cfg,
-             std::uint64_t seed)
+Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
+             RamboConfig cfg, std::uint64_t seed)
     : task_(task),
       cfg_([&] {
         cfg.policy.penalty_coef = 0.0;  // RAMBO's pessimism comes from the adversarial model
@@ -63,13 +61,15 @@ Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::Probabil
       gen_(nn::make_generator(core::stream_seed(seed, "rambo-adversary"))) {
   require(cfg_.adv_weight >= 0, "RAMBO adv_weight", ">= 0 (set it, or use rambo_defaults)",
           std::to_string(cfg_.adv_weight));
-  model_opt_ = std::make_unique<torch::optim::Adam>(model_->parameters(), torch::optim::AdamOptions(cfg_.adv_lr));
+  model_opt_ =
+      std::make_unique<torch::optim::Adam>(model_->parameters(), torch::optim::AdamOptions(cfg_.adv_lr));
 }
 
 double Rambo::pretrain_bc() {
   // The minibatch order is seeded from the adversary's generator (the order itself
   // changed when this code moved to rl/bc.cpp).
-  const auto seed = static_cast<std::uint64_t>(torch::randint(0, 1LL << 62, {1}, gen_, torch::kLong).item<std::int64_t>());
+  const auto seed =
+      static_cast<std::uint64_t>(torch::randint(0, 1LL << 62, {1}, gen_, torch::kLong).item<std::int64_t>());
   return behavior_clone(sac().actor(), data_, cfg_.bc_epochs, cfg_.bc_batch, cfg_.bc_lr, seed);
 }
 
@@ -82,10 +82,11 @@ RamboAdvStats Rambo::adversarial_phase() {
   const int od = m.obs_dim, E = static_cast<int>(m.elite_index.size(0));
   const double gamma = cfg_.policy.sac.gamma;
   const auto n = data_.size();
-  auto all_obs = nn::to_device(torch::from_blob(const_cast<float*>(data_.observations.data()), {n, od}, torch::kFloat));
-  auto all_act = nn::to_device(torch::from_blob(const_cast<float*>(data_.actions.data()), {n, data_.act_dim}, torch::kFloat));
-  auto all_next = nn::to_device(torch::from_blob(const_cast<float*>(data_.next_observations.data()), {n, od}, torch::kFloat));
-  auto all_rew = nn::to_device(torch::from_blob(const_cast<float*>(data_.rewards.data()), {n, 1}, torch::kFloat));
+  auto rows_of = [&](const std::vector<float>& v, int width) {
+    return nn::to_device(torch::from_blob(const_cast<float*>(v.data()), {n, width}, torch::kFloat));
+  };
+  auto all_obs = rows_of(data_.observations, od), all_act = rows_of(data_.actions, data_.act_dim);
+  auto all_next = rows_of(data_.next_observations, od), all_rew = rows_of(data_.rewards, 1);
   const double log2pi = std::log(2 * M_PI);
 
   // Weighted log-likelihood of (obs, act) -> sample under the elites (log of the mean likelihood).
@@ -94,7 +95,7 @@ RamboAdvStats Rambo::adversarial_phase() {
     auto [mean, logvar] = m.predict_members(obs, act);  // [K, B, out]
     auto me = mean.index_select(0, m.elite_index), lve = logvar.index_select(0, m.elite_index);
     auto lp = -0.5 * (((sample.unsqueeze(0) - me).pow(2) * (-lve).exp()) + lve + log2pi).sum(2);  // [E, B]
-    auto logp = torch::logsumexp(lp, 0) - std::log(static_cast<double>(E));                   // [B]
+    auto logp = torch::logsumexp(lp, 0) - std::log(static_cast<double>(E));                       // [B]
     return (logp * adv).mean();
   };
 
@@ -153,10 +154,13 @@ RamboAdvStats Rambo::adversarial_phase() {
 
 void Rambo::train(const std::function<void(int, const MopoStats&, const RamboAdvStats&)>& on_epoch) {
   if (cfg_.bc_epochs > 0) pretrain_bc();
-  mopo_.train([&](int epoch, const MopoStats& s) { if (on_epoch) on_epoch(epoch, s, last_); },
-              [&](std::int64_t step) {
-                if (step > 0 && step % cfg_.adv_every == 0) adversarial_phase();
-              });
+  mopo_.train(
+      [&](int epoch, const MopoStats& s) {
+        if (on_epoch) on_epoch(epoch, s, last_);
+      },
+      [&](std::int64_t step) {
+        if (step > 0 && step % cfg_.adv_every == 0) adversarial_phase();
+      });
 }
 
 }  // namespace boms::rl

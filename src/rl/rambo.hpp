@@ -12,14 +12,12 @@
 #include <string>
 
 #include "core/config.hpp"
-#include "rl/configs.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "rl/configs.hpp"
 #include "rl/mopo.hpp"
 
 namespace boms::rl {
-
-
 
 class Rambo {
  public:

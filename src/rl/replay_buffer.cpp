@@ -116,13 +116,15 @@ void ReplayBuffer::load(const std::string& path) { load_tensors_(nn::load_tensor
 
 void ReplayBuffer::load_tensors_(std::map<std::string, torch::Tensor> t, const std::string& path) {
   for (const char* k : {"obs", "act", "rew", "next_obs", "done", "cursor"})
-    if (!t.count(k)) throw InputError(path, std::string("a replay buffer with tensor '") + k + "'", "it missing");
+    if (!t.count(k))
+      throw InputError(path, std::string("a replay buffer with tensor '") + k + "'", "it missing");
   auto n = t["obs"].size(0);
   if (t["obs"].size(1) != obs_dim_ || t["act"].size(1) != act_dim_ || n > capacity_)
-    throw InputError(path, "a replay buffer with obs_dim " + std::to_string(obs_dim_) + ", act_dim " +
-                               std::to_string(act_dim_) + " and at most " + std::to_string(capacity_) + " rows",
-                     "obs_dim " + std::to_string(t["obs"].size(1)) + ", act_dim " + std::to_string(t["act"].size(1)) +
-                         ", " + std::to_string(n) + " rows");
+    throw InputError(path,
+                     "a replay buffer with obs_dim " + std::to_string(obs_dim_) + ", act_dim " +
+                         std::to_string(act_dim_) + " and at most " + std::to_string(capacity_) + " rows",
+                     "obs_dim " + std::to_string(t["obs"].size(1)) + ", act_dim " +
+                         std::to_string(t["act"].size(1)) + ", " + std::to_string(n) + " rows");
   // A full ring (n rows at the saved capacity) holds its oldest row at the
   // cursor. Loaded into the same capacity it stays a ring; into a larger one
   // (a run resumed with more total steps) it is unrolled into time order, so
@@ -133,7 +135,8 @@ void ReplayBuffer::load_tensors_(std::map<std::string, torch::Tensor> t, const s
   const bool full_ring = n == saved_cap && n > 0;
   const std::int64_t shift = full_ring && capacity_ > n ? at % n : 0;
   auto put = [&](torch::Tensor& dst, const torch::Tensor& src) {
-    dst.narrow(0, 0, n).copy_(shift == 0 ? src : torch::cat({src.narrow(0, shift, n - shift), src.narrow(0, 0, shift)}));
+    dst.narrow(0, 0, n).copy_(
+        shift == 0 ? src : torch::cat({src.narrow(0, shift, n - shift), src.narrow(0, 0, shift)}));
   };
   put(obs_, t["obs"]);
   put(act_, t["act"]);

@@ -14,7 +14,8 @@ SacConfig sac_config_from_toml(const core::Config& t, SacConfig c) {
   h = t.get("hidden", h);
   c.hidden.clear();
   for (double x : h) {
-    require_config(x >= 1 && x == std::floor(x), t.source() + ": sac.hidden", "positive integers", std::to_string(x));
+    require_config(x >= 1 && x == std::floor(x), t.source() + ": sac.hidden", "positive integers",
+                   std::to_string(x));
     c.hidden.push_back(static_cast<int>(x));
   }
   c.gamma = t.get("gamma", c.gamma);
@@ -30,13 +31,14 @@ SacConfig sac_config_from_toml(const core::Config& t, SacConfig c) {
   c.n_critics = t.get("n_critics", c.n_critics);
   c.eta = t.get("eta", c.eta);
   c.critic_layer_norm = t.get("critic_layer_norm", c.critic_layer_norm);
-  require_config(c.gamma > 0 && c.gamma < 1, t.source() + ": sac.gamma", "in (0, 1)", std::to_string(c.gamma));
+  require_config(c.gamma > 0 && c.gamma < 1, t.source() + ": sac.gamma", "in (0, 1)",
+                 std::to_string(c.gamma));
   require_config(c.tau > 0 && c.tau <= 1, t.source() + ": sac.tau", "in (0, 1]", std::to_string(c.tau));
   require_config(c.batch_size > 0, t.source() + ": sac.batch_size", "> 0", std::to_string(c.batch_size));
   require_config(c.n_critics >= 1, t.source() + ": sac.n_critics", ">= 1", std::to_string(c.n_critics));
   require_config(c.eta >= 0, t.source() + ": sac.eta", ">= 0", std::to_string(c.eta));
   require_config(c.eta == 0 || c.n_critics >= 2, t.source() + ": sac.eta", "0 unless n_critics >= 2",
-          std::to_string(c.eta) + " with n_critics " + std::to_string(c.n_critics));
+                 std::to_string(c.eta) + " with n_critics " + std::to_string(c.n_critics));
   return c;
 }
 
@@ -57,7 +59,8 @@ Sac::Sac(int od, int ad, SacConfig cfg, std::uint64_t seed)
   log_alpha_ = torch::full({1}, std::log(cfg_.init_alpha), nn::options()).set_requires_grad(true);
   actor_params_ = actor_->parameters();
   actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params_, torch::optim::AdamOptions(cfg_.actor_lr));
-  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
+  critic_opt_ =
+      std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
   alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     torch::optim::AdamOptions(cfg_.alpha_lr));
 }
@@ -74,9 +77,11 @@ torch::Tensor Sac::critic_target(const Batch& b) {
 
 torch::Tensor Sac::diversity_loss(const Batch& b) {
   const int n = cfg_.n_critics;
-  auto act = b.act.detach().unsqueeze(0).expand({n, b.act.size(0), b.act.size(1)}).clone().set_requires_grad(true);
+  auto act =
+      b.act.detach().unsqueeze(0).expand({n, b.act.size(0), b.act.size(1)}).clone().set_requires_grad(true);
   auto q = critic_->forward_per_member(b.obs, act);  // [N, B, 1]
-  auto g = torch::autograd::grad({q.sum()}, {act}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0];  // [N, B, ad]
+  auto g = torch::autograd::grad({q.sum()}, {act}, {}, /*retain_graph=*/true,
+                                 /*create_graph=*/true)[0];  // [N, B, ad]
   g = g / (g.norm(2, 2, true) + 1e-10);
   auto cos = torch::einsum("nbd,mbd->bnm", {g, g});  // [B, N, N]
   auto off = cos.sum(torch::IntArrayRef{1, 2}) - cos.diagonal(0, 1, 2).sum(1);
@@ -135,7 +140,8 @@ torch::Tensor Sac::act(const torch::Tensor& obs, bool det) {
 }
 
 std::vector<double> Sac::act(const std::vector<double>& obs, bool det) {
-  auto t = torch::from_blob(const_cast<double*>(obs.data()), {1, (long)obs.size()}, torch::kDouble).to(torch::kFloat);
+  auto t = torch::from_blob(const_cast<double*>(obs.data()), {1, (long)obs.size()}, torch::kDouble)
+               .to(torch::kFloat);
   auto a = nn::host(act(t, det)).to(torch::kDouble).contiguous();
   return std::vector<double>(a.data_ptr<double>(), a.data_ptr<double>() + act_dim_);
 }
@@ -147,8 +153,9 @@ void set_cosine_lr(torch::optim::Adam& opt, double base_lr, std::int64_t updates
   for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
 }
 
-void save_actor_module(const nn::TanhGaussianActor& actor, int obs_dim, int act_dim, const std::vector<int>& hidden,
-                       const std::string& path, const std::map<std::string, std::string>& meta) {
+void save_actor_module(const nn::TanhGaussianActor& actor, int obs_dim, int act_dim,
+                       const std::vector<int>& hidden, const std::string& path,
+                       const std::map<std::string, std::string>& meta) {
   auto m = meta;
   m["obs_dim"] = std::to_string(obs_dim);
   m["act_dim"] = std::to_string(act_dim);
@@ -165,7 +172,8 @@ void Sac::save_actor(const std::string& path, const std::map<std::string, std::s
 void Sac::save_checkpoint(const std::string& dir) const {
   std::filesystem::create_directories(dir);
   save_sac_parts(dir, *actor_, *critic_, *critic_target_, *actor_opt_, *critic_opt_, *alpha_opt_);
-  nn::save_tensors({{"log_alpha", log_alpha_}, {"updates", torch::tensor({updates_}, torch::kLong)},
+  nn::save_tensors({{"log_alpha", log_alpha_},
+                    {"updates", torch::tensor({updates_}, torch::kLong)},
                     {"gen_state", gen_.get_state()}},
                    dir + "/sac_state.pt");
 }
@@ -193,8 +201,8 @@ void save_sac_parts(const std::string& dir, const torch::nn::Module& actor, cons
 }
 
 void load_sac_parts(const std::string& dir, torch::nn::Module& actor, torch::nn::Module& critic,
-                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt, torch::optim::Adam& critic_opt,
-                    torch::optim::Adam& alpha_opt) {
+                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt,
+                    torch::optim::Adam& critic_opt, torch::optim::Adam& alpha_opt) {
   nn::load_module(actor, dir + "/actor.pt");
   nn::load_module(critic, dir + "/critic.pt");
   nn::load_module(critic_target, dir + "/critic_target.pt");

@@ -12,16 +12,15 @@
 #include <vector>
 
 #include "core/config.hpp"
-#include "rl/configs.hpp"
 #include "nn/layers.hpp"
+#include "rl/configs.hpp"
 #include "rl/replay_buffer.hpp"
 
 namespace boms::rl {
 
-
 struct SacStats {
   double critic_loss = 0, actor_loss = 0, alpha = 0, alpha_loss = 0, q_mean = 0, entropy = 0;
-  double q_std = 0;          // std over critics of Q(s, a), mean over the batch (ensemble disagreement)
+  double q_std = 0;           // std over critics of Q(s, a), mean over the batch (ensemble disagreement)
   double diversity_loss = 0;  // EDAC's term before eta (0 when eta = 0)
 };
 
@@ -75,24 +74,25 @@ class Sac {
   std::function<torch::Tensor(const torch::Tensor&)> actor_reg_;
 };
 
-// The actor's cosine schedule: lr = base * (1 + cos(pi * min(1, updates / steps))) / 2 (nothing when steps <= 0).
-// The network and optimizer files of a SAC checkpoint (actor.pt, critic.pt,
-// critic_target.pt, actor_opt.pt, critic_opt.pt, alpha_opt.pt), shared by Sac
-// and StackedSac.
+// The actor's cosine schedule: lr = base * (1 + cos(pi * min(1, updates / steps))) / 2 (nothing when steps <=
+// 0). The network and optimizer files of a SAC checkpoint (actor.pt, critic.pt, critic_target.pt,
+// actor_opt.pt, critic_opt.pt, alpha_opt.pt), shared by Sac and StackedSac.
 void save_sac_parts(const std::string& dir, const torch::nn::Module& actor, const torch::nn::Module& critic,
                     const torch::nn::Module& critic_target, const torch::optim::Adam& actor_opt,
                     const torch::optim::Adam& critic_opt, const torch::optim::Adam& alpha_opt);
 void load_sac_parts(const std::string& dir, torch::nn::Module& actor, torch::nn::Module& critic,
-                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt, torch::optim::Adam& critic_opt,
-                    torch::optim::Adam& alpha_opt);
+                    torch::nn::Module& critic_target, torch::optim::Adam& actor_opt,
+                    torch::optim::Adam& critic_opt, torch::optim::Adam& alpha_opt);
 
 void set_cosine_lr(torch::optim::Adam& opt, double base_lr, std::int64_t updates, std::int64_t cosine_steps);
 
 // Saves an actor with the metadata load_actor_file needs (obs/act dims, hidden sizes).
-void save_actor_module(const nn::TanhGaussianActor& actor, int obs_dim, int act_dim, const std::vector<int>& hidden,
-                       const std::string& path, const std::map<std::string, std::string>& meta = {});
+void save_actor_module(const nn::TanhGaussianActor& actor, int obs_dim, int act_dim,
+                       const std::vector<int>& hidden, const std::string& path,
+                       const std::map<std::string, std::string>& meta = {});
 
 // Loads an actor saved by save_actor (shape-checked); obs/act dims from the file's metadata.
-nn::TanhGaussianActor load_actor(const std::string& path, int obs_dim, int act_dim, std::vector<int> hidden = {256, 256});
+nn::TanhGaussianActor load_actor(const std::string& path, int obs_dim, int act_dim,
+                                 std::vector<int> hidden = {256, 256});
 
 }  // namespace boms::rl

@@ -45,7 +45,8 @@ int StackedMopo::checkpoint_epoch(const std::string& dir) {
   if (dir.empty() || !std::filesystem::exists(dir + kDone)) return 0;
   std::ifstream f(dir + kDone);
   int epoch = 0;
-  if (!(f >> epoch) || epoch < 0) throw InputError(dir + kDone, "the number of finished epochs", "unreadable content");
+  if (!(f >> epoch) || epoch < 0)
+    throw InputError(dir + kDone, "the number of finished epochs", "unreadable content");
   return epoch;
 }
 
@@ -55,8 +56,8 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
   const int P = size();
   int start = checkpoint_epoch(checkpoint_dir);
   if (start > 0) {
-    require(start <= cfg_.epochs, checkpoint_dir, "a checkpoint of at most " + std::to_string(cfg_.epochs) + " epochs",
-            std::to_string(start));
+    require(start <= cfg_.epochs, checkpoint_dir,
+            "a checkpoint of at most " + std::to_string(cfg_.epochs) + " epochs", std::to_string(start));
     sac_.load_checkpoint(checkpoint_dir);
     for (int p = 0; p < P; ++p) fake_[p].load(checkpoint_dir + "/model_buffer_" + std::to_string(p) + ".pt");
     auto t = nn::load_tensors(checkpoint_dir + "/mopo_stats.pt").at("stats");
@@ -64,7 +65,7 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
     for (int p = 0; p < P; ++p) {
       auto a = t[p];
       stats_[p] = {a[0].item<std::int64_t>(), a[1].item<double>(), a[2].item<double>(), a[3].item<double>(),
-                   a[4].item<double>(), a[5].item<double>(), a[6].item<double>()};
+                   a[4].item<double>(),       a[5].item<double>(), a[6].item<double>()};
     }
   }
   auto save = [&](int epoch) {
@@ -75,8 +76,9 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
     auto t = torch::zeros({P, 7}, torch::kDouble);
     for (int p = 0; p < P; ++p) {
       const auto& s = stats_[p];
-      const double v[7] = {double(s.updates), s.mean_penalty, s.mean_model_reward, s.rollout_survival, s.q_mean,
-                           s.q_std, s.alpha};
+      const double v[7] = {
+          double(s.updates), s.mean_penalty, s.mean_model_reward, s.rollout_survival, s.q_mean,
+          s.q_std,           s.alpha};
       for (int k = 0; k < 7; ++k) t[p][k] = v[k];
     }
     nn::save_tensors({{"stats", t}}, tmp + "/mopo_stats.pt");
@@ -105,7 +107,8 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
     }
     for (auto& st : stats_) st.updates = sac_.updates();
     if (on_epoch) on_epoch(epoch, stats_);
-    if (!checkpoint_dir.empty() && (epoch % std::max(1, checkpoint_every) == 0 || epoch == cfg_.epochs)) save(epoch);
+    if (!checkpoint_dir.empty() && (epoch % std::max(1, checkpoint_every) == 0 || epoch == cfg_.epochs))
+      save(epoch);
   }
 }
 

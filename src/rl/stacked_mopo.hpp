@@ -22,8 +22,9 @@ namespace boms::rl {
 class StackedMopo {
  public:
   // dataset: the qlearning view (timeouts dropped); one model and one seed per policy.
-  StackedMopo(const std::string& task, const data::Dataset& dataset, std::vector<dynamics::ProbabilisticEnsemble> models,
-              MopoConfig cfg, const std::vector<std::uint64_t>& seeds);
+  StackedMopo(const std::string& task, const data::Dataset& dataset,
+              std::vector<dynamics::ProbabilisticEnsemble> models, MopoConfig cfg,
+              const std::vector<std::uint64_t>& seeds);
   int size() const { return sac_.size(); }
   // Runs all epochs; on_epoch(epoch, stats per policy) after each.
   // on_epoch(epoch, stats) after each epoch. checkpoint_dir non-empty: the

@@ -26,7 +26,8 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
   if (cfg_.target_entropy == 0) cfg_.target_entropy = -double(ad);
   actor_ = nn::EnsembleMlp(p_, od, cfg_.hidden, 2 * ad, nn::Activation::relu);
   critic_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
-  critic_target_ = nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
+  critic_target_ =
+      nn::EnsembleMlp(p_ * n_, od + ad, cfg_.hidden, 1, nn::Activation::relu, cfg_.critic_layer_norm);
   nn::to_device(*actor_);
   nn::to_device(*critic_);
   nn::to_device(*critic_target_);
@@ -56,7 +57,8 @@ StackedSac::StackedSac(int od, int ad, SacConfig cfg, const std::vector<std::uin
   log_alpha_ = torch::full({p_, 1, 1}, std::log(cfg_.init_alpha), nn::options()).set_requires_grad(true);
   actor_params_ = actor_->parameters();
   actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params_, torch::optim::AdamOptions(cfg_.actor_lr));
-  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
+  critic_opt_ =
+      std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.critic_lr));
   alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     torch::optim::AdamOptions(cfg_.alpha_lr));
 }
@@ -73,7 +75,9 @@ StackedSac::ActorOut StackedSac::sample(const torch::Tensor& obs) {
 namespace {
 // [P, B, d] -> [P * N, B, d]: learner p's rows for each of its N critics.
 torch::Tensor repeat_for_critics(const torch::Tensor& x, int n) {
-  return x.unsqueeze(1).expand({x.size(0), n, x.size(1), x.size(2)}).reshape({x.size(0) * n, x.size(1), x.size(2)});
+  return x.unsqueeze(1)
+      .expand({x.size(0), n, x.size(1), x.size(2)})
+      .reshape({x.size(0) * n, x.size(1), x.size(2)});
 }
 }  // namespace
 
@@ -83,7 +87,8 @@ torch::Tensor StackedSac::min_q(nn::EnsembleMlp& q, const torch::Tensor& obs, co
 }
 
 std::vector<SacStats> StackedSac::update(const Batch& b) {
-  require(b.obs.dim() == 3 && b.obs.size(0) == p_, "StackedSac::update batch", "[" + std::to_string(p_) + ", B, obs_dim]",
+  require(b.obs.dim() == 3 && b.obs.size(0) == p_, "StackedSac::update batch",
+          "[" + std::to_string(p_) + ", B, obs_dim]",
           "a tensor of " + std::to_string(b.obs.dim()) + " dims, first " + std::to_string(b.obs.size(0)));
   const auto B = b.obs.size(1);
   torch::Tensor target;
@@ -126,13 +131,18 @@ std::vector<SacStats> StackedSac::update(const Batch& b) {
   // Per-learner statistics as one [8, P] tensor, read once (not 8 P item() calls).
   torch::NoGradGuard ng;
   auto zeros = torch::zeros({p_}, nn::options());
-  auto all = nn::host(torch::stack({(q - repeat_for_critics(target, n_)).pow(2).mean(torch::IntArrayRef{1, 2}).view({p_, n_}).sum(1),
-                           per_actor.detach(), alpha.view({p_}), per_alpha.defined() ? per_alpha.detach() : zeros,
-                           qpi.detach().mean(torch::IntArrayRef{1, 2}),
-                           n_ > 1 ? q.detach().view({p_, n_, B}).std(1).mean(1) : zeros,
-                           -s.log_prob.detach().mean(torch::IntArrayRef{1, 2}),
-                           diversity.defined() ? diversity.detach() : zeros})
-                             .to(torch::kDouble))
+  auto all = nn::host(torch::stack({(q - repeat_for_critics(target, n_))
+                                        .pow(2)
+                                        .mean(torch::IntArrayRef{1, 2})
+                                        .view({p_, n_})
+                                        .sum(1),
+                                    per_actor.detach(), alpha.view({p_}),
+                                    per_alpha.defined() ? per_alpha.detach() : zeros,
+                                    qpi.detach().mean(torch::IntArrayRef{1, 2}),
+                                    n_ > 1 ? q.detach().view({p_, n_, B}).std(1).mean(1) : zeros,
+                                    -s.log_prob.detach().mean(torch::IntArrayRef{1, 2}),
+                                    diversity.defined() ? diversity.detach() : zeros})
+                          .to(torch::kDouble))
                  .contiguous();
   auto a = all.accessor<double, 2>();
   std::vector<SacStats> out(p_);
@@ -156,7 +166,7 @@ torch::Tensor StackedSac::diversity_loss(const Batch& b) {
   auto q = critic_->forward(torch::cat({repeat_for_critics(b.obs, n_), act}, 2));
   auto g = torch::autograd::grad({q.sum()}, {act}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0];
   g = (g / (g.norm(2, 2, true) + 1e-10)).view({p_, n_, b.act.size(1), ad_});
-  auto cos = torch::einsum("pnbd,pmbd->pbnm", {g, g});  // [P, B, N, N]
+  auto cos = torch::einsum("pnbd,pmbd->pbnm", {g, g});                          // [P, B, N, N]
   auto off = cos.sum(torch::IntArrayRef{2, 3}) - cos.diagonal(0, 2, 3).sum(2);  // [P, B]
   return off.mean(1) / double(n_ - 1);
 }
@@ -186,7 +196,8 @@ nn::TanhGaussianActor StackedSac::actor(int p) const {
   return a;
 }
 
-void StackedSac::save_actor(int p, const std::string& path, const std::map<std::string, std::string>& meta) const {
+void StackedSac::save_actor(int p, const std::string& path,
+                            const std::map<std::string, std::string>& meta) const {
   save_actor_module(actor(p), od_, ad_, cfg_.hidden, path, meta);
 }
 
@@ -211,8 +222,9 @@ void StackedSac::load_checkpoint(const std::string& dir) {
   auto t = nn::load_tensors(dir + "/sac_state.pt");
   for (int p = 0; p < p_; ++p) {
     const std::string k = "gen_state_" + std::to_string(p);
-    if (!t.count(k)) throw InputError(dir + "/sac_state.pt", "generator states for " + std::to_string(p_) + " learners",
-                                      "none for learner " + std::to_string(p));
+    if (!t.count(k))
+      throw InputError(dir + "/sac_state.pt", "generator states for " + std::to_string(p_) + " learners",
+                       "none for learner " + std::to_string(p));
     gens_[p].set_state(t.at(k));
   }
   {

@@ -50,15 +50,18 @@ class StackedSac {
   void save_checkpoint(const std::string& dir) const;
   void load_checkpoint(const std::string& dir);
   // Learner p's first critic layer weights, [N, in, out] (for tests).
-  torch::Tensor critic_member_weights(int p) const { return critic_->layers[0]->weight.narrow(0, p * n_, n_).detach(); }
+  torch::Tensor critic_member_weights(int p) const {
+    return critic_->layers[0]->weight.narrow(0, p * n_, n_).detach();
+  }
 
  private:
   struct ActorOut {
     torch::Tensor action, log_prob;  // [P, B, ad], [P, B, 1]
   };
-  ActorOut sample(const torch::Tensor& obs);                               // obs [P, B, od], noise per learner
+  ActorOut sample(const torch::Tensor& obs);     // obs [P, B, od], noise per learner
   torch::Tensor diversity_loss(const Batch& b);  // EDAC's term per learner, [P]
-  torch::Tensor min_q(nn::EnsembleMlp& q, const torch::Tensor& obs, const torch::Tensor& act);  // -> [P, B, 1]
+  torch::Tensor min_q(nn::EnsembleMlp& q, const torch::Tensor& obs,
+                      const torch::Tensor& act);  // -> [P, B, 1]
   int p_, n_, od_, ad_;
   SacConfig cfg_;
   std::vector<torch::Generator> gens_;

@@ -20,18 +20,22 @@ AcquisitionType parse_acquisition_type(const std::string& name) {
 
 std::string to_string(AcquisitionType t) {
   switch (t) {
-    case AcquisitionType::ucb: return "ucb";
-    case AcquisitionType::ucb_constant: return "ucb_constant";
-    case AcquisitionType::noisy_ei: return "noisy_ei";
-    case AcquisitionType::thompson: return "thompson";
+    case AcquisitionType::ucb:
+      return "ucb";
+    case AcquisitionType::ucb_constant:
+      return "ucb_constant";
+    case AcquisitionType::noisy_ei:
+      return "noisy_ei";
+    case AcquisitionType::thompson:
+      return "thompson";
   }
   return "?";
 }
 
 double ucb_beta(int n_candidates, int t, double delta) {
-  require(n_candidates > 0 && t >= 1 && delta > 0 && delta < 1, "ucb_beta",
-          "N > 0, t >= 1 and 0 < delta < 1",
-          "N=" + std::to_string(n_candidates) + " t=" + std::to_string(t) + " delta=" + std::to_string(delta));
+  require(
+      n_candidates > 0 && t >= 1 && delta > 0 && delta < 1, "ucb_beta", "N > 0, t >= 1 and 0 < delta < 1",
+      "N=" + std::to_string(n_candidates) + " t=" + std::to_string(t) + " delta=" + std::to_string(delta));
   return 2.0 * std::log(n_candidates * double(t) * t * M_PI * M_PI / (6.0 * delta));
 }
 
@@ -140,9 +144,12 @@ VectorXd acquisition_scores(const AcquisitionConfig& cfg, GaussianProcess& gp, i
       double beta = cfg.beta_scale * ucb_beta(gp.n_candidates(), iteration, cfg.delta);
       return ucb_scores(gp.mean(), gp.variance(), std::sqrt(std::max(beta, 0.0)));
     }
-    case AcquisitionType::ucb_constant: return ucb_scores(gp.mean(), gp.variance(), cfg.ucb_coef);
-    case AcquisitionType::noisy_ei: return noisy_ei_scores(gp, cfg.nei_samples, rng);
-    case AcquisitionType::thompson: return thompson_sample(gp, full, rng);
+    case AcquisitionType::ucb_constant:
+      return ucb_scores(gp.mean(), gp.variance(), cfg.ucb_coef);
+    case AcquisitionType::noisy_ei:
+      return noisy_ei_scores(gp, cfg.nei_samples, rng);
+    case AcquisitionType::thompson:
+      return thompson_sample(gp, full, rng);
   }
   return {};
 }

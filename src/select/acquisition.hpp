@@ -20,10 +20,10 @@ enum class AcquisitionType {
 
 struct AcquisitionConfig {
   AcquisitionType type = AcquisitionType::ucb;
-  double delta = 0.1;        // ucb: confidence parameter of beta_t
-  double beta_scale = 1.0;   // ucb: beta_t multiplied by this (Srinivas' experiments: 0.2)
-  double ucb_coef = 2.0;     // ucb_constant: c
-  int nei_samples = 256;     // noisy_ei: Monte-Carlo draws of the points' joint posterior
+  double delta = 0.1;       // ucb: confidence parameter of beta_t
+  double beta_scale = 1.0;  // ucb: beta_t multiplied by this (Srinivas' experiments: 0.2)
+  double ucb_coef = 2.0;    // ucb_constant: c
+  int nei_samples = 256;    // noisy_ei: Monte-Carlo draws of the points' joint posterior
 };
 
 AcquisitionType parse_acquisition_type(const std::string& name);  // ucb | ucb_constant | noisy_ei | thompson

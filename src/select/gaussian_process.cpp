@@ -72,8 +72,8 @@ GaussianProcess::GaussianProcess(int n_candidates, Kernel kernel)
 }
 
 void GaussianProcess::set_score_term(const VectorXd& z, double tau2) {
-  BOMS_REQUIRE(z.size() == n_, "GaussianProcess score term", std::to_string(n_) + " scores (one per candidate)",
-               std::to_string(z.size()));
+  BOMS_REQUIRE(z.size() == n_, "GaussianProcess score term",
+               std::to_string(n_) + " scores (one per candidate)", std::to_string(z.size()));
   BOMS_REQUIRE(z.allFinite(), "GaussianProcess score term", "finite scores", "NaN or inf");
   BOMS_REQUIRE(std::isfinite(tau2) && tau2 >= 0, "GaussianProcess score variance", "a finite value >= 0",
                std::to_string(tau2));
@@ -111,9 +111,9 @@ int GaussianProcess::point_of(int candidate) const {
 
 void GaussianProcess::set_kernel(const Kernel& k) {
   BOMS_REQUIRE(k.lengthscale > 0 && std::isfinite(k.lengthscale), "kernel lengthscale", "a finite value > 0",
-          std::to_string(k.lengthscale));
+               std::to_string(k.lengthscale));
   BOMS_REQUIRE(k.outputscale > 0 && std::isfinite(k.outputscale), "kernel outputscale", "a finite value > 0",
-          std::to_string(k.outputscale));
+               std::to_string(k.outputscale));
   if (k == kernel_) return;
   kernel_ = k;
   factor_ok_ = false;
@@ -121,9 +121,9 @@ void GaussianProcess::set_kernel(const Kernel& k) {
 
 void GaussianProcess::set_noise(const VectorXd& noise) {
   BOMS_REQUIRE(noise.size() == n_points(), "GaussianProcess::set_noise",
-          std::to_string(n_points()) + " values (one per point)", std::to_string(noise.size()));
+               std::to_string(n_points()) + " values (one per point)", std::to_string(noise.size()));
   BOMS_REQUIRE(noise.allFinite() && (noise.array() >= 0).all(), "GaussianProcess::set_noise",
-          "finite variances >= 0", "a negative or non-finite value");
+               "finite variances >= 0", "a negative or non-finite value");
   if (noise.size() == noise_.size() && noise == noise_) return;
   noise_ = noise;
   factor_ok_ = false;
@@ -131,7 +131,7 @@ void GaussianProcess::set_noise(const VectorXd& noise) {
 
 void GaussianProcess::set_targets(const VectorXd& y) {
   BOMS_REQUIRE(y.size() == n_points(), "GaussianProcess::set_targets",
-          std::to_string(n_points()) + " values (one per point)", std::to_string(y.size()));
+               std::to_string(n_points()) + " values (one per point)", std::to_string(y.size()));
   BOMS_REQUIRE(y.allFinite(), "GaussianProcess::set_targets", "finite targets", "NaN or inf");
   y_ = y;
   weights_ok_ = false;
@@ -140,18 +140,19 @@ void GaussianProcess::set_targets(const VectorXd& y) {
 
 void GaussianProcess::add_point(int c, const VectorXd& row, double y, double noise) {
   auto where = [c] { return "distance row of candidate " + std::to_string(c); };
-  BOMS_REQUIRE(c >= 0 && c < n_, "GaussianProcess::add_point", "a candidate index in [0, " + std::to_string(n_) + ")",
-          std::to_string(c));
+  BOMS_REQUIRE(c >= 0 && c < n_, "GaussianProcess::add_point",
+               "a candidate index in [0, " + std::to_string(n_) + ")", std::to_string(c));
   BOMS_REQUIRE(point_index_[c] < 0, "GaussianProcess::add_point", "a candidate that is not yet a point",
-          "candidate " + std::to_string(c) + " already added");
+               "candidate " + std::to_string(c) + " already added");
   if (row.size() != n_)
     throw InputError(where(), std::to_string(n_) + " entries", std::to_string(row.size()));
   for (int j = 0; j < n_; ++j)
     if (!(std::isfinite(row[j]) && row[j] >= 0))
-      throw InputError(where(), "finite distances >= 0", "entry " + std::to_string(j) + " = " + std::to_string(row[j]));
+      throw InputError(where(), "finite distances >= 0",
+                       "entry " + std::to_string(j) + " = " + std::to_string(row[j]));
   BOMS_REQUIRE(std::isfinite(y), "GaussianProcess::add_point", "a finite target", std::to_string(y));
-  BOMS_REQUIRE(std::isfinite(noise) && noise >= 0, "GaussianProcess::add_point", "a finite noise variance >= 0",
-          std::to_string(noise));
+  BOMS_REQUIRE(std::isfinite(noise) && noise >= 0, "GaussianProcess::add_point",
+               "a finite noise variance >= 0", std::to_string(noise));
 
   const int t = n_points();
   // Distances: the new row, made symmetric against existing points.
@@ -304,7 +305,8 @@ void GaussianProcess::project_candidate(int j, double prior_var, const MatrixXd&
   m.row(t).head(t) = kx.col(j).transpose();
   m(t, t) = prior_var;
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(m);
-  MatrixXd psd = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  MatrixXd psd =
+      es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   psd = 0.5 * (psd + psd.transpose());
   MatrixXd a = psd.topLeftCorner(t, t);
   a.diagonal() += noise_;

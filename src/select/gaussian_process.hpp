@@ -59,8 +59,8 @@ class GaussianProcess {
 
   int n_candidates() const { return n_; }
   int n_points() const { return static_cast<int>(points_.size()); }  // t
-  const std::vector<int>& points() const { return points_; }           // candidate of each point
-  int point_of(int candidate) const;                                   // -1 when not a point
+  const std::vector<int>& points() const { return points_; }         // candidate of each point
+  int point_of(int candidate) const;                                 // -1 when not a point
 
   // Changing the kernel or the noise invalidates the factor (refactor on next use).
   void set_kernel(const Kernel& k);
@@ -88,7 +88,7 @@ class GaussianProcess {
 
   // Distance used for the covariance between point p and candidate j.
   double distance(int p, int j) const { return dx_(p, j); }
-  const Eigen::MatrixXd& distances() const { return dx_; }  // t x N
+  const Eigen::MatrixXd& distances() const { return dx_; }   // t x N
   const Eigen::MatrixXd& raw_rows() const { return rows_; }  // t x N, as supplied
 
   const Eigen::VectorXd& mean();      // posterior mean of f for all N
@@ -124,10 +124,10 @@ class GaussianProcess {
   void ensure_factor();
   void refactor();
   void ensure_weights();
-  void ensure_posterior();                  // mean_ and var_ together (project needs both)
+  void ensure_posterior();  // mean_ and var_ together (project needs both)
   // mean_[j], var_[j] from the nearest PSD joint matrix; kx: prior_cross_used(), computed once per posterior.
   void project_candidate(int j, double prior_var, const Eigen::MatrixXd& kx);
-  Eigen::MatrixXd prior_cross() const;  // t x N prior covariances of the points with all candidates
+  Eigen::MatrixXd prior_cross() const;       // t x N prior covariances of the points with all candidates
   Eigen::MatrixXd prior_cross_used() const;  // the same, the points' columns clipped when clipped_
 
   int n_;

@@ -72,7 +72,13 @@ VectorXd nelder_mead_max(const std::function<double(const VectorXd&)>& f, Vector
     if (fr > fv[0]) {
       VectorXd xe = c + 2.0 * (c - s[n]);
       double fe = eval(xe);
-      if (fe > fr) { s[n] = xe; fv[n] = fe; } else { s[n] = xr; fv[n] = fr; }
+      if (fe > fr) {
+        s[n] = xe;
+        fv[n] = fe;
+      } else {
+        s[n] = xr;
+        fv[n] = fr;
+      }
     } else if (fr > fv[n - 1]) {
       s[n] = xr;
       fv[n] = fr;
@@ -96,7 +102,8 @@ VectorXd nelder_mead_max(const std::function<double(const VectorXd&)>& f, Vector
 }
 
 FitResult fit_hyperparameters(const Kernel& start, double start_noise, const MatrixXd& d, const VectorXd& y,
-                              const VectorXd& known, const FitOptions& opt, core::Rng& rng, const MatrixXd* extra) {
+                              const VectorXd& known, const FitOptions& opt, core::Rng& rng,
+                              const MatrixXd* extra) {
   const int dim = opt.fit_noise ? 3 : 2;
   auto unpack = [&](const VectorXd& x, Kernel& k, double& noise) {
     k = start;

@@ -23,18 +23,18 @@ struct LogNormalPrior {
 };
 
 struct FitOptions {
-  LogNormalPrior lengthscale;          // center set from the median distance by the caller
+  LogNormalPrior lengthscale;  // center set from the median distance by the caller
   LogNormalPrior outputscale{1.0, 1.0};
-  LogNormalPrior noise{1e-2, 2.0};     // only when fit_noise
+  LogNormalPrior noise{1e-2, 2.0};  // only when fit_noise
   bool fit_noise = true;
-  int restarts = 4;                    // extra starts around the initial point
-  int max_evals = 400;                 // per start
+  int restarts = 4;     // extra starts around the initial point
+  int max_evals = 400;  // per start
 };
 
 struct FitResult {
   Kernel kernel;
-  double noise = 0.0;       // fitted noise variance (when fit_noise)
-  double objective = 0.0;   // log marginal likelihood + log priors at the optimum
+  double noise = 0.0;      // fitted noise variance (when fit_noise)
+  double objective = 0.0;  // log marginal likelihood + log priors at the optimum
   int evaluations = 0;
 };
 

@@ -9,8 +9,10 @@ namespace boms::select {
 double Kernel::operator()(double d) const {
   double r = d / lengthscale;
   switch (type) {
-    case KernelType::rbf: return outputscale * std::exp(-0.5 * r * r);
-    case KernelType::matern12: return outputscale * std::exp(-r);
+    case KernelType::rbf:
+      return outputscale * std::exp(-0.5 * r * r);
+    case KernelType::matern12:
+      return outputscale * std::exp(-r);
   }
   return 0.0;
 }

@@ -16,7 +16,7 @@ struct Kernel {
   double lengthscale = 1.0;  // l, in distance units
   double outputscale = 1.0;  // prior variance of f, in standardized return units
 
-  double operator()(double d) const;                        // k at distance d >= 0
+  double operator()(double d) const;                      // k at distance d >= 0
   Eigen::MatrixXd apply(const Eigen::MatrixXd& d) const;  // elementwise k
   bool operator==(const Kernel&) const = default;
 };

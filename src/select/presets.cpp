@@ -80,7 +80,8 @@ BomsConfig preset(const std::string& name, int generation) {
 BomsConfig config_from_toml(const core::Config& t, const std::string& base, int generation) {
   BomsConfig c = preset(t.get("preset", base), generation);
   c.kernel = config_choice(t, "kernel", to_string(c.kernel), parse_kernel_type);
-  c.lengthscale_mode = config_choice(t, "lengthscale_mode", to_string(c.lengthscale_mode), parse_lengthscale_mode);
+  c.lengthscale_mode =
+      config_choice(t, "lengthscale_mode", to_string(c.lengthscale_mode), parse_lengthscale_mode);
   c.lengthscale = t.get("lengthscale", c.lengthscale);
   c.outputscale = t.get("outputscale", c.outputscale);
   c.noise_mode = config_choice(t, "noise", to_string(c.noise_mode), parse_noise_mode);
@@ -101,16 +102,20 @@ BomsConfig config_from_toml(const core::Config& t, const std::string& base, int 
       config_choice(t, "negative_variance", to_string(c.negative_variance), parse_negative_variance);
   c.repeats = config_choice(t, "repeats", to_string(c.repeats), parse_repeats);
   c.distances = config_choice(t, "distances", to_string(c.distances), parse_distance_source);
-  require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score", "fqe or validation",
-                 "'" + c.score + "'");
-  require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0", std::to_string(c.score_prior));
-  require_config(c.lengthscale > 0, t.source() + ": select.lengthscale", "> 0", std::to_string(c.lengthscale));
-  require_config(c.outputscale > 0, t.source() + ": select.outputscale", "> 0", std::to_string(c.outputscale));
-  require_config(c.noise_floor >= 0, t.source() + ": select.noise_floor", ">= 0", std::to_string(c.noise_floor));
-  require_config(c.acquisition.delta > 0 && c.acquisition.delta < 1, t.source() + ": select.delta", "in (0, 1)",
-          std::to_string(c.acquisition.delta));
+  require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score",
+                 "fqe or validation", "'" + c.score + "'");
+  require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0",
+                 std::to_string(c.score_prior));
+  require_config(c.lengthscale > 0, t.source() + ": select.lengthscale", "> 0",
+                 std::to_string(c.lengthscale));
+  require_config(c.outputscale > 0, t.source() + ": select.outputscale", "> 0",
+                 std::to_string(c.outputscale));
+  require_config(c.noise_floor >= 0, t.source() + ": select.noise_floor", ">= 0",
+                 std::to_string(c.noise_floor));
+  require_config(c.acquisition.delta > 0 && c.acquisition.delta < 1, t.source() + ": select.delta",
+                 "in (0, 1)", std::to_string(c.acquisition.delta));
   require_config(c.acquisition.nei_samples > 0, t.source() + ": select.nei_samples", "> 0",
-          std::to_string(c.acquisition.nei_samples));
+                 std::to_string(c.acquisition.nei_samples));
   return c;
 }
 

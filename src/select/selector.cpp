@@ -1,9 +1,9 @@
 #include "select/selector.hpp"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -17,8 +17,10 @@ namespace {
 // Before any ask (single or batch): a score covariate needs its scores.
 void require_scores(const BomsConfig& cfg, bool have) {
   if (cfg.score_prior > 0 && !have)
-    throw InputError("BOMS with score_prior > 0", "offline scores of all candidates (set_scores: preset tuned's are "
-                     "minus the holdout MSEs; a bank supplies its own)", "none");
+    throw InputError("BOMS with score_prior > 0",
+                     "offline scores of all candidates (set_scores: preset tuned's are "
+                     "minus the holdout MSEs; a bank supplies its own)",
+                     "none");
 }
 // Returns, means and standard errors beyond this magnitude would overflow the
 // GP's squares and sums (1e308 squared is inf): they are refused, not stored.
@@ -126,8 +128,8 @@ int Selector::ask() {
 }
 
 std::vector<int> Selector::ask_batch(int q) {
-  BOMS_REQUIRE(q >= 1 && q <= n_, "ask: batch size q", "1 to " + std::to_string(n_) + " (the number of candidates)",
-          std::to_string(q));
+  BOMS_REQUIRE(q >= 1 && q <= n_, "ask: batch size q",
+               "1 to " + std::to_string(n_) + " (the number of candidates)", std::to_string(q));
   if (pending_.empty()) ask();
   while (static_cast<int>(pending_.size()) < q) {
     const int c = choose_batch_member(pending_);
@@ -145,7 +147,7 @@ int Selector::choose_batch_member(const std::vector<int>&) {
 
 void Selector::restore_pending(int c) {
   BOMS_REQUIRE(c >= 0 && c < n_, "restore_pending: candidate", "an index in [0, " + std::to_string(n_) + ")",
-          std::to_string(c));
+               std::to_string(c));
   pending_ = {c};
   pending_is_batch_ = false;
 }
@@ -154,29 +156,31 @@ void Selector::restore_pending_batch(const std::vector<int>& cs) {
   BOMS_REQUIRE(!cs.empty(), "restore_pending_batch", "at least one candidate", "none");
   for (std::size_t k = 0; k < cs.size(); ++k) {
     BOMS_REQUIRE(cs[k] >= 0 && cs[k] < n_, "restore_pending_batch: candidate",
-            "an index in [0, " + std::to_string(n_) + ")", std::to_string(cs[k]));
+                 "an index in [0, " + std::to_string(n_) + ")", std::to_string(cs[k]));
     BOMS_REQUIRE(std::find(cs.begin(), cs.begin() + k, cs[k]) == cs.begin() + k, "restore_pending_batch",
-            "distinct candidates", "candidate " + std::to_string(cs[k]) + " twice");
+                 "distinct candidates", "candidate " + std::to_string(cs[k]) + " twice");
   }
   pending_ = cs;
   pending_is_batch_ = cs.size() > 1;
 }
 
 void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
-  BOMS_REQUIRE(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
-  BOMS_REQUIRE(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c), "a finite number",
-          std::to_string(e.mean));
+  BOMS_REQUIRE(c >= 0 && c < n_, "tell: candidate", "an index in [0, " + std::to_string(n_) + ")",
+               std::to_string(c));
+  BOMS_REQUIRE(std::isfinite(e.mean), "tell: mean return of candidate " + std::to_string(c),
+               "a finite number", std::to_string(e.mean));
   for (std::size_t k = 0; k < e.returns.size(); ++k)
     if (!std::isfinite(e.returns[k]))
-      throw InputError("tell: return " + std::to_string(k) + " of candidate " + std::to_string(c), "a finite number",
-                       std::to_string(e.returns[k]));
+      throw InputError("tell: return " + std::to_string(k) + " of candidate " + std::to_string(c),
+                       "a finite number", std::to_string(e.returns[k]));
   if (e.sem)
     BOMS_REQUIRE(std::isfinite(*e.sem) && *e.sem >= 0, "tell: sem of candidate " + std::to_string(c),
-            "a finite number >= 0", std::to_string(*e.sem));
-  BOMS_REQUIRE(e.episodes >= 1, "tell: episodes of candidate " + std::to_string(c), ">= 1", std::to_string(e.episodes));
+                 "a finite number >= 0", std::to_string(*e.sem));
+  BOMS_REQUIRE(e.episodes >= 1, "tell: episodes of candidate " + std::to_string(c), ">= 1",
+               std::to_string(e.episodes));
   if (row) {
     BOMS_REQUIRE(row->size() == n_, "tell: distance row of candidate " + std::to_string(c),
-            std::to_string(n_) + " entries", std::to_string(row->size()));
+                 std::to_string(n_) + " entries", std::to_string(row->size()));
     for (int j = 0; j < n_; ++j)
       if (!(std::isfinite((*row)[j]) && (*row)[j] >= 0))
         throw InputError("tell: distance row of candidate " + std::to_string(c), "finite distances >= 0",
@@ -201,8 +205,10 @@ void Selector::tell(int c, const Evaluation& e, const VectorXd* row) {
   ++n_tells_;
   // A tell resolves its pending entry. A single ask is re-planned after any
   // tell; the other members of a handed-out batch stay handed out.
-  if (auto it = std::find(pending_.begin(), pending_.end(), c); it != pending_.end()) pending_.erase(it);
-  else if (!pending_is_batch_) pending_.clear();
+  if (auto it = std::find(pending_.begin(), pending_.end(), c); it != pending_.end())
+    pending_.erase(it);
+  else if (!pending_is_batch_)
+    pending_.clear();
   if (pending_.empty()) pending_is_batch_ = false;
   on_tell(c, e, row);
 }
@@ -228,21 +234,22 @@ BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<M
   gp_.set_negative_variance(cfg_.negative_variance);
   if (cfg_.distances == DistanceSource::matrix) {
     if (!full_)
-      throw InputError("BOMS with [select] distances = \"matrix\" (preset authors)",
-                       "a whole N x N distance matrix before the first evaluation (a distance file holding one, or "
-                       "a bank)",
-                       "distance rows only");
+      throw InputError(
+          "BOMS with [select] distances = \"matrix\" (preset authors)",
+          "a whole N x N distance matrix before the first evaluation (a distance file holding one, or "
+          "a bank)",
+          "distance rows only");
     full_ = (0.5 * (*full_ + full_->transpose())).eval();
   }
   if (full_) {
     BOMS_REQUIRE(full_->rows() == n && full_->cols() == n, "full distance matrix",
-            std::to_string(n) + "x" + std::to_string(n),
-            std::to_string(full_->rows()) + "x" + std::to_string(full_->cols()));
-    BOMS_REQUIRE(full_->allFinite() && (full_->array() >= 0).all(), "full distance matrix", "finite entries >= 0",
-            "a negative or non-finite entry");
+                 std::to_string(n) + "x" + std::to_string(n),
+                 std::to_string(full_->rows()) + "x" + std::to_string(full_->cols()));
+    BOMS_REQUIRE(full_->allFinite() && (full_->array() >= 0).all(), "full distance matrix",
+                 "finite entries >= 0", "a negative or non-finite entry");
   }
   BOMS_REQUIRE(cfg_.noise_floor >= 0 && std::isfinite(cfg_.noise_floor), "noise_floor", "a finite value >= 0",
-          std::to_string(cfg_.noise_floor));
+               std::to_string(cfg_.noise_floor));
   BOMS_REQUIRE(cfg_.lengthscale > 0, "lengthscale", "> 0", std::to_string(cfg_.lengthscale));
   BOMS_REQUIRE(cfg_.outputscale > 0, "outputscale", "> 0", std::to_string(cfg_.outputscale));
   BOMS_REQUIRE(cfg_.score_prior >= 0 && std::isfinite(cfg_.score_prior), "score_prior", "a finite value >= 0",
@@ -252,10 +259,12 @@ BomsSelector::BomsSelector(int n, BomsConfig cfg, core::Rng rng, std::optional<M
 void BomsSelector::set_scores(const VectorXd& s) {
   BOMS_REQUIRE(n_tells() == 0, "set_scores", "offline scores given before the first evaluation",
                std::to_string(n_tells()) + " evaluations told");
-  BOMS_REQUIRE(s.size() == n_, "offline scores", std::to_string(n_) + " (one per candidate)", std::to_string(s.size()));
+  BOMS_REQUIRE(s.size() == n_, "offline scores", std::to_string(n_) + " (one per candidate)",
+               std::to_string(s.size()));
   for (int j = 0; j < n_; ++j)
     if (!std::isfinite(s[j]))
-      throw InputError("offline score of candidate " + std::to_string(j), "a finite number", std::to_string(s[j]));
+      throw InputError("offline score of candidate " + std::to_string(j), "a finite number",
+                       std::to_string(s[j]));
   scores_ = s;
   if (cfg_.score_prior <= 0) return;
   const double m = s.mean();
@@ -268,9 +277,10 @@ void BomsSelector::set_scores(const VectorXd& s) {
 bool BomsSelector::needs_row(int c) const { return !full_ && gp_.point_of(c) < 0 && !provided_.count(c); }
 
 void BomsSelector::provide_row(int c, const VectorXd& row) {
-  BOMS_REQUIRE(c >= 0 && c < n_, "provide_row: candidate", "an index in [0, " + std::to_string(n_) + ")", std::to_string(c));
+  BOMS_REQUIRE(c >= 0 && c < n_, "provide_row: candidate", "an index in [0, " + std::to_string(n_) + ")",
+               std::to_string(c));
   BOMS_REQUIRE(row.size() == n_, "provide_row: distance row of candidate " + std::to_string(c),
-          std::to_string(n_) + " entries", std::to_string(row.size()));
+               std::to_string(n_) + " entries", std::to_string(row.size()));
   for (int j = 0; j < n_; ++j)
     if (!(std::isfinite(row[j]) && row[j] >= 0))
       throw InputError("provide_row: distance row of candidate " + std::to_string(c), "finite distances >= 0",
@@ -288,11 +298,11 @@ std::optional<VectorXd> BomsSelector::known_row(int c) const {
 int BomsSelector::choose() {
   require_scores(cfg_, has_scores());
   if (n_tells() == 0) {
-    if (cfg_.score_prior > 0 && cfg_.score_first) return argmax(scores_, rng_, {});  // the offline score's pick
-    return rng_.integer(0, n_ - 1);  // Algorithm 1: first pick at random
+    if (cfg_.score_prior > 0 && cfg_.score_first)
+      return argmax(scores_, rng_, {});  // the offline score's pick
+    return rng_.integer(0, n_ - 1);      // Algorithm 1: first pick at random
   }
-  VectorXd scores =
-      acquisition_scores(cfg_.acquisition, gp_, n_tells() + 1, full_ ? &*full_ : nullptr, rng_);
+  VectorXd scores = acquisition_scores(cfg_.acquisition, gp_, n_tells() + 1, full_ ? &*full_ : nullptr, rng_);
   std::vector<bool> allowed;
   if (!cfg_.allow_repeats && gp_.n_points() < n_) {
     allowed.assign(n_, true);
@@ -318,7 +328,7 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
   GaussianProcess fantasy = gp_;
   for (int c : pending) {
     auto row = known_row(c);
-    if (!row) continue;  // exclusion only
+    if (!row) continue;                         // exclusion only
     const double believed = fantasy.mean()[c];  // standardized posterior mean
     if (int p = fantasy.point_of(c); p >= 0) {
       if (cfg_.noise_floor <= 0) continue;  // a noiseless repeat adds nothing
@@ -342,7 +352,8 @@ int BomsSelector::choose_batch_member(const std::vector<int>& pending) {
 void BomsSelector::set_full_distances(const MatrixXd& full) {
   BOMS_REQUIRE(n_tells() == 0, "set_full_distances", "no tell yet", std::to_string(n_tells()) + " tells");
   BOMS_REQUIRE(full.rows() == n_ && full.cols() == n_ && full.allFinite() && (full.array() >= 0).all(),
-               "full distance matrix", std::to_string(n_) + "x" + std::to_string(n_) + ", finite entries >= 0",
+               "full distance matrix",
+               std::to_string(n_) + "x" + std::to_string(n_) + ", finite entries >= 0",
                std::to_string(full.rows()) + "x" + std::to_string(full.cols()));
   full_ = cfg_.distances == DistanceSource::matrix ? MatrixXd(0.5 * (full + full.transpose())) : full;
 }
@@ -350,8 +361,8 @@ void BomsSelector::set_full_distances(const MatrixXd& full) {
 void BomsSelector::on_tell(int c, const Evaluation&, const VectorXd* row) {
   if (gp_.point_of(c) < 0) {
     const bool matrix = cfg_.distances == DistanceSource::matrix;
-    VectorXd r = matrix ? VectorXd(full_->row(c).transpose())
-                 : row  ? *row
+    VectorXd r = matrix               ? VectorXd(full_->row(c).transpose())
+                 : row                ? *row
                  : provided_.count(c) ? provided_.at(c)
                                       : VectorXd(full_->row(c).transpose());
     // Targets and noise are set right after in update_model.
@@ -491,7 +502,9 @@ double random_expected_best(std::vector<double> v, int T) {
                std::to_string(n) + " values, T = " + std::to_string(T));
   T = std::min(T, n);
   std::sort(v.begin(), v.end(), std::greater<double>());
-  auto lchoose = [](int a, int b) { return std::lgamma(a + 1.0) - std::lgamma(b + 1.0) - std::lgamma(a - b + 1.0); };
+  auto lchoose = [](int a, int b) {
+    return std::lgamma(a + 1.0) - std::lgamma(b + 1.0) - std::lgamma(a - b + 1.0);
+  };
   const double all = lchoose(n, T);
   double e = 0;
   for (int k = 1; k <= n - T + 1; ++k) e += v[k - 1] * std::exp(lchoose(n - k, T - 1) - all);
@@ -503,8 +516,8 @@ double random_expected_best(std::vector<double> v, int T) {
 ScoreRankedSelector::ScoreRankedSelector(std::string name, VectorXd scores)
     : Selector(static_cast<int>(scores.size())), name_(std::move(name)), scores_(std::move(scores)) {
   for (int j = 0; j < scores_.size(); ++j)
-    BOMS_REQUIRE(std::isfinite(scores_[j]), name_ + " score of candidate " + std::to_string(j), "a finite number",
-            std::to_string(scores_[j]));
+    BOMS_REQUIRE(std::isfinite(scores_[j]), name_ + " score of candidate " + std::to_string(j),
+                 "a finite number", std::to_string(scores_[j]));
   scores_.maxCoeff(&top_);
 }
 

@@ -41,22 +41,22 @@ struct Evaluation {
 };
 
 struct Recommendation {
-  int candidate = -1;             // -1 before any evaluation
-  double observed_mean = NAN;     // mean of all returns observed for it
-  double posterior_mean = NAN;    // GP posterior mean (raw units), NaN for non-GP selectors
+  int candidate = -1;           // -1 before any evaluation
+  double observed_mean = NAN;   // mean of all returns observed for it
+  double posterior_mean = NAN;  // GP posterior mean (raw units), NaN for non-GP selectors
 };
 
 // What a selector knows about one candidate after its tells.
 struct CandidateRecord {
   int tells = 0;
   int episodes = 0;
-  double sum = 0.0;                  // sum of episode means weighted by episodes
-  double precision = 0.0;            // sum of 1/sem^2 (when all sems known)
-  double weighted = 0.0;             // sum of mean/sem^2
+  double sum = 0.0;        // sum of episode means weighted by episodes
+  double precision = 0.0;  // sum of 1/sem^2 (when all sems known)
+  double weighted = 0.0;   // sum of mean/sem^2
   bool all_sem_known = true;
-  std::vector<double> returns;       // every episode return seen
-  std::vector<double> tell_means;    // each tell's mean, in order (repeats = "separate")
-  double mean() const;               // pooled mean
+  std::vector<double> returns;             // every episode return seen
+  std::vector<double> tell_means;          // each tell's mean, in order (repeats = "separate")
+  double mean() const;                     // pooled mean
   std::optional<double> variance() const;  // variance of the pooled mean, when known
 };
 
@@ -146,21 +146,22 @@ std::string to_string(NoiseMode m);
 struct BomsConfig {
   KernelType kernel = KernelType::rbf;
   LengthscaleMode lengthscale_mode = LengthscaleMode::median;
-  double lengthscale = 1.0;        // fixed mode: the value; median/fitted: multiplier / prior centre factor
-  double outputscale = 1.0;        // prior variance in standardized units (fitted mode: start)
+  double lengthscale = 1.0;  // fixed mode: the value; median/fitted: multiplier / prior centre factor
+  double outputscale = 1.0;  // prior variance in standardized units (fitted mode: start)
   NoiseMode noise_mode = NoiseMode::fixed;
-  double noise_floor = 1e-4;       // standardized units; fixed mode: noise per single tell
+  double noise_floor = 1e-4;  // standardized units; fixed mode: noise per single tell
   AcquisitionConfig acquisition;
   RecommendMode recommend = RecommendMode::best_observed;
-  bool allow_repeats = true;       // may ask for an already evaluated candidate
-  FitOptions fit;                  // fitted mode
+  bool allow_repeats = true;  // may ask for an already evaluated candidate
+  FitOptions fit;             // fitted mode
   // Prior variance tau^2 of the coefficient on an offline score known for every
   // candidate (the FQE estimate), standardized over the N candidates: the
   // prior covariance gains tau^2 z_i z_j, so the GP learns from the evaluated
   // candidates how far (and in which direction) the score predicts the return.
   // 0 = off (the paper).
   double score_prior = 0.0;
-  bool score_first = true;  // with score_prior > 0: the first pick is the top-scored candidate (else at random)
+  bool score_first =
+      true;  // with score_prior > 0: the first pick is the top-scored candidate (else at random)
   // Which offline score a bank replay or a run supplies: "fqe" (needs every
   // candidate's policy, as A-OPS does) or "validation" (minus the holdout MSE,
   // free: no policy needed).

@@ -64,8 +64,8 @@ std::vector<double> run_trial(Selector& sel, const SyntheticProblem& p, const Ma
   return regret;
 }
 
-std::vector<double> run_batch_trial(Selector& sel, const SyntheticProblem& p, const MatrixXd& d, int rounds, int q,
-                                    int episodes, core::Rng& rng) {
+std::vector<double> run_batch_trial(Selector& sel, const SyntheticProblem& p, const MatrixXd& d, int rounds,
+                                    int q, int episodes, core::Rng& rng) {
   if (q == 1) return run_trial(sel, p, d, rounds, episodes, rng);
   std::vector<double> regret;
   for (int t = 0; t < rounds; ++t) {

@@ -36,6 +36,7 @@ std::vector<double> run_trial(Selector& selector, const SyntheticProblem& proble
 // evaluates all q, then tells them; the regret of the recommendation after
 // each round. q = 1 is run_trial.
 std::vector<double> run_batch_trial(Selector& selector, const SyntheticProblem& problem,
-                                    const Eigen::MatrixXd& distances, int rounds, int q, int episodes, core::Rng& rng);
+                                    const Eigen::MatrixXd& distances, int rounds, int q, int episodes,
+                                    core::Rng& rng);
 
 }  // namespace boms::select

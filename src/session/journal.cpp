@@ -1,23 +1,22 @@
 #include "session/journal.hpp"
 
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <chrono>
-#include <cstdlib>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
-#include "core/hash.hpp"
-
 #include "core/error.hpp"
-#include <spdlog/spdlog.h>
+#include "core/hash.hpp"
 
 namespace boms::session {
 
@@ -137,8 +136,10 @@ void write_acked(const std::string& journal, std::int64_t n) {
   std::snprintf(line, sizeof line, "%020lld\n", static_cast<long long>(n));
   const bool ok = fd >= 0 && ::pwrite(fd, line, 21, 0) == 21 && ::fsync(fd) == 0;
   if (fd >= 0) ::close(fd);
-  if (!ok) spdlog::warn("{}: could not record the count of acknowledged records ({})", p, errno_text());
-  else if (!existed) fsync_dir(p);
+  if (!ok)
+    spdlog::warn("{}: could not record the count of acknowledged records ({})", p, errno_text());
+  else if (!existed)
+    fsync_dir(p);
 }
 
 }  // namespace
@@ -151,7 +152,8 @@ std::uint32_t crc32(std::string_view bytes) {
 }
 
 std::string encode_record(const nlohmann::json& body) {
-  if (!body.is_object() || !body.contains("seq")) throw InputError("journal record", "an object with seq", body.dump());
+  if (!body.is_object() || !body.contains("seq"))
+    throw InputError("journal record", "an object with seq", body.dump());
   std::string text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict);
   std::string line = text.substr(0, text.size() - 1);
   line += kCrcKey;
@@ -194,17 +196,20 @@ JournalContents parse_journal(std::string_view bytes, const std::string& source)
     bool ok = decode_line(line, body, reason);
     if (ok && body["seq"].get<std::int64_t>() != static_cast<std::int64_t>(c.records.size())) {
       ok = false;
-      reason = "seq " + body["seq"].dump() + " out of order (expected " + std::to_string(c.records.size()) + ")";
+      reason =
+          "seq " + body["seq"].dump() + " out of order (expected " + std::to_string(c.records.size()) + ")";
     }
     if (!ok) {
       // A torn write never ends in a newline (the writer writes a record and
       // its newline in one write), so a complete line that fails its check is
       // damage to a record that may have been acknowledged: never skipped.
-      throw IoError(source + ":" + std::to_string(line_no),
-                    "an intact journal record (only a last line without its newline may be torn)",
-                    reason + (last ? "; a complete last record that fails its check is corruption, not a torn write"
-                                   : "; the journal is corrupted before its end, so later records cannot be trusted") +
-                        ". `boms select repair SESSION` moves bad records aside and keeps the rest");
+      throw IoError(
+          source + ":" + std::to_string(line_no),
+          "an intact journal record (only a last line without its newline may be torn)",
+          reason +
+              (last ? "; a complete last record that fails its check is corruption, not a torn write"
+                    : "; the journal is corrupted before its end, so later records cannot be trusted") +
+              ". `boms select repair SESSION` moves bad records aside and keeps the rest");
     }
     JournalRecord r;
     r.seq = static_cast<std::int64_t>(c.records.size());
@@ -233,7 +238,8 @@ void replace_records(const std::string& path, std::vector<nlohmann::json>& good)
   write_all(t, text, tmp);
   ::fsync(t);
   ::close(t);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) throw IoError(path, "a journal that can be replaced", errno_text());
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    throw IoError(path, "a journal that can be replaced", errno_text());
   fsync_dir(path);
 }
 
@@ -247,7 +253,8 @@ JournalRepair repair_journal(const std::string& path) {
     ~Closer() { ::close(fd); }
   } closer{fd};
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw IoError(path, "a journal no other boms process has open", "locked (finish or stop that process first)");
+    throw IoError(path, "a journal no other boms process has open",
+                  "locked (finish or stop that process first)");
   struct stat st {};
   if (::fstat(fd, &st) != 0) throw IoError(path, "a readable journal", "fstat failed: " + errno_text());
   std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
@@ -274,7 +281,8 @@ JournalRepair repair_journal(const std::string& path) {
       // Records are written with increasing seq: one at or below the last kept
       // record's is a duplicate or out of order. A gap (a record lost before
       // it) is fine: the record is intact, and it is renumbered.
-      reason = "seq " + body["seq"].dump() + " is not after the last kept record's (" + std::to_string(last_seq) + ")";
+      reason = "seq " + body["seq"].dump() + " is not after the last kept record's (" +
+               std::to_string(last_seq) + ")";
     }
     if (reason.empty()) {
       last_seq = body["seq"].get<std::int64_t>();
@@ -375,10 +383,11 @@ void Journal::read_all() {
   const std::int64_t acked = read_acked(path_);
   const auto have = static_cast<std::int64_t>(contents_.records.size());
   if (acked > have)
-    throw IoError(path_, std::to_string(acked) + " records (the count acknowledged so far, " + acked_path(path_) + ")",
-                  std::to_string(have) + ": record(s) " + std::to_string(have) + ".." + std::to_string(acked - 1) +
-                      " are lost (the file was truncated, or an older copy put back). `boms select repair SESSION` "
-                      "goes on without them; re-tell the evaluations they held");
+    throw IoError(
+        path_, std::to_string(acked) + " records (the count acknowledged so far, " + acked_path(path_) + ")",
+        std::to_string(have) + ": record(s) " + std::to_string(have) + ".." + std::to_string(acked - 1) +
+            " are lost (the file was truncated, or an older copy put back). `boms select repair SESSION` "
+            "goes on without them; re-tell the evaluations they held");
   if (contents_.tail.bad)
     spdlog::warn("{}: the last record is ignored: {}{}", path_, contents_.tail.reason,
                  mode_ == Mode::write ? " (it is moved aside before the next write)" : "");
@@ -426,7 +435,8 @@ const JournalRecord& Journal::append(nlohmann::json body) {
     write_all(fd_, line, path_);
   }
   if (h) h(FaultPoint::after_write, line);
-  if (::fsync(fd_) != 0) throw IoError(path_, "a journal that can be synced to disk", "fsync failed: " + errno_text());
+  if (::fsync(fd_) != 0)
+    throw IoError(path_, "a journal that can be synced to disk", "fsync failed: " + errno_text());
   if (h) h(FaultPoint::after_fsync, line);
   write_acked(path_, static_cast<std::int64_t>(contents_.records.size()) + 1);
   JournalRecord r;

@@ -26,7 +26,7 @@ std::uint32_t crc32(std::string_view bytes);
 
 struct JournalRecord {
   std::int64_t seq = 0;
-  nlohmann::json body;  // without the crc32 field
+  nlohmann::json body;                  // without the crc32 field
   std::int64_t offset = 0, length = 0;  // bytes in the file, newline included
 };
 

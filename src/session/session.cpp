@@ -1,10 +1,10 @@
 #include "session/session.hpp"
 
-#include <algorithm>
-
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -14,7 +14,6 @@
 #include <fstream>
 #include <iterator>
 #include <random>
-#include <spdlog/spdlog.h>
 
 #include "core/claim.hpp"
 #include "core/config.hpp"
@@ -26,9 +25,9 @@
 namespace boms::session {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 using core::hex8;
 using core::read_text;
+using nlohmann::json;
 
 namespace {
 
@@ -40,7 +39,6 @@ std::string now_utc() {
   std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return b;
 }
-
 
 // The session is built in a temporary folder beside `dir` and moved into
 // place under a lock: a failed or killed init leaves no session (at most a
@@ -56,7 +54,8 @@ void install_session(const std::string& dir, const json& init, const std::string
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw IoError(parent.string(), "a folder that can be created", ec.message());
-  if (fs::exists(target) && !fs::is_directory(target)) throw InputError(dir, "a folder for the session", "a file");
+  if (fs::exists(target) && !fs::is_directory(target))
+    throw InputError(dir, "a folder for the session", "a file");
   core::FileClaim lock((parent / ("." + name + ".init-lock")).string(), /*wait=*/true);
   const auto refuse = [&] {
     return InputError(dir, "a folder without a session (init never overwrites one)",
@@ -68,7 +67,8 @@ void install_session(const std::string& dir, const json& init, const std::string
     const std::string f = e.path().filename().string();
     if (f.rfind(stale, 0) == 0 && f != "." + name + ".init-lock") fs::remove_all(e.path(), ec);
   }
-  const fs::path tmp = parent / (stale + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+  const fs::path tmp =
+      parent / (stale + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
   fs::create_directories(tmp, ec);
   if (ec) throw IoError(tmp.string(), "a folder that can be created", ec.message());
   try {
@@ -80,7 +80,9 @@ void install_session(const std::string& dir, const json& init, const std::string
     } else {
       if (distances_text) {
         fs::create_hard_link(tmp / Session::kDistances, target / Session::kDistances, ec);
-        if (ec) throw InputError(dir, "a folder without a " + std::string(Session::kDistances), "one already there");
+        if (ec)
+          throw InputError(dir, "a folder without a " + std::string(Session::kDistances),
+                           "one already there");
       }
       fs::create_hard_link(tmp / Session::kJournal, target / Session::kJournal, ec);
       if (ec) {
@@ -115,12 +117,14 @@ struct Fields {
   std::int64_t integer(const std::string& k, std::int64_t lo, std::int64_t hi) const {
     const json& v = at(k);
     if (!v.is_number_integer() || v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi)
-      throw IoError(where + "." + k, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v.dump());
+      throw IoError(where + "." + k, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+                    v.dump());
     return v.get<std::int64_t>();
   }
   double number(const std::string& k) const {
     const json& v = at(k);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) throw IoError(where + "." + k, "a finite number", v.dump());
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw IoError(where + "." + k, "a finite number", v.dump());
     return v.get<double>();
   }
   std::string string(const std::string& k) const {
@@ -160,7 +164,8 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   require(spec.n >= 1 && spec.n <= 100000, "select init: candidates", "1 to 100000", std::to_string(spec.n));
   const std::string jpath = (fs::path(dir) / kJournal).string();
   if (fs::exists(jpath))
-    throw InputError(dir, "a folder without a session (init never overwrites one)", "an existing " + std::string(kJournal));
+    throw InputError(dir, "a folder without a session (init never overwrites one)",
+                     "an existing " + std::string(kJournal));
   // Validate everything before the first byte is written.
   const select::BomsConfig cfg = config_of(spec.preset, spec.config_toml, "select init --config");
   if (spec.scores) {
@@ -177,7 +182,8 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
             std::to_string(spec.distances->n));
   require(cfg.distances == select::DistanceSource::rows || (spec.distances && spec.distances->full),
           "select init: preset " + spec.preset + " ([select] distances = \"matrix\")",
-          "--distances FILE holding a whole N x N matrix", spec.distances ? "distance rows only" : "no distance file");
+          "--distances FILE holding a whole N x N matrix",
+          spec.distances ? "distance rows only" : "no distance file");
   json init;
   init["type"] = "init";
   init["format"] = kFormat;
@@ -199,8 +205,9 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   try {
     (void)init.dump();
   } catch (const json::exception&) {
-    throw InputError("select init", "file names and settings in UTF-8",
-                     "a byte that is not UTF-8 (in a path given to --distances, --scores, --candidates or --config?)");
+    throw InputError(
+        "select init", "file names and settings in UTF-8",
+        "a byte that is not UTF-8 (in a path given to --distances, --scores, --candidates or --config?)");
   }
   install_session(dir, init, spec.distances ? &spec.distances_text : nullptr);
 }
@@ -220,7 +227,8 @@ Session Session::open(const std::string& dir, Journal::Mode mode) {
 static std::optional<Eigen::VectorXd> init_scores(const json& init, const std::string& where, int n) {
   if (!init.contains("scores") || init.at("scores").is_null()) return std::nullopt;
   const json& sv = init.at("scores");
-  if (!sv.is_array() || static_cast<int>(sv.size()) != n) throw IoError(where, std::to_string(n) + " numbers", sv.dump().substr(0, 80));
+  if (!sv.is_array() || static_cast<int>(sv.size()) != n)
+    throw IoError(where, std::to_string(n) + " numbers", sv.dump().substr(0, 80));
   Eigen::VectorXd z(n);
   for (int j = 0; j < n; ++j) {
     if (!sv[j].is_number()) throw IoError(where + "[" + std::to_string(j) + "]", "a number", sv[j].dump());
@@ -229,15 +237,29 @@ static std::optional<Eigen::VectorXd> init_scores(const json& init, const std::s
   return z;
 }
 
+namespace {
+// The session's distance file, checked against the CRC-32 its init record holds.
+DistanceInput checked_distance_file(const std::string& dir, const Fields& d, int n) {
+  const std::string file = (fs::path(dir) / Session::kDistances).string();
+  const std::string text = read_text(file, "the session's distance file");
+  if (hex8(crc32(text)) != d.string("crc32"))
+    throw IoError(file, "checksum " + d.string("crc32") + " (from the init record)",
+                  "checksum " + hex8(crc32(text)) + ": the file changed after init");
+  return parse_distances(text, file, n);
+}
+}  // namespace
+
 void Session::replay() {
   const auto& recs = journal_.contents().records;
   const std::string jpath = journal_.path();
   if (recs.empty())
-    throw IoError(jpath, "an init record first", journal_.contents().tail.bad ? "only a torn record (init was cut off: "
-                                                                                "delete the folder and init again)"
-                                                                              : "an empty journal");
+    throw IoError(jpath, "an init record first",
+                  journal_.contents().tail.bad ? "only a torn record (init was cut off: "
+                                                 "delete the folder and init again)"
+                                               : "an empty journal");
   Fields init{recs[0].body, jpath + ":1"};
-  if (init.string("type") != "init") throw IoError(jpath + ":1", "an init record", "type '" + init.string("type") + "'");
+  if (init.string("type") != "init")
+    throw IoError(jpath + ":1", "an init record", "type '" + init.string("type") + "'");
   if (init.string("format") != kFormat)
     throw IoError(jpath + ":1", std::string("format ") + kFormat, "'" + init.string("format") + "'");
   const int n = static_cast<int>(init.integer("n", 1, 100000));
@@ -247,9 +269,10 @@ void Session::replay() {
   const std::uint64_t seed = seedv.get<std::uint64_t>();
   // Journals from before the field have generation 1: a `tuned` session made
   // before the validation covariate reopens without the scores it never had.
-  const int generation = recs[0].body.contains("preset_generation")
-                             ? static_cast<int>(init.integer("preset_generation", 1, select::kPresetGeneration))
-                             : 1;
+  const int generation =
+      recs[0].body.contains("preset_generation")
+          ? static_cast<int>(init.integer("preset_generation", 1, select::kPresetGeneration))
+          : 1;
   select::BomsConfig cfg;
   try {
     cfg = config_of(init.string("preset"), init.string("config_toml"), jpath + ":1 config_toml", generation);
@@ -261,17 +284,12 @@ void Session::replay() {
   std::optional<Eigen::MatrixXd> full;
   const json& dist = init.at("distances");
   if (!dist.is_null()) {
-    Fields d{dist, jpath + ":1.distances"};
-    const std::string file = (fs::path(dir_) / kDistances).string();
-    const std::string text = read_text(file, "the session's distance file");
-    if (hex8(crc32(text)) != d.string("crc32"))
-      throw IoError(file, "checksum " + d.string("crc32") + " (from the init record)",
-                    "checksum " + hex8(crc32(text)) + ": the file changed after init");
-    DistanceInput in = parse_distances(text, file, n);
+    DistanceInput in = checked_distance_file(dir_, Fields{dist, jpath + ":1.distances"}, n);
     full = std::move(in.full);
     file_rows_ = std::move(in.rows);
   }
-  selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
+  selector_ =
+      std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
   if (const auto z = init_scores(recs[0].body, jpath + ":1.scores", n)) {
     try {
       selector_->set_scores(*z);
@@ -289,7 +307,8 @@ void Session::replay() {
       const int c = static_cast<int>(r.integer("candidate", 0, n - 1));
       const int again = selector_->ask();
       if (again != c) {
-        spdlog::warn("{}: recorded ask {} but this build asks {}; keeping the recorded one", r.where, c, again);
+        spdlog::warn("{}: recorded ask {} but this build asks {}; keeping the recorded one", r.where, c,
+                     again);
         selector_->restore_pending(c);
       }
     } else if (type == "tell") {
@@ -312,7 +331,8 @@ void Session::replay_batch_ask(const json& rec, const std::string& where) {
   std::vector<int> recorded;
   const json& v = r.at("candidates");
   if (!v.is_array() || v.empty() || static_cast<int>(v.size()) > n())
-    throw IoError(r.where + ".candidates", "a list of 1 to " + std::to_string(n()) + " candidates", v.dump().substr(0, 80));
+    throw IoError(r.where + ".candidates", "a list of 1 to " + std::to_string(n()) + " candidates",
+                  v.dump().substr(0, 80));
   for (const auto& x : v) {
     if (!x.is_number_integer() || x.get<std::int64_t>() < 0 || x.get<std::int64_t>() >= n())
       throw IoError(r.where + ".candidates", "indices in [0, " + std::to_string(n()) + ")", x.dump());
@@ -325,7 +345,8 @@ void Session::replay_batch_ask(const json& rec, const std::string& where) {
     throw IoError(r.where, "a batch ask this selector can replay", e.what());
   }
   if (again != recorded) {
-    spdlog::warn("{}: recorded batch differs from the one this build asks; keeping the recorded one", r.where);
+    spdlog::warn("{}: recorded batch differs from the one this build asks; keeping the recorded one",
+                 r.where);
     try {
       selector_->restore_pending_batch(recorded);
     } catch (const Error& e) {
@@ -355,7 +376,9 @@ void Session::apply_tell(const json& rec, std::int64_t seq) {
   Fields r{rec, where};
   const int c = static_cast<int>(r.integer("candidate", 0, n() - 1));
   const std::string id = r.string("id");
-  if (ids_.count(id)) throw IoError(where, "a new evaluation id", "'" + id + "', already at record " + std::to_string(ids_[id] + 1));
+  if (ids_.count(id))
+    throw IoError(where, "a new evaluation id",
+                  "'" + id + "', already at record " + std::to_string(ids_[id] + 1));
   select::Evaluation e;
   if (rec.contains("returns")) {
     e = select::Evaluation::from_returns(r.numbers("returns"));
@@ -378,9 +401,7 @@ void Session::apply_tell(const json& rec, std::int64_t seq) {
   transitions_ += transitions;
 }
 
-bool Session::needs_row(int c) const {
-  return selector_->needs_row(c) && !file_rows_.count(c);
-}
+bool Session::needs_row(int c) const { return selector_->needs_row(c) && !file_rows_.count(c); }
 
 int Session::next() {
   if (auto p = selector_->pending()) return *p;
@@ -394,17 +415,17 @@ int Session::next() {
 }
 
 Told Session::tell(const TellInput& in) {
-  require(in.candidate >= 0 && in.candidate < n(), "tell: candidate", "an index in [0, " + std::to_string(n()) + ")",
-          std::to_string(in.candidate));
+  require(in.candidate >= 0 && in.candidate < n(), "tell: candidate",
+          "an index in [0, " + std::to_string(n()) + ")", std::to_string(in.candidate));
   require(in.transitions >= 0 && in.transitions <= (std::int64_t(1) << 50), "tell: transitions",
           "an integer in [0, 2^50]", std::to_string(in.transitions));
   const std::string id = in.id ? *in.id : evaluation_id(in.candidate, in.evaluation, in.transitions);
   require(!id.empty() && id.size() <= 200, "tell: --id", "1 to 200 characters", std::to_string(id.size()));
   if (auto it = ids_.find(id); it != ids_.end())
-    throw DuplicateTell("tell: candidate " + std::to_string(in.candidate),
-                        "a new evaluation (nothing was written)",
-                        "evaluation id '" + id + "' already recorded at journal record " + std::to_string(it->second + 1) +
-                            (in.id ? "" : " (same candidate and values; give --id to tell a distinct evaluation)"));
+    throw DuplicateTell(
+        "tell: candidate " + std::to_string(in.candidate), "a new evaluation (nothing was written)",
+        "evaluation id '" + id + "' already recorded at journal record " + std::to_string(it->second + 1) +
+            (in.id ? "" : " (same candidate and values; give --id to tell a distinct evaluation)"));
   json rec;
   rec["type"] = "tell";
   rec["candidate"] = in.candidate;
@@ -420,9 +441,10 @@ Told Session::tell(const TellInput& in) {
   const bool need = needs_row(in.candidate);
   if (need) {
     if (!in.row)
-      throw InputError("tell: candidate " + std::to_string(in.candidate),
-                       "its distance row d(M_i, .) (first evaluation, and the session has no row for it): --row FILE",
-                       "none");
+      throw InputError(
+          "tell: candidate " + std::to_string(in.candidate),
+          "its distance row d(M_i, .) (first evaluation, and the session has no row for it): --row FILE",
+          "none");
     check_row(*in.row, in.candidate, n(), "tell: --row");
     rec["row"] = std::vector<double>(in.row->data(), in.row->data() + in.row->size());
   } else if (in.row) {
@@ -460,7 +482,10 @@ json Session::summary() {
   s["episodes"] = episodes_;
   s["transitions"] = transitions_;
   s["preset"] = init().value("preset", "");
-  if (auto p = selector_->pending()) s["pending"] = *p; else s["pending"] = nullptr;
+  if (auto p = selector_->pending())
+    s["pending"] = *p;
+  else
+    s["pending"] = nullptr;
   s["pending_all"] = selector_->pending_list();  // a batch handed out and not yet told
   const json prov = init().value("provenance", json::object());
   if (prov.is_object() && prov.contains("dataset_transitions") && prov["dataset_transitions"].is_number() &&
@@ -471,7 +496,10 @@ json Session::summary() {
     auto post = selector_->posterior();
     for (int c = 0; c < n(); ++c) {
       const auto& r = selector_->records()[c];
-      json row = {{"candidate", c}, {"posterior_mean", post.mean[c]}, {"posterior_sd", post.sd[c]}, {"tells", r.tells}};
+      json row = {{"candidate", c},
+                  {"posterior_mean", post.mean[c]},
+                  {"posterior_sd", post.sd[c]},
+                  {"tells", r.tells}};
       if (r.tells > 0) {
         row["observed_mean"] = r.mean();
         row["episodes"] = r.episodes;
@@ -479,7 +507,9 @@ json Session::summary() {
       table.push_back(row);
     }
     auto rec = selector_->recommend();
-    s["best"] = {{"candidate", rec.candidate}, {"observed_mean", rec.observed_mean}, {"posterior_mean", rec.posterior_mean},
+    s["best"] = {{"candidate", rec.candidate},
+                 {"observed_mean", rec.observed_mean},
+                 {"posterior_mean", rec.posterior_mean},
                  {"rule", select::to_string(selector_->config().recommend)}};
     // The evaluated candidates' kernel matrix was indefinite and is used
     // clipped to its nearest PSD matrix ([select] indefinite = "clip").
@@ -504,7 +534,8 @@ std::int64_t line_named(const std::string& where, const std::string& jpath) {
   const std::string prefix = jpath + ":";
   if (where.rfind(prefix, 0) != 0) return 0;
   std::int64_t line = 0;
-  for (std::size_t i = prefix.size(); i < where.size() && std::isdigit(static_cast<unsigned char>(where[i])); ++i)
+  for (std::size_t i = prefix.size(); i < where.size() && std::isdigit(static_cast<unsigned char>(where[i]));
+       ++i)
     line = line * 10 + (where[i] - '0');
   return line;
 }

@@ -32,12 +32,12 @@ class DuplicateTell : public InputError {
 };
 
 struct SessionSpec {
-  int n = 0;                    // candidates
+  int n = 0;  // candidates
   std::string preset = "paper";
-  std::string config_toml;      // optional TOML text with a [select] table (over the preset)
+  std::string config_toml;  // optional TOML text with a [select] table (over the preset)
   std::uint64_t seed = 0;
   std::optional<DistanceInput> distances;  // none: every tell brings its row
-  std::string distances_text;   // the file's text (copied into the session)
+  std::string distances_text;              // the file's text (copied into the session)
   // Offline scores of all N candidates (e.g. FQE), kept in the init record;
   // used by a [select] table with score_prior > 0, which requires them.
   std::optional<std::vector<double>> scores;

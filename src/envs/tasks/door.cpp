@@ -1,6 +1,6 @@
-// Meta-World door-open (v2/v3 semantics; Farama-Foundation/Metaworld, metaworld/envs/mujoco/sawyer_xyz/v2/sawyer_door_v2.py):
-// a Sawyer arm whose end effector follows a mocap target opens a door on its
-// hinge. Model: assets/door.xml, a primitives rebuild (docs/TASKS.md).
+// Meta-World door-open (v2/v3 semantics; Farama-Foundation/Metaworld,
+// metaworld/envs/mujoco/sawyer_xyz/v2/sawyer_door_v2.py): a Sawyer arm whose end effector follows a mocap
+// target opens a door on its hinge. Model: assets/door.xml, a primitives rebuild (docs/TASKS.md).
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -17,12 +17,13 @@ namespace boms::envs::tasks {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kHandLow[3] = {-0.5, 0.40, 0.05};   // mocap bounds (sawyer_door_v2 hand_low/high)
+constexpr double kHandLow[3] = {-0.5, 0.40, 0.05};  // mocap bounds (sawyer_door_v2 hand_low/high)
 constexpr double kHandHigh[3] = {0.5, 1.0, 0.5};
 constexpr double kObsHandLow[3] = {-0.525, 0.348, -0.0525};  // the observation space's hand bounds
 constexpr double kObsHandHigh[3] = {0.525, 1.025, 0.7};
 constexpr double kHandInit[3] = {0.0, 0.6, 0.2};
-constexpr double kMocapQuat[4] = {0.70710678118654752, 0.0, 0.70710678118654752, 0.0};  // (1, 0, 1, 0) normalized
+constexpr double kMocapQuat[4] = {0.70710678118654752, 0.0, 0.70710678118654752,
+                                  0.0};                // (1, 0, 1, 0) normalized
 constexpr double kGoalOffset[3] = {-0.3, -0.45, 0.0};  // target = door position + this
 constexpr double kActionScale = 0.01;
 
@@ -63,7 +64,8 @@ void frame(const mjModel* m, const mjData* d, double* f) {
   const double* l = d->site_xpos + 3 * id_of(m, mjOBJ_SITE, "leftEndEffector");
   const int h = id_of(m, mjOBJ_SITE, "handle");
   for (int k = 0; k < 3; ++k) f[k] = std::clamp(hand[k], kObsHandLow[k], kObsHandHigh[k]);
-  const double gap = std::sqrt((r[0] - l[0]) * (r[0] - l[0]) + (r[1] - l[1]) * (r[1] - l[1]) + (r[2] - l[2]) * (r[2] - l[2]));
+  const double gap = std::sqrt((r[0] - l[0]) * (r[0] - l[0]) + (r[1] - l[1]) * (r[1] - l[1]) +
+                               (r[2] - l[2]) * (r[2] - l[2]));
   f[3] = std::clamp(gap / 0.1, 0.0, 1.0);
   for (int k = 0; k < 3; ++k) f[4 + k] = d->site_xpos[3 * h + k];
   scipy_quat(d->site_xmat + 9 * h, f + 7);
@@ -73,7 +75,8 @@ void frame(const mjModel* m, const mjData* d, double* f) {
 // reset_mocap_welds: the weld holds the hand exactly at the mocap pose.
 void prepare(mjModel* m) {
   if (m->neq != 1 || m->eq_type[0] != mjEQ_WELD)
-    throw InputError("door model", "one weld (mocap to hand)", std::to_string(m->neq) + " equality constraints");
+    throw InputError("door model", "one weld (mocap to hand)",
+                     std::to_string(m->neq) + " equality constraints");
   double* e = m->eq_data;
   for (int k = 0; k < mjNEQDATA; ++k) e[k] = 0.0;
   e[6] = 1.0;   // relquat (1, 0, 0, 0)
@@ -146,10 +149,12 @@ StepOutcome door_outcome(const double* obs, double angle, double grip) {
   const double floor = radius <= 0.12 ? 0.0 : 0.4 + 0.04 * std::log(radius - 0.12);
   const double above = hand[2] >= floor ? 1.0 : tolerance(floor - hand[2], 0.0, 0.01, floor / 2.0);
   const double off[3] = {hand[0] - door[0] - 0.05, hand[1] - door[1] - 0.03, hand[2] - door[2] + 0.01};
-  const double in_place = tolerance(std::sqrt(off[0] * off[0] + off[1] * off[1] + off[2] * off[2]), 0.0, 0.06, 0.5);
+  const double in_place =
+      tolerance(std::sqrt(off[0] * off[0] + off[1] * off[1] + off[2] * off[2]), 0.0, 0.06, 0.5);
   const double ready = hamacher(above, in_place);
   const double grab = (std::clamp(grip, -1.0, 1.0) + 1.0) / 2.0;
-  const double opened = 0.2 * (angle < -kPi / 90.0 ? 1.0 : 0.0) + 0.8 * tolerance(2.0 * kPi / 3.0 + angle, 0.0, 0.5, kPi / 3.0);
+  const double opened =
+      0.2 * (angle < -kPi / 90.0 ? 1.0 : 0.0) + 0.8 * tolerance(2.0 * kPi / 3.0 + angle, 0.0, 0.5, kPi / 3.0);
   StepOutcome r;
   r.success = std::abs(obs[4] - obs[36]) <= 0.08;
   r.reward = r.success ? 10.0 : 2.0 * hamacher(ready, grab) + 8.0 * opened;
@@ -208,7 +213,7 @@ const TaskSpec& door() {
     // expert 4417.6 (30 episodes), 100% success; medium 1541.8, 54% success,
     // about a third of the expert's return as D4RL's medium policies are.
     h.scripted_behaviors = {{"expert", 0.1, 0.0}, {"medium", 0.3, 0.82}};
-    h.success_steps = 1;  // Meta-World counts an episode a success if any step succeeded
+    h.success_steps = 1;          // Meta-World counts an episode a success if any step succeeded
     h.forward_after_step = true;  // Meta-World v3 (and 2024 v2): mj_forward after the substeps
     return h;
   }();
@@ -226,7 +231,8 @@ const TaskSpec& door() {
     // curves, 2 candidates x 2 SAC seeds; 50 is the only one above a random
     // policy, peaking at 5k updates). The other kinds keep the locomotion
     // medium-expert default of OfflineRL-Kit's hopper until measured.
-    constexpr const char* kMeasured = "measured on door-medium-expert: lambda 50 over 5 and 20 (results/door/README.md)";
+    constexpr const char* kMeasured =
+        "measured on door-medium-expert: lambda 50 over 5 and 20 (results/door/README.md)";
     constexpr const char* kProvisional = "provisional: hopper-medium-expert's row, not yet measured for door";
     s.offline = {{"medium-expert", 5, 50.0, 5, 0.0, kMeasured},
                  {"medium", 5, 5.0, 5, 3e-4, kProvisional},

@@ -1,4 +1,5 @@
-// Hopper-v4 (Gymnasium v4, Farama-Foundation/Gymnasium gymnasium/envs/mujoco/hopper_v4.py) and its D4RL datasets.
+// Hopper-v4 (Gymnasium v4, Farama-Foundation/Gymnasium gymnasium/envs/mujoco/hopper_v4.py) and its D4RL
+// datasets.
 #include <cmath>
 
 #include "envs/tasks/tasks.hpp"
@@ -27,12 +28,14 @@ bool terminal_obs(const double* obs, int n) {
 
 const TaskSpec& hopper() {
   static const TaskSpec t = [] {
-    TaskSpec s{"hopper", "hopper.xml", 4, 11, 3, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3,
-               -20.272305, 3234.3};
+    TaskSpec s{"hopper", "hopper.xml", 4, 11, 3, 1.0, 1e-3, 1.0, 10.0, 1000, 1, 5e-3, -20.272305, 3234.3};
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;
-    s.offline = {{"medium", 5, 5.0, 5, 3e-4}, {"medium-replay", 5, 2.5, 5, 3e-4}, {"medium-expert", 5, 5.0, 5, 0.0},
-                 {"random", 5, 1.0, 5, 0.0, kMopoRepo}, {"expert", 5, 5.0, 5, 0.0, kAsMediumExpert}};
+    s.offline = {{"medium", 5, 5.0, 5, 3e-4},
+                 {"medium-replay", 5, 2.5, 5, 3e-4},
+                 {"medium-expert", 5, 5.0, 5, 0.0},
+                 {"random", 5, 1.0, 5, 0.0, kMopoRepo},
+                 {"expert", 5, 5.0, 5, 0.0, kAsMediumExpert}};
     return s;
   }();
   return t;

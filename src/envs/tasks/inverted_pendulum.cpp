@@ -18,8 +18,20 @@ bool terminal_obs(const double* obs, int) { return !(std::abs(obs[1]) <= 0.2); }
 
 const TaskSpec& inverted_pendulum() {
   static const TaskSpec t = [] {
-    TaskSpec s{"inverted_pendulum", "inverted_pendulum.xml", 2, 4, 1, 0.0, 0.0, 1.0, 0.0,
-               1000, 0, 0.01, 5.0, 1000.0};
+    TaskSpec s{"inverted_pendulum",
+               "inverted_pendulum.xml",
+               2,
+               4,
+               1,
+               0.0,
+               0.0,
+               1.0,
+               0.0,
+               1000,
+               0,
+               0.01,
+               5.0,
+               1000.0};
     s.healthy = healthy;
     s.terminal_obs = terminal_obs;
     return s;

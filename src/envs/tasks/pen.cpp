@@ -16,9 +16,9 @@ namespace boms::envs::tasks {
 
 namespace {
 
-constexpr int kHand = 24;          // hand joints = actuators = action values
+constexpr int kHand = 24;            // hand joints = actuators = action values
 constexpr double kPenLength = 0.13;  // object_top to object_bottom (and the target's)
-constexpr double kDropZ = 0.075;   // pen body below this height: dropped
+constexpr double kDropZ = 0.075;     // pen body below this height: dropped
 
 int id_of(const mjModel* m, mjtObj type, const char* name) { return object_id(m, type, name, "pen"); }
 
@@ -83,7 +83,9 @@ StepOutcome outcome_of_obs(const double* o) {
   return r;
 }
 
-StepOutcome outcome(const mjModel*, const mjData*, const double*, const double* obs) { return outcome_of_obs(obs); }
+StepOutcome outcome(const mjModel*, const mjData*, const double*, const double* obs) {
+  return outcome_of_obs(obs);
+}
 
 bool terminal_obs(const double* obs, int) { return obs[26] < kDropZ; }
 
@@ -98,14 +100,15 @@ const TaskSpec& pen() {
     h.act = act;
     h.observe = observe;
     h.outcome = outcome;
-    h.success_steps = 21;  // D4RL evaluate_success: goal_achieved on more than 20 steps
+    h.success_steps = 21;          // D4RL evaluate_success: goal_achieved on more than 20 steps
     h.forward_after_step = false;  // mujoco-py: positions one substep behind
     return h;
   }();
   static const TaskSpec t = [] {
     // frame_skip 5, obs 45, act 24, 100-step episodes; D4RL pen references
     // (d4rl/infos.py: random 96.262799, expert 3076.8331017826877).
-    TaskSpec s{"pen", "pen.xml", 5, 45, kHand, 0.0, 0.0, 0.0, 0.0, 100, 0, 0.0, 96.262799, 3076.8331017826877};
+    TaskSpec s{"pen", "pen.xml", 5,   45, kHand, 0.0,       0.0,
+               0.0,   0.0,       100, 0,  0.0,   96.262799, 3076.8331017826877};
     s.terminal_obs = terminal_obs;
     s.hooks = &hooks;
     s.eval_episodes = 20;  // the paper's K for pen (100-step episodes)
@@ -115,11 +118,15 @@ const TaskSpec& pen() {
     // over 10 candidates at 10k updates. pen-cloned: 1 and 5 level at 10-30k
     // updates, so 1 stays. pen-human: not measured.
     constexpr const char* kExpert = "measured on pen-expert: lambda 5 over 0.1 and 1 (results/pen/README.md)";
-    constexpr const char* kMixed = "measured on pen-mixed: lambda 5 over 1, 10 candidates (results/pen/README.md)";
-    constexpr const char* kCloned = "measured on pen-cloned: lambda 1 and 5 level, 1 kept (results/pen/README.md)";
+    constexpr const char* kMixed =
+        "measured on pen-mixed: lambda 5 over 1, 10 candidates (results/pen/README.md)";
+    constexpr const char* kCloned =
+        "measured on pen-cloned: lambda 1 and 5 level, 1 kept (results/pen/README.md)";
     constexpr const char* kProvisional = "provisional: h 5, lambda 1, not yet measured for this pen dataset";
-    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kCloned}, {"expert", 5, 5.0, 5, 0.0, kExpert},
-                 {"mixed", 5, 5.0, 5, 0.0, kMixed}, {"human", 5, 1.0, 5, 0.0, kProvisional}};
+    s.offline = {{"cloned", 5, 1.0, 5, 0.0, kCloned},
+                 {"expert", 5, 5.0, 5, 0.0, kExpert},
+                 {"mixed", 5, 5.0, 5, 0.0, kMixed},
+                 {"human", 5, 1.0, 5, 0.0, kProvisional}};
     return s;
   }();
   return t;
