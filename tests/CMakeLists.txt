@@ -136,11 +136,16 @@ else()
   message(STATUS "mpiexec not found (Debian: openmpi-bin): the 2-rank bank test is not registered")
 endif()
 # The tables of docs/RESULTS.md regenerate from the committed banks.
-add_test(NAME BankTables.CommittedTablesRegenerate
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
 if(BOMS_SANITIZE)
-  set(BOMS_TABLES_TIMEOUT 5400)  # the sanitized replays are about 10x slower
+  # The sanitized replays are about 10x slower: the RAMBO and door tables only
+  # (the same replay code as the others, on fewer banks).
+  add_test(NAME BankTables.CommittedTablesRegenerate
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR}
+                   --scripts rambo_tables.sh,door_tables.sh)
+  set(BOMS_TABLES_TIMEOUT 2400)
 else()
+  add_test(NAME BankTables.CommittedTablesRegenerate
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_tables.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
   set(BOMS_TABLES_TIMEOUT 1200)
 endif()
 set_tests_properties(BankTables.CommittedTablesRegenerate PROPERTIES LABELS bank_tables TIMEOUT ${BOMS_TABLES_TIMEOUT})

@@ -6,7 +6,9 @@ the committed banks again (scripts/bank_tables.sh, rambo_tables.sh,
 adroit_tables.sh and door_tables.sh into a
 temporary folder, every file identical).
 
-usage: bank_tables.py BOMS_BINARY SOURCE_DIR
+usage: bank_tables.py BOMS_BINARY SOURCE_DIR [--scripts a.sh,b.sh]
+--scripts: only these scripts' tables (the sanitizer build's smaller set: its
+replays are about 10x slower, and every script runs the same replay code).
 """
 import filecmp
 import os
@@ -37,11 +39,20 @@ def regenerate(boms, source, script, committed):
 
 def main():
     boms, source = os.path.abspath(sys.argv[1]), sys.argv[2]
+    only = None
+    if len(sys.argv) > 4 and sys.argv[3] == "--scripts":
+        only = set(sys.argv[4].split(","))
     bad, missing = [], False
-    for script, committed in (("bank_tables.sh", ("results", "banks", "tables")),
-                              ("rambo_tables.sh", ("results", "banks", "rambo", "tables")),
-                              ("adroit_tables.sh", ("results", "banks", "adroit", "tables")),
-                              ("door_tables.sh", ("results", "banks", "metaworld", "tables"))):
+    every = (("bank_tables.sh", ("results", "banks", "tables")),
+             ("rambo_tables.sh", ("results", "banks", "rambo", "tables")),
+             ("adroit_tables.sh", ("results", "banks", "adroit", "tables")),
+             ("door_tables.sh", ("results", "banks", "metaworld", "tables")))
+    unknown = (only or set()) - {s for s, _ in every}
+    if unknown:
+        sys.exit(f"--scripts: expected some of {', '.join(s for s, _ in every)}, found {', '.join(sorted(unknown))}")
+    for script, committed in every:
+        if only is not None and script not in only:
+            continue
         b = regenerate(boms, source, script, os.path.join(source, *committed))
         if b is None:
             missing = True
