@@ -12,7 +12,6 @@
 #include "data/paths.hpp"
 #include "envs/task.hpp"
 #include "loop/profile.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -118,7 +117,6 @@ void register_bank(CLI::App& app) {
                                  "results/banks/TASK-KIND-PROFILE.json");
   add_bank_build_options(b, *c);
   b->callback([c] {
-    nn::set_threads(globals().threads > 0 ? globals().threads : 1);
     const auto n = data::parse_dataset_name(c->dataset_name);
     c->o.run.task = n.task;
     c->o.run.kind = n.kind;

@@ -14,7 +14,6 @@
 #include "datagen/behavior.hpp"
 #include "datagen/datasets.hpp"
 #include "envs/task.hpp"
-#include "nn/threads.hpp"
 #include "rl/actor_file.hpp"
 
 namespace boms::cli {
@@ -36,7 +35,6 @@ struct BehaviorOptions {
 };
 
 void behavior_train(const BehaviorOptions& o) {
-  nn::set_threads(globals().threads);
   rl::OnlineSacConfig cfg;
   if (!o.config.empty()) {
     auto c = core::Config::load_file(o.config);
@@ -142,7 +140,6 @@ std::int64_t replay_end(const std::vector<rl::EvalPoint>& curve, double medium_r
 // level, copied next to the committed behavior policies with the plan that
 // replays them (medium-replay).
 void behavior_export_replay(const BehaviorOptions& o) {
-  nn::set_threads(globals().threads);
   const auto& spec = envs::task_spec(o.task);
   std::string run = o.run_dir.empty() ? "runs/behavior-" + spec.name : o.run_dir;
   std::string to = o.to.empty() ? "assets/behavior" : o.to;
@@ -244,7 +241,6 @@ void register_behavior(CLI::App& app) {
                                "Re-save actor files with a tensor checksum (files written before boms 0.2)");
   rs->add_option("files", *files, "Actor files (.pt)")->required();
   rs->callback([files] {
-    nn::set_threads(globals().threads);
     for (const auto& f : *files) {
       rl::reseal_actor_file(f);
       std::printf("resealed %s\n", f.c_str());

@@ -14,7 +14,6 @@
 #include "data/paths.hpp"
 #include "datagen/datasets.hpp"
 #include "envs/task.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -30,7 +29,6 @@ struct DataOptions {
 };
 
 void data_make(const DataOptions& o) {
-  nn::set_threads(globals().threads);
   auto n = data::parse_dataset_name(o.name);
   const auto& spec = envs::task_spec(n.task);
   if (n.kind == "medium-replay" && o.size_given)

@@ -11,7 +11,6 @@
 #include "data/d4rl_hdf5.hpp"
 #include "dynamics/candidate_training.hpp"
 #include "envs/task.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -42,7 +41,6 @@ void register_dynamics(CLI::App& app) {
   t->add_option("--config", o->config, "TOML file with a [dynamics] table");
   t->add_option("--out", o->out, "Output folder (default runs/candidates-<dataset name>)");
   t->callback([o] {
-    nn::set_threads(globals().threads);
     auto raw = data::read_d4rl(o->dataset);
     std::string task = o->task;
     if (task.empty()) {

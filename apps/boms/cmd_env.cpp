@@ -7,7 +7,6 @@
 #include "core/rng.hpp"
 #include "envs/env.hpp"
 #include "envs/vec_env.hpp"
-#include "nn/threads.hpp"
 #include "rl/actor_file.hpp"
 
 namespace boms::cli {
@@ -66,7 +65,6 @@ void env_rollout(const EnvOptions& o) {
   } else if (o.policy == "scripted") {
     policy = envs::scripted_policy(spec);
   } else {
-    nn::set_threads(globals().threads);
     policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic,
                                    core::stream_seed(seed, "env-policy-noise"));
   }

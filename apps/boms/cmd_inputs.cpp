@@ -2,12 +2,10 @@
 
 #include "cli_common.hpp"
 #include "data/d4rl_hdf5.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
 Inputs load_inputs(const std::string& manifest, const std::string& dataset, const std::string& profile) {
-  nn::set_threads(globals().threads);
   Inputs in;
   in.set = dynamics::CandidateSet::load(manifest);
   in.raw = data::read_d4rl(dataset);

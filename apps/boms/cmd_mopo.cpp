@@ -12,7 +12,6 @@
 #include "core/error.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -156,7 +155,6 @@ void register_mopo(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--out", o->out, "Save the final actor here");
   t->callback([o] {
-    nn::set_threads(globals().threads);
     campaign::CurveOptions c;
     c.manifest = o->manifest;
     c.dataset = o->dataset;

@@ -6,7 +6,6 @@
 #include "campaign/learning_curves.hpp"
 #include "cli_common.hpp"
 #include "core/error.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -38,7 +37,6 @@ void register_mopo_curves(CLI::App* mopo) {
                 "Checkpoint folder: the training state at every evaluation; an existing "
                 "checkpoint resumes (long runs across sessions)");
   c->callback([o, out] {
-    nn::set_threads(globals().threads);
     if (o->seeds.empty()) o->seeds = {0};
     std::FILE* f = stdout;
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(nullptr, &std::fclose);

@@ -8,7 +8,6 @@
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
 #include "loop/profile.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -44,7 +43,6 @@ void register_run(CLI::App& app) {
                 "Also evaluate every candidate's policy online and compute the full N x N distance matrices "
                 "(for regret and the spread of true returns; not charged to BOMS)");
   run->callback([o] {
-    nn::set_threads(globals().threads);
     o->seed = globals().seed;
     auto r = loop::run_boms(*o);
     const auto& spec = envs::task_spec(o->task);

@@ -9,7 +9,6 @@
 #include "core/error.hpp"
 #include "loop/candidate_rows.hpp"
 #include "loop/profile.hpp"
-#include "nn/threads.hpp"
 
 namespace boms::cli {
 
@@ -22,7 +21,6 @@ class Models : public ModelBackend {
  public:
   explicit Models(const session::Session& s) {
     const json& p = s.init().at("provenance");
-    nn::set_threads(globals().threads);
     // A `boms run` session keeps its policies in the run folder; a select session in its own.
     const std::string policies = p.contains("policies") ? p.at("policies").get<std::string>()
                                                         : (fs::path(s.dir()) / "policies").string();

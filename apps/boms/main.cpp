@@ -3,11 +3,14 @@
 // everything else here.
 #include "cli_common.hpp"
 #include "nn/device.hpp"
+#include "nn/threads.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"boms: Bayesian-optimization model selection for offline model-based RL"};
   boms::cli::init_app(app);
+  // Threads and the device are set here, once, for every command.
   boms::cli::set_global_options_hook([] {
+    boms::nn::set_threads(boms::cli::globals().threads);
     if (!boms::cli::globals().device.empty()) boms::nn::set_device(boms::cli::globals().device, "--device");
   });
   boms::cli::register_select(app);
