@@ -7,7 +7,7 @@ variants whose prior settings agree) and evaluated online.
 Writes a CSV: variant,overrides,mean_return,sd,episodes,eval_seconds.
 
 Usage: /usr/bin/python3 scripts/planner_variants.py --boms build/bin/boms --candidates MANIFEST \\
-         --index 9 --dataset FILE.hdf5 --base configs/profiles/small-planner.toml --episodes 10 \\
+         --index 9 --dataset FILE.hdf5 --base configs/profiles/small.toml --episodes 10 \\
          --work runs/planner-variants --out results/policies/planner-variants-hopper-medium.csv \\
          'prior:population=1,horizon=1,sigma=0.0' 'default:' 'kappa0:kappa=0.0' ...
 """

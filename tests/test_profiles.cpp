@@ -57,6 +57,22 @@ TEST(Profiles, AllProfilesLoadWithStrictKeys) {
   EXPECT_EQ(paper.dynamics.elites, 5);
   EXPECT_EQ(loop::mopo_for(paper, "hopper", "medium").penalty_coef, 5.0);
   EXPECT_EQ(loop::mopo_for(paper, "walker2d", "medium-replay").rollout_length, 1);
+  // The pilot's choice (docs/PROFILES.md): `quick` and `small` plan in each
+  // candidate's model with shared seeds; `paper` and the *-mopo variants
+  // train MOPO from scratch, as the authors did.
+  for (const char* p : {"quick", "small"}) {
+    const auto prof = loop::load_profile(p);
+    EXPECT_EQ(prof.policy_method, "planner") << p;
+    EXPECT_EQ(prof.policy_seeds, rl::PolicySeeds::shared) << p;
+    EXPECT_EQ(prof.planner.horizon, 4) << p;
+    EXPECT_EQ(prof.planner.population, 100) << p;
+  }
+  for (const char* p : {"paper", "quick-mopo", "small-mopo"}) {
+    const auto prof = loop::load_profile(p);
+    EXPECT_EQ(prof.policy_method, "mopo") << p;
+    EXPECT_EQ(prof.policy_seeds, rl::PolicySeeds::shared) << p;
+  }
+  EXPECT_EQ(loop::load_profile("small-per-candidate").policy_seeds, rl::PolicySeeds::per_candidate);
   std::string bad = root() + "/bad.toml";
   std::ofstream(bad) << "[run]\nT = 3\nepisodez = 2\n";
   try {
@@ -77,7 +93,7 @@ TEST(Profiles, AllProfilesLoadWithStrictKeys) {
 // loads with strict keys: those found by name, the banks' and the sweeps'.
 TEST(Profiles, EveryProfileUnderConfigsLoads) {
   const auto names = loop::profile_names();
-  for (const char* p : {"tiny", "quick", "small", "paper", "small-finetune", "small-planner"})
+  for (const char* p : {"tiny", "quick", "small", "paper", "quick-mopo", "small-mopo", "small-finetune"})
     EXPECT_NE(std::find(names.begin(), names.end(), p), names.end()) << p;
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
   for (const auto& n : names) EXPECT_NO_THROW(loop::load_profile(n)) << n;
