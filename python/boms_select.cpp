@@ -166,8 +166,9 @@ void bind_selector(py::module_& m) {
       .def(py::init([](int n, const std::string& preset, std::uint64_t seed,
                        std::optional<MatrixXd> distances, std::optional<std::string> config) {
              // Seeded like a Session with the same seed, so both ask the same.
-             return std::make_unique<select::BomsSelector>(
-                 n, config_of(preset, config), core::Rng(seed).derive("select"), std::move(distances));
+             return std::make_unique<select::BomsSelector>(n, config_of(preset, config),
+                                                           core::Rng(seed).derive(core::streams::select),
+                                                           std::move(distances));
            }),
            py::arg("n"), py::arg("preset") = "paper", py::arg("seed") = 0, py::arg("distances") = py::none(),
            py::arg("config") = py::none(),

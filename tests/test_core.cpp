@@ -2,6 +2,8 @@
 #include <spdlog/sinks/ostream_sink.h>
 
 #include <filesystem>
+#include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -12,6 +14,7 @@
 #include "core/process.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
+#include "core/streams.hpp"
 
 using namespace boms;
 
@@ -82,6 +85,84 @@ TEST(Rng, PermutationIsAPermutation) {
   double m = 0;
   for (int i = 0; i < 10000; ++i) m += r.uniform(2.0, 4.0);
   EXPECT_NEAR(m / 10000, 3.0, 0.05);
+}
+
+// A registered stream derives exactly as its name did before the registry
+// (so no number moved), in its form only; names are unique.
+TEST(Streams, RegisteredStreamsDeriveAsTheirNames) {
+  std::set<std::string_view> names;
+  for (const core::Stream& s : core::all_streams()) {
+    EXPECT_TRUE(names.insert(s.name).second) << s.name;
+    EXPECT_FALSE(s.seeds.empty()) << s.name;
+    const core::Rng root(42);
+    switch (s.form) {
+      case core::Stream::Form::plain:
+        EXPECT_EQ(root.derive(s).seed(), root.derive(s.name).seed()) << s.name;
+        EXPECT_EQ(core::stream_seed(42, s), root.derive(s.name).seed()) << s.name;
+        EXPECT_THROW(root.derive(s, 1), std::logic_error) << s.name;
+        break;
+      case core::Stream::Form::indexed:
+        EXPECT_EQ(root.derive(s, 5).seed(), root.derive(s.name, 5).seed()) << s.name;
+        EXPECT_EQ(core::stream_seed(42, s, 5), root.derive(s.name, 5).seed()) << s.name;
+        EXPECT_THROW(root.derive(s), std::logic_error) << s.name;
+        break;
+      case core::Stream::Form::suffixed:
+        EXPECT_EQ(root.derive(s, "abc").seed(), root.derive(std::string(s.name) + "abc").seed()) << s.name;
+        EXPECT_THROW(root.derive(s, 1), std::logic_error) << s.name;
+        break;
+    }
+  }
+  EXPECT_EQ(core::streams::policy_shared.name, "policy-shared");  // a renamed stream would move every policy
+  EXPECT_EQ(core::evaluation_block::bank, 4000000u);              // and these every committed bank's episodes
+  EXPECT_EQ(core::evaluation_block::oracle, 3000000u);
+}
+
+namespace {
+std::string read_source(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+// No component derives a stream by a literal name or seeds from an ad hoc
+// string: every stream is in core/streams.hpp, and all_streams() lists
+// every constant declared there.
+TEST(Streams, EveryStreamIsRegistered) {
+  namespace fs = std::filesystem;
+  const fs::path root(BOMS_SOURCE_DIR);
+  const std::regex literal(R"((derive|stream_seed)\([^;]*?"[^"]*")");
+  std::vector<std::string> offenders;
+  for (const char* dir : {"src", "apps", "python", "bench"})
+    for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
+      const auto ext = e.path().extension();
+      if (ext != ".cpp" && ext != ".hpp") continue;
+      const std::string rel = fs::relative(e.path(), root).string();
+      if (rel.rfind("src/core/rng.", 0) == 0) continue;
+      std::istringstream lines(read_source(e.path()));
+      std::string line;
+      for (int n = 1; std::getline(lines, line); ++n) {
+        const auto code = line.substr(0, line.find("//"));
+        if (std::regex_search(code, literal))
+          offenders.push_back(rel + ":" + std::to_string(n) + ": " + line);
+      }
+    }
+  for (const auto& o : offenders) ADD_FAILURE() << "a stream by a literal name: " << o;
+  const std::string header = read_source(root / "src/core/streams.hpp");
+  std::size_t declared = 0;
+  for (std::size_t at = 0; (at = header.find("inline constexpr Stream ", at)) != std::string::npos; ++at)
+    ++declared;
+  EXPECT_EQ(declared, core::all_streams().size());
+}
+
+// docs/ARCHITECTURE.md, "How a seed flows", names every registered stream.
+TEST(Streams, ArchitectureListsEveryStream) {
+  const std::string doc = read_source(std::filesystem::path(BOMS_SOURCE_DIR) / "docs/ARCHITECTURE.md");
+  const auto begin = doc.find("## How a seed flows");
+  ASSERT_NE(begin, std::string::npos);
+  const std::string section = doc.substr(begin, doc.find("\n## ", begin + 1) - begin);
+  for (const core::Stream& s : core::all_streams())
+    EXPECT_NE(section.find("`" + std::string(s.name)), std::string::npos)
+        << "docs/ARCHITECTURE.md, \"How a seed flows\", does not list the stream " << s.name;
 }
 
 TEST(Config, ReadsTypedValuesAndSections) {

@@ -61,16 +61,16 @@ void env_rollout(const EnvOptions& o) {
   std::uint64_t seed = globals().seed;
   envs::BatchPolicy policy;
   if (o.policy == "random") {
-    policy = envs::random_policy(core::stream_seed(seed, "env-random-policy"));
+    policy = envs::random_policy(core::stream_seed(seed, core::streams::env_random_policy));
   } else if (o.policy == "scripted") {
     policy = envs::scripted_policy(spec);
   } else {
     policy = rl::actor_file_policy(o.policy, spec.obs_dim, spec.act_dim, /*deterministic=*/!o.stochastic,
-                                   core::stream_seed(seed, "env-policy-noise"));
+                                   core::stream_seed(seed, core::streams::env_policy_noise));
   }
   if (o.noise > 0 || o.epsilon > 0)
-    policy = envs::noisy_policy(std::move(policy), o.noise, core::stream_seed(seed, "env-action-noise"),
-                                o.epsilon);
+    policy = envs::noisy_policy(std::move(policy), o.noise,
+                                core::stream_seed(seed, core::streams::env_action_noise), o.epsilon);
   envs::EpisodeStats st = envs::run_episodes(model, policy, o.episodes, seed);
   if (o.json) {
     nlohmann::json j = {

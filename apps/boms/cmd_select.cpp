@@ -50,11 +50,12 @@ void run_demo(const DemoOptions& o) {
   std::vector<double> boms_sum(o.iterations, 0.0), rand_sum(o.iterations, 0.0);
   core::Progress progress("select demo", o.trials, "trials");
   for (int k = 0; k < o.trials; ++k) {
-    core::Rng prng = root.derive("problem", k);
+    core::Rng prng = root.derive(core::streams::problem, k);
     SyntheticProblem p = SyntheticProblem::make(o.candidates, o.dim, o.noise, prng);
-    BomsSelector b(p.n(), cfg, root.derive("boms", k));
-    RandomSelector r(p.n(), root.derive("random", k));
-    core::Rng eb = root.derive("eval", k), er = root.derive("eval", k);  // same noise stream for both
+    BomsSelector b(p.n(), cfg, root.derive(core::streams::boms, k));
+    RandomSelector r(p.n(), root.derive(core::streams::random, k));
+    core::Rng eb = root.derive(core::streams::eval, k),
+              er = root.derive(core::streams::eval, k);  // same noise stream for both
     auto rb = run_batch_trial(b, p, p.distances, o.iterations, o.batch, o.episodes, eb);
     auto rr = run_batch_trial(r, p, p.distances, o.iterations, o.batch, o.episodes, er);
     for (int t = 0; t < o.iterations; ++t) {

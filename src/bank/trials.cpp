@@ -33,7 +33,8 @@ std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::Bom
                                                 const std::string& variant) {
   std::optional<Eigen::MatrixXd> full;
   if (cfg.distances == select::DistanceSource::matrix) full = b.distance(variant, "--kernel");
-  auto s = std::make_unique<select::BomsSelector>(b.n(), cfg, rng.derive("selector"), std::move(full));
+  auto s = std::make_unique<select::BomsSelector>(b.n(), cfg, rng.derive(core::streams::selector),
+                                                  std::move(full));
   if (cfg.score_prior > 0) s->set_scores(bank_scores(b, cfg.score == "validation"));
   return s;
 }
@@ -53,7 +54,8 @@ std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string
                        "none");
     return boms_selector(b, *o.custom, rng, o.variant);
   }
-  if (method == "random") return std::make_unique<select::RandomSelector>(n, rng.derive("selector"));
+  if (method == "random")
+    return std::make_unique<select::RandomSelector>(n, rng.derive(core::streams::selector));
   const Eigen::VectorXd score = bank_scores(b, method == "validation");
   if (method == "validation") return std::make_unique<select::ScoreRankedSelector>("Validation", score);
   if (method == "ope") return std::make_unique<select::ScoreRankedSelector>("OPE", score);
@@ -99,7 +101,7 @@ std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, co
   if (!spends_budget(method)) return std::vector<int>(o.T, sel->recommend().candidate);
   const bool boms = method.rfind("boms", 0) == 0;
   const Eigen::MatrixXd* d = boms ? &bank.distance(o.variant, "--kernel") : nullptr;
-  core::Rng draws = rng.derive("returns");
+  core::Rng draws = rng.derive(core::streams::returns);
   std::vector<int> picks;
   auto* boms_sel = dynamic_cast<select::BomsSelector*>(sel.get());
   const auto per_policy = bank.policy_matrices.find(o.variant);
@@ -151,9 +153,10 @@ std::vector<TrialOutcome> run_trials_in_parallel(const Bank& bank, const std::st
   auto run_range = [&](int from, int to) {
     for (int k = from; k < to; ++k) {
       try {
-        out[k].picks = run_trial_picks(bank, method, run,
-                                       core::stream_seed(seed, "bank-trial", static_cast<std::uint64_t>(k)),
-                                       &out[k].clip, &out[k].neg);
+        out[k].picks =
+            run_trial_picks(bank, method, run,
+                            core::stream_seed(seed, core::streams::bank_trial, static_cast<std::uint64_t>(k)),
+                            &out[k].clip, &out[k].neg);
       } catch (const NumericalError&) {
         // e.g. the paper distance's RBF kernel is not PSD on this bank: counted, not hidden
         out[k].failed = true;
@@ -339,7 +342,7 @@ Premise kernel_premise(const Bank& bank, const std::string& variant, int shuffle
   p.spearman = statistic(J);
   p.neighbours = neighbours;
   p.neighbour_gap = gap_ratio(J);
-  core::Rng rng = core::Rng(seed).derive("premise-shuffle");
+  core::Rng rng = core::Rng(seed).derive(core::streams::premise_shuffle);
   double sum = 0, gsum = 0;
   std::vector<double> null;
   int above = 0;

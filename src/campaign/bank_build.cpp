@@ -65,9 +65,6 @@ std::vector<RowVariant> chosen_variants(const std::vector<std::string>& names) {
 // The variant whose whole matrix under each policy a bank stores (policy_matrices).
 constexpr const char* kMatrixVariant = "paper";
 
-// Evaluation indices of the bank's episodes: apart from a run's t = 1, 2, ... and its baselines.
-constexpr std::uint64_t kBankEvaluation = 4000000;
-
 std::string entry_path(const std::string& work, int i) {
   return work + "/candidate-" + std::to_string(i) + ".json";
 }
@@ -130,10 +127,11 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
                    const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
   loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
-  const auto online = ev.evaluate(policy, kBankEvaluation + static_cast<std::uint64_t>(i));
+  const auto online = ev.evaluate(policy, core::evaluation_block::bank + static_cast<std::uint64_t>(i));
   const double fqe =
       rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
-  const std::uint64_t rseed = core::stream_seed(c.options.seed, "bank-row", static_cast<std::uint64_t>(i));
+  const std::uint64_t rseed =
+      core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
   json rows = json::object();
   for (const auto& v : variants) {
     distance::DistanceConfig cfg = c.rows->config();

@@ -85,8 +85,8 @@ std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::ui
   std::vector<CurveRow> rows;
   mopo.train([&](int epoch, const rl::MopoStats& st) {
     if (epoch % o.eval_every && epoch != in.cfg.epochs) return;
-    auto ev =
-        envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(), true), o.eval_episodes, 1000 + epoch);
+    auto ev = envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(), true), o.eval_episodes,
+                                 core::curve_episodes + epoch);
     rows.push_back(curve_row(ev, st, index, seed, epoch, core::seconds_since(t0)));
     if (on_row) on_row(rows.back());
   });
@@ -138,7 +138,7 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o,
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (std::size_t p = 0; p < pairs.size(); ++p) {
           auto ev = envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(static_cast<int>(p)), true),
-                                       o.eval_episodes, 1000 + epoch);
+                                       o.eval_episodes, core::curve_episodes + epoch);
           CurveRow r = curve_row(ev, st[p], pairs[p].candidate, pairs[p].seed, epoch, secs);
           rows.push_back(r);
           if (on_row) on_row(r);

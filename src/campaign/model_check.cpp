@@ -120,7 +120,7 @@ void runs_from_data(envs::Env& env, const data::Dataset& d, at::Generator& gen,
   auto pick = torch::randperm(d.size(), gen, torch::kLong).narrow(0, 0, std::min<std::int64_t>(d.size(), 20));
   for (std::int64_t k = 0; k < pick.size(0); ++k) {
     const std::int64_t i = pick[k].item<std::int64_t>();
-    env.reset(core::stream_seed(seed, "model-check-from-data", static_cast<std::uint64_t>(k)));
+    env.reset(core::stream_seed(seed, core::streams::model_check_from_data, static_cast<std::uint64_t>(k)));
     env.set_state(std::span<const double>(
                       std::vector<double>(d.qpos.begin() + i * d.nq, d.qpos.begin() + (i + 1) * d.nq)),
                   std::span<const double>(
@@ -173,7 +173,8 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
     std::vector<std::vector<double>> obs, act, next;
     std::vector<double> rew;
     std::vector<bool> term;
-    auto o = env.reset(core::stream_seed(seed, "model-check-episode", static_cast<std::uint64_t>(e)));
+    auto o =
+        env.reset(core::stream_seed(seed, core::streams::model_check_episode, static_cast<std::uint64_t>(e)));
     double ret = 0;
     while (true) {
       auto a = act_of(o);
@@ -215,7 +216,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   c.penalty_obs_policy = torch::cat(pens_obs, 0).mean().item<double>();
   c.reward_real = torch::cat(rr, 0).mean().item<double>();
   c.reward_model = torch::cat(rm, 0).mean().item<double>();
-  auto gen = at::detail::createCPUGenerator(core::stream_seed(seed, "model-check-sample"));
+  auto gen = at::detail::createCPUGenerator(core::stream_seed(seed, core::streams::model_check_sample));
   compare_on_data(model, d, gen, c);
   if (d.has_infos()) runs_from_data(env, d, gen, act_of, seed, c);
   return c;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "core/streams.hpp"
 #include "loop/policy_cache.hpp"
 #include "nn/layers.hpp"
 
@@ -17,7 +18,10 @@ std::vector<PolicyReturn> evaluate_cached_policies(loop::PolicyCache& cache,
     PolicyReturn r;
     r.candidate = i;
     const auto t0 = std::chrono::steady_clock::now();
-    r.returns = evaluator.evaluate(cache.get_or_train(i), 3000000 + static_cast<std::uint64_t>(i)).returns;
+    r.returns =
+        evaluator
+            .evaluate(cache.get_or_train(i), core::evaluation_block::oracle + static_cast<std::uint64_t>(i))
+            .returns;
     r.eval_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (double x : r.returns) r.mean += x / r.returns.size();
     rows.push_back(std::move(r));

@@ -21,7 +21,7 @@ namespace {
 struct Holdout {
   torch::Tensor obs, act, next_obs, reward;
   Holdout(const data::Dataset& q, std::uint64_t seed) {
-    auto gen = nn::make_generator(core::Rng(seed).derive("rambo-holdout").seed());
+    auto gen = nn::make_generator(core::Rng(seed).derive(core::streams::rambo_holdout).seed());
     auto idx = torch::randint(q.size(), {std::min<std::int64_t>(1000, q.size())}, gen, torch::kLong);
     auto take = [&](const std::vector<float>& v, int w) {
       return nn::to_device(
@@ -81,8 +81,8 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
       result.save((fs::path(out) / "manifest.json").string());
     }
     if (epoch % eval_every && epoch != cfg.policy.epochs) return;
-    auto ev =
-        envs::run_episodes(env, rl::actor_policy(rambo.sac().actor(), true), eval_episodes, 1000 + epoch);
+    auto ev = envs::run_episodes(env, rl::actor_policy(rambo.sac().actor(), true), eval_episodes,
+                                 core::curve_episodes + epoch);
     if (on_eval) on_eval({epoch, st.updates, ev.mean_return(), a});
   });
   spdlog::info("{} RAMBO candidates in {}/manifest.json", result.size(), out);
@@ -129,12 +129,12 @@ dynamics::CandidateSet train_rambo_candidate_starts(
       spdlog::info("RAMBO start {}: already trained ({} candidates)", index, done.size());
     } else {
       spdlog::info("RAMBO start {} ({} of {})", index, k + 1, indices.size());
-      done = train_rambo_candidates(set, index, q, cfg, (fs::path(out) / sub).string(), save_every,
-                                    eval_every, eval_episodes,
-                                    core::stream_seed(seed, "rambo-start", static_cast<std::uint64_t>(index)),
-                                    [&](const RamboEpoch& e) {
-                                      if (on_eval) on_eval(index, e);
-                                    });
+      done = train_rambo_candidates(
+          set, index, q, cfg, (fs::path(out) / sub).string(), save_every, eval_every, eval_episodes,
+          core::stream_seed(seed, core::streams::rambo_start, static_cast<std::uint64_t>(index)),
+          [&](const RamboEpoch& e) {
+            if (on_eval) on_eval(index, e);
+          });
     }
     for (auto c : done.candidates) {
       c.file = sub + "/" + c.file;

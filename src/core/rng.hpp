@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/streams.hpp"
+
 namespace boms::core {
 
 class Rng {
@@ -20,6 +22,12 @@ class Rng {
   Rng derive(std::string_view name) const;
   // A child stream for the index-th member of a family (trial k, worker k, ...).
   Rng derive(std::string_view name, std::uint64_t index) const;
+  // The same by a registered stream (core/streams.hpp), in its form: plain,
+  // indexed or suffixed (the name plus the suffix). A form that does not
+  // match the stream's is a std::logic_error.
+  Rng derive(const Stream& stream) const;
+  Rng derive(const Stream& stream, std::uint64_t index) const;
+  Rng derive(const Stream& stream, std::string_view suffix) const;
 
   double uniform();                       // in [0, 1)
   double uniform(double lo, double hi);   // in [lo, hi)
@@ -40,6 +48,8 @@ class Rng {
 // environment reset) takes it from here, never from arithmetic on the seed.
 std::uint64_t stream_seed(std::uint64_t seed, std::string_view name);
 std::uint64_t stream_seed(std::uint64_t seed, std::string_view name, std::uint64_t index);
+std::uint64_t stream_seed(std::uint64_t seed, const Stream& stream);
+std::uint64_t stream_seed(std::uint64_t seed, const Stream& stream, std::uint64_t index);
 
 // SplitMix64 finalizer: a well-mixed 64-bit hash of x.
 std::uint64_t mix64(std::uint64_t x);

@@ -12,7 +12,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
   require(n > 0, "collect_dataset", "a positive number of transitions", std::to_string(n));
   const auto& spec = envs::task_spec(task);
   envs::VecEnv vec(envs::Model::load(spec), n_envs);
-  vec.reset(core::Rng(seed).derive("collect").seed());
+  vec.reset(core::Rng(seed).derive(core::streams::collect).seed());
   data::Dataset d;
   d.obs_dim = spec.obs_dim;
   d.act_dim = spec.act_dim;
@@ -25,7 +25,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
   d.actions.reserve(cap * d.act_dim);
   d.qpos.reserve(cap * d.nq);
   d.qvel.reserve(cap * d.nv);
-  core::Rng reset_rng = core::Rng(seed).derive("resets");
+  core::Rng reset_rng = core::Rng(seed).derive(core::streams::resets);
   envs::RowMatrix obs = vec.observe(), act(n_envs, spec.act_dim);
   // Each env fills its own episode; finished episodes are appended whole, so
   // the dataset's rows are contiguous episodes as in D4RL.
@@ -66,7 +66,7 @@ data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& 
         e.nq = d.nq;
         e.nv = d.nv;
         e.nmocap = d.nmocap;
-        core::Rng r = reset_rng.derive("episode", reset_rng.next_u64());
+        core::Rng r = reset_rng.derive(core::streams::episode, reset_rng.next_u64());
         vec.env(i).reset(r);
       }
     }

@@ -45,13 +45,13 @@ data::Dataset collect_with(const std::string& task, const std::string& kind, std
                            std::uint64_t seed) {
   envs::BatchPolicy policy;
   if (kind == "random") {
-    policy = envs::random_policy(core::stream_seed(seed, "dataset-actions"));
-  } else if (auto scripted = envs::scripted_behavior(envs::task_spec(task), kind,
-                                                     core::stream_seed(seed, "dataset-actions"))) {
+    policy = envs::random_policy(core::stream_seed(seed, core::streams::dataset_actions));
+  } else if (auto scripted = envs::scripted_behavior(
+                 envs::task_spec(task), kind, core::stream_seed(seed, core::streams::dataset_actions))) {
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
-    auto gen =
-        std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "dataset-actions")));
+    auto gen = std::make_shared<torch::Generator>(
+        nn::make_generator(core::stream_seed(seed, core::streams::dataset_actions)));
     policy = rl::actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
   core::Progress progress("data " + task + "-" + kind, size, "transitions");
@@ -75,7 +75,8 @@ data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& d
   require(p.demos >= 1, "cloned protocol demos", ">= 1", std::to_string(p.demos));
   // The demos: one env, so the first `demos` episodes are whole within demos x max steps rows.
   const std::int64_t bound = std::int64_t(p.demos) * spec.max_episode_steps;
-  auto all = collect_dataset(task, demonstrator, bound, core::stream_seed(seed, "cloned-demos"), 1);
+  auto all =
+      collect_dataset(task, demonstrator, bound, core::stream_seed(seed, core::streams::cloned_demos), 1);
   std::int64_t ends = 0, cut = all.size();
   for (std::int64_t i = 0; i < all.size(); ++i)
     if ((all.terminals[i] || all.timeouts[i]) && ++ends == p.demos) {
@@ -84,17 +85,17 @@ data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& d
     }
   const data::Dataset demos = all.head(cut);
   nn::TanhGaussianActor bc(spec.obs_dim, spec.act_dim, std::vector<int>{p.hidden, p.hidden});
-  auto init = nn::make_generator(core::stream_seed(seed, "cloned-bc-init"));
+  auto init = nn::make_generator(core::stream_seed(seed, core::streams::cloned_bc_init));
   bc->reset(init);
-  const double loss =
-      rl::behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr, core::stream_seed(seed, "cloned-bc"));
+  const double loss = rl::behavior_clone(bc, demos, p.bc_epochs, p.bc_batch, p.bc_lr,
+                                         core::stream_seed(seed, core::streams::cloned_bc));
   spdlog::info("{}-cloned: behavior cloning on {} demo episodes ({} rows), final loss {:.3f}", spec.name,
                ends, demos.size(), loss);
-  auto gen =
-      std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "cloned-actions")));
+  auto gen = std::make_shared<torch::Generator>(
+      nn::make_generator(core::stream_seed(seed, core::streams::cloned_actions)));
   core::Progress progress("data " + spec.name + "-cloned (imitation rollouts)", size / 2, "transitions");
   auto rollouts = collect_dataset(task, rl::actor_policy(bc, false, gen), size / 2 + spec.max_episode_steps,
-                                  core::stream_seed(seed, "cloned-rollouts"), 10,
+                                  core::stream_seed(seed, core::streams::cloned_rollouts), 10,
                                   [&](std::int64_t n) { progress.set(std::min(n, size / 2)); });
   progress.finish();
   data::Dataset d = head_to_episode_end(rollouts, size / 2);
@@ -174,8 +175,8 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
                              const std::function<void(std::int64_t)>& on_progress) {
   const auto& spec = envs::task_spec(plan.task);
   std::vector<envs::BatchPolicy> actors;
-  auto gen =
-      std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "replay-actions")));
+  auto gen = std::make_shared<torch::Generator>(
+      nn::make_generator(core::stream_seed(seed, core::streams::replay_actions)));
   for (const auto& s : plan.policies) {
     std::string file = (fs::path(folder) / s.file).string();
     if (!fs::exists(file))
@@ -183,7 +184,7 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
                     "no such file");
     actors.push_back(rl::actor_policy(rl::load_actor_file(file, spec.obs_dim, spec.act_dim), false, gen));
   }
-  envs::BatchPolicy uniform = envs::random_policy(core::stream_seed(seed, "replay-uniform"));
+  envs::BatchPolicy uniform = envs::random_policy(core::stream_seed(seed, core::streams::replay_uniform));
   // One env, so the k-th call acts at the run's step k: the actor in force is
   // the last segment starting at or before k (the run's own actor moved every
   // step; each segment replays its first snapshot).
@@ -256,7 +257,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   struct {
     std::string kind;
   } n{r.kind};
-  std::uint64_t seed = core::Rng(r.seed).derive("data-" + n.kind).seed();
+  std::uint64_t seed = core::Rng(r.seed).derive(core::streams::data, n.kind).seed();
   data::Dataset d;
   if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
     d = collect_with(spec.name, n.kind, r.size, seed);
@@ -265,8 +266,8 @@ data::Dataset make_dataset(const DatasetRequest& r) {
                      "a D4RL file passed with --dataset (boms makes no human demonstrations)",
                      "no such protocol");
   } else if (n.kind == "cloned") {
-    auto gen =
-        std::make_shared<torch::Generator>(nn::make_generator(core::stream_seed(seed, "demonstrator")));
+    auto gen = std::make_shared<torch::Generator>(
+        nn::make_generator(core::stream_seed(seed, core::streams::demonstrator)));
     d = cloned_dataset(spec.name, rl::actor_policy(load_behavior_actor(spec.name, "expert"), false, gen),
                        r.size, seed);
   } else if (n.kind ==

@@ -286,12 +286,13 @@ Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEns
           std::to_string(models.size()));
   Eigen::MatrixXd d(n, n);
   for (int i = 0; i < n; ++i) {
-    auto states =
-        rollout_states(models[i], starts, actions_of, steps, task,
-                       core::stream_seed(seed, "fixed-policy-rollout", static_cast<std::uint64_t>(i)));
-    d.row(i) = distance_row(stacked, i, states, actions_of, cfg,
-                            core::stream_seed(seed, "fixed-policy-row", static_cast<std::uint64_t>(i)))
-                   .transpose();
+    auto states = rollout_states(
+        models[i], starts, actions_of, steps, task,
+        core::stream_seed(seed, core::streams::fixed_policy_rollout, static_cast<std::uint64_t>(i)));
+    d.row(i) =
+        distance_row(stacked, i, states, actions_of, cfg,
+                     core::stream_seed(seed, core::streams::fixed_policy_row, static_cast<std::uint64_t>(i)))
+            .transpose();
   }
   return d;
 }

@@ -94,7 +94,7 @@ CandidateSet train_candidates(const data::Dataset& raw, const std::string& task,
                               "epochs");
       progress.set(resumed);
       train_ensemble(
-          d, cfg, core::Rng(root_seed).derive("dynamics", s).seed(),
+          d, cfg, core::Rng(root_seed).derive(core::streams::dynamics, s).seed(),
           [&](const EpochReport& r, ProbabilisticEnsemble& m) {
             char name[32];
             std::snprintf(name, sizeof name, "epoch_%04d.pt", r.epoch);

@@ -18,7 +18,7 @@ VecEnv::VecEnv(const std::string& task, int n) : VecEnv(Model::load(task_spec(ta
 RowMatrix VecEnv::reset(std::uint64_t seed) {
   core::Rng root(seed);
   for (int i = 0; i < size(); ++i) {
-    core::Rng r = root.derive("episode", i);
+    core::Rng r = root.derive(core::streams::episode, i);
     envs_[i]->reset(r);
   }
   return observe();

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/progress.hpp"
+#include "core/streams.hpp"
 #include "rl/fqe.hpp"
 #include "select/selector.hpp"
 
@@ -74,13 +75,14 @@ BaselinePicks run_baselines(RunContext& c) {
       select::ScoreRankedSelector("Validation", Eigen::Map<const Eigen::VectorXd>(neg_mse.data(), c.n()))
           .recommend()
           .candidate;
-  // Evaluation indices 1e6 and 2e6: seeds of their own, apart from the loop's t = 1, 2, ...
-  const OnlineResult v = c.evaluator->evaluate(c.cache->get_or_train(b.validation), 1000000);
+  // Evaluation blocks of their own (core/streams.hpp), apart from the loop's t = 1, 2, ...
+  const OnlineResult v =
+      c.evaluator->evaluate(c.cache->get_or_train(b.validation), core::evaluation_block::validation);
   b.validation_return = mean_of(v.returns);
   b.validation_success = v.success_rate();
   b.fqe = read_fqe(c);
   b.ope = select::ScoreRankedSelector("OPE", fqe_scores(c, b.fqe)).recommend().candidate;
-  const OnlineResult o = c.evaluator->evaluate(c.cache->get_or_train(b.ope), 2000000);
+  const OnlineResult o = c.evaluator->evaluate(c.cache->get_or_train(b.ope), core::evaluation_block::ope);
   b.ope_return = mean_of(o.returns);
   b.ope_success = o.success_rate();
   c.report.seconds_baselines += core::seconds_since(t0);

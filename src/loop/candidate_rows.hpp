@@ -16,8 +16,9 @@ class CandidateRows {
   CandidateRows(const std::string& manifest, const std::string& dataset, const std::string& profile,
                 const std::string& kind, const std::string& policies_dir, std::uint64_t seed, int expected_n);
   ~CandidateRows();
-  Eigen::VectorXd row(int candidate, std::uint64_t stream);  // d(M_c, .) under pi_c
-  std::string policy_file(int candidate);                    // trains it if needed
+  Eigen::VectorXd row(int candidate,
+                      std::uint64_t t);    // d(M_c, .) under pi_c at iteration t: stream ("distance", t)
+  std::string policy_file(int candidate);  // trains it if needed
 
  private:
   struct Impl;

@@ -15,7 +15,7 @@ DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Datase
     : seed_(seed) {
   for (int i = 0; i < set.size(); ++i) models_.push_back(dynamics::load_model(set, i));
   stacked_ = std::make_unique<distance::StackedModels>(models_);
-  auto gen = nn::make_generator(core::Rng(seed).derive("distance-states").seed());
+  auto gen = nn::make_generator(core::Rng(seed).derive(core::streams::distance_states).seed());
   auto idx = torch::randint(q.size(), {n_states}, gen, torch::kLong);
   auto all =
       torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
@@ -23,8 +23,8 @@ DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Datase
   cfg_.alpha = alpha;
 }
 
-Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t stream) const {
-  const std::uint64_t dseed = core::Rng(seed_).derive("distance", stream).seed();
+Eigen::VectorXd DistanceRows::iteration_row(int c, const rl::PolicyPtr& policy, std::uint64_t t) const {
+  const std::uint64_t dseed = core::Rng(seed_).derive(core::streams::distance, t).seed();
   return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, dseed), cfg_, dseed);
 }
 
@@ -73,7 +73,7 @@ CandidateRows::CandidateRows(const std::string& manifest, const std::string& dat
 CandidateRows::~CandidateRows() = default;
 
 Eigen::VectorXd CandidateRows::row(int c, std::uint64_t stream) {
-  return impl_->rows->row(c, impl_->cache->get_or_train(c), stream);
+  return impl_->rows->iteration_row(c, impl_->cache->get_or_train(c), stream);
 }
 
 std::string CandidateRows::policy_file(int c) {

@@ -23,11 +23,13 @@ class DistanceRows {
   // qlearning: the offline data the states are drawn from; n_states of them.
   DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& qlearning, int n_states, double alpha,
                std::uint64_t seed);
-  // The paper's row: the distance between M_c and every M_j on the states,
-  // with actions from `policy` (pi_c: an actor's stochastic draws, a
-  // planner's plans; rl::Policy::act_states), seeded by stream index `stream`.
-  Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t stream) const;
-  // The same with another distance kind (the oracle's paper and RMS matrices).
+  // The paper's row computed at iteration t of a run or a session: the
+  // distance between M_c and every M_j on the states, with actions from
+  // `policy` (pi_c: an actor's stochastic draws, a planner's plans;
+  // rl::Policy::act_states), seeded by the stream ("distance", t) of the
+  // rows' seed. The overloads below take the row's seed itself.
+  Eigen::VectorXd iteration_row(int c, const rl::PolicyPtr& policy, std::uint64_t t) const;
+  // A row of another distance kind on seed `seed` (the oracle's paper and RMS matrices).
   Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                       distance::DistanceKind kind) const;
 

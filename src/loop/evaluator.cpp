@@ -24,7 +24,7 @@ OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor actor, std::uint64_
 }
 
 OnlineResult OnlineEvaluator::evaluate(std::shared_ptr<rl::Policy> policy, std::uint64_t index) {
-  const std::uint64_t seed = core::Rng(seed_).derive("evaluation", index).seed();
+  const std::uint64_t seed = core::Rng(seed_).derive(core::streams::evaluation, index).seed();
   auto st = envs::run_episodes(model_, rl::batch_policy(std::move(policy), true, seed), episodes_, seed);
   OnlineResult r;
   r.returns = st.returns;

@@ -35,7 +35,8 @@ void evaluate_all(RunContext& c, OracleFile& f) {
   for (int i = 0; i < c.n(); ++i) {
     const std::string& key = c.set.candidates[i].hash;
     if (!f.j["returns"].contains(key)) {
-      auto res = c.evaluator->evaluate(c.cache->get_or_train(i), 3000000 + static_cast<std::uint64_t>(i));
+      auto res = c.evaluator->evaluate(c.cache->get_or_train(i),
+                                       core::evaluation_block::oracle + static_cast<std::uint64_t>(i));
       double m = 0;
       for (double r : res.returns) m += r / res.returns.size();
       f.j["returns"][key] = {{"candidate", i}, {"returns", res.returns}, {"mean", m}};
@@ -64,7 +65,8 @@ void matrices_and_psd(RunContext& c, OracleFile& f) {
           std::string(kind) == "paper" ? distance::DistanceKind::paper : distance::DistanceKind::rms;
       std::vector<std::vector<double>> m;
       for (int i = 0; i < N; ++i) {
-        const std::uint64_t dseed = core::Rng(c.options.seed).derive("oracle-distance", i).seed();
+        const std::uint64_t dseed =
+            core::Rng(c.options.seed).derive(core::streams::oracle_distance, i).seed();
         Eigen::VectorXd r = c.rows->row(i, c.cache->get_or_train(i), dseed, k);
         m.emplace_back(r.data(), r.data() + r.size());
       }

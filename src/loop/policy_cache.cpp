@@ -33,11 +33,11 @@ std::string mopo_config_hash(const rl::MopoConfig& c) {
 }
 
 std::uint64_t mopo_policy_seed(std::uint64_t seed, const std::string& candidate_hash) {
-  return core::Rng(seed).derive("mopo-policy/" + candidate_hash).seed();
+  return core::Rng(seed).derive(core::streams::mopo_policy, candidate_hash).seed();
 }
 
 std::uint64_t policy_seed(std::uint64_t seed, const std::string& candidate_hash, rl::PolicySeeds mode) {
-  if (mode == rl::PolicySeeds::shared) return core::Rng(seed).derive("policy-shared").seed();
+  if (mode == rl::PolicySeeds::shared) return core::Rng(seed).derive(core::streams::policy_shared).seed();
   return mopo_policy_seed(seed, candidate_hash);
 }
 

@@ -164,7 +164,7 @@ void run_iteration(RunContext& c) {
   in.id = "run-t" + std::to_string(t);
   if (need_row) {
     auto td = std::chrono::steady_clock::now();
-    in.row = c.rows->row(cand, policy, static_cast<std::uint64_t>(t));
+    in.row = c.rows->iteration_row(cand, policy, static_cast<std::uint64_t>(t));
     c.report.seconds_distance += core::seconds_since(td);
   }
   in.note = {{"t", t}, {"seconds", core::seconds_since(ti)}};

@@ -190,7 +190,7 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
       for (int j = 0; j < N; ++j) full(i, j) = i == j ? 0.0 : distance::weight_distance(models[i], models[j]);
   } else {
     // States: 10 rollouts x 100 steps in each M_i from dataset starts.
-    const std::uint64_t fseed = core::Rng(c.options.seed).derive("fixed-policy-distance").seed();
+    const std::uint64_t fseed = core::Rng(c.options.seed).derive(core::streams::fixed_policy_distance).seed();
     auto sgen = nn::make_generator(fseed);
     auto all = torch::from_blob(c.q.observations.data(), {c.q.size(), c.q.obs_dim}, torch::kFloat);
     auto starts =

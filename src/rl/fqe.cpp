@@ -58,7 +58,7 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
     if (!d.timeouts[i]) keep.push_back(i);
   if (policy.expensive() && static_cast<std::int64_t>(keep.size()) > expensive_rows) {
     // A sample of the rows, from a generator of its own (the fit's draws stay those of `seed`).
-    auto sub = nn::make_generator(core::stream_seed(seed, "fqe-rows"));
+    auto sub = nn::make_generator(core::stream_seed(seed, core::streams::fqe_rows));
     auto perm = torch::randperm(static_cast<std::int64_t>(keep.size()), sub, torch::kLong);
     std::vector<std::int64_t> picked;
     for (int k = 0; k < expensive_rows; ++k) picked.push_back(keep[perm[k].item<std::int64_t>()]);
@@ -73,7 +73,7 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
   torch::Tensor an, pi_init, init_obs;
   {
     torch::NoGradGuard ng;
-    const std::uint64_t aseed = core::stream_seed(seed, "fqe-actions");
+    const std::uint64_t aseed = core::stream_seed(seed, core::streams::fqe_actions);
     // Every row's next state for a network (as before 0.3); the kept rows' only for an expensive policy.
     an = policy.expensive() ? policy.act_states(next.index_select(0, keep_t), true, aseed)
                             : policy.act_states(next, true, aseed).index_select(0, keep_t);

@@ -87,7 +87,7 @@ OnlineSacTrainer::OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg,
 EvalPoint OnlineSacTrainer::evaluate(double wall) {
   auto model = envs::Model::load(envs::task_spec(task_));
   auto st = envs::run_episodes(model, actor_policy(sac_.actor(), true), cfg_.eval_episodes,
-                               core::Rng(seed_).derive("eval", step_).seed());
+                               core::Rng(seed_).derive(core::streams::eval, step_).seed());
   EvalPoint e;
   e.step = step_;
   e.mean_return = st.mean_return();
@@ -134,9 +134,9 @@ std::vector<EvalPoint> OnlineSacTrainer::run(
   if (!out_.empty()) fs::create_directories(out_ + "/policies");
   try_resume();
   envs::Env env(task_);
-  core::Rng rng = core::Rng(seed_).derive("online", step_);
+  core::Rng rng = core::Rng(seed_).derive(core::streams::online, step_);
   std::uint64_t episode = static_cast<std::uint64_t>(step_);
-  core::Rng first = rng.derive("episode", episode++);
+  core::Rng first = rng.derive(core::streams::episode, episode++);
   auto obs = env.reset(first);
   const auto t0 = std::chrono::steady_clock::now();
   auto wall = [&] {
@@ -155,7 +155,7 @@ std::vector<EvalPoint> OnlineSacTrainer::run(
     buffer_.add(obs.data(), act.data(), r.reward, r.obs.data(), r.terminated);  // truncation bootstraps
     obs = r.obs;
     if (r.terminated || r.truncated) {
-      core::Rng er = rng.derive("episode", episode++);
+      core::Rng er = rng.derive(core::streams::episode, episode++);
       obs = env.reset(er);
     }
     ++step_;

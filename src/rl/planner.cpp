@@ -363,10 +363,10 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
 }
 
 std::vector<torch::Generator> MppiPlanner::noise(std::uint64_t s, std::int64_t rows) const {
-  const core::Rng root = core::Rng(seed_).derive("planner-noise", s);
+  const core::Rng root = core::Rng(seed_).derive(core::streams::planner_noise, s);
   std::vector<torch::Generator> g;
   for (std::int64_t b = 0; b < rows; ++b)
-    g.push_back(nn::make_generator(root.derive("row", static_cast<std::uint64_t>(b)).seed()));
+    g.push_back(nn::make_generator(root.derive(core::streams::row, static_cast<std::uint64_t>(b)).seed()));
   return g;
 }
 

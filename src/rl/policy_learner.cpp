@@ -124,7 +124,6 @@ LearnedPolicy RamboLearner::train(const std::string& task, const data::Dataset& 
 
 namespace {
 // The prior does not depend on the run seed: a planner's seed touches only its noise.
-constexpr const char* kPriorStream = "planner-prior";
 }  // namespace
 
 std::string dataset_key(const data::Dataset& d) {
@@ -157,7 +156,7 @@ PlannerPrior PlannerLearner::prior_for(const data::Dataset& d) const {
   if (auto it = priors_.find(name); it != priors_.end()) return it->second;
   auto train_it = [&] {
     PlannerPriorReport rep;
-    auto p = train_planner_prior(d, cfg_, core::stream_seed(0, kPriorStream), &rep);
+    auto p = train_planner_prior(d, cfg_, core::stream_seed(0, core::streams::planner_prior), &rep);
     spdlog::info(
         "planner prior trained on {} rows ({} updates): BC loss {:.4f}, value loss {:.4f} (scale {:.1f})",
         rep.rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
@@ -255,7 +254,6 @@ PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task,
 
 namespace {
 // The base does not depend on the run seed: a fine-tune's seed touches only the fine-tune.
-constexpr const char* kBaseStream = "finetune-base";
 }  // namespace
 
 FinetuneLearner::FinetuneLearner(FinetuneConfig cfg) : cfg_(std::move(cfg)) { check_finetune_config(cfg_); }
@@ -284,7 +282,7 @@ std::string FinetuneLearner::base_for(const data::Dataset& d) const {
     core::FileClaim claim(dir.string() + ".claim", /*wait=*/true);  // another worker may be training it
     if (!fs::exists(dir / "sac_state.pt")) {
       FinetuneBaseReport rep;
-      Sac base = train_finetune_base(d, cfg_, core::stream_seed(0, kBaseStream), &rep);
+      Sac base = train_finetune_base(d, cfg_, core::stream_seed(0, core::streams::finetune_base), &rep);
       spdlog::info(
           "finetune base ({}) on {} rows: BC loss {:.4f}, {} base updates, critic loss {:.4f}, Q {:.1f}, "
           "alpha {:.3f}",

@@ -58,7 +58,7 @@ Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::Probabil
       data_(d),
       model_(model),
       mopo_(task, d, model, cfg_.policy, seed),
-      gen_(nn::make_generator(core::stream_seed(seed, "rambo-adversary"))) {
+      gen_(nn::make_generator(core::stream_seed(seed, core::streams::rambo_adversary))) {
   require(cfg_.adv_weight >= 0, "RAMBO adv_weight", ">= 0 (set it, or use rambo_defaults)",
           std::to_string(cfg_.adv_weight));
   model_opt_ =

@@ -434,7 +434,7 @@ void BomsSelector::update_model() {
     opt.lengthscale.center = k.lengthscale;
     opt.fit_noise = cfg_.noise_mode == NoiseMode::fixed;
     VectorXd known = opt.fit_noise ? VectorXd::Zero(t) : noise;
-    core::Rng fit_rng = rng_.derive("fit", n_tells());
+    core::Rng fit_rng = rng_.derive(core::streams::fit, n_tells());
     MatrixXd extra;
     if (gp_.score_variance() > 0) {
       VectorXd zt(t);

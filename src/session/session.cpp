@@ -288,8 +288,8 @@ void Session::replay() {
     full = std::move(in.full);
     file_rows_ = std::move(in.rows);
   }
-  selector_ =
-      std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive("select"), std::move(full));
+  selector_ = std::make_unique<select::BomsSelector>(n, cfg, core::Rng(seed).derive(core::streams::select),
+                                                     std::move(full));
   if (const auto z = init_scores(recs[0].body, jpath + ":1.scores", n)) {
     try {
       selector_->set_scores(*z);
