@@ -15,13 +15,7 @@
 
 namespace boms::cli {
 
-GlobalOptions& globals() {
-  static GlobalOptions g;
-  return g;
-}
-
-void add_global_options(CLI::App& app) {
-  auto& g = globals();
+void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.add_option("--seed", g.seed, "Root random seed; every component derives its stream from it")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -34,27 +28,20 @@ void add_global_options(CLI::App& app) {
   app.add_option("--log-level", g.log_level, "trace, debug, info, warn, error or off")->capture_default_str();
 }
 
-namespace {
-void (*g_hook)() = nullptr;
-}  // namespace
-
-void set_global_options_hook(void (*hook)()) { g_hook = hook; }
-
-void apply_global_options() {
-  auto& g = globals();
+void apply_global_options(const GlobalOptions& g, const std::function<void(const GlobalOptions&)>& hook) {
   core::set_log_level(g.log_level);
   if (g.quiet) core::set_quiet(true);
-  if (g_hook) g_hook();
+  if (hook) hook(g);
 }
 
-void init_app(CLI::App& app) {
+void init_app(CLI::App& app, GlobalOptions& g) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "boms " BOMS_VERSION);  // the CMake project version
   // Global options (--seed, --threads, ...) are accepted after the subcommand
   // too: a subcommand passes an option it does not know up to its parent.
   // Subcommands inherit this setting, so it is set before they are added.
   app.fallthrough();
-  add_global_options(app);
+  add_global_options(app, g);
 }
 
 std::string shell_quote(const std::string& text) {
@@ -79,8 +66,9 @@ void require_utf8(const std::string& text, const std::string& where) {
   }
 }
 
-int run_app(CLI::App& app, int argc, char** argv) {
-  app.parse_complete_callback([] { apply_global_options(); });
+int run_app(CLI::App& app, const GlobalOptions& g, int argc, char** argv,
+            const std::function<void(const GlobalOptions&)>& hook) {
+  app.parse_complete_callback([&g, &hook] { apply_global_options(g, hook); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

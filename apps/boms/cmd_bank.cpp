@@ -62,7 +62,7 @@ std::string joined_rows(const std::vector<std::string>& rows) {
 
 // The command line recorded in the bank (paths as another machine reads them).
 std::string bank_command(const BankCli& c) {
-  std::string cmd = "boms --seed " + std::to_string(globals().seed) + " bank build " + c.dataset_name +
+  std::string cmd = "boms --seed " + std::to_string(c.o.run.seed) + " bank build " + c.dataset_name +
                     " --profile " + core::readable_path(c.o.run.profile) + " --episodes " +
                     std::to_string(c.o.episodes);
   for (auto [flag, v] :
@@ -75,10 +75,11 @@ std::string bank_command(const BankCli& c) {
 }
 
 // The command line of local worker k.
-std::vector<std::string> worker_argv(const BankCli& c, const std::string& exe, int k) {
+std::vector<std::string> worker_argv(const BankCli& c, const std::string& device, const std::string& exe,
+                                     int k) {
   std::vector<std::string> a = {exe,
                                 "--seed",
-                                std::to_string(globals().seed),
+                                std::to_string(c.o.run.seed),
                                 "--threads",
                                 "1",
                                 "--quiet",
@@ -95,7 +96,7 @@ std::vector<std::string> worker_argv(const BankCli& c, const std::string& exe, i
                                 std::to_string(k),
                                 "--of",
                                 std::to_string(c.o.workers)};
-  if (!globals().device.empty()) a.insert(a.begin() + 1, {"--device", globals().device});
+  if (!device.empty()) a.insert(a.begin() + 1, {"--device", device});
   if (!c.o.rows.empty()) a.insert(a.end(), {"--rows", joined_rows(c.o.rows)});
   for (auto [flag, v] : {std::pair{"--dataset-file", &c.o.run.dataset_file},
                          std::pair{"--candidates", &c.o.run.manifest}, std::pair{"--name", &c.o.run.name},
@@ -106,7 +107,7 @@ std::vector<std::string> worker_argv(const BankCli& c, const std::string& exe, i
 
 }  // namespace
 
-void register_bank(CLI::App& app) {
+void register_bank(CLI::App& app, const GlobalOptions& g) {
   auto c = std::make_shared<BankCli>();
   c->o.workers = std::max(1u, std::thread::hardware_concurrency());
   auto* bank = app.add_subcommand(
@@ -116,14 +117,15 @@ void register_bank(CLI::App& app) {
                                  "Build (or resume) the bank of TASK-KIND: one entry per candidate, then "
                                  "results/banks/TASK-KIND-PROFILE.json");
   add_bank_build_options(b, *c);
-  b->callback([c] {
+  b->callback([c, &g] {
     const auto n = data::parse_dataset_name(c->dataset_name);
     c->o.run.task = n.task;
     c->o.run.kind = n.kind;
-    c->o.run.seed = globals().seed;
+    c->o.run.seed = g.seed;
     c->o.command = bank_command(*c);
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
-    const auto r = campaign::build_bank(c->o, [c, exe](int k) { return worker_argv(*c, exe, k); });
+    const auto r =
+        campaign::build_bank(c->o, [c, exe, &g](int k) { return worker_argv(*c, g.device, exe, k); });
     std::printf("bank %s: %d candidates, %d computed by this process, %d already finished (work folder %s)\n",
                 r.bank_file.empty() ? "(worker)" : r.bank_file.c_str(), r.n, r.computed, r.reused,
                 r.work_dir.c_str());

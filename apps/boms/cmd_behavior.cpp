@@ -34,7 +34,7 @@ struct BehaviorOptions {
   int width = 0;
 };
 
-void behavior_train(const BehaviorOptions& o) {
+void behavior_train(const BehaviorOptions& o, std::uint64_t seed) {
   rl::OnlineSacConfig cfg;
   if (!o.config.empty()) {
     auto c = core::Config::load_file(o.config);
@@ -49,20 +49,19 @@ void behavior_train(const BehaviorOptions& o) {
   std::string out = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
   std::filesystem::create_directories(out);
   core::Progress progress("behavior " + spec.name, cfg.total_steps, "steps");
-  datagen::train_behavior(
-      spec.name, cfg, globals().seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
-        progress.set(step);
-        if (e) {
-          char buf[160];
-          std::snprintf(buf, sizeof buf, "eval %.1f (normalized %.1f)", e->mean_return, e->normalized);
-          progress.note(buf);
-          spdlog::info(
-              "{} step {}: eval return {:.1f} +- {:.1f}, normalized {:.1f}, alpha {:.3f}, {:.0f}s, critic "
-              "loss {:.3f}",
-              spec.name, step, e->mean_return, e->std_return, e->normalized, e->alpha, e->wall_seconds,
-              e->critic_loss);
-        }
-      });
+  datagen::train_behavior(spec.name, cfg, seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
+    progress.set(step);
+    if (e) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "eval %.1f (normalized %.1f)", e->mean_return, e->normalized);
+      progress.note(buf);
+      spdlog::info(
+          "{} step {}: eval return {:.1f} +- {:.1f}, normalized {:.1f}, alpha {:.3f}, {:.0f}s, critic "
+          "loss {:.3f}",
+          spec.name, step, e->mean_return, e->std_return, e->normalized, e->alpha, e->wall_seconds,
+          e->critic_loss);
+    }
+  });
   progress.finish();
   std::printf("done: %s, learning curve %s/curve.csv, policies %s/policies/\n", spec.name.c_str(),
               out.c_str(), out.c_str());
@@ -200,7 +199,7 @@ void behavior_export_replay(const BehaviorOptions& o) {
 
 }  // namespace
 
-void register_behavior(CLI::App& app) {
+void register_behavior(CLI::App& app, const GlobalOptions& g) {
   auto* b = app.add_subcommand("behavior", "Behavior policies: SAC trained online in the true environment");
   b->require_subcommand(1);
   auto o = std::make_shared<BehaviorOptions>();
@@ -215,7 +214,7 @@ void register_behavior(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   t->add_option("--width", o->width, "Hidden width of actor and critics (2 layers)")
       ->check(CLI::PositiveNumber);
-  t->callback([o] { behavior_train(*o); });
+  t->callback([o, &g] { behavior_train(*o, g.seed); });
   auto* e = b->add_subcommand("export",
                               "Pick expert (best evaluation) and medium (closest to 1/3 of it) from a run");
   e->add_option("task", o->task, "Task of the run")->required();

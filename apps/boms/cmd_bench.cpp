@@ -48,9 +48,9 @@ void check_methods_and_custom(BenchCli& c) {
   }
 }
 
-void run_bench(BenchCli& c) {
+void run_bench(BenchCli& c, std::uint64_t seed) {
   check_methods_and_custom(c);
-  c.o.seed = globals().seed;
+  c.o.seed = seed;
   std::vector<bank::Bank> banks;
   for (const auto& f : c.banks) banks.push_back(bank::read_bank(f));
   bank::disambiguate_labels(banks);
@@ -78,7 +78,7 @@ void run_bench(BenchCli& c) {
 
 }  // namespace
 
-void register_bench(CLI::App& app) {
+void register_bench(CLI::App& app, const GlobalOptions& g) {
   auto c = std::make_shared<BenchCli>();
   auto* b = app.add_subcommand("bench",
                                "Replay selection on banks: normalized regret tables (the paper's format) and "
@@ -109,7 +109,7 @@ void register_bench(CLI::App& app) {
                 "[select]; its preset key is the base); labelled by the file's name");
   b->add_option("--out", c->out,
                 "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
-  b->callback([c] { run_bench(*c); });
+  b->callback([c, &g] { run_bench(*c, g.seed); });
 }
 
 }  // namespace boms::cli

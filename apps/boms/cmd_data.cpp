@@ -28,7 +28,7 @@ struct DataOptions {
   bool size_given = false;  // --size on the command line
 };
 
-void data_make(const DataOptions& o) {
+void data_make(const DataOptions& o, std::uint64_t seed) {
   auto n = data::parse_dataset_name(o.name);
   const auto& spec = envs::task_spec(n.task);
   if (n.kind == "medium-replay" && o.size_given)
@@ -38,12 +38,12 @@ void data_make(const DataOptions& o) {
                      std::to_string(o.size));
   std::string dir = o.data_dir.empty() ? data::default_data_dir() : o.data_dir;
   fs::create_directories(dir);
-  std::string path = datagen::dataset_path(dir, spec.name + "-" + n.kind, o.size, globals().seed);
+  std::string path = datagen::dataset_path(dir, spec.name + "-" + n.kind, o.size, seed);
   if (fs::exists(path) && !o.force) {
     std::printf("%s (cached; --force rebuilds)\n", path.c_str());
     return;
   }
-  datagen::DatasetRequest req{spec.name, n.kind, o.size, globals().seed, dir, o.run, o.force};
+  datagen::DatasetRequest req{spec.name, n.kind, o.size, seed, dir, o.run, o.force};
   auto d = datagen::make_dataset(req);
   data::write_d4rl(path, d);
   auto s = data::summarize(d);
@@ -141,7 +141,7 @@ std::string kind_list() {
 
 }  // namespace
 
-void register_data(CLI::App& app) {
+void register_data(CLI::App& app, const GlobalOptions& g) {
   auto* data = app.add_subcommand("data", "D4RL-style datasets: make by protocol, inspect");
   data->require_subcommand(1);
   auto o = std::make_shared<DataOptions>();
@@ -158,9 +158,9 @@ void register_data(CLI::App& app) {
                    "medium-replay from this behavior run's own replay buffer (default: the committed replay "
                    "plan, assets/behavior/TASK-replay.json)");
   make->add_flag("--force", o->force, "Rebuild even if cached");
-  make->callback([o, size] {
+  make->callback([o, size, &g] {
     o->size_given = size->count() > 0;
-    data_make(*o);
+    data_make(*o, g.seed);
   });
   auto* info =
       data->add_subcommand("info", "Sizes, episodes, return statistics and normalized score of a file");

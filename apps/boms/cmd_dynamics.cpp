@@ -23,7 +23,7 @@ struct DynOptions {
 };
 }  // namespace
 
-void register_dynamics(CLI::App& app) {
+void register_dynamics(CLI::App& app, const GlobalOptions& g) {
   auto* dyn = app.add_subcommand("dynamics",
                                  "Probabilistic dynamics ensembles; their checkpoints are the candidates");
   dyn->require_subcommand(1);
@@ -40,7 +40,7 @@ void register_dynamics(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   t->add_option("--config", o->config, "TOML file with a [dynamics] table");
   t->add_option("--out", o->out, "Output folder (default runs/candidates-<dataset name>)");
-  t->callback([o] {
+  t->callback([o, &g] {
     auto raw = data::read_d4rl(o->dataset);
     std::string task = o->task;
     if (task.empty()) {
@@ -54,8 +54,7 @@ void register_dynamics(CLI::App& app) {
     }
     if (o->max_epochs > 0) cfg.max_epochs = o->max_epochs;
     std::string out = o->out.empty() ? "runs/candidates-" + fs::path(o->dataset).stem().string() : o->out;
-    auto set =
-        dynamics::train_candidates(raw, task, o->dataset, cfg, o->seeds, o->keep_last, globals().seed, out);
+    auto set = dynamics::train_candidates(raw, task, o->dataset, cfg, o->seeds, o->keep_last, g.seed, out);
     std::printf("%d candidates: %s/manifest.json\n", set.size(), out.c_str());
   });
 }

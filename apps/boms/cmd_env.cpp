@@ -55,10 +55,9 @@ void env_info(const EnvOptions& o) {
   std::printf("  %-12s %8.4f\n", "total", total);
 }
 
-void env_rollout(const EnvOptions& o) {
+void env_rollout(const EnvOptions& o, std::uint64_t seed) {
   const auto& spec = envs::task_spec(o.task);
   auto model = envs::Model::load(spec);
-  std::uint64_t seed = globals().seed;
   envs::BatchPolicy policy;
   if (o.policy == "random") {
     policy = envs::random_policy(core::stream_seed(seed, core::streams::env_random_policy));
@@ -98,7 +97,7 @@ void env_rollout(const EnvOptions& o) {
 
 }  // namespace
 
-void register_env(CLI::App& app) {
+void register_env(CLI::App& app, const GlobalOptions& g) {
   auto* env = app.add_subcommand("env", "MuJoCo tasks: " + envs::name_list(envs::all_task_names()));
   env->require_subcommand(1);
   auto o = std::make_shared<EnvOptions>();
@@ -123,7 +122,7 @@ void register_env(CLI::App& app) {
       ->capture_default_str();
   roll->add_flag("--stochastic", o->stochastic, "Sample the actor's actions instead of tanh(mean)");
   roll->add_flag("--json", o->json, "Print JSON");
-  roll->callback([o] { env_rollout(*o); });
+  roll->callback([o, &g] { env_rollout(*o, g.seed); });
 }
 
 }  // namespace boms::cli

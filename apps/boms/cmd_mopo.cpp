@@ -109,7 +109,7 @@ void print_check(const CheckOptions* ck, const std::string& pf, const campaign::
   }
 }
 
-void run_check(const CheckOptions* ck) {
+void run_check(const CheckOptions* ck, std::uint64_t seed) {
   auto in = load_inputs(ck->manifest, ck->dataset, ck->profile);
   auto& set = in.set;
   require(ck->index >= 0 && ck->index < set.size(), ck->manifest + ": --index",
@@ -117,8 +117,8 @@ void run_check(const CheckOptions* ck) {
   std::string pf = ck->policy;
   if (pf.empty()) {
     if (ck->cache.empty()) throw InputError("boms mopo check", "--policy FILE or --cache DIR", "neither");
-    loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind),
-                            globals().seed, in.profile.policy_seeds);
+    loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind), seed,
+                            in.profile.policy_seeds);
     if (!cache.has(ck->index))
       throw InputError(
           ck->cache,
@@ -126,15 +126,14 @@ void run_check(const CheckOptions* ck) {
           "none: " + cache.path(ck->index));
     pf = cache.path(ck->index);
   }
-  auto r =
-      campaign::check_candidate_policy(set, ck->index, pf, in.raw, ck->episodes, ck->horizon, globals().seed);
+  auto r = campaign::check_candidate_policy(set, ck->index, pf, in.raw, ck->episodes, ck->horizon, seed);
   if (ck->json) return print_check_json(ck, pf, r);
   print_check(ck, pf, r);
 }
 
 }  // namespace
 
-void register_mopo(CLI::App& app) {
+void register_mopo(CLI::App& app, const GlobalOptions& g) {
   auto* m = app.add_subcommand("mopo", "MOPO policy learning on one candidate model");
   m->require_subcommand(1);
   register_mopo_curves(m);
@@ -154,7 +153,7 @@ void register_mopo(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   t->add_option("--out", o->out, "Save the final actor here");
-  t->callback([o] {
+  t->callback([o, &g] {
     campaign::CurveOptions c;
     c.manifest = o->manifest;
     c.dataset = o->dataset;
@@ -166,7 +165,7 @@ void register_mopo(CLI::App& app) {
     std::printf(
         "epoch,updates,mean_return,mean_length,penalty,model_reward,rollout_survival,q_mean,q_std,alpha,"
         "seconds\n");
-    campaign::mopo_train_curve(c, o->index, globals().seed, o->out, [](const campaign::CurveRow& r) {
+    campaign::mopo_train_curve(c, o->index, g.seed, o->out, [](const campaign::CurveRow& r) {
       std::printf("%d,%lld,%.1f,%.1f,%.4f,%.4f,%.3f,%.2f,%.3f,%.4f,%.0f\n", r.epoch, (long long)r.updates,
                   r.mean_return, r.mean_length, r.penalty, r.model_reward, r.survival, r.q_mean, r.q_std,
                   r.alpha, r.seconds);
@@ -192,7 +191,7 @@ void register_mopo(CLI::App& app) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   c->add_flag("--json", ck->json, "JSON output");
-  c->callback([ck] { run_check(ck.get()); });
+  c->callback([ck, &g] { run_check(ck.get(), g.seed); });
 }
 
 }  // namespace boms::cli

@@ -15,7 +15,7 @@
 
 namespace boms::cli {
 
-void register_policies(CLI::App& app) {
+void register_policies(CLI::App& app, const GlobalOptions& g) {
   // `boms policies train`: fill a run's policy cache ahead of time, e.g. from
   // several processes at once (each skips policies already cached), so the
   // expensive part (one MOPO policy per candidate) uses every core.
@@ -40,12 +40,12 @@ void register_policies(CLI::App& app) {
                  "Train this many policies together as stacked networks (one process, one core)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  pt->callback([co] {
+  pt->callback([co, &g] {
     auto in = load_inputs(co->manifest, co->dataset, co->profile);
     auto& set = in.set;
     auto& q = in.q;
     auto& p = in.profile;
-    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), globals().seed,
+    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), g.seed,
                             p.policy_seeds);
     for (int k = 0; k < set.size(); k += co->batch) {
       std::vector<int> chunk;
@@ -74,11 +74,11 @@ void register_policies(CLI::App& app) {
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   pe->add_option("--out", eo->out, "Write the table as CSV here");
-  pe->callback([eo] {
+  pe->callback([eo, &g] {
     auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
     loop::PolicyCache cache(eo->cache, in.set, in.q, loop::learner_for(in.profile, in.set.task, eo->kind),
-                            globals().seed, in.profile.policy_seeds);
-    loop::OnlineEvaluator ev(in.set.task, eo->episodes, globals().seed);
+                            g.seed, in.profile.policy_seeds);
+    loop::OnlineEvaluator ev(in.set.task, eo->episodes, g.seed);
     const auto rows = campaign::evaluate_cached_policies(cache, in.set, ev);
     const std::string csv = campaign::policy_returns_csv(rows, in.set);
     std::printf("%s", csv.c_str());

@@ -24,7 +24,7 @@ struct RamboOptions {
   int save_every = 0, adv_every = 0, adv_steps = -1, bc_epochs = -1;
 };
 
-void rambo_train(const RamboOptions& o) {
+void rambo_train(const RamboOptions& o, std::uint64_t seed) {
   require(!o.out.empty(), "rambo train --out", "a folder for the candidates", "none");
   auto in = load_inputs(o.manifest, o.dataset, o.profile);
   for (int index : o.indices)
@@ -47,17 +47,17 @@ void rambo_train(const RamboOptions& o) {
   if (!starts) {
     const int index = o.indices[0];
     campaign::train_rambo_candidates(in.set, index, in.q, cfg, o.out, save_every, o.eval_every,
-                                     o.eval_episodes, globals().seed,
+                                     o.eval_episodes, seed,
                                      [&](const campaign::RamboEpoch& e) { print(index, e); });
     return;
   }
   campaign::train_rambo_candidate_starts(in.set, o.indices, in.q, cfg, o.out, save_every, o.eval_every,
-                                         o.eval_episodes, globals().seed, print);
+                                         o.eval_episodes, seed, print);
 }
 
 }  // namespace
 
-void register_rambo(CLI::App& app) {
+void register_rambo(CLI::App& app, const GlobalOptions& g) {
   auto* r =
       app.add_subcommand("rambo", "RAMBO: adversarial model training; its saved models are BOMS candidates");
   r->require_subcommand(1);
@@ -90,7 +90,7 @@ void register_rambo(CLI::App& app) {
       ->capture_default_str();
   rt->add_option("--out", ro->out, "Folder for the RAMBO candidates (manifest.json, epoch_*.pt, policy_*.pt)")
       ->required();
-  rt->callback([ro] { rambo_train(*ro); });
+  rt->callback([ro, &g] { rambo_train(*ro, g.seed); });
 }
 
 }  // namespace boms::cli

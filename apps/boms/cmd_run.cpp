@@ -11,7 +11,7 @@
 
 namespace boms::cli {
 
-void register_run(CLI::App& app) {
+void register_run(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<loop::RunOptions>();
   auto* run = app.add_subcommand(
       "run", "BOMS end to end: dataset, candidates, T iterations, report (default: hopper-medium, quick)");
@@ -42,8 +42,8 @@ void register_run(CLI::App& app) {
   run->add_flag("--oracle", o->oracle,
                 "Also evaluate every candidate's policy online and compute the full N x N distance matrices "
                 "(for regret and the spread of true returns; not charged to BOMS)");
-  run->callback([o] {
-    o->seed = globals().seed;
+  run->callback([o, &g] {
+    o->seed = g.seed;
     auto r = loop::run_boms(*o);
     const auto& spec = envs::task_spec(o->task);
     std::printf("\nBOMS on %s-%s: %d candidates, %d iterations\n", o->task.c_str(), o->kind.c_str(),

@@ -28,7 +28,7 @@ struct DemoOptions {
   std::string config;  // TOML with a [select] table
 };
 
-void run_demo(const DemoOptions& o) {
+void run_demo(const DemoOptions& o, std::uint64_t seed) {
   using namespace boms::select;
   BomsConfig cfg = preset(o.preset);
   std::string label = o.preset;
@@ -46,7 +46,7 @@ void run_demo(const DemoOptions& o) {
     cfg.score_prior = 0;
     label += ", no score covariate";
   }
-  core::Rng root(globals().seed);
+  core::Rng root(seed);
   std::vector<double> boms_sum(o.iterations, 0.0), rand_sum(o.iterations, 0.0);
   core::Progress progress("select demo", o.trials, "trials");
   for (int k = 0; k < o.trials; ++k) {
@@ -68,7 +68,7 @@ void run_demo(const DemoOptions& o) {
   std::printf("Synthetic candidate set: N=%d, hidden %d-d embedding, returns in [0, 3000],\n", o.candidates,
               o.dim);
   std::printf("episode noise std %.0f, %d episodes per evaluation, %d trials, preset '%s', seed %llu.\n",
-              o.noise, o.episodes, o.trials, label.c_str(), (unsigned long long)globals().seed);
+              o.noise, o.episodes, o.trials, label.c_str(), (unsigned long long)seed);
   if (o.batch == 1) {
     std::printf("Mean inference regret of the recommendation after iteration t:\n\n");
     std::printf("%4s  %12s  %12s\n", "t", "BOMS", "Random");
@@ -89,7 +89,7 @@ void run_demo(const DemoOptions& o) {
 
 }  // namespace
 
-void register_select(CLI::App& app) {
+void register_select(CLI::App& app, const GlobalOptions& g) {
   auto* sel = app.add_subcommand("select", "The selection core: GP, kernels, acquisitions, ask/tell");
   sel->require_subcommand(1);
   auto o = std::make_shared<DemoOptions>();
@@ -120,12 +120,12 @@ void register_select(CLI::App& app) {
       ->check(CLI::IsMember(select::preset_names()))
       ->capture_default_str();
   demo->add_option("--config", o->config, "TOML file with a [select] table (over --preset)");
-  demo->callback([o] {
+  demo->callback([o, &g] {
     require(o->batch <= o->candidates, "--batch",
             "at most --candidates (" + std::to_string(o->candidates) + ")", std::to_string(o->batch));
-    run_demo(*o);
+    run_demo(*o, g.seed);
   });
-  register_select_session(sel);
+  register_select_session(sel, g);
 }
 
 }  // namespace boms::cli

@@ -106,11 +106,11 @@ std::vector<double> parse_scores(const std::string& text, const std::string& fil
   return v;
 }
 
-void run_init(const InitOptions& o) {
+void run_init(const InitOptions& o, std::uint64_t global_seed) {
   require_utf8(o.dir, "select init: the session folder");
   session::SessionSpec spec;
   spec.preset = o.preset;
-  spec.seed = o.seed ? *o.seed : globals().seed;
+  spec.seed = o.seed ? *o.seed : global_seed;
   select::BomsConfig cfg = select::preset(o.preset);
   if (!o.config.empty()) {
     spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
@@ -399,7 +399,7 @@ void run_repair(const std::string& dir, bool as_json) {
 }  // namespace
 
 namespace {
-void register_init(CLI::App* sel) {
+void register_init(CLI::App* sel, const GlobalOptions& g) {
   auto io = std::make_shared<InitOptions>();
   auto* init = sel->add_subcommand("init", "Start a crash-safe ask/tell session in folder SESSION");
   init->add_option("session", io->dir, "Session folder (created)")->required();
@@ -425,12 +425,12 @@ void register_init(CLI::App* sel) {
                    "Offline dataset size, to report the budget in %")
       ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 50));
   init->add_flag("--json", io->json, "Machine-readable output");
-  init->callback([io] { run_init(*io); });
+  init->callback([io, &g] { run_init(*io, g.seed); });
 }
 }  // namespace
 
-void register_select_session(CLI::App* sel) {
-  register_init(sel);
+void register_select_session(CLI::App* sel, const GlobalOptions& g) {
+  register_init(sel, g);
 
   auto nd = std::make_shared<std::string>();
   auto np = std::make_shared<bool>(false);

@@ -50,10 +50,11 @@ std::string subcommand(int argc, char** argv) {
 int main(int argc, char** argv) {
   if (subcommand(argc, argv) != "select") exec_full(argv);
   CLI::App app{"boms select: the selection service (model-backed sessions run in boms-full)"};
-  boms::cli::init_app(app);
-  boms::cli::register_select(app);
+  boms::cli::GlobalOptions g;
+  boms::cli::init_app(app, g);
+  boms::cli::register_select(app, g);
   try {
-    return boms::cli::run_app(app, argc, argv);
+    return boms::cli::run_app(app, g, argc, argv);
   } catch (const boms::cli::NeedsFullBinary&) {
     exec_full(argv);
   }

@@ -7,22 +7,22 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"boms: Bayesian-optimization model selection for offline model-based RL"};
-  boms::cli::init_app(app);
+  boms::cli::GlobalOptions g;  // the one copy: commands get a const reference
+  boms::cli::init_app(app, g);
+  boms::cli::register_select(app, g);
+  boms::cli::register_env(app, g);
+  boms::cli::register_behavior(app, g);
+  boms::cli::register_data(app, g);
+  boms::cli::register_dynamics(app, g);
+  boms::cli::register_run(app, g);
+  boms::cli::register_mopo(app, g);
+  boms::cli::register_policies(app, g);
+  boms::cli::register_rambo(app, g);
+  boms::cli::register_bench(app, g);
+  boms::cli::register_bank(app, g);
   // Threads and the device are set here, once, for every command.
-  boms::cli::set_global_options_hook([] {
-    boms::nn::set_threads(boms::cli::globals().threads);
-    if (!boms::cli::globals().device.empty()) boms::nn::set_device(boms::cli::globals().device, "--device");
+  return boms::cli::run_app(app, g, argc, argv, [](const boms::cli::GlobalOptions& o) {
+    boms::nn::set_threads(o.threads);
+    if (!o.device.empty()) boms::nn::set_device(o.device, "--device");
   });
-  boms::cli::register_select(app);
-  boms::cli::register_env(app);
-  boms::cli::register_behavior(app);
-  boms::cli::register_data(app);
-  boms::cli::register_dynamics(app);
-  boms::cli::register_run(app);
-  boms::cli::register_mopo(app);
-  boms::cli::register_policies(app);
-  boms::cli::register_rambo(app);
-  boms::cli::register_bench(app);
-  boms::cli::register_bank(app);
-  return boms::cli::run_app(app, argc, argv);
 }
