@@ -117,8 +117,9 @@ TEST(BankBuild, FinetunePoliciesFillEveryEntry) {
 }
 
 // --rows: only the named distance variants are computed and stored (the
-// whole-matrix ones always are), the choice is recorded, and an unknown name
-// is refused before any work.
+// whole-matrix ones always are), the choice is recorded, more rows can be
+// added later without recomputing an entry, and an unknown name is refused
+// before any work.
 TEST(BankBuild, RowsOptionComputesOnlyTheNamedVariants) {
   nn::set_threads(1);
   clear_launcher();
@@ -131,6 +132,41 @@ TEST(BankBuild, RowsOptionComputesOnlyTheNamedVariants) {
   EXPECT_TRUE(b.distances.count("paper") && b.distances.count("rms"));
   EXPECT_FALSE(b.distances.count("paper-l20"));
   for (const auto& v : campaign::bank_matrix_variants()) EXPECT_TRUE(b.distances.count(v)) << v;
+  // More rows later: each entry keeps its episodes and rows and gets only the new ones.
+  o.rows = {"rms", "paper", "paper-l5"};
+  const auto more = campaign::build_bank(o);
+  EXPECT_EQ(more.reused, 0);
+  EXPECT_EQ(more.computed, more.n);
+  const bank::Bank b2 = bank::read_bank(more.bank_file);
+  for (int i = 0; i < b.n(); ++i) EXPECT_EQ(b2.candidates[i].returns, b.candidates[i].returns) << i;
+  EXPECT_EQ(b2.distances.at("paper"), b.distances.at("paper"));
+  EXPECT_EQ(b2.distances.at("rms"), b.distances.at("rms"));
+  ASSERT_TRUE(b2.distances.count("paper-l5"));
+  EXPECT_GT(b2.distances.at("paper-l5")(0, 1), 0.0);
+
+  // [distance] multistep_states: the multi-step rows on the first M states,
+  // the one-step rows on all of them. M = all the states is the default.
+  const auto with_multistep = [&](int m, const std::string& name) {
+    const std::string toml = root() + "/tiny-" + name + ".toml";
+    std::ifstream in(std::string(BOMS_SOURCE_DIR) + "/configs/profiles/tiny.toml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("[distance]\n");
+    EXPECT_NE(at, std::string::npos);
+    text.insert(at + 11, "multistep_states = " + std::to_string(m) + "\n");
+    std::ofstream(toml) << text;
+    auto p = tiny(name);
+    p.run.profile = toml;
+    p.run.manifest = o.run.runs_dir + "/rows/candidates/manifest.json";
+    p.policies = o.run.runs_dir + "/rows/policies";
+    p.rows = o.rows;
+    fs::remove_all(p.run.runs_dir + "/" + name);
+    return bank::read_bank(campaign::build_bank(p).bank_file);
+  };
+  const bank::Bank all = with_multistep(200, "ms-all"), part = with_multistep(20, "ms-part");
+  EXPECT_EQ(all.distances.at("paper-l5"), b2.distances.at("paper-l5"));
+  EXPECT_EQ(part.distances.at("paper"), b2.distances.at("paper"));
+  EXPECT_GT((part.distances.at("paper-l5") - b2.distances.at("paper-l5")).cwiseAbs().maxCoeff(), 0.0);
+  for (int i = 0; i < b.n(); ++i) EXPECT_EQ(part.candidates[i].returns, b.candidates[i].returns) << i;
   auto bad = tiny("rows-bad");
   bad.rows = {"paper", "paper-l7"};
   try {

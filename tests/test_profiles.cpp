@@ -81,6 +81,14 @@ TEST(Profiles, AllProfilesLoadWithStrictKeys) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("run.episodez"), std::string::npos) << e.what();
   }
+  std::ofstream(bad) << "[distance]\nstates = 100\nmultistep_states = 101\n";
+  try {
+    loop::load_profile(bad);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("distance.multistep_states"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("101"), std::string::npos) << e.what();
+  }
   try {  // the error lists the profiles found by name
     loop::load_profile("nonexistent-profile");
     FAIL();

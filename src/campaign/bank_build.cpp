@@ -69,25 +69,36 @@ std::string entry_path(const std::string& work, int i) {
   return work + "/candidate-" + std::to_string(i) + ".json";
 }
 
-bool entry_done(const loop::RunContext& c, const std::string& work, int i,
-                const std::vector<RowVariant>& variants) {
+// The entry of candidate i if it was computed for this candidate, this policy
+// (the same run folder built with another learner, settings or seeds mode is
+// recomputed: the policy file's name holds the learner's settings) and this
+// many episodes, with every row it holds sized for this set (a row of a set
+// of another size, a manifest that grew since, is never assembled). Torn or
+// foreign files count as absent.
+std::optional<json> entry_of(const loop::RunContext& c, const std::string& work, int i, int episodes) {
   const std::string p = entry_path(work, i);
-  if (!fs::exists(p)) return false;
+  if (!fs::exists(p)) return std::nullopt;
   try {
     json j = json::parse(std::ifstream(p));
-    if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return false;
-    // An entry of another policy (the same run folder built with another
-    // learner, settings or seeds mode) is recomputed: the policy file's name
-    // holds the learner's settings.
-    if (j.at("policy").get<std::string>() != c.cache->path(i)) return false;
-    // Each row holds the distances to every candidate: one computed for a set of
-    // another size (a manifest that grew since) is recomputed, never assembled.
-    for (const auto& v : variants)
-      if (j.at("rows").at(v.name).size() != static_cast<std::size_t>(c.n())) return false;
-    return true;
+    if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return std::nullopt;
+    if (j.at("policy").get<std::string>() != c.cache->path(i)) return std::nullopt;
+    if (j.at("returns").size() != static_cast<std::size_t>(episodes)) return std::nullopt;
+    for (const auto& [name, row] : j.at("rows").items())
+      if (row.size() != static_cast<std::size_t>(c.n())) return std::nullopt;
+    return j;
   } catch (const std::exception&) {
-    return false;  // torn or foreign: recomputed
+    return std::nullopt;
   }
+}
+
+// An entry holding every chosen variant's row.
+bool entry_done(const loop::RunContext& c, const std::string& work, int i, int episodes,
+                const std::vector<RowVariant>& variants) {
+  const auto j = entry_of(c, work, i, episodes);
+  if (!j) return false;
+  for (const auto& v : variants)
+    if (!j->at("rows").contains(v.name)) return false;
+  return true;
 }
 
 // The paper variant's whole matrix under this policy (the same samples as its
@@ -123,34 +134,44 @@ std::optional<Eigen::MatrixXd> entry_matrix(const json& j, int n) {
   return d;
 }
 
+// Candidate i's entry: its policy's evaluation episodes, FQE estimate and
+// rows. An entry of the same policy that lacks some of the chosen variants
+// keeps its episodes, estimate and rows and gets only the missing rows (a
+// bank built with --rows paper,rms first, its multi-step rows later).
 void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker,
                    const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
-  loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
-  const auto online = ev.evaluate(policy, core::evaluation_block::bank + static_cast<std::uint64_t>(i));
-  const double fqe =
-      rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
-  const std::uint64_t rseed =
-      core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
-  json rows = json::object();
+  json j;
+  if (auto old = entry_of(c, work, i, episodes)) {
+    j = std::move(*old);
+  } else {
+    loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
+    const auto online = ev.evaluate(policy, core::evaluation_block::bank + static_cast<std::uint64_t>(i));
+    const double fqe =
+        rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
+    j = {{"hash", c.set.candidates[i].hash},
+         {"policy", c.cache->path(i)},
+         {"returns", online.returns},
+         {"holdout_mse", c.set.candidates[i].holdout_mse},
+         {"fqe", fqe},
+         {"rows", json::object()}};
+    if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
+  }
+  const std::uint64_t rseed = core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
   for (const auto& v : variants) {
+    if (j["rows"].contains(v.name)) continue;
     distance::DistanceConfig cfg = c.rows->config();
     cfg.kind = v.config.kind;
     cfg.alpha = v.config.alpha;
     cfg.rollout_length = v.config.rollout_length;
     const Eigen::VectorXd r = c.rows->row(i, policy, rseed, cfg);
-    rows[v.name] = std::vector<double>(r.data(), r.data() + r.size());
+    j["rows"][v.name] = std::vector<double>(r.data(), r.data() + r.size());
   }
-  const json matrices = policy_matrices(c, policy, rseed, variants);
-  json j = {{"hash", c.set.candidates[i].hash},
-            {"policy", c.cache->path(i)},
-            {"returns", online.returns},
-            {"holdout_mse", c.set.candidates[i].holdout_mse},
-            {"fqe", fqe},
-            {"rows", rows},
-            {"worker", worker}};  // which worker or rank computed it (not part of the bank)
-  if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
-  if (!matrices.empty()) j["matrices"] = matrices;
+  if (!j.contains("matrices")) {
+    const json matrices = policy_matrices(c, policy, rseed, variants);
+    if (!matrices.empty()) j["matrices"] = matrices;
+  }
+  j["worker"] = worker;  // which worker or rank computed it last (not part of the bank)
   core::write_file_atomic(entry_path(work, i), j.dump() + "\n");
 }
 
@@ -180,7 +201,7 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
       if (k % of != worker) continue;
       std::vector<int> chunk;
       for (int i = k * batch; i < std::min(c.n(), (k + 1) * batch); ++i)
-        if (!entry_done(c, work, i, variants) && !c.cache->has(i))
+        if (!entry_done(c, work, i, episodes, variants) && !c.cache->has(i))
           chunk.push_back(i);  // a chunk whose policies exist logs nothing
       if (chunk.empty()) continue;
       spdlog::info("worker {}: training the policies of candidates {}-{} together (chunk {} of {})", worker,
@@ -192,9 +213,9 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
   int seen = 0;
   for (int i : order) {
     pb.set(++seen);
-    if (entry_done(c, work, i, variants)) continue;
+    if (entry_done(c, work, i, episodes, variants)) continue;
     core::FileClaim claim(entry_path(work, i) + ".claim", /*wait=*/false);
-    if (!claim.held() || entry_done(c, work, i, variants)) continue;
+    if (!claim.held() || entry_done(c, work, i, episodes, variants)) continue;
     compute_entry(c, work, i, episodes, worker, variants);
     ++computed;
   }
@@ -335,7 +356,7 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   rep.work_dir = c->dir + "/bank";
   fs::create_directories(rep.work_dir);
   const auto variants = chosen_variants(o.rows);  // checked before any work
-  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i, variants) ? 1 : 0;
+  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i, o.episodes, variants) ? 1 : 0;
 
   std::vector<int> children;  // local workers 1..W-1, started by worker 0 of a local build
   if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)
@@ -355,9 +376,9 @@ BankBuildReport build_bank(const BankBuildOptions& in,
 
   // Worker 0 completes what is left (a worker that died released its claims), then assembles.
   for (int i = 0; i < c->n(); ++i) {
-    if (entry_done(*c, rep.work_dir, i, variants)) continue;
+    if (entry_done(*c, rep.work_dir, i, o.episodes, variants)) continue;
     core::FileClaim claim(entry_path(rep.work_dir, i) + ".claim", /*wait=*/true);
-    if (entry_done(*c, rep.work_dir, i, variants)) continue;
+    if (entry_done(*c, rep.work_dir, i, o.episodes, variants)) continue;
     compute_entry(*c, rep.work_dir, i, o.episodes, 0, variants);
     ++rep.computed;
   }

@@ -10,17 +10,16 @@
 
 namespace boms::loop {
 
-DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& q, int n_states,
-                           double alpha, std::uint64_t seed)
-    : seed_(seed) {
+DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& q,
+                           const distance::DistanceConfig& cfg, std::uint64_t seed)
+    : cfg_(cfg), seed_(seed) {
   for (int i = 0; i < set.size(); ++i) models_.push_back(dynamics::load_model(set, i));
   stacked_ = std::make_unique<distance::StackedModels>(models_);
   auto gen = nn::make_generator(core::Rng(seed).derive(core::streams::distance_states).seed());
-  auto idx = torch::randint(q.size(), {n_states}, gen, torch::kLong);
+  auto idx = torch::randint(q.size(), {cfg.states}, gen, torch::kLong);
   auto all =
       torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
   states_ = nn::to_device(all.index_select(0, idx).clone());
-  cfg_.alpha = alpha;
 }
 
 Eigen::VectorXd DistanceRows::iteration_row(int c, const rl::PolicyPtr& policy, std::uint64_t t) const {
@@ -37,7 +36,10 @@ Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint6
 
 Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                                   const distance::DistanceConfig& cfg) const {
-  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), cfg, seed);
+  const auto m = cfg.multistep_states;
+  const bool fewer = cfg.rollout_length > 1 && m > 0 && m < states_.size(0);
+  const torch::Tensor& s = fewer ? states_.narrow(0, 0, m) : states_;
+  return distance::distance_row(*stacked_, c, s, rl::state_actions(policy, false, seed), cfg, seed);
 }
 
 Eigen::MatrixXd DistanceRows::matrix(const rl::PolicyPtr& policy, std::uint64_t seed,
@@ -67,7 +69,7 @@ CandidateRows::CandidateRows(const std::string& manifest, const std::string& dat
   m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind),
                                           seed, m.profile.policy_seeds);
   m.rows =
-      std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance_states, m.profile.distance_alpha, seed);
+      std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance, seed);
 }
 
 CandidateRows::~CandidateRows() = default;

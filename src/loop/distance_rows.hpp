@@ -20,9 +20,10 @@ namespace boms::loop {
 
 class DistanceRows {
  public:
-  // qlearning: the offline data the states are drawn from; n_states of them.
-  DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& qlearning, int n_states, double alpha,
-               std::uint64_t seed);
+  // qlearning: the offline data the states are drawn from; cfg.states of
+  // them; cfg (the profile's [distance]) is config(), the rows' defaults.
+  DistanceRows(const dynamics::CandidateSet& set, const data::Dataset& qlearning,
+               const distance::DistanceConfig& cfg, std::uint64_t seed);
   // The paper's row computed at iteration t of a run or a session: the
   // distance between M_c and every M_j on the states, with actions from
   // `policy` (pi_c: an actor's stochastic draws, a planner's plans;
@@ -37,7 +38,9 @@ class DistanceRows {
   const std::vector<dynamics::ProbabilisticEnsemble>& models() const { return models_; }
   const distance::StackedModels& stacked() const { return *stacked_; }
   const distance::DistanceConfig& config() const { return cfg_; }
-  // A row under another distance configuration (kind, alpha, l), same states.
+  // A row under another distance configuration (kind, alpha, l), same
+  // states; a multi-step one (l > 1) on the first cfg.multistep_states of
+  // them when that is set.
   Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                       const distance::DistanceConfig& cfg) const;
   // The whole N x N matrix under `policy` (one-step cfg), whose row c is row(c, policy, seed, cfg).

@@ -1,6 +1,7 @@
 #include "loop/profile.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -84,8 +85,9 @@ Profile load_profile(const std::string& name_or_path) {
   p.finetune.tune = p.mopo;
   p.finetune = rl::finetune_config_from_toml(c.section("finetune"), p.finetune);
   auto dist = c.section("distance");
-  p.distance_states = dist.get("states", p.distance_states);
-  p.distance_alpha = dist.get("alpha", p.distance_alpha);
+  p.distance.states = dist.get("states", p.distance.states);
+  p.distance.alpha = dist.get("alpha", p.distance.alpha);
+  p.distance.multistep_states = dist.get("multistep_states", p.distance.multistep_states);
   auto run = c.section("run");
   p.iterations = run.get("T", p.iterations);
   p.episodes = run.get("episodes", p.episodes);
@@ -110,7 +112,12 @@ Profile load_profile(const std::string& name_or_path) {
             return s;
           }(),
       "'" + p.policy_method + "'");
-  require_config(p.distance_states > 0, path + ": distance.states", "> 0", std::to_string(p.distance_states));
+  require_config(p.distance.states > 0, path + ": distance.states", "> 0", std::to_string(p.distance.states));
+  require_config(p.distance.multistep_states >= 0 && p.distance.multistep_states <= p.distance.states,
+                 path + ": distance.multistep_states", "in [0, distance.states] (0: all the states)",
+                 std::to_string(p.distance.multistep_states));
+  require_config(std::isfinite(p.distance.alpha) && p.distance.alpha >= 0, path + ": distance.alpha", ">= 0",
+                 std::to_string(p.distance.alpha));
   nn::set_device_default(p.device, path + ": run.device");  // unless --device chose one
   return p;
 }

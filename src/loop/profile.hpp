@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "distance/config.hpp"
 #include "dynamics/ensemble_config.hpp"
 #include "rl/configs.hpp"
 #include "select/selector.hpp"
@@ -31,8 +32,7 @@ struct Profile {
   // SAC networks and rates are [mopo.sac]'s, its rollouts default to [mopo]'s.
   rl::FinetuneConfig finetune;
   rl::FqeConfig fqe;
-  int distance_states = 1000;
-  double distance_alpha = 1.0;
+  distance::DistanceConfig distance;  // [distance]: states, alpha, multistep_states
   int iterations = 20;  // T
   int episodes = 5;     // K
   // [run] policy_batch: when a run needs many candidates' policies at once (the

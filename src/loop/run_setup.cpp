@@ -122,7 +122,7 @@ void load_candidates(RunContext& c) {
   if (c.set.obs_dim != c.spec->obs_dim || c.set.act_dim != c.spec->act_dim)
     throw InputError(o.manifest, "candidates for task " + c.spec->name,
                      "dims " + std::to_string(c.set.obs_dim) + "/" + std::to_string(c.set.act_dim));
-  c.rows = std::make_unique<DistanceRows>(c.set, c.q, p.distance_states, p.distance_alpha, o.seed);
+  c.rows = std::make_unique<DistanceRows>(c.set, c.q, p.distance, o.seed);
   c.report.candidates = c.n();
   c.report.seconds_dynamics += core::seconds_since(t0);
   if (o.manifest.empty())
