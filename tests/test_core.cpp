@@ -1,5 +1,7 @@
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -7,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/claim.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -48,6 +51,75 @@ TEST(Files, ReadablePathDropsTheMachinesPrefixes) {
     ::setenv("HOME", saved.c_str(), 1);
   else
     ::unsetenv("HOME");
+}
+
+// commit_file / commit_folder: the new content replaces the old whole; a
+// target that cannot be replaced is an IoError naming it, and the
+// temporary is gone either way.
+TEST(Files, CommitReplacesWholeAndCleansUp) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "commit";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  core::write_file_atomic((d / "a.txt").string(), "old\n");
+  std::ofstream(d / "a.tmp") << "new\n";
+  core::commit_file((d / "a.tmp").string(), (d / "a.txt").string());
+  EXPECT_EQ(slurp(d / "a.txt"), "new\n");
+  EXPECT_FALSE(fs::exists(d / "a.tmp"));
+  fs::create_directories(d / "folder" / "inside");
+  std::ofstream(d / "b.tmp") << "x";
+  try {
+    core::commit_file((d / "b.tmp").string(), (d / "folder").string());
+    ADD_FAILURE() << "a file renamed over a folder";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("folder"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "b.tmp"));
+  EXPECT_THROW(core::write_file_atomic((d / "folder").string(), "x"), IoError);
+  // A folder: the old one's files are gone, the new one's are there.
+  fs::create_directories(d / "ckpt");
+  std::ofstream(d / "ckpt" / "old.pt") << "1";
+  fs::create_directories(d / "ckpt.tmp" / "sub");
+  std::ofstream(d / "ckpt.tmp" / "new.pt") << "2";
+  std::ofstream(d / "ckpt.tmp" / "sub" / "deep.pt") << "3";
+  core::commit_folder((d / "ckpt.tmp").string(), (d / "ckpt").string());
+  EXPECT_FALSE(fs::exists(d / "ckpt" / "old.pt"));
+  EXPECT_EQ(slurp(d / "ckpt" / "new.pt"), "2");
+  EXPECT_EQ(slurp(d / "ckpt" / "sub" / "deep.pt"), "3");
+  EXPECT_FALSE(fs::exists(d / "ckpt.tmp"));
+}
+
+// lock_fd: an exclusive lock excludes every other, shared ones coexist, a
+// bounded wait gives up, and FileClaim goes through it.
+TEST(Files, LockFdExcludesAndWaitsBoundedly) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::path(BOMS_BINARY_DIR) / "test_tmp" / "lock";
+  fs::create_directories(d);
+  const std::string p = (d / "f").string();
+  std::ofstream(p) << "x";
+  const int a = ::open(p.c_str(), O_RDWR), b = ::open(p.c_str(), O_RDWR);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  EXPECT_TRUE(core::lock_fd(a, core::LockMode::exclusive, 0.0, p));
+  EXPECT_FALSE(core::lock_fd(b, core::LockMode::exclusive, 0.0, p));
+  EXPECT_FALSE(core::lock_fd(b, core::LockMode::shared, 0.05, p));
+  ::close(a);  // releases
+  EXPECT_TRUE(core::lock_fd(b, core::LockMode::shared, 0.0, p));
+  const int c = ::open(p.c_str(), O_RDWR);
+  EXPECT_TRUE(core::lock_fd(c, core::LockMode::shared, 0.0, p));
+  ::close(b);
+  ::close(c);
+  {
+    core::FileClaim first((d / "g.claim").string(), false);
+    core::FileClaim second((d / "g.claim").string(), false);
+    EXPECT_TRUE(first.held());
+    EXPECT_FALSE(second.held());
+  }
+  EXPECT_FALSE(fs::exists(d / "g.claim"));  // removed by its holder
 }
 
 TEST(Rng, SameSeedSameStreamDifferentNamesDiffer) {

@@ -3,9 +3,19 @@
 // releases it when the holder dies, so a crash leaves no stale claim.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace boms::core {
+
+// The one flock helper (claims, session journals). An exclusive or shared
+// lock on the open file `fd`: wait_seconds < 0 waits as long as it takes, 0
+// tries once, > 0 retries until then, calling `waiting` once when a wait
+// passes a second. True when taken; an error other than "held by another"
+// is an IoError naming `where`.
+enum class LockMode { shared, exclusive };
+bool lock_fd(int fd, LockMode mode, double wait_seconds, const std::string& where,
+             const std::function<void()>& waiting = {});
 
 class FileClaim {
  public:

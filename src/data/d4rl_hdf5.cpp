@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 
 namespace boms::data {
@@ -269,7 +270,7 @@ void write_d4rl(const std::string& path, const Dataset& d) {
       H5Awrite(a, st, v.c_str());
     }
   }
-  std::filesystem::rename(tmp, path);
+  core::commit_file(tmp, path);
 }
 
 namespace {

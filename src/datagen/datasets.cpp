@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
@@ -166,9 +167,7 @@ void write_replay_plan(const std::string& path, const ReplayPlan& p, const std::
                       {"total", p.total},
                       {"policies", pol},
                       {"made_by", made_by}};
-  std::string tmp = path + ".tmp";
-  std::ofstream(tmp) << j.dump(2) << "\n";
-  fs::rename(tmp, path);
+  core::write_file_atomic(path, j.dump(2) + "\n");
 }
 
 data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, std::uint64_t seed,

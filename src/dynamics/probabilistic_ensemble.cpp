@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
@@ -234,9 +235,7 @@ void save_training_state(const std::string& state_file, const nlohmann::json& id
   nlohmann::json j = identity;
   j["epoch"] = epoch;
   j["stopped"] = stopped;
-  const std::string tmp = state_file + ".tmp";
-  std::ofstream(tmp) << j.dump(1) << "\n";
-  std::filesystem::rename(tmp, state_file);
+  core::write_file_atomic(state_file, j.dump(1) + "\n");
   for (const char* ext : {".model", ".adam", ".state"})
     std::filesystem::remove(epoch_base(state_file, epoch - 1) + ext);
 }

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/files.hpp"
 #include "core/progress.hpp"
 #include "core/streams.hpp"
 #include "rl/fqe.hpp"
@@ -37,7 +38,7 @@ Eigen::VectorXd fqe_scores(RunContext& c, json& fqe) {
       fqe[key] = rl::fqe_estimate(c.q, c.cache->get_or_train(i), c.profile.fqe, c.options.seed,
                                   c.profile.planner.fqe_rows)
                      .estimate;
-      std::ofstream(path) << fqe.dump(2) << "\n";
+      core::write_file_atomic(path, fqe.dump(2) + "\n");  // each estimate kept as it lands
     }
     scores[i] = fqe[key].get<double>();
     pb.set(i + 1);

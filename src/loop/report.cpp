@@ -182,7 +182,7 @@ fig.savefig(sys.argv[1] + "/returns.png", dpi=120)
 }  // namespace
 
 void write_report(const RunContext& c, const BaselinePicks* b, const json* oracle) {
-  std::ofstream(c.dir + "/summary.json") << summary_of(c, b, oracle).dump(2) << "\n";
+  core::write_file_atomic(c.dir + "/summary.json", summary_of(c, b, oracle).dump(2) + "\n");
   write_markdown(c, b, oracle);
   write_plot(c.dir);
 }

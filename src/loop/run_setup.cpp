@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
@@ -75,7 +76,7 @@ void make_folder(RunContext& c) {
               {"dataset_file", o.dataset_file},
               {"manifest", o.manifest},
               {"distance_policy", o.distance_policy}};
-  std::ofstream(c.dir + "/config.json") << cfg.dump(2) << "\n";
+  core::write_file_atomic(c.dir + "/config.json", cfg.dump(2) + "\n");
   fs::copy_file(c.profile.source, c.dir + "/profile.toml", fs::copy_options::overwrite_existing);
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "nn/device_tensor.hpp"
 
@@ -29,7 +30,7 @@ void atomic_save(torch::serialize::OutputArchive& ar, const std::string& path) {
   } catch (const c10::Error& e) {
     throw IoError(path, "a writable file", std::string("write failed: ") + e.what_without_backtrace());
   }
-  std::filesystem::rename(tmp, path);
+  core::commit_file(tmp, path);
 }
 
 torch::serialize::InputArchive open(const std::string& path) {
@@ -160,8 +161,7 @@ void save_tensors(const std::map<std::string, torch::Tensor>& t, const std::stri
 void save_adam(const torch::optim::Adam& o, const std::string& path) {
   torch::serialize::OutputArchive ar;
   o.save(ar);
-  ar.save_to(path + ".tmp");
-  std::filesystem::rename(path + ".tmp", path);
+  atomic_save(ar, path);
 }
 
 void load_adam(torch::optim::Adam& o, const std::string& path) {

@@ -111,8 +111,7 @@ void OnlineSacTrainer::write_checkpoint() {
     f << step_ << " " << (curve_.empty() ? 0.0 : curve_.back().wall_seconds) << "\n";
   }
   write_curve_csv(tmp + "/curve.csv", curve_);
-  fs::remove_all(dir);
-  fs::rename(tmp, dir);  // the checkpoint appears whole or not at all
+  core::commit_folder(tmp, dir);  // the checkpoint appears whole or not at all
 }
 
 bool OnlineSacTrainer::try_resume() {

@@ -290,8 +290,7 @@ std::string FinetuneLearner::base_for(const data::Dataset& d) const {
       const fs::path tmp = dir.string() + ".tmp";
       fs::remove_all(tmp);
       base.save_checkpoint(tmp.string());
-      fs::remove_all(dir);
-      fs::rename(tmp, dir);
+      core::commit_folder(tmp.string(), dir.string());
     }
   }
   bases_.emplace(name, dir.string());

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "nn/device_tensor.hpp"
 #include "nn/serialize.hpp"
 
@@ -83,8 +84,7 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
     }
     nn::save_tensors({{"stats", t}}, tmp + "/mopo_stats.pt");
     std::ofstream(tmp + kDone) << epoch << "\n";
-    fs::remove_all(checkpoint_dir);
-    fs::rename(tmp, checkpoint_dir);  // whole or not at all
+    core::commit_folder(tmp, checkpoint_dir);  // whole or not at all
   };
   std::int64_t step = static_cast<std::int64_t>(start) * cfg_.steps_per_epoch;
   std::vector<Batch> batches(P);

@@ -15,7 +15,9 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 
 namespace boms::session {
@@ -86,14 +88,7 @@ bool decode_line(std::string_view line, nlohmann::json& body, std::string& reaso
   return true;
 }
 
-void fsync_dir(const std::string& file) {
-  auto dir = std::filesystem::path(file).parent_path();
-  int d = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (d >= 0) {
-    ::fsync(d);
-    ::close(d);
-  }
-}
+void fsync_dir(const std::string& file) { core::fsync_parent(file); }
 
 // The count of acknowledged records, kept beside the journal (<journal>.acked,
 // one fixed-width line rewritten in place after each append's fsync): a
@@ -236,11 +231,8 @@ void replace_records(const std::string& path, std::vector<nlohmann::json>& good)
   int t = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (t < 0) throw IoError(tmp, "a writable file next to the journal", errno_text());
   write_all(t, text, tmp);
-  ::fsync(t);
   ::close(t);
-  if (::rename(tmp.c_str(), path.c_str()) != 0)
-    throw IoError(path, "a journal that can be replaced", errno_text());
-  fsync_dir(path);
+  core::commit_file(tmp, path);
 }
 
 }  // namespace
@@ -252,7 +244,7 @@ JournalRepair repair_journal(const std::string& path) {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+  if (!core::lock_fd(fd, core::LockMode::exclusive, 0.0, path))
     throw IoError(path, "a journal no other boms process has open",
                   "locked (finish or stop that process first)");
   struct stat st {};
@@ -338,22 +330,12 @@ Journal Journal::open(const std::string& path, Mode mode) {
   int fd = ::open(path.c_str(), (mode == Mode::write ? O_RDWR : O_RDONLY) | O_CLOEXEC);
   if (fd < 0) throw IoError(path, "an existing session journal", "cannot open: " + errno_text());
   Journal j(path, fd, mode);
-  const int op = (mode == Mode::write ? LOCK_EX : LOCK_SH) | LOCK_NB;
-  const auto start = std::chrono::steady_clock::now();
-  bool told = false;
-  while (::flock(fd, op) != 0) {
-    if (errno != EWOULDBLOCK && errno != EINTR)
-      throw IoError(path, "a lockable journal", "flock failed: " + errno_text());
-    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (waited >= lock_timeout())
-      throw IoError(path, "the session's lock within " + std::to_string(lock_timeout()) + " s",
-                    "still locked by another boms process (or another open in this one)");
-    if (!told && waited > 1.0) {
-      spdlog::info("{}: waiting for another boms process to finish with this session", path);
-      told = true;
-    }
-    ::usleep(2000);
-  }
+  const auto lock = mode == Mode::write ? core::LockMode::exclusive : core::LockMode::shared;
+  if (!core::lock_fd(fd, lock, lock_timeout(), path, [&] {
+        spdlog::info("{}: waiting for another boms process to finish with this session", path);
+      }))
+    throw IoError(path, "the session's lock within " + std::to_string(lock_timeout()) + " s",
+                  "still locked by another boms process (or another open in this one)");
   j.read_all();
   return j;
 }
@@ -362,7 +344,7 @@ Journal Journal::create(const std::string& path, nlohmann::json first) {
   int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError(path, "a new journal file", "cannot create: " + errno_text());
   Journal j(path, fd, Mode::write);
-  if (::flock(fd, LOCK_EX) != 0) throw IoError(path, "a lockable journal", "flock failed: " + errno_text());
+  core::lock_fd(fd, core::LockMode::exclusive, -1.0, path);
   j.append(std::move(first));
   fsync_dir(path);
   return j;
