@@ -286,6 +286,48 @@ TEST(BomsRun, FixedPolicyDistancesAndOracle) {
   ASSERT_TRUE(oracle_value.count(rep.chosen)) << "candidate " << rep.chosen;
   EXPECT_LE(oracle_value.at(rep.chosen), sp.at("best").get<double>() + 1e-3);  // the CSV's rounding, as above
   EXPECT_GT(s.at("oracle").at("min_kernel_eigenvalue_rms").at("1.0x_median").get<double>(), -1e-8);
+  // The report's regrets: the chosen candidate's at its oracle mean, Random's
+  // exact expectation with the same T, both between 0 and best - worst.
+  ASSERT_TRUE(rep.has_oracle);
+  EXPECT_NEAR(rep.oracle_best, sp.at("best").get<double>(), 1e-9);
+  EXPECT_NEAR(rep.regret_boms, rep.oracle_best - oracle_value.at(rep.chosen), 1e-3);
+  EXPECT_EQ(rep.random_T, std::min(rep.iterations, rep.candidates));
+  for (double r : {rep.regret_boms, rep.regret_random}) {
+    EXPECT_GE(r, -1e-9);
+    EXPECT_LE(r, rep.oracle_best - rep.oracle_worst + 1e-9);
+  }
+  // Random's expectation with T picks lies below the mean candidate's regret (T >= 1).
+  double mean = 0;
+  for (const auto& [cand, v] : oracle_value) mean += v / oracle_value.size();
+  EXPECT_LE(rep.regret_random, rep.oracle_best - mean + 1e-3);
+}
+
+// [run] oracle = true in a profile runs the oracle without the flag; --no-oracle wins.
+TEST(BomsRun, ProfileOracleAndNoOracle) {
+  nn::set_threads(1);
+  const std::string toml = root() + "/tiny-oracle.toml";
+  {
+    std::ifstream in(std::string(BOMS_SOURCE_DIR) + "/configs/profiles/tiny.toml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("[run]\n");
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + 6, "oracle = true\n");
+    std::ofstream(toml) << text;
+  }
+  auto o = tiny("profile-oracle");
+  o.profile = toml;
+  o.baselines = false;
+  const auto rep = loop::run_boms(o);
+  EXPECT_TRUE(rep.has_oracle);
+  EXPECT_TRUE(fs::exists(rep.dir + "/oracle.json"));
+  auto off = tiny("profile-no-oracle");
+  off.profile = toml;
+  off.baselines = false;
+  off.no_oracle = true;
+  const auto none = loop::run_boms(off);
+  EXPECT_FALSE(none.has_oracle);
+  EXPECT_FALSE(fs::exists(none.dir + "/oracle.json"));
+  EXPECT_TRUE(loop::load_profile("quick").oracle);  // make run shows every pick's regret
 }
 
 TEST(BomsRun, ReproduceCommandKeepsEveryResultChangingOption) {

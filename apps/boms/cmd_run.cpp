@@ -11,6 +11,23 @@
 
 namespace boms::cli {
 
+namespace {
+// The oracle's lines: the candidates' spread, then each pick's regret, raw
+// and normalized as in the paper (100 x regret / the best return).
+void print_oracle(const loop::RunReport& r) {
+  const auto norm = [&](double x) { return r.oracle_best > 0 ? 100.0 * x / r.oracle_best : 0.0; };
+  std::printf("  oracle (every candidate online, not charged): best %.1f, median %.1f, worst %.1f\n",
+              r.oracle_best, r.oracle_median, r.oracle_worst);
+  std::printf(
+      "  regret against the best (normalized): BOMS %.1f (%.1f), Random with T = %d %.1f (%.1f, expected)",
+      r.regret_boms, norm(r.regret_boms), r.random_T, r.regret_random, norm(r.regret_random));
+  if (r.validation_pick >= 0)
+    std::printf(", Validation %.1f (%.1f), OPE %.1f (%.1f)", r.regret_validation, norm(r.regret_validation),
+                r.regret_ope, norm(r.regret_ope));
+  std::printf("\n");
+}
+}  // namespace
+
 void register_run(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<loop::RunOptions>();
   auto* run = app.add_subcommand(
@@ -41,7 +58,9 @@ void register_run(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   run->add_flag("--oracle", o->oracle,
                 "Also evaluate every candidate's policy online and compute the full N x N distance matrices "
-                "(for regret and the spread of true returns; not charged to BOMS)");
+                "(for regret and the spread of true returns; not charged to BOMS); profiles with [run] "
+                "oracle = true (quick) do so by default");
+  run->add_flag("--no-oracle", o->no_oracle, "No oracle, even where the profile asks for one");
   run->callback([o, &g] {
     o->seed = g.seed;
     auto r = loop::run_boms(*o);
@@ -60,11 +79,13 @@ void register_run(CLI::App& app, const GlobalOptions& g) {
           r.validation_pick, r.validation_return, r.ope_pick, r.ope_return);
     if (r.validation_pick >= 0 && spec.hooks)
       std::printf("  their success rates: Validation %.2f, OPE %.2f\n", r.validation_success, r.ope_success);
+    if (r.has_oracle) print_oracle(r);
     std::printf(
         "  time: dataset %.0fs, dynamics %.0fs, policies %.0fs, evaluation %.0fs, distances %.0fs, baselines "
         "%.0fs\n",
         r.seconds_dataset, r.seconds_dynamics, r.seconds_policies, r.seconds_evaluation, r.seconds_distance,
         r.seconds_baselines);
+    if (r.has_oracle) std::printf("  oracle: %.0fs (not charged)\n", r.seconds_oracle);
     std::printf("  %s/report.md, iterations.jsonl, summary.json, returns.png\n", r.dir.c_str());
     std::printf("  session (the run's journal): boms select status %s\n",
                 shell_quote(r.dir + "/session").c_str());

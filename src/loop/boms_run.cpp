@@ -1,6 +1,7 @@
 #include "loop/boms_run.hpp"
 
 #include <cctype>
+#include <chrono>
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -26,6 +27,24 @@ std::string shell_word(const std::string& s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
+
+// Each pick's regret against the best of the oracle's candidate means: BOMS's
+// and the baselines' picks at their own oracle means (not the runs' noisy
+// evaluations), Random's exact expectation with the same T.
+void add_oracle_regrets(RunReport& rep, const RunContext& c, const nlohmann::json& o) {
+  const auto mean_of = [&](int i) {
+    return o.at("returns").at(c.set.candidates[i].hash).at("mean").get<double>();
+  };
+  rep.has_oracle = true;
+  rep.oracle_best = o.at("spread").at("best").get<double>();
+  rep.oracle_median = o.at("spread").at("median").get<double>();
+  rep.oracle_worst = o.at("spread").at("worst").get<double>();
+  if (rep.chosen >= 0) rep.regret_boms = rep.oracle_best - mean_of(rep.chosen);
+  rep.random_T = o.at("random").at("T").get<int>();
+  rep.regret_random = rep.oracle_best - o.at("random").at("mean_return").get<double>();
+  if (rep.validation_pick >= 0) rep.regret_validation = rep.oracle_best - mean_of(rep.validation_pick);
+  if (rep.ope_pick >= 0) rep.regret_ope = rep.oracle_best - mean_of(rep.ope_pick);
+}
 }  // namespace
 
 std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T,
@@ -38,6 +57,7 @@ std::string reproduce_command(const RunOptions& o, const std::string& task, cons
   if (o.distance_policy != "current") c += " --distance-policy " + shell_word(o.distance_policy);
   if (!o.baselines) c += " --no-baselines";
   if (o.oracle) c += " --oracle";
+  if (o.no_oracle) c += " --no-oracle";
   return c;
 }
 
@@ -77,7 +97,12 @@ RunReport run_boms(const RunOptions& o) {
     rep.ope_success = baselines->ope_success;
   }
   std::optional<nlohmann::json> oracle;
-  if (o.oracle) oracle = run_oracle(*c, baselines ? baselines->fqe : read_fqe(*c));
+  if ((o.oracle || c->profile.oracle) && !o.no_oracle) {
+    const auto t0 = std::chrono::steady_clock::now();
+    oracle = run_oracle(*c, baselines ? baselines->fqe : read_fqe(*c));
+    rep.seconds_oracle = core::seconds_since(t0);
+    add_oracle_regrets(rep, *c, *oracle);
+  }
   write_report(*c, baselines ? &*baselines : nullptr, oracle ? &*oracle : nullptr);
   return rep;
 }

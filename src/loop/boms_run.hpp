@@ -31,8 +31,9 @@ struct RunOptions {
   // the dataset alone), "uniform" (random actions), on 10 rollouts x 100 steps
   // in each M_i; and "weights" (weight/bias distance).
   std::string distance_policy = "current";
-  bool oracle = false;  // also evaluate every candidate online and compute the full
-                        // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
+  bool oracle = false;     // also evaluate every candidate online and compute the full
+                           // distance matrices (oracle.json/.csv: true spread, regret, PSD check)
+  bool no_oracle = false;  // not even when the profile asks for it ([run] oracle)
 };
 
 struct RunReport {
@@ -48,7 +49,15 @@ struct RunReport {
   int validation_pick = -1, ope_pick = -1;
   double validation_return = 0, ope_return = 0;
   double seconds_dataset = 0, seconds_dynamics = 0, seconds_policies = 0, seconds_evaluation = 0,
-         seconds_distance = 0, seconds_baselines = 0;
+         seconds_distance = 0, seconds_baselines = 0, seconds_oracle = 0;
+  // With the oracle (every candidate evaluated, not charged): the candidates'
+  // K-episode means, and each pick's regret against the best of them (BOMS's
+  // and the baselines' picks at their oracle means; Random's exact
+  // expectation with the same T).
+  bool has_oracle = false;
+  double oracle_best = 0, oracle_median = 0, oracle_worst = 0;
+  double regret_boms = 0, regret_random = 0, regret_validation = 0, regret_ope = 0;
+  int random_T = 0;
 };
 
 RunReport run_boms(const RunOptions& o);

@@ -93,6 +93,7 @@ Profile load_profile(const std::string& name_or_path) {
   p.episodes = run.get("episodes", p.episodes);
   p.policy_batch = run.get("policy_batch", p.policy_batch);
   p.device = run.get("device", p.device);
+  p.oracle = run.get("oracle", p.oracle);
   p.select = select::config_from_toml(c.section("select"));
   p.select_toml = "[select]\n" + c.section("select").toml_text() + "\n";
   c.check_all_used();

@@ -33,8 +33,8 @@ struct Profile {
   rl::FinetuneConfig finetune;
   rl::FqeConfig fqe;
   distance::DistanceConfig distance;  // [distance]: states, alpha, multistep_states
-  int iterations = 20;  // T
-  int episodes = 5;     // K
+  int iterations = 20;                // T
+  int episodes = 5;                   // K
   // [run] policy_batch: when a run needs many candidates' policies at once (the
   // OPE baseline, the oracle), train this many together as stacked networks
   // (PolicyCache::train_batch_unless_claimed). 1: one at a time.
@@ -42,6 +42,9 @@ struct Profile {
   // [run] device: where networks train ("cpu", "cuda", "cuda:N"; nn/device.hpp);
   // empty: the CPU. The global --device wins over it.
   std::string device;
+  // [run] oracle = true: `boms run` evaluates every candidate too (as
+  // `--oracle`), so its report gives each pick's regret (quick: make run).
+  bool oracle = false;
   select::BomsConfig select;
   std::string select_toml;  // the profile's [select] table as TOML text ("[select]\n..."), for sessions
 };
