@@ -155,9 +155,11 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
          {"holdout_mse", c.set.candidates[i].holdout_mse},
          {"fqe", fqe},
          {"rows", json::object()}};
-    if (!online.successes.empty()) j["successes"] = online.successes;  // tasks with a success rule (pen, door)
+    if (!online.successes.empty())
+      j["successes"] = online.successes;  // tasks with a success rule (pen, door)
   }
-  const std::uint64_t rseed = core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
+  const std::uint64_t rseed =
+      core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
   for (const auto& v : variants) {
     if (j["rows"].contains(v.name)) continue;
     distance::DistanceConfig cfg = c.rows->config();
@@ -356,7 +358,8 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   rep.work_dir = c->dir + "/bank";
   fs::create_directories(rep.work_dir);
   const auto variants = chosen_variants(o.rows);  // checked before any work
-  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i, o.episodes, variants) ? 1 : 0;
+  for (int i = 0; i < c->n(); ++i)
+    rep.reused += entry_done(*c, rep.work_dir, i, o.episodes, variants) ? 1 : 0;
 
   std::vector<int> children;  // local workers 1..W-1, started by worker 0 of a local build
   if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)

@@ -68,8 +68,7 @@ CandidateRows::CandidateRows(const std::string& manifest, const std::string& dat
   m.profile = load_profile(profile);
   m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind),
                                           seed, m.profile.policy_seeds);
-  m.rows =
-      std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance, seed);
+  m.rows = std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance, seed);
 }
 
 CandidateRows::~CandidateRows() = default;
