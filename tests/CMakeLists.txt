@@ -64,13 +64,17 @@ if(BOMS_PYTHON_MODULE)
   add_test(NAME PythonModule.SessionsPosteriorErrorsBatches
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python_module.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
   # Under the sanitizers the module needs the ASan runtime loaded before the
-  # interpreter's libraries ("ASan runtime does not come first"), and
-  # Python's own allocations are not ours to report.
+  # interpreter's libraries ("ASan runtime does not come first"), with
+  # libstdc++ beside it (the interpreter does not link it, and ASan's
+  # __cxa_throw interceptor must find the real one when the module throws),
+  # and Python's own allocations are not ours to report.
   set(BOMS_PYTHON_TEST_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
   if(BOMS_SANITIZE)
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE BOMS_ASAN_LIB OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND BOMS_PYTHON_TEST_ENV "LD_PRELOAD=${BOMS_ASAN_LIB}" "ASAN_OPTIONS=detect_leaks=0")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so.6
+                    OUTPUT_VARIABLE BOMS_STDCXX_LIB OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND BOMS_PYTHON_TEST_ENV "LD_PRELOAD=${BOMS_ASAN_LIB}:${BOMS_STDCXX_LIB}" "ASAN_OPTIONS=detect_leaks=0")
   endif()
   set_tests_properties(PythonModule.SessionsPosteriorErrorsBatches PROPERTIES LABELS python TIMEOUT 300
                        ENVIRONMENT "${BOMS_PYTHON_TEST_ENV}")
@@ -78,7 +82,9 @@ if(BOMS_PYTHON_MODULE)
   add_test(NAME ReadmeCommands.FastBlocksRun
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/readme_commands.py $<TARGET_FILE:boms>
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(ReadmeCommands.FastBlocksRun PROPERTIES LABELS readme TIMEOUT 300)
+  # Its python blocks import the module: the same environment as above.
+  set_tests_properties(ReadmeCommands.FastBlocksRun PROPERTIES LABELS readme TIMEOUT 300
+                       ENVIRONMENT "${BOMS_PYTHON_TEST_ENV}")
   # Every option of every command in docs/GUIDE.md's tables, and none that is gone.
   add_test(NAME GuideOptions.EveryOptionDocumented
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/guide_options.py $<TARGET_FILE:boms>
