@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The kernel ablation of docs/RESULTS.md as one markdown table.
 
-usage: scripts/ablation_table.py [TABLES_DIR] [T]   (defaults: results/banks/tables, 20)
+usage: scripts/ablation_table.py [TABLES_DIR] [T]   (defaults: results/banks/mopo-per-candidate/tables, 20)
 
 Reads TABLES_DIR/regret.csv (BOMS, paper distance) and every
 TABLES_DIR/kernel-VARIANT/regret.csv that scripts/bank_tables.sh writes, and
@@ -22,7 +22,7 @@ def read(path, T):
 
 
 def main():
-    d = sys.argv[1] if len(sys.argv) > 1 else "results/banks/tables"
+    d = sys.argv[1] if len(sys.argv) > 1 else "results/banks/mopo-per-candidate/tables"
     T = int(sys.argv[2]) if len(sys.argv) > 2 else 20
     cols = {"paper": read(os.path.join(d, "regret.csv"), T)}
     for v in sorted(os.listdir(d)):

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The door-open banks' tables of docs/RESULTS.md ("Manipulation banks") from
-# the committed banks in results/banks/metaworld/ into
-# results/banks/metaworld/tables/, with K = 10 evaluation episodes: door's
+# the committed banks in results/banks/mopo-per-candidate/metaworld/ into
+# results/banks/mopo-per-candidate/metaworld/tables/, with K = 10 evaluation episodes: door's
 # episodes are 500 steps, so 10 of them are the 5,000 transitions the paper's
 # K = 5 MuJoCo episodes (1,000 steps) and K = 20 pen episodes (100 steps,
 # 2,000) are about. success.md is the paper's door table's success-rate row.
@@ -9,4 +9,4 @@
 # temporary folder and requires identical files.
 # usage: scripts/door_tables.sh BOMS_BINARY OUT_DIR
 set -eu
-exec sh "$(dirname "$0")/dir_tables.sh" results/banks/metaworld 10 "${1:-build/bin/boms}" "${2:-results/banks/metaworld/tables}"
+exec sh "$(dirname "$0")/dir_tables.sh" results/banks/mopo-per-candidate/metaworld 10 "${1:-build/bin/boms}" "${2:-results/banks/mopo-per-candidate/metaworld/tables}"

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Our replayed regrets next to the paper's Table 2 (normalized regret).
 
-usage: scripts/paper_table.py [TABLES_DIR]           (default results/banks/tables)
+usage: scripts/paper_table.py [TABLES_DIR]           (default results/banks/mopo-per-candidate/tables)
        scripts/paper_table.py --alpha [TABLES_DIR]   (Table 5: alpha = 10 / 1 / 0.1)
 
 Reads TABLES_DIR/regret.csv (written by scripts/bank_tables.sh) and prints one
@@ -147,8 +147,8 @@ def main():
     if args and args[0] == "--variant":
         return variant_counts(args[1:])
     if args and args[0] == "--alpha":
-        return alpha_table(args[1] if len(args) > 1 else "results/banks/tables")
-    d = args[0] if args else "results/banks/tables"
+        return alpha_table(args[1] if len(args) > 1 else "results/banks/mopo-per-candidate/tables")
+    d = args[0] if args else "results/banks/mopo-per-candidate/tables"
     cells = {}
     order = []
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):

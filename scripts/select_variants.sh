@@ -18,8 +18,8 @@ run() {  # toml out folder K name
 for v in negative-variance/project repeats/separate; do
   out="$ROOT/$(dirname $v)"
   toml="configs/experiments/select/$v.toml"
-  run "$toml" "$out" results/banks 5 mujoco
+  run "$toml" "$out" results/banks/mopo-per-candidate 5 mujoco
   run "$toml" "$out" results/banks/rambo 5 rambo
-  run "$toml" "$out" results/banks/adroit 20 adroit
-  run "$toml" "$out" results/banks/metaworld 10 metaworld
+  run "$toml" "$out" results/banks/mopo-per-candidate/adroit 20 adroit
+  run "$toml" "$out" results/banks/mopo-per-candidate/metaworld 10 metaworld
 done

@@ -4,12 +4,12 @@
 # banks with trial seeds from --seed 1000 (the reported tables use --seed 0),
 # 200 trials, T = 20, K = 5, the paper distance. Writes per-variant tables
 # and a summary (mean normalized regret over the banks at T = 5, 10, 20)
-# to OUT (default results/banks/tuning).
+# to OUT (default results/banks/mopo-per-candidate/tuning).
 # usage: [JOBS=N] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT]
 set -eu
 BOMS=${1:-build/bin/boms}
-OUT=${2:-results/banks/tuning}
-BANKS=$(ls results/banks/*.json)
+OUT=${2:-results/banks/mopo-per-candidate/tuning}
+BANKS=$(ls results/banks/mopo-per-candidate/*.json)
 mkdir -p "$OUT"
 # One replay per variant; JOBS of them at a time (default 1; the variants are
 # independent, so JOBS=2 halves the wall time on two free cores).

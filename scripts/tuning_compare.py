@@ -5,7 +5,7 @@ many banks each is ahead on by more than two standard errors of the
 difference (treating the two variants' replays as independent; they share trial seeds, so this is approximate).
 
 usage: /usr/bin/python3 scripts/tuning_compare.py TUNING_DIR VARIANT_A VARIANT_B
-e.g.   /usr/bin/python3 scripts/tuning_compare.py results/banks/tuning tuned-no-prior tuned
+e.g.   /usr/bin/python3 scripts/tuning_compare.py results/banks/mopo-per-candidate/tuning tuned-no-prior tuned
 """
 import csv
 import math

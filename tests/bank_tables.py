@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
-results/banks/tables/, results/banks/rambo/tables/ and
-results/banks/adroit/tables/ and results/banks/metaworld/tables/ come out of
-the committed banks again (scripts/bank_tables.sh, rambo_tables.sh,
-adroit_tables.sh and door_tables.sh into a
-temporary folder, every file identical).
+results/banks/tables/ (the v2 banks), results/banks/rambo/tables/ and the
+control banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
+metaworld/tables}/ come out of the committed banks again
+(scripts/bank_tables.sh, rambo_tables.sh, mopo_per_candidate_tables.sh,
+adroit_tables.sh and door_tables.sh into a temporary folder, every file
+identical).
 
 usage: bank_tables.py BOMS_BINARY SOURCE_DIR [--scripts a.sh,b.sh]
 --scripts: only these scripts' tables (the sanitizer build's smaller set: its
@@ -43,10 +44,12 @@ def main():
     if len(sys.argv) > 4 and sys.argv[3] == "--scripts":
         only = set(sys.argv[4].split(","))
     bad, missing = [], False
+    control = ("results", "banks", "mopo-per-candidate")
     every = (("bank_tables.sh", ("results", "banks", "tables")),
              ("rambo_tables.sh", ("results", "banks", "rambo", "tables")),
-             ("adroit_tables.sh", ("results", "banks", "adroit", "tables")),
-             ("door_tables.sh", ("results", "banks", "metaworld", "tables")))
+             ("mopo_per_candidate_tables.sh", control + ("tables",)),
+             ("adroit_tables.sh", control + ("adroit", "tables")),
+             ("door_tables.sh", control + ("metaworld", "tables")))
     unknown = (only or set()) - {s for s, _ in every}
     if unknown:
         sys.exit(f"--scripts: expected some of {', '.join(s for s, _ in every)}, found {', '.join(sorted(unknown))}")
