@@ -12,6 +12,7 @@ usage: bank_tables.py BOMS_BINARY SOURCE_DIR [--scripts a.sh,b.sh]
 replays are about 10x slower, and every script runs the same replay code).
 """
 import filecmp
+import glob
 import os
 import subprocess
 import sys
@@ -55,6 +56,9 @@ def main():
         sys.exit(f"--scripts: expected some of {', '.join(s for s, _ in every)}, found {', '.join(sorted(unknown))}")
     for script, committed in every:
         if only is not None and script not in only:
+            continue
+        if script == "bank_tables.sh" and not glob.glob(os.path.join(source, "results", "banks", "*.json")):
+            print("bank_tables.sh: no v2 banks committed yet (results/banks/*.json), nothing to regenerate")
             continue
         b = regenerate(boms, source, script, os.path.join(source, *committed))
         if b is None:
