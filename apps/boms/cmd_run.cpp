@@ -13,18 +13,21 @@ namespace boms::cli {
 
 namespace {
 // The oracle's lines: the candidates' spread, then each pick's regret, raw
-// and normalized as in the paper (100 x regret / the best return).
+// and normalized as in the paper (100 x regret / the best return), every
+// pick valued at the oracle's K-episode mean. Random's figure is its exact
+// expectation were its T evaluations the oracle's means (no noise), so it
+// is a lower bound for Random with noisy evaluations.
 void print_oracle(const loop::RunReport& r) {
   const auto norm = [&](double x) { return r.oracle_best > 0 ? 100.0 * x / r.oracle_best : 0.0; };
   std::printf("  oracle (every candidate online, not charged): best %.1f, median %.1f, worst %.1f\n",
               r.oracle_best, r.oracle_median, r.oracle_worst);
-  std::printf(
-      "  regret against the best (normalized): BOMS %.1f (%.1f), Random with T = %d %.1f (%.1f, expected)",
-      r.regret_boms, norm(r.regret_boms), r.random_T, r.regret_random, norm(r.regret_random));
+  std::printf("  regret of each pick at its oracle mean (normalized): BOMS %.1f (%.1f)", r.regret_boms,
+              norm(r.regret_boms));
   if (r.validation_pick >= 0)
     std::printf(", Validation %.1f (%.1f), OPE %.1f (%.1f)", r.regret_validation, norm(r.regret_validation),
                 r.regret_ope, norm(r.regret_ope));
-  std::printf("\n");
+  std::printf("\n  Random with T = %d, were its evaluations noise-free (expected): %.1f (%.1f)\n", r.random_T,
+              r.regret_random, norm(r.regret_random));
 }
 }  // namespace
 
