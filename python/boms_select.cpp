@@ -113,7 +113,7 @@ PySession init_session(const std::string& path, std::optional<int> n, py::object
   spec.preset = preset;
   spec.scores = std::move(scores);
   spec.seed = seed;
-  if (config) spec.config_toml = *config;
+  if (config) spec.config = select::config_from_text(*config, "Session.init config", preset);
   if (!provenance.is_none())
     spec.provenance =
         nlohmann::json::parse(py::module_::import("json").attr("dumps")(provenance).cast<std::string>());

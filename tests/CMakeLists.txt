@@ -11,7 +11,7 @@ function(boms_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 
-boms_test(test_core SOURCES test_core.cpp LIBS boms_core)
+boms_test(test_core SOURCES test_core.cpp test_fields.cpp LIBS boms_core)
 boms_test(test_select SOURCES test_gaussian_process.cpp test_acquisition.cpp test_selector.cpp
           test_hyperparameters.cpp LIBS boms_select)
 boms_test(test_envs SOURCES test_envs.cpp LIBS boms_envs)

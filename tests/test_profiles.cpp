@@ -34,6 +34,7 @@
 #include "rl/policy.hpp"
 #include "rl/policy_learner.hpp"
 #include "rl/stacked_mopo.hpp"
+#include "select/presets.hpp"
 #include "session/session.hpp"
 
 using namespace boms;
@@ -105,14 +106,22 @@ TEST(Profiles, EveryProfileUnderConfigsLoads) {
     EXPECT_NE(std::find(names.begin(), names.end(), p), names.end()) << p;
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
   for (const auto& n : names) EXPECT_NO_THROW(loop::load_profile(n)) << n;
-  int files = 0;
+  int files = 0, tables = 0;
   for (const char* sub : {"configs/banks", "configs/experiments"})
     for (const auto& e : fs::recursive_directory_iterator(fs::path(BOMS_SOURCE_DIR) / sub)) {
-      if (e.path().extension() != ".toml" ||
-          e.path().string().find("/experiments/select/") != std::string::npos)
-        continue;  // the [select] files are not profiles
+      if (e.path().extension() != ".toml") continue;
+      if (e.path().string().find("/experiments/select/") != std::string::npos) {
+        // [select] tables, not profiles: selector configurations over `paper`
+        std::ifstream f(e.path());
+        std::stringstream text;
+        text << f.rdbuf();
+        EXPECT_NO_THROW(select::config_from_text(text.str(), e.path().string())) << e.path();
+        ++tables;
+        continue;
+      }
       EXPECT_NO_THROW(loop::load_profile(e.path().string())) << e.path();
       ++files;
     }
   EXPECT_GE(files, 25);
+  EXPECT_GE(tables, 2);
 }

@@ -408,3 +408,33 @@ TEST(Boms, ScorePriorLearnsTheScoresDirectionFromEvaluations) {
     if (plain.records()[j].tells == 0) lo = std::min(lo, mp[j]), hi = std::max(hi, mp[j]);
   EXPECT_LT(hi - lo, 1e-6);
 }
+
+// The one [select] reader also writes: every preset of every generation, and
+// a config that differs from all of them, round-trip through the TOML that a
+// session journal stores, whatever base preset reads it back.
+TEST(Presets, ResolvedConfigRoundTripsThroughItsToml) {
+  std::vector<BomsConfig> configs;
+  for (int g = 1; g <= kPresetGeneration; ++g)
+    for (const auto& name : preset_names()) configs.push_back(preset(name, g));
+  BomsConfig odd = preset("paper");
+  odd.kernel = KernelType::matern12;
+  odd.lengthscale = 0.1 + 0.2;
+  odd.acquisition.type = AcquisitionType::noisy_ei;
+  odd.acquisition.nei_samples = 33;
+  odd.fit.restarts = 9;
+  odd.score = "validation";
+  odd.score_prior = 1.0 / 3.0;
+  odd.negative_variance = NegativeVariance::project;
+  odd.distances = DistanceSource::matrix;
+  configs.push_back(odd);
+  for (const auto& c : configs) {
+    const std::string text = config_to_toml(c);
+    for (const auto& base : preset_names()) {
+      EXPECT_EQ(config_from_text(text, "journal", base), c) << text;
+      EXPECT_EQ(config_from_text(text, "journal", base, 1), c) << "generation 1 base\n" << text;
+    }
+  }
+  EXPECT_EQ(config_from_text("", "none", "tuned"), preset("tuned"));
+  EXPECT_THROW(config_from_text("[select]\nlengthscale = 0.0\n", "bad"), ConfigError);
+  EXPECT_THROW(config_from_text("[other]\nx = 1\n", "stray"), ConfigError);  // only [select]
+}

@@ -458,6 +458,33 @@ TEST(Session, ReplayReproducesTheInMemorySelectorExactly) {
 // no scores) reopens as generation 1, without the covariate, and asks what
 // that selector asks; a new `tuned` session without scores is refused at
 // init; a generation from a newer boms is refused with the field named.
+// A session made from a resolved configuration (a profile's [select]) keeps
+// every key of it in the init record and reopens with exactly it, even when
+// the record names another preset.
+TEST(Session, ReopensWithTheResolvedConfigurationItWasMadeWith) {
+  const int n = 8;
+  const std::string dir = temp_dir("resolved");
+  SessionSpec spec = matrix_spec(n, 2);
+  select::BomsConfig cfg = select::preset("paper");
+  cfg.kernel = select::KernelType::matern12;
+  cfg.lengthscale = 0.7;
+  cfg.acquisition.beta_scale = 0.2;
+  cfg.recommend = select::RecommendMode::posterior_mean;
+  spec.config = cfg;
+  spec.preset = "authors";  // a label only: the resolved config wins
+  Session::create(dir, spec);
+  {
+    auto s = Session::open(dir, Journal::Mode::write);
+    EXPECT_EQ(s.selector().config(), cfg);
+    EXPECT_EQ(s.init().at("config_toml").get<std::string>(), select::config_to_toml(cfg));
+    s.tell(tell_of(s.next(), {1.0, 2.0}));
+  }
+  auto again = Session::open(dir, Journal::Mode::read);
+  EXPECT_EQ(again.selector().config(), cfg);
+  EXPECT_EQ(again.tells().size(), 1u);
+  fs::remove_all(dir);
+}
+
 TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
   const int n = 12;
   const std::string dir = temp_dir("generation");
@@ -479,6 +506,7 @@ TEST(Session, APresetKeepsTheMeaningItHadWhenTheSessionWasMade) {
     fs::remove(jp + ".acked");  // a session made before 0.3 has no count of acknowledged records
   };
   init.erase("preset_generation");  // as written before the field existed
+  init["config_toml"] = "";         // and with the user's table (none), not the resolved config
   init["scores"] = nullptr;
   rewrite(init);
   select::BomsSelector ref(n, select::preset("tuned", 1), core::Rng(5).derive("select"),
@@ -513,7 +541,8 @@ TEST(Session, IndefiniteKernelIsClippedAndReported) {
   spec.seed = 3;
   spec.distances_text = "0 0.001 50\n0.001 0 0.001\n50 0.001 0\n";
   spec.distances = parse_distances(spec.distances_text, "test", 3);
-  spec.config_toml = "[select]\nlengthscale_mode = \"fixed\"\nlengthscale = 1.0\n";
+  spec.config =
+      boms::select::config_from_text("[select]\nlengthscale_mode = \"fixed\"\nlengthscale = 1.0\n", "test");
   Session::create(dir, spec);
   auto s = Session::open(dir, Journal::Mode::write);
   for (int c = 0; c < 3; ++c) s.tell(tell_of(c, {10.0 * c, 10.0 * c + 2}));

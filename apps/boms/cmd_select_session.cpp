@@ -113,10 +113,11 @@ void run_init(const InitOptions& o, std::uint64_t global_seed) {
   spec.seed = o.seed ? *o.seed : global_seed;
   select::BomsConfig cfg = select::preset(o.preset);
   if (!o.config.empty()) {
-    spec.config_toml = read_text(o.config, "a TOML file with a [select] table");
-    auto c = core::Config::parse(spec.config_toml, o.config);  // errors name the file
-    cfg = select::config_from_toml(c.section("select"), o.preset);
-    c.check_all_used();
+    // errors name the file
+    cfg = select::config_from_text(read_text(o.config, "a TOML file with a [select] table"), o.config,
+                                   o.preset);
+    spec.config = cfg;
+    spec.provenance["config_file"] = fs::absolute(o.config).string();
   }
   if (!o.manifest.empty()) {
     auto set = dynamics::CandidateSet::load(o.manifest);

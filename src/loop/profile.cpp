@@ -7,6 +7,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/fields.hpp"
 #include "loop/policy_cache.hpp"
 #include "nn/device.hpp"
 #include "rl/policy_learner.hpp"
@@ -62,21 +63,73 @@ std::string profile_path(const std::string& name) {
                 "none at: " + tried);
 }
 
+namespace {
+// The profile's own tables: [data], [candidates], [policy], [distance], [run].
+const core::Fields<Profile>& data_fields() {
+  static const auto f = core::Fields<Profile>().add("size", &Profile::data_size, core::above(0));
+  return f;
+}
+
+const core::Fields<Profile>& candidates_fields() {
+  using core::above;
+  static const auto f = core::Fields<Profile>()
+                            .add("seeds", &Profile::seeds, above(0))
+                            .add("keep_last", &Profile::keep_last, above(0));
+  return f;
+}
+
+const core::Fields<Profile>& policy_fields() {
+  static const auto f =
+      core::Fields<Profile>()
+          .one_of("method", &Profile::policy_method, rl::policy_learner_names())
+          .choice(
+              "seeds", &Profile::policy_seeds,
+              [](const std::string& s) {
+                if (s != "shared" && s != "per-candidate")
+                  throw InputError("policy.seeds", "shared or per-candidate", "'" + s + "'");
+                return policy_seeds_from_name(s, "policy.seeds");
+              },
+              policy_seeds_name);
+  return f;
+}
+
+const core::Fields<Profile>& distance_fields() {
+  using P = Profile;
+  using namespace core;
+  static const auto f = Fields<P>()
+                            .add(
+                                "states", [](P& p) -> int& { return p.distance.states; }, above(0))
+                            .add(
+                                "alpha", [](P& p) -> double& { return p.distance.alpha; }, at_least(0))
+                            .add(
+                                "multistep_states", [](P& p) -> int& { return p.distance.multistep_states; },
+                                at_least(0).says("in [0, distance.states] (0: all the states)"));
+  return f;
+}
+
+const core::Fields<Profile>& run_fields() {
+  using P = Profile;
+  using namespace core;
+  static const auto f = Fields<P>()
+                            .add("T", &P::iterations, above(0))
+                            .add("episodes", &P::episodes, above(0))
+                            .add("policy_batch", &P::policy_batch, at_least(1))
+                            .add("device", &P::device)
+                            .add("oracle", &P::oracle);
+  return f;
+}
+}  // namespace
+
 Profile load_profile(const std::string& name_or_path) {
   std::string path = profile_path(name_or_path);
   auto c = core::Config::load_file(path);
   Profile p;
   p.name = fs::path(path).stem().string();
   p.source = path;
-  p.data_size = c.section("data").get("size", p.data_size);
+  p = data_fields().read(c.section("data"), "data", p);
   p.dynamics = dynamics::ensemble_config_from_toml(c.section("dynamics"), p.dynamics);
-  auto cand = c.section("candidates");
-  p.seeds = cand.get("seeds", p.seeds);
-  p.keep_last = cand.get("keep_last", p.keep_last);
-  auto pol = c.section("policy");
-  p.policy_method = pol.get("method", p.policy_method);
-  if (pol.has("seeds"))
-    p.policy_seeds = policy_seeds_from_name(pol.get("seeds", std::string()), path + ": policy.seeds");
+  p = candidates_fields().read(c.section("candidates"), "candidates", p);
+  p = policy_fields().read(c.section("policy"), "policy", p);
   p.mopo.rollout_length = 0;
   p.mopo.penalty_coef = -1;
   p.mopo = rl::mopo_config_from_toml(c.section("mopo"), p.mopo);
@@ -84,41 +137,12 @@ Profile load_profile(const std::string& name_or_path) {
   p.planner = rl::planner_config_from_toml(c.section("planner"), p.planner);
   p.finetune.tune = p.mopo;
   p.finetune = rl::finetune_config_from_toml(c.section("finetune"), p.finetune);
-  auto dist = c.section("distance");
-  p.distance.states = dist.get("states", p.distance.states);
-  p.distance.alpha = dist.get("alpha", p.distance.alpha);
-  p.distance.multistep_states = dist.get("multistep_states", p.distance.multistep_states);
-  auto run = c.section("run");
-  p.iterations = run.get("T", p.iterations);
-  p.episodes = run.get("episodes", p.episodes);
-  p.policy_batch = run.get("policy_batch", p.policy_batch);
-  p.device = run.get("device", p.device);
-  p.oracle = run.get("oracle", p.oracle);
+  p = distance_fields().read(c.section("distance"), "distance", p);
+  p = run_fields().read(c.section("run"), "run", p);
   p.select = select::config_from_toml(c.section("select"));
-  p.select_toml = "[select]\n" + c.section("select").toml_text() + "\n";
   c.check_all_used();
-  require_config(p.data_size > 0, path + ": data.size", "> 0", std::to_string(p.data_size));
-  require_config(p.seeds > 0 && p.keep_last > 0, path + ": candidates", "seeds > 0 and keep_last > 0",
-                 std::to_string(p.seeds) + ", " + std::to_string(p.keep_last));
-  require_config(p.iterations > 0 && p.episodes > 0, path + ": run", "T > 0 and episodes > 0",
-                 std::to_string(p.iterations) + ", " + std::to_string(p.episodes));
-  require_config(p.policy_batch >= 1, path + ": run.policy_batch", ">= 1", std::to_string(p.policy_batch));
-  const auto methods = rl::policy_learner_names();
-  require_config(
-      std::find(methods.begin(), methods.end(), p.policy_method) != methods.end(), path + ": policy.method",
-      "one of " +
-          [&] {
-            std::string s;
-            for (const auto& m : methods) s += (s.empty() ? "" : ", ") + m;
-            return s;
-          }(),
-      "'" + p.policy_method + "'");
-  require_config(p.distance.states > 0, path + ": distance.states", "> 0", std::to_string(p.distance.states));
-  require_config(p.distance.multistep_states >= 0 && p.distance.multistep_states <= p.distance.states,
-                 path + ": distance.multistep_states", "in [0, distance.states] (0: all the states)",
-                 std::to_string(p.distance.multistep_states));
-  require_config(std::isfinite(p.distance.alpha) && p.distance.alpha >= 0, path + ": distance.alpha", ">= 0",
-                 std::to_string(p.distance.alpha));
+  require_config(p.distance.multistep_states <= p.distance.states, path + ": distance.multistep_states",
+                 "in [0, distance.states] (0: all the states)", std::to_string(p.distance.multistep_states));
   nn::set_device_default(p.device, path + ": run.device");  // unless --device chose one
   return p;
 }

@@ -45,8 +45,7 @@ struct Profile {
   // [run] oracle = true: `boms run` evaluates every candidate too (as
   // `--oracle`), so its report gives each pick's regret (quick: make run).
   bool oracle = false;
-  select::BomsConfig select;
-  std::string select_toml;  // the profile's [select] table as TOML text ("[select]\n..."), for sessions
+  select::BomsConfig select;  // [select] over the paper preset
 };
 
 // Finds configs/profiles/<name>.toml ($BOMS_CONFIGS, <exe>/../configs, the source tree).

@@ -30,7 +30,7 @@ session::SessionSpec run_session_spec(const RunContext& c, const std::optional<E
   session::SessionSpec spec;
   spec.n = c.n();
   spec.preset = "paper";  // the profile's [select] table is over `paper`, as load_profile reads it
-  spec.config_toml = c.profile.select_toml;
+  spec.config = c.profile.select;
   spec.seed = c.options.seed;
   const std::string manifest =
       c.options.manifest.empty() ? c.dir + "/candidates/manifest.json" : c.options.manifest;

@@ -30,26 +30,6 @@ void check_finetune_config(const FinetuneConfig& c, const std::string& w) {
   require_config(c.tune.sac.init_alpha > 0, w + "init_alpha", "> 0", std::to_string(c.tune.sac.init_alpha));
 }
 
-FinetuneConfig finetune_config_from_toml(const core::Config& t, FinetuneConfig c) {
-  c.base = t.get("base", c.base);
-  c.bc_epochs = t.get("bc_epochs", c.bc_epochs);
-  c.bc_lr = t.get("bc_lr", c.bc_lr);
-  c.bc_batch = t.get("bc_batch", c.bc_batch);
-  c.base_updates = t.get("base_updates", c.base_updates);
-  c.updates = t.get("updates", c.updates);
-  c.bc_weight = t.get("bc_weight", c.bc_weight);
-  c.tune.rollout_length = t.get("rollout_length", c.tune.rollout_length);
-  c.tune.penalty_coef = t.get("penalty_coef", c.tune.penalty_coef);
-  c.tune.real_ratio = t.get("real_ratio", c.tune.real_ratio);
-  c.tune.rollout_freq = t.get("rollout_freq", c.tune.rollout_freq);
-  c.tune.rollout_batch = t.get("rollout_batch", c.tune.rollout_batch);
-  c.tune.model_retain_epochs = t.get("model_retain_epochs", c.tune.model_retain_epochs);
-  c.tune.sac.init_alpha = t.get("init_alpha", c.tune.sac.init_alpha);
-  c.tune.sac.critic_layer_norm = t.get("critic_layer_norm", c.tune.sac.critic_layer_norm);
-  check_finetune_config(c, t.source() + ": finetune.");
-  return c;
-}
-
 std::string finetune_base_settings(const FinetuneConfig& c) {
   const SacConfig& s = c.tune.sac;
   std::ostringstream o;

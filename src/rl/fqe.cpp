@@ -10,20 +10,6 @@
 
 namespace boms::rl {
 
-FqeConfig fqe_config_from_toml(const core::Config& t, FqeConfig c) {
-  std::vector<double> h(c.hidden.begin(), c.hidden.end());
-  h = t.get("hidden", h);
-  c.hidden.assign(h.begin(), h.end());
-  c.lr = t.get("lr", c.lr);
-  c.weight_decay = t.get("weight_decay", c.weight_decay);
-  c.batch_size = t.get("batch_size", c.batch_size);
-  c.gamma = t.get("gamma", c.gamma);
-  c.tau = t.get("tau", c.tau);
-  c.updates = t.get("updates", c.updates);
-  require_config(c.updates > 0, t.source() + ": fqe.updates", "> 0", std::to_string(c.updates));
-  return c;
-}
-
 std::vector<std::int64_t> initial_state_rows(const data::Dataset& d) {
   std::vector<std::int64_t> rows;
   if (d.size() == 0) return rows;

@@ -9,29 +9,6 @@
 
 namespace boms::rl {
 
-MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig c) {
-  c.sac = sac_config_from_toml(t.section("sac"), c.sac);
-  c.epochs = t.get("epochs", c.epochs);
-  c.steps_per_epoch = t.get("steps_per_epoch", c.steps_per_epoch);
-  c.rollout_freq = t.get("rollout_freq", c.rollout_freq);
-  c.rollout_batch = t.get("rollout_batch", c.rollout_batch);
-  c.rollout_length = t.get("rollout_length", c.rollout_length);
-  c.penalty_coef = t.get("penalty_coef", c.penalty_coef);
-  c.penalty_kind = t.get("penalty_kind", c.penalty_kind);
-  c.real_ratio = t.get("real_ratio", c.real_ratio);
-  c.model_retain_epochs = t.get("model_retain_epochs", c.model_retain_epochs);
-  const std::string w = t.source() + ": mopo.";
-  require_config(c.epochs > 0, w + "epochs", "> 0", std::to_string(c.epochs));
-  require_config(c.rollout_length >= 0, w + "rollout_length", ">= 0 (0: the task/kind default)",
-                 std::to_string(c.rollout_length));
-  require_config(c.real_ratio >= 0 && c.real_ratio <= 1, w + "real_ratio", "in [0, 1]",
-                 std::to_string(c.real_ratio));
-  const auto& kinds = dynamics::ProbabilisticEnsembleImpl::penalty_kinds();
-  require_config(std::find(kinds.begin(), kinds.end(), c.penalty_kind) != kinds.end(), w + "penalty_kind",
-                 dynamics::ProbabilisticEnsembleImpl::penalty_kind_list(), "'" + c.penalty_kind + "'");
-  return c;
-}
-
 std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind) {
   const auto& spec = envs::task_spec(task);
   if (const auto* d = spec.defaults(kind)) return {d->mopo_h, d->mopo_lambda};

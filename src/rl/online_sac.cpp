@@ -16,22 +16,6 @@ namespace boms::rl {
 
 namespace fs = std::filesystem;
 
-OnlineSacConfig online_sac_config_from_toml(const core::Config& t, OnlineSacConfig c) {
-  c.sac = sac_config_from_toml(t.section("sac"), c.sac);
-  c.total_steps = t.get("total_steps", c.total_steps);
-  c.start_steps = t.get("start_steps", c.start_steps);
-  c.update_after = t.get("update_after", c.update_after);
-  c.buffer_size = t.get("buffer_size", c.buffer_size);
-  c.eval_every = t.get("eval_every", c.eval_every);
-  c.eval_episodes = t.get("eval_episodes", c.eval_episodes);
-  c.checkpoint_every = t.get("checkpoint_every", c.checkpoint_every);
-  require_config(c.total_steps > 0, t.source() + ": total_steps", "> 0", std::to_string(c.total_steps));
-  require_config(c.eval_every > 0, t.source() + ": eval_every", "> 0", std::to_string(c.eval_every));
-  require_config(c.eval_episodes > 0, t.source() + ": eval_episodes", "> 0", std::to_string(c.eval_episodes));
-  require_config(c.buffer_size > 0, t.source() + ": buffer_size", "> 0", std::to_string(c.buffer_size));
-  return c;
-}
-
 void write_curve_csv(const std::string& path, const std::vector<EvalPoint>& curve) {
   std::ostringstream f;
   f << "step,mean_return,std_return,normalized_score,wall_seconds,alpha,critic_loss\n";

@@ -12,45 +12,6 @@
 
 namespace boms::rl {
 
-PlannerConfig planner_config_from_toml(const core::Config& t, PlannerConfig c) {
-  c.horizon = t.get("horizon", c.horizon);
-  c.population = t.get("population", c.population);
-  c.sigma = t.get("sigma", c.sigma);
-  c.kappa = t.get("kappa", c.kappa);
-  c.beta = t.get("beta", c.beta);
-  c.penalty = t.get("penalty", c.penalty);
-  std::vector<double> h(c.hidden.begin(), c.hidden.end());
-  h = t.get("hidden", h);
-  c.hidden.assign(h.begin(), h.end());
-  c.prior_updates = t.get("prior_updates", c.prior_updates);
-  c.prior_batch = t.get("prior_batch", c.prior_batch);
-  c.prior_lr = t.get("prior_lr", c.prior_lr);
-  c.value_horizon = t.get("value_horizon", c.value_horizon);
-  c.value_gamma = t.get("value_gamma", c.value_gamma);
-  c.fqe_rows = t.get("fqe_rows", c.fqe_rows);
-  const std::string w = t.source() + ": planner.";
-  require_config(c.horizon >= 1 && c.horizon <= 1000, w + "horizon", "in [1, 1000]",
-                 std::to_string(c.horizon));
-  require_config(c.population >= 1 && c.population <= 100000, w + "population", "in [1, 100000]",
-                 std::to_string(c.population));
-  require_config(c.sigma >= 0 && std::isfinite(c.sigma), w + "sigma", ">= 0", std::to_string(c.sigma));
-  require_config(c.kappa >= 0 && std::isfinite(c.kappa), w + "kappa", ">= 0", std::to_string(c.kappa));
-  require_config(c.beta >= 0 && c.beta <= 1, w + "beta", "in [0, 1]", std::to_string(c.beta));
-  require_config(c.penalty >= 0 && std::isfinite(c.penalty), w + "penalty", ">= 0",
-                 std::to_string(c.penalty));
-  require_config(!c.hidden.empty(), w + "hidden", "at least one layer width", "[]");
-  for (int x : c.hidden)
-    require_config(x >= 1 && x <= 65536, w + "hidden", "widths in [1, 65536]", std::to_string(x));
-  require_config(c.prior_updates >= 0, w + "prior_updates", ">= 0", std::to_string(c.prior_updates));
-  require_config(c.prior_batch >= 1, w + "prior_batch", ">= 1", std::to_string(c.prior_batch));
-  require_config(c.prior_lr > 0, w + "prior_lr", "> 0", std::to_string(c.prior_lr));
-  require_config(c.value_horizon >= 1, w + "value_horizon", ">= 1", std::to_string(c.value_horizon));
-  require_config(c.value_gamma > 0 && c.value_gamma <= 1, w + "value_gamma", "in (0, 1]",
-                 std::to_string(c.value_gamma));
-  require_config(c.fqe_rows >= 1, w + "fqe_rows", ">= 1", std::to_string(c.fqe_rows));
-  return c;
-}
-
 std::string planner_settings(const PlannerConfig& c) {
   std::string h;
   for (int x : c.hidden) h += std::to_string(x) + ",";

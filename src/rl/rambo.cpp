@@ -11,26 +11,6 @@
 
 namespace boms::rl {
 
-RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig c) {
-  c.policy = mopo_config_from_toml(t, c.policy);
-  c.bc_epochs = t.get("bc_epochs", c.bc_epochs);
-  c.bc_lr = t.get("bc_lr", c.bc_lr);
-  c.bc_batch = t.get("bc_batch", c.bc_batch);
-  c.adv_every = t.get("adv_every", c.adv_every);
-  c.adv_steps = t.get("adv_steps", c.adv_steps);
-  c.adv_batch = t.get("adv_batch", c.adv_batch);
-  c.adv_lr = t.get("adv_lr", c.adv_lr);
-  c.adv_weight = t.get("adv_weight", c.adv_weight);
-  c.logvar_coef = t.get("logvar_coef", c.logvar_coef);
-  const std::string w = t.source() + ": rambo.";
-  require_config(c.bc_epochs >= 0, w + "bc_epochs", ">= 0", std::to_string(c.bc_epochs));
-  require_config(c.adv_every > 0, w + "adv_every", "> 0", std::to_string(c.adv_every));
-  require_config(c.adv_steps >= 0, w + "adv_steps", ">= 0", std::to_string(c.adv_steps));
-  require_config(c.adv_batch > 0 && c.bc_batch > 0, w + "adv_batch/bc_batch", "> 0", "a value <= 0");
-  require_config(c.adv_lr > 0 && c.bc_lr > 0, w + "adv_lr/bc_lr", "> 0", "a value <= 0");
-  return c;
-}
-
 double rambo_adv_weight(const std::string& task, const std::string& kind) {
   const auto* d = envs::task_spec(task).defaults(kind);
   return d ? d->rambo_adv_weight : 0.0;

@@ -9,39 +9,6 @@
 
 namespace boms::rl {
 
-SacConfig sac_config_from_toml(const core::Config& t, SacConfig c) {
-  std::vector<double> h(c.hidden.begin(), c.hidden.end());
-  h = t.get("hidden", h);
-  c.hidden.clear();
-  for (double x : h) {
-    require_config(x >= 1 && x == std::floor(x), t.source() + ": sac.hidden", "positive integers",
-                   std::to_string(x));
-    c.hidden.push_back(static_cast<int>(x));
-  }
-  c.gamma = t.get("gamma", c.gamma);
-  c.tau = t.get("tau", c.tau);
-  c.actor_lr = t.get("actor_lr", c.actor_lr);
-  c.critic_lr = t.get("critic_lr", c.critic_lr);
-  c.alpha_lr = t.get("alpha_lr", c.alpha_lr);
-  c.init_alpha = t.get("init_alpha", c.init_alpha);
-  c.auto_alpha = t.get("auto_alpha", c.auto_alpha);
-  c.target_entropy = t.get("target_entropy", c.target_entropy);
-  c.cosine_steps = t.get("cosine_steps", c.cosine_steps);
-  c.batch_size = t.get("batch_size", c.batch_size);
-  c.n_critics = t.get("n_critics", c.n_critics);
-  c.eta = t.get("eta", c.eta);
-  c.critic_layer_norm = t.get("critic_layer_norm", c.critic_layer_norm);
-  require_config(c.gamma > 0 && c.gamma < 1, t.source() + ": sac.gamma", "in (0, 1)",
-                 std::to_string(c.gamma));
-  require_config(c.tau > 0 && c.tau <= 1, t.source() + ": sac.tau", "in (0, 1]", std::to_string(c.tau));
-  require_config(c.batch_size > 0, t.source() + ": sac.batch_size", "> 0", std::to_string(c.batch_size));
-  require_config(c.n_critics >= 1, t.source() + ": sac.n_critics", ">= 1", std::to_string(c.n_critics));
-  require_config(c.eta >= 0, t.source() + ": sac.eta", ">= 0", std::to_string(c.eta));
-  require_config(c.eta == 0 || c.n_critics >= 2, t.source() + ": sac.eta", "0 unless n_critics >= 2",
-                 std::to_string(c.eta) + " with n_critics " + std::to_string(c.n_critics));
-  return c;
-}
-
 Sac::Sac(int od, int ad, SacConfig cfg, std::uint64_t seed)
     : obs_dim_(od), act_dim_(ad), cfg_(std::move(cfg)), gen_(nn::make_generator(seed)) {
   if (cfg_.target_entropy == 0) cfg_.target_entropy = -double(ad);

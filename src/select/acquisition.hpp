@@ -24,6 +24,7 @@ struct AcquisitionConfig {
   double beta_scale = 1.0;  // ucb: beta_t multiplied by this (Srinivas' experiments: 0.2)
   double ucb_coef = 2.0;    // ucb_constant: c
   int nei_samples = 256;    // noisy_ei: Monte-Carlo draws of the points' joint posterior
+  bool operator==(const AcquisitionConfig&) const = default;
 };
 
 AcquisitionType parse_acquisition_type(const std::string& name);  // ucb | ucb_constant | noisy_ei | thompson

@@ -20,6 +20,7 @@ struct LogNormalPrior {
   double center = 1.0;
   double scale = 1.0;
   double log_density(double x) const;  // up to a constant, in log x
+  bool operator==(const LogNormalPrior&) const = default;
 };
 
 struct FitOptions {
@@ -29,6 +30,7 @@ struct FitOptions {
   bool fit_noise = true;
   int restarts = 4;     // extra starts around the initial point
   int max_evals = 400;  // per start
+  bool operator==(const FitOptions&) const = default;
 };
 
 struct FitResult {

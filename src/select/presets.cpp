@@ -1,22 +1,9 @@
 #include "select/presets.hpp"
 
 #include "core/error.hpp"
+#include "core/fields.hpp"
 
 namespace boms::select {
-
-namespace {
-// A named choice from the [select] table: an unknown name is a ConfigError
-// naming the file and key (as a value of the wrong type is).
-template <class Parse>
-auto config_choice(const core::Config& t, const std::string& key, const std::string& fallback, Parse parse) {
-  const std::string v = t.get(key, fallback);
-  try {
-    return parse(v);
-  } catch (const InputError& e) {
-    throw ConfigError(t.source() + ": select." + key, e.expected(), e.found());
-  }
-}
-}  // namespace
 
 std::vector<std::string> preset_names() { return {"paper", "tuned", "authors"}; }
 
@@ -77,46 +64,59 @@ BomsConfig preset(const std::string& name, int generation) {
   throw InputError("preset", "one of paper, tuned, authors", "'" + name + "'");
 }
 
+namespace {
+// The [select] keys over a preset (the preset key itself is read first).
+const core::Fields<BomsConfig>& select_fields() {
+  using C = BomsConfig;
+  using namespace core;
+  auto names = [](auto v) { return to_string(v); };
+  static const Fields<C> f =
+      Fields<C>()
+          .choice("kernel", &C::kernel, parse_kernel_type, names)
+          .choice("lengthscale_mode", &C::lengthscale_mode, parse_lengthscale_mode, names)
+          .add("lengthscale", &C::lengthscale, above(0))
+          .add("outputscale", &C::outputscale, above(0))
+          .choice("noise", &C::noise_mode, parse_noise_mode, names)
+          .add("noise_floor", &C::noise_floor, at_least(0))
+          .choice(
+              "acquisition", [](C& c) -> AcquisitionType& { return c.acquisition.type; },
+              parse_acquisition_type, names)
+          .add(
+              "delta", [](C& c) -> double& { return c.acquisition.delta; }, between(0, 1, "()"))
+          .add(
+              "beta_scale", [](C& c) -> double& { return c.acquisition.beta_scale; }, at_least(0))
+          .add(
+              "ucb_coef", [](C& c) -> double& { return c.acquisition.ucb_coef; }, at_least(0))
+          .add(
+              "nei_samples", [](C& c) -> int& { return c.acquisition.nei_samples; }, above(0))
+          .choice("recommend", &C::recommend, parse_recommend_mode, names)
+          .add("allow_repeats", &C::allow_repeats)
+          .add(
+              "fit_restarts", [](C& c) -> int& { return c.fit.restarts; }, at_least(0))
+          .add("score_prior", &C::score_prior, at_least(0))
+          .one_of("score", &C::score, {"fqe", "validation"}, "fqe or validation")
+          .add("score_first", &C::score_first)
+          .choice("indefinite", &C::indefinite, parse_indefinite_mode, names)
+          .choice("negative_variance", &C::negative_variance, parse_negative_variance, names)
+          .choice("repeats", &C::repeats, parse_repeats, names)
+          .choice("distances", &C::distances, parse_distance_source, names);
+  return f;
+}
+}  // namespace
+
 BomsConfig config_from_toml(const core::Config& t, const std::string& base, int generation) {
-  BomsConfig c = preset(t.get("preset", base), generation);
-  c.kernel = config_choice(t, "kernel", to_string(c.kernel), parse_kernel_type);
-  c.lengthscale_mode =
-      config_choice(t, "lengthscale_mode", to_string(c.lengthscale_mode), parse_lengthscale_mode);
-  c.lengthscale = t.get("lengthscale", c.lengthscale);
-  c.outputscale = t.get("outputscale", c.outputscale);
-  c.noise_mode = config_choice(t, "noise", to_string(c.noise_mode), parse_noise_mode);
-  c.noise_floor = t.get("noise_floor", c.noise_floor);
-  c.acquisition.type = config_choice(t, "acquisition", to_string(c.acquisition.type), parse_acquisition_type);
-  c.acquisition.delta = t.get("delta", c.acquisition.delta);
-  c.acquisition.beta_scale = t.get("beta_scale", c.acquisition.beta_scale);
-  c.acquisition.ucb_coef = t.get("ucb_coef", c.acquisition.ucb_coef);
-  c.acquisition.nei_samples = t.get("nei_samples", c.acquisition.nei_samples);
-  c.recommend = config_choice(t, "recommend", to_string(c.recommend), parse_recommend_mode);
-  c.allow_repeats = t.get("allow_repeats", c.allow_repeats);
-  c.fit.restarts = t.get("fit_restarts", c.fit.restarts);
-  c.score_prior = t.get("score_prior", c.score_prior);
-  c.score = t.get("score", c.score);
-  c.score_first = t.get("score_first", c.score_first);
-  c.indefinite = config_choice(t, "indefinite", to_string(c.indefinite), parse_indefinite_mode);
-  c.negative_variance =
-      config_choice(t, "negative_variance", to_string(c.negative_variance), parse_negative_variance);
-  c.repeats = config_choice(t, "repeats", to_string(c.repeats), parse_repeats);
-  c.distances = config_choice(t, "distances", to_string(c.distances), parse_distance_source);
-  require_config(c.score == "fqe" || c.score == "validation", t.source() + ": select.score",
-                 "fqe or validation", "'" + c.score + "'");
-  require_config(c.score_prior >= 0, t.source() + ": select.score_prior", ">= 0",
-                 std::to_string(c.score_prior));
-  require_config(c.lengthscale > 0, t.source() + ": select.lengthscale", "> 0",
-                 std::to_string(c.lengthscale));
-  require_config(c.outputscale > 0, t.source() + ": select.outputscale", "> 0",
-                 std::to_string(c.outputscale));
-  require_config(c.noise_floor >= 0, t.source() + ": select.noise_floor", ">= 0",
-                 std::to_string(c.noise_floor));
-  require_config(c.acquisition.delta > 0 && c.acquisition.delta < 1, t.source() + ": select.delta",
-                 "in (0, 1)", std::to_string(c.acquisition.delta));
-  require_config(c.acquisition.nei_samples > 0, t.source() + ": select.nei_samples", "> 0",
-                 std::to_string(c.acquisition.nei_samples));
-  return c;
+  return select_fields().read(t, "select", preset(t.get("preset", base), generation));
+}
+
+std::string config_to_toml(const BomsConfig& c) { return "[select]\n" + select_fields().toml(c); }
+
+BomsConfig config_from_text(const std::string& toml, const std::string& source, const std::string& base,
+                            int generation) {
+  if (toml.empty()) return preset(base, generation);
+  auto c = core::Config::parse(toml, source);
+  auto cfg = config_from_toml(c.section("select"), base, generation);
+  c.check_all_used();
+  return cfg;
 }
 
 }  // namespace boms::select

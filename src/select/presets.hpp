@@ -29,5 +29,12 @@ std::vector<std::string> preset_names();
 // (checked by the caller's Config::check_all_used()).
 BomsConfig config_from_toml(const core::Config& table, const std::string& base = "paper",
                             int generation = kPresetGeneration);
+// Every [select] key of `c` as TOML ("[select]\n..."): config_from_toml reads
+// it back to `c` whatever the base preset (a session journal stores it).
+std::string config_to_toml(const BomsConfig& c);
+// TOML text with a [select] table (nothing else) over preset `base`; errors
+// name `source`. Empty text: the preset itself.
+BomsConfig config_from_text(const std::string& toml, const std::string& source,
+                            const std::string& base = "paper", int generation = kPresetGeneration);
 
 }  // namespace boms::select

@@ -177,6 +177,7 @@ struct BomsConfig {
   NegativeVariance negative_variance = NegativeVariance::clamp;
   Repeats repeats = Repeats::merged;
   DistanceSource distances = DistanceSource::rows;
+  bool operator==(const BomsConfig&) const = default;
 };
 
 // The posterior of every candidate in raw return units (index = candidate).

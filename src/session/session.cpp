@@ -97,15 +97,6 @@ void install_session(const std::string& dir, const json& init, const std::string
   }
 }
 
-select::BomsConfig config_of(const std::string& preset, const std::string& toml, const std::string& source,
-                             int generation = select::kPresetGeneration) {
-  if (toml.empty()) return select::preset(preset, generation);
-  auto c = core::Config::parse(toml, source);
-  auto cfg = select::config_from_toml(c.section("select"), preset, generation);
-  c.check_all_used();
-  return cfg;
-}
-
 // Typed access to a journal record's fields; errors name the record.
 struct Fields {
   const json& j;
@@ -167,7 +158,7 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
     throw InputError(dir, "a folder without a session (init never overwrites one)",
                      "an existing " + std::string(kJournal));
   // Validate everything before the first byte is written.
-  const select::BomsConfig cfg = config_of(spec.preset, spec.config_toml, "select init --config");
+  const select::BomsConfig cfg = spec.config ? *spec.config : select::preset(spec.preset);
   if (spec.scores) {
     require(static_cast<int>(spec.scores->size()) == spec.n, "select init --scores",
             std::to_string(spec.n) + " scores (one per candidate)", std::to_string(spec.scores->size()));
@@ -190,7 +181,9 @@ void Session::create(const std::string& dir, const SessionSpec& spec) {
   init["n"] = spec.n;
   init["preset"] = spec.preset;
   init["preset_generation"] = select::kPresetGeneration;  // what the preset meant at init (presets.hpp)
-  init["config_toml"] = spec.config_toml;
+  // The resolved configuration, every key: it reads back to `cfg` whatever
+  // the preset comes to mean later (older journals hold the user's table).
+  init["config_toml"] = select::config_to_toml(cfg);
   init["seed"] = spec.seed;
   init["created"] = now_utc();
   init["provenance"] = spec.provenance;
@@ -275,7 +268,8 @@ void Session::replay() {
           : 1;
   select::BomsConfig cfg;
   try {
-    cfg = config_of(init.string("preset"), init.string("config_toml"), jpath + ":1 config_toml", generation);
+    cfg = select::config_from_text(init.string("config_toml"), jpath + ":1 config_toml",
+                                   init.string("preset"), generation);
   } catch (const Error& e) {
     throw IoError(jpath + ":1", "a valid selector configuration", e.what());
   }

@@ -34,7 +34,9 @@ class DuplicateTell : public InputError {
 struct SessionSpec {
   int n = 0;  // candidates
   std::string preset = "paper";
-  std::string config_toml;  // optional TOML text with a [select] table (over the preset)
+  // The selector's configuration, parsed once by the caller
+  // (select::config_from_text, a profile's [select]); none: the preset.
+  std::optional<select::BomsConfig> config;
   std::uint64_t seed = 0;
   std::optional<DistanceInput> distances;  // none: every tell brings its row
   std::string distances_text;              // the file's text (copied into the session)
