@@ -1,6 +1,8 @@
 // Fuzzes the strict TOML config reader with the [select] and [dynamics]
-// tables boms reads from profiles: values or a boms::Error.
+// tables boms reads from profiles: values or a boms::Error; a [select] table
+// that reads writes TOML that reads back to the same configuration.
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 
 #include "core/config.hpp"
@@ -11,7 +13,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     auto c = boms::core::Config::parse(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
-    (void)boms::select::config_from_toml(c.section("select"), "paper");
+    const auto cfg = boms::select::config_from_toml(c.section("select"), "paper");
+    if (boms::select::config_from_text(boms::select::config_to_toml(cfg), "round trip") != cfg) std::abort();
     (void)boms::dynamics::ensemble_config_from_toml(c.section("dynamics"));
     (void)c.get("name", std::string());
     (void)c.section("run").get("T", 10);
