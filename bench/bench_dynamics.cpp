@@ -125,11 +125,11 @@ static void BM_OfflinePolicyTraining(benchmark::State& state) {
       rc.policy.real_ratio = 0.5;
       rc.bc_epochs = 0;
       rc.adv_weight = 3e-4;
-      rl::Rambo r("hopper", d, model, rc, 1);
+      rl::Rambo r(envs::task_spec("hopper"), d, model, rc, 1);
       r.train();
       r.adversarial_phase();  // the phase that falls on update 1000
     } else {
-      rl::Mopo m("hopper", d, model, mc, 1);
+      rl::Mopo m(envs::task_spec("hopper"), d, model, mc, 1);
       m.train();
     }
   }

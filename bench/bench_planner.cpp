@@ -37,7 +37,7 @@ void BM_PlanStep(benchmark::State& state) {
   cfg.horizon = static_cast<int>(state.range(1));
   const int batch = static_cast<int>(state.range(2));
   rl::PlannerPrior prior(kOd, kAd, cfg.hidden);
-  rl::MppiPlanner planner("hopper", small_ensemble(), prior, cfg, 3);
+  rl::MppiPlanner planner(envs::task_spec("hopper"), small_ensemble(), prior, cfg, 3);
   auto obs = torch::randn({batch, kOd}, nn::make_generator(2)) * 0.1;
   planner.reset(batch, 4);
   for (auto _ : state) benchmark::DoNotOptimize(planner.act(obs, true));

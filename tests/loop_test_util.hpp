@@ -57,7 +57,7 @@ inline TinyCandidates tiny_candidates(const std::string& name) {
   t.dir = loop::run_boms(o).dir;
   t.set = dynamics::CandidateSet::load(t.dir + "/candidates/manifest.json");
   t.d = data::qlearning_view(data::read_d4rl(t.set.dataset));
-  t.cfg = loop::mopo_for(loop::load_profile("tiny"), t.set.task, "medium");
+  t.cfg = loop::mopo_for(loop::load_profile("tiny"), envs::task_spec(t.set.task), "medium");
   return t;
 }
 

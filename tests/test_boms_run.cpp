@@ -463,7 +463,7 @@ TEST(BomsRun, DoorRunsEndToEndAndReportsSuccessRates) {
 TEST(BomsRun, PenRunsOnAUsersDatasetWithTwentyEpisodesPerEvaluation) {
   nn::set_threads(1);
   const std::string file = root() + "/pen-user.hdf5";
-  auto d = datagen::collect_dataset("pen", envs::random_policy(4), 4000, 4, 8);
+  auto d = datagen::collect_dataset(envs::task_spec("pen"), envs::random_policy(4), 4000, 4, 8);
   d.metadata["kind"] = "expert";
   data::write_d4rl(file, d);
   auto o = tiny("pen");

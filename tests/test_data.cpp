@@ -284,7 +284,7 @@ TEST(Dataset, SummaryAndNames) {
 }
 
 TEST(Collect, EpisodesAreContiguousWithInfosAndTimeouts) {
-  auto d = datagen::collect_dataset("hopper", envs::random_policy(3), 3000, 5, 4);
+  auto d = datagen::collect_dataset(envs::task_spec("hopper"), envs::random_policy(3), 3000, 5, 4);
   ASSERT_EQ(d.size(), 3000);
   ASSERT_TRUE(d.has_infos());
   d.validate("collected");
@@ -359,7 +359,8 @@ TEST(Datasets, DoorMediumAndExpertFromScriptedBehaviors) {
 // data: collected per row, written as infos/mocap, read back, and it restores
 // the observation the row was recorded with.
 TEST(Datasets, MocapPosesAreRecordedAndRestoreTheState) {
-  auto d = datagen::collect_dataset("door", envs::scripted_policy(envs::task_spec("door")), 1200, 3, 2);
+  auto d = datagen::collect_dataset(envs::task_spec("door"), envs::scripted_policy(envs::task_spec("door")),
+                                    1200, 3, 2);
   ASSERT_EQ(d.nmocap, 2);  // door: the end-effector mocap and the door
   ASSERT_EQ(d.mocap.size(), 1200u * 14);
   d.validate("door data");
@@ -494,7 +495,7 @@ TEST(Datasets, ClonedProtocolImitatesTheDemosThenTilesThem) {
   p.demos = 5;
   p.bc_epochs = 150;
   const std::int64_t size = 3000;
-  const auto d = datagen::cloned_dataset("pen", demonstrator, size, 4, p);
+  const auto d = datagen::cloned_dataset(envs::task_spec("pen"), demonstrator, size, 4, p);
   ASSERT_EQ(d.size(), size);
   EXPECT_EQ(d.metadata.at("cloned_demo_episodes"), "5");
   const std::int64_t rollout = std::stoll(d.metadata.at("cloned_rollout_rows"));

@@ -231,7 +231,7 @@ TEST_F(DeviceAudit, SacStackedSacAndMopo) {
   EXPECT_TRUE(stacked.sample_action(1, b.obs[1]).is_meta());
   EXPECT_TRUE(on(*stacked.actor(0), meta));
 
-  rl::Mopo mopo("hopper", d, random_ensemble(6), small_mopo(), 7);
+  rl::Mopo mopo(envs::task_spec("hopper"), d, random_ensemble(6), small_mopo(), 7);
   mopo.train();
   EXPECT_EQ(mopo.stats().updates, 6);
   EXPECT_TRUE(on(*mopo.sac().actor(), meta));
@@ -245,7 +245,7 @@ TEST_F(DeviceAudit, RamboAndTheFineTune) {
   rc.adv_steps = 2;
   rc.adv_batch = 16;
   rc.adv_weight = 0.1;
-  rl::Rambo rambo("hopper", d, random_ensemble(8), rc, 9);
+  rl::Rambo rambo(envs::task_spec("hopper"), d, random_ensemble(8), rc, 9);
   rambo.pretrain_bc();
   rambo.adversarial_phase();
 
@@ -278,7 +278,7 @@ TEST_F(DeviceAudit, FqePlannerDistanceRowsAndEvaluation) {
   pc.value_horizon = 5;
   auto prior = rl::train_planner_prior(d, pc, 12);
   EXPECT_TRUE(on(*prior, meta));
-  rl::MppiPlanner planner("hopper", random_ensemble(13), prior, pc, 14);
+  rl::MppiPlanner planner(envs::task_spec("hopper"), random_ensemble(13), prior, pc, 14);
   planner.reset(4, 1);
   EXPECT_TRUE(planner.act(torch::zeros({4, kOd}), false).is_meta());
   EXPECT_TRUE(planner.act_states(torch::zeros({5, kOd}), false, 2).is_meta());
@@ -293,7 +293,8 @@ TEST_F(DeviceAudit, FqePlannerDistanceRowsAndEvaluation) {
             2);
   dc.rollout_length = 2;
   EXPECT_EQ(distance::distance_row(stacked, 1, states, distance::uniform_actions(kAd, 4), dc, 20).size(), 2);
-  (void)distance::rollout_states(models[0], states, distance::uniform_actions(kAd, 5), 3, "hopper", 21);
+  (void)distance::rollout_states(models[0], states, distance::uniform_actions(kAd, 5), 3,
+                                 envs::task_spec("hopper"), 21);
 
   // Evaluation: MuJoCo on the host, one batched transfer each way per step.
   auto stats = envs::run_episodes(envs::Model::load(envs::task_spec("hopper")),

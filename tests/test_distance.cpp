@@ -159,17 +159,18 @@ TEST(Distance, FixedPolicyRolloutsStopAtTerminationAndFillTheMatrix) {
   StackedModels stacked(models);
   auto starts = torch::zeros({10, 4});  // healthy pendulum states (|angle| <= 0.2)
   auto actions = uniform_actions(2, 9);
-  auto states = rollout_states(models[1], starts, actions, 100, "inverted_pendulum", 5);
+  auto states = rollout_states(models[1], starts, actions, 100, envs::task_spec("inverted_pendulum"), 5);
   ASSERT_GE(states.size(0), 10);
   ASSERT_LE(states.size(0), 10 * 100);
   EXPECT_LE(states.select(1, 1).abs().max().item<double>(), 0.2);  // terminated states are never visited
   // Without a termination that random models trip (halfcheetah never terminates on finite states
   // within |x| < 100), all 10 x 100 states are visited; hopper-like termination cuts them.
-  auto all = rollout_states(models[1], starts, actions, 100, "halfcheetah", 5);
+  auto all = rollout_states(models[1], starts, actions, 100, envs::task_spec("halfcheetah"), 5);
   EXPECT_LE(all.size(0), 1000);
   EXPECT_GT(all.size(0), states.size(0));
   DistanceConfig cfg;
-  auto d = fixed_policy_matrix(models, stacked, starts, actions, 100, "inverted_pendulum", cfg, 77);
+  auto d = fixed_policy_matrix(models, stacked, starts, actions, 100, envs::task_spec("inverted_pendulum"),
+                               cfg, 77);
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(d(i, i), 0.0);
     for (int j = 0; j < 4; ++j)
@@ -178,7 +179,7 @@ TEST(Distance, FixedPolicyRolloutsStopAtTerminationAndFillTheMatrix) {
       }
   }
   // Row i: candidate i's rollouts and its row, each from its own named stream of the seed.
-  auto s2 = rollout_states(models[2], starts, actions, 100, "inverted_pendulum",
+  auto s2 = rollout_states(models[2], starts, actions, 100, envs::task_spec("inverted_pendulum"),
                            core::stream_seed(77, "fixed-policy-rollout", 2));
   auto row2 = distance_row(stacked, 2, s2, actions, cfg, core::stream_seed(77, "fixed-policy-row", 2));
   EXPECT_LT((d.row(2).transpose() - row2).cwiseAbs().maxCoeff(), 1e-12);

@@ -316,7 +316,7 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
   pid_t pid = fork();
   if (pid == 0) {
     try {
-      train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, killed);
+      train_candidates(raw, spec, "synthetic", cfg, 1, 3, 11, killed);
     } catch (...) {
     }
     _exit(0);
@@ -331,8 +331,8 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
   for (auto& f : fs::directory_iterator(killed + "/seed0"))
     if (f.path().extension() == ".pt") epochs_before.push_back(std::stoi(f.path().stem().string().substr(6)));
   EXPECT_FALSE(epochs_before.empty());
-  auto a = train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, killed);
-  auto b = train_candidates(raw, spec.name, "synthetic", cfg, 1, 3, 11, fresh);
+  auto a = train_candidates(raw, spec, "synthetic", cfg, 1, 3, 11, killed);
+  auto b = train_candidates(raw, spec, "synthetic", cfg, 1, 3, 11, fresh);
   ASSERT_EQ(a.size(), 3);
   ASSERT_EQ(b.size(), 3);
   for (int i = 0; i < 3; ++i) {

@@ -105,7 +105,7 @@ TEST(Finetune, ZeroUpdatesGiveTheBaseAndACachedBaseIsReused) {
   const auto cfg = small_finetune();
   rl::FinetuneLearner a(cfg);
   a.use_folder(dir);
-  const auto pa = a.train("hopper", d, random_ensemble(2), 5);
+  const auto pa = a.train(envs::task_spec("hopper"), d, random_ensemble(2), 5);
   const std::string base = a.base_for(d);
   EXPECT_EQ(fs::path(base).parent_path(), fs::path(dir));
   EXPECT_EQ(pa.artifact, fs::path(base).filename().string());
@@ -127,7 +127,7 @@ TEST(Finetune, ZeroUpdatesGiveTheBaseAndACachedBaseIsReused) {
   const auto stamp = fs::last_write_time(base + "/sac_state.pt");
   rl::FinetuneLearner b(cfg);
   b.use_folder(dir);
-  const auto pb = b.train("hopper", d, random_ensemble(3), 6);
+  const auto pb = b.train(envs::task_spec("hopper"), d, random_ensemble(3), 6);
   EXPECT_EQ(max_diff(pb.actor, altered), 0.0) << "the cached base was not the one used";
   EXPECT_EQ(fs::last_write_time(base + "/sac_state.pt"), stamp) << "the base was trained again";
 
@@ -146,10 +146,10 @@ TEST(Finetune, TheModelAndTheSeedDecideTheFineTune) {
   rl::FinetuneLearner learner(cfg);
   learner.use_folder(dir);
   const auto base = base_actor(learner.base_for(d), cfg.tune.sac.hidden);
-  const auto m1 = learner.train("hopper", d, random_ensemble(10), 7);
-  const auto m1_again = learner.train("hopper", d, random_ensemble(10), 7);
-  const auto m2 = learner.train("hopper", d, random_ensemble(11), 7);
-  const auto m1_other_seed = learner.train("hopper", d, random_ensemble(10), 8);
+  const auto m1 = learner.train(envs::task_spec("hopper"), d, random_ensemble(10), 7);
+  const auto m1_again = learner.train(envs::task_spec("hopper"), d, random_ensemble(10), 7);
+  const auto m2 = learner.train(envs::task_spec("hopper"), d, random_ensemble(11), 7);
+  const auto m1_other_seed = learner.train(envs::task_spec("hopper"), d, random_ensemble(10), 8);
   EXPECT_EQ(max_diff(m1.actor, m1_again.actor), 0.0) << "same model, same seed";
   EXPECT_GT(max_diff(m1.actor, m2.actor), 1e-6) << "another model";
   EXPECT_GT(max_diff(m1.actor, m1_other_seed.actor), 1e-6) << "another seed";
@@ -181,7 +181,7 @@ TEST(Finetune, TheBcWeightKeepsTheFineTuneNearTheData) {
     c.bc_weight = w;
     rl::FinetuneLearner learner(c);
     learner.use_folder(dir);
-    auto p = learner.train("hopper", d, random_ensemble(5), 3);
+    auto p = learner.train(envs::task_spec("hopper"), d, random_ensemble(5), 3);
     torch::NoGradGuard ng;
     return (p.actor->deterministic(obs) - act).abs().mean().item<double>();
   };
@@ -258,10 +258,10 @@ TEST(Finetune, ProfileSettingsAndBadValues) {
   EXPECT_EQ(p.finetune.base, "bc-sac");
   EXPECT_TRUE(p.finetune.tune.sac.critic_layer_norm);
   EXPECT_EQ(p.finetune.tune.sac.hidden, (std::vector<int>{32, 32}));
-  const auto f = loop::finetune_for(p, "hopper", "medium");
+  const auto f = loop::finetune_for(p, envs::task_spec("hopper"), "medium");
   EXPECT_EQ(f.tune.rollout_length, 5);  // OfflineRL-Kit's hopper-medium (h, lambda) = (5, 5)
   EXPECT_EQ(f.tune.penalty_coef, 5.0);
-  auto learner = loop::learner_for(p, "hopper", "medium");
+  auto learner = loop::learner_for(p, envs::task_spec("hopper"), "medium");
   EXPECT_EQ(learner->method(), "finetune");
   EXPECT_NE(learner->settings().find("U 123"), std::string::npos) << learner->settings();
 

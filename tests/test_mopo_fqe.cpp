@@ -32,7 +32,8 @@ dynamics::EnsembleConfig pendulum_ensemble() {
 }
 PendulumSetup pendulum_setup() {
   PendulumSetup s;
-  s.raw = datagen::collect_dataset("inverted_pendulum", envs::random_policy(1), 20000, 2, 10);
+  s.raw =
+      datagen::collect_dataset(envs::task_spec("inverted_pendulum"), envs::random_policy(1), 20000, 2, 10);
   s.behavior = data::summarize(s.raw).mean_return;
   s.d = data::qlearning_view(s.raw);
   s.model = dynamics::train_ensemble(s.d, pendulum_ensemble(), 3, {});
@@ -52,7 +53,7 @@ rl::MopoConfig pendulum_mopo() {
   return mc;
 }
 rl::RamboConfig pendulum_rambo(double adv_weight) {
-  rl::RamboConfig rc = rl::rambo_defaults("inverted_pendulum", "medium");
+  rl::RamboConfig rc = rl::rambo_defaults(envs::task_spec("inverted_pendulum"), "medium");
   rc.policy.sac.hidden = {64, 64};
   rc.policy.sac.actor_lr = 3e-4;
   rc.policy.epochs = 12;
@@ -73,7 +74,7 @@ TEST(Mopo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
   const double behavior = s.behavior;
   auto& d = s.d;
   auto model = s.model;
-  rl::Mopo mopo("inverted_pendulum", d, model, pendulum_mopo(), 4);
+  rl::Mopo mopo(envs::task_spec("inverted_pendulum"), d, model, pendulum_mopo(), 4);
   mopo.train();
   auto eval = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
                                  rl::actor_policy(mopo.sac().actor(), true), 10, 5);
@@ -93,7 +94,7 @@ TEST(Fqe, EstimateIsCloseToMonteCarloReturnOfTheSamePolicy) {
     det(obs, act);
     for (int i = 0; i < act.rows(); ++i) act(i, 0) = std::clamp(act(i, 0) + 0.1 * noise->normal(), -1.0, 1.0);
   };
-  auto raw = datagen::collect_dataset("inverted_pendulum", behavior, 20000, 7, 10);
+  auto raw = datagen::collect_dataset(envs::task_spec("inverted_pendulum"), behavior, 20000, 7, 10);
   rl::FqeConfig fc;
   fc.hidden = {64, 64};
   fc.updates = 6000;
@@ -137,7 +138,7 @@ TEST(Rambo, AdversarialPhaseLowersTheLikelihoodOfHighAdvantageTransitions) {
       auto sb = s.model->named_buffers(), db = model->named_buffers();
       for (auto& b : db) b.value().copy_(sb[b.key()]);
     }
-    rl::Rambo rambo("inverted_pendulum", s.d, model, pendulum_rambo(k == 0 ? 0.0 : 10.0), 9);
+    rl::Rambo rambo(envs::task_spec("inverted_pendulum"), s.d, model, pendulum_rambo(k == 0 ? 0.0 : 10.0), 9);
     auto st = rambo.adversarial_phase();
     change[k] = st.weighted_logp_end - st.weighted_logp;
     std::printf("adv_weight %.1f: weighted log p %.4f -> %.4f, supervised loss %.3f\n", k == 0 ? 0.0 : 10.0,
@@ -150,7 +151,7 @@ TEST(Rambo, AdversarialPhaseLowersTheLikelihoodOfHighAdvantageTransitions) {
 TEST(Rambo, BeatsItsDatasetsBehaviorPolicyOnInvertedPendulum) {
   nn::set_threads(1);
   auto s = pendulum_setup();
-  rl::Rambo rambo("inverted_pendulum", s.d, s.model, pendulum_rambo(3e-4), 4);
+  rl::Rambo rambo(envs::task_spec("inverted_pendulum"), s.d, s.model, pendulum_rambo(3e-4), 4);
   rambo.train();
   auto eval = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
                                  rl::actor_policy(rambo.sac().actor(), true), 10, 5);
@@ -167,7 +168,8 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   actor->reset(g);
   const int episodes = 10, horizon = 3;
   ASSERT_TRUE(s.raw.has_infos());
-  auto c = campaign::check_model("inverted_pendulum", s.model, actor, s.raw, episodes, horizon, 7);
+  auto c = campaign::check_model(envs::task_spec("inverted_pendulum"), s.model, actor, s.raw, episodes,
+                                 horizon, 7);
   ASSERT_EQ(c.rmse_policy.size(), 5u);    // 4 delta obs + reward
   EXPECT_EQ(c.real_terminals, episodes);  // every episode ends by a fall, none by the 1000-step limit
   EXPECT_NEAR(c.mean_length * episodes, double(c.transitions), 1e-9);
@@ -197,7 +199,8 @@ TEST(ModelCheck, TrainedModelPredictsTheFallsItsPolicyCauses) {
   fresh->reset(g2);
   fresh->set_scaler(s.model->scaler_mean, s.model->scaler_std);
   fresh->set_elites(s.model->elites());
-  auto u = campaign::check_model("inverted_pendulum", fresh, actor, s.raw, episodes, horizon, 7);
+  auto u =
+      campaign::check_model(envs::task_spec("inverted_pendulum"), fresh, actor, s.raw, episodes, horizon, 7);
   EXPECT_EQ(u.transitions, c.transitions);  // same seeds, same real episodes
   double trained = 0, untrained = 0;
   for (std::size_t k = 0; k < 4; ++k) {
@@ -229,11 +232,11 @@ TEST(StackedMopo, EqualsSingleMopoRunsWithTheSameSeeds) {
   mc.rollout_length = 3;
   const std::vector<std::uint64_t> seeds{21, 22};
   std::vector<dynamics::ProbabilisticEnsemble> models{s.model, other};
-  rl::StackedMopo stacked("inverted_pendulum", s.d, models, mc, seeds);
+  rl::StackedMopo stacked(envs::task_spec("inverted_pendulum"), s.d, models, mc, seeds);
   stacked.train();
   auto obs = torch::from_blob(s.d.observations.data(), {50, s.d.obs_dim}, torch::kFloat).clone();
   for (int p = 0; p < 2; ++p) {
-    rl::Mopo one("inverted_pendulum", s.d, models[p], mc, seeds[p]);
+    rl::Mopo one(envs::task_spec("inverted_pendulum"), s.d, models[p], mc, seeds[p]);
     one.train();
     EXPECT_NEAR(one.stats().mean_penalty, stacked.stats()[p].mean_penalty,
                 1e-5 * (1 + one.stats().mean_penalty));
@@ -261,7 +264,7 @@ TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
   mc.rollout_length = 3;
   const std::vector<std::uint64_t> seeds{5, 6};
   std::vector<dynamics::ProbabilisticEnsemble> models{s.model, s.model};
-  rl::StackedMopo full("inverted_pendulum", s.d, models, mc, seeds);
+  rl::StackedMopo full(envs::task_spec("inverted_pendulum"), s.d, models, mc, seeds);
   full.train();
 
   const auto dir = (std::filesystem::path(BOMS_BINARY_DIR) / "test_tmp" / "stacked_mopo_state").string();
@@ -269,7 +272,7 @@ TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
   EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 0);
   struct Stop {};
   {
-    rl::StackedMopo first("inverted_pendulum", s.d, models, mc, seeds);
+    rl::StackedMopo first(envs::task_spec("inverted_pendulum"), s.d, models, mc, seeds);
     try {
       first.train(
           [](int epoch, const std::vector<rl::MopoStats>&) {
@@ -282,7 +285,7 @@ TEST(StackedMopo, ResumedFromACheckpointEqualsAnUninterruptedRun) {
   }
   EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 2);
   std::vector<int> seen;
-  rl::StackedMopo resumed("inverted_pendulum", s.d, models, mc, seeds);
+  rl::StackedMopo resumed(envs::task_spec("inverted_pendulum"), s.d, models, mc, seeds);
   resumed.train([&](int epoch, const std::vector<rl::MopoStats>&) { seen.push_back(epoch); }, dir, 1);
   EXPECT_EQ(seen, (std::vector<int>{3, 4}));
   EXPECT_EQ(rl::StackedMopo::checkpoint_epoch(dir), 4);
@@ -305,7 +308,7 @@ TEST(StackedMopo, BothPoliciesOfACriticEnsembleRunBeatRandomOnInvertedPendulum) 
   auto s = pendulum_setup();
   rl::MopoConfig mc = pendulum_mopo();
   mc.sac.n_critics = 10;
-  rl::StackedMopo mopo("inverted_pendulum", s.d, {s.model, s.model}, mc, {4, 5});
+  rl::StackedMopo mopo(envs::task_spec("inverted_pendulum"), s.d, {s.model, s.model}, mc, {4, 5});
   mopo.train();
   auto env = envs::Model::load(envs::task_spec("inverted_pendulum"));
   for (int p = 0; p < 2; ++p) {

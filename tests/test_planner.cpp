@@ -86,7 +86,7 @@ TEST(Planner, DeterministicForASeedAndBatchIndependent) {
   auto prior = random_prior(od, ad, 2);
   auto obs = torch::randn({5, od}, nn::make_generator(3));
   auto run = [&](std::uint64_t seed) {
-    rl::MppiPlanner p("hopper", model, prior, small_planner(), seed);
+    rl::MppiPlanner p(envs::task_spec("hopper"), model, prior, small_planner(), seed);
     p.reset(5, 7);
     std::vector<torch::Tensor> acts;
     for (int t = 0; t < 3; ++t) acts.push_back(p.act(obs + 0.01 * t, true));
@@ -97,7 +97,7 @@ TEST(Planner, DeterministicForASeedAndBatchIndependent) {
   EXPECT_GT(max_abs(a, c), 1e-3);
   EXPECT_LE(a.abs().max().item<double>(), 1.0);
 
-  rl::MppiPlanner p("hopper", model, prior, small_planner(), 42);
+  rl::MppiPlanner p(envs::task_spec("hopper"), model, prior, small_planner(), 42);
   EXPECT_EQ(p.population(), 10);  // 2 elites x 5
   auto prev = torch::randn({5, ad}, nn::make_generator(4)).clamp(-1, 1);
   auto plan_prev = torch::randn({5, 3, ad}, nn::make_generator(5)).clamp(-1, 1);
@@ -122,7 +122,7 @@ TEST(Planner, DeterministicForASeedAndBatchIndependent) {
 // keeps the pole up much longer in the same episodes.
 TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   nn::set_threads(1);
-  const std::string task = "inverted_pendulum";
+  const auto& task = envs::task_spec("inverted_pendulum");
   auto d = datagen::collect_dataset(task, envs::random_policy(1), 4000, 2);
   rl::PlannerConfig cfg;
   cfg.hidden = {32, 32};
@@ -142,7 +142,7 @@ TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   alone.population = 1;
   alone.horizon = 1;
   alone.sigma = 0;
-  auto env = envs::Model::load(envs::task_spec(task));
+  auto env = envs::Model::load(task);
   auto returns = [&](const rl::PlannerConfig& c) {
     auto p = std::make_shared<rl::MppiPlanner>(task, truth, prior, c, 5);
     auto st = envs::run_episodes(env, rl::batch_policy(p, true, 6), 4, 7);
@@ -153,7 +153,8 @@ TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   const double bc = returns(alone), planned = returns(cfg);
   std::printf("inverted_pendulum, 4 episodes: planner %.1f, its BC prior %.1f\n", planned, bc);
   EXPECT_GT(planned, 3 * bc + 20) << "planner " << planned << ", its BC prior " << bc;
-  EXPECT_THROW(rl::TrueDynamics("hopper"), InputError);  // hopper's observation omits the x position
+  EXPECT_THROW(rl::TrueDynamics(envs::task_spec("hopper")),
+               InputError);  // hopper's observation omits the x position
 }
 
 // A saved prior loads back equal; a file of another kind or size is refused.
@@ -194,10 +195,10 @@ TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
     d.terminals.push_back(r == 3);
     d.timeouts.push_back(0);
   }
-  const auto learned = learner.train("hopper", d, model, 17);
+  const auto learned = learner.train(envs::task_spec("hopper"), d, model, 17);
   const std::string good = (dir / "c.planner.json").string();
   learner.save(learned, good, od, ad, {{"task", "hopper"}});
-  auto again = rl::PlannerLearner(cfg).load(good, "hopper", od, ad, [&] { return model; });
+  auto again = rl::PlannerLearner(cfg).load(good, envs::task_spec("hopper"), od, ad, [&] { return model; });
   auto obs = torch::randn({3, od}, nn::make_generator(2));
   EXPECT_EQ(max_abs(again->act_states(obs, true, 5), learned.policy->act_states(obs, true, 5)), 0.0);
 
@@ -205,7 +206,7 @@ TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
     const std::string p = (dir / "bad.planner.json").string();
     std::ofstream(p) << text;
     try {
-      rl::PlannerLearner(c).load(p, "hopper", od, ad, [&] { return model; });
+      rl::PlannerLearner(c).load(p, envs::task_spec("hopper"), od, ad, [&] { return model; });
       ADD_FAILURE() << "accepted: " << text;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();

@@ -266,7 +266,7 @@ TEST(PolicyCache, AnInterruptedBatchResumesFromItsState) {
   EXPECT_EQ(state.rfind(resumed_dir + "/", 0), 0u);
   struct Stop {};
   try {
-    rl::StackedMopo(t.set.task, t.d, models, t.cfg, seeds)
+    rl::StackedMopo(envs::task_spec(t.set.task), t.d, models, t.cfg, seeds)
         .train(
             [](int epoch, const std::vector<rl::MopoStats>&) {
               if (epoch == 2) throw Stop{};
@@ -303,9 +303,9 @@ TEST(PolicyCache, TrainsThroughTheLearnerItIsGivenAndKeysByItsSettings) {
   nn::set_threads(1);
   auto t = tiny_candidates("learner");
   auto prof = loop::load_profile("tiny");
-  auto mopo = loop::learner_for(prof, t.set.task, "medium");
+  auto mopo = loop::learner_for(prof, envs::task_spec(t.set.task), "medium");
   prof.policy_method = "rambo";
-  auto rambo = loop::learner_for(prof, t.set.task, "medium");
+  auto rambo = loop::learner_for(prof, envs::task_spec(t.set.task), "medium");
   EXPECT_EQ(mopo->method(), "mopo");
   EXPECT_EQ(rambo->method(), "rambo");
   const std::string dir = t.dir + "/learner-cache";
@@ -322,5 +322,5 @@ TEST(PolicyCache, TrainsThroughTheLearnerItIsGivenAndKeysByItsSettings) {
   EXPECT_EQ(again.trained(), 0) << "loaded, not trained";
   EXPECT_TRUE(a->parameters().size() > 0);
   prof.policy_method = "cql";
-  EXPECT_THROW(loop::learner_for(prof, t.set.task, "medium"), ConfigError);
+  EXPECT_THROW(loop::learner_for(prof, envs::task_spec(t.set.task), "medium"), ConfigError);
 }

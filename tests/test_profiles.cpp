@@ -56,8 +56,8 @@ TEST(Profiles, AllProfilesLoadWithStrictKeys) {
   EXPECT_EQ(paper.seeds * paper.keep_last, 150);  // the paper's candidate set
   EXPECT_EQ(paper.dynamics.members, 7);
   EXPECT_EQ(paper.dynamics.elites, 5);
-  EXPECT_EQ(loop::mopo_for(paper, "hopper", "medium").penalty_coef, 5.0);
-  EXPECT_EQ(loop::mopo_for(paper, "walker2d", "medium-replay").rollout_length, 1);
+  EXPECT_EQ(loop::mopo_for(paper, envs::task_spec("hopper"), "medium").penalty_coef, 5.0);
+  EXPECT_EQ(loop::mopo_for(paper, envs::task_spec("walker2d"), "medium-replay").rollout_length, 1);
   // The pilot's choice (docs/PROFILES.md): `quick` and `small` plan in each
   // candidate's model with shared seeds; `paper` and the *-mopo variants
   // train MOPO from scratch, as the authors did.

@@ -54,7 +54,7 @@ TEST(RamboCandidates, SeveralStartsMakeOneResumableSet) {
   nn::set_threads(1);
   auto t = tiny_candidates("rambo-starts");
   ASSERT_GE(t.set.size(), 2);
-  rl::RamboConfig cfg = loop::rambo_for(loop::load_profile("tiny"), t.set.task, "medium");
+  rl::RamboConfig cfg = loop::rambo_for(loop::load_profile("tiny"), envs::task_spec(t.set.task), "medium");
   cfg.policy.epochs = 2;
   cfg.bc_epochs = 0;
   cfg.adv_steps = 5;

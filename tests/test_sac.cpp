@@ -152,7 +152,7 @@ TEST(Sac, LearnsInvertedPendulum) {
   // for the whole 1000-step episode. Threshold: the best of the last three
   // evaluations (5 deterministic episodes each) has mean return >= 900.
   nn::set_threads(1);
-  rl::OnlineSacTrainer tr("inverted_pendulum", pendulum_config(), 0);
+  rl::OnlineSacTrainer tr(envs::task_spec("inverted_pendulum"), pendulum_config(), 0);
   auto curve = tr.run();
   ASSERT_FALSE(curve.empty());
   auto random = envs::run_episodes(envs::Model::load(envs::task_spec("inverted_pendulum")),
@@ -176,13 +176,13 @@ TEST(OnlineSac, ResumesFromCheckpointWithoutLosingSteps) {
   c.checkpoint_every = 600;
   c.eval_episodes = 1;
   {
-    rl::OnlineSacTrainer a("inverted_pendulum", c, 3, dir);
+    rl::OnlineSacTrainer a(envs::task_spec("inverted_pendulum"), c, 3, dir);
     a.run();
     EXPECT_EQ(a.step(), 1200);
     EXPECT_FALSE(a.resumed());
   }
   c.total_steps = 1800;
-  rl::OnlineSacTrainer b("inverted_pendulum", c, 3, dir);
+  rl::OnlineSacTrainer b(envs::task_spec("inverted_pendulum"), c, 3, dir);
   auto curve = b.run();
   EXPECT_TRUE(b.resumed());
   EXPECT_EQ(b.step(), 1800);

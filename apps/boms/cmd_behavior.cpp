@@ -49,7 +49,7 @@ void behavior_train(const BehaviorOptions& o, std::uint64_t seed) {
   std::string out = o.out.empty() ? "runs/behavior-" + spec.name : o.out;
   std::filesystem::create_directories(out);
   core::Progress progress("behavior " + spec.name, cfg.total_steps, "steps");
-  datagen::train_behavior(spec.name, cfg, seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
+  datagen::train_behavior(spec, cfg, seed, out, [&](std::int64_t step, const rl::EvalPoint* e) {
     progress.set(step);
     if (e) {
       char buf[160];

@@ -54,7 +54,8 @@ void register_dynamics(CLI::App& app, const GlobalOptions& g) {
     }
     if (o->max_epochs > 0) cfg.max_epochs = o->max_epochs;
     std::string out = o->out.empty() ? "runs/candidates-" + fs::path(o->dataset).stem().string() : o->out;
-    auto set = dynamics::train_candidates(raw, task, o->dataset, cfg, o->seeds, o->keep_last, g.seed, out);
+    auto set = dynamics::train_candidates(raw, envs::task_spec(task), o->dataset, cfg, o->seeds, o->keep_last,
+                                          g.seed, out);
     std::printf("%d candidates: %s/manifest.json\n", set.size(), out.c_str());
   });
 }

@@ -117,7 +117,8 @@ void run_check(const CheckOptions* ck, std::uint64_t seed) {
   std::string pf = ck->policy;
   if (pf.empty()) {
     if (ck->cache.empty()) throw InputError("boms mopo check", "--policy FILE or --cache DIR", "neither");
-    loop::PolicyCache cache(ck->cache, set, in.q, loop::learner_for(in.profile, set.task, ck->kind), seed,
+    loop::PolicyCache cache(ck->cache, set, in.q,
+                            loop::learner_for(in.profile, envs::task_spec(set.task), ck->kind), seed,
                             in.profile.policy_seeds);
     if (!cache.has(ck->index))
       throw InputError(

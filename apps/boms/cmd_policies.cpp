@@ -45,8 +45,8 @@ void register_policies(CLI::App& app, const GlobalOptions& g) {
     auto& set = in.set;
     auto& q = in.q;
     auto& p = in.profile;
-    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, set.task, co->kind), g.seed,
-                            p.policy_seeds);
+    loop::PolicyCache cache(co->cache, set, q, loop::learner_for(p, envs::task_spec(set.task), co->kind),
+                            g.seed, p.policy_seeds);
     for (int k = 0; k < set.size(); k += co->batch) {
       std::vector<int> chunk;
       for (int j = k; j < std::min(set.size(), k + co->batch); ++j)
@@ -76,9 +76,10 @@ void register_policies(CLI::App& app, const GlobalOptions& g) {
   pe->add_option("--out", eo->out, "Write the table as CSV here");
   pe->callback([eo, &g] {
     auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
-    loop::PolicyCache cache(eo->cache, in.set, in.q, loop::learner_for(in.profile, in.set.task, eo->kind),
-                            g.seed, in.profile.policy_seeds);
-    loop::OnlineEvaluator ev(in.set.task, eo->episodes, g.seed);
+    loop::PolicyCache cache(eo->cache, in.set, in.q,
+                            loop::learner_for(in.profile, envs::task_spec(in.set.task), eo->kind), g.seed,
+                            in.profile.policy_seeds);
+    loop::OnlineEvaluator ev(envs::task_spec(in.set.task), eo->episodes, g.seed);
     const auto rows = campaign::evaluate_cached_policies(cache, in.set, ev);
     const std::string csv = campaign::policy_returns_csv(rows, in.set);
     std::printf("%s", csv.c_str());

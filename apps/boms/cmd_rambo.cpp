@@ -30,7 +30,7 @@ void rambo_train(const RamboOptions& o, std::uint64_t seed) {
   for (int index : o.indices)
     require(index >= 0 && index < in.set.size(), o.manifest + ": --index",
             "in [0, " + std::to_string(in.set.size()) + ")", std::to_string(index));
-  rl::RamboConfig cfg = loop::rambo_for(in.profile, in.set.task, o.kind);
+  rl::RamboConfig cfg = loop::rambo_for(in.profile, envs::task_spec(in.set.task), o.kind);
   if (o.epochs > 0) cfg.policy.epochs = o.epochs;
   if (o.adv_every > 0) cfg.adv_every = o.adv_every;
   if (o.adv_steps >= 0) cfg.adv_steps = o.adv_steps;

@@ -145,7 +145,7 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
   if (auto old = entry_of(c, work, i, episodes)) {
     j = std::move(*old);
   } else {
-    loop::OnlineEvaluator ev(c.spec->name, episodes, c.options.seed);
+    loop::OnlineEvaluator ev(*c.spec, episodes, c.options.seed);
     const auto online = ev.evaluate(policy, core::evaluation_block::bank + static_cast<std::uint64_t>(i));
     const double fqe =
         rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
@@ -347,7 +347,7 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   auto c = loop::prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
   if (!o.policies.empty())
     c->cache = std::make_unique<loop::PolicyCache>(o.policies, c->set, c->q,
-                                                   loop::learner_for(c->profile, c->spec->name, o.run.kind),
+                                                   loop::learner_for(c->profile, *c->spec, o.run.kind),
                                                    o.run.seed, c->profile.policy_seeds);
   fs::create_directories(c->dir + "/bank");
   if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";

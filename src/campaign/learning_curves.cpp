@@ -42,7 +42,7 @@ CurveInputs load_curve_inputs(const CurveOptions& o) {
   data::check_dims(raw, in.set.obs_dim, in.set.act_dim, o.dataset, in.set.task);
   in.q = data::qlearning_view(raw);
   const auto profile = loop::load_profile(o.profile);
-  in.cfg = loop::mopo_for(profile, in.set.task, o.kind);
+  in.cfg = loop::mopo_for(profile, envs::task_spec(in.set.task), o.kind);
   in.seeds = profile.policy_seeds;
   if (o.epochs > 0) in.cfg.epochs = o.epochs;
   return in;
@@ -79,8 +79,9 @@ std::vector<CurveRow> mopo_train_curve(const CurveOptions& o, int index, std::ui
   auto in = load_curve_inputs(o);
   require(index >= 0 && index < in.set.size(), o.manifest + ": --index",
           "in [0, " + std::to_string(in.set.size()) + ")", std::to_string(index));
-  rl::Mopo mopo(in.set.task, in.q, dynamics::load_model(in.set, index), in.cfg, seed);
-  auto env = envs::Model::load(envs::task_spec(in.set.task));
+  const auto& task = envs::task_spec(in.set.task);
+  rl::Mopo mopo(task, in.q, dynamics::load_model(in.set, index), in.cfg, seed);
+  auto env = envs::Model::load(task);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<CurveRow> rows;
   mopo.train([&](int epoch, const rl::MopoStats& st) {
@@ -126,8 +127,9 @@ std::vector<CurveRow> mopo_learning_curves(const CurveOptions& o,
       "mopo curves: {} policies ({} candidates x {} seeds), {} x {} updates, h = {}, lambda = {}, {} critics",
       pairs.size(), o.candidates.size(), o.seeds.size(), cfg.epochs, cfg.steps_per_epoch, cfg.rollout_length,
       cfg.penalty_coef, cfg.sac.n_critics);
-  rl::StackedMopo mopo(set.task, q, models, cfg, sac_seeds);
-  auto env = envs::Model::load(envs::task_spec(set.task));
+  const auto& task = envs::task_spec(set.task);
+  rl::StackedMopo mopo(task, q, models, cfg, sac_seeds);
+  auto env = envs::Model::load(task);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<CurveRow> rows;
   if (const int e = rl::StackedMopo::checkpoint_epoch(o.state_dir); e > 0)

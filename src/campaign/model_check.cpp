@@ -32,7 +32,7 @@ std::vector<double> column_rmse(const torch::Tensor& err) {
 // Closed loop: the episode's first state replayed inside the model (mean
 // prediction, the policy's deterministic actions) until the termination
 // function fires or `cap` steps.
-void replay_in_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+void replay_in_model(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model,
                      nn::TanhGaussianActor& actor, const std::vector<double>& first, int cap, ModelCheck& c) {
   auto s = rows_of({first});
   double mret = 0;
@@ -87,7 +87,7 @@ void count_terminals(const torch::Tensor& flags, const std::vector<bool>& term, 
 }
 
 // Open loop: from every state, the real actions replayed for h steps in the model.
-void open_loop_windows(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+void open_loop_windows(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model,
                        const torch::Tensor& O, const torch::Tensor& A, const std::vector<bool>& term,
                        int horizon, ModelCheck& c) {
   const auto T = static_cast<std::int64_t>(term.size());
@@ -145,7 +145,7 @@ void runs_from_data(envs::Env& env, const data::Dataset& d, at::Generator& gen,
 }
 }  // namespace
 
-ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+ModelCheck check_model(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model,
                        nn::TanhGaussianActor& actor, const data::Dataset& d, int episodes, int horizon,
                        std::uint64_t seed) {
   require(episodes > 0, "model check episodes", "> 0", std::to_string(episodes));
@@ -156,7 +156,7 @@ ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble&
   actor->eval();
   envs::Env env(task);
   require(env.obs_dim() == model->obs_dim && env.act_dim() == model->act_dim, "model check",
-          "a model of " + task + "'s dimensions (obs " + std::to_string(env.obs_dim()) + ", act " +
+          "a model of " + task.name + "'s dimensions (obs " + std::to_string(env.obs_dim()) + ", act " +
               std::to_string(env.act_dim()) + ")",
           "obs " + std::to_string(model->obs_dim) + ", act " + std::to_string(model->act_dim));
   ModelCheck c;
@@ -227,7 +227,7 @@ ModelCheck check_candidate_policy(const dynamics::CandidateSet& set, int index,
                                   int horizon, std::uint64_t seed) {
   auto actor = rl::load_actor_file(policy_file, set.obs_dim, set.act_dim);
   auto model = dynamics::load_model(set, index);
-  return check_model(set.task, model, actor, d, episodes, horizon, seed);
+  return check_model(envs::task_spec(set.task), model, actor, d, episodes, horizon, seed);
 }
 
 }  // namespace boms::campaign

@@ -12,6 +12,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/manifest.hpp"
+#include "envs/task.hpp"
 #include "nn/fwd.hpp"
 
 namespace boms::campaign {
@@ -48,7 +49,7 @@ struct ModelCheck {
   std::vector<double> from_data_returns;  // summed real reward over those steps
 };
 
-ModelCheck check_model(const std::string& task, dynamics::ProbabilisticEnsemble& model,
+ModelCheck check_model(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model,
                        nn::TanhGaussianActor& actor, const data::Dataset& d, int episodes, int horizon,
                        std::uint64_t seed);
 // The same for candidate `index` of a set and the actor saved in `policy_file`.

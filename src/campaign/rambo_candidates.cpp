@@ -57,10 +57,11 @@ dynamics::CandidateSet train_rambo_candidates(const dynamics::CandidateSet& set,
                                               const std::string& out, int save_every, int eval_every,
                                               int eval_episodes, std::uint64_t seed,
                                               const std::function<void(const RamboEpoch&)>& on_eval) {
-  rl::Rambo rambo(set.task, q, dynamics::load_model(set, index), cfg, seed);
+  const auto& task = envs::task_spec(set.task);  // the manifest's task, looked up once
+  rl::Rambo rambo(task, q, dynamics::load_model(set, index), cfg, seed);
   fs::create_directories(out);
   dynamics::CandidateSet result = without_candidates(set);
-  auto env = envs::Model::load(envs::task_spec(set.task));
+  auto env = envs::Model::load(task);
   const Holdout holdout(q, seed);
   rambo.train([&](int epoch, const rl::MopoStats& st, const rl::RamboAdvStats& a) {
     if (epoch % save_every == 0 || epoch == cfg.policy.epochs) {

@@ -27,8 +27,8 @@ BehaviorChoice choose_behavior_checkpoints(const std::vector<EvalPoint>& curve, 
   return {curve[best], curve[med]};
 }
 
-nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::string& kind) {
-  const auto& spec = envs::task_spec(task);
+nn::TanhGaussianActor load_behavior_actor(const envs::TaskSpec& task, const std::string& kind) {
+  const auto& spec = task;
   require(kind == "medium" || kind == "expert", "behavior policy kind", "medium or expert", "'" + kind + "'");
   const std::string asset = "behavior/" + spec.name + "-" + kind + ".pt";
   std::string path;
@@ -44,7 +44,8 @@ nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::st
 }
 
 std::vector<EvalPoint> train_behavior(
-    const std::string& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed, const std::string& out_dir,
+    const envs::TaskSpec& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed,
+    const std::string& out_dir,
     const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step) {
   rl::OnlineSacTrainer trainer(task, cfg, seed, out_dir);
   return trainer.run(on_step);

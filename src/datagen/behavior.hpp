@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "envs/task.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/fwd.hpp"
 #include "rl/configs.hpp"
@@ -20,8 +21,8 @@ using rl::EvalPoint;
 // Trains a behavior policy online (rl::OnlineSacTrainer), resuming from
 // out_dir's checkpoint; on_step sees every step and each evaluation.
 std::vector<EvalPoint> train_behavior(
-    const std::string& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed, const std::string& out_dir,
-    const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step);
+    const envs::TaskSpec& task, const rl::OnlineSacConfig& cfg, std::uint64_t seed,
+    const std::string& out_dir, const std::function<void(std::int64_t step, const EvalPoint* eval)>& on_step);
 
 struct BehaviorChoice {
   EvalPoint expert;  // the best evaluation of the run
@@ -31,6 +32,6 @@ struct BehaviorChoice {
 BehaviorChoice choose_behavior_checkpoints(const std::vector<EvalPoint>& curve, const std::string& where);
 
 // Loads assets/behavior/TASK-KIND.pt (KIND: medium or expert); hidden sizes from its metadata.
-nn::TanhGaussianActor load_behavior_actor(const std::string& task, const std::string& kind);
+nn::TanhGaussianActor load_behavior_actor(const envs::TaskSpec& task, const std::string& kind);
 
 }  // namespace boms::datagen

@@ -6,11 +6,11 @@ namespace boms::datagen {
 
 using envs::Env;
 
-data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& policy, std::int64_t n,
+data::Dataset collect_dataset(const envs::TaskSpec& task, const envs::BatchPolicy& policy, std::int64_t n,
                               std::uint64_t seed, int n_envs,
                               const std::function<void(std::int64_t)>& on_progress) {
   require(n > 0, "collect_dataset", "a positive number of transitions", std::to_string(n));
-  const auto& spec = envs::task_spec(task);
+  const auto& spec = task;
   envs::VecEnv vec(envs::Model::load(spec), n_envs);
   vec.reset(core::Rng(seed).derive(core::streams::collect).seed());
   data::Dataset d;

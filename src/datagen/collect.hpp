@@ -8,13 +8,14 @@
 #include <string>
 
 #include "data/dataset.hpp"
+#include "envs/task.hpp"
 #include "envs/vec_env.hpp"
 
 namespace boms::datagen {
 
 // Collects exactly `transitions` transitions with `n_envs` envs in lockstep.
 // on_progress(done) is called after every batched step.
-data::Dataset collect_dataset(const std::string& task, const envs::BatchPolicy& policy,
+data::Dataset collect_dataset(const envs::TaskSpec& task, const envs::BatchPolicy& policy,
                               std::int64_t transitions, std::uint64_t seed, int n_envs = 10,
                               const std::function<void(std::int64_t)>& on_progress = {});
 

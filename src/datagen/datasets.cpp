@@ -42,20 +42,20 @@ std::string dataset_path(const std::string& dir, const std::string& name, std::i
 }
 
 namespace {
-data::Dataset collect_with(const std::string& task, const std::string& kind, std::int64_t size,
+data::Dataset collect_with(const envs::TaskSpec& task, const std::string& kind, std::int64_t size,
                            std::uint64_t seed) {
   envs::BatchPolicy policy;
   if (kind == "random") {
     policy = envs::random_policy(core::stream_seed(seed, core::streams::dataset_actions));
   } else if (auto scripted = envs::scripted_behavior(
-                 envs::task_spec(task), kind, core::stream_seed(seed, core::streams::dataset_actions))) {
+                 task, kind, core::stream_seed(seed, core::streams::dataset_actions))) {
     policy = std::move(scripted);  // a task whose behaviors are its noisy scripted controller (door)
   } else {
     auto gen = std::make_shared<torch::Generator>(
         nn::make_generator(core::stream_seed(seed, core::streams::dataset_actions)));
     policy = rl::actor_policy(load_behavior_actor(task, kind), false, gen);  // stochastic, as D4RL
   }
-  core::Progress progress("data " + task + "-" + kind, size, "transitions");
+  core::Progress progress("data " + task.name + "-" + kind, size, "transitions");
   auto d = collect_dataset(task, policy, size, seed, 10, [&](std::int64_t n) { progress.set(n); });
   progress.finish();
   return d;
@@ -69,9 +69,9 @@ data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows) {
   return d;
 }
 
-data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator,
+data::Dataset cloned_dataset(const envs::TaskSpec& task, const envs::BatchPolicy& demonstrator,
                              std::int64_t size, std::uint64_t seed, const ClonedProtocol& p) {
-  const auto& spec = envs::task_spec(task);
+  const auto& spec = task;
   require(size >= 2, "cloned dataset size", ">= 2 transitions", std::to_string(size));
   require(p.demos >= 1, "cloned protocol demos", ">= 1", std::to_string(p.demos));
   // The demos: one env, so the first `demos` episodes are whole within demos x max steps rows.
@@ -199,13 +199,14 @@ data::Dataset replay_dataset(const ReplayPlan& plan, const std::string& folder, 
     }
     *step += obs.rows();
   };
-  auto d = collect_dataset(plan.task, policy, plan.total, seed, 1, on_progress);
+  auto d = collect_dataset(spec, policy, plan.total, seed, 1, on_progress);
   d.metadata["replay_segments"] = std::to_string(plan.policies.size());
   return d;
 }
 
 // Episode boundaries of a sequential single-env buffer: where next_obs[i] != obs[i+1].
-data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const std::string& task) {
+data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows,
+                                  const envs::TaskSpec& task) {
   auto b = buf.all();
   rows = std::min<std::int64_t>(rows, b.obs.size(0));
   data::Dataset d;
@@ -231,7 +232,7 @@ data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows
     }
     d.timeouts[i] = boundary && !d.terminals[i];
   }
-  d.metadata["task"] = task;
+  d.metadata["task"] = task.name;
   return d;
 }
 
@@ -259,7 +260,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   std::uint64_t seed = core::Rng(r.seed).derive(core::streams::data, n.kind).seed();
   data::Dataset d;
   if (n.kind == "random" || n.kind == "medium" || n.kind == "expert") {
-    d = collect_with(spec.name, n.kind, r.size, seed);
+    d = collect_with(spec, n.kind, r.size, seed);
   } else if (n.kind == "human") {
     throw InputError("dataset " + spec.name + "-human",
                      "a D4RL file passed with --dataset (boms makes no human demonstrations)",
@@ -267,8 +268,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   } else if (n.kind == "cloned") {
     auto gen = std::make_shared<torch::Generator>(
         nn::make_generator(core::stream_seed(seed, core::streams::demonstrator)));
-    d = cloned_dataset(spec.name, rl::actor_policy(load_behavior_actor(spec.name, "expert"), false, gen),
-                       r.size, seed);
+    d = cloned_dataset(spec, rl::actor_policy(load_behavior_actor(spec, "expert"), false, gen), r.size, seed);
   } else if (n.kind ==
              "mixed") {  // the BOMS paper's pen-mixed: half cloned, half expert, cut at episode ends
     d = head_to_episode_end(load_or_make(r, "cloned"), r.size / 2);
@@ -306,7 +306,7 @@ data::Dataset make_dataset(const DatasetRequest& r) {
                         " --config configs/behavior.toml --steps " + std::to_string(medium_step) + " --out " +
                         run);
     rl::ReplayBuffer full = rl::ReplayBuffer::from_file(buf_path, spec.obs_dim, spec.act_dim);
-    d = dataset_from_replay(full, medium_step, spec.name);
+    d = dataset_from_replay(full, medium_step, spec);
   }
   d.metadata["task"] = spec.name;
   d.metadata["kind"] = n.kind;

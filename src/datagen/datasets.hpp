@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "data/dataset.hpp"
+#include "envs/task.hpp"
 #include "envs/vec_env.hpp"
 
 namespace boms::rl {
@@ -74,7 +75,7 @@ struct ClonedProtocol {
   int bc_batch = 256;
   double bc_lr = 1e-3;
 };
-data::Dataset cloned_dataset(const std::string& task, const envs::BatchPolicy& demonstrator,
+data::Dataset cloned_dataset(const envs::TaskSpec& task, const envs::BatchPolicy& demonstrator,
                              std::int64_t size, std::uint64_t seed, const ClonedProtocol& p = {});
 // The rows of d up to the first episode end (terminal or timeout) at or after
 // row `rows` (all of d when none): D4RL's "cut at an episode end".
@@ -82,6 +83,6 @@ data::Dataset head_to_episode_end(const data::Dataset& d, std::int64_t rows);
 
 // Rows of a sequential single-env replay buffer as a dataset; episode ends
 // without a terminal (where next_obs[i] != obs[i+1]) become timeouts.
-data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const std::string& task);
+data::Dataset dataset_from_replay(const rl::ReplayBuffer& buf, std::int64_t rows, const envs::TaskSpec& task);
 
 }  // namespace boms::datagen

@@ -252,10 +252,10 @@ std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, 
 
 torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const torch::Tensor& starts,
                              const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
-                             const std::string& task, std::uint64_t seed) {
+                             const envs::TaskSpec& task, std::uint64_t seed) {
   torch::NoGradGuard ng;
   require(steps > 0, "rollout_states: steps", "> 0", std::to_string(steps));
-  const auto& id = envs::task_spec(task);
+  const auto& id = task;
   auto gen = nn::make_generator(seed);
   auto model = m;  // shared module; step() does not change it
   std::vector<torch::Tensor> visited;
@@ -279,7 +279,7 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
 Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
                                     const StackedModels& stacked, const torch::Tensor& starts,
                                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                                    int steps, const std::string& task, const DistanceConfig& cfg,
+                                    int steps, const envs::TaskSpec& task, const DistanceConfig& cfg,
                                     std::uint64_t seed) {
   const int n = stacked.size();
   require(static_cast<int>(models.size()) == n, "fixed_policy_matrix", std::to_string(n) + " models",

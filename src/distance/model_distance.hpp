@@ -14,6 +14,7 @@
 
 #include "distance/config.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "nn/layers.hpp"
 
 namespace boms::distance {
@@ -89,7 +90,7 @@ std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, 
 // paper's fixed-policy ablations. Returns [<= trajectories * steps, od].
 torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const torch::Tensor& starts,
                              const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
-                             const std::string& task, std::uint64_t seed);
+                             const envs::TaskSpec& task, std::uint64_t seed);
 
 // The full N x N matrix under one fixed policy (Model-based / Model-free /
 // Exploratory Policy ablations): row i compares every model with M_i on the
@@ -97,7 +98,7 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
 Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
                                     const StackedModels& stacked, const torch::Tensor& starts,
                                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                                    int steps, const std::string& task, const DistanceConfig& cfg,
+                                    int steps, const envs::TaskSpec& task, const DistanceConfig& cfg,
                                     std::uint64_t seed);
 
 // The smallest eigenvalue of the RBF kernel matrix exp(-D^2 / 2 l^2) of a

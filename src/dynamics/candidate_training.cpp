@@ -60,10 +60,10 @@ std::vector<Candidate> load_kept(const std::string& file, int up_to_epoch) {
 // marker is skipped; an unfinished one continues after its last checkpointed
 // epoch (seedS/training-state.json, removed when the seed finishes), so an
 // interrupted run loses at most one epoch.
-CandidateSet train_candidates(const data::Dataset& raw, const std::string& task,
+CandidateSet train_candidates(const data::Dataset& raw, const envs::TaskSpec& task,
                               const std::string& dataset_path, const EnsembleConfig& cfg, int seeds,
                               int keep_last, std::uint64_t root_seed, const std::string& out) {
-  const auto& spec = envs::task_spec(task);
+  const auto& spec = task;
   data::check_dims(raw, spec.obs_dim, spec.act_dim, dataset_path, spec.name);
   auto d = data::qlearning_view(raw);
   CandidateSet set;

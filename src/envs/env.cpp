@@ -123,7 +123,9 @@ Env::Env(std::shared_ptr<const Model> model) : model_(std::move(model)) {
   if (!d_) throw Error("Env", "mj_makeData to succeed", "allocation failure");
 }
 
-Env::Env(const std::string& task) : Env(Model::load(task_spec(task))) {}
+Env::Env(const std::string& task) : Env(task_spec(task)) {}
+
+Env::Env(const TaskSpec& task) : Env(Model::load(task)) {}
 
 Env::~Env() {
   if (d_) mj_deleteData(d_);

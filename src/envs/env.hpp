@@ -65,6 +65,7 @@ class Env {
  public:
   explicit Env(std::shared_ptr<const Model> model);
   explicit Env(const std::string& task);  // loads the task's model
+  explicit Env(const TaskSpec& task);
   ~Env();
   Env(const Env&) = delete;
   Env& operator=(const Env&) = delete;

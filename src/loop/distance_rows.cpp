@@ -66,8 +66,9 @@ CandidateRows::CandidateRows(const std::string& manifest, const std::string& dat
                      std::to_string(m.set.size()) + ": the manifest changed");
   m.q = data::qlearning_view(data::read_d4rl(dataset));
   m.profile = load_profile(profile);
-  m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q, learner_for(m.profile, m.set.task, kind),
-                                          seed, m.profile.policy_seeds);
+  m.cache = std::make_unique<PolicyCache>(policies_dir, m.set, m.q,
+                                          learner_for(m.profile, envs::task_spec(m.set.task), kind), seed,
+                                          m.profile.policy_seeds);
   m.rows = std::make_unique<DistanceRows>(m.set, m.q, m.profile.distance, seed);
 }
 

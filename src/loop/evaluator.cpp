@@ -16,8 +16,8 @@ Spread spread_of(std::vector<double> r) {
   return {r.back(), n % 2 ? r[n / 2] : 0.5 * (r[n / 2 - 1] + r[n / 2]), r.front()};
 }
 
-OnlineEvaluator::OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed)
-    : model_(envs::Model::load(envs::task_spec(task))), episodes_(episodes), seed_(seed) {}
+OnlineEvaluator::OnlineEvaluator(const envs::TaskSpec& task, int episodes, std::uint64_t seed)
+    : model_(envs::Model::load(task)), episodes_(episodes), seed_(seed) {}
 
 OnlineResult OnlineEvaluator::evaluate(nn::TanhGaussianActor actor, std::uint64_t index) {
   return evaluate(rl::make_actor_policy(std::move(actor)), index);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "envs/task.hpp"
 #include "envs/vec_env.hpp"
 #include "nn/fwd.hpp"
 
@@ -34,7 +35,7 @@ Spread spread_of(std::vector<double> returns);
 
 class OnlineEvaluator {
  public:
-  OnlineEvaluator(const std::string& task, int episodes, std::uint64_t seed);
+  OnlineEvaluator(const envs::TaskSpec& task, int episodes, std::uint64_t seed);
   // Evaluation number `index` uses its own seeds (reproducible, different per call).
   // The policy acts deterministically (an actor: tanh of the mean; a planner
   // plans with its noise stream, seeded by the evaluation's seed).

@@ -67,6 +67,7 @@ PolicyCache::PolicyCache(std::string dir, const dynamics::CandidateSet& set, con
     : dir_(std::move(dir)),
       cfg_hash_(cache_key(*learner, seeds)),
       set_(set),
+      task_(&envs::task_spec(set.task)),
       data_(q),
       learner_(std::move(learner)),
       seed_(seed),
@@ -110,7 +111,7 @@ std::shared_ptr<rl::Policy> PolicyCache::load(int i) const {
   const std::string p = path(i);
   if (!set_.candidates.at(i).policy.empty())  // the candidate's own policy (RAMBO): an actor file
     return rl::make_actor_policy(rl::load_actor_file(p, set_.obs_dim, set_.act_dim));
-  return learner_->load(p, set_.task, set_.obs_dim, set_.act_dim,
+  return learner_->load(p, *task_, set_.obs_dim, set_.act_dim,
                         [this, i] { return dynamics::load_model(set_, i); });
 }
 
@@ -134,7 +135,7 @@ void PolicyCache::save(int i, const rl::LearnedPolicy& p) const {
 
 std::shared_ptr<rl::Policy> PolicyCache::train(int i) {
   auto t0 = std::chrono::steady_clock::now();
-  rl::LearnedPolicy p = learner_->train(set_.task, data_, dynamics::load_model(set_, i), seed_of(i));
+  rl::LearnedPolicy p = learner_->train(*task_, data_, dynamics::load_model(set_, i), seed_of(i));
   save(i, p);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   seconds_ += s;
@@ -170,7 +171,7 @@ std::vector<int> PolicyCache::train_batch_unless_claimed(const std::vector<int>&
   const std::string state = batch_state_dir(mine);
   rl::BatchTraining how{state, learner_->method() + ", candidates " + std::to_string(mine.front()) + "-" +
                                    std::to_string(mine.back()) + " stacked"};
-  auto learned = learner_->train_batch(set_.task, data_, std::move(models), seeds, how);
+  auto learned = learner_->train_batch(*task_, data_, std::move(models), seeds, how);
   for (std::size_t k = 0; k < mine.size(); ++k) save(mine[k], learned[k]);
   std::error_code ec;
   fs::remove_all(state, ec);  // every policy is saved: the batch's state is not needed any more

@@ -11,6 +11,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/manifest.hpp"
+#include "envs/task.hpp"
 #include "nn/fwd.hpp"
 #include "rl/configs.hpp"
 
@@ -68,6 +69,7 @@ class PolicyCache {
   void require_trainable(int candidate) const;  // IoError for a missing policy the manifest names
   std::string dir_, cfg_hash_;
   const dynamics::CandidateSet& set_;
+  const envs::TaskSpec* task_;  // the set's task, looked up once
   const data::Dataset& data_;
   std::shared_ptr<const rl::PolicyLearner> learner_;
   std::uint64_t seed_;

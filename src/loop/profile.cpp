@@ -147,7 +147,7 @@ Profile load_profile(const std::string& name_or_path) {
   return p;
 }
 
-rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind) {
+rl::MopoConfig mopo_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind) {
   rl::MopoConfig m = p.mopo;
   if (m.rollout_length <= 0 || m.penalty_coef < 0) {
     auto [h, lambda] = rl::mopo_defaults(task, kind);
@@ -157,7 +157,7 @@ rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::st
   return m;
 }
 
-rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const std::string& kind) {
+rl::FinetuneConfig finetune_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind) {
   rl::FinetuneConfig f = p.finetune;
   if (f.tune.rollout_length <= 0 || f.tune.penalty_coef < 0) {
     auto [h, lambda] = rl::mopo_defaults(task, kind);
@@ -167,7 +167,7 @@ rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const
   return f;
 }
 
-rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind) {
+rl::RamboConfig rambo_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind) {
   rl::RamboConfig cfg = rl::rambo_defaults(task, kind);
   const auto d = cfg.policy;
   cfg.policy = p.mopo;  // the profile's SAC sizes and step counts, RAMBO's rollout settings
@@ -178,7 +178,7 @@ rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::
   return cfg;
 }
 
-std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task,
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const envs::TaskSpec& task,
                                                      const std::string& kind) {
   // Named defaults, not temporaries: GCC 12 reads the temporaries' vectors as
   // maybe uninitialized (a false -Wmaybe-uninitialized).

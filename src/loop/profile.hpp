@@ -9,6 +9,7 @@
 
 #include "distance/config.hpp"
 #include "dynamics/ensemble_config.hpp"
+#include "envs/task.hpp"
 #include "rl/configs.hpp"
 #include "select/selector.hpp"
 
@@ -55,14 +56,14 @@ std::string profile_path(const std::string& name);
 std::vector<std::string> profile_names();
 Profile load_profile(const std::string& name_or_path);
 // Fills the task/kind defaults (h, lambda) where the profile leaves them open.
-rl::MopoConfig mopo_for(const Profile& p, const std::string& task, const std::string& kind);
+rl::MopoConfig mopo_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind);
 // The fine-tune's settings with the task/kind's (h, lambda) where left open.
-rl::FinetuneConfig finetune_for(const Profile& p, const std::string& task, const std::string& kind);
+rl::FinetuneConfig finetune_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind);
 // RAMBO's settings: its task/kind defaults (rollouts, real ratio, adversarial
 // weight) with the profile's SAC sizes and step counts.
-rl::RamboConfig rambo_for(const Profile& p, const std::string& task, const std::string& kind);
+rl::RamboConfig rambo_for(const Profile& p, const envs::TaskSpec& task, const std::string& kind);
 // The profile's policy learner ([policy] method) for this task and dataset kind.
-std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const std::string& task,
+std::shared_ptr<const rl::PolicyLearner> learner_for(const Profile& p, const envs::TaskSpec& task,
                                                      const std::string& kind);
 
 }  // namespace boms::loop

@@ -35,7 +35,7 @@ void check_options(const RunOptions& o, const envs::TaskSpec& spec, const Profil
   if (std::find(tasks.begin(), tasks.end(), spec.name) == tasks.end())
     throw InputError("--task", "a task with datasets and behavior policies (" + envs::name_list(tasks) + ")",
                      "'" + spec.name + "' (a task for `boms env` and the tests only)");
-  (void)learner_for(p, spec.name, o.kind);  // the learner and its task/kind defaults (MOPO: h, lambda)
+  (void)learner_for(p, spec, o.kind);  // the learner and its task/kind defaults (MOPO: h, lambda)
   if (const auto* d = spec.defaults(o.kind))
     spdlog::info("{}-{} defaults: MOPO h = {}, lambda = {}; RAMBO h = {}, adversarial weight = {} (from {})",
                  spec.name, o.kind, d->mopo_h, d->mopo_lambda, d->rambo_h, d->rambo_adv_weight, d->source);
@@ -117,8 +117,8 @@ void load_candidates(RunContext& c) {
   auto t0 = std::chrono::steady_clock::now();
   const RunOptions& o = c.options;
   const Profile& p = c.profile;
-  c.set = o.manifest.empty() ? dynamics::train_candidates(c.raw, c.spec->name, c.dataset_path, p.dynamics,
-                                                          p.seeds, p.keep_last, o.seed, c.dir + "/candidates")
+  c.set = o.manifest.empty() ? dynamics::train_candidates(c.raw, *c.spec, c.dataset_path, p.dynamics, p.seeds,
+                                                          p.keep_last, o.seed, c.dir + "/candidates")
                              : dynamics::CandidateSet::load(o.manifest);
   if (c.set.obs_dim != c.spec->obs_dim || c.set.act_dim != c.spec->act_dim)
     throw InputError(o.manifest, "candidates for task " + c.spec->name,
@@ -154,9 +154,9 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
   load_data(*c);
   load_candidates(*c);
   c->cache = std::make_unique<PolicyCache>(c->dir + "/policies", c->set, c->q,
-                                           learner_for(c->profile, c->spec->name, o.kind), o.seed,
+                                           learner_for(c->profile, *c->spec, o.kind), o.seed,
                                            c->profile.policy_seeds);
-  c->evaluator = std::make_unique<OnlineEvaluator>(c->spec->name, c->K, o.seed);
+  c->evaluator = std::make_unique<OnlineEvaluator>(*c->spec, c->K, o.seed);
   return c;
 }
 
@@ -171,7 +171,7 @@ std::function<torch::Tensor(const torch::Tensor&)> fixed_actions(RunContext& c, 
   // model-free: SAC on the dataset alone, trained once per run folder.
   const std::string mf = c.dir + "/policies/model-free.pt";
   if (!fs::exists(mf)) {
-    rl::MopoConfig mc = mopo_for(c.profile, c.spec->name, c.options.kind);
+    rl::MopoConfig mc = mopo_for(c.profile, *c.spec, c.options.kind);
     auto sac = rl::offline_sac(c.q, mc.sac, static_cast<std::int64_t>(mc.epochs) * mc.steps_per_epoch, fseed);
     sac.save_actor(mf, {{"task", c.spec->name}, {"policy", "model-free SAC on the dataset"}});
   }
@@ -197,7 +197,7 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
     auto starts =
         nn::to_device(all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone());
     full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100,
-                                         c.spec->name, c.rows->config(), fseed);
+                                         *c.spec, c.rows->config(), fseed);
   }
   c.report.seconds_distance += core::seconds_since(t0);
   spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", c.options.distance_policy, N,

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "envs/task.hpp"
 
 namespace boms::rl {
 
@@ -62,7 +63,7 @@ struct MopoConfig {
 };
 MopoConfig mopo_config_from_toml(const core::Config& t, MopoConfig base = {});
 // OfflineRL-Kit's (h, lambda) for D4RL v2 task/kind; InputError for unknown pairs.
-std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind);
+std::pair<int, double> mopo_defaults(const envs::TaskSpec& task, const std::string& kind);
 
 // [policy] method = "finetune": one base policy per candidate set, then per
 // candidate U updates of penalized SAC (MOPO's objective) on that candidate's
@@ -109,10 +110,10 @@ struct RamboConfig {
 };
 RamboConfig rambo_config_from_toml(const core::Config& t, RamboConfig base = {});
 // RAMBO's policy defaults (real_ratio 0.5, rollouts every 250 updates, h = 5; 2 on walker2d-medium-expert).
-RamboConfig rambo_defaults(const std::string& task, const std::string& kind);
+RamboConfig rambo_defaults(const envs::TaskSpec& task, const std::string& kind);
 // The spec's adversarial weight: 3e-4 for halfcheetah medium/medium-replay,
 // hopper medium/medium-replay, walker2d medium-expert; 0 elsewhere.
-double rambo_adv_weight(const std::string& task, const std::string& kind);
+double rambo_adv_weight(const envs::TaskSpec& task, const std::string& kind);
 
 // Online SAC in the true environment (behavior policies).
 struct OnlineSacConfig {

@@ -104,9 +104,9 @@ Sac train_finetune_base(const data::Dataset& d, const FinetuneConfig& cfg, std::
   return sac;
 }
 
-Sac finetune_from_base(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
-                       const FinetuneConfig& cfg, const std::string& base_dir, std::uint64_t seed,
-                       MopoStats* stats) {
+Sac finetune_from_base(const envs::TaskSpec& task, const data::Dataset& d,
+                       dynamics::ProbabilisticEnsemble model, const FinetuneConfig& cfg,
+                       const std::string& base_dir, std::uint64_t seed, MopoStats* stats) {
   check_finetune_config(cfg);
   check_mopo_inputs(d, cfg.tune);
   Sac sac(d.obs_dim, d.act_dim, constant_rate(cfg.tune.sac), seed);

@@ -12,6 +12,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "rl/configs.hpp"
 #include "rl/mopo.hpp"
 #include "rl/sac.hpp"
@@ -40,7 +41,7 @@ Sac train_finetune_base(const data::Dataset& dataset, const FinetuneConfig& cfg,
 // cfg.updates penalized SAC updates with rollouts in `model` (MOPO's batches:
 // real_ratio real rows, the rest model rows). updates = 0 returns the base's
 // actor unchanged. stats (optional) gets the last rollout's numbers.
-Sac finetune_from_base(const std::string& task, const data::Dataset& dataset,
+Sac finetune_from_base(const envs::TaskSpec& task, const data::Dataset& dataset,
                        dynamics::ProbabilisticEnsemble model, const FinetuneConfig& cfg,
                        const std::string& base_dir, std::uint64_t seed, MopoStats* stats = nullptr);
 

@@ -9,19 +9,19 @@
 
 namespace boms::rl {
 
-std::pair<int, double> mopo_defaults(const std::string& task, const std::string& kind) {
-  const auto& spec = envs::task_spec(task);
+std::pair<int, double> mopo_defaults(const envs::TaskSpec& task, const std::string& kind) {
+  const auto& spec = task;
   if (const auto* d = spec.defaults(kind)) return {d->mopo_h, d->mopo_lambda};
   std::string kinds;
   for (const auto& k : spec.kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
   throw InputError("MOPO defaults",
                    "a dataset kind with (h, lambda) in the task's registry entry (" + spec.name + ": " +
                        (kinds.empty() ? "none, a task without datasets" : kinds) + ")",
-                   "'" + task + "-" + kind + "'");
+                   "'" + task.name + "-" + kind + "'");
 }
 
-torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs) {
-  const auto& id = envs::task_spec(task);
+torch::Tensor terminal_flags(const envs::TaskSpec& task, const torch::Tensor& next_obs) {
+  const auto& id = task;
   auto next = nn::host(next_obs).contiguous();  // the terminal rule reads the host copy
   const auto b = next.size(0);
   auto done = torch::zeros({b, 1});
@@ -45,9 +45,9 @@ Sac offline_sac(const data::Dataset& d, SacConfig cfg, std::int64_t updates, std
   return sac;
 }
 
-Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
+Mopo::Mopo(const envs::TaskSpec& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
            MopoConfig cfg, std::uint64_t seed)
-    : task_(task),
+    : task_(&task),
       cfg_(cfg),
       model_(std::move(model)),
       sac_(
@@ -67,7 +67,7 @@ Mopo::Mopo(const std::string& task, const data::Dataset& d, dynamics::Probabilis
   model_->eval();
 }
 
-void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& model, const MopoConfig& cfg,
+void mopo_rollout(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model, const MopoConfig& cfg,
                   const ReplayBuffer& real, ReplayBuffer& fake,
                   const std::function<torch::Tensor(const torch::Tensor&)>& act_of, torch::Generator& gen,
                   MopoStats& stats) {
@@ -132,7 +132,7 @@ void Mopo::train(const std::function<void(int, const MopoStats&)>& on_epoch,
     for (int s = 0; s < cfg_.steps_per_epoch; ++s, ++step) {
       if (before_update) before_update(step);
       if (step % cfg_.rollout_freq == 0)
-        mopo_rollout(task_, model_, cfg_, real_, fake_, act_of, sac_.generator(), stats_);
+        mopo_rollout(*task_, model_, cfg_, real_, fake_, act_of, sac_.generator(), stats_);
       const SacStats ss = sac_.update(mopo_batch(cfg_, real_, fake_, sac_.generator()));
       stats_.q_mean = ss.q_mean;
       stats_.alpha = ss.alpha;

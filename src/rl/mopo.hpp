@@ -12,6 +12,7 @@
 #include "core/config.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "rl/configs.hpp"
 #include "rl/sac.hpp"
 
@@ -23,7 +24,7 @@ Sac offline_sac(const data::Dataset& dataset, SacConfig cfg, std::int64_t update
 
 // 1 where the task's termination function ends an episode at next_obs [B, od], else 0: [B, 1].
 // On the host (read there, whatever the device of next_obs).
-torch::Tensor terminal_flags(const std::string& task, const torch::Tensor& next_obs);
+torch::Tensor terminal_flags(const envs::TaskSpec& task, const torch::Tensor& next_obs);
 
 struct MopoStats {
   std::int64_t updates = 0;
@@ -39,7 +40,7 @@ struct MopoStats {
 // steps of act_of in `model` (a random elite per row, draws from gen), rows
 // stopped by the task's termination; penalized transitions go to `fake`.
 // Fills the rollout fields of `stats` (penalty, model reward, survival).
-void mopo_rollout(const std::string& task, dynamics::ProbabilisticEnsemble& model, const MopoConfig& cfg,
+void mopo_rollout(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble& model, const MopoConfig& cfg,
                   const ReplayBuffer& real, ReplayBuffer& fake,
                   const std::function<torch::Tensor(const torch::Tensor&)>& act_of, torch::Generator& gen,
                   MopoStats& stats);
@@ -55,7 +56,7 @@ std::int64_t model_buffer_capacity(const MopoConfig& cfg);
 class Mopo {
  public:
   // dataset: the qlearning view (timeouts dropped).
-  Mopo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
+  Mopo(const envs::TaskSpec& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
        MopoConfig cfg, std::uint64_t seed);
   // Runs all epochs; on_epoch(epoch, stats) after each; before_update(step)
   // before every SAC update (RAMBO's adversarial phases hook in here).
@@ -65,7 +66,7 @@ class Mopo {
   const MopoStats& stats() const { return stats_; }
 
  private:
-  std::string task_;
+  const envs::TaskSpec* task_;
   MopoConfig cfg_;
   dynamics::ProbabilisticEnsemble model_;
   Sac sac_;

@@ -58,18 +58,17 @@ std::vector<EvalPoint> read_curve_csv(const std::string& path) {
   return out;
 }
 
-OnlineSacTrainer::OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed,
+OnlineSacTrainer::OnlineSacTrainer(const envs::TaskSpec& task, OnlineSacConfig cfg, std::uint64_t seed,
                                    std::string out)
-    : task_(task),
+    : task_(&task),
       cfg_(cfg),
       seed_(seed),
       out_(std::move(out)),
-      sac_(envs::task_spec(task).obs_dim, envs::task_spec(task).act_dim, cfg.sac, seed),
-      buffer_(std::min(cfg.buffer_size, cfg.total_steps), envs::task_spec(task).obs_dim,
-              envs::task_spec(task).act_dim) {}
+      sac_(task.obs_dim, task.act_dim, cfg.sac, seed),
+      buffer_(std::min(cfg.buffer_size, cfg.total_steps), task.obs_dim, task.act_dim) {}
 
 EvalPoint OnlineSacTrainer::evaluate(double wall) {
-  auto model = envs::Model::load(envs::task_spec(task_));
+  auto model = envs::Model::load(*task_);
   auto st = envs::run_episodes(model, actor_policy(sac_.actor(), true), cfg_.eval_episodes,
                                core::Rng(seed_).derive(core::streams::eval, step_).seed());
   EvalPoint e;
@@ -78,7 +77,7 @@ EvalPoint OnlineSacTrainer::evaluate(double wall) {
   double ss = 0;
   for (double r : st.returns) ss += (r - e.mean_return) * (r - e.mean_return);
   e.std_return = std::sqrt(ss / st.returns.size());
-  e.normalized = envs::normalized_score(envs::task_spec(task_), e.mean_return);
+  e.normalized = envs::normalized_score(*task_, e.mean_return);
   e.wall_seconds = wall;
   e.alpha = sac_.alpha();
   return e;
@@ -108,7 +107,7 @@ bool OnlineSacTrainer::try_resume() {
   if (!f) throw InputError(dir + "/step.txt", "'<step> <seconds>'", "unreadable content");
   curve_ = read_curve_csv(dir + "/curve.csv");
   resumed_ = true;
-  spdlog::info("resumed {} SAC from step {} ({})", task_, step_, dir);
+  spdlog::info("resumed {} SAC from step {} ({})", task_->name, step_, dir);
   return true;
 }
 
@@ -116,7 +115,7 @@ std::vector<EvalPoint> OnlineSacTrainer::run(
     const std::function<void(std::int64_t, const EvalPoint*)>& on_step) {
   if (!out_.empty()) fs::create_directories(out_ + "/policies");
   try_resume();
-  envs::Env env(task_);
+  envs::Env env(*task_);
   core::Rng rng = core::Rng(seed_).derive(core::streams::online, step_);
   std::uint64_t episode = static_cast<std::uint64_t>(step_);
   core::Rng first = rng.derive(core::streams::episode, episode++);
@@ -151,7 +150,7 @@ std::vector<EvalPoint> OnlineSacTrainer::run(
       ep = &curve_.back();
       if (!out_.empty()) {
         sac_.save_actor(out_ + "/policies/step_" + std::to_string(step_) + ".pt",
-                        {{"task", task_},
+                        {{"task", task_->name},
                          {"step", std::to_string(step_)},
                          {"mean_return", std::to_string(e.mean_return)}});
         write_curve_csv(out_ + "/curve.csv", curve_);

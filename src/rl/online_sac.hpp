@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "envs/task.hpp"
 #include "rl/configs.hpp"
 #include "rl/eval_curve.hpp"
 #include "rl/sac.hpp"
@@ -20,7 +21,7 @@ namespace boms::rl {
 class OnlineSacTrainer {
  public:
   // out_dir: where curve.csv, policies/step_<N>.pt and checkpoint/ go ("" = nowhere).
-  OnlineSacTrainer(const std::string& task, OnlineSacConfig cfg, std::uint64_t seed,
+  OnlineSacTrainer(const envs::TaskSpec& task, OnlineSacConfig cfg, std::uint64_t seed,
                    std::string out_dir = "");
   // Trains up to total_steps (resuming if out_dir holds a checkpoint); returns the curve.
   std::vector<EvalPoint> run(
@@ -33,7 +34,7 @@ class OnlineSacTrainer {
   EvalPoint evaluate(double wall);
   void write_checkpoint();
   bool try_resume();
-  std::string task_;
+  const envs::TaskSpec* task_;
   OnlineSacConfig cfg_;
   std::uint64_t seed_;
   std::string out_;

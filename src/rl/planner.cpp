@@ -207,13 +207,14 @@ struct TrueDynamics::Impl {
   int nq = 0, nv = 0;
 };
 
-TrueDynamics::TrueDynamics(const std::string& task) : impl_(std::make_unique<Impl>()) {
+TrueDynamics::TrueDynamics(const envs::TaskSpec& task) : impl_(std::make_unique<Impl>()) {
   impl_->env = std::make_unique<envs::Env>(task);
   impl_->nq = impl_->env->nq();
   impl_->nv = impl_->env->nv();
   od_ = impl_->env->obs_dim();
   ad_ = impl_->env->act_dim();
-  require(od_ == impl_->nq + impl_->nv, "true dynamics of " + task, "an observation that is [qpos, qvel]",
+  require(od_ == impl_->nq + impl_->nv, "true dynamics of " + task.name,
+          "an observation that is [qpos, qvel]",
           std::to_string(od_) + " observation dims for nq + nv = " + std::to_string(impl_->nq + impl_->nv));
 }
 
@@ -244,18 +245,14 @@ void TrueDynamics::step(const torch::Tensor& obs, const torch::Tensor& act, torc
 
 // ------------------------------------------------------------ MppiPlanner
 
-MppiPlanner::MppiPlanner(std::string task, dynamics::ProbabilisticEnsemble model, PlannerPrior prior,
-                         PlannerConfig cfg, std::uint64_t seed)
+MppiPlanner::MppiPlanner(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble model,
+                         PlannerPrior prior, PlannerConfig cfg, std::uint64_t seed)
     : MppiPlanner(std::move(task), std::make_shared<EnsembleModel>(std::move(model)), std::move(prior),
                   std::move(cfg), seed) {}
 
-MppiPlanner::MppiPlanner(std::string task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior,
-                         PlannerConfig cfg, std::uint64_t seed)
-    : task_(std::move(task)),
-      model_(std::move(model)),
-      prior_(std::move(prior)),
-      cfg_(std::move(cfg)),
-      seed_(seed) {
+MppiPlanner::MppiPlanner(const envs::TaskSpec& task, std::shared_ptr<const PlanningModel> model,
+                         PlannerPrior prior, PlannerConfig cfg, std::uint64_t seed)
+    : task_(&task), model_(std::move(model)), prior_(std::move(prior)), cfg_(std::move(cfg)), seed_(seed) {
   require(cfg_.horizon >= 1 && cfg_.population >= 1 && cfg_.sigma >= 0 && cfg_.kappa >= 0 && cfg_.beta >= 0 &&
               cfg_.beta <= 1 && cfg_.penalty >= 0,
           "planner settings",
@@ -306,7 +303,7 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
     torch::Tensor next, r, u;
     model_->step(s, a, next, r, u);
     score = score + alive * (r - cfg_.penalty * u);
-    auto done = nn::to_device(terminal_flags(task_, next.reshape({E * M, od})).reshape({E, M}));
+    auto done = nn::to_device(terminal_flags(*task_, next.reshape({E * M, od})).reshape({E, M}));
     alive = alive * (1 - done);
     actions.push_back(a);
     s = next;

@@ -29,6 +29,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "nn/layers.hpp"
 #include "rl/configs.hpp"
 #include "rl/policy.hpp"
@@ -103,7 +104,7 @@ class EnsembleModel final : public PlanningModel {
 // each row is set into a MuJoCo env and stepped. A reference for tests.
 class TrueDynamics final : public PlanningModel {
  public:
-  explicit TrueDynamics(const std::string& task);
+  explicit TrueDynamics(const envs::TaskSpec& task);
   ~TrueDynamics() override;
   int members() const override { return 1; }
   int obs_dim() const override { return od_; }
@@ -122,9 +123,9 @@ class MppiPlanner final : public Policy {
   // seed: the planner's noise stream (the candidate's policy seed: shared
   // seeds give every candidate the same noise draws); each reset / act_states
   // seed derives its generator from it.
-  MppiPlanner(std::string task, dynamics::ProbabilisticEnsemble model, PlannerPrior prior, PlannerConfig cfg,
-              std::uint64_t seed);
-  MppiPlanner(std::string task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior,
+  MppiPlanner(const envs::TaskSpec& task, dynamics::ProbabilisticEnsemble model, PlannerPrior prior,
+              PlannerConfig cfg, std::uint64_t seed);
+  MppiPlanner(const envs::TaskSpec& task, std::shared_ptr<const PlanningModel> model, PlannerPrior prior,
               PlannerConfig cfg, std::uint64_t seed);
   std::string kind() const override { return "planner"; }
   void reset(int batch, std::uint64_t seed) override;
@@ -145,7 +146,7 @@ class MppiPlanner final : public Policy {
   int population() const { return per_member_ * elites_; }  // rounded up to a multiple of the elites
 
  private:
-  std::string task_;
+  const envs::TaskSpec* task_;
   std::shared_ptr<const PlanningModel> model_;
   PlannerPrior prior_;
   PlannerConfig cfg_;

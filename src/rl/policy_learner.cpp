@@ -35,12 +35,13 @@ void PolicyLearner::save(const LearnedPolicy& p, const std::string& path, int od
   save_actor_module(p.actor, od, ad, p.hidden, path, meta);
 }
 
-PolicyPtr PolicyLearner::load(const std::string& path, const std::string&, int od, int ad,
+PolicyPtr PolicyLearner::load(const std::string& path, const envs::TaskSpec&, int od, int ad,
                               const std::function<dynamics::ProbabilisticEnsemble()>&) const {
   return make_actor_policy(load_actor_file(path, od, ad));
 }
 
-std::vector<LearnedPolicy> PolicyLearner::train_batch(const std::string& task, const data::Dataset& dataset,
+std::vector<LearnedPolicy> PolicyLearner::train_batch(const envs::TaskSpec& task,
+                                                      const data::Dataset& dataset,
                                                       std::vector<dynamics::ProbabilisticEnsemble> models,
                                                       const std::vector<std::uint64_t>& seeds,
                                                       const BatchTraining& how) const {
@@ -76,14 +77,14 @@ std::string mopo_settings(const MopoConfig& c) {
 
 std::string MopoLearner::settings() const { return mopo_settings(cfg_); }
 
-LearnedPolicy MopoLearner::train(const std::string& task, const data::Dataset& dataset,
+LearnedPolicy MopoLearner::train(const envs::TaskSpec& task, const data::Dataset& dataset,
                                  dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   Mopo mopo(task, dataset, std::move(model), cfg_, seed);
   mopo.train();
   return learned_actor(mopo.sac().actor(), cfg_.sac.hidden, mopo.stats().mean_penalty);
 }
 
-std::vector<LearnedPolicy> MopoLearner::train_batch(const std::string& task, const data::Dataset& dataset,
+std::vector<LearnedPolicy> MopoLearner::train_batch(const envs::TaskSpec& task, const data::Dataset& dataset,
                                                     std::vector<dynamics::ProbabilisticEnsemble> models,
                                                     const std::vector<std::uint64_t>& seeds,
                                                     const BatchTraining& how) const {
@@ -113,7 +114,7 @@ std::string RamboLearner::settings() const {
   return s.str();
 }
 
-LearnedPolicy RamboLearner::train(const std::string& task, const data::Dataset& dataset,
+LearnedPolicy RamboLearner::train(const envs::TaskSpec& task, const data::Dataset& dataset,
                                   dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   Rambo rambo(task, dataset, std::move(model), cfg_, seed);
   rambo.train();
@@ -181,7 +182,7 @@ PlannerPrior PlannerLearner::prior_for(const data::Dataset& d) const {
   return p;
 }
 
-LearnedPolicy PlannerLearner::train(const std::string& task, const data::Dataset& dataset,
+LearnedPolicy PlannerLearner::train(const envs::TaskSpec& task, const data::Dataset& dataset,
                                     dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   LearnedPolicy p;
   p.policy = std::make_shared<MppiPlanner>(task, std::move(model), prior_for(dataset), cfg_, seed);
@@ -211,7 +212,7 @@ void PlannerLearner::save(const LearnedPolicy& p, const std::string& path, int o
   core::write_file_atomic(path, j.dump(1) + "\n");
 }
 
-PolicyPtr PlannerLearner::load(const std::string& path, const std::string& task, int od, int ad,
+PolicyPtr PlannerLearner::load(const std::string& path, const envs::TaskSpec& task, int od, int ad,
                                const std::function<dynamics::ProbabilisticEnsemble()>& model) const {
   std::string prior_name, seed_text, their_settings;
   try {
@@ -297,7 +298,7 @@ std::string FinetuneLearner::base_for(const data::Dataset& d) const {
   return dir.string();
 }
 
-LearnedPolicy FinetuneLearner::train(const std::string& task, const data::Dataset& dataset,
+LearnedPolicy FinetuneLearner::train(const envs::TaskSpec& task, const data::Dataset& dataset,
                                      dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const {
   const std::string base = base_for(dataset);
   MopoStats st;

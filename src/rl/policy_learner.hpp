@@ -18,6 +18,7 @@
 
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "nn/layers.hpp"
 #include "rl/finetune.hpp"
 #include "rl/mopo.hpp"
@@ -53,11 +54,11 @@ class PolicyLearner {
   // A stable text of every setting that changes the policy (hashed into cache keys).
   virtual std::string settings() const = 0;
   // dataset: the Q-learning view (timeouts dropped).
-  virtual LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+  virtual LearnedPolicy train(const envs::TaskSpec& task, const data::Dataset& dataset,
                               dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const = 0;
   // Several candidates' policies; the default trains them one by one. Each
   // equals (to float tolerance) its single training with the same seed.
-  virtual std::vector<LearnedPolicy> train_batch(const std::string& task, const data::Dataset& dataset,
+  virtual std::vector<LearnedPolicy> train_batch(const envs::TaskSpec& task, const data::Dataset& dataset,
                                                  std::vector<dynamics::ProbabilisticEnsemble> models,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  const BatchTraining& how = {}) const;
@@ -67,7 +68,7 @@ class PolicyLearner {
   virtual std::string file_suffix() const { return ".pt"; }
   virtual void save(const LearnedPolicy& p, const std::string& path, int obs_dim, int act_dim,
                     const std::map<std::string, std::string>& meta) const;
-  virtual PolicyPtr load(const std::string& path, const std::string& task, int obs_dim, int act_dim,
+  virtual PolicyPtr load(const std::string& path, const envs::TaskSpec& task, int obs_dim, int act_dim,
                          const std::function<dynamics::ProbabilisticEnsemble()>& model) const;
   // Where a learner keeps what it trains once per candidate set (a planner's
   // prior): the policy cache's folder. The default keeps nothing.
@@ -80,10 +81,10 @@ class MopoLearner : public PolicyLearner {
   explicit MopoLearner(MopoConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "mopo"; }
   std::string settings() const override;
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+  LearnedPolicy train(const envs::TaskSpec& task, const data::Dataset& dataset,
                       dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   // Stacked, with a progress line per epoch; resumes from how.checkpoint_dir.
-  std::vector<LearnedPolicy> train_batch(const std::string& task, const data::Dataset& dataset,
+  std::vector<LearnedPolicy> train_batch(const envs::TaskSpec& task, const data::Dataset& dataset,
                                          std::vector<dynamics::ProbabilisticEnsemble> models,
                                          const std::vector<std::uint64_t>& seeds,
                                          const BatchTraining& how = {}) const override;
@@ -100,7 +101,7 @@ class RamboLearner : public PolicyLearner {
   explicit RamboLearner(RamboConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "rambo"; }
   std::string settings() const override;
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+  LearnedPolicy train(const envs::TaskSpec& task, const data::Dataset& dataset,
                       dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
 
  private:
@@ -117,12 +118,12 @@ class PlannerLearner : public PolicyLearner {
   explicit PlannerLearner(PlannerConfig cfg) : cfg_(std::move(cfg)) {}
   std::string method() const override { return "planner"; }
   std::string settings() const override { return planner_settings(cfg_); }
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+  LearnedPolicy train(const envs::TaskSpec& task, const data::Dataset& dataset,
                       dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   std::string file_suffix() const override { return ".planner.json"; }
   void save(const LearnedPolicy& p, const std::string& path, int obs_dim, int act_dim,
             const std::map<std::string, std::string>& meta) const override;
-  PolicyPtr load(const std::string& path, const std::string& task, int obs_dim, int act_dim,
+  PolicyPtr load(const std::string& path, const envs::TaskSpec& task, int obs_dim, int act_dim,
                  const std::function<dynamics::ProbabilisticEnsemble()>& model) const override;
   void use_folder(const std::string& dir) const override;
   // The prior for this dataset: loaded from the folder, or trained (and saved there).
@@ -149,7 +150,7 @@ class FinetuneLearner : public PolicyLearner {
   explicit FinetuneLearner(FinetuneConfig cfg);
   std::string method() const override { return "finetune"; }
   std::string settings() const override { return finetune_settings(cfg_); }
-  LearnedPolicy train(const std::string& task, const data::Dataset& dataset,
+  LearnedPolicy train(const envs::TaskSpec& task, const data::Dataset& dataset,
                       dynamics::ProbabilisticEnsemble model, std::uint64_t seed) const override;
   void use_folder(const std::string& dir) const override;
   // The base's checkpoint folder for this dataset: found in the folder, or trained (and saved there).

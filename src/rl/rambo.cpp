@@ -11,16 +11,16 @@
 
 namespace boms::rl {
 
-double rambo_adv_weight(const std::string& task, const std::string& kind) {
-  const auto* d = envs::task_spec(task).defaults(kind);
+double rambo_adv_weight(const envs::TaskSpec& task, const std::string& kind) {
+  const auto* d = task.defaults(kind);
   return d ? d->rambo_adv_weight : 0.0;
 }
 
-RamboConfig rambo_defaults(const std::string& task, const std::string& kind) {
+RamboConfig rambo_defaults(const envs::TaskSpec& task, const std::string& kind) {
   RamboConfig c;
   c.policy.real_ratio = 0.5;
   c.policy.rollout_freq = 250;
-  const auto* d = envs::task_spec(task).defaults(kind);
+  const auto* d = task.defaults(kind);
   c.policy.rollout_length = d ? d->rambo_h : 5;
   c.policy.penalty_coef = 0.0;
   c.policy.epochs = 2000;
@@ -28,9 +28,9 @@ RamboConfig rambo_defaults(const std::string& task, const std::string& kind) {
   return c;
 }
 
-Rambo::Rambo(const std::string& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
+Rambo::Rambo(const envs::TaskSpec& task, const data::Dataset& d, dynamics::ProbabilisticEnsemble model,
              RamboConfig cfg, std::uint64_t seed)
-    : task_(task),
+    : task_(&task),
       cfg_([&] {
         cfg.policy.penalty_coef = 0.0;  // RAMBO's pessimism comes from the adversarial model
         return cfg;
@@ -95,7 +95,7 @@ RamboAdvStats Rambo::adversarial_phase() {
       sample = mu + sd * nn::randn(mu.sizes(), gen_, mu.device());
       auto next = obs + sample.narrow(1, 0, od);
       auto rew = sample.narrow(1, od, 1);
-      auto done = nn::to_device(terminal_flags(task_, next));
+      auto done = nn::to_device(terminal_flags(*task_, next));
       auto next_act = actor->sample(next, gen_).action;
       auto q_next = std::get<0>(critic->forward(next, next_act).min(0));  // [B, 1]
       auto q = std::get<0>(critic->forward(obs, act).min(0));

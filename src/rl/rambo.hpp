@@ -14,6 +14,7 @@
 #include "core/config.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
+#include "envs/task.hpp"
 #include "rl/configs.hpp"
 #include "rl/mopo.hpp"
 
@@ -21,7 +22,7 @@ namespace boms::rl {
 
 class Rambo {
  public:
-  Rambo(const std::string& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
+  Rambo(const envs::TaskSpec& task, const data::Dataset& dataset, dynamics::ProbabilisticEnsemble model,
         RamboConfig cfg, std::uint64_t seed);
   // Behavior cloning of the actor: maximizes log pi(a | s) on the dataset. Returns the last epoch's loss.
   double pretrain_bc();
@@ -33,7 +34,7 @@ class Rambo {
   dynamics::ProbabilisticEnsemble& model() { return model_; }
 
  private:
-  std::string task_;
+  const envs::TaskSpec* task_;
   RamboConfig cfg_;
   const data::Dataset& data_;
   dynamics::ProbabilisticEnsemble model_;

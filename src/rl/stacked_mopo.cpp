@@ -18,10 +18,10 @@ SacConfig with_cosine(const MopoConfig& cfg) {
 }
 }  // namespace
 
-StackedMopo::StackedMopo(const std::string& task, const data::Dataset& d,
+StackedMopo::StackedMopo(const envs::TaskSpec& task, const data::Dataset& d,
                          std::vector<dynamics::ProbabilisticEnsemble> models, MopoConfig cfg,
                          const std::vector<std::uint64_t>& seeds)
-    : task_(task),
+    : task_(&task),
       cfg_(cfg),
       models_(std::move(models)),
       sac_(d.obs_dim, d.act_dim, with_cosine(cfg), seeds),
@@ -94,7 +94,7 @@ void StackedMopo::train(const std::function<void(int, const std::vector<MopoStat
         auto& gen = sac_.generator(p);
         if (step % cfg_.rollout_freq == 0) {
           auto act_of = [&](const torch::Tensor& obs) { return sac_.sample_action(p, obs); };
-          mopo_rollout(task_, models_[p], cfg_, real_, fake_[p], act_of, gen, stats_[p]);
+          mopo_rollout(*task_, models_[p], cfg_, real_, fake_[p], act_of, gen, stats_[p]);
         }
         batches[p] = mopo_batch(cfg_, real_, fake_[p], gen);
       }

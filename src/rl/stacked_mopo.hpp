@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "envs/task.hpp"
 #include "rl/mopo.hpp"
 #include "rl/stacked_sac.hpp"
 
@@ -22,7 +23,7 @@ namespace boms::rl {
 class StackedMopo {
  public:
   // dataset: the qlearning view (timeouts dropped); one model and one seed per policy.
-  StackedMopo(const std::string& task, const data::Dataset& dataset,
+  StackedMopo(const envs::TaskSpec& task, const data::Dataset& dataset,
               std::vector<dynamics::ProbabilisticEnsemble> models, MopoConfig cfg,
               const std::vector<std::uint64_t>& seeds);
   int size() const { return sac_.size(); }
@@ -39,7 +40,7 @@ class StackedMopo {
   const std::vector<MopoStats>& stats() const { return stats_; }
 
  private:
-  std::string task_;
+  const envs::TaskSpec* task_;
   MopoConfig cfg_;
   std::vector<dynamics::ProbabilisticEnsemble> models_;
   StackedSac sac_;
