@@ -75,8 +75,9 @@ void install_session(const std::string& dir, const json& init, const std::string
     if (distances_text) core::write_file_atomic((tmp / Session::kDistances).string(), *distances_text);
     Journal::create((tmp / Session::kJournal).string(), init);
     if (!fs::exists(target) || fs::is_empty(target)) {
-      fs::rename(tmp, target, ec);
+      fs::rename(tmp, target, ec);  // not commit_folder: an existing session folder is never replaced
       if (ec) throw refuse();
+      core::fsync_parent(target.string());
     } else {
       if (distances_text) {
         fs::create_hard_link(tmp / Session::kDistances, target / Session::kDistances, ec);
