@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "datagen/behavior.hpp"
@@ -97,7 +98,7 @@ void behavior_export(const BehaviorOptions& o) {
                       {"medium", point(choice.medium)},
                       {"trained_steps", curve.back().step},
                       {"eval_episodes_per_point", "see configs/behavior.toml"}};
-  std::ofstream(to + "/" + spec.name + ".json") << j.dump(2) << "\n";
+  core::write_file_atomic(to + "/" + spec.name + ".json", j.dump(2) + "\n");
   std::printf(
       "%s: expert step %lld return %.1f (normalized %.1f); medium step %lld return %.1f (normalized %.1f)\n",
       spec.name.c_str(), (long long)choice.expert.step, choice.expert.mean_return, choice.expert.normalized,

@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
@@ -83,7 +84,7 @@ void register_policies(CLI::App& app, const GlobalOptions& g) {
     const auto rows = campaign::evaluate_cached_policies(cache, in.set, ev);
     const std::string csv = campaign::policy_returns_csv(rows, in.set);
     std::printf("%s", csv.c_str());
-    if (!eo->out.empty()) std::ofstream(eo->out) << csv;
+    if (!eo->out.empty()) core::write_file_atomic(eo->out, csv);
     if (rows.empty())
       throw InputError(eo->cache, "at least one cached policy of this set and profile", "none");
     std::vector<double> means;

@@ -350,7 +350,7 @@ BankBuildReport build_bank(const BankBuildOptions& in,
                                                    loop::learner_for(c->profile, *c->spec, o.run.kind),
                                                    o.run.seed, c->profile.policy_seeds);
   fs::create_directories(c->dir + "/bank");
-  if (o.worker == 0) std::ofstream(c->dir + "/bank/prepared") << "ready\n";
+  if (o.worker == 0) core::write_file_atomic(c->dir + "/bank/prepared", "ready\n");
   if (o.out.empty())
     o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
   BankBuildReport rep;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/files.hpp"
 #include "core/progress.hpp"
@@ -93,7 +94,7 @@ json random_baseline(const RunContext& c, const std::vector<double>& means) {
 }
 
 void write_csv(const RunContext& c, const std::vector<double>& means, const json& fqe) {
-  std::ofstream csv(c.dir + "/oracle.csv");
+  std::ostringstream csv;
   csv << "candidate,seed,epoch,holdout_mse,fqe,mean_return\n";
   for (int i = 0; i < c.n(); ++i) {
     const auto& cd = c.set.candidates[i];
@@ -101,6 +102,7 @@ void write_csv(const RunContext& c, const std::vector<double>& means, const json
         << (fqe.contains(cd.hash) ? std::to_string(fqe[cd.hash].get<double>()) : std::string("")) << ","
         << means[i] << "\n";
   }
+  core::write_file_atomic(c.dir + "/oracle.csv", csv.str());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/files.hpp"
 #include "core/log.hpp"
@@ -81,7 +82,7 @@ json summary_of(const RunContext& c, const BaselinePicks* b, const json* oracle)
   return s;
 }
 
-void oracle_lines(std::ofstream& md, const RunContext& c, const BaselinePicks* b, const json& o) {
+void oracle_lines(std::ostream& md, const RunContext& c, const BaselinePicks* b, const json& o) {
   const auto& sp = o["spread"];
   const double best = sp["best"].get<double>();
   char buf[512];
@@ -108,7 +109,7 @@ void oracle_lines(std::ofstream& md, const RunContext& c, const BaselinePicks* b
 }
 
 void write_markdown(const RunContext& c, const BaselinePicks* b, const json* oracle) {
-  std::ofstream md(c.dir + "/report.md");
+  std::ostringstream md;
   auto norm = [&](double x) { return envs::normalized_score(*c.spec, x); };
   md << "# BOMS run " << c.name << "\n\n";
   // A user's file is labelled by the file, not as data this run made by protocol.
@@ -150,12 +151,13 @@ void write_markdown(const RunContext& c, const BaselinePicks* b, const json* ora
   md << "Session (the run's journal; `boms select status " << c.session_dir()
      << "`): session/. Iterations: "
         "iterations.jsonl. Plot: returns.png.\n";
+  core::write_file_atomic(c.dir + "/report.md", md.str());
 }
 
 void write_plot(const std::string& dir) {
   // matplotlib from Debian (python3-matplotlib); the run is complete without it.
   std::string script = dir + "/plot.py";
-  std::ofstream(script) << R"PY(import json, sys
+  core::write_file_atomic(script, R"PY(import json, sys
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -172,7 +174,7 @@ ax.set_title(sys.argv[2])
 ax.legend()
 fig.tight_layout()
 fig.savefig(sys.argv[1] + "/returns.png", dpi=120)
-)PY";
+)PY");
   const std::string title = "BOMS: " + fs::path(dir).filename().string();
   // No shell: the run folder and title are argv entries, whatever characters they hold.
   if (core::run_process({"/usr/bin/python3", script, dir, title}) != 0)
