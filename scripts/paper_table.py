@@ -19,6 +19,16 @@ premise has a permutation p < 0.05, and the (variant, bank) pairs that do
 scripts/select_variants.sh, the banks where the variant's BOMS row is ahead
 of / behind the paper preset at T = 20 (+B / -B in regret.md).
 
+With --claims [TABLES_DIR] (default results/banks/tables, the v2 banks): the
+paper's three claims on the nine MuJoCo datasets, each with the paper's
+number and ours on the banks present, stated met, not met, or open (too
+few banks to decide either way):
+  1. BOMS ahead of Random at T = 5 and at T = 10 on at least 7 of 9;
+  2. BOMS ahead of Validation, OPE and Random at T = 20 on at least 7 of 9;
+  3. the mean of BOMS's normalized regret at T = 20 over the nine at most
+     15.7 (the mean of the paper's Table 2 BOMS T = 20 column).
+"Ahead" is the tables' paired mark (+R, +V, +O: beyond 2 standard errors).
+
 With --alpha: BOMS (paper preset) at T = 20 with alpha = 10, 1 and 0.1 (the
 kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
 the paper's Table 5 at T = 20, and the alpha with the lowest regret on each.
@@ -140,8 +150,51 @@ def variant_counts(dirs):
             print(f"{d}: {c}: ahead of the paper preset on {ahead}, behind on {behind}, of {len(banks)} banks")
 
 
+MUJOCO = [k for k in PAPER if k.split("-")[0] in ("walker2d", "hopper", "halfcheetah")]
+
+
+def count_claim(name, ok, seen, need=7, total=9):
+    """A claim 'at least NEED of TOTAL banks': met, not met or open on the banks seen."""
+    good = sum(ok)
+    if good >= need:
+        state = "met"
+    elif good + (total - seen) < need:
+        state = "not met"
+    else:
+        state = f"open ({total - seen} of {total} banks not built)"
+    print(f"| {name} | at least {need} of {total} | {good} of {seen} built | {state} |")
+
+
+def claims(d):
+    cells, marks = {}, read_marks(os.path.join(d, "regret.md"))
+    for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
+        cells[(paper_key(r["dataset"]), r["method"], int(r["T"]))] = float(r["mean"])
+    banks = {}
+    for (b, _h) in marks:
+        k = paper_key(b)
+        if k in MUJOCO:
+            banks[k] = b
+    print("| claim (paper) | paper | ours | state |")
+    print("|---|---|---|---|")
+    m = lambda b, col: marks.get((banks[b], col), set())
+    count_claim("BOMS ahead of Random at T = 5 and T = 10",
+                ["+R" in m(b, "BOMS T = 5") and "+R" in m(b, "BOMS T = 10") for b in banks], len(banks))
+    count_claim("BOMS ahead of Validation, OPE and Random at T = 20",
+                [{"+R", "+V", "+O"} <= m(b, "BOMS T = 20") for b in banks], len(banks))
+    paper_mean = sum(float(PAPER[k][2]) for k in MUJOCO) / len(MUJOCO)
+    ours = [cells[(b, "boms", 20)] for b in banks if (b, "boms", 20) in cells]
+    mean = sum(ours) / len(ours) if ours else float("nan")
+    state = ("met" if mean <= 15.7 else "not met") if len(ours) == len(MUJOCO) else \
+        f"open ({len(MUJOCO) - len(ours)} of {len(MUJOCO)} banks not built)"
+    print(f"| mean normalized regret of BOMS at T = 20 | <= 15.7 (Table 2: {paper_mean:.1f}) "
+          f"| {mean:.1f} over {len(ours)} bank(s) | {state} |")
+    print(f"\nBanks read ({len(banks)} of {len(MUJOCO)}): {', '.join(banks.values()) or 'none'}")
+
+
 def main():
     args = sys.argv[1:]
+    if args and args[0] == "--claims":
+        return claims(args[1] if len(args) > 1 else "results/banks/tables")
     if args and args[0] == "--premise":
         return premise_counts(args[1:])
     if args and args[0] == "--variant":

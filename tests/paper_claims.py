@@ -1,0 +1,60 @@
+#!/usr/bin/python3
+"""scripts/paper_table.py --claims on synthetic tables: a claim 'at least 7
+of 9' is met at 7 successes, not met once 3 banks fail, and open otherwise;
+the mean-regret claim waits for all nine banks.
+
+usage: tests/paper_claims.py SOURCE_DIR"""
+import os
+import subprocess
+import sys
+import tempfile
+
+MUJOCO = [f"{t}-{k}" for t in ("hopper", "walker2d", "halfcheetah") for k in ("medium", "medium-replay", "medium-expert")]
+
+
+def tables(d, rows):
+    """rows: (dataset, marks at T = 5, T = 10, T = 20, regret at T = 20)."""
+    with open(os.path.join(d, "regret.md"), "w") as f:
+        f.write("| dataset | BOMS T = 5 | BOMS T = 10 | BOMS T = 20 |\n|---|---|---|---|\n")
+        for name, m5, m10, m20, _ in rows:
+            f.write(f"| {name} (N = 30) | 1.0 +- 0.1 {m5} | 1.0 +- 0.1 {m10} | 1.0 +- 0.1 {m20} |\n")
+    with open(os.path.join(d, "regret.csv"), "w") as f:
+        f.write("dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n")
+        for name, _, _, _, r in rows:
+            f.write(f"{name},boms,20,{r},1,0.1,200,0,0,0,0\n")
+
+
+def claims(src, d):
+    out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d],
+                         check=True, capture_output=True, text=True).stdout
+    return [line.split("|")[-2].strip() for line in out.splitlines() if line.startswith("| ") and "claim" not in line
+            and not line.startswith("|---")]
+
+
+def main():
+    src = sys.argv[1]
+    failures = []
+
+    def expect(rows, want, what):
+        with tempfile.TemporaryDirectory() as d:
+            tables(d, rows)
+            got = claims(src, d)
+            if [g.split(" (")[0] for g in got] != want:
+                failures.append(f"{what}: expected {want}, got {got}")
+
+    ahead = ("+R", "+R", "+R +V +O", 10.0)
+    behind = ("-R", "+R", "+V", 30.0)
+    expect([(b, *ahead) for b in MUJOCO[:7]], ["met", "met", "open"], "7 of 9 ahead, 2 banks missing")
+    expect([(b, *behind) for b in MUJOCO[:3]], ["not met", "not met", "open"], "3 of 9 behind")
+    expect([(b, *ahead) for b in MUJOCO[:2]], ["open", "open", "open"], "2 of 9 ahead")
+    expect([(b, *ahead) for b in MUJOCO[:6]] + [(b, *behind) for b in MUJOCO[6:]], ["not met", "not met", "not met"],
+           "6 ahead, 3 behind, mean 16.7")
+    expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met"], "all nine ahead, mean 10")
+    for f in failures:
+        print("FAIL", f)
+    print(f"paper_claims: {5 - len(failures)} of 5 cases as expected")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
