@@ -93,8 +93,9 @@ class Fields {
                        }});
     return *this;
   }
-  // A named choice (an enum): `parse` maps a name to the value and throws
-  // InputError for an unknown one; `name` maps it back.
+  // A named choice (an enum): `parse` maps a name to the value and throws a
+  // boms::Error for an unknown one (rethrown naming the file and key);
+  // `name` maps it back.
   template <class Access, class Parse, class Name>
   Fields& choice(std::string key, Access access, Parse parse, Name name) {
     fields_.push_back({key,
@@ -103,7 +104,7 @@ class Fields {
                          const std::string s = t.get(key, name(v));
                          try {
                            v = parse(s);
-                         } catch (const InputError& e) {
+                         } catch (const Error& e) {
                            throw ConfigError(where + key, e.expected(), e.found());
                          }
                        },

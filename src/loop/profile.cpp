@@ -84,11 +84,7 @@ const core::Fields<Profile>& policy_fields() {
           .one_of("method", &Profile::policy_method, rl::policy_learner_names())
           .choice(
               "seeds", &Profile::policy_seeds,
-              [](const std::string& s) {
-                if (s != "shared" && s != "per-candidate")
-                  throw InputError("policy.seeds", "shared or per-candidate", "'" + s + "'");
-                return policy_seeds_from_name(s, "policy.seeds");
-              },
+              [](const std::string& s) { return policy_seeds_from_name(s, "policy.seeds"); },
               policy_seeds_name);
   return f;
 }

@@ -10,12 +10,11 @@
 namespace boms::rl {
 
 std::pair<int, double> mopo_defaults(const envs::TaskSpec& task, const std::string& kind) {
-  const auto& spec = task;
-  if (const auto* d = spec.defaults(kind)) return {d->mopo_h, d->mopo_lambda};
+  if (const auto* d = task.defaults(kind)) return {d->mopo_h, d->mopo_lambda};
   std::string kinds;
-  for (const auto& k : spec.kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+  for (const auto& k : task.kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
   throw InputError("MOPO defaults",
-                   "a dataset kind with (h, lambda) in the task's registry entry (" + spec.name + ": " +
+                   "a dataset kind with (h, lambda) in the task's registry entry (" + task.name + ": " +
                        (kinds.empty() ? "none, a task without datasets" : kinds) + ")",
                    "'" + task.name + "-" + kind + "'");
 }
