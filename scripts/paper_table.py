@@ -19,15 +19,27 @@ premise has a permutation p < 0.05, and the (variant, bank) pairs that do
 scripts/select_variants.sh, the banks where the variant's BOMS row is ahead
 of / behind the paper preset at T = 20 (+B / -B in regret.md).
 
-With --claims [TABLES_DIR] (default results/banks/tables, the v2 banks): the
-paper's three claims on the nine MuJoCo datasets, each with the paper's
-number and ours on the banks present, stated met, not met, or open (too
-few banks to decide either way):
+With --claims [TABLES_DIR [ADROIT_TABLES [DOOR_TABLES]]] (defaults
+results/banks/tables, results/banks/adroit/tables and
+results/banks/metaworld/tables, the v2 banks): the paper's claims, each with
+the paper's number and ours on the banks present, stated met, not met, or
+open (too few banks to decide either way):
   1. BOMS ahead of Random at T = 5 and at T = 10 on at least 7 of 9;
   2. BOMS ahead of Validation, OPE and Random at T = 20 on at least 7 of 9;
   3. the mean of BOMS's normalized regret at T = 20 over the nine at most
-     15.7 (the mean of the paper's Table 2 BOMS T = 20 column).
-"Ahead" is the tables' paired mark (+R, +V, +O: beyond 2 standard errors).
+     15.7 (the mean of the paper's Table 2 BOMS T = 20 column);
+  4. the one-step distance ahead of l = 5 and l = 20 at T = 20 (its rollout
+     length figure), 7 of 9;
+  5. alpha = 1 not behind alpha = 0.1 or 10 at T = 20 (its Table 5: the
+     influence "is not significant"), 7 of 9;
+  6. the model-induced distance ahead of the weight, model-based, model-free
+     and uniform-policy distances at T = 20 (its ablation figure: "across
+     almost all tasks"), 7 of 9;
+  7. pen: BOMS ahead of Validation and OPE at T = 20 on the three pen banks;
+  8. door: the success rate of BOMS's pick at T = 20 (the paper: 16.3%,
+     Validation and OPE 0%) above Validation's and OPE's by 2 standard errors.
+"Ahead" is the tables' paired mark (+R, +V, +O; +P / -P in a kernel-VARIANT
+table: the variant against the paper distance; beyond 2 standard errors).
 
 With --alpha: BOMS (paper preset) at T = 20 with alpha = 10, 1 and 0.1 (the
 kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
@@ -165,7 +177,59 @@ def count_claim(name, ok, seen, need=7, total=9):
     print(f"| {name} | at least {need} of {total} | {good} of {seen} built | {state} |")
 
 
-def claims(d):
+def variant_marks(d, variant, banks):
+    """bank -> the marks of the variant's BOMS T = 20 cell (its +P / -P against the paper distance), for
+    the banks whose kernel-VARIANT table holds them; {} where the folder is missing."""
+    path = os.path.join(d, f"kernel-{variant}", "regret.md")
+    if not os.path.exists(path):
+        return {}
+    marks = read_marks(path)
+    return {b: marks[(label, "BOMS T = 20")] for b, label in banks.items() if (label, "BOMS T = 20") in marks}
+
+
+def variant_claim(d, banks, name, variants, ok):
+    """A claim about the paper distance against kernel variants at T = 20, 'at least 7 of 9': a bank
+    counts where it holds every variant's table and ok(marks of each variant) holds for all of them."""
+    per = [variant_marks(d, v, banks) for v in variants]
+    seen = [b for b in banks if all(b in m for m in per)]
+    count_claim(name, [all(ok(m[b]) for m in per) for b in seen], len(seen))
+    ahead = sum(all("-P" in m[b] for m in per) for b in seen)
+    behind = sum(any("+P" in m[b] for m in per) for b in seen)
+    return f"{name}: the paper distance ahead of all of {', '.join(variants)} on {ahead}, behind one on {behind}"
+
+
+def pen_claim(d):
+    """Pen (the paper's Table 2, its pen rows): BOMS ahead of Validation and OPE at T = 20 on the three
+    pen datasets (the paper: 3 of 3)."""
+    path = os.path.join(d, "regret.md") if d else ""
+    marks = read_marks(path) if path and os.path.exists(path) else {}
+    pens = sorted({b for (b, _) in marks if paper_key(b).startswith("pen-")})
+    count_claim("pen: BOMS ahead of Validation and OPE at T = 20",
+                [{"+V", "+O"} <= marks[(b, "BOMS T = 20")] for b in pens], len(pens), need=3, total=3)
+
+
+def door_claim(d):
+    """Door: the success rate of BOMS's pick at T = 20 against the paper's 16.3% (its door table, where
+    Validation ("MOPO") and OPE pick 0%): met where ours is above Validation's and OPE's by more than 2
+    standard errors (their picks are fixed: no spread)."""
+    path = os.path.join(d, "success.csv") if d else ""
+    paper = PAPER_SUCCESS["door-medium-expert"]
+    rows = [r for r in csv.DictReader(open(path))] if path and os.path.exists(path) else []
+    cell = {(r["method"], int(r["T"])): r for r in rows if paper_key(r["dataset"]) == "door-medium-expert"}
+    if ("boms", 20) not in cell:
+        print(f"| door: success rate of BOMS's pick at T = 20 | {paper[2]}% (Validation {paper[3]}%, OPE "
+              f"{paper[4]}%) | no door bank | open (1 of 1 banks not built) |")
+        return
+    b = cell[("boms", 20)]
+    mean, se = float(b["mean"]), float(b["sd"]) / max(1, int(b["trials"])) ** 0.5
+    others = {m: float(cell[(m, 20)]["mean"]) for m in ("validation", "ope") if (m, 20) in cell}
+    state = "met" if others and mean - 2 * se > max(others.values()) else "not met"
+    print(f"| door: success rate of BOMS's pick at T = 20 | {paper[2]}% (Validation {paper[3]}%, OPE "
+          f"{paper[4]}%) | {mean:.1f}% +- {se:.1f} (Validation {others.get('validation', float('nan')):.1f}%, "
+          f"OPE {others.get('ope', float('nan')):.1f}%) | {state} |")
+
+
+def claims(d, adroit=None, door=None):
     cells, marks = {}, read_marks(os.path.join(d, "regret.md"))
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
         cells[(paper_key(r["dataset"]), r["method"], int(r["T"]))] = float(r["mean"])
@@ -188,13 +252,31 @@ def claims(d):
         f"open ({len(MUJOCO) - len(ours)} of {len(MUJOCO)} banks not built)"
     print(f"| mean normalized regret of BOMS at T = 20 | <= 15.7 (Table 2: {paper_mean:.1f}) "
           f"| {mean:.1f} over {len(ours)} bank(s) | {state} |")
+    notes = [
+        # Its Figure 3 (rollout length): l = 1 has the best regret, l = 5 and 20 progress more slowly.
+        variant_claim(d, banks, "one-step distance ahead of l = 5 and l = 20 at T = 20", ["paper-l5", "paper-l20"],
+                      lambda mk: "-P" in mk),
+        # Its Table 5: alpha changes the picks, "though the influence is not significant"; alpha = 1 is good.
+        variant_claim(d, banks, "alpha = 1 not behind alpha = 0.1 or 10 at T = 20",
+                      ["paper-alpha0.1", "paper-alpha10"], lambda mk: "+P" not in mk),
+        # Its Figure 2: the model-induced distance has better regret than the four heuristics "across
+        # almost all tasks".
+        variant_claim(d, banks, "model-induced distance ahead of weights and fixed-policy distances at T = 20",
+                      ["weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"], lambda mk: "-P" in mk),
+    ]
+    pen_claim(adroit)
+    door_claim(door)
     print(f"\nBanks read ({len(banks)} of {len(MUJOCO)}): {', '.join(banks.values()) or 'none'}")
+    for n in notes:
+        print(f"- {n}")
 
 
 def main():
     args = sys.argv[1:]
     if args and args[0] == "--claims":
-        return claims(args[1] if len(args) > 1 else "results/banks/tables")
+        rest = args[1:] + [None] * 3
+        return claims(rest[0] or "results/banks/tables", rest[1] or "results/banks/adroit/tables",
+                      rest[2] or "results/banks/metaworld/tables")
     if args and args[0] == "--premise":
         return premise_counts(args[1:])
     if args and args[0] == "--variant":

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """scripts/paper_table.py --claims on synthetic tables: a claim 'at least 7
 of 9' is met at 7 successes, not met once 3 banks fail, and open otherwise;
-the mean-regret claim waits for all nine banks.
+the mean-regret claim waits for all nine banks; the kernel-variant claims read
+the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
+folders and are open without them.
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -24,8 +26,18 @@ def tables(d, rows):
             f.write(f"{name},boms,20,{r},1,0.1,200,0,0,0,0\n")
 
 
-def claims(src, d):
-    out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d],
+def variant(d, name, rows):
+    """rows: (dataset, marks of the variant's BOMS T = 20 cell)."""
+    os.makedirs(os.path.join(d, f"kernel-{name}"))
+    with open(os.path.join(d, f"kernel-{name}", "regret.md"), "w") as f:
+        f.write("| dataset | BOMS T = 20 | Random T = 20 |\n|---|---|---|\n")
+        for b, mk in rows:
+            f.write(f"| {b} (N = 30) | 1.0 +- 0.1 {mk} | 1.0 +- 0.1 |\n")
+
+
+def claims(src, d, adroit="-", door="-"):
+    out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d,
+                          adroit, door],
                          check=True, capture_output=True, text=True).stdout
     return [line.split("|")[-2].strip() for line in out.splitlines() if line.startswith("| ") and "claim" not in line
             and not line.startswith("|---")]
@@ -35,11 +47,14 @@ def main():
     src = sys.argv[1]
     failures = []
 
-    def expect(rows, want, what):
+    def expect(rows, want, what, extra=None):
         with tempfile.TemporaryDirectory() as d:
             tables(d, rows)
-            got = claims(src, d)
-            if [g.split(" (")[0] for g in got] != want:
+            if extra:
+                extra(d)
+            got = claims(src, d, os.path.join(d, "adroit"), os.path.join(d, "door"))
+            n = len(want)
+            if [g.split(" (")[0] for g in got[:n]] != want:
                 failures.append(f"{what}: expected {want}, got {got}")
 
     ahead = ("+R", "+R", "+R +V +O", 10.0)
@@ -49,10 +64,31 @@ def main():
     expect([(b, *ahead) for b in MUJOCO[:2]], ["open", "open", "open"], "2 of 9 ahead")
     expect([(b, *ahead) for b in MUJOCO[:6]] + [(b, *behind) for b in MUJOCO[6:]], ["not met", "not met", "not met"],
            "6 ahead, 3 behind, mean 16.7")
-    expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met"], "all nine ahead, mean 10")
+    expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met", "open", "open", "open", "open", "open"],
+           "all nine ahead, mean 10; no variant, pen or door tables")
+
+    def ablations(d):
+        variant(d, "paper-l5", [(b, "-P") for b in MUJOCO])
+        variant(d, "paper-l20", [(b, "-P" if k < 8 else "+P") for k, b in enumerate(MUJOCO)])
+        variant(d, "paper-alpha0.1", [(b, "+P" if k < 3 else "") for k, b in enumerate(MUJOCO)])
+        variant(d, "paper-alpha10", [(b, "") for b in MUJOCO])
+        for v in ("weights", "fixed-model-based", "fixed-model-free"):  # fixed-uniform missing: no bank is read
+            variant(d, v, [(b, "-P") for b in MUJOCO])
+        os.makedirs(os.path.join(d, "adroit"))
+        with open(os.path.join(d, "adroit", "regret.md"), "w") as f:
+            f.write("| dataset | BOMS T = 20 |\n|---|---|\n")
+            for b, mk in (("pen-cloned", "+V +O"), ("pen-expert", "+V +O"), ("pen-mixed", "+V")):
+                f.write(f"| {b} (N = 30) | 1.0 +- 0.1 {mk} |\n")
+        os.makedirs(os.path.join(d, "door"))
+        with open(os.path.join(d, "door", "success.csv"), "w") as f:
+            f.write("dataset,method,T,mean,sd,trials\ndoor-medium-expert,boms,20,20.0,10.0,200\n"
+                    "door-medium-expert,validation,20,0.0,0.0,200\ndoor-medium-expert,ope,20,0.0,0.0,200\n")
+
+    expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met", "met", "not met", "open", "not met", "met"],
+           "l = 1 ahead on 8, alpha 0.1 ahead on 3, a heuristic missing, pen 2 of 3, door 20% +- 0.7", ablations)
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {5 - len(failures)} of 5 cases as expected")
+    print(f"paper_claims: {6 - len(failures)} of 6 cases as expected")
     return 1 if failures else 0
 
 

@@ -258,6 +258,58 @@ TEST(BankTables, PairedDifferencesAndTheirMarks) {
   EXPECT_NE(t.premise_md.find("| p |"), std::string::npos);
 }
 
+TEST(BankTables, AgainstKernelMarksThePairedDifferenceWithTheOtherDistance) {
+  // Each "boms" cell's P mark is the sign of its paired difference with BOMS
+  // under the other distance over the same trial seeds, as computed directly.
+  BenchOptions o;
+  o.methods = {"boms", "random"};
+  o.trials = 40;
+  o.trial.T = 4;
+  o.trial.K = 3;
+  o.at = {2, 4};
+  o.shuffles = 0;
+  o.trial.variant = "truth";
+  o.against_variant = "paper";
+  int marked = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Bank b = random_bank(12, seed, false);
+    Eigen::MatrixXd truth(12, 12);
+    for (int i = 0; i < 12; ++i)
+      for (int j = 0; j < 12; ++j)
+        truth(i, j) = std::abs(b.candidates[i].true_value() - b.candidates[j].true_value()) / 20;
+    b.distances["truth"] = truth;
+    const auto t = bench_tables({b}, o);
+    EXPECT_NE(t.regret_md.find("P (in the BOMS cells): BOMS (paper preset) with the distance 'paper'"),
+              std::string::npos);
+    TrialOptions other = o.trial;
+    other.variant = "paper";
+    const auto mine = regret_table_row(b, "boms", o.trial, {2, 4}, o.trials, o.seed);
+    const auto theirs = regret_table_row(b, "boms", other, {2, 4}, o.trials, o.seed);
+    const auto row = t.regret_md.substr(t.regret_md.find("| random (N = 12)"));
+    std::vector<std::string> cells;  // the row's cells, BOMS T = 2 first
+    for (std::size_t a = row.find('|'), z; (z = row.find('|', a + 1)) != std::string::npos; a = z)
+      cells.push_back(row.substr(a + 1, z - a - 1));
+    for (int k = 0; k < 2; ++k) {
+      const int sign = paired_difference(mine[k], theirs[k]).sign;
+      const std::string& cell = cells[1 + k];
+      EXPECT_EQ(cell.find("+P") != std::string::npos, sign < 0) << cell;
+      EXPECT_EQ(cell.find("-P") != std::string::npos, sign > 0) << cell;
+      marked += sign != 0;
+    }
+    EXPECT_EQ(cells[3].find('P'), std::string::npos) << "Random's cells carry no marks: " << cells[3];
+  }
+  EXPECT_GT(marked, 0) << "no bank separated the two distances: the test checks nothing";
+  // The same distance on both sides: never a mark; a distance the bank lacks: a clear error.
+  o.against_variant = "truth";
+  Bank b = random_bank(12, 1, false);
+  b.distances["truth"] = b.distances["paper"];
+  const auto same = bench_tables({b}, o).regret_md;
+  EXPECT_EQ(same.find("+P"), std::string::npos);
+  EXPECT_EQ(same.find("-P"), std::string::npos);
+  o.against_variant = "weights";
+  EXPECT_THROW(bench_tables({b}, o), InputError);
+}
+
 TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   BenchOptions o;
   o.methods = {"random", "validation", "ope"};

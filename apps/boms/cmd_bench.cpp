@@ -104,6 +104,10 @@ void register_bench(CLI::App& app, const GlobalOptions& g) {
   b->add_option("--kernel", c->o.trial.variant,
                 "The bank's distance variant the BOMS methods use: " + distance::distance_variant_help())
       ->capture_default_str();
+  b->add_option("--against-kernel", c->o.against_variant,
+                "Also mark each BOMS cell +P / -P: ahead of / behind BOMS (paper preset) with this distance "
+                "variant instead of --kernel, paired over the same trial seeds (a kernel variant against "
+                "the paper distance: --kernel paper-l5 --against-kernel paper)");
   b->add_option("--select", c->select,
                 "TOML file whose [select] table configures boms-custom (keys as in boms run's "
                 "[select]; its preset key is the base); labelled by the file's name");

@@ -31,19 +31,23 @@ std::string cell_text(const RegretCell& c) {
 
 bool is_boms(const std::string& m) { return m.rfind("boms", 0) == 0; }
 
+// The hidden cells of BOMS (paper preset) under BenchOptions::against_variant.
+const char* const kAgainst = "boms@against";
+
 // Marks of a BOMS cell against the baselines in the same table: "+R" when its
 // regret is below Random's at the same T by more than 2 standard errors of the
 // paired difference over the same trial seeds, "-R" when above; V for
 // Validation and O for OPE (their one pick, at every T); B for the paper
-// preset (in the cells of the other BOMS variants).
+// preset (in the cells of the other BOMS variants); P for the paper preset
+// under BenchOptions::against_variant (in the "boms" cells).
 std::string marks(const std::string& m, int T,
                   const std::map<std::string, std::map<int, RegretCell>>& cells) {
   if (!is_boms(m)) return "";
   std::string out;
   const std::pair<const char*, const char*> base[] = {
-      {"boms", "B"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}};
+      {"boms", "B"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}, {kAgainst, "P"}};
   for (const auto& [name, tag] : base) {
-    if (m == name) continue;
+    if (m == name || (name == std::string(kAgainst) && m != "boms")) continue;
     auto it = cells.find(name);
     if (it == cells.end() || it->second.empty()) continue;
     const RegretCell& b = it->second.count(T) ? it->second.at(T) : it->second.rbegin()->second;
@@ -94,6 +98,15 @@ Cells regret_cells(const std::vector<Bank>& banks, const BenchOptions& o) {
       const auto cells = regret_table_row(banks[b], m, o.trial, cols, o.trials, o.seed);
       for (std::size_t k = 0; k < cols.size(); ++k) all[b][m][cols[k]] = cells[k];
     }
+  if (!o.against_variant.empty()) {
+    TrialOptions against = o.trial;
+    against.variant = o.against_variant;
+    for (std::size_t b = 0; b < banks.size(); ++b) {
+      banks[b].distance(o.against_variant, "--against-kernel");  // a clear error where the bank lacks it
+      const auto cells = regret_table_row(banks[b], "boms", against, every, o.trials, o.seed);
+      for (std::size_t k = 0; k < every.size(); ++k) all[b][kAgainst][every[k]] = cells[k];
+    }
+  }
   return all;
 }
 
@@ -305,9 +318,12 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
       "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
       "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
-      "B: BOMS (paper preset; in the other BOMS rows). "
-      "'neg. var.': trials in which some posterior variance came out negative.\n\n" +
-      authors_note(banks, o) + head + "\n" + rule + "\n";
+      "B: BOMS (paper preset; in the other BOMS rows). " +
+      (o.against_variant.empty() ? std::string()
+                                 : "P (in the BOMS cells): BOMS (paper preset) with the distance '" +
+                                       o.against_variant + "' instead, over the same trial seeds. ") +
+      "'neg. var.': trials in which some posterior variance came out negative.\n\n" + authors_note(banks, o) +
+      head + "\n" + rule + "\n";
   t.regret_csv = "dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
@@ -317,6 +333,8 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
     std::map<std::string, std::map<int, RegretCell>> cells;  // method -> T -> cell, at the table's columns
     each_cached(all[bi], o, at,
                 [&](const std::string& m, int T, const RegretCell& cell) { cells[m][T] = cell; });
+    if (auto it = all[bi].find(kAgainst); it != all[bi].end())
+      for (int T : at) cells[kAgainst][T] = it->second.at(T);
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
     for (const auto& m : o.methods)
       for (const auto& [T, cell] : cells[m]) {

@@ -19,6 +19,10 @@ struct BenchOptions {
   std::vector<int> at{5, 10, 20};  // the T columns (those above trial.T are dropped, trial.T added)
   std::uint64_t seed = 0;          // trial k uses stream ("bank-trial", k)
   int shuffles = 2000;             // relabellings for the premise's null (its mean, 5-95% range, p-value)
+  // Non-empty: the "boms" cells are also compared, paired over the same trial
+  // seeds, with BOMS (paper preset) under this distance variant (marks +P / -P):
+  // a kernel variant against the paper distance. Not a column of its own.
+  std::string against_variant;
 };
 
 struct BenchTables {
