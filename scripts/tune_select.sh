@@ -1,15 +1,17 @@
 #!/bin/sh
 # Choosing the `tuned` preset on held-out trial seeds (issue "Benchmark banks"):
 # every [select] variant in configs/select-tuning/ replayed on the committed
-# banks with trial seeds from --seed 1000 (the reported tables use --seed 0),
-# 200 trials, T = 20, K = 5, the paper distance. Writes per-variant tables
-# and a summary (mean normalized regret over the banks at T = 5, 10, 20)
-# to OUT (default results/banks/mopo-per-candidate/tuning).
-# usage: [JOBS=N] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT]
+# banks of BANK_DIR (default results/banks/mopo-per-candidate, the control
+# banks; results/banks for the v2 banks) with trial seeds from --seed 1000
+# (the reported tables use --seed 0), 200 trials, T = 20, K = 5, the paper
+# distance. Writes per-variant tables and a summary (mean normalized regret
+# over the banks at T = 5, 10, 20) to OUT (default BANK_DIR/tuning).
+# usage: [JOBS=N] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT] [BANK_DIR]
 set -eu
 BOMS=${1:-build/bin/boms}
-OUT=${2:-results/banks/mopo-per-candidate/tuning}
-BANKS=$(ls results/banks/mopo-per-candidate/*.json)
+DIR=${3:-results/banks/mopo-per-candidate}
+OUT=${2:-$DIR/tuning}
+BANKS=$(ls "$DIR"/*.json)
 mkdir -p "$OUT"
 # One replay per variant; JOBS of them at a time (default 1; the variants are
 # independent, so JOBS=2 halves the wall time on two free cores).
