@@ -120,6 +120,9 @@ TEST(Fields, ErrorsNameTheFileTheKeyTheExpectationAndTheValue) {
   EXPECT_EQ(error_of("[s]\nshape = \"oval\"\n"), "t.toml: s.shape: expected round or square, found 'oval'");
   EXPECT_EQ(error_of("[s]\nwidths = [4, 2.5]\n"),
             "t.toml: s.widths: expected positive integers, found 2.500000");
+  EXPECT_EQ(error_of("[s]\nwidths = [4, 1e300]\n"),
+            "t.toml: s.widths: expected positive integers (within -2147483648 .. 2147483647), found " +
+                std::to_string(1e300));
   EXPECT_EQ(error_of("[s]\nrate = 3.0\n"), "t.toml: s.rate: expected <= 2, found 3.000000");
   // An unknown key is still the caller's strict-key error.
   EXPECT_NE(error_of("[s]\ncuont = 2\n").find("s.cuont"), std::string::npos);

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -160,6 +161,13 @@ class Fields {
       V out;
       for (double x : d) {
         if (!b.ok(x)) throw ConfigError(where, b.text(), std::to_string(x));
+        if constexpr (std::is_integral_v<E>)  // a cast of a value out of E's range is undefined
+          if (!(x >= static_cast<double>(std::numeric_limits<E>::lowest()) &&
+                x <= static_cast<double>(std::numeric_limits<E>::max())))
+            throw ConfigError(where,
+                              b.text() + " (within " + std::to_string(std::numeric_limits<E>::lowest()) +
+                                  " .. " + std::to_string(std::numeric_limits<E>::max()) + ")",
+                              std::to_string(x));
         out.push_back(static_cast<E>(x));
       }
       v = std::move(out);
