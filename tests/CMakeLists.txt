@@ -63,6 +63,9 @@ set_tests_properties(CliOptions.GlobalOptionsInEitherPosition PROPERTIES LABELS 
 add_test(NAME PaperClaims.MetNotMetOrOpen
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/paper_claims.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(PaperClaims.MetNotMetOrOpen PROPERTIES LABELS bank_tables TIMEOUT 120)
+add_test(NAME BankReading.KnownReadingsOfHandMadeBanks
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_reading.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(BankReading.KnownReadingsOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 120)
 if(BOMS_PYTHON_MODULE)
   add_test(NAME PythonModule.SessionsPosteriorErrorsBatches
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python_module.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})

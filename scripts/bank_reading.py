@@ -1,0 +1,144 @@
+#!/usr/bin/python3
+"""One v2 bank beside its control: the reading table of docs/RESULTS.md ("The
+v2 banks"), from the two bank files and their committed tables.
+
+usage: scripts/bank_reading.py V2_BANK CONTROL_BANK [--behavior R]
+           [--tables DIR] [--control-tables DIR]
+
+--behavior R: the behavior policy's return (assets/behavior/README.md), to
+state the candidates' true values as a share of it. --tables (default
+results/banks/tables) and --control-tables (default
+results/banks/mopo-per-candidate/tables) are the folders of
+scripts/bank_tables.sh that hold each bank's rows. A bank's row in its
+tables is found by its candidate count and best true value (banks.csv), so
+banks of one dataset with distinct labels are told apart.
+
+Rows: true values (best / median / worst, spread over the best); candidates
+within one standard error of the best; ICC(1) of the true value by ensemble
+(contiguous groups of the profile's keep_last, 10) with the group means; the
+premise of the paper distance (Spearman, permutation p, the null's 5-95%
+range) and the range over the other variants; the paper distance within
+ensembles over between them; the Spearman correlation with the true values
+of Validation's score (-holdout MSE) and OPE's (FQE); and normalized regret
+of BOMS (paper preset, with its paired marks), Random, Validation and OPE.
+"""
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bank_checks import spearman  # noqa: E402
+
+
+def label_in(tables, n, best):
+    """The dataset label of the bank with n candidates and this best true value in TABLES/banks.csv."""
+    for r in csv.DictReader(open(os.path.join(tables, "banks.csv"))):
+        if int(r["n"]) == n and abs(float(r["best_value"]) - best) < 5e-4 * max(1.0, abs(best)):
+            return r
+    sys.exit(f"{tables}/banks.csv: no bank with {n} candidates and best true value {best:.4f} "
+             "(regenerate the tables with scripts/bank_tables.sh)")
+
+
+def reading(path, tables, behavior, group=10):
+    b = json.load(open(path))
+    c = b["candidates"]
+    J = np.array([np.mean(x["returns"]) for x in c])
+    n = len(J)
+    row = label_in(tables, n, J.max())
+    name = row["dataset"]
+    out = {}
+    spread = 100 * (J.max() - J.min()) / abs(J.max())
+    vals = f"{J.max():.1f} / {np.median(J):.1f} / {J.min():.1f}"
+    if behavior:
+        vals += " (" + " / ".join(f"{100 * v / behavior:.0f}%" for v in (J.max(), np.median(J), J.min())) + \
+            f" of the behavior policy's {behavior:g})"
+    out["true values: best / median / worst, spread"] = f"{vals}, spread {spread:.0f}%"
+    k = int(row["within_one_se"])
+    out["within 1 SE of the best (best identifiable?)"] = f"{k} ({'yes' if k == 1 else 'no'})"
+    if n % group == 0 and n > group:
+        lab = np.arange(n) // group
+        g = n // group
+        means = np.array([J[lab == i].mean() for i in range(g)])
+        msb = group * ((means - J.mean()) ** 2).sum() / (g - 1)
+        msw = sum(((J[lab == i] - means[i]) ** 2).sum() for i in range(g)) / (n - g)
+        icc = (msb - msw) / (msb + (group - 1) * msw)
+        out["ICC(1) of the true value by ensemble (group means)"] = \
+            f"{icc:+.2f} ({' / '.join(f'{m:.0f}' for m in means)})"
+        d = np.array(b["distances"]["paper"])
+        off = ~np.eye(n, dtype=bool)
+        same = (lab[:, None] == lab[None, :]) & off
+        ratio = d[same].mean() / d[lab[:, None] != lab[None, :]].mean()
+    else:
+        ratio = None
+    prem = [r for r in csv.DictReader(open(os.path.join(tables, "premise.csv"))) if r["dataset"] == name]
+    paper = [r for r in prem if r["variant"] == "paper"]
+    if paper:
+        p = paper[0]
+        out["premise, paper distance: Spearman, permutation p"] = \
+            f"{float(p['spearman']):+.3f}, p = {float(p['p_value']):.2f} (null 5-95% " \
+            f"[{float(p['null_lo']):+.2f}, {float(p['null_hi']):+.2f}])"
+    others = [r for r in prem if r["variant"] != "paper"]
+    if others:
+        s = [float(r["spearman"]) for r in others]
+        low = min(others, key=lambda r: float(r["p_value"]))
+        out["premise of the other variants"] = \
+            f"{min(s):+.2f} to {max(s):+.2f}; lowest p {float(low['p_value']):.2f} ({low['variant']})"
+    if ratio is not None:
+        out["within / between-ensemble paper distance"] = f"{ratio:.2f}"
+    mse = -np.array([x["holdout_mse"] for x in c])
+    fqe = np.array([x["fqe"] for x in c])
+    out["Spearman with J of Validation's score / OPE's"] = f"{spearman(mse, J):+.2f} / {spearman(fqe, J):+.2f}"
+    cells, marks = {}, {}
+    for r in csv.DictReader(open(os.path.join(tables, "regret.csv"))):
+        if r["dataset"] == name:
+            cells[(r["method"], int(r["T"]))] = (float(r["mean"]), float(r["se"]))
+    for line in open(os.path.join(tables, "regret.md")):
+        if line.startswith(f"| {name} (N = "):
+            parts = [x.strip() for x in line.strip().strip("|").split("|")]
+            marks = {T: " ".join(w for w in parts[1 + i].split() if len(w) == 2 and w[0] in "+-" and w[1].isalpha())
+                     for i, T in enumerate((5, 10, 20))}
+
+    def triple(m):
+        return " / ".join(f"{cells[(m, T)][0]:.1f}" for T in (5, 10, 20) if (m, T) in cells)
+
+    se = max(cells[("boms", T)][1] for T in (5, 10, 20) if ("boms", T) in cells) if cells else 0
+    mk = "; ".join(f"T = {T}: {marks[T]}" for T in (5, 10, 20) if marks.get(T))
+    out["normalized regret, BOMS (paper) T = 5 / 10 / 20"] = \
+        f"{triple('boms')} (+- {se:.1f}{'; ' + mk if mk else ''})"
+    out["Random T = 5 / 10 / 20"] = triple("random")
+    vo = [cells.get((m, 20), (float("nan"), 0))[0] for m in ("validation", "ope")]
+    out["Validation / OPE (one pick each)"] = f"{vo[0]:.1f} / {vo[1]:.1f}"
+    return name, b["built_with"], out
+
+
+def main():
+    args = sys.argv[1:]
+    opts = {"--behavior": None, "--tables": "results/banks/tables",
+            "--control-tables": "results/banks/mopo-per-candidate/tables"}
+    pos = []
+    while args:
+        a = args.pop(0)
+        if a in opts:
+            if not args:
+                sys.exit(f"{a}: expected a value, found the end of the command line")
+            opts[a] = args.pop(0)
+        else:
+            pos.append(a)
+    if len(pos) != 2:
+        sys.exit(__doc__)
+    behavior = float(opts["--behavior"]) if opts["--behavior"] else None
+    name, bw, v2 = reading(pos[0], opts["--tables"], behavior)
+    _, cbw, control = reading(pos[1], opts["--control-tables"], behavior)
+    def what(w):
+        return f"{w.get('policy_method', 'mopo')}, seeds {w.get('policy_seeds', 'per-candidate')}"
+    print(f"| reading ({name}) | v2 bank ({what(bw)}) | control bank ({what(cbw)}) |")
+    print("|---|---|---|")
+    for k in v2:
+        print(f"| {k} | {v2[k]} | {control.get(k, '')} |")
+
+
+if __name__ == "__main__":
+    main()

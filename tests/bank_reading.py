@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+"""scripts/bank_reading.py on hand-made banks whose readings are known: two
+ensembles of 10 whose true values are 100 and 200 (ICC(1) = 1 up to the
+episode noise, within / between distance 1 / 2), Validation's score ordered
+as the true values and OPE's against them, and the bank's row found in the
+tables by its candidate count and best value, not by its name.
+
+usage: tests/bank_reading.py SOURCE_DIR"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def bank(d, name, offset):
+    n = 20
+    J = [100 + offset + 100 * (i // 10) + i % 10 * 0.2 for i in range(n)]
+    cands = [{"policy": "p.pt", "returns": [j - 1, j, j + 1], "holdout_mse": 1.0 / j, "fqe": -j}
+             for j in J]
+    dist = [[0 if i == k else (1.0 if i // 10 == k // 10 else 2.0) for k in range(n)] for i in range(n)]
+    path = os.path.join(d, name + ".json")
+    json.dump({"dataset": "hopper-medium", "candidates": cands, "distances": {"paper": dist},
+               "built_with": {"policy_method": "planner", "policy_seeds": "shared"}}, open(path, "w"))
+    return path, max(J)
+
+
+def tables(d, rows):
+    """rows: (label, best value, scale of BOMS's regrets)."""
+    os.makedirs(d)
+    with open(os.path.join(d, "banks.csv"), "w") as f:
+        f.write("dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n")
+        for label, best, _ in rows:
+            f.write(f"{label},20,3,3,19,{best:.4f},0.5774,150.0,2\n")
+    with open(os.path.join(d, "premise.csv"), "w") as f:
+        f.write("dataset,variant,spearman,shuffled,null_lo,null_hi,p_value,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n")
+        for label, _, _ in rows:
+            f.write(f"{label},paper,0.8000,0.0,-0.1,0.1,0.0005,380,0.1,1.0\n")
+    with open(os.path.join(d, "regret.csv"), "w") as f:
+        f.write("dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n")
+        for label, _, x in rows:
+            for T in (5, 10, 20):
+                f.write(f"{label},boms,{T},{x * T / 10:.4f},1,0.1,200,0,0,0,0\n{label},random,{T},3.0,1,0.1,200,0,0,0,0\n")
+            f.write(f"{label},validation,20,0.0,0,0,200,0,0,0,0\n{label},ope,20,50.0,0,0,200,0,0,0,0\n")
+    with open(os.path.join(d, "regret.md"), "w") as f:
+        for label, _, _ in rows:
+            f.write(f"| {label} (N = 20) | 0.5 +- 0.1 +R | 1.0 +- 0.1 +R | 2.0 +- 0.1 -V +O |\n")
+
+
+def main():
+    src = sys.argv[1]
+    with tempfile.TemporaryDirectory() as d:
+        v2, best = bank(d, "v2", 0)
+        control, cbest = bank(d, "control", 50)
+        tables(os.path.join(d, "t"), [("hopper-medium", best, 1)])
+        # The control's tables hold two banks of the dataset; the reading must take the one with its best value.
+        tables(os.path.join(d, "c"), [("hopper-medium-other", best, 3), ("hopper-medium-small", cbest, 1)])
+        out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_reading.py"), v2, control,
+                              "--behavior", "400", "--tables", os.path.join(d, "t"), "--control-tables",
+                              os.path.join(d, "c")], check=True, capture_output=True, text=True).stdout
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:4]] for line in out.splitlines()
+            if line.startswith("| ") and not line.startswith("| reading")}
+    want = {
+        "true values: best / median / worst, spread": ("201.8 / 150.9 / 100.0 (50% / 38% / 25% of the behavior "
+                                                       "policy's 400), spread 50%", "251.8 / 200.9 / 150.0"),
+        "ICC(1) of the true value by ensemble (group means)": ("+1.00 (101 / 201)", "+1.00 (151 / 251)"),
+        "within / between-ensemble paper distance": ("0.50", "0.50"),
+        "Spearman with J of Validation's score / OPE's": ("+1.00 / -1.00", "+1.00 / -1.00"),
+        "premise, paper distance: Spearman, permutation p": ("+0.800, p = 0.00", "+0.800"),
+        "normalized regret, BOMS (paper) T = 5 / 10 / 20": ("0.5 / 1.0 / 2.0 (+- 0.1; T = 5: +R; T = 10: +R; "
+                                                            "T = 20: -V +O)", "0.5 / 1.0 / 2.0"),
+        "Validation / OPE (one pick each)": ("0.0 / 50.0", "0.0 / 50.0"),
+    }
+    failures = []
+    for k, (a, b) in want.items():
+        got = rows.get(k)
+        if not got or not got[0].startswith(a) or not got[1].startswith(b):
+            failures.append(f"{k}: expected '{a}' / '{b}...', got {got}")
+    for f in failures:
+        print("FAIL", f)
+    print(f"bank_reading: {len(want) - len(failures)} of {len(want)} readings as expected")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
