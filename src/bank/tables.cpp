@@ -294,6 +294,20 @@ int within_one_se_of_best(const Bank& b) {
   return k;
 }
 
+// The regret table's opening paragraph: what the cells and their marks mean.
+static std::string regret_preamble(const BenchOptions& o) {
+  return "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
+         std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) +
+         "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
+         "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
+         "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
+         "B: BOMS (paper preset; in the other BOMS rows). " +
+         (o.against_variant.empty() ? std::string()
+                                    : "P (in the BOMS cells): BOMS (paper preset) with the distance '" +
+                                          o.against_variant + "' instead, over the same trial seeds. ") +
+         "'neg. var.': trials in which some posterior variance came out negative.\n\n";
+}
+
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) {
   require(!banks.empty(), "boms bench", "at least one --bank", "none");
   require(!o.methods.empty(), "--methods", "at least one method", "none");
@@ -312,18 +326,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
       rule += "---|";
     }
   }
-  t.regret_md =
-      "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
-      std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) +
-      "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
-      "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
-      "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
-      "B: BOMS (paper preset; in the other BOMS rows). " +
-      (o.against_variant.empty() ? std::string()
-                                 : "P (in the BOMS cells): BOMS (paper preset) with the distance '" +
-                                       o.against_variant + "' instead, over the same trial seeds. ") +
-      "'neg. var.': trials in which some posterior variance came out negative.\n\n" + authors_note(banks, o) +
-      head + "\n" + rule + "\n";
+  t.regret_md = regret_preamble(o) + authors_note(banks, o) + head + "\n" + rule + "\n";
   t.regret_csv = "dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n";
   std::map<std::string, std::vector<double>> column_means;  // column key -> means over datasets
   std::vector<std::string> keys;
