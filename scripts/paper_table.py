@@ -223,7 +223,10 @@ def door_claim(d):
     b = cell[("boms", 20)]
     mean, se = float(b["mean"]), float(b["sd"]) / max(1, int(b["trials"])) ** 0.5
     others = {m: float(cell[(m, 20)]["mean"]) for m in ("validation", "ope") if (m, 20) in cell}
-    state = "met" if others and mean - 2 * se > max(others.values()) else "not met"
+    if len(others) < 2:  # the comparison needs both one-shot picks
+        state = "open (Validation or OPE missing from the door bank's success table)"
+    else:
+        state = "met" if mean - 2 * se > max(others.values()) else "not met"
     print(f"| door: success rate of BOMS's pick at T = 20 | {paper[2]}% (Validation {paper[3]}%, OPE "
           f"{paper[4]}%) | {mean:.1f}% +- {se:.1f} (Validation {others.get('validation', float('nan')):.1f}%, "
           f"OPE {others.get('ope', float('nan')):.1f}%) | {state} |")

@@ -3,7 +3,8 @@
 of 9' is met at 7 successes, not met once 3 banks fail, and open otherwise;
 the mean-regret claim waits for all nine banks; the kernel-variant claims read
 the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
-folders and are open without them.
+folders and are open without them (door also without its Validation
+and OPE rows).
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -86,9 +87,17 @@ def main():
 
     expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met", "met", "not met", "open", "not met", "met"],
            "l = 1 ahead on 8, alpha 0.1 ahead on 3, a heuristic missing, pen 2 of 3, door 20% +- 0.7", ablations)
+
+    def door_without_baselines(d):
+        os.makedirs(os.path.join(d, "door"))
+        with open(os.path.join(d, "door", "success.csv"), "w") as f:
+            f.write("dataset,method,T,mean,sd,trials\ndoor-medium-expert,boms,20,20.0,10.0,200\n")
+
+    expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met", "open", "open", "open", "open", "open"],
+           "door bank without Validation and OPE rows: open, not 'not met'", door_without_baselines)
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {6 - len(failures)} of 6 cases as expected")
+    print(f"paper_claims: {7 - len(failures)} of 7 cases as expected")
     return 1 if failures else 0
 
 
