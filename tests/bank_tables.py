@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
-results/banks/tables/ (the v2 banks), results/banks/rambo/tables/ and the
-control banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
+results/banks/{tables,adroit/tables,metaworld/tables}/ (the v2 banks, each
+once its folder holds a bank), results/banks/rambo/tables/ and the control
+banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
 metaworld/tables}/ come out of the committed banks again
 (scripts/bank_tables.sh, rambo_tables.sh, mopo_per_candidate_tables.sh,
-adroit_tables.sh and door_tables.sh into a temporary folder, every file
-identical).
+adroit_tables.sh and door_tables.sh, the last two with the control folder
+as their third argument, into a temporary folder, every file identical).
 
 usage: bank_tables.py BOMS_BINARY SOURCE_DIR [--scripts a.sh,b.sh]
 --scripts: only these scripts' tables (the sanitizer build's smaller set: its
@@ -19,13 +20,13 @@ import sys
 import tempfile
 
 
-def regenerate(boms, source, script, committed):
-    """Runs scripts/SCRIPT into a temporary folder; the committed files that differ."""
+def regenerate(boms, source, script, committed, args=()):
+    """Runs scripts/SCRIPT BOMS TMP ARGS into a temporary folder; the committed files that differ."""
     if not os.path.isdir(committed):
         print("no committed tables in", committed)
         return None
     with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run(["sh", os.path.join(source, "scripts", script), boms, tmp], cwd=source, check=True)
+        subprocess.run(["sh", os.path.join(source, "scripts", script), boms, tmp, *args], cwd=source, check=True)
         bad = []
         for dirpath, _, files in os.walk(committed):
             rel = os.path.relpath(dirpath, committed)
@@ -46,21 +47,26 @@ def main():
         only = set(sys.argv[4].split(","))
     bad, missing = [], False
     control = ("results", "banks", "mopo-per-candidate")
-    every = (("bank_tables.sh", ("results", "banks", "tables")),
-             ("rambo_tables.sh", ("results", "banks", "rambo", "tables")),
-             ("mopo_per_candidate_tables.sh", control + ("tables",)),
-             ("adroit_tables.sh", control + ("adroit", "tables")),
-             ("door_tables.sh", control + ("metaworld", "tables")))
-    unknown = (only or set()) - {s for s, _ in every}
+    # (script, committed tables, the bank folder passed as its third argument or None for its default,
+    #  v2: a folder whose banks may not be built yet)
+    every = (("bank_tables.sh", ("results", "banks", "tables"), None, ("results", "banks")),
+             ("rambo_tables.sh", ("results", "banks", "rambo", "tables"), None, None),
+             ("mopo_per_candidate_tables.sh", control + ("tables",), None, None),
+             ("adroit_tables.sh", ("results", "banks", "adroit", "tables"), None, ("results", "banks", "adroit")),
+             ("adroit_tables.sh", control + ("adroit", "tables"), control + ("adroit",), None),
+             ("door_tables.sh", ("results", "banks", "metaworld", "tables"), None, ("results", "banks", "metaworld")),
+             ("door_tables.sh", control + ("metaworld", "tables"), control + ("metaworld",), None))
+    unknown = (only or set()) - {s for s, *_ in every}
     if unknown:
-        sys.exit(f"--scripts: expected some of {', '.join(s for s, _ in every)}, found {', '.join(sorted(unknown))}")
-    for script, committed in every:
+        sys.exit(f"--scripts: expected some of {', '.join(sorted({s for s, *_ in every}))}, found {', '.join(sorted(unknown))}")
+    for script, committed, bank_dir, v2 in every:
         if only is not None and script not in only:
             continue
-        if script == "bank_tables.sh" and not glob.glob(os.path.join(source, "results", "banks", "*.json")):
-            print("bank_tables.sh: no v2 banks committed yet (results/banks/*.json), nothing to regenerate")
+        if v2 and not glob.glob(os.path.join(source, *v2, "*.json")):
+            print(f"{script}: no v2 banks committed yet ({os.path.join(*v2)}/*.json), nothing to regenerate")
             continue
-        b = regenerate(boms, source, script, os.path.join(source, *committed))
+        args = (os.path.join(*bank_dir),) if bank_dir else ()
+        b = regenerate(boms, source, script, os.path.join(source, *committed), args)
         if b is None:
             missing = True
         else:
