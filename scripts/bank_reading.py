@@ -20,7 +20,8 @@ premise of the paper distance (Spearman, permutation p, the null's 5-95%
 range) and the range over the other variants; the paper distance within
 ensembles over between them; the Spearman correlation with the true values
 of Validation's score (-holdout MSE) and OPE's (FQE); and normalized regret
-of BOMS (paper preset, with its paired marks), Random, Validation and OPE.
+of BOMS (paper preset, with its paired marks), Random, Validation and OPE;
+where the tables hold success.csv (pen, door), the picks' success rates.
 """
 import csv
 import json
@@ -111,6 +112,17 @@ def reading(path, tables, behavior, group=10):
     out["Random T = 5 / 10 / 20"] = triple("random")
     vo = [cells.get((m, 20), (float("nan"), 0))[0] for m in ("validation", "ope")]
     out["Validation / OPE (one pick each)"] = f"{vo[0]:.1f} / {vo[1]:.1f}"
+    success = os.path.join(tables, "success.csv")  # tasks with a success rule (pen, door)
+    if os.path.exists(success):
+        sr = {(r["method"], int(r["T"])): float(r["mean"]) for r in csv.DictReader(open(success))
+              if r["dataset"] == name}
+        if sr:
+            def pct(m, T):
+                return f"{sr[(m, T)]:.1f}" if (m, T) in sr else "-"
+            out["success rate (%) of the pick: BOMS T = 5 / 10 / 20; Random T = 20; Validation / OPE; "
+                "best candidate / highest"] = \
+                f"{pct('boms', 5)} / {pct('boms', 10)} / {pct('boms', 20)}; {pct('random', 20)}; " \
+                f"{pct('validation', 20)} / {pct('ope', 20)}; {pct('best', 0)} / {pct('max', 0)}"
     return name, b["built_with"], out
 
 

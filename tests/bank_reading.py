@@ -3,7 +3,8 @@
 ensembles of 10 whose true values are 100 and 200 (ICC(1) = 1 up to the
 episode noise, within / between distance 1 / 2), Validation's score ordered
 as the true values and OPE's against them, and the bank's row found in the
-tables by its candidate count and best value, not by its name.
+tables by its candidate count and best value, not by its name; the picks'
+success rates where the tables hold success.csv.
 
 usage: tests/bank_reading.py SOURCE_DIR"""
 import json
@@ -25,8 +26,8 @@ def bank(d, name, offset):
     return path, max(J)
 
 
-def tables(d, rows):
-    """rows: (label, best value, scale of BOMS's regrets)."""
+def tables(d, rows, success=False):
+    """rows: (label, best value, scale of BOMS's regrets); success: a success.csv as pen's and door's tables hold."""
     os.makedirs(d)
     with open(os.path.join(d, "banks.csv"), "w") as f:
         f.write("dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n")
@@ -42,6 +43,14 @@ def tables(d, rows):
             for T in (5, 10, 20):
                 f.write(f"{label},boms,{T},{x * T / 10:.4f},1,0.1,200,0,0,0,0\n{label},random,{T},3.0,1,0.1,200,0,0,0,0\n")
             f.write(f"{label},validation,20,0.0,0,0,200,0,0,0,0\n{label},ope,20,50.0,0,0,200,0,0,0,0\n")
+    if success:
+        with open(os.path.join(d, "success.csv"), "w") as f:
+            f.write("dataset,method,T,mean,sd,trials\n")
+            for label, _, x in rows:
+                for T in (5, 10, 20):
+                    f.write(f"{label},boms,{T},{10 * x + T},1,200\n")
+                f.write(f"{label},random,20,7.5,1,200\n{label},validation,20,0.0,0,200\n"
+                        f"{label},ope,20,2.0,0,200\n{label},best,0,40.0,0,1\n{label},max,0,44.0,0,1\n")
     with open(os.path.join(d, "regret.md"), "w") as f:
         for label, _, _ in rows:
             f.write(f"| {label} (N = 20) | 0.5 +- 0.1 +R | 1.0 +- 0.1 +R | 2.0 +- 0.1 -V +O |\n")
@@ -52,7 +61,7 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         v2, best = bank(d, "v2", 0)
         control, cbest = bank(d, "control", 50)
-        tables(os.path.join(d, "t"), [("hopper-medium", best, 1)])
+        tables(os.path.join(d, "t"), [("hopper-medium", best, 1)], success=True)
         # The control's tables hold two banks of the dataset; the reading must take the one with its best value.
         tables(os.path.join(d, "c"), [("hopper-medium-other", best, 3), ("hopper-medium-small", cbest, 1)])
         out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_reading.py"), v2, control,
@@ -70,6 +79,9 @@ def main():
         "normalized regret, BOMS (paper) T = 5 / 10 / 20": ("0.5 / 1.0 / 2.0 (+- 0.1; T = 5: +R; T = 10: +R; "
                                                             "T = 20: -V +O)", "0.5 / 1.0 / 2.0"),
         "Validation / OPE (one pick each)": ("0.0 / 50.0", "0.0 / 50.0"),
+        # the v2 tables hold a success table, the control's none: its cell stays empty
+        "success rate (%) of the pick: BOMS T = 5 / 10 / 20; Random T = 20; Validation / OPE; best candidate / "
+        "highest": ("15.0 / 20.0 / 30.0; 7.5; 0.0 / 2.0; 40.0 / 44.0", ""),
     }
     failures = []
     for k, (a, b) in want.items():
