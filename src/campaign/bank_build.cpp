@@ -211,15 +211,24 @@ int work_pass(loop::RunContext& c, const std::string& work, int episodes, int wo
       c.cache->train_batch_unless_claimed(chunk);
     }
   }
-  core::Progress pb("bank entries (worker " + std::to_string(worker) + ")", c.n(), "candidates");
-  int seen = 0;
+  // Progress counts the entries finished by any worker since this pass began,
+  // so its rate and ETA are those of all workers together.
+  const auto missing = [&] {
+    int m = 0;
+    for (int i = 0; i < c.n(); ++i) m += entry_done(c, work, i, episodes, variants) ? 0 : 1;
+    return m;
+  };
+  const int missing_at_start = missing();
+  core::Progress pb("bank entries (worker " + std::to_string(worker) + "; all workers)", missing_at_start,
+                    "entries");
   for (int i : order) {
-    pb.set(++seen);
     if (entry_done(c, work, i, episodes, variants)) continue;
     core::FileClaim claim(entry_path(work, i) + ".claim", /*wait=*/false);
     if (!claim.held() || entry_done(c, work, i, episodes, variants)) continue;
     compute_entry(c, work, i, episodes, worker, variants);
     ++computed;
+    pb.note(std::to_string(computed) + " by this worker");
+    pb.set(missing_at_start - missing());
   }
   pb.finish();
   return computed;
