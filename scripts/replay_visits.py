@@ -11,8 +11,10 @@ the holdout MSE, or the FQE estimates where the table says score = "fqe"; a
 selector without a score covariate ignores them), fed row i of the VARIANT distance matrix
 and K of candidate i's stored returns drawn without replacement
 (numpy.random.default_rng(1) over all trials). Prints, for the 8 best
-candidates, in how many trials they were evaluated by T, and how often
-the recommendation at T was the best candidate.
+candidates, in how many trials they were evaluated by T, how often the
+recommendation at T was the best candidate, and how many distinct
+candidates a trial evaluated in its T evaluations (T minus that is how often
+it re-evaluated one).
 """
 import json
 import os
@@ -47,7 +49,7 @@ def main():
     scores = [-c["holdout_mse"] if score == "validation" else c["fqe"] for c in b["candidates"]]
     n, best = len(J), int(np.argmax(J))
     rng = np.random.default_rng(1)
-    visits, recommended_best = np.zeros(n, dtype=int), 0
+    visits, recommended_best, distinct = np.zeros(n, dtype=int), 0, []
     for t in range(trials):
         s = bs.Selector(n, preset=base, seed=t, config=config)
         s.set_scores(scores)
@@ -59,9 +61,11 @@ def main():
             s.tell(i, returns=list(rng.choice(R[i], K, replace=False)))
             seen.add(i)
         visits[list(seen)] += 1
+        distinct.append(len(seen))
         recommended_best += s.recommend()["candidate"] == best
     print(f"{preset}, {trials} trials, T = {T}, K = {K}, distance {variant}: "
-          f"recommended the best candidate ({best}) in {recommended_best}")
+          f"recommended the best candidate ({best}) in {recommended_best}; distinct candidates evaluated: "
+          f"mean {np.mean(distinct):.1f}, min {min(distinct)}, max {max(distinct)}")
     for i in np.argsort(-J)[:8]:
         print(f"candidate {i} (true value {J[i]:.0f}): evaluated in {visits[i]} of {trials} trials")
 
