@@ -49,8 +49,12 @@ Dataset small(int n, bool infos = true) {
   return d;
 }
 
+// The script file is named after the running test: CTest runs the tests of
+// this program in parallel processes, and a shared make.py was overwritten by
+// one test while another ran it.
 int python(const std::string& script) {
-  std::string path = tmp("make.py");
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string path = tmp(std::string("make-") + (info ? info->name() : "none") + ".py");
   std::ofstream(path) << script;
   return std::system(("/usr/bin/python3 " + path).c_str());
 }
