@@ -63,6 +63,9 @@ set_tests_properties(CliOptions.GlobalOptionsInEitherPosition PROPERTIES LABELS 
 add_test(NAME PaperClaims.MetNotMetOrOpen
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/paper_claims.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(PaperClaims.MetNotMetOrOpen PROPERTIES LABELS bank_tables TIMEOUT 120)
+add_test(NAME Profiles.VariantsDifferOnlyWhereTheySay
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/profile_variants.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Profiles.VariantsDifferOnlyWhereTheySay PROPERTIES LABELS test_profiles TIMEOUT 60)
 add_test(NAME BankReading.KnownReadingsOfHandMadeBanks
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_reading.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(BankReading.KnownReadingsOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 120)
