@@ -110,6 +110,8 @@ def reading(path, tables, behavior, group=10):
     out["normalized regret, BOMS (paper) T = 5 / 10 / 20"] = \
         f"{triple('boms')} (+- {se:.1f}{'; ' + mk if mk else ''})"
     out["Random T = 5 / 10 / 20"] = triple("random")
+    if ("boms-independent", 20) in cells:  # what the distance adds: the same preset without covariances
+        out["BOMS on independent arms T = 5 / 10 / 20"] = triple("boms-independent")
     vo = [cells.get((m, 20), (float("nan"), 0))[0] for m in ("validation", "ope")]
     out["Validation / OPE (one pick each)"] = f"{vo[0]:.1f} / {vo[1]:.1f}"
     success = os.path.join(tables, "success.csv")  # tasks with a success rule (pen, door)

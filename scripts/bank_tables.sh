@@ -16,7 +16,7 @@ BOMS=${1:-build/bin/boms}
 DIR=${3:-results/banks}
 OUT=${2:-$DIR/tables}
 BANKS=$(ls "$DIR"/*.json)
-"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-authors,random,validation,ope --trials 200 --T 20 --K 5 \
+"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-authors,boms-independent,random,validation,ope --trials 200 --T 20 --K 5 \
   --kernel paper --out "$OUT" > /dev/null
 for v in rms fixed-model-based fixed-model-free fixed-uniform weights paper-l5 paper-l20 paper-alpha0.1 paper-alpha10; do
   HOLD=$(grep -l "\"$v\":" $BANKS || true)  # a bank built with --rows may lack a variant

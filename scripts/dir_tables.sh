@@ -11,5 +11,5 @@ K=$2
 BOMS=$3
 OUT=$4
 BANKS=$(ls "$DIR"/*.json)
-"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-authors,random,validation,ope --trials 200 --T 20 --K "$K" \
+"$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-authors,boms-independent,random,validation,ope --trials 200 --T 20 --K "$K" \
   --kernel paper --out "$OUT" > /dev/null

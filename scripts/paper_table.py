@@ -232,6 +232,28 @@ def door_claim(d):
           f"OPE {others.get('ope', float('nan')):.1f}%) | {state} |")
 
 
+def independent_note(d, label):
+    """Not a claim of the paper (it runs no such arm): the paper preset against the same preset on
+    independent arms (boms-independent, no covariance between candidates), from the +B / -B marks of
+    the independent arms' cells at T = 5, 10, 20: where the paper distance helps selection, and where
+    it hurts."""
+    path = os.path.join(d, "regret.md") if d else ""
+    if not path or not os.path.exists(path):
+        return None
+    marks = read_marks(path)
+    banks = sorted({b for (b, h) in marks if h.startswith("BOMS (independent arms)")})
+    if not banks:
+        return None
+    parts = []
+    for T in (5, 10, 20):
+        col = f"BOMS (independent arms) T = {T}"
+        helps = sum("-B" in marks.get((b, col), set()) for b in banks)
+        hurts = sum("+B" in marks.get((b, col), set()) for b in banks)
+        parts.append(f"T = {T}: ahead on {helps}, behind on {hurts}")
+    return f"{label}: the paper distance against independent arms (paired, of {len(banks)} banks): " + \
+        "; ".join(parts)
+
+
 def claims(d, adroit=None, door=None):
     cells, marks = {}, read_marks(os.path.join(d, "regret.md"))
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
@@ -267,6 +289,8 @@ def claims(d, adroit=None, door=None):
         variant_claim(d, banks, "model-induced distance ahead of weights and fixed-policy distances at T = 20",
                       ["weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"], lambda mk: "-P" in mk),
     ]
+    notes += [n for n in (independent_note(d, "MuJoCo"), independent_note(adroit, "pen"),
+                          independent_note(door, "door")) if n]
     pen_claim(adroit)
     door_claim(door)
     print(f"\nBanks read ({len(banks)} of {len(MUJOCO)}): {', '.join(banks.values()) or 'none'}")

@@ -4,7 +4,7 @@ of 9' is met at 7 successes, not met once 3 banks fail, and open otherwise;
 the mean-regret claim waits for all nine banks; the kernel-variant claims read
 the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
 folders and are open without them (door also without its Validation
-and OPE rows).
+and OPE rows); the note on independent arms counts their cells' marks.
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -95,9 +95,26 @@ def main():
 
     expect([(b, *ahead) for b in MUJOCO], ["met", "met", "met", "open", "open", "open", "open", "open"],
            "door bank without Validation and OPE rows: open, not 'not met'", door_without_baselines)
+    # The note on independent arms counts the +B / -B marks of their cells: -B (independent arms behind
+    # the paper preset) where the distance helps, +B where it hurts.
+    with tempfile.TemporaryDirectory() as d:
+        with open(os.path.join(d, "regret.md"), "w") as f:
+            f.write("| dataset | BOMS T = 20 | BOMS (independent arms) T = 5 | BOMS (independent arms) T = 10 "
+                    "| BOMS (independent arms) T = 20 |\n|---|---|---|---|---|\n")
+            for b, m5, m10, m20 in ((MUJOCO[0], "-B", "-B", "+B"), (MUJOCO[1], "-B", "", "+B"),
+                                    (MUJOCO[2], "+B -R", "", "")):
+                f.write(f"| {b} (N = 30) | 1.0 +- 0.1 | 1.0 +- 0.1 {m5} | 1.0 +- 0.1 {m10} | 1.0 +- 0.1 {m20} |\n")
+        with open(os.path.join(d, "regret.csv"), "w") as f:
+            f.write("dataset,method,T,mean,sd,se,trials,failed,clipped,negative_trials,negative_variances\n")
+        out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d,
+                              "-", "-"], check=True, capture_output=True, text=True).stdout
+        want = ("- MuJoCo: the paper distance against independent arms (paired, of 3 banks): T = 5: ahead on 2, "
+                "behind on 1; T = 10: ahead on 1, behind on 0; T = 20: ahead on 0, behind on 2")
+        if want not in out.splitlines():
+            failures.append(f"independent arms note: expected {want!r} in {out!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {7 - len(failures)} of 7 cases as expected")
+    print(f"paper_claims: {8 - len(failures)} of 8 cases as expected")
     return 1 if failures else 0
 
 

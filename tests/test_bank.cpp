@@ -152,6 +152,30 @@ TEST(BankTrials, CustomConfigurationReplaysAsTheSamePreset) {
   }
 }
 
+// boms-independent ignores the distances (no covariance between distinct
+// candidates): its picks are the same under any other distance matrix, while
+// the paper preset's picks change on some seed; and it replays as boms-custom
+// with the committed independent-arms configuration.
+TEST(BankTrials, IndependentArmsIgnoreTheDistances) {
+  const Bank b = random_bank(12, 7, false);
+  Bank other = b;
+  other.distances["paper"] = random_bank(12, 8, false).distances["paper"];
+  TrialOptions o;
+  o.T = 10;
+  o.K = 3;
+  select::BomsConfig toml = select::preset("paper");
+  toml.lengthscale = 1e-6;
+  int paper_differs = 0;
+  for (std::uint64_t s = 0; s < 10; ++s) {
+    const auto picks = run_trial_picks(b, "boms-independent", o, s);
+    EXPECT_EQ(run_trial_picks(other, "boms-independent", o, s), picks) << "seed " << s;
+    paper_differs += run_trial_picks(b, "boms", o, s) != run_trial_picks(other, "boms", o, s);
+    o.custom = std::make_shared<const select::BomsConfig>(toml);
+    EXPECT_EQ(run_trial_picks(b, "boms-custom", o, s), picks) << "seed " << s;
+  }
+  EXPECT_GT(paper_differs, 0) << "the paper preset does read the distances";
+}
+
 // A distance whose RBF kernel is indefinite once all three candidates are
 // points (d(0,1) = d(1,2) = 0, d(0,2) = 50, lengthscale 1: eigenvalue
 // 1 - sqrt(2)): clipped by default, every trial finishes and is counted as

@@ -31,9 +31,10 @@ void check_methods_and_custom(BenchCli& c) {
   for (const auto& m : c.o.methods) {
     const auto names = bank::method_names();
     if (std::find(names.begin(), names.end(), m) == names.end())
-      throw InputError("--methods",
-                       "a list of boms, boms-tuned, boms-authors, boms-custom, random, validation, ope",
-                       "'" + m + "'");
+      throw InputError(
+          "--methods",
+          "a list of boms, boms-tuned, boms-authors, boms-independent, boms-custom, random, validation, ope",
+          "'" + m + "'");
   }
   const bool custom = std::find(c.o.methods.begin(), c.o.methods.end(), "boms-custom") != c.o.methods.end();
   if (custom != !c.select.empty())
@@ -84,9 +85,9 @@ void register_bench(CLI::App& app, const GlobalOptions& g) {
                                "Replay selection on banks: normalized regret tables (the paper's format) and "
                                "the kernel's premise");
   b->add_option("--bank", c->banks, "Bank files (boms-bank/1 JSON), one per dataset")->required();
-  b->add_option(
-       "--methods", c->o.methods,
-       "Methods: boms, boms-tuned, boms-authors, boms-custom (needs --select), random, validation, ope")
+  b->add_option("--methods", c->o.methods,
+                "Methods: boms, boms-tuned, boms-authors, boms-independent (the paper preset on independent "
+                "arms: lengthscale 1e-6 x the median), boms-custom (needs --select), random, validation, ope")
       ->delimiter(',')
       ->default_str("boms,random,validation,ope");
   b->add_option("--trials", c->o.trials, "Trials per method and bank")

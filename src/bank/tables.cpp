@@ -63,6 +63,7 @@ std::string method_label(const std::string& m, const BenchOptions& o) {
   if (m == "boms-custom") return "BOMS (" + o.trial.custom_label + ")";
   if (m == "boms-tuned") return "BOMS (tuned)";
   if (m == "boms-authors") return "BOMS (authors)";
+  if (m == "boms-independent") return "BOMS (independent arms)";
   if (m == "random") return "Random";
   if (m == "validation") return "Validation";
   if (m == "ope") return "OPE";

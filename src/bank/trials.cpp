@@ -39,6 +39,17 @@ std::unique_ptr<select::Selector> boms_selector(const Bank& b, const select::Bom
   return s;
 }
 
+// The paper preset with a lengthscale of 1e-6 x the median distance: no
+// covariance between distinct candidates (the kernel of two candidates at the
+// median distance is exp(-1e12 / 2)), so GP-UCB on independent arms. Its row
+// beside the paper preset's says what the model distance adds to selection.
+select::BomsConfig independent_arms() {
+  select::BomsConfig c = select::preset("paper");
+  c.lengthscale_mode = select::LengthscaleMode::median;
+  c.lengthscale = 1e-6;
+  return c;
+}
+
 std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string& method,
                                                 const TrialOptions& o, core::Rng rng) {
   const int n = b.n();
@@ -48,6 +59,7 @@ std::unique_ptr<select::Selector> make_selector(const Bank& b, const std::string
                                         : method == "boms-tuned" ? "tuned"
                                                                  : "authors"),
                          rng, o.variant);
+  if (method == "boms-independent") return boms_selector(b, independent_arms(), rng, o.variant);
   if (method == "boms-custom") {
     if (!o.custom)
       throw InputError("--methods boms-custom", "a configuration (--select FILE with a [select] table)",
@@ -78,7 +90,8 @@ select::Evaluation draw(const BankCandidate& c, int K, core::Rng& rng, int index
 }  // namespace
 
 std::vector<std::string> method_names() {
-  return {"boms", "boms-tuned", "boms-authors", "boms-custom", "random", "validation", "ope"};
+  return {"boms",        "boms-tuned", "boms-authors", "boms-independent",
+          "boms-custom", "random",     "validation",   "ope"};
 }
 bool spends_budget(const std::string& m) { return m != "validation" && m != "ope"; }
 

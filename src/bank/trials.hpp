@@ -16,8 +16,9 @@
 
 namespace boms::bank {
 
-// Methods: "boms" (preset paper), "boms-tuned" (preset tuned), "boms-custom"
-// (TrialOptions::custom), "random",
+// Methods: "boms" (preset paper), "boms-tuned" (preset tuned), "boms-authors"
+// (preset authors), "boms-independent" (preset paper on independent arms:
+// lengthscale 1e-6 x the median), "boms-custom" (TrialOptions::custom), "random",
 // "validation" (lowest holdout MSE) and "ope" (highest FQE estimate); the last
 // two spend no budget, so their regret is the same at every t.
 std::vector<std::string> method_names();
