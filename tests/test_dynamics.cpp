@@ -6,7 +6,10 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <thread>
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "dynamics/candidate_training.hpp"
@@ -283,18 +286,15 @@ TEST(Ensemble, CheckpointedTrainingResumesToTheUninterruptedWeights) {
   EXPECT_FALSE(fs::exists(state + ".5.model"));
 }
 
-// kill -9 in the middle of a candidate set's training: the rerun continues
-// after the last checkpointed epoch and keeps the same candidates (same
-// epochs, holdout MSEs and file hashes) as a run that was never interrupted.
-TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
-  nn::set_threads(1);
-  namespace fs = std::filesystem;
-  const auto& spec = envs::task_spec("inverted_pendulum");
+namespace {
+
+// N transitions of a linear toy system with the task's dimensions (s' = s + 0.1 a_0).
+data::Dataset pendulum_like(const envs::TaskSpec& spec, int n) {
   core::Rng rng(5);
   data::Dataset raw;
   raw.obs_dim = spec.obs_dim;
   raw.act_dim = spec.act_dim;
-  for (int i = 0; i < 3000; ++i) {
+  for (int i = 0; i < n; ++i) {
     for (int k = 0; k < spec.obs_dim; ++k) raw.observations.push_back(float(rng.normal()));
     for (int k = 0; k < spec.act_dim; ++k) raw.actions.push_back(float(rng.uniform(-1, 1)));
     for (int k = 0; k < spec.obs_dim; ++k)
@@ -304,6 +304,19 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
     raw.terminals.push_back(0);
     raw.timeouts.push_back(i % 100 == 99);
   }
+  return raw;
+}
+
+}  // namespace
+
+// kill -9 in the middle of a candidate set's training: the rerun continues
+// after the last checkpointed epoch and keeps the same candidates (same
+// epochs, holdout MSEs and file hashes) as a run that was never interrupted.
+TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
+  nn::set_threads(1);
+  namespace fs = std::filesystem;
+  const auto& spec = envs::task_spec("inverted_pendulum");
+  const data::Dataset raw = pendulum_like(spec, 3000);
   EnsembleConfig cfg = small_config();
   cfg.members = 3;
   cfg.hidden = {32, 32};
@@ -346,4 +359,49 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
   int pt = 0;  // only the kept epochs' files remain (a write the kill cut short may leave a .tmp file)
   for (auto& f : fs::directory_iterator(killed + "/seed0")) pt += f.path().extension() == ".pt";
   EXPECT_EQ(pt, 3);
+}
+
+// Processes sharing a candidate folder (a bank's workers) train different
+// seeds at once: a seed another process holds is skipped, not waited for;
+// once its holder leaves it unfinished, it is trained here; the set equals
+// one trained alone.
+TEST(Candidates, SeedsClaimedByAnotherProcessAreSkippedThenTakenOver) {
+  nn::set_threads(1);
+  namespace fs = std::filesystem;
+  const auto& spec = envs::task_spec("inverted_pendulum");
+  const data::Dataset raw = pendulum_like(spec, 1000);
+  EnsembleConfig cfg = small_config();
+  cfg.members = 3;
+  cfg.hidden = {16, 16};
+  cfg.patience = 100000;
+  cfg.max_epochs = 3;
+  const auto base = fs::temp_directory_path() / "boms-candidates-claims";
+  fs::remove_all(base);
+  const std::string shared = (base / "shared").string(), alone = (base / "alone").string();
+  fs::create_directories(shared);
+  auto held = std::make_unique<core::FileClaim>(shared + "/seed0.claim", /*wait=*/false);
+  ASSERT_TRUE(held->held());
+  CandidateSet got;
+  std::exception_ptr failed;
+  std::thread other([&] {
+    try {
+      got = train_candidates(raw, spec, "synthetic", cfg, 2, 2, 11, shared);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  for (int i = 0; i < 3000 && !fs::exists(shared + "/seed1/finished.json"); ++i) usleep(20000);
+  EXPECT_TRUE(fs::exists(shared + "/seed1/finished.json")) << "seed 1 was not trained while seed 0 was held";
+  EXPECT_FALSE(fs::exists(shared + "/seed0/finished.json")) << "seed 0 was trained under another's claim";
+  held.reset();  // the holder leaves without finishing seed 0
+  other.join();
+  ASSERT_FALSE(failed);
+  const auto want = train_candidates(raw, spec, "synthetic", cfg, 2, 2, 11, alone);
+  ASSERT_EQ(got.size(), 4);
+  ASSERT_EQ(want.size(), 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(got.candidates[i].seed, want.candidates[i].seed) << i;
+    EXPECT_EQ(got.candidates[i].epoch, want.candidates[i].epoch) << i;
+    EXPECT_EQ(got.candidates[i].hash, want.candidates[i].hash) << i;
+  }
 }

@@ -1,5 +1,7 @@
 #include "campaign/bank_build.hpp"
 
+#include <signal.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -307,6 +309,31 @@ int env_int(const char* name) {
   return (end && *end == '\0' && x >= 0 && x < 1000000) ? static_cast<int>(x) : -1;
 }
 
+// The local workers 1..W-1 of `boms bank build --workers W`. Should worker 0
+// fail (an exception leaves build_bank), they are stopped, not left running.
+struct LocalWorkers {
+  std::vector<int> pids;
+  void start(int workers, const std::function<std::vector<std::string>(int)>& command) {
+    for (int k = 1; k < workers; ++k) {
+      const int pid = core::spawn_process(command(k), /*quiet=*/true);
+      if (pid < 0)
+        spdlog::warn("could not start local bank worker {}; continuing with fewer", k);
+      else
+        pids.push_back(pid);
+    }
+  }
+  void wait() {
+    for (int pid : pids)
+      if (const int rc = core::wait_process(pid); rc != 0)
+        spdlog::warn("a local bank worker exited with status {}", rc);
+    pids.clear();
+  }
+  ~LocalWorkers() {
+    for (int pid : pids) ::kill(pid, SIGTERM);
+    for (int pid : pids) core::wait_process(pid);
+  }
+};
+
 }  // namespace
 
 std::vector<std::string> bank_row_variants() {
@@ -353,6 +380,12 @@ BankBuildReport build_bank(const BankBuildOptions& in,
     spdlog::info("rank {} of {}: waiting for rank 0 to prepare the dataset and the candidates", rank, size);
     while (!fs::exists(marker)) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
+  const auto variants = chosen_variants(o.rows);  // checked before any work
+  // Local workers 1..W-1 start before the dataset and the candidates: the
+  // dataset is made once (the others wait on its claim), and the W processes
+  // train W of the seeds' ensembles at once (one claim per seed).
+  LocalWorkers children;
+  if (size == 1 && o.of == 1 && o.workers > 1 && worker_command) children.start(o.workers, worker_command);
   auto c = loop::prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
   if (!o.policies.empty())
     c->cache = std::make_unique<loop::PolicyCache>(o.policies, c->set, c->q,
@@ -366,24 +399,12 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   rep.n = c->n();
   rep.work_dir = c->dir + "/bank";
   fs::create_directories(rep.work_dir);
-  const auto variants = chosen_variants(o.rows);  // checked before any work
   for (int i = 0; i < c->n(); ++i)
     rep.reused += entry_done(*c, rep.work_dir, i, o.episodes, variants) ? 1 : 0;
 
-  std::vector<int> children;  // local workers 1..W-1, started by worker 0 of a local build
-  if (size == 1 && o.of == 1 && o.workers > 1 && worker_command)
-    for (int k = 1; k < o.workers; ++k) {
-      const int pid = core::spawn_process(worker_command(k), /*quiet=*/true);
-      if (pid < 0)
-        spdlog::warn("could not start local bank worker {}; continuing with fewer", k);
-      else
-        children.push_back(pid);
-    }
-  const int of = children.empty() ? o.of : static_cast<int>(children.size()) + 1;
+  const int of = children.pids.empty() ? o.of : static_cast<int>(children.pids.size()) + 1;
   rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of, variants);
-  for (int pid : children)
-    if (const int rc = core::wait_process(pid); rc != 0)
-      spdlog::warn("a local bank worker exited with status {}", rc);
+  children.wait();
   if (o.worker != 0) return rep;
 
   // Worker 0 completes what is left (a worker that died released its claims), then assembles.

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/log.hpp"
@@ -321,6 +322,9 @@ std::string ensure_dataset(const DatasetRequest& r) {
   std::string dir = r.data_dir.empty() ? data::default_data_dir() : r.data_dir;
   fs::create_directories(dir);
   std::string path = dataset_path(dir, spec.name + "-" + r.kind, r.size, r.seed);
+  // Processes that want the same dataset (a bank's workers) make it once: the
+  // others wait here, then read it.
+  core::FileClaim claim(path + ".claim", /*wait=*/true);
   if (fs::exists(path) && !r.force) {
     const auto meta = data::read_d4rl(path).metadata;
     const auto it = meta.find("protocol");

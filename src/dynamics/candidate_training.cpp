@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "core/claim.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/log.hpp"
@@ -53,13 +55,72 @@ std::vector<Candidate> load_kept(const std::string& file, int up_to_epoch) {
   return kept;
 }
 
+// The kept candidates of a seed whose folder has its finished marker, their
+// files relative to the set's folder; nullopt when it is not finished.
+std::optional<std::vector<Candidate>> finished_seed(const std::string& sdir, int s) {
+  const std::string done_marker = sdir + "/finished.json";
+  if (!fs::exists(done_marker)) return std::nullopt;
+  std::vector<Candidate> kept;
+  for (auto& c : CandidateSet::load(done_marker).candidates) {
+    c.file = "seed" + std::to_string(s) + "/" + fs::path(c.file).filename().string();
+    kept.push_back(c);
+  }
+  return kept;
+}
+
+// Trains seed s's ensemble, continuing after its last checkpointed epoch, and
+// writes its finished marker; returns its kept candidates.
+std::vector<Candidate> train_seed(const data::Dataset& d, const EnsembleConfig& cfg, const CandidateSet& set,
+                                  int s, int keep_last, std::uint64_t root_seed, const std::string& out) {
+  const std::string sdir = out + "/seed" + std::to_string(s);
+  fs::create_directories(sdir);
+  const std::string state = sdir + "/training-state.json", kept_file = sdir + "/kept.json";
+  const int resumed = checkpointed_epoch(state);
+  std::vector<Candidate> kept = load_kept(kept_file, resumed);
+  if (resumed > 0) spdlog::info("seed {}: resuming after epoch {}", s, resumed);
+  core::Progress progress("dynamics seed " + std::to_string(s), cfg.max_epochs > 0 ? cfg.max_epochs : 0,
+                          "epochs");
+  progress.set(resumed);
+  train_ensemble(
+      d, cfg, core::Rng(root_seed).derive(core::streams::dynamics, s).seed(),
+      [&](const EpochReport& r, ProbabilisticEnsemble& m) {
+        char name[32];
+        std::snprintf(name, sizeof name, "epoch_%04d.pt", r.epoch);
+        std::string file = sdir + "/" + name;
+        save_candidate(m, file, s, r.epoch, r.elite_holdout_mse);
+        kept.push_back({s, r.epoch, r.elite_holdout_mse, std::string("seed") + std::to_string(s) + "/" + name,
+                        file_hash(file), ""});
+        if (static_cast<int>(kept.size()) > keep_last) {
+          fs::remove(out + "/" + kept.front().file);
+          kept.erase(kept.begin());
+        }
+        save_kept(kept_file, kept);
+        progress.set(r.epoch);
+        spdlog::debug("seed {} epoch {}: train loss {:.4f}, elite holdout MSE {:.5f}", s, r.epoch,
+                      r.train_loss, r.elite_holdout_mse);
+      },
+      state);
+  progress.finish();
+  CandidateSet one = set;
+  one.candidates = kept;
+  for (auto& c : one.candidates) c.file = fs::path(c.file).filename().string();
+  one.save(sdir + "/finished.json");
+  remove_training_state(state);
+  fs::remove(kept_file);
+  spdlog::info("seed {}: {} epochs, kept {}", s, kept.empty() ? 0 : kept.back().epoch, kept.size());
+  return kept;
+}
+
 }  // namespace
 
 // Trains `seeds` ensembles on the dataset; keeps the last `keep_last` epochs
 // of each; writes out/manifest.json. A seed whose folder has a finished
 // marker is skipped; an unfinished one continues after its last checkpointed
 // epoch (seedS/training-state.json, removed when the seed finishes), so an
-// interrupted run loses at most one epoch.
+// interrupted run loses at most one epoch. Several processes may share `out`
+// (a bank's workers): each seed is trained under a claim (out/seedS.claim),
+// a process first trains the seeds no other holds, then waits for the others
+// (or trains them, if their holder died), so W processes train W seeds at once.
 CandidateSet train_candidates(const data::Dataset& raw, const envs::TaskSpec& task,
                               const std::string& dataset_path, const EnsembleConfig& cfg, int seeds,
                               int keep_last, std::uint64_t root_seed, const std::string& out) {
@@ -73,56 +134,23 @@ CandidateSet train_candidates(const data::Dataset& raw, const envs::TaskSpec& ta
   set.act_dim = spec.act_dim;
   set.model = cfg;
   fs::create_directories(out);
-  for (int s = 0; s < seeds; ++s) {
-    std::string sdir = out + "/seed" + std::to_string(s);
-    std::string done_marker = sdir + "/finished.json";
-    std::vector<Candidate> kept;
-    if (fs::exists(done_marker)) {
-      auto prev = CandidateSet::load(done_marker);
-      for (auto& c : prev.candidates) {
-        c.file = "seed" + std::to_string(s) + "/" + fs::path(c.file).filename().string();
-        kept.push_back(c);
+  std::vector<std::optional<std::vector<Candidate>>> kept(seeds);
+  for (int pass = 0; pass < 2; ++pass)  // 0: the seeds free to take; 1: wait for the rest
+    for (int s = 0; s < seeds; ++s) {
+      if (kept[s]) continue;
+      const std::string sdir = out + "/seed" + std::to_string(s);
+      if ((kept[s] = finished_seed(sdir, s))) {
+        spdlog::info("seed {}: already trained ({} candidates)", s, kept[s]->size());
+        continue;
       }
-      spdlog::info("seed {}: already trained ({} candidates)", s, kept.size());
-    } else {
-      fs::create_directories(sdir);
-      const std::string state = sdir + "/training-state.json", kept_file = sdir + "/kept.json";
-      const int resumed = checkpointed_epoch(state);
-      kept = load_kept(kept_file, resumed);
-      if (resumed > 0) spdlog::info("seed {}: resuming after epoch {}", s, resumed);
-      core::Progress progress("dynamics seed " + std::to_string(s), cfg.max_epochs > 0 ? cfg.max_epochs : 0,
-                              "epochs");
-      progress.set(resumed);
-      train_ensemble(
-          d, cfg, core::Rng(root_seed).derive(core::streams::dynamics, s).seed(),
-          [&](const EpochReport& r, ProbabilisticEnsemble& m) {
-            char name[32];
-            std::snprintf(name, sizeof name, "epoch_%04d.pt", r.epoch);
-            std::string file = sdir + "/" + name;
-            save_candidate(m, file, s, r.epoch, r.elite_holdout_mse);
-            kept.push_back({s, r.epoch, r.elite_holdout_mse,
-                            std::string("seed") + std::to_string(s) + "/" + name, file_hash(file), ""});
-            if (static_cast<int>(kept.size()) > keep_last) {
-              fs::remove(out + "/" + kept.front().file);
-              kept.erase(kept.begin());
-            }
-            save_kept(kept_file, kept);
-            progress.set(r.epoch);
-            spdlog::debug("seed {} epoch {}: train loss {:.4f}, elite holdout MSE {:.5f}", s, r.epoch,
-                          r.train_loss, r.elite_holdout_mse);
-          },
-          state);
-      progress.finish();
-      CandidateSet one = set;
-      one.candidates = kept;
-      for (auto& c : one.candidates) c.file = fs::path(c.file).filename().string();
-      one.save(done_marker);
-      remove_training_state(state);
-      fs::remove(kept_file);
-      spdlog::info("seed {}: {} epochs, kept {}", s, kept.empty() ? 0 : kept.back().epoch, kept.size());
+      core::FileClaim claim(sdir + ".claim", /*wait=*/pass == 1);
+      if (!claim.held()) continue;
+      if ((kept[s] = finished_seed(sdir, s)))
+        spdlog::info("seed {}: trained by another process ({} candidates)", s, kept[s]->size());
+      else
+        kept[s] = train_seed(d, cfg, set, s, keep_last, root_seed, out);
     }
-    set.candidates.insert(set.candidates.end(), kept.begin(), kept.end());
-  }
+  for (const auto& k : kept) set.candidates.insert(set.candidates.end(), k->begin(), k->end());
   set.save(out + "/manifest.json");
   return set;
 }
