@@ -15,7 +15,9 @@ banks of one dataset with distinct labels are told apart.
 
 Rows: true values (best / median / worst, spread over the best); candidates
 within one standard error of the best; ICC(1) of the true value by ensemble
-(contiguous groups of the profile's keep_last, 10) with the group means; the
+(contiguous groups of the profile's keep_last, 10) with the group means, its
+95% interval (the F-distribution one of Shrout and Fleiss, 1979: wide with
+3 ensembles) and a one-sided permutation p over 2,000 relabellings; the
 premise of the paper distance (Spearman, permutation p, the null's 5-95%
 range) and the range over the other variants; the paper distance within
 ensembles over between them; the Spearman correlation with the true values
@@ -32,6 +34,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bank_checks import spearman  # noqa: E402
+from curve_stats import icc1  # noqa: E402
+
+ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 
 def label_in(tables, n, best):
@@ -63,11 +68,13 @@ def reading(path, tables, behavior, group=10):
         lab = np.arange(n) // group
         g = n // group
         means = np.array([J[lab == i].mean() for i in range(g)])
-        msb = group * ((means - J.mean()) ** 2).sum() / (g - 1)
-        msw = sum(((J[lab == i] - means[i]) ** 2).sum() for i in range(g)) / (n - g)
-        icc = (msb - msw) / (msb + (group - 1) * msw)
-        out["ICC(1) of the true value by ensemble (group means)"] = \
-            f"{icc:+.2f} ({' / '.join(f'{m:.0f}' for m in means)})"
+        icc, lo, hi, _ = icc1(J.reshape(g, group))
+        # Permutation p: the share of 2,000 relabellings of the candidates over the ensembles whose ICC is
+        # at least the bank's (one-sided: does the return follow the ensemble?).
+        rng = np.random.default_rng(0)
+        null = np.array([icc1(rng.permutation(J).reshape(g, group))[0] for _ in range(2000)])
+        p = (1 + (null >= icc - 1e-12).sum()) / (1 + len(null))
+        out[ICC_ROW] = f"{icc:+.2f} ({' / '.join(f'{m:.0f}' for m in means)}; 95% [{lo:+.2f}, {hi:+.2f}], p = {p:.2f})"
         d = np.array(b["distances"]["paper"])
         off = ~np.eye(n, dtype=bool)
         same = (lab[:, None] == lab[None, :]) & off

@@ -72,7 +72,8 @@ def main():
     want = {
         "true values: best / median / worst, spread": ("201.8 / 150.9 / 100.0 (50% / 38% / 25% of the behavior "
                                                        "policy's 400), spread 50%", "251.8 / 200.9 / 150.0"),
-        "ICC(1) of the true value by ensemble (group means)": ("+1.00 (101 / 201)", "+1.00 (151 / 251)"),
+        "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)":
+            ("+1.00 (101 / 201; 95% [+1.00, +1.00], p = 0.00)", "+1.00 (151 / 251; 95% [+1.00, +1.00], p = 0.00)"),
         "within / between-ensemble paper distance": ("0.50", "0.50"),
         "Spearman with J of Validation's score / OPE's": ("+1.00 / -1.00", "+1.00 / -1.00"),
         "premise, paper distance: Spearman, permutation p": ("+0.800, p = 0.00", "+0.800"),
