@@ -3,10 +3,10 @@
 # every [select] variant in configs/select-tuning/ replayed on the committed
 # banks of BANK_DIR (default results/banks/mopo-per-candidate, the control
 # banks; results/banks for the v2 banks) with trial seeds from --seed 1000
-# (the reported tables use --seed 0), 200 trials, T = 20, K = 5, the paper
-# distance. Writes per-variant tables and a summary (mean normalized regret
+# (the reported tables use --seed 0), 200 trials, T = 20, K = 5 (K=20 in the
+# environment for the pen banks, as their tables use), the paper distance. Writes per-variant tables and a summary (mean normalized regret
 # over the banks at T = 5, 10, 20) to OUT (default BANK_DIR/tuning).
-# usage: [JOBS=N] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT] [BANK_DIR]
+# usage: [JOBS=N] [K=5] [SUMMARY_ONLY=1] scripts/tune_select.sh [BOMS] [OUT] [BANK_DIR]
 set -eu
 BOMS=${1:-build/bin/boms}
 DIR=${3:-results/banks/mopo-per-candidate}
@@ -18,11 +18,11 @@ mkdir -p "$OUT"
 # SUMMARY_ONLY=1 skips the replays and only rewrites the summary from OUT.
 [ "${SUMMARY_ONLY:-0}" = 1 ] || ls configs/select-tuning/*.toml | xargs -P "${JOBS:-1}" -I{} sh -c '
   v=$(basename "$1" .toml)
-  "$2" --seed 1000 bench --bank $4 --methods boms-custom,random --select "$1" --trials 200 --T 20 --K 5 \
+  "$2" --seed 1000 bench --bank $4 --methods boms-custom,random --select "$1" --trials 200 --T 20 --K "$5" \
     --kernel paper --out "$3/$v" > /dev/null
   rm -f "$3/$v/premise.md" "$3/$v/premise.csv" "$3/$v/curves.csv" "$3/$v/rewards.md" "$3/$v/rewards.csv" \
     "$3/$v/banks.md" "$3/$v/banks.csv"
-' sh {} "$BOMS" "$OUT" "$BANKS"
+' sh {} "$BOMS" "$OUT" "$BANKS" "${K:-5}"
 /usr/bin/python3 - "$OUT" <<'PY'
 import csv, os, sys
 out = sys.argv[1]
