@@ -307,6 +307,16 @@ data::Dataset pendulum_like(const envs::TaskSpec& spec, int n) {
   return raw;
 }
 
+// Three members of two hidden layers of `width`, no early stop before `epochs`.
+EnsembleConfig toy_ensemble(int width, int epochs) {
+  EnsembleConfig cfg = small_config();
+  cfg.members = 3;
+  cfg.hidden = {width, width};
+  cfg.patience = 100000;
+  cfg.max_epochs = epochs;
+  return cfg;
+}
+
 }  // namespace
 
 // kill -9 in the middle of a candidate set's training: the rerun continues
@@ -317,11 +327,7 @@ TEST(Candidates, KilledTrainingContinuesAfterItsLastEpoch) {
   namespace fs = std::filesystem;
   const auto& spec = envs::task_spec("inverted_pendulum");
   const data::Dataset raw = pendulum_like(spec, 3000);
-  EnsembleConfig cfg = small_config();
-  cfg.members = 3;
-  cfg.hidden = {32, 32};
-  cfg.patience = 100000;
-  cfg.max_epochs = 100000;  // runs until killed
+  EnsembleConfig cfg = toy_ensemble(32, 100000);  // runs until killed
   const auto base = fs::temp_directory_path() / "boms-candidates-kill";
   fs::remove_all(base);
   const std::string killed = (base / "killed").string(), fresh = (base / "fresh").string();
@@ -370,11 +376,7 @@ TEST(Candidates, SeedsClaimedByAnotherProcessAreSkippedThenTakenOver) {
   namespace fs = std::filesystem;
   const auto& spec = envs::task_spec("inverted_pendulum");
   const data::Dataset raw = pendulum_like(spec, 1000);
-  EnsembleConfig cfg = small_config();
-  cfg.members = 3;
-  cfg.hidden = {16, 16};
-  cfg.patience = 100000;
-  cfg.max_epochs = 3;
+  const EnsembleConfig cfg = toy_ensemble(16, 3);
   const auto base = fs::temp_directory_path() / "boms-candidates-claims";
   fs::remove_all(base);
   const std::string shared = (base / "shared").string(), alone = (base / "alone").string();
