@@ -3,13 +3,11 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <thread>
 
 #include "bank/bank.hpp"
 #include "core/claim.hpp"
@@ -373,17 +371,11 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   if (o.run.name.empty())
     o.run.name = "bank-" + o.run.task + "-" + o.run.kind + "-" + fs::path(o.run.profile).stem().string() +
                  "-s" + std::to_string(o.run.seed);
-  // Under a launcher every rank starts at once: rank 0 makes the dataset and the
-  // candidates, the others wait for its marker, then load them.
-  const std::string marker = o.run.runs_dir + "/" + o.run.name + "/bank/prepared";
-  if (o.worker != 0 && size > 1) {
-    spdlog::info("rank {} of {}: waiting for rank 0 to prepare the dataset and the candidates", rank, size);
-    while (!fs::exists(marker)) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
   const auto variants = chosen_variants(o.rows);  // checked before any work
-  // Local workers 1..W-1 start before the dataset and the candidates: the
-  // dataset is made once (the others wait on its claim), and the W processes
-  // train W of the seeds' ensembles at once (one claim per seed).
+  // Every worker (a launcher's ranks, or local workers 1..W-1, started here)
+  // begins with the dataset and the candidates: the dataset is made once (the
+  // others wait on its claim), and W workers train W of the seeds' ensembles
+  // at once (one claim per seed), so no worker waits for worker 0 to do all.
   LocalWorkers children;
   if (size == 1 && o.of == 1 && o.workers > 1 && worker_command) children.start(o.workers, worker_command);
   auto c = loop::prepare_run(o.run);  // the dataset and the candidates (trained once, resumable per seed)
@@ -392,7 +384,6 @@ BankBuildReport build_bank(const BankBuildOptions& in,
                                                    loop::learner_for(c->profile, *c->spec, o.run.kind),
                                                    o.run.seed, c->profile.policy_seeds);
   fs::create_directories(c->dir + "/bank");
-  if (o.worker == 0) core::write_file_atomic(c->dir + "/bank/prepared", "ready\n");
   if (o.out.empty())
     o.out = "results/banks/" + c->spec->name + "-" + o.run.kind + "-" + c->profile.name + ".json";
   BankBuildReport rep;
