@@ -14,7 +14,12 @@ tables is found by its candidate count and best true value (banks.csv), so
 banks of one dataset with distinct labels are told apart.
 
 Rows: true values (best / median / worst, spread over the best); candidates
-within one standard error of the best; ICC(1) of the true value by ensemble
+within one standard error of the best; whether the candidates differ beyond
+episode noise at all (banks.md: a one-way analysis of variance of the stored
+returns by candidate, F and p, and the reliability 1 - 1/F of the true
+values); the episodes' standard deviation (mean over candidates) and how many
+episodes per candidate a gap of 5% of the mean return needs to show beyond 2
+standard errors of the difference; ICC(1) of the true value by ensemble
 (contiguous groups of the profile's keep_last, 10) with the group means, its
 95% interval (the F-distribution one of Shrout and Fleiss, 1979: wide with
 3 ensembles) and a one-sided permutation p over 2,000 relabellings; the
@@ -36,6 +41,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bank_checks import spearman  # noqa: E402
 from curve_stats import icc1  # noqa: E402
 
+NOISE_ROW = "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)"
+ANOVA_ROW = "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)"
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 
@@ -64,6 +71,14 @@ def reading(path, tables, behavior, group=10):
     out["true values: best / median / worst, spread"] = f"{vals}, spread {spread:.0f}%"
     k = int(row["within_one_se"])
     out["within 1 SE of the best (best identifiable?)"] = f"{k} ({'yes' if k == 1 else 'no'})"
+    sd = float(np.mean([np.std(x["returns"], ddof=1) for x in c if len(x["returns"]) > 1] or [0]))
+    mean = float(np.mean([r for x in c for r in x["returns"]]))
+    if sd > 0 and mean != 0:  # n with 2 * sd * sqrt(2 / n) = 5% of the mean return
+        out[NOISE_ROW] = f"{sd:.0f}; {2 * (2 * sd / (0.05 * abs(mean))) ** 2:.0f}"
+    if row.get("anova_f"):  # tables of boms 0.3 on: the candidates' analysis of variance (banks.md)
+        f, pv = float(row["anova_f"]), float(row["anova_p"])
+        out[ANOVA_ROW] = f"F = {f:.2f}, {'p < 0.001' if pv < 0.001 else f'p = {pv:.3f}'}; " \
+                         f"{float(row['reliability']):+.2f}"
     if n % group == 0 and n > group:
         lab = np.arange(n) // group
         g = n // group

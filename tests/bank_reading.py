@@ -26,13 +26,15 @@ def bank(d, name, offset):
     return path, max(J)
 
 
-def tables(d, rows, success=False):
-    """rows: (label, best value, scale of BOMS's regrets); success: a success.csv as pen's and door's tables hold."""
+def tables(d, rows, success=False, anova=False):
+    """rows: (label, best value, scale of BOMS's regrets); success: a success.csv as pen's and door's tables hold;
+    anova: banks.csv with the candidates' analysis of variance (tables of boms 0.3 on)."""
     os.makedirs(d)
     with open(os.path.join(d, "banks.csv"), "w") as f:
-        f.write("dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n")
+        f.write("dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se" +
+                (",anova_f,anova_p,reliability\n" if anova else "\n"))
         for label, best, _ in rows:
-            f.write(f"{label},20,3,3,19,{best:.4f},0.5774,150.0,2\n")
+            f.write(f"{label},20,3,3,19,{best:.4f},0.5774,150.0,2" + (",1.2500,0.2,0.2000\n" if anova else "\n"))
     with open(os.path.join(d, "premise.csv"), "w") as f:
         f.write("dataset,variant,spearman,shuffled,null_lo,null_hi,p_value,pairs,nn_gap_ratio,nn_gap_ratio_shuffled\n")
         for label, _, _ in rows:
@@ -61,7 +63,7 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         v2, best = bank(d, "v2", 0)
         control, cbest = bank(d, "control", 50)
-        tables(os.path.join(d, "t"), [("hopper-medium", best, 1)], success=True)
+        tables(os.path.join(d, "t"), [("hopper-medium", best, 1)], success=True, anova=True)
         # The control's tables hold two banks of the dataset; the reading must take the one with its best value.
         tables(os.path.join(d, "c"), [("hopper-medium-other", best, 3), ("hopper-medium-small", cbest, 1)])
         out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_reading.py"), v2, control,
@@ -75,6 +77,12 @@ def main():
         "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)":
             ("+1.00 (101 / 201; 95% [+1.00, +1.00], p = 0.00)", "+1.00 (151 / 251; 95% [+1.00, +1.00], p = 0.00)"),
         "within / between-ensemble paper distance": ("0.50", "0.50"),
+        # returns j - 1, j, j + 1: sd 1; mean 175.9 (v2) and 225.9 (control): n = 2 (2 / (0.05 mean))^2
+        "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)":
+            ("1; 0", "1; 0"),
+        # read from banks.csv where it has the columns (the v2 tables here), empty where not
+        "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)":
+            ("F = 1.25, p = 0.200; +0.20", ""),
         "Spearman with J of Validation's score / OPE's": ("+1.00 / -1.00", "+1.00 / -1.00"),
         "premise, paper distance: Spearman, permutation p": ("+0.800, p = 0.00", "+0.800"),
         "normalized regret, BOMS (paper) T = 5 / 10 / 20": ("0.5 / 1.0 / 2.0 (+- 0.1; T = 5: +R; T = 10: +R; "

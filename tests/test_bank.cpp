@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "bank/anova.hpp"
 #include "bank/bank.hpp"
 #include "bank/tables.hpp"
 #include "bank/trials.hpp"
@@ -509,13 +510,56 @@ TEST(BankTables, BanksTableSaysWhetherTheBestIsIdentifiable) {
   o.trial.K = 2;
   o.shuffles = 0;
   auto t = bench_tables({b}, o);
-  EXPECT_NE(t.banks_md.find("| hand-made | 3 | 3 | 0: 10.0 +- 0.6 | 5.0 | 1 | yes |"), std::string::npos)
+  // F = 75 (between mean square 150 / 2, within 6 / 6): p = (1 + 2 * 75 / 6)^-3, reliability 1 - 1/75
+  EXPECT_NE(
+      t.banks_md.find("| hand-made | 3 | 3 | 0: 10.0 +- 0.6 | 5.0 | 1 | yes | 75.00, p < 0.001 | +0.99 |"),
+      std::string::npos)
       << t.banks_md;
   b.candidates[2].returns = {9, 9.5, 10};  // 9.5 +- 0.29: 0.5 below the best, within sqrt(1/3 + 1/12) = 0.65
   EXPECT_EQ(within_one_se_of_best(b), 2);
   t = bench_tables({b}, o);
   EXPECT_NE(t.banks_md.find("| 2 | no |"), std::string::npos) << t.banks_md;
   EXPECT_NE(t.banks_csv.find("hand-made,3,3,3,0,10.0000,0.5774,9.5000,2"), std::string::npos) << t.banks_csv;
+}
+
+// The incomplete beta function against its closed forms, I_x(1, b) = 1 -
+// (1 - x)^b, I_x(a, 1) = x^a and the symmetry I_x(a, b) = 1 - I_{1-x}(b, a);
+// the F tail with d1 = 2 against (1 + 2 f / d2)^(-d2 / 2).
+TEST(BankAnova, IncompleteBetaAndTheFTailMatchTheirClosedForms) {
+  for (double x : {0.01, 0.2, 0.5, 0.9, 0.999}) {
+    EXPECT_NEAR(incomplete_beta(1, 3.5, x), 1 - std::pow(1 - x, 3.5), 1e-12) << x;
+    EXPECT_NEAR(incomplete_beta(4.2, 1, x), std::pow(x, 4.2), 1e-12) << x;
+    EXPECT_NEAR(incomplete_beta(2.5, 7.3, x), 1 - incomplete_beta(7.3, 2.5, 1 - x), 1e-12) << x;
+  }
+  for (double d2 : {3.0, 30.0, 1470.0})
+    for (double f : {0.1, 1.0, 4.0, 27.0})
+      EXPECT_NEAR(f_upper_tail(f, 2, d2), std::pow(1 + 2 * f / d2, -d2 / 2), 1e-12) << f << " " << d2;
+  EXPECT_EQ(f_upper_tail(0, 5, 5), 1.0);
+  EXPECT_LT(f_upper_tail(1e6, 29, 1470), 1e-12);
+  EXPECT_THROW(incomplete_beta(0, 1, 0.5), InputError);
+  EXPECT_THROW(incomplete_beta(1, 1, 1.5), InputError);
+}
+
+// Candidates that differ (returns 1-3, 4-6, 7-9: F = 27 on 2 and 6 degrees of
+// freedom, p = 0.001) and candidates that do not (the same returns in every
+// candidate: F = 0, reliability -inf); undefined without repeated returns.
+TEST(BankAnova, CandidatesThatDifferAndCandidatesThatDoNot) {
+  Bank b = three();
+  b.candidates = {{"a", {1, 2, 3}, 0, 0, {}}, {"b", {4, 5, 6}, 0, 0, {}}, {"c", {7, 8, 9}, 0, 0, {}}};
+  auto a = candidate_anova(b);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->df1, 2);
+  EXPECT_EQ(a->df2, 6);
+  EXPECT_NEAR(a->f, 27.0, 1e-12);
+  EXPECT_NEAR(a->p, 0.001, 1e-12);
+  EXPECT_NEAR(a->reliability, 1 - 1 / 27.0, 1e-12);
+  for (auto& c : b.candidates) c.returns = {1, 5, 9};
+  a = candidate_anova(b);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->f, 0.0);
+  EXPECT_EQ(a->p, 1.0);
+  for (auto& c : b.candidates) c.returns = {3};
+  EXPECT_FALSE(candidate_anova(b));  // one return each: no within-candidate spread to compare with
 }
 
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {

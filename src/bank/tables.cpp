@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 
+#include "bank/anova.hpp"
 #include "core/error.hpp"
 
 namespace boms::bank {
@@ -255,13 +256,22 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
       "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
       "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
       "difference from the best's (the best included); more than one means the best is not identifiable "
-      "from the stored returns, and regret below the gaps between them is noise.\n\n"
+      "from the stored returns, and regret below the gaps between them is noise. 'candidates differ': a "
+      "one-way analysis of variance of the stored returns by candidate, F (between over within mean square) "
+      "and its p-value; 'reliability' of the true values is 1 - 1/F, the share of their variance that is not "
+      "episode noise (at or below 0: the candidates differ no more than noise alone would make them, so no "
+      "method can rank them from this bank).\n\n"
       "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of "
-      "the best | best identifiable |\n"
-      "|---|---|---|---|---|---|---|\n";
-  t.banks_csv = "dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se\n";
+      "the best | best identifiable | candidates differ: F, p | reliability of the true values |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  t.banks_csv =
+      "dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se,anova_f,anova_p,"
+      "reliability\n";
   for (const auto& b : banks) {
     const int best = b.best(), k = within_one_se_of_best(b);
+    const auto a = candidate_anova(b);
+    const std::string differ =
+        !a ? "-" : fmt("%.2f, ", a->f) + (a->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", a->p));
     std::vector<double> J;
     std::size_t lo = b.candidates[0].returns.size(), hi = lo;
     for (const auto& c : b.candidates) {
@@ -276,10 +286,14 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
     t.banks_md += "| " + b.dataset + " | " + std::to_string(b.n()) + " | " + per + " | " +
                   std::to_string(best) + ": " + fmt("%.1f", c.true_value()) + " +- " +
                   fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) + " | " + std::to_string(k) +
-                  " | " + (k == 1 ? "yes" : "no") + " |\n";
+                  " | " + (k == 1 ? "yes" : "no") + " | " + differ + " | " +
+                  (a ? fmt("%+.2f", a->reliability) : "-") + " |\n";
     t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," +
                    std::to_string(hi) + "," + std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," +
-                   fmt("%.4f", stored_se(c)) + "," + fmt("%.4f", median) + "," + std::to_string(k) + "\n";
+                   fmt("%.4f", stored_se(c)) + "," + fmt("%.4f", median) + "," + std::to_string(k) + "," +
+                   (a ? fmt("%.4f", a->f) + "," + fmt("%.4g", a->p) + "," + fmt("%.4f", a->reliability)
+                      : std::string(",,")) +
+                   "\n";
   }
 }
 }  // namespace
