@@ -254,6 +254,21 @@ def independent_note(d, label):
         "; ".join(parts)
 
 
+def noise_note(d, label):
+    """Not a claim: the banks of D whose candidates do not differ beyond episode noise (banks.csv: the one-way
+    analysis of variance of the stored returns by candidate, p >= 0.05). On such a bank no method can rank
+    the candidates, so a claim that fails there says the bank cannot test it."""
+    path = os.path.join(d, "banks.csv") if d else ""
+    if not path or not os.path.exists(path):
+        return None
+    rows = [r for r in csv.DictReader(open(path)) if r.get("anova_p")]
+    if not rows:
+        return None
+    flat = [r["dataset"] for r in rows if float(r["anova_p"]) >= 0.05]
+    return (f"{label}: candidates not distinguishable from episode noise (analysis of variance p >= 0.05) on "
+            f"{len(flat)} of {len(rows)} banks" + (f" ({', '.join(flat)})" if flat else ""))
+
+
 def claims(d, adroit=None, door=None):
     cells, marks = {}, read_marks(os.path.join(d, "regret.md"))
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
@@ -290,7 +305,8 @@ def claims(d, adroit=None, door=None):
                       ["weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"], lambda mk: "-P" in mk),
     ]
     notes += [n for n in (independent_note(d, "MuJoCo"), independent_note(adroit, "pen"),
-                          independent_note(door, "door")) if n]
+                          independent_note(door, "door"), noise_note(d, "MuJoCo"), noise_note(adroit, "pen"),
+                          noise_note(door, "door")) if n]
     pen_claim(adroit)
     door_claim(door)
     print(f"\nBanks read ({len(banks)} of {len(MUJOCO)}): {', '.join(banks.values()) or 'none'}")

@@ -4,7 +4,8 @@ of 9' is met at 7 successes, not met once 3 banks fail, and open otherwise;
 the mean-regret claim waits for all nine banks; the kernel-variant claims read
 the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
 folders and are open without them (door also without its Validation
-and OPE rows); the note on independent arms counts their cells' marks.
+and OPE rows); the note on independent arms counts their cells' marks, and
+the noise note names the banks whose candidates do not differ (p >= 0.05).
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -112,9 +113,19 @@ def main():
                 "behind on 1; T = 10: ahead on 1, behind on 0; T = 20: ahead on 0, behind on 2")
         if want not in out.splitlines():
             failures.append(f"independent arms note: expected {want!r} in {out!r}")
+        # The noise note lists the banks whose analysis of variance has p >= 0.05.
+        with open(os.path.join(d, "banks.csv"), "w") as f:
+            f.write("dataset,n,anova_f,anova_p,reliability\n")
+            f.write(f"{MUJOCO[0]},30,1.0,0.47,0.0\n{MUJOCO[1]},30,300,1e-9,0.99\n{MUJOCO[2]},30,1.4,0.05,0.3\n")
+        out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d,
+                              "-", "-"], check=True, capture_output=True, text=True).stdout
+        want = (f"- MuJoCo: candidates not distinguishable from episode noise (analysis of variance p >= 0.05) on "
+                f"2 of 3 banks ({MUJOCO[0]}, {MUJOCO[2]})")
+        if want not in out.splitlines():
+            failures.append(f"noise note: expected {want!r} in {out!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {8 - len(failures)} of 8 cases as expected")
+    print(f"paper_claims: {9 - len(failures)} of 9 cases as expected")
     return 1 if failures else 0
 
 
