@@ -562,6 +562,33 @@ TEST(BankAnova, CandidatesThatDifferAndCandidatesThatDoNot) {
   EXPECT_FALSE(candidate_anova(b));  // one return each: no within-candidate spread to compare with
 }
 
+// Shared evaluation seeds pair episode k of every candidate: returns 100 k + i
+// (plus a small interaction) differ by candidate far beyond the residual once
+// the episodes' effect is taken out, and not at all against the episodes'
+// spread when the bank says nothing of its seeds.
+TEST(BankAnova, SharedEvaluationSeedsAreTestedPaired) {
+  Bank b = three();
+  for (int i = 0; i < 3; ++i) {
+    b.candidates[i].returns.clear();
+    for (int k = 0; k < 6; ++k)
+      b.candidates[i].returns.push_back(100.0 * k + i + 0.1 * ((i * 7 + k * 3) % 5 - 2));
+  }
+  const auto independent = candidate_anova(b);
+  ASSERT_TRUE(independent);
+  EXPECT_FALSE(independent->paired);
+  EXPECT_LT(independent->f, 0.1);
+  EXPECT_EQ(independent->df2, 15);
+  b.built_with["evaluation_seeds"] = "shared";
+  const auto paired = candidate_anova(b);
+  ASSERT_TRUE(paired);
+  EXPECT_TRUE(paired->paired);
+  EXPECT_EQ(paired->df2, 10);
+  EXPECT_GT(paired->f, 100);
+  EXPECT_LT(paired->p, 1e-6);
+  b.candidates[2].returns.pop_back();  // unequal counts: no pairing
+  EXPECT_FALSE(candidate_anova(b)->paired);
+}
+
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {
   const std::string good = bank_json(three());
   auto refused = [&](const std::string& from, const std::string& to, const std::string& names) {

@@ -325,3 +325,29 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
   for (const auto& [v, d] : one.distances)
     EXPECT_LT((b.distances.at(v) - d).cwiseAbs().maxCoeff(), 1e-9) << v;
 }
+
+// --evaluation-seeds shared: episode k of every candidate has the seed that
+// episode k of candidate 0 has in a per-candidate build (the same start state
+// and policy noise), the bank records the mode, and entries of the other mode
+// are recomputed, never mixed in.
+TEST(BankBuild, SharedEvaluationSeedsGiveEveryCandidateTheSameEpisodes) {
+  nn::set_threads(1);
+  clear_launcher();
+  auto o = tiny("shared-seeds");
+  o.rows = {"paper"};
+  fs::remove_all(o.run.runs_dir + "/shared-seeds");
+  o.shared_evaluation_seeds = true;
+  const auto shared_run = campaign::build_bank(o);
+  const bank::Bank shared = bank::read_bank(shared_run.bank_file);
+  EXPECT_EQ(shared.built_with.at("evaluation_seeds"), "shared");
+  o.shared_evaluation_seeds = false;
+  const auto own_run = campaign::build_bank(o);
+  EXPECT_EQ(own_run.computed, own_run.n) << "entries of shared seeds are not reused by a per-candidate build";
+  const bank::Bank own = bank::read_bank(own_run.bank_file);
+  EXPECT_EQ(own.built_with.at("evaluation_seeds"), "per-candidate");
+  ASSERT_EQ(shared.n(), own.n());
+  EXPECT_EQ(shared.candidates[0].returns, own.candidates[0].returns);  // candidate 0's seeds in both modes
+  int differ = 0;
+  for (int i = 1; i < own.n(); ++i) differ += shared.candidates[i].returns != own.candidates[i].returns;
+  EXPECT_GT(differ, 0) << "per-candidate seeds give the other candidates other episodes";
+}

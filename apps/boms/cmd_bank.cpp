@@ -19,6 +19,7 @@ namespace {
 
 struct BankCli {
   std::string dataset_name;
+  std::string evaluation_seeds = "per-candidate";
   campaign::BankBuildOptions o;
 };
 
@@ -30,6 +31,12 @@ void add_bank_build_options(CLI::App* b, BankCli& c) {
       ->capture_default_str();
   b->add_option("--episodes", c.o.episodes, "Evaluation episodes stored per candidate")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option(
+       "--evaluation-seeds", c.evaluation_seeds,
+       "per-candidate (each candidate's episodes have their own seeds) or shared (episode k of every "
+       "candidate has the same start state and policy noise: common random numbers)")
+      ->check(CLI::IsMember({"per-candidate", "shared"}))
       ->capture_default_str();
   b->add_option("--workers", c.o.workers,
                 "Local processes (default: one per core; ignored under mpirun/srun)")
@@ -71,6 +78,7 @@ std::string bank_command(const BankCli& c) {
         std::pair{" --policies ", &c.o.policies}})
     if (!v->empty()) cmd += flag + core::readable_path(*v);
   if (!c.o.rows.empty()) cmd += " --rows " + joined_rows(c.o.rows);
+  if (c.o.shared_evaluation_seeds) cmd += " --evaluation-seeds shared";
   return cmd;
 }
 
@@ -98,6 +106,7 @@ std::vector<std::string> worker_argv(const BankCli& c, const std::string& device
                                 std::to_string(c.o.workers)};
   if (!device.empty()) a.insert(a.begin() + 1, {"--device", device});
   if (!c.o.rows.empty()) a.insert(a.end(), {"--rows", joined_rows(c.o.rows)});
+  if (c.o.shared_evaluation_seeds) a.insert(a.end(), {"--evaluation-seeds", "shared"});
   for (auto [flag, v] : {std::pair{"--dataset-file", &c.o.run.dataset_file},
                          std::pair{"--candidates", &c.o.run.manifest}, std::pair{"--name", &c.o.run.name},
                          std::pair{"--data-dir", &c.o.run.data_dir}, std::pair{"--policies", &c.o.policies}})
@@ -122,6 +131,7 @@ void register_bank(CLI::App& app, const GlobalOptions& g) {
     c->o.run.task = n.task;
     c->o.run.kind = n.kind;
     c->o.run.seed = g.seed;
+    c->o.shared_evaluation_seeds = c->evaluation_seeds == "shared";
     c->o.command = bank_command(*c);
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
     const auto r =

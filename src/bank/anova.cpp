@@ -53,24 +53,60 @@ double f_upper_tail(double f, double d1, double d2) {
   return incomplete_beta(d2 / 2, d1 / 2, d2 / (d2 + d1 * f));
 }
 
-std::optional<CandidateAnova> candidate_anova(const Bank& b) {
-  if (b.n() < 2) return std::nullopt;
-  double total = 0, grand = 0, ss_between = 0, ss_within = 0;
+namespace {
+
+// Sums of squares of the stored returns: between candidates, between episodes
+// (paired banks only), and the rest.
+struct Squares {
+  double candidates = 0, episodes = 0, residual = 0, total_returns = 0;
+};
+
+Squares squares(const Bank& b, bool paired) {
+  Squares q;
+  double grand = 0;
   for (const auto& c : b.candidates) {
-    total += static_cast<double>(c.returns.size());
+    q.total_returns += static_cast<double>(c.returns.size());
     for (double r : c.returns) grand += r;
   }
-  grand /= total;
+  grand /= q.total_returns;
   for (const auto& c : b.candidates) {
     const double m = c.true_value();
-    ss_between += static_cast<double>(c.returns.size()) * (m - grand) * (m - grand);
-    for (double r : c.returns) ss_within += (r - m) * (r - m);
+    q.candidates += static_cast<double>(c.returns.size()) * (m - grand) * (m - grand);
+    for (double r : c.returns) q.residual += (r - m) * (r - m);
   }
+  if (paired) {  // take the episodes' effect out of the residual
+    const std::size_t m = b.candidates[0].returns.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      double e = 0;
+      for (const auto& c : b.candidates) e += c.returns[k];
+      e /= b.n();
+      q.episodes += b.n() * (e - grand) * (e - grand);
+    }
+    q.residual -= q.episodes;
+  }
+  return q;
+}
+
+bool paired_returns(const Bank& b) {
+  const auto it = b.built_with.find("evaluation_seeds");
+  if (it == b.built_with.end() || it->second != "shared") return false;
+  for (const auto& c : b.candidates)
+    if (c.returns.size() != b.candidates[0].returns.size()) return false;
+  return b.candidates[0].returns.size() >= 2;
+}
+
+}  // namespace
+
+std::optional<CandidateAnova> candidate_anova(const Bank& b) {
+  if (b.n() < 2) return std::nullopt;
   CandidateAnova a;
+  a.paired = paired_returns(b);
+  const Squares q = squares(b, a.paired);
   a.df1 = b.n() - 1;
-  a.df2 = static_cast<int>(total) - b.n();
-  if (a.df2 < 1 || !(ss_within > 0)) return std::nullopt;
-  a.f = (ss_between / a.df1) / (ss_within / a.df2);
+  a.df2 = a.paired ? (b.n() - 1) * (static_cast<int>(b.candidates[0].returns.size()) - 1)
+                   : static_cast<int>(q.total_returns) - b.n();
+  if (a.df2 < 1 || !(q.residual > 1e-12 * (q.residual + q.candidates + q.episodes))) return std::nullopt;
+  a.f = (q.candidates / a.df1) / (q.residual / a.df2);
   a.p = f_upper_tail(a.f, a.df1, a.df2);
   a.reliability = 1.0 - 1.0 / a.f;
   return a;

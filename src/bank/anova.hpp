@@ -20,9 +20,15 @@ double f_upper_tail(double f, double d1, double d2);
 // p-value P(F(df1, df2) > F), and the reliability of the candidates' true
 // values, 1 - 1/F (ICC(1, k): the share of their variance that is not episode
 // noise; at or below 0 when they differ no more than noise alone makes them).
+// A bank built with shared evaluation seeds (built_with.evaluation_seeds =
+// "shared", every candidate with the same number of returns) pairs episode k
+// of every candidate, so its test is the two-way one without replication:
+// the episodes' effect (their common start state and noise) is taken out of
+// the residual, df (n - 1) and (n - 1)(m - 1) for m returns each.
 struct CandidateAnova {
   double f = 0, p = 1, reliability = 0;
   int df1 = 0, df2 = 0;
+  bool paired = false;
 };
 // Undefined (nullopt) with fewer than two candidates, without a candidate of
 // two or more returns, or when no candidate's returns vary.

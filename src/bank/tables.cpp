@@ -258,7 +258,9 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
       "difference from the best's (the best included); more than one means the best is not identifiable "
       "from the stored returns, and regret below the gaps between them is noise. 'candidates differ': a "
       "one-way analysis of variance of the stored returns by candidate, F (between over within mean square) "
-      "and its p-value; 'reliability' of the true values is 1 - 1/F, the share of their variance that is not "
+      "and its p-value (paired: a bank built with shared evaluation seeds, whose episode k is the same start "
+      "and noise for every candidate, is tested two-way, the episodes' effect taken out); 'reliability' of "
+      "the true values is 1 - 1/F, the share of their variance that is not "
       "episode noise (at or below 0: the candidates differ no more than noise alone would make them, so no "
       "method can rank them from this bank).\n\n"
       "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of "
@@ -270,8 +272,10 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
   for (const auto& b : banks) {
     const int best = b.best(), k = within_one_se_of_best(b);
     const auto a = candidate_anova(b);
-    const std::string differ =
-        !a ? "-" : fmt("%.2f, ", a->f) + (a->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", a->p));
+    const std::string differ = !a ? "-"
+                                  : fmt("%.2f, ", a->f) +
+                                        (a->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", a->p)) +
+                                        (a->paired ? " (paired)" : "");
     std::vector<double> J;
     std::size_t lo = b.candidates[0].returns.size(), hi = lo;
     for (const auto& c : b.candidates) {

@@ -75,14 +75,25 @@ std::string entry_path(const std::string& work, int i) {
 // many episodes, with every row it holds sized for this set (a row of a set
 // of another size, a manifest that grew since, is never assembled). Torn or
 // foreign files count as absent.
-std::optional<json> entry_of(const loop::RunContext& c, const std::string& work, int i, int episodes) {
+// What an entry's evaluation must have been: how many episodes, and whether
+// their seeds are shared by every candidate (common random numbers).
+struct Episodes {
+  int n = 50;
+  bool shared = false;
+  const char* seeds() const { return shared ? "shared" : "per-candidate"; }
+};
+
+std::optional<json> entry_of(const loop::RunContext& c, const std::string& work, int i,
+                             const Episodes& episodes) {
   const std::string p = entry_path(work, i);
   if (!fs::exists(p)) return std::nullopt;
   try {
     json j = json::parse(std::ifstream(p));
     if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return std::nullopt;
     if (j.at("policy").get<std::string>() != c.cache->path(i)) return std::nullopt;
-    if (j.at("returns").size() != static_cast<std::size_t>(episodes)) return std::nullopt;
+    if (j.at("returns").size() != static_cast<std::size_t>(episodes.n)) return std::nullopt;
+    // entries of builds before the option have per-candidate seeds
+    if (j.value("evaluation_seeds", std::string("per-candidate")) != episodes.seeds()) return std::nullopt;
     for (const auto& [name, row] : j.at("rows").items())
       if (row.size() != static_cast<std::size_t>(c.n())) return std::nullopt;
     return j;
@@ -92,7 +103,7 @@ std::optional<json> entry_of(const loop::RunContext& c, const std::string& work,
 }
 
 // An entry holding every chosen variant's row.
-bool entry_done(const loop::RunContext& c, const std::string& work, int i, int episodes,
+bool entry_done(const loop::RunContext& c, const std::string& work, int i, const Episodes& episodes,
                 const std::vector<RowVariant>& variants) {
   const auto j = entry_of(c, work, i, episodes);
   if (!j) return false;
@@ -138,15 +149,16 @@ std::optional<Eigen::MatrixXd> entry_matrix(const json& j, int n) {
 // rows. An entry of the same policy that lacks some of the chosen variants
 // keeps its episodes, estimate and rows and gets only the missing rows (a
 // bank built with --rows paper,rms first, its multi-step rows later).
-void compute_entry(loop::RunContext& c, const std::string& work, int i, int episodes, int worker,
+void compute_entry(loop::RunContext& c, const std::string& work, int i, const Episodes& episodes, int worker,
                    const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
   json j;
   if (auto old = entry_of(c, work, i, episodes)) {
     j = std::move(*old);
   } else {
-    loop::OnlineEvaluator ev(*c.spec, episodes, c.options.seed);
-    const auto online = ev.evaluate(policy, core::evaluation_block::bank + static_cast<std::uint64_t>(i));
+    loop::OnlineEvaluator ev(*c.spec, episodes.n, c.options.seed);
+    const auto online = ev.evaluate(
+        policy, core::evaluation_block::bank + (episodes.shared ? 0 : static_cast<std::uint64_t>(i)));
     const double fqe =
         rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
     j = {{"hash", c.set.candidates[i].hash},
@@ -155,6 +167,7 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, int epis
          {"holdout_mse", c.set.candidates[i].holdout_mse},
          {"fqe", fqe},
          {"rows", json::object()}};
+    if (episodes.shared) j["evaluation_seeds"] = episodes.seeds();
     if (!online.successes.empty())
       j["successes"] = online.successes;  // tasks with a success rule (pen, door)
   }
@@ -189,7 +202,7 @@ int owner(int i, int batch, int of) { return (batch > 1 ? i / batch : i) % of; }
 // This worker's pass: its share first, then any other unfinished candidate
 // nobody holds. With policy_batch > 1 the share's policies are trained first,
 // chunk by chunk.
-int work_pass(loop::RunContext& c, const std::string& work, int episodes, int worker, int of,
+int work_pass(loop::RunContext& c, const std::string& work, const Episodes& episodes, int worker, int of,
               const std::vector<RowVariant>& variants) {
   int computed = 0;
   const int batch = std::max(1, c.profile.policy_batch);
@@ -258,6 +271,7 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
                   {"dataset", core::readable_path(c.dataset_path)},
                   {"manifest", core::readable_path(manifest)},
                   {"episodes", std::to_string(o.episodes)},
+                  {"evaluation_seeds", o.shared_evaluation_seeds ? "shared" : "per-candidate"},
                   {"policy_method", c.cache->learner().method()},
                   {"policy_settings", c.cache->learner().settings()},
                   {"policy_seeds", loop::policy_seeds_name(c.cache->seeds())}};
@@ -372,6 +386,7 @@ BankBuildReport build_bank(const BankBuildOptions& in,
     o.run.name = "bank-" + o.run.task + "-" + o.run.kind + "-" + fs::path(o.run.profile).stem().string() +
                  "-s" + std::to_string(o.run.seed);
   const auto variants = chosen_variants(o.rows);  // checked before any work
+  const Episodes ep{o.episodes, o.shared_evaluation_seeds};
   // Every worker (a launcher's ranks, or local workers 1..W-1, started here)
   // begins with the dataset and the candidates: the dataset is made once (the
   // others wait on its claim), and W workers train W of the seeds' ensembles
@@ -390,20 +405,19 @@ BankBuildReport build_bank(const BankBuildOptions& in,
   rep.n = c->n();
   rep.work_dir = c->dir + "/bank";
   fs::create_directories(rep.work_dir);
-  for (int i = 0; i < c->n(); ++i)
-    rep.reused += entry_done(*c, rep.work_dir, i, o.episodes, variants) ? 1 : 0;
+  for (int i = 0; i < c->n(); ++i) rep.reused += entry_done(*c, rep.work_dir, i, ep, variants) ? 1 : 0;
 
   const int of = children.pids.empty() ? o.of : static_cast<int>(children.pids.size()) + 1;
-  rep.computed = work_pass(*c, rep.work_dir, o.episodes, o.worker, of, variants);
+  rep.computed = work_pass(*c, rep.work_dir, ep, o.worker, of, variants);
   children.wait();
   if (o.worker != 0) return rep;
 
   // Worker 0 completes what is left (a worker that died released its claims), then assembles.
   for (int i = 0; i < c->n(); ++i) {
-    if (entry_done(*c, rep.work_dir, i, o.episodes, variants)) continue;
+    if (entry_done(*c, rep.work_dir, i, ep, variants)) continue;
     core::FileClaim claim(entry_path(rep.work_dir, i) + ".claim", /*wait=*/true);
-    if (entry_done(*c, rep.work_dir, i, o.episodes, variants)) continue;
-    compute_entry(*c, rep.work_dir, i, o.episodes, 0, variants);
+    if (entry_done(*c, rep.work_dir, i, ep, variants)) continue;
+    compute_entry(*c, rep.work_dir, i, ep, 0, variants);
     ++rep.computed;
   }
   fs::create_directories(fs::absolute(o.out).parent_path());

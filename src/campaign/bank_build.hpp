@@ -17,8 +17,12 @@
 namespace boms::campaign {
 
 struct BankBuildOptions {
-  loop::RunOptions run;    // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
-  int episodes = 50;       // evaluation episodes per candidate
+  loop::RunOptions run;  // task, kind, profile, seed, data/runs dirs, --dataset, --candidates, --name
+  int episodes = 50;     // evaluation episodes per candidate
+  // Episode k of every candidate from the same seed (the same start state and
+  // policy noise: common random numbers, so the gaps between candidates carry
+  // less episode noise); false: each candidate's episodes have their own seeds.
+  bool shared_evaluation_seeds = false;
   int workers = 1;         // local processes (this one included); ignored under an MPI launcher
   int worker = 0, of = 1;  // this process's share (--worker/--of, or the launcher's rank and size)
   std::string out;         // the bank file ("" = results/banks/<task>-<kind>-<profile>.json)
