@@ -329,7 +329,8 @@ TEST(BankBuild, TwoRanksBuildTheSameBankAsOneProcess) {
 // --evaluation-seeds shared: episode k of every candidate has the seed that
 // episode k of candidate 0 has in a per-candidate build (the same start state
 // and policy noise), the bank records the mode, and entries of the other mode
-// are recomputed, never mixed in.
+// are re-evaluated (their episodes redone, their rows and FQE estimate kept),
+// never mixed in.
 TEST(BankBuild, SharedEvaluationSeedsGiveEveryCandidateTheSameEpisodes) {
   nn::set_threads(1);
   clear_launcher();
@@ -340,11 +341,20 @@ TEST(BankBuild, SharedEvaluationSeedsGiveEveryCandidateTheSameEpisodes) {
   const auto shared_run = campaign::build_bank(o);
   const bank::Bank shared = bank::read_bank(shared_run.bank_file);
   EXPECT_EQ(shared.built_with.at("evaluation_seeds"), "shared");
+  {  // mark one FQE estimate: a re-evaluation keeps the entry's estimate and rows, redoes its episodes
+    const std::string p = shared_run.work_dir + "/candidate-1.json";
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(p));
+    j.at("fqe") = 123.0;
+    std::ofstream(p) << j.dump() << "\n";
+  }
   o.shared_evaluation_seeds = false;
   const auto own_run = campaign::build_bank(o);
-  EXPECT_EQ(own_run.computed, own_run.n) << "entries of shared seeds are not reused by a per-candidate build";
+  EXPECT_EQ(own_run.computed, own_run.n)
+      << "episodes of shared seeds are not reused by a per-candidate build";
   const bank::Bank own = bank::read_bank(own_run.bank_file);
   EXPECT_EQ(own.built_with.at("evaluation_seeds"), "per-candidate");
+  EXPECT_EQ(own.candidates[1].fqe, 123.0) << "the re-evaluated entry kept its FQE estimate";
+  EXPECT_EQ(own.distances.at("paper"), shared.distances.at("paper"));
   ASSERT_EQ(shared.n(), own.n());
   EXPECT_EQ(shared.candidates[0].returns, own.candidates[0].returns);  // candidate 0's seeds in both modes
   int differ = 0;

@@ -69,12 +69,6 @@ std::string entry_path(const std::string& work, int i) {
   return work + "/candidate-" + std::to_string(i) + ".json";
 }
 
-// The entry of candidate i if it was computed for this candidate, this policy
-// (the same run folder built with another learner, settings or seeds mode is
-// recomputed: the policy file's name holds the learner's settings) and this
-// many episodes, with every row it holds sized for this set (a row of a set
-// of another size, a manifest that grew since, is never assembled). Torn or
-// foreign files count as absent.
 // What an entry's evaluation must have been: how many episodes, and whether
 // their seeds are shared by every candidate (common random numbers).
 struct Episodes {
@@ -83,23 +77,41 @@ struct Episodes {
   const char* seeds() const { return shared ? "shared" : "per-candidate"; }
 };
 
-std::optional<json> entry_of(const loop::RunContext& c, const std::string& work, int i,
-                             const Episodes& episodes) {
+// The entry of candidate i if it was computed for this candidate and this
+// policy (the same run folder built with another learner, settings or seeds
+// mode is recomputed: the policy file's name holds the learner's settings),
+// with every row it holds sized for this set (a row of a set of another size,
+// a manifest that grew since, is never assembled), whatever its evaluation.
+// Torn or foreign files count as absent.
+std::optional<json> candidate_entry(const loop::RunContext& c, const std::string& work, int i) {
   const std::string p = entry_path(work, i);
   if (!fs::exists(p)) return std::nullopt;
   try {
     json j = json::parse(std::ifstream(p));
     if (j.at("hash").get<std::string>() != c.set.candidates[i].hash) return std::nullopt;
     if (j.at("policy").get<std::string>() != c.cache->path(i)) return std::nullopt;
-    if (j.at("returns").size() != static_cast<std::size_t>(episodes.n)) return std::nullopt;
-    // entries of builds before the option have per-candidate seeds
-    if (j.value("evaluation_seeds", std::string("per-candidate")) != episodes.seeds()) return std::nullopt;
+    if (!j.at("returns").is_array()) return std::nullopt;
     for (const auto& [name, row] : j.at("rows").items())
       if (row.size() != static_cast<std::size_t>(c.n())) return std::nullopt;
     return j;
   } catch (const std::exception&) {
     return std::nullopt;
   }
+}
+
+// Whether an entry's evaluation is this many episodes with these seeds
+// (entries of builds before the option have per-candidate seeds).
+bool evaluated_as(const json& j, const Episodes& episodes) {
+  return j.at("returns").size() == static_cast<std::size_t>(episodes.n) &&
+         j.value("evaluation_seeds", std::string("per-candidate")) == episodes.seeds();
+}
+
+// candidate_entry with this evaluation.
+std::optional<json> entry_of(const loop::RunContext& c, const std::string& work, int i,
+                             const Episodes& episodes) {
+  auto j = candidate_entry(c, work, i);
+  if (j && !evaluated_as(*j, episodes)) return std::nullopt;
+  return j;
 }
 
 // An entry holding every chosen variant's row.
@@ -152,25 +164,28 @@ std::optional<Eigen::MatrixXd> entry_matrix(const json& j, int n) {
 void compute_entry(loop::RunContext& c, const std::string& work, int i, const Episodes& episodes, int worker,
                    const std::vector<RowVariant>& variants) {
   auto policy = c.cache->get_or_train(i);
-  json j;
-  if (auto old = entry_of(c, work, i, episodes)) {
-    j = std::move(*old);
-  } else {
+  // An entry of this candidate and policy keeps its FQE estimate, rows and
+  // matrices; only an evaluation of another length or seeds mode is redone
+  // (a bank re-evaluated with shared seeds recomputes its episodes only).
+  json j = candidate_entry(c, work, i)
+               .value_or(json{{"hash", c.set.candidates[i].hash},
+                              {"policy", c.cache->path(i)},
+                              {"holdout_mse", c.set.candidates[i].holdout_mse},
+                              {"rows", json::object()}});
+  if (!j.contains("returns") || !evaluated_as(j, episodes)) {
     loop::OnlineEvaluator ev(*c.spec, episodes.n, c.options.seed);
     const auto online = ev.evaluate(
         policy, core::evaluation_block::bank + (episodes.shared ? 0 : static_cast<std::uint64_t>(i)));
-    const double fqe =
-        rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
-    j = {{"hash", c.set.candidates[i].hash},
-         {"policy", c.cache->path(i)},
-         {"returns", online.returns},
-         {"holdout_mse", c.set.candidates[i].holdout_mse},
-         {"fqe", fqe},
-         {"rows", json::object()}};
+    j["returns"] = online.returns;
+    j.erase("evaluation_seeds");
     if (episodes.shared) j["evaluation_seeds"] = episodes.seeds();
+    j.erase("successes");
     if (!online.successes.empty())
       j["successes"] = online.successes;  // tasks with a success rule (pen, door)
   }
+  if (!j.contains("fqe"))
+    j["fqe"] =
+        rl::fqe_estimate(c.q, policy, c.profile.fqe, c.options.seed, c.profile.planner.fqe_rows).estimate;
   const std::uint64_t rseed =
       core::stream_seed(c.options.seed, core::streams::bank_row, static_cast<std::uint64_t>(i));
   for (const auto& v : variants) {
