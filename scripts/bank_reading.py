@@ -3,8 +3,9 @@
 v2 banks"), from the two bank files and their committed tables.
 
 usage: scripts/bank_reading.py V2_BANK CONTROL_BANK [--behavior R]
-           [--tables DIR] [--control-tables DIR]
+           [--tables DIR] [--control-tables DIR] [--names "FIRST,SECOND"]
 
+--names: the two columns' headings (default "v2 bank,control bank").
 --behavior R: the behavior policy's return (assets/behavior/README.md), to
 state the candidates' true values as a share of it. --tables (default
 results/banks/tables) and --control-tables (default
@@ -153,7 +154,7 @@ def reading(path, tables, behavior, group=10):
 def main():
     args = sys.argv[1:]
     opts = {"--behavior": None, "--tables": "results/banks/tables",
-            "--control-tables": "results/banks/mopo-per-candidate/tables"}
+            "--control-tables": "results/banks/mopo-per-candidate/tables", "--names": "v2 bank,control bank"}
     pos = []
     while args:
         a = args.pop(0)
@@ -168,9 +169,11 @@ def main():
     behavior = float(opts["--behavior"]) if opts["--behavior"] else None
     name, bw, v2 = reading(pos[0], opts["--tables"], behavior)
     _, cbw, control = reading(pos[1], opts["--control-tables"], behavior)
-    def what(w):
-        return f"{w.get('policy_method', 'mopo')}, seeds {w.get('policy_seeds', 'per-candidate')}"
-    print(f"| reading ({name}) | v2 bank ({what(bw)}) | control bank ({what(cbw)}) |")
+    def what(w):  # the evaluation seeds only where shared (banks of boms 0.2 have per-candidate ones)
+        shared = ", evaluation seeds shared" if w.get("evaluation_seeds") == "shared" else ""
+        return f"{w.get('policy_method', 'mopo')}, seeds {w.get('policy_seeds', 'per-candidate')}{shared}"
+    first, _, second = opts["--names"].partition(",")
+    print(f"| reading ({name}) | {first} ({what(bw)}) | {second} ({what(cbw)}) |")
     print("|---|---|---|")
     for k in v2:
         print(f"| {k} | {v2[k]} | {control.get(k, '')} |")

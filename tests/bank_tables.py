@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
-results/banks/{tables,adroit/tables,metaworld/tables}/ (the v2 banks, each
+results/banks/{tables,adroit/tables,metaworld/tables,crn/tables}/ (the v2
+banks, and crn/ the v2 banks re-evaluated with shared evaluation seeds, each
 once its folder holds a bank), results/banks/rambo/tables/ and the control
 banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
 metaworld/tables}/ come out of the committed banks again
@@ -55,7 +56,10 @@ def main():
              ("adroit_tables.sh", ("results", "banks", "adroit", "tables"), None, ("results", "banks", "adroit")),
              ("adroit_tables.sh", control + ("adroit", "tables"), control + ("adroit",), None),
              ("door_tables.sh", ("results", "banks", "metaworld", "tables"), None, ("results", "banks", "metaworld")),
-             ("door_tables.sh", control + ("metaworld", "tables"), control + ("metaworld",), None))
+             ("door_tables.sh", control + ("metaworld", "tables"), control + ("metaworld",), None),
+             # the v2 banks re-evaluated with shared evaluation seeds (common random numbers)
+             ("bank_tables.sh", ("results", "banks", "crn", "tables"), ("results", "banks", "crn"),
+              ("results", "banks", "crn")))
     unknown = (only or set()) - {s for s, *_ in every}
     if unknown:
         sys.exit(f"--scripts: expected some of {', '.join(sorted({s for s, *_ in every}))}, found {', '.join(sorted(unknown))}")

@@ -578,7 +578,9 @@ TEST(BankAnova, SharedEvaluationSeedsAreTestedPaired) {
   EXPECT_FALSE(independent->paired);
   EXPECT_LT(independent->f, 0.1);
   EXPECT_EQ(independent->df2, 15);
+  EXPECT_EQ(within_one_se_of_best(b), 3);  // gaps of 1 and 2 against standard errors of about 76
   b.built_with["evaluation_seeds"] = "shared";
+  EXPECT_EQ(within_one_se_of_best(b), 1);  // the episode-by-episode gaps vary by 0.1 or so
   const auto paired = candidate_anova(b);
   ASSERT_TRUE(paired);
   EXPECT_TRUE(paired->paired);

@@ -87,6 +87,8 @@ Squares squares(const Bank& b, bool paired) {
   return q;
 }
 
+}  // namespace
+
 bool paired_returns(const Bank& b) {
   const auto it = b.built_with.find("evaluation_seeds");
   if (it == b.built_with.end() || it->second != "shared") return false;
@@ -94,8 +96,6 @@ bool paired_returns(const Bank& b) {
     if (c.returns.size() != b.candidates[0].returns.size()) return false;
   return b.candidates[0].returns.size() >= 2;
 }
-
-}  // namespace
 
 std::optional<CandidateAnova> candidate_anova(const Bank& b) {
   if (b.n() < 2) return std::nullopt;

@@ -30,6 +30,11 @@ struct CandidateAnova {
   int df1 = 0, df2 = 0;
   bool paired = false;
 };
+// Whether a bank's returns are paired: built with shared evaluation seeds
+// (built_with.evaluation_seeds = "shared"), every candidate with the same
+// number (two or more) of returns, episode k of each from the same seed.
+bool paired_returns(const Bank& b);
+
 // Undefined (nullopt) with fewer than two candidates, without a candidate of
 // two or more returns, or when no candidate's returns vary.
 std::optional<CandidateAnova> candidate_anova(const Bank& b);

@@ -255,7 +255,8 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
   t.banks_md =
       "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
       "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
-      "difference from the best's (the best included); more than one means the best is not identifiable "
+      "difference from the best's (the best included; on a paired bank, one of shared evaluation seeds, the "
+      "standard error of the mean episode-by-episode gap); more than one means the best is not identifiable "
       "from the stored returns, and regret below the gaps between them is noise. 'candidates differ': a "
       "one-way analysis of variance of the stored returns by candidate, F (between over within mean square) "
       "and its p-value (paired: a bank built with shared evaluation seeds, whose episode k is the same start "
@@ -305,10 +306,20 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
 int within_one_se_of_best(const Bank& b) {
   const auto& best = b.candidates[b.best()];
   const double jb = best.true_value(), sb = stored_se(best);
+  const bool paired = paired_returns(b);
   int k = 0;
   for (const auto& c : b.candidates) {
-    const double s = stored_se(c);
-    k += jb - c.true_value() <= std::sqrt(s * s + sb * sb) ? 1 : 0;
+    double se = 0;
+    if (paired) {  // the standard error of the mean of the episode-by-episode gaps
+      BankCandidate gap;
+      for (std::size_t e = 0; e < c.returns.size(); ++e)
+        gap.returns.push_back(best.returns[e] - c.returns[e]);
+      se = stored_se(gap);
+    } else {
+      const double s = stored_se(c);
+      se = std::sqrt(s * s + sb * sb);
+    }
+    k += jb - c.true_value() <= se ? 1 : 0;
   }
   return k;
 }

@@ -40,6 +40,8 @@ struct BenchTables {
 
 // Candidates whose true value is within one standard error of the best's:
 // J_best - J_i <= sqrt(se_i^2 + se_best^2), se = sd / sqrt(stored returns); the best included.
+// On a paired bank (paired_returns: shared evaluation seeds) the standard
+// error is that of the mean of the gaps r_best,k - r_i,k.
 int within_one_se_of_best(const Bank& b);
 
 BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o);
