@@ -20,7 +20,9 @@ episode noise at all (banks.md: a one-way analysis of variance of the stored
 returns by candidate, F and p, and the reliability 1 - 1/F of the true
 values); the episodes' standard deviation (mean over candidates) and how many
 episodes per candidate a gap of 5% of the mean return needs to show beyond 2
-standard errors of the difference; ICC(1) of the true value by ensemble
+standard errors of the difference; the correlation of episode k's returns
+between two candidates (about 0 with per-candidate evaluation seeds, high
+where shared seeds make the episodes alike); ICC(1) of the true value by ensemble
 (contiguous groups of the profile's keep_last, 10) with the group means, its
 95% interval (the F-distribution one of Shrout and Fleiss, 1979: wide with
 3 ensembles) and a one-sided permutation p over 2,000 relabellings; the
@@ -42,6 +44,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bank_checks import spearman  # noqa: E402
 from curve_stats import icc1  # noqa: E402
 
+CORR_ROW = "correlation of episode k's returns between two candidates (mean over pairs)"
 NOISE_ROW = "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)"
 ANOVA_ROW = "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)"
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
@@ -76,6 +79,12 @@ def reading(path, tables, behavior, group=10):
     mean = float(np.mean([r for x in c for r in x["returns"]]))
     if sd > 0 and mean != 0:  # n with 2 * sd * sqrt(2 / n) = 5% of the mean return
         out[NOISE_ROW] = f"{sd:.0f}; {2 * (2 * sd / (0.05 * abs(mean))) ** 2:.0f}"
+    lens = {len(x["returns"]) for x in c}
+    if len(lens) == 1 and lens.pop() > 2:  # episode k of two candidates: shared seeds make them alike
+        R = np.array([x["returns"] for x in c], dtype=float)
+        C = np.corrcoef(R)
+        iu = np.triu_indices(n, 1)
+        out[CORR_ROW] = f"{np.nanmean(C[iu]):+.2f}"
     if row.get("anova_f"):  # tables of boms 0.3 on: the candidates' analysis of variance (banks.md)
         f, pv = float(row["anova_f"]), float(row["anova_p"])
         out[ANOVA_ROW] = f"F = {f:.2f}, {'p < 0.001' if pv < 0.001 else f'p = {pv:.3f}'}; " \

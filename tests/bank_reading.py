@@ -80,6 +80,8 @@ def main():
         # returns j - 1, j, j + 1: sd 1; mean 175.9 (v2) and 225.9 (control): n = 2 (2 / (0.05 mean))^2
         "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)":
             ("1; 0", "1; 0"),
+        # every candidate's returns are j - 1, j, j + 1: episode k moves alike in all of them
+        "correlation of episode k's returns between two candidates (mean over pairs)": ("+1.00", "+1.00"),
         # read from banks.csv where it has the columns (the v2 tables here), empty where not
         "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)":
             ("F = 1.25, p = 0.200; +0.20", ""),
