@@ -31,7 +31,10 @@ range) and the range over the other variants; the paper distance within
 ensembles over between them; the Spearman correlation with the true values
 of Validation's score (-holdout MSE) and OPE's (FQE); and normalized regret
 of BOMS (paper preset, with its paired marks), Random, Validation and OPE;
-where the tables hold success.csv (pen, door), the picks' success rates.
+where the tables hold success.csv (pen, door), the picks' success rates; and
+where the two banks hold the same policies (a bank re-evaluated), the
+Spearman correlation of their true values (does a candidate's value
+replicate?).
 """
 import csv
 import json
@@ -44,6 +47,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bank_checks import spearman  # noqa: E402
 from curve_stats import icc1  # noqa: E402
 
+RETEST_ROW = "test-retest: Spearman of the true values between the two banks (the same policies)"
 CORR_ROW = "correlation of episode k's returns between two candidates (mean over pairs)"
 NOISE_ROW = "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)"
 ANOVA_ROW = "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)"
@@ -186,6 +190,11 @@ def main():
     print("|---|---|---|")
     for k in v2:
         print(f"| {k} | {v2[k]} | {control.get(k, '')} |")
+    a, b = (json.load(open(x))["candidates"] for x in pos)
+    if [os.path.basename(x["policy"]) for x in a] == [os.path.basename(x["policy"]) for x in b]:
+        # the same candidates' policies evaluated twice: do their true values replicate?
+        ja, jb = (np.array([np.mean(x["returns"]) for x in c]) for c in (a, b))
+        print(f"| {RETEST_ROW} | {spearman(ja, jb):+.2f} | |")
 
 
 if __name__ == "__main__":

@@ -82,6 +82,8 @@ def main():
             ("1; 0", "1; 0"),
         # every candidate's returns are j - 1, j, j + 1: episode k moves alike in all of them
         "correlation of episode k's returns between two candidates (mean over pairs)": ("+1.00", "+1.00"),
+        # both banks name the same policy files (p.pt): their true values, J and J + 50, rank alike
+        "test-retest: Spearman of the true values between the two banks (the same policies)": ("+1.00", ""),
         # read from banks.csv where it has the columns (the v2 tables here), empty where not
         "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)":
             ("F = 1.25, p = 0.200; +0.20", ""),
