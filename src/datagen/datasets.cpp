@@ -317,27 +317,39 @@ data::Dataset make_dataset(const DatasetRequest& r) {
   return d;
 }
 
+namespace {
+
+// Whether the dataset at `path` exists and was made by this protocol from
+// this request's source; `warn`: say why one that exists gets rebuilt.
+bool usable(const std::string& path, const DatasetRequest& r, bool warn) {
+  if (!fs::exists(path)) return false;
+  const auto meta = data::read_d4rl(path).metadata;
+  const auto it = meta.find("protocol");
+  const auto src = meta.find("source");
+  const std::string want = replay_source(r), have = src == meta.end() ? "" : src->second;
+  if (it != meta.end() && it->second == kProtocol && have == want) return true;
+  if (!warn) return false;
+  if (have != want)
+    spdlog::warn("{}: made from {} (this request: {}); rebuilding it", path,
+                 have.empty() ? "a run's buffer" : have, want);
+  else
+    spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
+                 it == meta.end() ? "1" : it->second, kProtocol);
+  return false;
+}
+
+}  // namespace
+
 std::string ensure_dataset(const DatasetRequest& r) {
   const auto& spec = envs::task_spec(r.task);
   std::string dir = r.data_dir.empty() ? data::default_data_dir() : r.data_dir;
   fs::create_directories(dir);
   std::string path = dataset_path(dir, spec.name + "-" + r.kind, r.size, r.seed);
+  if (!r.force && usable(path, r, false)) return path;  // no claim: a read-only cache serves
   // Processes that want the same dataset (a bank's workers) make it once: the
   // others wait here, then read it.
   core::FileClaim claim(path + ".claim", /*wait=*/true);
-  if (fs::exists(path) && !r.force) {
-    const auto meta = data::read_d4rl(path).metadata;
-    const auto it = meta.find("protocol");
-    const auto src = meta.find("source");
-    const std::string want = replay_source(r), have = src == meta.end() ? "" : src->second;
-    if (it != meta.end() && it->second == kProtocol && have == want) return path;
-    if (have != want)
-      spdlog::warn("{}: made from {} (this request: {}); rebuilding it", path,
-                   have.empty() ? "a run's buffer" : have, want);
-    else
-      spdlog::warn("{}: made by dataset protocol {} (this build makes {}); rebuilding it", path,
-                   it == meta.end() ? "1" : it->second, kProtocol);
-  }
+  if (!r.force && usable(path, r, true)) return path;
   auto d = make_dataset(r);
   data::write_d4rl(path, d);
   return path;
