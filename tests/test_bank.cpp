@@ -335,6 +335,47 @@ TEST(BankTables, AgainstKernelMarksThePairedDifferenceWithTheOtherDistance) {
   EXPECT_THROW(bench_tables({b}, o), InputError);
 }
 
+TEST(BankTables, CustomCellsAreMarkedAgainstTheTunedPreset) {
+  // With boms-tuned and boms-custom in one table, each custom cell's T mark is
+  // the sign of its paired difference with the tuned preset over the same
+  // trial seeds (a variant against the preset it would replace); the tuned
+  // cells carry no T mark, and the preamble says what T means.
+  BenchOptions o;
+  o.methods = {"boms-tuned", "boms-custom", "random"};
+  o.trials = 40;
+  o.trial.T = 4;
+  o.trial.K = 3;
+  o.at = {2, 4};
+  o.shuffles = 0;
+  o.trial.custom = std::make_shared<const select::BomsConfig>(select::preset("paper"));
+  o.trial.custom_label = "paper-as-custom";
+  int marked = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Bank b = random_bank(12, seed, false);
+    const auto t = bench_tables({b}, o);
+    EXPECT_NE(t.regret_md.find("T: BOMS (tuned; in the custom rows)"), std::string::npos);
+    const auto tuned = regret_table_row(b, "boms-tuned", o.trial, {2, 4}, o.trials, o.seed);
+    const auto custom = regret_table_row(b, "boms-custom", o.trial, {2, 4}, o.trials, o.seed);
+    const auto row = t.regret_md.substr(t.regret_md.find("| random (N = 12)"));
+    std::vector<std::string> cells;  // tuned T = 2, 4, custom T = 2, 4, Random T = 2, 4
+    for (std::size_t a = row.find('|'), z; (z = row.find('|', a + 1)) != std::string::npos; a = z)
+      cells.push_back(row.substr(a + 1, z - a - 1));
+    for (int k = 0; k < 2; ++k) {
+      const int sign = paired_difference(custom[k], tuned[k]).sign;
+      EXPECT_EQ(cells[3 + k].find("+T") != std::string::npos, sign < 0) << cells[3 + k];
+      EXPECT_EQ(cells[3 + k].find("-T") != std::string::npos, sign > 0) << cells[3 + k];
+      EXPECT_EQ(cells[1 + k].find('T'), std::string::npos) << "a tuned cell marked against itself";
+      marked += sign != 0;
+    }
+  }
+  EXPECT_GT(marked, 0) << "no bank separated the two presets: the test checks nothing";
+  o.methods = {"boms-custom", "random"};  // without the tuned preset: no T marks, no T in the preamble
+  const auto t = bench_tables({random_bank(12, 1, false)}, o);
+  EXPECT_EQ(t.regret_md.find("T: BOMS (tuned"), std::string::npos);
+  EXPECT_EQ(t.regret_md.find("+T"), std::string::npos);
+  EXPECT_EQ(t.regret_md.find("-T"), std::string::npos);
+}
+
 TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   BenchOptions o;
   o.methods = {"random", "validation", "ope"};

@@ -39,16 +39,18 @@ const char* const kAgainst = "boms@against";
 // regret is below Random's at the same T by more than 2 standard errors of the
 // paired difference over the same trial seeds, "-R" when above; V for
 // Validation and O for OPE (their one pick, at every T); B for the paper
-// preset (in the cells of the other BOMS variants); P for the paper preset
-// under BenchOptions::against_variant (in the "boms" cells).
+// preset (in the cells of the other BOMS variants); T for the tuned preset (in
+// the boms-custom cells: a variant against the preset it would replace); P for
+// the paper preset under BenchOptions::against_variant (in the "boms" cells).
 std::string marks(const std::string& m, int T,
                   const std::map<std::string, std::map<int, RegretCell>>& cells) {
   if (!is_boms(m)) return "";
   std::string out;
   const std::pair<const char*, const char*> base[] = {
-      {"boms", "B"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}, {kAgainst, "P"}};
+      {"boms", "B"}, {"boms-tuned", "T"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}, {kAgainst, "P"}};
   for (const auto& [name, tag] : base) {
     if (m == name || (name == std::string(kAgainst) && m != "boms")) continue;
+    if (name == std::string("boms-tuned") && m != "boms-custom") continue;
     auto it = cells.find(name);
     if (it == cells.end() || it->second.empty()) continue;
     const RegretCell& b = it->second.count(T) ? it->second.at(T) : it->second.rbegin()->second;
@@ -331,7 +333,11 @@ static std::string regret_preamble(const BenchOptions& o) {
          "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
          "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
          "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
-         "B: BOMS (paper preset; in the other BOMS rows). " +
+         "B: BOMS (paper preset; in the other BOMS rows)" +
+         (std::count(o.methods.begin(), o.methods.end(), "boms-custom") &&
+                  std::count(o.methods.begin(), o.methods.end(), "boms-tuned")
+              ? std::string(", T: BOMS (tuned; in the custom rows). ")
+              : std::string(". ")) +
          (o.against_variant.empty() ? std::string()
                                     : "P (in the BOMS cells): BOMS (paper preset) with the distance '" +
                                           o.against_variant + "' instead, over the same trial seeds. ") +
