@@ -46,8 +46,9 @@ std::string marks(const std::string& m, int T,
                   const std::map<std::string, std::map<int, RegretCell>>& cells) {
   if (!is_boms(m)) return "";
   std::string out;
-  const std::pair<const char*, const char*> base[] = {
-      {"boms", "B"}, {"boms-tuned", "T"}, {"random", "R"}, {"validation", "V"}, {"ope", "O"}, {kAgainst, "P"}};
+  const std::pair<const char*, const char*> base[] = {{"boms", "B"},   {"boms-tuned", "T"},
+                                                      {"random", "R"}, {"validation", "V"},
+                                                      {"ope", "O"},    {kAgainst, "P"}};
   for (const auto& [name, tag] : base) {
     if (m == name || (name == std::string(kAgainst) && m != "boms")) continue;
     if (name == std::string("boms-tuned") && m != "boms-custom") continue;
