@@ -283,16 +283,32 @@ TEST(BankTables, PairedDifferencesAndTheirMarks) {
   EXPECT_NE(t.premise_md.find("| p |"), std::string::npos);
 }
 
-TEST(BankTables, AgainstKernelMarksThePairedDifferenceWithTheOtherDistance) {
-  // Each "boms" cell's P mark is the sign of its paired difference with BOMS
-  // under the other distance over the same trial seeds, as computed directly.
+// A 40-trial table at T = 2 and 4 (K = 3, no premise shuffles) of these methods.
+static BenchOptions four_step_options(std::vector<std::string> methods) {
   BenchOptions o;
-  o.methods = {"boms", "random"};
+  o.methods = std::move(methods);
   o.trials = 40;
   o.trial.T = 4;
   o.trial.K = 3;
   o.at = {2, 4};
   o.shuffles = 0;
+  return o;
+}
+
+// The cells of the markdown row that starts with "| LABEL" (the label's cell first).
+static std::vector<std::string> row_cells(const std::string& md, const std::string& label) {
+  const auto row = md.substr(md.find("| " + label));
+  std::vector<std::string> cells;
+  for (std::size_t a = row.find('|'), z;
+       (z = row.find('|', a + 1)) != std::string::npos && row[a + 1] != '\n'; a = z)
+    cells.push_back(row.substr(a + 1, z - a - 1));
+  return cells;
+}
+
+TEST(BankTables, AgainstKernelMarksThePairedDifferenceWithTheOtherDistance) {
+  // Each "boms" cell's P mark is the sign of its paired difference with BOMS
+  // under the other distance over the same trial seeds, as computed directly.
+  BenchOptions o = four_step_options({"boms", "random"});
   o.trial.variant = "truth";
   o.against_variant = "paper";
   int marked = 0;
@@ -310,10 +326,7 @@ TEST(BankTables, AgainstKernelMarksThePairedDifferenceWithTheOtherDistance) {
     other.variant = "paper";
     const auto mine = regret_table_row(b, "boms", o.trial, {2, 4}, o.trials, o.seed);
     const auto theirs = regret_table_row(b, "boms", other, {2, 4}, o.trials, o.seed);
-    const auto row = t.regret_md.substr(t.regret_md.find("| random (N = 12)"));
-    std::vector<std::string> cells;  // the row's cells, BOMS T = 2 first
-    for (std::size_t a = row.find('|'), z; (z = row.find('|', a + 1)) != std::string::npos; a = z)
-      cells.push_back(row.substr(a + 1, z - a - 1));
+    const auto cells = row_cells(t.regret_md, "random (N = 12)");  // the dataset, BOMS T = 2, ...
     for (int k = 0; k < 2; ++k) {
       const int sign = paired_difference(mine[k], theirs[k]).sign;
       const std::string& cell = cells[1 + k];
@@ -340,13 +353,7 @@ TEST(BankTables, CustomCellsAreMarkedAgainstTheTunedPreset) {
   // the sign of its paired difference with the tuned preset over the same
   // trial seeds (a variant against the preset it would replace); the tuned
   // cells carry no T mark, and the preamble says what T means.
-  BenchOptions o;
-  o.methods = {"boms-tuned", "boms-custom", "random"};
-  o.trials = 40;
-  o.trial.T = 4;
-  o.trial.K = 3;
-  o.at = {2, 4};
-  o.shuffles = 0;
+  BenchOptions o = four_step_options({"boms-tuned", "boms-custom", "random"});
   o.trial.custom = std::make_shared<const select::BomsConfig>(select::preset("paper"));
   o.trial.custom_label = "paper-as-custom";
   int marked = 0;
@@ -356,10 +363,8 @@ TEST(BankTables, CustomCellsAreMarkedAgainstTheTunedPreset) {
     EXPECT_NE(t.regret_md.find("T: BOMS (tuned; in the custom rows)"), std::string::npos);
     const auto tuned = regret_table_row(b, "boms-tuned", o.trial, {2, 4}, o.trials, o.seed);
     const auto custom = regret_table_row(b, "boms-custom", o.trial, {2, 4}, o.trials, o.seed);
-    const auto row = t.regret_md.substr(t.regret_md.find("| random (N = 12)"));
-    std::vector<std::string> cells;  // tuned T = 2, 4, custom T = 2, 4, Random T = 2, 4
-    for (std::size_t a = row.find('|'), z; (z = row.find('|', a + 1)) != std::string::npos; a = z)
-      cells.push_back(row.substr(a + 1, z - a - 1));
+    const auto cells =
+        row_cells(t.regret_md, "random (N = 12)");  // the dataset, tuned T = 2, 4, custom T = 2, 4
     for (int k = 0; k < 2; ++k) {
       const int sign = paired_difference(custom[k], tuned[k]).sign;
       EXPECT_EQ(cells[3 + k].find("+T") != std::string::npos, sign < 0) << cells[3 + k];
