@@ -4,8 +4,13 @@ v2 banks"), from the two bank files and their committed tables.
 
 usage: scripts/bank_reading.py V2_BANK CONTROL_BANK [--behavior R]
            [--tables DIR] [--control-tables DIR] [--names "FIRST,SECOND"]
+           [--retest OTHER]
 
 --names: the two columns' headings (default "v2 bank,control bank").
+--retest OTHER: a bank-format file (e.g. a pilot's candidate set) holding the
+same policies as V2_BANK, evaluated on other episodes: adds the test-retest
+row of V2_BANK against it (the row is there anyway where CONTROL_BANK holds
+the same policies).
 --behavior R: the behavior policy's return (assets/behavior/README.md), to
 state the candidates' true values as a share of it. --tables (default
 results/banks/tables) and --control-tables (default
@@ -167,7 +172,8 @@ def reading(path, tables, behavior, group=10):
 def main():
     args = sys.argv[1:]
     opts = {"--behavior": None, "--tables": "results/banks/tables",
-            "--control-tables": "results/banks/mopo-per-candidate/tables", "--names": "v2 bank,control bank"}
+            "--control-tables": "results/banks/mopo-per-candidate/tables", "--names": "v2 bank,control bank",
+            "--retest": None}
     pos = []
     while args:
         a = args.pop(0)
@@ -180,6 +186,12 @@ def main():
     if len(pos) != 2:
         sys.exit(__doc__)
     behavior = float(opts["--behavior"]) if opts["--behavior"] else None
+    other = None
+    if opts["--retest"]:  # checked before anything is printed
+        other = json.load(open(opts["--retest"]))["candidates"]
+        if not same_policies(json.load(open(pos[0]))["candidates"], other):
+            sys.exit(f"--retest {opts['--retest']}: expected the policies of {pos[0]} in the same order, "
+                     f"found {len(other)} candidates whose policy files differ")
     name, bw, v2 = reading(pos[0], opts["--tables"], behavior)
     _, cbw, control = reading(pos[1], opts["--control-tables"], behavior)
     def what(w):  # the evaluation seeds only where shared (banks of boms 0.2 have per-candidate ones)
@@ -191,10 +203,21 @@ def main():
     for k in v2:
         print(f"| {k} | {v2[k]} | {control.get(k, '')} |")
     a, b = (json.load(open(x))["candidates"] for x in pos)
-    if [os.path.basename(x["policy"]) for x in a] == [os.path.basename(x["policy"]) for x in b]:
-        # the same candidates' policies evaluated twice: do their true values replicate?
-        ja, jb = (np.array([np.mean(x["returns"]) for x in c]) for c in (a, b))
-        print(f"| {RETEST_ROW} | {spearman(ja, jb):+.2f} | |")
+    if same_policies(a, b):
+        print(f"| {RETEST_ROW} | {retest(a, b):+.2f} | |")
+    if other is not None:
+        print(f"| test-retest: Spearman of the true values against {opts['--retest']} (the same policies, "
+              f"{len(other[0]['returns'])} other episodes each) | {retest(a, other):+.2f} | |")
+
+
+def same_policies(a, b):
+    return [os.path.basename(x["policy"]) for x in a] == [os.path.basename(x["policy"]) for x in b]
+
+
+def retest(a, b):
+    """The same candidates' policies evaluated twice: do their true values replicate?"""
+    ja, jb = (np.array([np.mean(x["returns"]) for x in c]) for c in (a, b))
+    return spearman(ja, jb)
 
 
 if __name__ == "__main__":

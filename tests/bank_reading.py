@@ -69,8 +69,20 @@ def main():
         out = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_reading.py"), v2, control,
                               "--behavior", "400", "--tables", os.path.join(d, "t"), "--control-tables",
                               os.path.join(d, "c")], check=True, capture_output=True, text=True).stdout
+        # --retest: the same policies in another file (here the control) add a row; other policies are refused
+        script = [os.path.join(src, "scripts", "bank_reading.py"), v2, control, "--tables", os.path.join(d, "t"),
+                  "--control-tables", os.path.join(d, "c"), "--retest"]
+        again = subprocess.run(["/usr/bin/python3"] + script + [control], check=True, capture_output=True,
+                               text=True).stdout
+        other = json.load(open(control))
+        other["candidates"][0]["policy"] = "q.pt"
+        json.dump(other, open(os.path.join(d, "other.json"), "w"))
+        refused = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "other.json")],
+                                 capture_output=True, text=True)
     rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:4]] for line in out.splitlines()
             if line.startswith("| ") and not line.startswith("| reading")}
+    retest_rows = [line for line in again.splitlines() if line.startswith(f"| test-retest: Spearman of the true "
+                                                                           f"values against {control}")]
     want = {
         "true values: best / median / worst, spread": ("201.8 / 150.9 / 100.0 (50% / 38% / 25% of the behavior "
                                                        "policy's 400), spread 50%", "251.8 / 200.9 / 150.0"),
@@ -101,9 +113,14 @@ def main():
         got = rows.get(k)
         if not got or not got[0].startswith(a) or not got[1].startswith(b):
             failures.append(f"{k}: expected '{a}' / '{b}...', got {got}")
+    if len(retest_rows) != 1 or "(the same policies, 3 other episodes each) | +1.00 |" not in retest_rows[0]:
+        failures.append(f"--retest: expected one row with +1.00, got {retest_rows}")
+    if refused.returncode == 0 or "policy files differ" not in refused.stderr or refused.stdout:
+        failures.append(f"--retest with other policies: expected a refusal before any output, got "
+                        f"{refused.returncode}, {refused.stdout!r}, {refused.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) - len(failures)} of {len(want)} readings as expected")
+    print(f"bank_reading: {len(want) + 2 - len(failures)} of {len(want) + 2} readings as expected")
     return 1 if failures else 0
 
 
