@@ -46,12 +46,16 @@ std::string marks(const std::string& m, int T,
                   const std::map<std::string, std::map<int, RegretCell>>& cells) {
   if (!is_boms(m)) return "";
   std::string out;
-  const std::pair<const char*, const char*> base[] = {{"boms", "B"},   {"boms-tuned", "T"},
-                                                      {"random", "R"}, {"validation", "V"},
-                                                      {"ope", "O"},    {kAgainst, "P"}};
-  for (const auto& [name, tag] : base) {
-    if (m == name || (name == std::string(kAgainst) && m != "boms")) continue;
-    if (name == std::string("boms-tuned") && m != "boms-custom") continue;
+  struct Base {
+    const char* name;
+    const char* tag;
+    const char* only_in;  // the one BOMS method whose cells carry this mark; nullptr: every other one
+  };
+  const Base base[] = {{"boms", "B", nullptr},   {"boms-tuned", "T", "boms-custom"},
+                       {"random", "R", nullptr}, {"validation", "V", nullptr},
+                       {"ope", "O", nullptr},    {kAgainst, "P", "boms"}};
+  for (const auto& [name, tag, only_in] : base) {
+    if (m == name || (only_in && m != only_in)) continue;
     auto it = cells.find(name);
     if (it == cells.end() || it->second.empty()) continue;
     const RegretCell& b = it->second.count(T) ? it->second.at(T) : it->second.rbegin()->second;
