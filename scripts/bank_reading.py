@@ -186,10 +186,11 @@ def main():
     if len(pos) != 2:
         sys.exit(__doc__)
     behavior = float(opts["--behavior"]) if opts["--behavior"] else None
+    a, b = (json.load(open(x))["candidates"] for x in pos)
     other = None
     if opts["--retest"]:  # checked before anything is printed
         other = json.load(open(opts["--retest"]))["candidates"]
-        if not same_policies(json.load(open(pos[0]))["candidates"], other):
+        if not same_policies(a, other):
             sys.exit(f"--retest {opts['--retest']}: expected the policies of {pos[0]} in the same order, "
                      f"found {len(other)} candidates whose policy files differ")
     name, bw, v2 = reading(pos[0], opts["--tables"], behavior)
@@ -202,7 +203,6 @@ def main():
     print("|---|---|---|")
     for k in v2:
         print(f"| {k} | {v2[k]} | {control.get(k, '')} |")
-    a, b = (json.load(open(x))["candidates"] for x in pos)
     if same_policies(a, b):
         print(f"| {RETEST_ROW} | {retest(a, b):+.2f} | |")
     if other is not None:
