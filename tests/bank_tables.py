@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
-results/banks/{tables,adroit/tables,metaworld/tables,crn/tables}/ (the v2
-banks, and crn/ the v2 banks re-evaluated with shared evaluation seeds, each
-once its folder holds a bank), results/banks/rambo/tables/ and the control
+results/banks/{tables,adroit/tables,metaworld/tables,crn/tables,
+crn/adroit/tables}/ (the v2 banks, and crn/ the v2 banks with shared
+evaluation seeds, each once its folder holds a bank), results/banks/rambo/tables/ and the control
 banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
 metaworld/tables}/ come out of the committed banks again
 (scripts/bank_tables.sh, rambo_tables.sh, mopo_per_candidate_tables.sh,
@@ -59,7 +59,9 @@ def main():
              ("door_tables.sh", control + ("metaworld", "tables"), control + ("metaworld",), None),
              # the v2 banks re-evaluated with shared evaluation seeds (common random numbers)
              ("bank_tables.sh", ("results", "banks", "crn", "tables"), ("results", "banks", "crn"),
-              ("results", "banks", "crn")))
+              ("results", "banks", "crn")),
+             ("adroit_tables.sh", ("results", "banks", "crn", "adroit", "tables"), ("results", "banks", "crn", "adroit"),
+              ("results", "banks", "crn", "adroit")))
     unknown = (only or set()) - {s for s, *_ in every}
     if unknown:
         sys.exit(f"--scripts: expected some of {', '.join(sorted({s for s, *_ in every}))}, found {', '.join(sorted(unknown))}")

@@ -4,7 +4,7 @@ sharing a cache: `boms env rollout --stochastic`
 (sampled actions differ from tanh(mean), deterministic runs repeat) and
 `boms mopo check` on candidates trained from tests/data/hopper-tiny.hdf5
 (counts consistent, one closed-loop replay per episode, JSON and text
-agree, clear errors). Usage: diagnostics_cli.py BOMS SOURCE_DIR"""
+agree, clear errors), `boms policies influence` on their planner policies. Usage: diagnostics_cli.py BOMS SOURCE_DIR"""
 import json, os, subprocess, sys, tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -63,6 +63,34 @@ assert len([f for f in files if f.endswith(".pt")]) == 4 and not [f for f in fil
 again = run("policies", "train", "--candidates", manifest, "--dataset", data, "--profile", "tiny", "--cache", cache)
 assert "candidate " not in again, again  # all cached: nothing trained
 print("policies train x2: trained %d + %d" % (len(trained[0]), len(trained[1])))
+
+# `policies influence` on tiny planner policies of the same candidates: one
+# row per candidate, SDs and shares in range, the JSON and the text agree;
+# a cache of MOPO policies is refused, naming the candidate.
+# (hopper-tiny.hdf5's rows are unrelated transitions, so the states come from
+# a small protocol dataset of the same task, whose rows form episodes.)
+run("data", "make", "hopper-medium", "--size", "1000", "--data-dir", tmp)
+episodes = os.path.join(tmp, "hopper-medium-1000.hdf5")
+pcache = os.path.join(tmp, "planner-cache")
+pargs = ["--candidates", manifest, "--dataset", episodes, "--profile", "tiny-planner", "--cache", pcache]
+run("policies", "train", *pargs, "--batch", "4")
+inf_json = os.path.join(tmp, "influence.json")
+text = run("policies", "influence", *pargs, "--states", "50", "--out", inf_json)
+inf = json.load(open(inf_json))
+assert inf["states"] == 50 and inf["draws"] == 2 and inf["population"] == 8, inf
+assert [c["candidate"] for c in inf["candidates"]] == [0, 1, 2, 3], inf
+assert 0 <= inf["model_share"] <= 1 and 1 / 8 - 1e-9 <= inf["ess"] <= 1 + 1e-9, inf
+assert inf["noise"] > 0 and all(c["move"] >= 0 and c["prior_gap"] > 0 for c in inf["candidates"]), inf
+assert "policies influence" in inf["command"] and "--states 50" in inf["command"], inf["command"]
+assert "model share %.3f" % inf["model_share"] in text, text
+out = run("policies", "influence", "--candidates", manifest, "--dataset", episodes, "--profile", "tiny", "--cache",
+          cache, rc=2)
+assert "a planner" in out and "candidate 0" in out, out
+out = run("policies", "influence", *pargs[:2], "--dataset", data, *pargs[4:], rc=2)
+assert "rows that continue an episode" in out, out
+out = run("policies", "influence", *pargs[:-1], os.path.join(tmp, "empty-cache"), rc=2)
+assert "at least two candidates" in out and "found 0" in out, out
+print("policies influence: model share %.3f, move %.4f, ess %.3f" % (inf["model_share"], inf["move"], inf["ess"]))
 
 # `mopo curves --state`: a run of 2 epochs, then the same run extended to 3
 # resumes from the checkpoint: the CSV keeps epochs 1-2 and appends epoch 3.

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "campaign/planner_influence.hpp"
 #include "core/error.hpp"
 #include "datagen/collect.hpp"
 #include "envs/vec_env.hpp"
@@ -155,6 +156,78 @@ TEST(Planner, WithTheTrueDynamicsItBeatsItsBcPrior) {
   EXPECT_GT(planned, 3 * bc + 20) << "planner " << planned << ", its BC prior " << bc;
   EXPECT_THROW(rl::TrueDynamics(envs::task_spec("hopper")),
                InputError);  // hopper's observation omits the x position
+}
+
+namespace {
+
+// One episode of random observations (next_obs[t] = obs[t + 1]) and actions.
+data::Dataset chain_dataset(int n, int od, int ad, std::uint64_t seed) {
+  data::Dataset d;
+  d.obs_dim = od;
+  d.act_dim = ad;
+  auto obs = torch::randn({n + 1, od}, nn::make_generator(seed));
+  auto act = torch::rand({n, ad}, nn::make_generator(seed + 1)) * 2 - 1;
+  auto* o = obs.data_ptr<float>();
+  d.observations.assign(o, o + n * od);
+  d.next_observations.assign(o + od, o + (n + 1) * od);
+  d.actions.assign(act.data_ptr<float>(), act.data_ptr<float>() + n * ad);
+  d.rewards.assign(n, 0.f);
+  d.terminals.assign(n, 0);
+  d.timeouts.assign(n, 0);
+  return d;
+}
+
+}  // namespace
+
+// With equal weights (kappa 0) the model has no say: every candidate plans
+// the same action for the same draws, the equal-weight plan itself, and the
+// model share is 0. With scores that count (kappa 5) two different models
+// plan different actions, the same model twice does not, and the effective
+// sample size falls below the population.
+TEST(PlannerInfluence, TheModelActsOnlyThroughTheWeights) {
+  nn::set_threads(1);
+  const int od = 11, ad = 3;
+  const auto d = chain_dataset(60, od, ad, 8);
+  auto prior = random_prior(od, ad, 2);
+  auto m1 = random_ensemble(od, ad, 1), m2 = random_ensemble(od, ad, 5);
+  auto planners = [&](double kappa, bool same_model) {
+    auto c = small_planner();
+    c.kappa = kappa;
+    const auto& task = envs::task_spec("hopper");
+    return std::vector<std::shared_ptr<rl::Policy>>{
+        std::make_shared<rl::MppiPlanner>(task, m1, prior, c, 42),
+        std::make_shared<rl::MppiPlanner>(task, same_model ? m1 : m2, prior, c, 43)};
+  };
+  const std::vector<int> ids{3, 7};
+  const auto flat = campaign::planner_influence(planners(0.0, false), ids, d, 40, 0);
+  EXPECT_EQ(flat.states, 40);
+  EXPECT_EQ(flat.population, 10);
+  ASSERT_EQ(flat.candidates.size(), 2u);
+  EXPECT_EQ(flat.candidates[1].candidate, 7);
+  EXPECT_LT(flat.between, 1e-6);
+  EXPECT_LT(flat.move, 1e-6);
+  EXPECT_LT(flat.model_share, 1e-6);
+  EXPECT_NEAR(flat.ess, 1.0, 1e-5);
+  EXPECT_GT(flat.noise, 1e-3);      // two draws, two actions
+  EXPECT_GT(flat.prior_gap, 1e-3);  // the mean of noisy tanh samples is not the prior's tanh
+
+  const auto sharp = campaign::planner_influence(planners(5.0, false), ids, d, 40, 0);
+  EXPECT_GT(sharp.between, 1e-3);
+  EXPECT_GT(sharp.move, 1e-3);
+  EXPECT_GT(sharp.model_share, 0.0);
+  EXPECT_LT(sharp.model_share, 1.0);
+  EXPECT_LT(sharp.ess, 1.0);
+  EXPECT_GE(sharp.ess, 1.0 / 10);
+  const auto twice = campaign::planner_influence(planners(5.0, true), ids, d, 40, 0);
+  EXPECT_LT(twice.between, 1e-6);  // the noise draws are the tool's, not the policies' seeds
+  EXPECT_GT(twice.move, 1e-3);
+  // More states than the data has: all of them; fewer than two planners: refused.
+  EXPECT_EQ(campaign::planner_influence(planners(5.0, false), ids, d, 1000, 0).states, 59);
+  EXPECT_THROW(campaign::planner_influence({planners(0.0, false)[0]}, {3}, d, 10, 0), InputError);
+  // The same seed, the same numbers.
+  const auto again = campaign::planner_influence(planners(5.0, false), ids, d, 40, 0);
+  EXPECT_EQ(again.between, sharp.between);
+  EXPECT_EQ(again.candidates[0].move, sharp.candidates[0].move);
 }
 
 // A saved prior loads back equal; a file of another kind or size is refused.

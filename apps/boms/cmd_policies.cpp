@@ -5,6 +5,7 @@
 #include <fstream>
 #include <memory>
 
+#include "campaign/planner_influence.hpp"
 #include "campaign/policy_eval.hpp"
 #include "cli_common.hpp"
 #include "cmd_inputs.hpp"
@@ -13,8 +14,66 @@
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
+#include "rl/policy.hpp"
 
 namespace boms::cli {
+
+namespace {
+
+// `boms policies influence`: how much each planner candidate's action comes
+// from its model (campaign/planner_influence.hpp), on cached policies only.
+void register_policies_influence(CLI::App* pol, const GlobalOptions& g) {
+  struct Options {
+    std::string manifest, dataset, profile = "quick", kind = "medium", cache, out;
+    int states = 200;
+  };
+  auto o = std::make_shared<Options>();
+  auto* c = pol->add_subcommand(
+      "influence", "How much each cached planner policy's action comes from its model (against its noise)");
+  c->add_option("--candidates", o->manifest, "Candidate manifest")->required();
+  c->add_option("--dataset", o->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  c->add_option("--profile", o->profile, "Profile of the cached planner policies (a bank's profile.toml)")
+      ->capture_default_str();
+  c->add_option("--kind", o->kind, "Dataset kind of the cached policies")->capture_default_str();
+  c->add_option("--cache", o->cache, "Policy cache folder, e.g. runs/bank-NAME/policies")->required();
+  c->add_option("--states", o->states, "Data states to plan at")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  c->add_option("--out", o->out, "Write the result as JSON here");
+  c->callback([o, &g] {
+    auto in = load_inputs(o->manifest, o->dataset, o->profile);
+    loop::PolicyCache cache(o->cache, in.set, in.q,
+                            loop::learner_for(in.profile, envs::task_spec(in.set.task), o->kind), g.seed,
+                            in.profile.policy_seeds);
+    std::vector<std::shared_ptr<rl::Policy>> planners;
+    std::vector<int> ids;
+    for (int i = 0; i < in.set.size(); ++i)
+      if (cache.has(i)) {
+        planners.push_back(cache.get_or_train(i));  // cached: loaded, never trained
+        ids.push_back(i);
+      }
+    if (planners.size() < 2)
+      throw InputError(o->cache,
+                       "cached policies of at least two candidates of this set and profile (`boms policies "
+                       "train` makes them)",
+                       std::to_string(planners.size()));
+    const auto r = campaign::planner_influence(planners, ids, in.q, o->states, g.seed);
+    std::printf("%s", campaign::influence_table(r).c_str());
+    if (!o->out.empty()) {
+      auto path = [](const std::string& p) {  // "~/" left unquoted, so a shell expands it
+        const auto r = core::readable_path(p);
+        return r.rfind("~/", 0) == 0 ? "~/" + shell_quote(r.substr(2)) : shell_quote(r);
+      };
+      const std::string command =
+          "boms --seed " + std::to_string(g.seed) + " policies influence --candidates " + path(o->manifest) +
+          " --dataset " + path(o->dataset) + " --profile " + path(o->profile) + " --kind " +
+          shell_quote(o->kind) + " --cache " + path(o->cache) + " --states " + std::to_string(o->states);
+      core::write_file_atomic(o->out, campaign::influence_json(r, command));
+    }
+  });
+}
+
+}  // namespace
 
 void register_policies(CLI::App& app, const GlobalOptions& g) {
   // `boms policies train`: fill a run's policy cache ahead of time, e.g. from
@@ -95,6 +154,7 @@ void register_policies(CLI::App& app, const GlobalOptions& g) {
         "return %.1f\n",
         means.size(), in.set.size(), sp.best, sp.median, sp.worst, data::summarize(in.raw).mean_return);
   });
+  register_policies_influence(pol, g);
 }
 
 }  // namespace boms::cli

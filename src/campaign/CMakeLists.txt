@@ -1,5 +1,6 @@
 boms_layer(campaign
   SOURCES bank_build.cpp learning_curves.cpp rambo_candidates.cpp policy_eval.cpp model_check.cpp
+          planner_influence.cpp
   DEPS boms_loop boms_bank boms_distance boms_datagen boms_rl boms_session boms_select boms_dynamics boms_envs boms_data
        boms_core nlohmann_json::nlohmann_json)
 boms_torch_pch(boms_campaign)

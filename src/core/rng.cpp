@@ -73,6 +73,8 @@ const std::vector<Stream>& all_streams() {
                                           k::finetune_base,
                                           k::fqe_rows,
                                           k::fqe_actions,
+                                          k::influence_states,
+                                          k::influence_noise,
                                           k::rambo_adversary,
                                           k::rambo_holdout,
                                           k::rambo_start,

@@ -69,6 +69,10 @@ inline constexpr Stream finetune_base{"finetune-base", F::plain,
                                       "of seed 0: the finetune arm's base, the same for every run seed"};
 inline constexpr Stream fqe_rows{"fqe-rows", F::plain, "the transitions FQE of a planner fits on"};
 inline constexpr Stream fqe_actions{"fqe-actions", F::plain, "a planner's actions at those transitions"};
+inline constexpr Stream influence_states{"influence-states", F::plain,
+                                         "the data states `boms policies influence` plans at"};
+inline constexpr Stream influence_noise{"influence-noise", F::indexed,
+                                        "`boms policies influence`'s noise draw r (rows: stream row)"};
 inline constexpr Stream rambo_adversary{"rambo-adversary", F::plain, "RAMBO's model-phase sampling"};
 inline constexpr Stream rambo_holdout{"rambo-holdout", F::plain, "the RAMBO candidates' holdout split"};
 inline constexpr Stream rambo_start{"rambo-start", F::indexed, "the RAMBO run started from candidate i"};

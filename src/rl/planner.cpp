@@ -266,7 +266,8 @@ MppiPlanner::MppiPlanner(const envs::TaskSpec& task, std::shared_ptr<const Plann
 }
 
 torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& prev_action,
-                                const torch::Tensor& prev_plan, std::vector<torch::Generator>& gens) {
+                                const torch::Tensor& prev_plan, std::vector<torch::Generator>& gens,
+                                PlanDetail* detail) {
   torch::NoGradGuard ng;
   const auto B = obs.size(0);
   const int E = elites_, P = per_member_, H = cfg_.horizon;
@@ -317,6 +318,10 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
                .reshape({E, B, P, H, ad})
                .permute({1, 0, 2, 3, 4})
                .reshape({B, E * P, H, ad});
+  if (detail) {
+    detail->weights = w;
+    detail->uniform = A.mean(1);
+  }
   return (w.unsqueeze(-1).unsqueeze(-1) * A).sum(1);  // [B, H, ad]
 }
 

@@ -118,6 +118,13 @@ class TrueDynamics final : public PlanningModel {
   int od_ = 0, ad_ = 0;
 };
 
+// What plan() weighs, for diagnostics (campaign/planner_influence.hpp).
+struct PlanDetail {
+  torch::Tensor weights;  // [B, population]: each state's softmax weights over its trajectories
+  torch::Tensor uniform;  // [B, horizon, ad]: the plan with equal weights (kappa 0), the same draws:
+                          // what the prior and the noise give without the model's scores
+};
+
 class MppiPlanner final : public Policy {
  public:
   // seed: the planner's noise stream (the candidate's policy seed: shared
@@ -136,11 +143,14 @@ class MppiPlanner final : public Policy {
   bool expensive() const override { return true; }
   // The plans [B, horizon, ad] for states [B, od] with previous actions and
   // previous plans (undefined: none). Row b draws its noise from gens[b]
-  // alone, so a batch plans exactly as its rows one by one would.
+  // alone, so a batch plans exactly as its rows one by one would. `detail`,
+  // when given, receives the weights and the equal-weight plan.
   torch::Tensor plan(const torch::Tensor& obs, const torch::Tensor& prev_action,
-                     const torch::Tensor& prev_plan, std::vector<torch::Generator>& gens);
+                     const torch::Tensor& prev_plan, std::vector<torch::Generator>& gens,
+                     PlanDetail* detail = nullptr);
   const PlannerConfig& config() const { return cfg_; }
   std::uint64_t seed() const { return seed_; }
+  PlannerPrior prior() const { return prior_; }  // shares the module
   // The generators of rows 0..rows-1 of reset(rows, s) / act_states(obs, d, s).
   std::vector<torch::Generator> noise(std::uint64_t s, std::int64_t rows) const;
   int population() const { return per_member_ * elites_; }  // rounded up to a multiple of the elites
