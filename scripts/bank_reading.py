@@ -4,13 +4,16 @@ v2 banks"), from the two bank files and their committed tables.
 
 usage: scripts/bank_reading.py V2_BANK CONTROL_BANK [--behavior R]
            [--tables DIR] [--control-tables DIR] [--names "FIRST,SECOND"]
-           [--retest OTHER]
+           [--retest OTHER] [--influence FILE]
 
 --names: the two columns' headings (default "v2 bank,control bank").
 --retest OTHER: a bank-format file (e.g. a pilot's candidate set) holding the
 same policies as V2_BANK, evaluated on other episodes: adds the test-retest
 row of V2_BANK against it (the row is there anyway where CONTROL_BANK holds
 the same policies).
+--influence FILE: the JSON of `boms policies influence --out FILE` on
+V2_BANK's candidates (planner policies): adds the row of how much their
+actions come from their models.
 --behavior R: the behavior policy's return (assets/behavior/README.md), to
 state the candidates' true values as a share of it. --tables (default
 results/banks/tables) and --control-tables (default
@@ -56,6 +59,8 @@ RETEST_ROW = "test-retest: Spearman of the true values between the two banks (th
 CORR_ROW = "correlation of episode k's returns between two candidates (mean over pairs)"
 NOISE_ROW = "episode standard deviation; episodes per candidate to show a gap of 5% of the mean return (2 SE)"
 ANOVA_ROW = "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)"
+INFLUENCE_ROW = ("planner actions at data states (boms policies influence): SD between candidates / one "
+                 "planner's noise, model share; move from the equal-weight plan; effective sample size")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 
@@ -173,7 +178,7 @@ def main():
     args = sys.argv[1:]
     opts = {"--behavior": None, "--tables": "results/banks/tables",
             "--control-tables": "results/banks/mopo-per-candidate/tables", "--names": "v2 bank,control bank",
-            "--retest": None}
+            "--retest": None, "--influence": None}
     pos = []
     while args:
         a = args.pop(0)
@@ -193,6 +198,12 @@ def main():
         if not same_policies(a, other):
             sys.exit(f"--retest {opts['--retest']}: expected the policies of {pos[0]} in the same order, "
                      f"found {len(other)} candidates whose policy files differ")
+    influence = None
+    if opts["--influence"]:
+        influence = json.load(open(opts["--influence"]))
+        if len(influence["candidates"]) != len(a):
+            sys.exit(f"--influence {opts['--influence']}: expected the {len(a)} candidates of {pos[0]}, "
+                     f"found {len(influence['candidates'])}")
     name, bw, v2 = reading(pos[0], opts["--tables"], behavior)
     _, cbw, control = reading(pos[1], opts["--control-tables"], behavior)
     def what(w):  # the evaluation seeds only where shared (banks of boms 0.2 have per-candidate ones)
@@ -208,6 +219,9 @@ def main():
     if other is not None:
         print(f"| test-retest: Spearman of the true values against {opts['--retest']} (the same policies, "
               f"{len(other[0]['returns'])} other episodes each) | {retest(a, other):+.2f} | |")
+    if influence is not None:
+        print(f"| {INFLUENCE_ROW} | {influence['between']:.3f} / {influence['noise']:.3f}, "
+              f"{influence['model_share']:.2f}; {influence['move']:.3f}; {influence['ess']:.2f} | |")
 
 
 def same_policies(a, b):

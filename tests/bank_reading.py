@@ -79,6 +79,18 @@ def main():
         json.dump(other, open(os.path.join(d, "other.json"), "w"))
         refused = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "other.json")],
                                  capture_output=True, text=True)
+        # --influence: the row from a `boms policies influence` file of the same candidates; another count refused
+        n = len(json.load(open(v2))["candidates"])
+        inf = {"between": 0.0123, "noise": 0.0456, "model_share": 0.0678, "move": 0.1, "ess": 0.43,
+               "candidates": [{"candidate": i} for i in range(n)]}
+        json.dump(inf, open(os.path.join(d, "inf.json"), "w"))
+        script[-1] = "--influence"
+        with_inf = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "inf.json")], check=True,
+                                  capture_output=True, text=True).stdout
+        inf["candidates"].pop()
+        json.dump(inf, open(os.path.join(d, "inf.json"), "w"))
+        inf_refused = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "inf.json")],
+                                     capture_output=True, text=True)
     rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:4]] for line in out.splitlines()
             if line.startswith("| ") and not line.startswith("| reading")}
     retest_rows = [line for line in again.splitlines() if line.startswith(f"| test-retest: Spearman of the true "
@@ -118,9 +130,15 @@ def main():
     if refused.returncode == 0 or "policy files differ" not in refused.stderr or refused.stdout:
         failures.append(f"--retest with other policies: expected a refusal before any output, got "
                         f"{refused.returncode}, {refused.stdout!r}, {refused.stderr!r}")
+    inf_rows = [line for line in with_inf.splitlines() if line.startswith("| planner actions")]
+    if len(inf_rows) != 1 or "| 0.012 / 0.046, 0.07; 0.100; 0.43 |" not in inf_rows[0]:
+        failures.append(f"--influence: expected one row '0.012 / 0.046, 0.07; 0.100; 0.43', got {inf_rows}")
+    if inf_refused.returncode == 0 or f"expected the {n} candidates" not in inf_refused.stderr:
+        failures.append(f"--influence of another set: expected a refusal, got {inf_refused.returncode}, "
+                        f"{inf_refused.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 2 - len(failures)} of {len(want) + 2} readings as expected")
+    print(f"bank_reading: {len(want) + 4 - len(failures)} of {len(want) + 4} readings as expected")
     return 1 if failures else 0
 
 
