@@ -20,31 +20,43 @@ namespace boms::cli {
 
 namespace {
 
+// The options of a command on a candidate set's cached policies (eval, influence).
+struct CachedSet {
+  std::string manifest, dataset, profile = "quick", kind = "medium", cache;
+};
+
+void add_cached_set_options(CLI::App* c, CachedSet& o, const std::string& what) {
+  c->add_option("--candidates", o.manifest, "Candidate manifest")->required();
+  c->add_option("--dataset", o.dataset, "The D4RL .hdf5 the candidates were trained on")->required();
+  c->add_option("--profile", o.profile, "Profile of the cached " + what)->capture_default_str();
+  c->add_option("--kind", o.kind, "Dataset kind of the cached " + what)->capture_default_str();
+  c->add_option("--cache", o.cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
+}
+
+loop::PolicyCache open_cache(const CachedSet& o, const Inputs& in, std::uint64_t seed) {
+  return loop::PolicyCache(o.cache, in.set, in.q,
+                           loop::learner_for(in.profile, envs::task_spec(in.set.task), o.kind), seed,
+                           in.profile.policy_seeds);
+}
+
 // `boms policies influence`: how much each planner candidate's action comes
 // from its model (campaign/planner_influence.hpp), on cached policies only.
 void register_policies_influence(CLI::App* pol, const GlobalOptions& g) {
-  struct Options {
-    std::string manifest, dataset, profile = "quick", kind = "medium", cache, out;
+  struct Options : CachedSet {
+    std::string out;
     int states = 200;
   };
   auto o = std::make_shared<Options>();
   auto* c = pol->add_subcommand(
       "influence", "How much each cached planner policy's action comes from its model (against its noise)");
-  c->add_option("--candidates", o->manifest, "Candidate manifest")->required();
-  c->add_option("--dataset", o->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
-  c->add_option("--profile", o->profile, "Profile of the cached planner policies (a bank's profile.toml)")
-      ->capture_default_str();
-  c->add_option("--kind", o->kind, "Dataset kind of the cached policies")->capture_default_str();
-  c->add_option("--cache", o->cache, "Policy cache folder, e.g. runs/bank-NAME/policies")->required();
+  add_cached_set_options(c, *o, "planner policies");
   c->add_option("--states", o->states, "Data states to plan at")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   c->add_option("--out", o->out, "Write the result as JSON here");
   c->callback([o, &g] {
     auto in = load_inputs(o->manifest, o->dataset, o->profile);
-    loop::PolicyCache cache(o->cache, in.set, in.q,
-                            loop::learner_for(in.profile, envs::task_spec(in.set.task), o->kind), g.seed,
-                            in.profile.policy_seeds);
+    auto cache = open_cache(*o, in, g.seed);
     std::vector<std::shared_ptr<rl::Policy>> planners;
     std::vector<int> ids;
     for (int i = 0; i < in.set.size(); ++i)
@@ -118,27 +130,21 @@ void register_policies(CLI::App& app, const GlobalOptions& g) {
     }
   });
 
-  struct EvalOptions {
-    std::string manifest, dataset, profile = "quick", kind = "medium", cache, out;
+  struct EvalOptions : CachedSet {
+    std::string out;
     int episodes = 5;
   };
   auto eo = std::make_shared<EvalOptions>();
   auto* pe =
       pol->add_subcommand("eval", "Evaluate every cached policy online: the true spread of a candidate set");
-  pe->add_option("--candidates", eo->manifest, "Candidate manifest")->required();
-  pe->add_option("--dataset", eo->dataset, "The D4RL .hdf5 the candidates were trained on")->required();
-  pe->add_option("--profile", eo->profile, "Profile of the cached MOPO policies")->capture_default_str();
-  pe->add_option("--kind", eo->kind, "Dataset kind of the cached MOPO policies")->capture_default_str();
-  pe->add_option("--cache", eo->cache, "Policy cache folder, e.g. runs/NAME/policies")->required();
+  add_cached_set_options(pe, *eo, "policies");
   pe->add_option("--episodes", eo->episodes, "Episodes per policy")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   pe->add_option("--out", eo->out, "Write the table as CSV here");
   pe->callback([eo, &g] {
     auto in = load_inputs(eo->manifest, eo->dataset, eo->profile);
-    loop::PolicyCache cache(eo->cache, in.set, in.q,
-                            loop::learner_for(in.profile, envs::task_spec(in.set.task), eo->kind), g.seed,
-                            in.profile.policy_seeds);
+    auto cache = open_cache(*eo, in, g.seed);
     loop::OnlineEvaluator ev(envs::task_spec(in.set.task), eo->episodes, g.seed);
     const auto rows = campaign::evaluate_cached_policies(cache, in.set, ev);
     const std::string csv = campaign::policy_returns_csv(rows, in.set);
