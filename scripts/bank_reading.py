@@ -13,7 +13,9 @@ row of V2_BANK against it (the row is there anyway where CONTROL_BANK holds
 the same policies).
 --influence FILE: the JSON of `boms policies influence --out FILE` on
 V2_BANK's candidates (planner policies): adds the row of how much their
-actions come from their models.
+actions come from their models, and the premise of the distance between
+their actions (does the gap between two candidates' actions rank the gap
+between their returns? a kernel built from the policies could do no better).
 --behavior R: the behavior policy's return (assets/behavior/README.md), to
 state the candidates' true values as a share of it. --tables (default
 results/banks/tables) and --control-tables (default
@@ -61,6 +63,8 @@ NOISE_ROW = "episode standard deviation; episodes per candidate to show a gap of
 ANOVA_ROW = "candidates differ beyond episode noise: F, p; reliability of the true values (1 - 1/F)"
 INFLUENCE_ROW = ("planner actions at data states (boms policies influence): SD between candidates / one "
                  "planner's noise, model share; move from the equal-weight plan; effective sample size")
+ACTION_PREMISE_ROW = ("premise of the policies' action distance (boms policies influence): Spearman with "
+                      "the return gaps, permutation p")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 
@@ -222,6 +226,24 @@ def main():
     if influence is not None:
         print(f"| {INFLUENCE_ROW} | {influence['between']:.3f} / {influence['noise']:.3f}, "
               f"{influence['model_share']:.2f}; {influence['move']:.3f}; {influence['ess']:.2f} | |")
+        if "action_distance" in influence:
+            rho, p, lo, hi = action_premise(np.array(influence["action_distance"]),
+                                            np.array([np.mean(x["returns"]) for x in a]))
+            print(f"| {ACTION_PREMISE_ROW} | {rho:+.3f}, p = {p:.2f} (null 5-95% [{lo:+.2f}, {hi:+.2f}]) | |")
+
+
+def action_premise(d, j, shuffles=2000, seed=0):
+    """Spearman of the policies' action distance d[i][k] with |J_i - J_k| over the pairs, and a one-sided
+    permutation p over relabellings of the true values (with the null's 5-95% range), as the bank premise."""
+    iu = np.triu_indices(len(j), 1)
+    rho = spearman(d[iu], np.abs(j[:, None] - j[None, :])[iu])
+    rng = np.random.default_rng(seed)
+    null = []
+    for _ in range(shuffles):
+        q = rng.permutation(j)
+        null.append(spearman(d[iu], np.abs(q[:, None] - q[None, :])[iu]))
+    null = np.array(null)
+    return rho, (1 + np.sum(null >= rho)) / (1 + shuffles), np.percentile(null, 5), np.percentile(null, 95)
 
 
 def same_policies(a, b):

@@ -13,6 +13,8 @@ import subprocess
 import sys
 import tempfile
 
+import numpy as np
+
 
 def bank(d, name, offset):
     n = 20
@@ -81,8 +83,11 @@ def main():
                                  capture_output=True, text=True)
         # --influence: the row from a `boms policies influence` file of the same candidates; another count refused
         n = len(json.load(open(v2))["candidates"])
+        js = [np.mean(c["returns"]) for c in json.load(open(v2))["candidates"]]
         inf = {"between": 0.0123, "noise": 0.0456, "model_share": 0.0678, "move": 0.1, "ess": 0.43,
-               "candidates": [{"candidate": i} for i in range(n)]}
+               "candidates": [{"candidate": i} for i in range(n)],
+               # the action distance of two policies is their return gap: the premise is +1
+               "action_distance": [[abs(x - y) for y in js] for x in js]}
         json.dump(inf, open(os.path.join(d, "inf.json"), "w"))
         script[-1] = "--influence"
         with_inf = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "inf.json")], check=True,
@@ -133,12 +138,15 @@ def main():
     inf_rows = [line for line in with_inf.splitlines() if line.startswith("| planner actions")]
     if len(inf_rows) != 1 or "| 0.012 / 0.046, 0.07; 0.100; 0.43 |" not in inf_rows[0]:
         failures.append(f"--influence: expected one row '0.012 / 0.046, 0.07; 0.100; 0.43', got {inf_rows}")
+    prem_rows = [line for line in with_inf.splitlines() if line.startswith("| premise of the policies' action")]
+    if len(prem_rows) != 1 or "| +1.000, p = 0.00" not in prem_rows[0]:
+        failures.append(f"--influence: expected the action premise +1.000, p = 0.00, got {prem_rows}")
     if inf_refused.returncode == 0 or f"expected the {n} candidates" not in inf_refused.stderr:
         failures.append(f"--influence of another set: expected a refusal, got {inf_refused.returncode}, "
                         f"{inf_refused.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 4 - len(failures)} of {len(want) + 4} readings as expected")
+    print(f"bank_reading: {len(want) + 5 - len(failures)} of {len(want) + 5} readings as expected")
     return 1 if failures else 0
 
 

@@ -218,8 +218,16 @@ TEST(PlannerInfluence, TheModelActsOnlyThroughTheWeights) {
   EXPECT_LT(sharp.model_share, 1.0);
   EXPECT_LT(sharp.ess, 1.0);
   EXPECT_GE(sharp.ess, 1.0 / 10);
+  // Two candidates: the action distance is symmetric, 0 on the diagonal, and
+  // between = distance / sqrt(2) (the unbiased variance of two values).
+  ASSERT_EQ(sharp.action_distance.size(), 2u);
+  EXPECT_EQ(sharp.action_distance[0][0], 0.0);
+  EXPECT_DOUBLE_EQ(sharp.action_distance[0][1], sharp.action_distance[1][0]);
+  EXPECT_NEAR(sharp.between, sharp.action_distance[0][1] / std::sqrt(2.0), 1e-6);
+  EXPECT_LT(flat.action_distance[0][1], 1e-6);
   const auto twice = campaign::planner_influence(planners(5.0, true), ids, d, 40, 0);
   EXPECT_LT(twice.between, 1e-6);  // the noise draws are the tool's, not the policies' seeds
+  EXPECT_LT(twice.action_distance[0][1], 1e-6);
   EXPECT_GT(twice.move, 1e-3);
   // More states than the data has: all of them; fewer than two planners: refused.
   EXPECT_EQ(campaign::planner_influence(planners(5.0, false), ids, d, 1000, 0).states, 59);

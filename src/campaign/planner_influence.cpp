@@ -93,8 +93,18 @@ PlannerInfluence planner_influence(const std::vector<std::shared_ptr<rl::Policy>
     out.candidates.push_back(c);
   }
   double between2 = 0, move2 = 0, gap2 = 0, noise2 = 0;
-  for (int r = 0; r < out.draws; ++r)
-    between2 += torch::stack(act[r]).var(0, /*unbiased=*/true).mean().item<double>() / out.draws;
+  const auto C = static_cast<std::int64_t>(planners.size());
+  auto d2 = torch::zeros({C, C}, torch::kFloat64);
+  for (int r = 0; r < out.draws; ++r) {
+    const auto A = torch::stack(act[r]).to(torch::kCPU, torch::kFloat64);  // [C, B, ad]
+    between2 += A.var(0, /*unbiased=*/true).mean().item<double>() / out.draws;
+    const auto flat = A.reshape({C, -1});
+    d2 += torch::cdist(flat, flat).pow(2) / flat.size(1) / out.draws;  // mean squared gap per entry
+  }
+  d2 = d2.clamp_min(0).sqrt();
+  out.action_distance.assign(C, std::vector<double>(C, 0.0));
+  for (std::int64_t k = 0; k < C; ++k)
+    for (std::int64_t l = 0; l < C; ++l) out.action_distance[k][l] = k == l ? 0.0 : d2[k][l].item<double>();
   for (const auto& c : out.candidates) {
     const double n = static_cast<double>(out.candidates.size());
     noise2 += c.noise * c.noise / n;
@@ -145,6 +155,7 @@ std::string influence_json(const PlannerInfluence& r, const std::string& command
   j["move"] = r.move;
   j["prior_gap"] = r.prior_gap;
   j["ess"] = r.ess;
+  j["action_distance"] = r.action_distance;
   auto& cs = j["candidates"] = nlohmann::ordered_json::array();
   for (const auto& c : r.candidates)
     cs.push_back({{"candidate", c.candidate},

@@ -17,6 +17,9 @@
 // - prior gap: the plan against the prior's action tanh(logit);
 // - ess: the weights' effective sample size 1 / sum w^2 over the population
 //   (1: equal weights, the scores ignored; 1 / population: one trajectory).
+// - action distance (i, j): the RMS gap between candidates i's and j's
+//   actions at the same states and draws, a distance between the policies
+//   themselves (is it the return gaps' ranking that a kernel needs?).
 // Action distances are root mean squares over states and action dimensions
 // (actions in (-1, 1)). Torch-free header.
 #pragma once
@@ -43,7 +46,8 @@ struct PlannerInfluence {
   int states = 0, population = 0, draws = 2;
   std::vector<CandidateInfluence> candidates;
   double between = 0, noise = 0, model_share = 0;
-  double move = 0, prior_gap = 0, ess = 0;  // over every candidate's plans
+  double move = 0, prior_gap = 0, ess = 0;           // over every candidate's plans
+  std::vector<std::vector<double>> action_distance;  // [k][l]: candidates ids[k] and ids[l]
 };
 
 // planners[k] is candidate ids[k]'s policy, each an rl::MppiPlanner (an
