@@ -65,6 +65,8 @@ INFLUENCE_ROW = ("planner actions at data states (boms policies influence): SD b
                  "planner's noise, model share; move from the equal-weight plan; effective sample size")
 ACTION_PREMISE_ROW = ("premise of the policies' action distance (boms policies influence): Spearman with "
                       "the return gaps, permutation p")
+ZERO_PREV_ROW = ("planner actions with a previous action of 0, as the distance rows and FQE query them: RMS "
+                 "gap to the actions with the data's previous action")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 
@@ -226,6 +228,8 @@ def main():
     if influence is not None:
         print(f"| {INFLUENCE_ROW} | {influence['between']:.3f} / {influence['noise']:.3f}, "
               f"{influence['model_share']:.2f}; {influence['move']:.3f}; {influence['ess']:.2f} | |")
+        if "zero_prev_gap" in influence:
+            print(f"| {ZERO_PREV_ROW} | {influence['zero_prev_gap']:.3f} | |")
         if "action_distance" in influence:
             rho, p, lo, hi = action_premise(np.array(influence["action_distance"]),
                                             np.array([np.mean(x["returns"]) for x in a]))

@@ -85,6 +85,7 @@ def main():
         n = len(json.load(open(v2))["candidates"])
         js = [np.mean(c["returns"]) for c in json.load(open(v2))["candidates"]]
         inf = {"between": 0.0123, "noise": 0.0456, "model_share": 0.0678, "move": 0.1, "ess": 0.43,
+               "zero_prev_gap": 0.0821,
                "candidates": [{"candidate": i} for i in range(n)],
                # the action distance of two policies is their return gap: the premise is +1
                "action_distance": [[abs(x - y) for y in js] for x in js]}
@@ -135,9 +136,12 @@ def main():
     if refused.returncode == 0 or "policy files differ" not in refused.stderr or refused.stdout:
         failures.append(f"--retest with other policies: expected a refusal before any output, got "
                         f"{refused.returncode}, {refused.stdout!r}, {refused.stderr!r}")
-    inf_rows = [line for line in with_inf.splitlines() if line.startswith("| planner actions")]
+    inf_rows = [line for line in with_inf.splitlines() if line.startswith("| planner actions at data")]
     if len(inf_rows) != 1 or "| 0.012 / 0.046, 0.07; 0.100; 0.43 |" not in inf_rows[0]:
         failures.append(f"--influence: expected one row '0.012 / 0.046, 0.07; 0.100; 0.43', got {inf_rows}")
+    zero_rows = [line for line in with_inf.splitlines() if line.startswith("| planner actions with a previous")]
+    if len(zero_rows) != 1 or "| 0.082 |" not in zero_rows[0]:
+        failures.append(f"--influence: expected the zero-previous-action row 0.082, got {zero_rows}")
     prem_rows = [line for line in with_inf.splitlines() if line.startswith("| premise of the policies' action")]
     if len(prem_rows) != 1 or "| +1.000, p = 0.00" not in prem_rows[0]:
         failures.append(f"--influence: expected the action premise +1.000, p = 0.00, got {prem_rows}")
@@ -146,7 +150,7 @@ def main():
                         f"{inf_refused.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 5 - len(failures)} of {len(want) + 5} readings as expected")
+    print(f"bank_reading: {len(want) + 6 - len(failures)} of {len(want) + 6} readings as expected")
     return 1 if failures else 0
 
 

@@ -208,8 +208,9 @@ TEST(PlannerInfluence, TheModelActsOnlyThroughTheWeights) {
   EXPECT_LT(flat.move, 1e-6);
   EXPECT_LT(flat.model_share, 1e-6);
   EXPECT_NEAR(flat.ess, 1.0, 1e-5);
-  EXPECT_GT(flat.noise, 1e-3);      // two draws, two actions
-  EXPECT_GT(flat.prior_gap, 1e-3);  // the mean of noisy tanh samples is not the prior's tanh
+  EXPECT_GT(flat.noise, 1e-3);          // two draws, two actions
+  EXPECT_GT(flat.prior_gap, 1e-3);      // the mean of noisy tanh samples is not the prior's tanh
+  EXPECT_GT(flat.zero_prev_gap, 1e-3);  // the prior reads the previous action
 
   const auto sharp = campaign::planner_influence(planners(5.0, false), ids, d, 40, 0);
   EXPECT_GT(sharp.between, 1e-3);

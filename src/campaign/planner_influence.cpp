@@ -87,12 +87,17 @@ PlannerInfluence planner_influence(const std::vector<std::shared_ptr<rl::Policy>
       gap2 = gap2 + (a - prior).pow(2).mean() / out.draws;
       c.ess += (1.0 / detail.weights.pow(2).sum(1)).mean().item<double>() / p->population() / out.draws;
     }
+    {
+      auto gens = draw_noise(seed, 0, out.states);
+      c.zero_prev_gap =
+          rms(p->plan(obs, torch::zeros_like(prev), torch::Tensor(), gens).select(1, 0) - act[0].back());
+    }
     c.move = std::sqrt(move2.item<double>());
     c.prior_gap = std::sqrt(gap2.item<double>());
     c.noise = rms(act[0].back() - act[1].back()) / std::sqrt(2.0);
     out.candidates.push_back(c);
   }
-  double between2 = 0, move2 = 0, gap2 = 0, noise2 = 0;
+  double between2 = 0, move2 = 0, gap2 = 0, noise2 = 0, zero2 = 0;
   const auto C = static_cast<std::int64_t>(planners.size());
   auto d2 = torch::zeros({C, C}, torch::kFloat64);
   for (int r = 0; r < out.draws; ++r) {
@@ -111,11 +116,13 @@ PlannerInfluence planner_influence(const std::vector<std::shared_ptr<rl::Policy>
     move2 += c.move * c.move / n;
     gap2 += c.prior_gap * c.prior_gap / n;
     out.ess += c.ess / n;
+    zero2 += c.zero_prev_gap * c.zero_prev_gap / n;
   }
   out.between = std::sqrt(between2);
   out.noise = std::sqrt(noise2);
   out.move = std::sqrt(move2);
   out.prior_gap = std::sqrt(gap2);
+  out.zero_prev_gap = std::sqrt(zero2);
   out.model_share = between2 + noise2 > 0 ? between2 / (between2 + noise2) : 0.0;
   return out;
 }
@@ -123,11 +130,12 @@ PlannerInfluence planner_influence(const std::vector<std::shared_ptr<rl::Policy>
 std::string influence_table(const PlannerInfluence& r) {
   std::string s;
   char line[256];
-  std::snprintf(line, sizeof line, "%9s %8s %8s %9s %8s\n", "candidate", "move", "noise", "prior_gap", "ess");
+  std::snprintf(line, sizeof line, "%9s %8s %8s %9s %8s %9s\n", "candidate", "move", "noise", "prior_gap",
+                "ess", "zero_prev");
   s += line;
   for (const auto& c : r.candidates) {
-    std::snprintf(line, sizeof line, "%9d %8.4f %8.4f %9.4f %8.3f\n", c.candidate, c.move, c.noise,
-                  c.prior_gap, c.ess);
+    std::snprintf(line, sizeof line, "%9d %8.4f %8.4f %9.4f %8.3f %9.4f\n", c.candidate, c.move, c.noise,
+                  c.prior_gap, c.ess, c.zero_prev_gap);
     s += line;
   }
   std::snprintf(line, sizeof line,
@@ -139,6 +147,11 @@ std::string influence_table(const PlannerInfluence& r) {
                 "# the model's scores move the action by %.4f (RMS) from the equal-weight plan; plans lie "
                 "%.4f from the prior's action; effective sample size %.3f of the population\n",
                 r.move, r.prior_gap, r.ess);
+  s += line;
+  std::snprintf(line, sizeof line,
+                "# with a previous action of 0 (as the distance rows and FQE query a planner) the action "
+                "moves by %.4f\n",
+                r.zero_prev_gap);
   s += line;
   return s;
 }
@@ -155,6 +168,7 @@ std::string influence_json(const PlannerInfluence& r, const std::string& command
   j["move"] = r.move;
   j["prior_gap"] = r.prior_gap;
   j["ess"] = r.ess;
+  j["zero_prev_gap"] = r.zero_prev_gap;
   j["action_distance"] = r.action_distance;
   auto& cs = j["candidates"] = nlohmann::ordered_json::array();
   for (const auto& c : r.candidates)
@@ -162,7 +176,8 @@ std::string influence_json(const PlannerInfluence& r, const std::string& command
                   {"move", c.move},
                   {"noise", c.noise},
                   {"prior_gap", c.prior_gap},
-                  {"ess", c.ess}});
+                  {"ess", c.ess},
+                  {"zero_prev_gap", c.zero_prev_gap}});
   return j.dump(1) + "\n";
 }
 

@@ -17,6 +17,9 @@
 // - prior gap: the plan against the prior's action tanh(logit);
 // - ess: the weights' effective sample size 1 / sum w^2 over the population
 //   (1: equal weights, the scores ignored; 1 / population: one trajectory).
+// - zero-prev gap: the plan at the same state and draw with a previous
+//   action of 0 (what rl::MppiPlanner::act_states plans with, so what the
+//   distance rows and FQE query) against the data's previous action;
 // - action distance (i, j): the RMS gap between candidates i's and j's
 //   actions at the same states and draws, a distance between the policies
 //   themselves (is it the return gaps' ranking that a kernel needs?).
@@ -39,15 +42,15 @@ namespace boms::campaign {
 
 struct CandidateInfluence {
   int candidate = -1;
-  double move = 0, noise = 0, prior_gap = 0, ess = 0;
+  double move = 0, noise = 0, prior_gap = 0, ess = 0, zero_prev_gap = 0;
 };
 
 struct PlannerInfluence {
   int states = 0, population = 0, draws = 2;
   std::vector<CandidateInfluence> candidates;
   double between = 0, noise = 0, model_share = 0;
-  double move = 0, prior_gap = 0, ess = 0;           // over every candidate's plans
-  std::vector<std::vector<double>> action_distance;  // [k][l]: candidates ids[k] and ids[l]
+  double move = 0, prior_gap = 0, ess = 0, zero_prev_gap = 0;  // over every candidate's plans
+  std::vector<std::vector<double>> action_distance;            // [k][l]: candidates ids[k] and ids[l]
 };
 
 // planners[k] is candidate ids[k]'s policy, each an rl::MppiPlanner (an
