@@ -14,7 +14,6 @@
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
-#include "rl/policy.hpp"
 
 namespace boms::cli {
 
