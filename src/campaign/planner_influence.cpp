@@ -9,7 +9,6 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "nn/device_tensor.hpp"
-#include "nn/layers.hpp"
 #include "rl/planner.hpp"
 
 namespace boms::campaign {
@@ -38,12 +37,8 @@ void draw_states(const data::Dataset& d, int n, std::uint64_t seed, torch::Tenso
 
 // The generators of draw r: row b's from stream "row" b of "influence-noise" r.
 std::vector<torch::Generator> draw_noise(std::uint64_t seed, int r, std::int64_t rows) {
-  const core::Rng root =
-      core::Rng(seed).derive(core::streams::influence_noise, static_cast<std::uint64_t>(r));
-  std::vector<torch::Generator> g;
-  for (std::int64_t b = 0; b < rows; ++b)
-    g.push_back(nn::make_generator(root.derive(core::streams::row, static_cast<std::uint64_t>(b)).seed()));
-  return g;
+  return rl::row_generators(
+      core::Rng(seed).derive(core::streams::influence_noise, static_cast<std::uint64_t>(r)), rows);
 }
 
 double rms(const torch::Tensor& x) { return std::sqrt(x.pow(2).mean().item<double>()); }

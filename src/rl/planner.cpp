@@ -325,12 +325,15 @@ torch::Tensor MppiPlanner::plan(const torch::Tensor& obs, const torch::Tensor& p
   return (w.unsqueeze(-1).unsqueeze(-1) * A).sum(1);  // [B, H, ad]
 }
 
-std::vector<torch::Generator> MppiPlanner::noise(std::uint64_t s, std::int64_t rows) const {
-  const core::Rng root = core::Rng(seed_).derive(core::streams::planner_noise, s);
+std::vector<torch::Generator> row_generators(const core::Rng& root, std::int64_t rows) {
   std::vector<torch::Generator> g;
   for (std::int64_t b = 0; b < rows; ++b)
     g.push_back(nn::make_generator(root.derive(core::streams::row, static_cast<std::uint64_t>(b)).seed()));
   return g;
+}
+
+std::vector<torch::Generator> MppiPlanner::noise(std::uint64_t s, std::int64_t rows) const {
+  return row_generators(core::Rng(seed_).derive(core::streams::planner_noise, s), rows);
 }
 
 void MppiPlanner::reset(int batch, std::uint64_t seed) {

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.hpp"
 #include "data/dataset.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "envs/task.hpp"
@@ -117,6 +118,10 @@ class TrueDynamics final : public PlanningModel {
   std::unique_ptr<Impl> impl_;
   int od_ = 0, ad_ = 0;
 };
+
+// One generator per batch row b, each from stream "row" b of `root`: the
+// noise of plan()'s rows (MppiPlanner::noise, campaign/planner_influence.hpp).
+std::vector<torch::Generator> row_generators(const core::Rng& root, std::int64_t rows);
 
 // What plan() weighs, for diagnostics (campaign/planner_influence.hpp).
 struct PlanDetail {
