@@ -65,8 +65,8 @@ INFLUENCE_ROW = ("planner actions at data states (boms policies influence): SD b
                  "planner's noise, model share; move from the equal-weight plan; effective sample size")
 ACTION_PREMISE_ROW = ("premise of the policies' action distance (boms policies influence): Spearman with "
                       "the return gaps, permutation p")
-ZERO_PREV_ROW = ("planner actions with a previous action of 0, as the distance rows and FQE query them: RMS "
-                 "gap to the actions with the data's previous action")
+ZERO_PREV_ROW = ("planner actions with a previous action of 0 (how banks without previous_actions = data "
+                 "asked them): RMS gap to the actions with the data's previous action")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
 
 

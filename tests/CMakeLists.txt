@@ -66,6 +66,10 @@ set_tests_properties(PaperClaims.MetNotMetOrOpen PROPERTIES LABELS bank_tables T
 add_test(NAME Profiles.VariantsDifferOnlyWhereTheySay
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/profile_variants.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Profiles.VariantsDifferOnlyWhereTheySay PROPERTIES LABELS test_profiles TIMEOUT 60)
+add_test(NAME BankEntries.UnpackedEntriesResumeABuild
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_entries.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test_tmp/bank_entries)
+set_tests_properties(BankEntries.UnpackedEntriesResumeABuild PROPERTIES LABELS test_bank_build TIMEOUT 900)
 add_test(NAME BankReading.KnownReadingsOfHandMadeBanks
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_reading.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(BankReading.KnownReadingsOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 120)

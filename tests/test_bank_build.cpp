@@ -80,6 +80,24 @@ TEST(BankBuild, PlannerPoliciesFillEveryEntry) {
   }
   EXPECT_EQ(priors, 1);
   EXPECT_EQ(planners, 6);
+  EXPECT_EQ(b.built_with.at("previous_actions"), "data");
+
+  // An entry from before the rows and FQE asked the planner with the data's
+  // previous actions keeps its episodes and gets its rows and estimate again.
+  const std::string p = r.work_dir + "/candidate-2.json";
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(p));
+  j.erase("previous_actions");
+  j.at("fqe") = 123.0;
+  j.at("returns") = std::vector<double>{1, 2, 3};
+  for (auto& [name, row] : j.at("rows").items()) row = std::vector<double>(row.size(), 7.0);
+  std::ofstream(p) << j.dump() << "\n";
+  const auto again = campaign::build_bank(o);
+  EXPECT_EQ(again.computed, 1);
+  const bank::Bank c = bank::read_bank(again.bank_file);
+  EXPECT_EQ(c.candidates[2].returns, (std::vector<double>{1, 2, 3})) << "its episodes were redone";
+  EXPECT_EQ(c.candidates[2].fqe, b.candidates[2].fqe);
+  for (const auto& v : campaign::bank_row_variants())
+    EXPECT_EQ(c.distances.at(v).row(2), b.distances.at(v).row(2)) << v;
 }
 
 // Finetune policies (configs/profiles/tiny-finetune.toml) through the bank

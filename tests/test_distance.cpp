@@ -184,3 +184,60 @@ TEST(Distance, FixedPolicyRolloutsStopAtTerminationAndFillTheMatrix) {
   auto row2 = distance_row(stacked, 2, s2, actions, cfg, core::stream_seed(77, "fixed-policy-row", 2));
   EXPECT_LT((d.row(2).transpose() - row2).cwiseAbs().maxCoeff(), 1e-12);
 }
+
+// Each state's previous action reaches pi_t: at the states it is the one
+// given, along a multi-step rollout the action pi_t took the step before (an
+// echo policy keeps the given actions; a drifting one agrees with the
+// independent pair loop), and rollout_states reports each visited state's.
+TEST(Distance, PreviousActionsFollowTheRollout) {
+  auto models = random_models(5, 30);
+  StackedModels stacked(models);
+  auto g = nn::make_generator(2);
+  auto states = torch::randn({64, 4}, g);
+  auto prev = torch::rand({64, 2}, g) * 2 - 1;
+  const ActionsOf echo = [](const torch::Tensor&, const torch::Tensor& p) { return p.clone(); };
+  const ActionsOf fixed = [prev](const torch::Tensor&, const torch::Tensor&) { return prev.clone(); };
+  const ActionsOf drift = [](const torch::Tensor& o, const torch::Tensor& p) {
+    const auto last = p.defined() ? p : torch::zeros({o.size(0), 2});
+    return (0.5 * last + 0.3 * torch::tanh(o.narrow(1, 0, 2))).clamp(-1, 1);
+  };
+  for (int l : {1, 3}) {
+    DistanceConfig cfg;
+    cfg.rollout_length = l;
+    cfg.chunk = 2;
+    const Eigen::VectorXd a = distance_row(stacked, 1, states, echo, cfg, 7, prev);
+    const Eigen::VectorXd b = distance_row(stacked, 1, states, fixed, cfg, 7);
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9) << "l " << l;
+    const Eigen::VectorXd d = distance_row(stacked, 1, states, drift, cfg, 7, prev);
+    for (int j : {0, 3}) {
+      const double ref = pair_distance(models[1], models[j], states, drift, cfg, 7, prev);
+      EXPECT_NEAR(d[j], ref, 1e-4 * (1 + ref)) << "l " << l << " j " << j;
+    }
+    if (l > 1) {
+      EXPECT_GT((d - distance_row(stacked, 1, states, drift, cfg, 7)).cwiseAbs().maxCoeff(), 1e-4);
+    }
+  }
+  const DistanceConfig one;
+  EXPECT_LT(
+      (distance_matrix(stacked, states, echo, one, 7, prev) - distance_matrix(stacked, states, fixed, one, 7))
+          .cwiseAbs()
+          .maxCoeff(),
+      1e-9);
+
+  const ActionsOf from_state = [](const torch::Tensor& o, const torch::Tensor&) {
+    return torch::tanh(o.narrow(1, 0, 2));
+  };
+  torch::Tensor vp;
+  const auto visited = rollout_states(models[0], states.narrow(0, 0, 6), from_state, 4,
+                                      envs::task_spec("halfcheetah"), 5, prev.narrow(0, 0, 6), &vp);
+  ASSERT_EQ(visited.size(0), 24);  // halfcheetah never terminates
+  ASSERT_EQ(vp.size(0), 24);
+  EXPECT_EQ((vp.narrow(0, 0, 6) - prev.narrow(0, 0, 6)).abs().max().item<double>(), 0.0);
+  for (int t = 1; t < 4; ++t)
+    EXPECT_LT((vp.narrow(0, 6 * t, 6) - from_state(visited.narrow(0, 6 * (t - 1), 6), {}))
+                  .abs()
+                  .max()
+                  .item<double>(),
+              1e-6)
+        << "step " << t;
+}

@@ -7,6 +7,7 @@
 #include "datagen/collect.hpp"
 #include "dynamics/probabilistic_ensemble.hpp"
 #include "nn/threads.hpp"
+#include "recording_policy.hpp"
 #include "rl/fqe.hpp"
 #include "rl/mopo.hpp"
 #include "rl/policy.hpp"
@@ -315,5 +316,42 @@ TEST(StackedMopo, BothPoliciesOfACriticEnsembleRunBeatRandomOnInvertedPendulum) 
     auto eval = envs::run_episodes(env, rl::actor_policy(mopo.sac().actor(p), true), 10, 5);
     std::printf("behavior (random) %.1f, stacked MOPO policy %d: %.1f\n", s.behavior, p, eval.mean_return());
     EXPECT_GT(eval.mean_return(), 3.0 * s.behavior) << "policy " << p;
+  }
+}
+
+// FQE asks the policy at each kept next state s' with the transition's own
+// action as s''s previous action (a planner's prior reads it), and at the
+// initial states with none; for a cheap policy and an expensive one alike.
+TEST(Fqe, AsksThePolicyWithEachNextStatesPreviousAction) {
+  data::Dataset d;
+  d.obs_dim = 2;
+  d.act_dim = 1;
+  auto g = nn::make_generator(4);
+  const int n = 40;
+  auto obs = torch::randn({n + 1, 2}, g), act = torch::rand({n, 1}, g) * 3 - 1.5;  // some beyond [-1, 1]
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      d.observations.push_back(obs[i][k].item<float>());
+      d.next_observations.push_back(obs[i + 1][k].item<float>());
+    }
+    d.actions.push_back(act[i][0].item<float>());
+    d.rewards.push_back(1.0f);
+    d.terminals.push_back(i == 19 || i == n - 1);
+    d.timeouts.push_back(0);
+  }
+  rl::FqeConfig fc;
+  fc.hidden = {8};
+  fc.batch_size = 8;
+  fc.updates = 2;
+  for (bool expensive : {false, true}) {
+    test::RecordingPolicy p(1, expensive);
+    (void)rl::fqe_estimate(d, p, fc, 3, 1000);
+    ASSERT_EQ(p.calls.size(), 2u);
+    const auto& [next, prev] = p.calls[0];
+    ASSERT_TRUE(prev.defined());
+    EXPECT_EQ((next - obs.narrow(0, 1, n)).abs().max().item<double>(), 0.0);
+    EXPECT_EQ((prev - act.clamp(-1, 1)).abs().max().item<double>(), 0.0);
+    EXPECT_EQ(p.calls[1].first.size(0), 2);  // the two episodes' first states
+    EXPECT_FALSE(p.calls[1].second.defined());
   }
 }

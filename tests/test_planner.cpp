@@ -307,3 +307,39 @@ TEST(PlannerLearner, PolicyFilesLoadBackAndBadOnesAreRefused) {
   const auto q1 = text.find('"', text.find(':', at) + 1), q2 = text.find('"', q1 + 1);
   refused(text.substr(0, q1 + 1) + "-4" + text.substr(q2), "an unsigned integer as text", cfg);
 }
+
+// act_states plans each state from the previous action it is given (none: 0),
+// exactly as plan() does with the same noise, across chunks of states.
+TEST(Planner, ActStatesPlansFromTheGivenPreviousActions) {
+  nn::set_threads(1);
+  const int od = 11, ad = 3;
+  rl::MppiPlanner p(envs::task_spec("hopper"), random_ensemble(od, ad, 1), random_prior(od, ad, 2),
+                    small_planner(), 42);
+  auto many = torch::randn({300, od}, nn::make_generator(6));  // more than one chunk of 256
+  auto prev = torch::rand({300, ad}, nn::make_generator(7)) * 2 - 1;
+  const auto with = p.act_states(many, prev, true, 11);
+  auto gens = p.noise(11, 300);
+  EXPECT_LT(max_abs(with, p.plan(many, prev, torch::Tensor(), gens).select(1, 0)), 1e-5);
+  const auto none = p.act_states(many, true, 11);
+  EXPECT_EQ(max_abs(p.act_states(many, torch::zeros({300, ad}), true, 11), none), 0.0);
+  EXPECT_GT(max_abs(with, none), 1e-3);  // the prior reads the previous action
+  EXPECT_THROW(p.act_states(many, torch::zeros({299, ad}), true, 11), InputError);
+}
+
+// The previous action of each row within its episode, clipped as the prior
+// is trained on it; 0 at an episode's first row.
+TEST(PlannerPrior, PreviousActionsAreEachEpisodesOwn) {
+  data::Dataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  d.observations = {0, 1, 2, 10, 11};
+  d.next_observations = {1, 2, 3, 11, 12};
+  d.actions = {0.5f, -2.0f, 0.25f, 0.75f, 0.125f};
+  d.rewards = {0, 0, 0, 0, 0};
+  d.terminals = {0, 0, 1, 0, 0};
+  d.timeouts = {0, 0, 0, 0, 0};
+  const auto prev = rl::previous_actions(d).squeeze(1);
+  const std::vector<float> want{0.0f, 0.5f, -1.0f, 0.0f, 0.75f};
+  ASSERT_EQ(prev.size(0), 5);
+  for (int k = 0; k < 5; ++k) EXPECT_FLOAT_EQ(prev[k].item<float>(), want[k]) << k;
+}

@@ -25,13 +25,16 @@
 #include "dynamics/manifest.hpp"
 #include "envs/task.hpp"
 #include "loop/boms_run.hpp"
+#include "loop/distance_rows.hpp"
 #include "loop/evaluator.hpp"
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "loop_test_util.hpp"
 #include "nn/layers.hpp"
 #include "nn/threads.hpp"
+#include "recording_policy.hpp"
 #include "rl/actor_file.hpp"
+#include "rl/planner.hpp"
 #include "rl/policy.hpp"
 #include "rl/policy_learner.hpp"
 #include "rl/stacked_mopo.hpp"
@@ -323,4 +326,27 @@ TEST(PolicyCache, TrainsThroughTheLearnerItIsGivenAndKeysByItsSettings) {
   EXPECT_TRUE(a->parameters().size() > 0);
   prof.policy_method = "cql";
   EXPECT_THROW(loop::learner_for(prof, envs::task_spec(t.set.task), "medium"), ConfigError);
+}
+
+// The distance rows ask pi_c at each sampled data state with that state's
+// previous action in the data (what its planner plans from in an episode).
+TEST(DistanceRows, AskThePolicyWithEachStatesPreviousActionInTheData) {
+  nn::set_threads(1);
+  auto t = tiny_candidates("distance-prev");
+  const auto profile = loop::load_profile("tiny");
+  loop::DistanceRows rows(t.set, t.d, profile.distance, 3);
+  auto rec = std::make_shared<test::RecordingPolicy>(t.d.act_dim, true);
+  (void)rows.iteration_row(0, rec, 1);
+  ASSERT_FALSE(rec->calls.empty());
+  const auto& [obs, prev] = rec->calls[0];
+  ASSERT_TRUE(prev.defined());
+  ASSERT_EQ(prev.size(0), obs.size(0));
+  EXPECT_GT(prev.abs().sum().item<double>(), 0.0);  // most states continue an episode
+  const auto n = t.d.size();
+  const auto all = torch::from_blob(t.d.observations.data(), {n, t.d.obs_dim}, torch::kFloat);
+  const auto all_prev = rl::previous_actions(t.d);
+  // Every asked (state, previous action) is a data row's.
+  const auto same_obs = (obs.unsqueeze(1) - all.unsqueeze(0)).abs().sum(2) == 0;
+  const auto same_prev = (prev.unsqueeze(1) - all_prev.unsqueeze(0)).abs().sum(2) == 0;
+  EXPECT_TRUE((same_obs & same_prev).any(1).all().item<bool>());
 }

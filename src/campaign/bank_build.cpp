@@ -114,11 +114,18 @@ std::optional<json> entry_of(const loop::RunContext& c, const std::string& work,
   return j;
 }
 
+// Whether an entry's rows and FQE estimate asked a planner at states without
+// their previous actions (entries of 0.3.0 development builds, which planned
+// every such state from a previous action of 0): only its episodes hold.
+bool stale_queries(const loop::RunContext& c, const json& j) {
+  return c.cache->learner().method() == "planner" && j.value("previous_actions", std::string()) != "data";
+}
+
 // An entry holding every chosen variant's row.
 bool entry_done(const loop::RunContext& c, const std::string& work, int i, const Episodes& episodes,
                 const std::vector<RowVariant>& variants) {
   const auto j = entry_of(c, work, i, episodes);
-  if (!j) return false;
+  if (!j || stale_queries(c, *j)) return false;
   for (const auto& v : variants)
     if (!j->at("rows").contains(v.name)) return false;
   return true;
@@ -172,6 +179,12 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, const Ep
                               {"policy", c.cache->path(i)},
                               {"holdout_mse", c.set.candidates[i].holdout_mse},
                               {"rows", json::object()}});
+  if (stale_queries(c, j)) {  // keeps the episodes; the rows, matrices and estimate are asked again
+    j["rows"] = json::object();
+    j.erase("matrices");
+    j.erase("fqe");
+  }
+  j["previous_actions"] = "data";  // rows and FQE ask the policy with each state's previous action
   if (!j.contains("returns") || !evaluated_as(j, episodes)) {
     loop::OnlineEvaluator ev(*c.spec, episodes.n, c.options.seed);
     const auto online = ev.evaluate(
@@ -289,7 +302,8 @@ bank::Bank assemble(loop::RunContext& c, const std::string& work, const BankBuil
                   {"evaluation_seeds", o.shared_evaluation_seeds ? "shared" : "per-candidate"},
                   {"policy_method", c.cache->learner().method()},
                   {"policy_settings", c.cache->learner().settings()},
-                  {"policy_seeds", loop::policy_seeds_name(c.cache->seeds())}};
+                  {"policy_seeds", loop::policy_seeds_name(c.cache->seeds())},
+                  {"previous_actions", "data"}};
   b.d4rl_random = c.spec->d4rl_random_score;
   b.d4rl_expert = c.spec->d4rl_expert_score;
   const int n = c.n();

@@ -144,7 +144,7 @@ std::string influence_table(const PlannerInfluence& r) {
                 r.move, r.prior_gap, r.ess);
   s += line;
   std::snprintf(line, sizeof line,
-                "# with a previous action of 0 (as the distance rows and FQE query a planner) the action "
+                "# with a previous action of 0 (as at a state whose previous action is not known) the action "
                 "moves by %.4f\n",
                 r.zero_prev_gap);
   s += line;

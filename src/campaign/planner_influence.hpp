@@ -18,8 +18,9 @@
 // - ess: the weights' effective sample size 1 / sum w^2 over the population
 //   (1: equal weights, the scores ignored; 1 / population: one trajectory).
 // - zero-prev gap: the plan at the same state and draw with a previous
-//   action of 0 (what rl::MppiPlanner::act_states plans with, so what the
-//   distance rows and FQE query) against the data's previous action;
+//   action of 0 (what a planner is asked at a state whose previous action
+//   is not known; distance rows and FQE queried it so before 0.3.0 was
+//   released) against the data's previous action;
 // - action distance (i, j): the RMS gap between candidates i's and j's
 //   actions at the same states and draws, a distance between the policies
 //   themselves (is it the return gaps' ranking that a kernel needs?).

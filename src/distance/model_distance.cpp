@@ -88,8 +88,8 @@ std::pair<torch::Tensor, torch::Tensor> sample_step(const StackedModels& m, int 
 }
 
 Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor& states,
-                                const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                                const DistanceConfig& cfg, std::uint64_t seed) {
+                                const ActionsOf& actions_of, const DistanceConfig& cfg, std::uint64_t seed,
+                                const torch::Tensor& prev) {
   require(cfg.rollout_length <= 1, "distance_matrix", "one-step distances (rollout_length 1)",
           "rollout_length " + std::to_string(cfg.rollout_length));
   torch::NoGradGuard ng;
@@ -98,7 +98,7 @@ Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor
   const int od = static_cast<int>(states.size(1));
   auto gen = nn::make_generator(seed);
   const CommonNoise noise = CommonNoise::draw(static_cast<int>(s), od + 1, gen);  // distance_row's first draw
-  const auto a = actions_of(states);
+  const auto a = actions_of(states, prev);
   std::vector<torch::Tensor> obs, rew;
   for (int first = 0; first < n; first += cfg.chunk) {
     const int count = std::min(cfg.chunk, n - first);
@@ -121,8 +121,8 @@ Eigen::MatrixXd distance_matrix(const StackedModels& models, const torch::Tensor
 }
 
 Eigen::VectorXd distance_row(const StackedModels& models, int selected, const torch::Tensor& states,
-                             const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                             const DistanceConfig& cfg, std::uint64_t seed) {
+                             const ActionsOf& actions_of, const DistanceConfig& cfg, std::uint64_t seed,
+                             const torch::Tensor& prev) {
   require(selected >= 0 && selected < models.size(), "distance_row", "a candidate index in range",
           std::to_string(selected));
   torch::NoGradGuard ng;
@@ -132,16 +132,21 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
   auto gen = nn::make_generator(seed);
   std::vector<CommonNoise> noise;
   for (int h = 0; h < l; ++h) noise.push_back(CommonNoise::draw(static_cast<int>(s), od + 1, gen));
-  // The selected model's trajectory under pi_t, and its actions at every step.
+  // The selected model's trajectory under pi_t, and its actions at every
+  // step; a0, pi_t's actions at the states, is every model's first step.
   std::vector<torch::Tensor> ref_obs, ref_rew;
+  torch::Tensor a0;
   {
     auto o = states;
+    auto p = prev;
     for (int h = 0; h < l; ++h) {
-      auto a = actions_of(o);
+      auto a = actions_of(o, p);
+      if (h == 0) a0 = a;
       auto [no, r] = sample_step(models, selected, 1, o, a, noise[h]);
       ref_obs.push_back(no[0]);
       ref_rew.push_back(r[0]);
       o = no[0];
+      p = a;
     }
   }
   Eigen::VectorXd row(n);
@@ -149,15 +154,16 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
     const int count = std::min(cfg.chunk, n - first);
     torch::Tensor acc = torch::zeros({count}, nn::options());
     auto o = states.unsqueeze(0).expand({count, s, od}).contiguous();  // each model follows its own rollout
+    std::vector<torch::Tensor> last(count, a0);                        // each model's previous action
     for (int h = 0; h < l; ++h) {
       torch::Tensor no, r;
       if (h == 0) {
-        auto a = actions_of(states);
-        std::tie(no, r) = sample_step(models, first, count, states, a, noise[h]);
+        std::tie(no, r) = sample_step(models, first, count, states, a0, noise[h]);
       } else {  // multi-step: model c continues from its own state with pi_t's action there
         std::vector<torch::Tensor> nos, rs;
         for (int c = 0; c < count; ++c) {
-          auto a = actions_of(o[c]);
+          auto a = actions_of(o[c], last[c]);
+          last[c] = a;
           auto [n1, r1] = sample_step(models, first + c, 1, o[c], a, noise[h]);
           nos.push_back(n1[0]);
           rs.push_back(r1[0]);
@@ -182,9 +188,8 @@ Eigen::VectorXd distance_row(const StackedModels& models, int selected, const to
 }
 
 double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticEnsemble b,
-                     const torch::Tensor& states,
-                     const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                     const DistanceConfig& cfg, std::uint64_t seed) {
+                     const torch::Tensor& states, const ActionsOf& actions_of, const DistanceConfig& cfg,
+                     std::uint64_t seed, const torch::Tensor& prev) {
   torch::NoGradGuard ng;
   const int l = std::max(cfg.rollout_length, 1);
   const auto s = states.size(0);
@@ -193,8 +198,9 @@ double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticE
   std::vector<CommonNoise> noise;
   for (int h = 0; h < l; ++h) noise.push_back(CommonNoise::draw(static_cast<int>(s), od + 1, gen));
   // Plain per-model sampling with the same common numbers, written independently of StackedModels.
-  auto step = [&](dynamics::ProbabilisticEnsemble& m, const torch::Tensor& o, const CommonNoise& nz) {
-    auto act = actions_of(o);
+  auto step = [&](dynamics::ProbabilisticEnsemble& m, const torch::Tensor& o, const torch::Tensor& p,
+                  const CommonNoise& nz) {
+    auto act = actions_of(o, p);
     auto [mean, logvar] = m->predict_members(o, act);  // [K, S, out]
     auto e = m->elite_index.size(0);
     auto slot = (nz.u * e).floor().clamp_max(e - 1).to(torch::kLong);
@@ -202,13 +208,16 @@ double pair_distance(dynamics::ProbabilisticEnsemble a, dynamics::ProbabilisticE
     auto rows = torch::arange(s, torch::TensorOptions(torch::kLong).device(mean.device()));
     auto mu = mean.index({member, rows}), sd = (0.5 * logvar).exp().index({member, rows});
     auto sample = mu + sd * nz.eps;
-    return std::make_pair(o + sample.narrow(1, 0, od), sample.select(1, od));
+    return std::make_tuple(o + sample.narrow(1, 0, od), sample.select(1, od), act);
   };
   double total = 0;
   auto oa = states, ob = states;
+  auto pa = prev, pb = prev;
   for (int h = 0; h < l; ++h) {
-    auto [na, ra] = step(a, oa, noise[h]);
-    auto [nb, rb] = step(b, ob, noise[h]);
+    auto [na, ra, aa] = step(a, oa, pa, noise[h]);
+    auto [nb, rb, ab] = step(b, ob, pb, noise[h]);
+    pa = aa;
+    pb = ab;
     auto ds = na - nb, dr = ra - rb;
     if (cfg.kind == DistanceKind::paper)
       total += (ds.norm(2, {1}) + cfg.alpha * dr.abs()).mean().item<double>();
@@ -231,38 +240,41 @@ double weight_distance(const dynamics::ProbabilisticEnsemble& a, const dynamics:
   return std::sqrt(sq);
 }
 
-std::function<torch::Tensor(const torch::Tensor&)> actor_actions(nn::TanhGaussianActor actor,
-                                                                 std::uint64_t seed) {
+ActionsOf actor_actions(nn::TanhGaussianActor actor, std::uint64_t seed) {
   // The same states always get the same actions within one row: draws come from a
   // generator re-seeded per call, so the row does not depend on evaluation order.
   nn::to_device(*actor);
-  return [actor, seed](const torch::Tensor& obs) mutable {
+  return [actor, seed](const torch::Tensor& obs, const torch::Tensor&) mutable {
     torch::NoGradGuard ng;
     auto gen = nn::make_generator(seed);
     return actor->sample(nn::to_device(obs), gen).action;
   };
 }
 
-std::function<torch::Tensor(const torch::Tensor&)> uniform_actions(int act_dim, std::uint64_t seed) {
-  return [act_dim, seed](const torch::Tensor& obs) {
+ActionsOf uniform_actions(int act_dim, std::uint64_t seed) {
+  return [act_dim, seed](const torch::Tensor& obs, const torch::Tensor&) {
     auto gen = nn::make_generator(seed);
     return nn::rand({obs.size(0), act_dim}, gen, obs.device()) * 2 - 1;
   };
 }
 
 torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const torch::Tensor& starts,
-                             const std::function<torch::Tensor(const torch::Tensor&)>& actions_of, int steps,
-                             const envs::TaskSpec& task, std::uint64_t seed) {
+                             const ActionsOf& actions_of, int steps, const envs::TaskSpec& task,
+                             std::uint64_t seed, const torch::Tensor& start_prev,
+                             torch::Tensor* visited_prev) {
   torch::NoGradGuard ng;
   require(steps > 0, "rollout_states: steps", "> 0", std::to_string(steps));
   const auto& id = task;
   auto gen = nn::make_generator(seed);
   auto model = m;  // shared module; step() does not change it
-  std::vector<torch::Tensor> visited;
+  std::vector<torch::Tensor> visited, visited_p;
   auto obs = nn::to_device(starts).clone();
+  auto prev = start_prev.defined() ? nn::to_device(start_prev).clone() : torch::Tensor();
   for (int t = 0; t < steps && obs.size(0) > 0; ++t) {
     visited.push_back(obs);
-    auto st = model->step(obs, actions_of(obs), gen, false);
+    const auto a = actions_of(obs, prev);
+    visited_p.push_back(prev.defined() ? prev : torch::zeros_like(a));
+    auto st = model->step(obs, a, gen, false);
     auto next = nn::host(st.next_obs).contiguous();  // the terminal rule reads the host copy
     std::vector<std::int64_t> alive;
     std::vector<double> row(next.size(1));
@@ -271,27 +283,33 @@ torch::Tensor rollout_states(const dynamics::ProbabilisticEnsemble& m, const tor
       for (std::size_t k = 0; k < row.size(); ++k) row[k] = p[i * row.size() + k];
       if (!envs::is_terminal_obs(id, row.data(), static_cast<int>(row.size()))) alive.push_back(i);
     }
-    obs = st.next_obs.index_select(0, nn::to_device(torch::tensor(alive, torch::kLong)));
+    const auto keep = nn::to_device(torch::tensor(alive, torch::kLong));
+    obs = st.next_obs.index_select(0, keep);
+    prev = a.index_select(0, keep);
   }
+  if (visited_prev) *visited_prev = torch::cat(visited_p, 0);
   return torch::cat(visited, 0);
 }
 
 Eigen::MatrixXd fixed_policy_matrix(const std::vector<dynamics::ProbabilisticEnsemble>& models,
                                     const StackedModels& stacked, const torch::Tensor& starts,
-                                    const std::function<torch::Tensor(const torch::Tensor&)>& actions_of,
-                                    int steps, const envs::TaskSpec& task, const DistanceConfig& cfg,
-                                    std::uint64_t seed) {
+                                    const ActionsOf& actions_of, int steps, const envs::TaskSpec& task,
+                                    const DistanceConfig& cfg, std::uint64_t seed,
+                                    const torch::Tensor& start_prev) {
   const int n = stacked.size();
   require(static_cast<int>(models.size()) == n, "fixed_policy_matrix", std::to_string(n) + " models",
           std::to_string(models.size()));
   Eigen::MatrixXd d(n, n);
   for (int i = 0; i < n; ++i) {
+    torch::Tensor prev;
     auto states = rollout_states(
         models[i], starts, actions_of, steps, task,
-        core::stream_seed(seed, core::streams::fixed_policy_rollout, static_cast<std::uint64_t>(i)));
+        core::stream_seed(seed, core::streams::fixed_policy_rollout, static_cast<std::uint64_t>(i)),
+        start_prev, &prev);
     d.row(i) =
         distance_row(stacked, i, states, actions_of, cfg,
-                     core::stream_seed(seed, core::streams::fixed_policy_row, static_cast<std::uint64_t>(i)))
+                     core::stream_seed(seed, core::streams::fixed_policy_row, static_cast<std::uint64_t>(i)),
+                     prev)
             .transpose();
   }
   return d;

@@ -7,6 +7,7 @@
 #include "loop/policy_cache.hpp"
 #include "loop/profile.hpp"
 #include "nn/device_tensor.hpp"
+#include "rl/planner.hpp"
 
 namespace boms::loop {
 
@@ -20,31 +21,36 @@ DistanceRows::DistanceRows(const dynamics::CandidateSet& set, const data::Datase
   auto all =
       torch::from_blob(const_cast<float*>(q.observations.data()), {q.size(), q.obs_dim}, torch::kFloat);
   states_ = nn::to_device(all.index_select(0, idx).clone());
+  prev_ = rl::previous_actions(q).index_select(0, nn::to_device(idx));
 }
 
 Eigen::VectorXd DistanceRows::iteration_row(int c, const rl::PolicyPtr& policy, std::uint64_t t) const {
   const std::uint64_t dseed = core::Rng(seed_).derive(core::streams::distance, t).seed();
-  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, dseed), cfg_, dseed);
+  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, dseed), cfg_, dseed,
+                                prev_);
 }
 
 Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                                   distance::DistanceKind kind) const {
   distance::DistanceConfig k = cfg_;
   k.kind = kind;
-  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), k, seed);
+  return distance::distance_row(*stacked_, c, states_, rl::state_actions(policy, false, seed), k, seed,
+                                prev_);
 }
 
 Eigen::VectorXd DistanceRows::row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
                                   const distance::DistanceConfig& cfg) const {
   const auto m = cfg.multistep_states;
   const bool fewer = cfg.rollout_length > 1 && m > 0 && m < states_.size(0);
-  const torch::Tensor& s = fewer ? states_.narrow(0, 0, m) : states_;
-  return distance::distance_row(*stacked_, c, s, rl::state_actions(policy, false, seed), cfg, seed);
+  const torch::Tensor s = fewer ? states_.narrow(0, 0, m) : states_;
+  const torch::Tensor p = fewer ? prev_.narrow(0, 0, m) : prev_;
+  return distance::distance_row(*stacked_, c, s, rl::state_actions(policy, false, seed), cfg, seed, p);
 }
 
 Eigen::MatrixXd DistanceRows::matrix(const rl::PolicyPtr& policy, std::uint64_t seed,
                                      const distance::DistanceConfig& cfg) const {
-  return distance::distance_matrix(*stacked_, states_, rl::state_actions(policy, false, seed), cfg, seed);
+  return distance::distance_matrix(*stacked_, states_, rl::state_actions(policy, false, seed), cfg, seed,
+                                   prev_);
 }
 
 struct CandidateRows::Impl {

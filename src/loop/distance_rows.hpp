@@ -26,9 +26,10 @@ class DistanceRows {
                const distance::DistanceConfig& cfg, std::uint64_t seed);
   // The paper's row computed at iteration t of a run or a session: the
   // distance between M_c and every M_j on the states, with actions from
-  // `policy` (pi_c: an actor's stochastic draws, a planner's plans;
-  // rl::Policy::act_states), seeded by the stream ("distance", t) of the
-  // rows' seed. The overloads below take the row's seed itself.
+  // `policy` (pi_c: an actor's stochastic draws, a planner's plans from each
+  // state's previous action in the data; rl::Policy::act_states), seeded by
+  // the stream ("distance", t) of the rows' seed. The overloads below take
+  // the row's seed itself.
   Eigen::VectorXd iteration_row(int c, const rl::PolicyPtr& policy, std::uint64_t t) const;
   // A row of another distance kind on seed `seed` (the oracle's paper and RMS matrices).
   Eigen::VectorXd row(int c, const rl::PolicyPtr& policy, std::uint64_t seed,
@@ -50,7 +51,7 @@ class DistanceRows {
  private:
   std::vector<dynamics::ProbabilisticEnsemble> models_;
   std::unique_ptr<distance::StackedModels> stacked_;
-  torch::Tensor states_;
+  torch::Tensor states_, prev_;  // the states and their previous actions in the data (rl::previous_actions)
   distance::DistanceConfig cfg_;
   std::uint64_t seed_;
 };

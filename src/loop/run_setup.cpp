@@ -20,6 +20,7 @@
 #include "nn/device_tensor.hpp"
 #include "rl/actor_file.hpp"
 #include "rl/mopo.hpp"
+#include "rl/planner.hpp"
 #include "rl/policy.hpp"
 
 namespace boms::loop {
@@ -163,7 +164,7 @@ std::unique_ptr<RunContext> prepare_run(const RunOptions& o) {
 namespace {
 
 // Actions of a fixed-policy ablation (not "weights", which needs none).
-std::function<torch::Tensor(const torch::Tensor&)> fixed_actions(RunContext& c, std::uint64_t fseed) {
+distance::ActionsOf fixed_actions(RunContext& c, std::uint64_t fseed) {
   const std::string& which = c.options.distance_policy;
   if (which == "model-based")
     return rl::state_actions(c.cache->get_or_train(c.set.lowest_holdout_mse()), false, fseed);
@@ -194,10 +195,11 @@ std::optional<Eigen::MatrixXd> fixed_policy_distances(RunContext& c) {
     const std::uint64_t fseed = core::Rng(c.options.seed).derive(core::streams::fixed_policy_distance).seed();
     auto sgen = nn::make_generator(fseed);
     auto all = torch::from_blob(c.q.observations.data(), {c.q.size(), c.q.obs_dim}, torch::kFloat);
-    auto starts =
-        nn::to_device(all.index_select(0, torch::randint(c.q.size(), {10}, sgen, torch::kLong)).clone());
+    const auto idx = torch::randint(c.q.size(), {10}, sgen, torch::kLong);
+    auto starts = nn::to_device(all.index_select(0, idx).clone());
+    const auto start_prev = rl::previous_actions(c.q).index_select(0, nn::to_device(idx));
     full = distance::fixed_policy_matrix(models, c.rows->stacked(), starts, fixed_actions(c, fseed), 100,
-                                         *c.spec, c.rows->config(), fseed);
+                                         *c.spec, c.rows->config(), fseed, start_prev);
   }
   c.report.seconds_distance += core::seconds_since(t0);
   spdlog::info("distance matrix under the fixed policy '{}' ({}x{}) in {:.1f}s", c.options.distance_policy, N,

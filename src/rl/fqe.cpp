@@ -61,8 +61,11 @@ FqeResult fqe_estimate(const data::Dataset& d, Policy& policy, const FqeConfig& 
     torch::NoGradGuard ng;
     const std::uint64_t aseed = core::stream_seed(seed, core::streams::fqe_actions);
     // Every row's next state for a network (as before 0.3); the kept rows' only for an expensive policy.
-    an = policy.expensive() ? policy.act_states(next.index_select(0, keep_t), true, aseed)
-                            : policy.act_states(next, true, aseed).index_select(0, keep_t);
+    // The previous action at s' is the transition's own action a (a planner's prior reads it).
+    const auto prev = act.clamp(-1, 1);
+    an = policy.expensive()
+             ? policy.act_states(next.index_select(0, keep_t), prev.index_select(0, keep_t), true, aseed)
+             : policy.act_states(next, prev, true, aseed).index_select(0, keep_t);
     auto init_rows = initial_state_rows(d);
     init_obs = obs.index_select(0, nn::to_device(torch::tensor(init_rows, torch::kLong)));
     pi_init = policy.act_states(init_obs, true, aseed);

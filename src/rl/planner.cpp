@@ -59,6 +59,19 @@ std::vector<char> continues_previous(const data::Dataset& d) {
   return c;
 }
 
+torch::Tensor previous_actions(const data::Dataset& d) {
+  const auto n = d.size();
+  auto prev = torch::zeros({n, d.act_dim}, nn::options());
+  if (n < 2) return prev;
+  auto act = nn::to_device(
+      torch::from_blob(const_cast<float*>(d.actions.data()), {n, d.act_dim}, torch::kFloat).clamp(-1, 1));
+  const auto cont = continues_previous(d);
+  std::vector<float> mask(cont.begin(), cont.end());  // 1 where the row continues the previous one
+  auto cmask = nn::to_device(torch::tensor(mask));
+  prev.narrow(0, 1, n - 1).copy_(act.narrow(0, 0, n - 1) * cmask.narrow(0, 1, n - 1).unsqueeze(1));
+  return prev;
+}
+
 std::vector<double> truncated_returns(const data::Dataset& d, int horizon, double gamma) {
   require(horizon >= 1 && gamma > 0 && gamma <= 1, "truncated returns", "horizon >= 1 and gamma in (0, 1]",
           std::to_string(horizon) + ", " + std::to_string(gamma));
@@ -91,12 +104,7 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
       torch::from_blob(const_cast<float*>(d.observations.data()), {n, od}, torch::kFloat).clone());
   auto act = nn::to_device(
       torch::from_blob(const_cast<float*>(d.actions.data()), {n, ad}, torch::kFloat).clamp(-1, 1));
-  // The previous action within the episode (zeros at an episode's first row).
-  const auto cont = continues_previous(d);
-  auto prev = torch::zeros({n, ad}, nn::options());
-  std::vector<float> mask(cont.begin(), cont.end());  // 1 where the row continues the previous one
-  auto cmask = nn::to_device(torch::tensor(mask));
-  prev.narrow(0, 1, n - 1).copy_(act.narrow(0, 0, n - 1) * cmask.narrow(0, 1, n - 1).unsqueeze(1));
+  const auto prev = previous_actions(d);
   const auto g = truncated_returns(d, cfg.value_horizon, cfg.value_gamma);
   auto target = nn::to_device(torch::tensor(std::vector<float>(g.begin(), g.end())));
   {
@@ -351,7 +359,14 @@ torch::Tensor MppiPlanner::act(const torch::Tensor& obs, bool) {
   return prev_action_;
 }
 
-torch::Tensor MppiPlanner::act_states(const torch::Tensor& obs, bool, std::uint64_t seed) {
+torch::Tensor MppiPlanner::act_states(const torch::Tensor& obs, const torch::Tensor& prev_actions, bool,
+                                      std::uint64_t seed) {
+  if (prev_actions.defined())
+    require(prev_actions.dim() == 2 && prev_actions.size(0) == obs.size(0) &&
+                prev_actions.size(1) == model_->act_dim(),
+            "planner act_states: previous actions",
+            "[" + std::to_string(obs.size(0)) + ", " + std::to_string(model_->act_dim()) + "]",
+            "a tensor of " + std::to_string(prev_actions.numel()) + " values");
   auto gens = noise(seed, obs.size(0));
   // In chunks of states (row k keeps generator k), so memory stays bounded.
   constexpr std::int64_t kChunk = 256;
@@ -359,9 +374,9 @@ torch::Tensor MppiPlanner::act_states(const torch::Tensor& obs, bool, std::uint6
   for (std::int64_t s = 0; s < obs.size(0); s += kChunk) {
     const auto n = std::min(kChunk, obs.size(0) - s);
     std::vector<torch::Generator> g(gens.begin() + s, gens.begin() + s + n);
-    out.push_back(plan(nn::to_device(obs.narrow(0, s, n)),
-                       torch::zeros({n, model_->act_dim()}, nn::options()), torch::Tensor(), g)
-                      .select(1, 0));
+    const auto prev = prev_actions.defined() ? nn::to_device(prev_actions.narrow(0, s, n))
+                                             : torch::zeros({n, model_->act_dim()}, nn::options());
+    out.push_back(plan(nn::to_device(obs.narrow(0, s, n)), prev, torch::Tensor(), g).select(1, 0));
   }
   return torch::cat(out, 0);
 }

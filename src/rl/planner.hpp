@@ -62,6 +62,9 @@ struct PlannerPriorReport {
 // and the truncated discounted returns sum_{k < h} gamma^k r_{t+k} within each
 // episode (cut at terminals and at episode boundaries).
 std::vector<char> continues_previous(const data::Dataset& d);
+// Each row's previous action within its episode, clipped to [-1, 1] (what the
+// prior is trained on; zeros at an episode's first row): [N, ad] on the device.
+torch::Tensor previous_actions(const data::Dataset& d);
 std::vector<double> truncated_returns(const data::Dataset& d, int horizon, double gamma);
 
 // Trains the prior and the value on the dataset (its Q-learning view).
@@ -144,7 +147,11 @@ class MppiPlanner final : public Policy {
   // One planning step per row; `deterministic` is ignored: a planner's
   // actions always come from its noise stream (the seed of reset / act_states).
   torch::Tensor act(const torch::Tensor& obs, bool deterministic) override;
-  torch::Tensor act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) override;
+  // Plans each state from scratch (no previous plan) with its previous
+  // action (zeros where prev_actions is undefined), as act would mid-episode.
+  using Policy::act_states;
+  torch::Tensor act_states(const torch::Tensor& obs, const torch::Tensor& prev_actions, bool deterministic,
+                           std::uint64_t seed) override;
   bool expensive() const override { return true; }
   // The plans [B, horizon, ad] for states [B, od] with previous actions and
   // previous plans (undefined: none). Row b draws its noise from gens[b]

@@ -42,7 +42,8 @@ torch::Tensor ActorPolicy::act(const torch::Tensor& obs, bool deterministic) {
   return actor_->sample(o, *gen_).action;
 }
 
-torch::Tensor ActorPolicy::act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) {
+torch::Tensor ActorPolicy::act_states(const torch::Tensor& obs, const torch::Tensor&, bool deterministic,
+                                      std::uint64_t seed) {
   torch::NoGradGuard ng;
   const auto o = nn::to_device(obs);
   if (deterministic) return actor_->deterministic(o);
@@ -59,10 +60,11 @@ nn::TanhGaussianActor actor_of(const Policy& p, const std::string& where) {
   throw InputError(where, "an actor network policy", "a " + p.kind() + " policy");
 }
 
-std::function<torch::Tensor(const torch::Tensor&)> state_actions(PolicyPtr policy, bool deterministic,
-                                                                 std::uint64_t seed) {
-  return [policy, deterministic, seed](const torch::Tensor& obs) {
-    return policy->act_states(obs, deterministic, seed);
+std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&)> state_actions(PolicyPtr policy,
+                                                                                       bool deterministic,
+                                                                                       std::uint64_t seed) {
+  return [policy, deterministic, seed](const torch::Tensor& obs, const torch::Tensor& prev) {
+    return policy->act_states(obs, prev, deterministic, seed);
   };
 }
 

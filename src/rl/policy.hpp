@@ -26,8 +26,16 @@ class Policy {
   virtual torch::Tensor act(const torch::Tensor& obs, bool deterministic) = 0;
   // Independent states (distance rows, FQE targets): no episode state is read
   // or changed, and draws come from a generator seeded with `seed` afresh for
-  // each call, so the same states always get the same actions.
-  virtual torch::Tensor act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) = 0;
+  // each call, so the same states always get the same actions. prev_actions
+  // [batch, ad]: each state's previous action in its episode (the data's),
+  // which a planner's prior b(s, a_prev) reads and an actor ignores;
+  // undefined where it is not known (an episode's first state: 0).
+  virtual torch::Tensor act_states(const torch::Tensor& obs, const torch::Tensor& prev_actions,
+                                   bool deterministic, std::uint64_t seed) = 0;
+  // The same with no previous actions known.
+  torch::Tensor act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) {
+    return act_states(obs, torch::Tensor(), deterministic, seed);
+  }
   // True when act_states costs far more than a network pass (a planner).
   virtual bool expensive() const { return false; }
 };
@@ -40,7 +48,9 @@ class ActorPolicy final : public Policy {
   std::string kind() const override { return "actor"; }
   void reset(int batch, std::uint64_t seed) override;
   torch::Tensor act(const torch::Tensor& obs, bool deterministic) override;
-  torch::Tensor act_states(const torch::Tensor& obs, bool deterministic, std::uint64_t seed) override;
+  using Policy::act_states;
+  torch::Tensor act_states(const torch::Tensor& obs, const torch::Tensor& prev_actions, bool deterministic,
+                           std::uint64_t seed) override;
   const nn::TanhGaussianActor& actor() const { return actor_; }
 
  private:
@@ -52,10 +62,11 @@ PolicyPtr make_actor_policy(nn::TanhGaussianActor actor);
 // The actor of an ActorPolicy; an InputError naming `where` for a policy of another kind.
 nn::TanhGaussianActor actor_of(const Policy& p, const std::string& where);
 
-// act_states as a function of the states alone, for distance rows and the
-// fixed-policy ablations (distance::distance_row's actions_of).
-std::function<torch::Tensor(const torch::Tensor&)> state_actions(PolicyPtr policy, bool deterministic,
-                                                                 std::uint64_t seed);
+// act_states as a function of the states and their previous actions, for
+// distance rows and the fixed-policy ablations (distance::ActionsOf).
+std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&)> state_actions(PolicyPtr policy,
+                                                                                       bool deterministic,
+                                                                                       std::uint64_t seed);
 
 // A Policy as a batch policy for envs::run_episodes: reset(rows, seed) at the
 // first call, then act at every step.
