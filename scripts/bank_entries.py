@@ -8,7 +8,13 @@ the same seed: results/banks/entries/README.md), this writes those entries
 back, so that a build keeps what still holds and recomputes only the rest:
 
     /usr/bin/python3 scripts/bank_entries.py results/banks/crn/BANK.json \\
-        runs/bank-BANK/candidates/manifest.json runs/bank-BANK/bank [--episodes-only]
+        runs/bank-BANK/candidates/manifest.json runs/NAME/bank \\
+        --policies runs/bank-BANK/policies [--episodes-only]
+
+--policies names the policy folder as the build will (its --policies, or
+runs/NAME/policies without it): a build reuses an entry only if the entry
+names its policy file by that path. Without it, the bank's own path is
+taken, relative to the bank file.
 
 --episodes-only keeps the episodes and drops the rows, matrices and FQE
 estimate, so the build asks the policies again (for a fix in how they are
@@ -31,7 +37,7 @@ def fail(msg):
     sys.exit(f"bank_entries.py: {msg}")
 
 
-def entries(bank, manifest, bank_path, episodes_only):
+def entries(bank, manifest, bank_path, episodes_only, policies=None):
     cands = bank.get("candidates")
     if not isinstance(cands, list) or not cands:
         fail(f"{bank_path}: expected a list of candidates, found {type(cands).__name__}")
@@ -42,7 +48,8 @@ def entries(bank, manifest, bank_path, episodes_only):
     base = os.path.dirname(bank_path)
     out = []
     for i, c in enumerate(cands):
-        policy = os.path.relpath(os.path.normpath(os.path.join(base, c["policy"])))
+        policy = (policies.rstrip("/") + "/" + os.path.basename(c["policy"]) if policies else
+                  os.path.relpath(os.path.normpath(os.path.join(base, c["policy"]))))
         h = mc[i]["hash"]
         if not os.path.basename(policy).startswith(h + "-"):
             fail(f"candidate {i}: the bank's policy file {os.path.basename(policy)} is not of "
@@ -72,6 +79,7 @@ def main():
     ap.add_argument("bank")
     ap.add_argument("manifest", help="the retrained candidates' manifest.json")
     ap.add_argument("out", help="the bank's work folder (runs/bank-NAME/bank)")
+    ap.add_argument("--policies", help="the policy folder as the build names it (its --policies)")
     ap.add_argument("--episodes-only", action="store_true",
                     help="keep only the episodes: rows, matrices and the FQE estimate are recomputed")
     a = ap.parse_args()
@@ -81,7 +89,7 @@ def main():
     except (OSError, json.JSONDecodeError) as e:
         fail(str(e))
     os.makedirs(a.out, exist_ok=True)
-    es = entries(bank, manifest, a.bank, a.episodes_only)
+    es = entries(bank, manifest, a.bank, a.episodes_only, a.policies)
     for i, j in enumerate(es):
         path = os.path.join(a.out, f"candidate-{i}.json")
         if os.path.exists(path):

@@ -49,7 +49,7 @@ def main():
 
     for episodes_only in (False, True):
         shutil.rmtree(entries)
-        run(["/usr/bin/python3", script, "marked.json", manifest, entries] +
+        run(["/usr/bin/python3", script, "marked.json", manifest, entries, "--policies", "runs/tiny/policies"] +
             (["--episodes-only"] if episodes_only else []))
         run(build)
         again = json.load(open(out))
