@@ -70,6 +70,9 @@ add_test(NAME BankEntries.UnpackedEntriesResumeABuild
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_entries.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test_tmp/bank_entries)
 set_tests_properties(BankEntries.UnpackedEntriesResumeABuild PROPERTIES LABELS test_bank_build TIMEOUT 900)
+add_test(NAME BankDiff.KnownChangesOfHandMadeBanks
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_diff.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(BankDiff.KnownChangesOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 60)
 add_test(NAME BankReading.KnownReadingsOfHandMadeBanks
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_reading.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(BankReading.KnownReadingsOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 120)
