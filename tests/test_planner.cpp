@@ -55,20 +55,25 @@ rl::PlannerConfig small_planner() {
 
 double max_abs(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
+// Two episodes of a 1-d task: rows 0-2 (terminal at 2), rows 3-4 (a timeout at 4).
+data::Dataset two_episodes(std::vector<float> actions, std::vector<float> rewards) {
+  data::Dataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  d.observations = {0, 1, 2, 10, 11};
+  d.next_observations = {1, 2, 3, 11, 12};
+  d.actions = std::move(actions);
+  d.rewards = std::move(rewards);
+  d.terminals = {0, 0, 1, 0, 0};
+  d.timeouts = {0, 0, 0, 0, 1};
+  return d;
+}
+
 }  // namespace
 
 // The truncated returns the value fits: sums within an episode, cut at its end.
 TEST(PlannerPrior, TruncatedReturnsStopAtEpisodeEnds) {
-  data::Dataset d;
-  d.obs_dim = 1;
-  d.act_dim = 1;
-  // Two episodes: rows 0-2 (terminal at 2), rows 3-4 (a timeout at 4).
-  d.observations = {0, 1, 2, 10, 11};
-  d.next_observations = {1, 2, 3, 11, 12};
-  d.actions = {0, 0, 0, 0, 0};
-  d.rewards = {1, 2, 4, 8, 16};
-  d.terminals = {0, 0, 1, 0, 0};
-  d.timeouts = {0, 0, 0, 0, 1};
+  const auto d = two_episodes({0, 0, 0, 0, 0}, {1, 2, 4, 8, 16});
   const auto cont = rl::continues_previous(d);
   EXPECT_EQ(std::vector<char>(cont.begin(), cont.end()), (std::vector<char>{0, 1, 1, 0, 1}));
   const auto g = rl::truncated_returns(d, 2, 0.5);
@@ -329,15 +334,7 @@ TEST(Planner, ActStatesPlansFromTheGivenPreviousActions) {
 // The previous action of each row within its episode, clipped as the prior
 // is trained on it; 0 at an episode's first row.
 TEST(PlannerPrior, PreviousActionsAreEachEpisodesOwn) {
-  data::Dataset d;
-  d.obs_dim = 1;
-  d.act_dim = 1;
-  d.observations = {0, 1, 2, 10, 11};
-  d.next_observations = {1, 2, 3, 11, 12};
-  d.actions = {0.5f, -2.0f, 0.25f, 0.75f, 0.125f};
-  d.rewards = {0, 0, 0, 0, 0};
-  d.terminals = {0, 0, 1, 0, 0};
-  d.timeouts = {0, 0, 0, 0, 0};
+  const auto d = two_episodes({0.5f, -2.0f, 0.25f, 0.75f, 0.125f}, {0, 0, 0, 0, 0});
   const auto prev = rl::previous_actions(d).squeeze(1);
   const std::vector<float> want{0.0f, 0.5f, -1.0f, 0.0f, 0.75f};
   ASSERT_EQ(prev.size(0), 5);
