@@ -180,6 +180,11 @@ void compute_entry(loop::RunContext& c, const std::string& work, int i, const Ep
                               {"holdout_mse", c.set.candidates[i].holdout_mse},
                               {"rows", json::object()}});
   if (stale_queries(c, j)) {  // keeps the episodes; the rows, matrices and estimate are asked again
+    if (j.contains("returns"))
+      spdlog::info(
+          "candidate {}: its rows and FQE estimate asked the planner with a previous action of 0; "
+          "keeping its episodes, asking again with the data's",
+          i);
     j["rows"] = json::object();
     j.erase("matrices");
     j.erase("fqe");
