@@ -88,8 +88,12 @@ def main():
         manifest = json.load(open(a.manifest))
     except (OSError, json.JSONDecodeError) as e:
         fail(str(e))
+    try:
+        es = entries(bank, manifest, a.bank, a.episodes_only, a.policies)
+    except (KeyError, IndexError, TypeError) as e:
+        fail(f"{a.bank} or {a.manifest}: expected a boms-bank/1 bank and a candidate manifest, "
+             f"found no field {e} where a candidate needs one")
     os.makedirs(a.out, exist_ok=True)
-    es = entries(bank, manifest, a.bank, a.episodes_only, a.policies)
     for i, j in enumerate(es):
         path = os.path.join(a.out, f"candidate-{i}.json")
         if os.path.exists(path):

@@ -77,6 +77,13 @@ def main():
     if "not of candidate hash 0123456789abcdef" not in msg:
         bad.append(f"no refusal of another candidate set: {msg.strip()}")
 
+    torn = json.loads(json.dumps(first))
+    del torn["candidates"][0]["policy"]
+    json.dump(torn, open("torn.json", "w"))
+    msg = run(["/usr/bin/python3", script, "torn.json", manifest, "fresh"], expect_ok=False)
+    if "expected a boms-bank/1 bank" not in msg:
+        bad.append(f"no clear error for a bank without policy fields: {msg.strip()}")
+
     if bad:
         sys.exit("\n".join(bad))
     print("bank_entries.py: round trip, --episodes-only and refusals as expected")
