@@ -65,7 +65,12 @@ def main():
         sys.exit(f"bank_diff.py: {e}")
     print("| quantity | Pearson old / new | Spearman | mean ratio new / old | lowest Pearson of one row |")
     print("|---|---|---|---|---|")
-    for label, p, s, r, low in rows_of(old, new):
+    try:
+        rows = rows_of(old, new)
+    except (KeyError, IndexError, TypeError, ValueError) as e:
+        sys.exit(f"bank_diff.py: expected two boms-bank/1 banks of the same candidates, found a candidate "
+                 f"or distance matrix without {e}")
+    for label, p, s, r, low in rows:
         print(f"| {label} | {p:+.3f} | {s:+.3f} | {r:.3f} | {'' if low is None else f'{low:+.3f}'} |")
 
 

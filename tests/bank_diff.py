@@ -48,6 +48,13 @@ def main():
         rc, _, out = table(script, a, e)
         if rc == 0 or "6 candidates in the old bank, 5 in the new one" not in out:
             bad.append(f"banks of other sizes not refused: {out.strip()}")
+        t = os.path.join(d, "torn.json")
+        torn = json.load(open(a))
+        del torn["candidates"][2]["fqe"]
+        json.dump(torn, open(t, "w"))
+        rc, _, out = table(script, a, t)
+        if rc == 0 or "expected two boms-bank/1 banks" not in out:
+            bad.append(f"a candidate without an FQE estimate not refused clearly: {out.strip()}")
     if bad:
         sys.exit("\n".join(bad))
     print("bank_diff.py: identical, doubled, reversed and mismatched banks read as expected")
