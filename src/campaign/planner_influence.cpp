@@ -16,7 +16,8 @@ namespace boms::campaign {
 namespace {
 
 // Data rows that continue an episode, `n` of them drawn without replacement
-// (all of them when there are fewer): their observations and previous actions.
+// (all of them when there are fewer): their observations and previous actions
+// (rl::previous_actions, what the prior is trained on).
 void draw_states(const data::Dataset& d, int n, std::uint64_t seed, torch::Tensor& obs, torch::Tensor& prev) {
   const auto cont = rl::continues_previous(d);
   std::vector<std::int64_t> rows;
@@ -26,13 +27,13 @@ void draw_states(const data::Dataset& d, int n, std::uint64_t seed, torch::Tenso
   core::Rng rng = core::Rng(seed).derive(core::streams::influence_states);
   const auto perm = rng.permutation(static_cast<int>(rows.size()));
   const auto B = std::min<std::int64_t>(n, static_cast<std::int64_t>(rows.size()));
-  obs = torch::empty({B, d.obs_dim});
-  prev = torch::empty({B, d.act_dim});
-  for (std::int64_t b = 0; b < B; ++b) {
-    const auto t = rows[perm[b]];
-    std::copy_n(d.observations.data() + t * d.obs_dim, d.obs_dim, obs[b].data_ptr<float>());
-    std::copy_n(d.actions.data() + (t - 1) * d.act_dim, d.act_dim, prev[b].data_ptr<float>());
-  }
+  std::vector<std::int64_t> picked;
+  for (std::int64_t b = 0; b < B; ++b) picked.push_back(rows[perm[b]]);
+  const auto idx = torch::tensor(picked, torch::kLong);
+  auto all =
+      torch::from_blob(const_cast<float*>(d.observations.data()), {d.size(), d.obs_dim}, torch::kFloat);
+  obs = all.index_select(0, idx).clone();
+  prev = rl::previous_actions(d).index_select(0, nn::to_device(idx));
 }
 
 // The generators of draw r: row b's from stream "row" b of "influence-noise" r.
