@@ -73,6 +73,9 @@ set_tests_properties(BankEntries.UnpackedEntriesResumeABuild PROPERTIES LABELS t
 add_test(NAME BankDiff.KnownChangesOfHandMadeBanks
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_diff.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(BankDiff.KnownChangesOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 60)
+add_test(NAME BankAddDistance.CopyReplaysAsItsSource
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_add_distance.py $<TARGET_FILE:boms> ${PROJECT_SOURCE_DIR})
+set_tests_properties(BankAddDistance.CopyReplaysAsItsSource PROPERTIES LABELS bank_tables TIMEOUT 120)
 add_test(NAME BankReading.KnownReadingsOfHandMadeBanks
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bank_reading.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(BankReading.KnownReadingsOfHandMadeBanks PROPERTIES LABELS bank_tables TIMEOUT 120)
