@@ -37,7 +37,8 @@ where shared seeds make the episodes alike); ICC(1) of the true value by ensembl
 95% interval (the F-distribution one of Shrout and Fleiss, 1979: wide with
 3 ensembles) and a one-sided permutation p over 2,000 relabellings; the
 premise of the paper distance (Spearman, permutation p, the null's 5-95%
-range) and the range over the other variants; the paper distance within
+range), its 95% interval over 1,000 resamplings of the stored episodes (how
+far episode noise alone moves it) and the range over the other variants; the paper distance within
 ensembles over between them; the Spearman correlation with the true values
 of Validation's score (-holdout MSE) and OPE's (FQE); and normalized regret
 of BOMS (paper preset, with its paired marks), Random, Validation and OPE;
@@ -68,6 +69,7 @@ ACTION_PREMISE_ROW = ("premise of the policies' action distance (boms policies i
 ZERO_PREV_ROW = ("planner actions with a previous action of 0 (how banks without previous_actions = data "
                  "asked them): RMS gap to the actions with the data's previous action")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
+PREMISE_CI_ROW = "premise, paper distance: 95% interval over resampled episodes (bootstrap)"
 
 
 def label_in(tables, n, best):
@@ -133,6 +135,9 @@ def reading(path, tables, behavior, group=10):
         out["premise, paper distance: Spearman, permutation p"] = \
             f"{float(p['spearman']):+.3f}, p = {float(p['p_value']):.2f} (null 5-95% " \
             f"[{float(p['null_lo']):+.2f}, {float(p['null_hi']):+.2f}])"
+    ci = premise_interval(b)
+    if ci is not None:
+        out[PREMISE_CI_ROW] = f"[{ci[0]:+.2f}, {ci[1]:+.2f}]"
     others = [r for r in prem if r["variant"] != "paper"]
     if others:
         s = [float(r["spearman"]) for r in others]
@@ -248,6 +253,43 @@ def action_premise(d, j, shuffles=2000, seed=0):
         null.append(spearman(d[iu], np.abs(q[:, None] - q[None, :])[iu]))
     null = np.array(null)
     return rho, (1 + np.sum(null >= rho)) / (1 + shuffles), np.percentile(null, 5), np.percentile(null, 95)
+
+
+def premise_interval(bank, boots=1000, seed=0):
+    """The paper distance's premise (Spearman of d(i, k), row i under candidate i's policy, with |J_i - J_k|
+    over the ordered pairs, as the tables') recomputed on true values from resampled episodes: each
+    candidate's stored returns drawn with replacement, one draw of episode indices for every candidate
+    where the bank shares its evaluation seeds (episode k is the same start and noise for all), a draw of
+    its own otherwise. Its 2.5-97.5% range says how far episode noise alone moves the premise; None where
+    the bank has no paper distance or a candidate fewer than 2 returns."""
+    c = bank["candidates"]
+    if "paper" not in bank.get("distances", {}) or any(len(x["returns"]) < 2 for x in c):
+        return None
+    n = len(c)
+    off = ~np.eye(n, dtype=bool)
+    rd = average_ranks(np.array(bank["distances"]["paper"], dtype=float)[off])
+    lens = {len(x["returns"]) for x in c}
+    paired = bank.get("built_with", {}).get("evaluation_seeds") == "shared" and len(lens) == 1
+    rng = np.random.default_rng(seed)
+    rhos = []
+    for _ in range(boots):
+        if paired:
+            R = np.array([x["returns"] for x in c], dtype=float)
+            J = R[:, rng.integers(0, R.shape[1], R.shape[1])].mean(axis=1)
+        else:
+            J = np.array([np.mean(np.asarray(x["returns"], float)[rng.integers(0, len(x["returns"]),
+                                                                                len(x["returns"]))]) for x in c])
+        gaps = np.abs(J[:, None] - J[None, :])[off]
+        rhos.append(np.corrcoef(rd, average_ranks(gaps))[0, 1])
+    return np.percentile(rhos, 2.5), np.percentile(rhos, 97.5)
+
+
+def average_ranks(x):
+    """Ranks 0..n-1 of x, tied values sharing the mean of their ranks (Spearman's convention)."""
+    r = np.empty(len(x))
+    r[np.argsort(x, kind="stable")] = np.arange(len(x))
+    _, inv = np.unique(x, return_inverse=True)
+    return (np.bincount(inv, weights=r) / np.bincount(inv))[inv]
 
 
 def same_policies(a, b):

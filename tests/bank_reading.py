@@ -4,7 +4,9 @@ ensembles of 10 whose true values are 100 and 200 (ICC(1) = 1 up to the
 episode noise, within / between distance 1 / 2), Validation's score ordered
 as the true values and OPE's against them, and the bank's row found in the
 tables by its candidate count and best value, not by its name; the picks'
-success rates where the tables hold success.csv.
+success rates where the tables hold success.csv; the premise's interval
+over resampled episodes, which is a single value where every between-ensemble
+gap exceeds every within-ensemble one whatever the episodes drawn.
 
 usage: tests/bank_reading.py SOURCE_DIR"""
 import json
@@ -126,6 +128,11 @@ def main():
         "success rate (%) of the pick: BOMS T = 5 / 10 / 20; Random T = 20; Validation / OPE; best candidate / "
         "highest": ("15.0 / 20.0 / 30.0; 7.5; 0.0 / 2.0; 40.0 / 44.0", ""),
     }
+    # Distance 1 within an ensemble, 2 between; gaps within <= 1.8 + 2, between >= 98: every resampling ranks
+    # the 180 within pairs below the 200 between ones, so the interval is the Spearman of that split.
+    split = np.corrcoef(np.r_[np.zeros(180), np.ones(200)], np.arange(380.0))[0, 1]
+    want["premise, paper distance: 95% interval over resampled episodes (bootstrap)"] = \
+        (f"[{split:+.2f}, {split:+.2f}]", f"[{split:+.2f}, {split:+.2f}]")
     failures = []
     for k, (a, b) in want.items():
         got = rows.get(k)
