@@ -37,8 +37,10 @@ where shared seeds make the episodes alike); ICC(1) of the true value by ensembl
 95% interval (the F-distribution one of Shrout and Fleiss, 1979: wide with
 3 ensembles) and a one-sided permutation p over 2,000 relabellings; the
 premise of the paper distance (Spearman, permutation p, the null's 5-95%
-range), its 95% interval over 1,000 resamplings of the stored episodes (how
-far episode noise alone moves it) and the range over the other variants; the paper distance within
+range), the same premise recomputed on 1,000 resamplings of the stored
+episodes (median and 2.5-97.5% points: how far the episodes drawn move
+it; resampling adds noise, so on a noisy bank they centre below the
+premise) and the range over the other variants; the paper distance within
 ensembles over between them; the Spearman correlation with the true values
 of Validation's score (-holdout MSE) and OPE's (FQE); and normalized regret
 of BOMS (paper preset, with its paired marks), Random, Validation and OPE;
@@ -69,7 +71,8 @@ ACTION_PREMISE_ROW = ("premise of the policies' action distance (boms policies i
 ZERO_PREV_ROW = ("planner actions with a previous action of 0 (how banks without previous_actions = data "
                  "asked them): RMS gap to the actions with the data's previous action")
 ICC_ROW = "ICC(1) of the true value by ensemble (group means; 95% interval, permutation p)"
-PREMISE_CI_ROW = "premise, paper distance: 95% interval over resampled episodes (bootstrap)"
+PREMISE_CI_ROW = ("premise, paper distance, recomputed on resampled episodes: median [2.5%, 97.5%] "
+                  "(how far the episodes drawn move it)")
 
 
 def label_in(tables, n, best):
@@ -137,7 +140,7 @@ def reading(path, tables, behavior, group=10):
             f"[{float(p['null_lo']):+.2f}, {float(p['null_hi']):+.2f}])"
     ci = premise_interval(b)
     if ci is not None:
-        out[PREMISE_CI_ROW] = f"[{ci[0]:+.2f}, {ci[1]:+.2f}]"
+        out[PREMISE_CI_ROW] = f"{ci[2]:+.2f} [{ci[0]:+.2f}, {ci[1]:+.2f}]"
     others = [r for r in prem if r["variant"] != "paper"]
     if others:
         s = [float(r["spearman"]) for r in others]
@@ -260,7 +263,10 @@ def premise_interval(bank, boots=1000, seed=0):
     over the ordered pairs, as the tables') recomputed on true values from resampled episodes: each
     candidate's stored returns drawn with replacement, one draw of episode indices for every candidate
     where the bank shares its evaluation seeds (episode k is the same start and noise for all), a draw of
-    its own otherwise. Its 2.5-97.5% range says how far episode noise alone moves the premise; None where
+    its own otherwise. Returns the 2.5% and 97.5% points and the median of the resampled premises: how far
+    the particular episodes drawn move the premise. Not a confidence interval for the premise of noise-free
+    true values: resampling adds episode noise to true values that already hold some, and noise pulls a rank
+    correlation toward 0, so on a noisy bank the resampled premises centre below the bank's own. None where
     the bank has no paper distance or a candidate fewer than 2 returns."""
     c = bank["candidates"]
     if "paper" not in bank.get("distances", {}) or any(len(x["returns"]) < 2 for x in c):
@@ -281,7 +287,7 @@ def premise_interval(bank, boots=1000, seed=0):
                                                                                 len(x["returns"]))]) for x in c])
         gaps = np.abs(J[:, None] - J[None, :])[off]
         rhos.append(np.corrcoef(rd, average_ranks(gaps))[0, 1])
-    return np.percentile(rhos, 2.5), np.percentile(rhos, 97.5)
+    return np.percentile(rhos, 2.5), np.percentile(rhos, 97.5), float(np.median(rhos))
 
 
 def average_ranks(x):

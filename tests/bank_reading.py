@@ -4,9 +4,9 @@ ensembles of 10 whose true values are 100 and 200 (ICC(1) = 1 up to the
 episode noise, within / between distance 1 / 2), Validation's score ordered
 as the true values and OPE's against them, and the bank's row found in the
 tables by its candidate count and best value, not by its name; the picks'
-success rates where the tables hold success.csv; the premise's interval
-over resampled episodes, which is a single value where every between-ensemble
-gap exceeds every within-ensemble one whatever the episodes drawn.
+success rates where the tables hold success.csv; the premise recomputed on
+resampled episodes, a single value where every between-ensemble gap exceeds
+every within-ensemble one whatever the episodes drawn.
 
 usage: tests/bank_reading.py SOURCE_DIR"""
 import json
@@ -128,12 +128,17 @@ def main():
         "success rate (%) of the pick: BOMS T = 5 / 10 / 20; Random T = 20; Validation / OPE; best candidate / "
         "highest": ("15.0 / 20.0 / 30.0; 7.5; 0.0 / 2.0; 40.0 / 44.0", ""),
     }
-    # Distance 1 within an ensemble, 2 between; gaps within <= 1.8 + 2, between >= 98: every resampling ranks
-    # the 180 within pairs below the 200 between ones, so the interval is the Spearman of that split.
-    split = np.corrcoef(np.r_[np.zeros(180), np.ones(200)], np.arange(380.0))[0, 1]
-    want["premise, paper distance: 95% interval over resampled episodes (bootstrap)"] = \
-        (f"[{split:+.2f}, {split:+.2f}]", f"[{split:+.2f}, {split:+.2f}]")
     failures = []
+    # Distance 1 within an ensemble, 2 between; gaps within <= 1.8 + 2, between >= 98: every resampling ranks
+    # the 180 within pairs below the 200 between ones, so the median and both points are the Spearman of that
+    # split.
+    split = np.corrcoef(np.r_[np.zeros(180), np.ones(200)], np.arange(380.0))[0, 1]
+    ci = rows.get("premise, paper distance, recomputed on resampled episodes: median [2.5%, 97.5%] (how far the "
+                  "episodes drawn move it)")
+    got = [[float(x) for x in cell.replace("[", " ").replace("]", " ").replace(",", " ").split()]
+           for cell in ci] if ci else []
+    if len(got) != 2 or any(len(g) != 3 or max(abs(x - split) for x in g) > 0.006 for g in got):
+        failures.append(f"resampled premise: expected {split:+.3f} [{split:+.3f}, {split:+.3f}] in both, got {ci}")
     for k, (a, b) in want.items():
         got = rows.get(k)
         if not got or not got[0].startswith(a) or not got[1].startswith(b):
@@ -157,7 +162,7 @@ def main():
                         f"{inf_refused.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 6 - len(failures)} of {len(want) + 6} readings as expected")
+    print(f"bank_reading: {len(want) + 7 - len(failures)} of {len(want) + 7} readings as expected")
     return 1 if failures else 0
 
 
