@@ -276,11 +276,11 @@ def premise_interval(bank, boots=1000, seed=0):
     rd = average_ranks(np.array(bank["distances"]["paper"], dtype=float)[off])
     lens = {len(x["returns"]) for x in c}
     paired = bank.get("built_with", {}).get("evaluation_seeds") == "shared" and len(lens) == 1
+    R = np.array([x["returns"] for x in c], dtype=float) if paired else None
     rng = np.random.default_rng(seed)
     rhos = []
     for _ in range(boots):
         if paired:
-            R = np.array([x["returns"] for x in c], dtype=float)
             J = R[:, rng.integers(0, R.shape[1], R.shape[1])].mean(axis=1)
         else:
             J = np.array([np.mean(np.asarray(x["returns"], float)[rng.integers(0, len(x["returns"]),
