@@ -19,7 +19,7 @@ premise has a permutation p < 0.05, and the (variant, bank) pairs that do
 scripts/select_variants.sh, the banks where the variant's BOMS row is ahead
 of / behind the paper preset at T = 20 (+B / -B in regret.md).
 
-With --claims [TABLES_DIR [ADROIT_TABLES [DOOR_TABLES]]] (defaults
+With --claims [TABLES_DIR [ADROIT_TABLES [DOOR_TABLES]]] [--unscored DIR] (defaults
 results/banks/tables, results/banks/adroit/tables and
 results/banks/metaworld/tables, the v2 banks): the paper's claims, each with
 the paper's number and ours on the banks present, stated met, not met, or
@@ -38,6 +38,10 @@ open (too few banks to decide either way):
   7. pen: BOMS ahead of Validation and OPE at T = 20 on the three pen banks;
   8. door: the success rate of BOMS's pick at T = 20 (the paper: 16.3%,
      Validation and OPE 0%) above Validation's and OPE's by 2 standard errors.
+--unscored DIR: a folder of MuJoCo bank files that are built but cannot be
+scored (every candidate's true value <= 0: the paper's normalized regret is
+undefined and boms bench refuses them); each counts as built and not holding
+the 7-of-9 claims, and makes the mean-regret claim undefined.
 "Ahead" is the tables' paired mark (+R, +V, +O; +P / -P in a kernel-VARIANT
 table: the variant against the paper distance; beyond 2 standard errors).
 
@@ -46,6 +50,8 @@ kernel-paper-alpha10 and kernel-paper-alpha0.1 folders of TABLES_DIR) next to
 the paper's Table 5 at T = 20, and the alpha with the lowest regret on each.
 """
 import csv
+import glob
+import json
 import os
 import sys
 
@@ -165,16 +171,31 @@ def variant_counts(dirs):
 MUJOCO = [k for k in PAPER if k.split("-")[0] in ("walker2d", "hopper", "halfcheetah")]
 
 
-def count_claim(name, ok, seen, need=7, total=9):
-    """A claim 'at least NEED of TOTAL banks': met, not met or open on the banks seen."""
-    good = sum(ok)
+def count_claim(name, ok, seen, need=7, total=9, unscored=0):
+    """A claim 'at least NEED of TOTAL banks': met, not met or open on the banks seen. An unscored bank
+    (unscored_banks) is built but cannot hold the claim: it counts as seen and not met."""
+    good, seen = sum(ok), seen + unscored
     if good >= need:
         state = "met"
     elif good + (total - seen) < need:
         state = "not met"
     else:
         state = f"open ({total - seen} of {total} banks not built)"
-    print(f"| {name} | at least {need} of {total} | {good} of {seen} built | {state} |")
+    extra = f" ({unscored} unscored)" if unscored else ""
+    print(f"| {name} | at least {need} of {total} | {good} of {seen} built{extra} | {state} |")
+
+
+def unscored_banks(d, scored):
+    """MuJoCo banks in folder D (--unscored; None: none): built, but every candidate's true value is
+    <= 0, so the paper's normalized regret (100 = a return of 0) is undefined and boms bench refuses
+    them. {paper key: best true value}, without banks in SCORED."""
+    out = {}
+    for path in sorted(glob.glob(os.path.join(d, "*.json")) if d else []):
+        bank = json.load(open(path))
+        key = paper_key(bank["dataset"])
+        if key in MUJOCO and key not in scored:
+            out[key] = max(sum(c["returns"]) / len(c["returns"]) for c in bank["candidates"])
+    return out
 
 
 def variant_marks(d, variant, banks):
@@ -187,12 +208,12 @@ def variant_marks(d, variant, banks):
     return {b: marks[(label, "BOMS T = 20")] for b, label in banks.items() if (label, "BOMS T = 20") in marks}
 
 
-def variant_claim(d, banks, name, variants, ok):
+def variant_claim(d, banks, name, variants, ok, lost=()):
     """A claim about the paper distance against kernel variants at T = 20, 'at least 7 of 9': a bank
     counts where it holds every variant's table and ok(marks of each variant) holds for all of them."""
     per = [variant_marks(d, v, banks) for v in variants]
     seen = [b for b in banks if all(b in m for m in per)]
-    count_claim(name, [all(ok(m[b]) for m in per) for b in seen], len(seen))
+    count_claim(name, [all(ok(m[b]) for m in per) for b in seen], len(seen), unscored=len(lost))
     ahead = sum(all("-P" in m[b] for m in per) for b in seen)
     behind = sum(any("+P" in m[b] for m in per) for b in seen)
     return f"{name}: the paper distance ahead of all of {', '.join(variants)} on {ahead}, behind one on {behind}"
@@ -269,7 +290,7 @@ def noise_note(d, label):
             f"{len(flat)} of {len(rows)} banks" + (f" ({', '.join(flat)})" if flat else ""))
 
 
-def claims(d, adroit=None, door=None):
+def claims(d, adroit=None, door=None, unscored=None):
     cells, marks = {}, read_marks(os.path.join(d, "regret.md"))
     for r in csv.DictReader(open(os.path.join(d, "regret.csv"))):
         cells[(paper_key(r["dataset"]), r["method"], int(r["T"]))] = float(r["mean"])
@@ -281,28 +302,32 @@ def claims(d, adroit=None, door=None):
     print("| claim (paper) | paper | ours | state |")
     print("|---|---|---|---|")
     m = lambda b, col: marks.get((banks[b], col), set())
+    lost = unscored_banks(unscored, banks)
     count_claim("BOMS ahead of Random at T = 5 and T = 10",
-                ["+R" in m(b, "BOMS T = 5") and "+R" in m(b, "BOMS T = 10") for b in banks], len(banks))
+                ["+R" in m(b, "BOMS T = 5") and "+R" in m(b, "BOMS T = 10") for b in banks], len(banks),
+                unscored=len(lost))
     count_claim("BOMS ahead of Validation, OPE and Random at T = 20",
-                [{"+R", "+V", "+O"} <= m(b, "BOMS T = 20") for b in banks], len(banks))
+                [{"+R", "+V", "+O"} <= m(b, "BOMS T = 20") for b in banks], len(banks), unscored=len(lost))
     paper_mean = sum(float(PAPER[k][2]) for k in MUJOCO) / len(MUJOCO)
     ours = [cells[(b, "boms", 20)] for b in banks if (b, "boms", 20) in cells]
     mean = sum(ours) / len(ours) if ours else float("nan")
     state = ("met" if mean <= 15.7 else "not met") if len(ours) == len(MUJOCO) else \
+        f"undefined ({len(lost)} bank(s) unscored)" if lost else \
         f"open ({len(MUJOCO) - len(ours)} of {len(MUJOCO)} banks not built)"
     print(f"| mean normalized regret of BOMS at T = 20 | <= 15.7 (Table 2: {paper_mean:.1f}) "
           f"| {mean:.1f} over {len(ours)} bank(s) | {state} |")
     notes = [
         # Its Figure 3 (rollout length): l = 1 has the best regret, l = 5 and 20 progress more slowly.
         variant_claim(d, banks, "one-step distance ahead of l = 5 and l = 20 at T = 20", ["paper-l5", "paper-l20"],
-                      lambda mk: "-P" in mk),
+                      lambda mk: "-P" in mk, lost),
         # Its Table 5: alpha changes the picks, "though the influence is not significant"; alpha = 1 is good.
         variant_claim(d, banks, "alpha = 1 not behind alpha = 0.1 or 10 at T = 20",
-                      ["paper-alpha0.1", "paper-alpha10"], lambda mk: "+P" not in mk),
+                      ["paper-alpha0.1", "paper-alpha10"], lambda mk: "+P" not in mk, lost),
         # Its Figure 2: the model-induced distance has better regret than the four heuristics "across
         # almost all tasks".
         variant_claim(d, banks, "model-induced distance ahead of weights and fixed-policy distances at T = 20",
-                      ["weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"], lambda mk: "-P" in mk),
+                      ["weights", "fixed-model-based", "fixed-model-free", "fixed-uniform"], lambda mk: "-P" in mk,
+                      lost),
     ]
     notes += [n for n in (independent_note(d, "MuJoCo"), independent_note(adroit, "pen"),
                           independent_note(door, "door"), noise_note(d, "MuJoCo"), noise_note(adroit, "pen"),
@@ -310,6 +335,9 @@ def claims(d, adroit=None, door=None):
     pen_claim(adroit)
     door_claim(door)
     print(f"\nBanks read ({len(banks)} of {len(MUJOCO)}): {', '.join(banks.values()) or 'none'}")
+    for k, best in lost.items():
+        print(f"- {k}: built, unscored (every candidate's true value <= 0, best {best:.1f}: the paper's "
+              "normalized regret is undefined); it counts as not holding the claims it cannot be read on")
     for n in notes:
         print(f"- {n}")
 
@@ -317,9 +345,18 @@ def claims(d, adroit=None, door=None):
 def main():
     args = sys.argv[1:]
     if args and args[0] == "--claims":
-        rest = args[1:] + [None] * 3
+        rest, unscored = args[1:], None
+        if "--unscored" in rest:
+            i = rest.index("--unscored")
+            if i + 1 >= len(rest):
+                sys.exit("paper_table.py --claims: --unscored expects a folder of bank files, found nothing")
+            unscored = rest[i + 1]
+            if not os.path.isdir(unscored):
+                sys.exit(f"paper_table.py --claims --unscored: expected a folder of bank files, found {unscored!r}")
+            rest = rest[:i] + rest[i + 2:]
+        rest += [None] * 3
         return claims(rest[0] or "results/banks/tables", rest[1] or "results/banks/adroit/tables",
-                      rest[2] or "results/banks/metaworld/tables")
+                      rest[2] or "results/banks/metaworld/tables", unscored)
     if args and args[0] == "--premise":
         return premise_counts(args[1:])
     if args and args[0] == "--variant":

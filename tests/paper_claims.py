@@ -5,7 +5,8 @@ the mean-regret claim waits for all nine banks; the kernel-variant claims read
 the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
 folders and are open without them (door also without its Validation
 and OPE rows); the note on independent arms counts their cells' marks, and
-the noise note names the banks whose candidates do not differ (p >= 0.05).
+the noise note names the banks whose candidates do not differ (p >= 0.05);
+banks of --unscored count as built and not holding a claim.
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -123,9 +124,33 @@ def main():
                 f"2 of 3 banks ({MUJOCO[0]}, {MUJOCO[2]})")
         if want not in out.splitlines():
             failures.append(f"noise note: expected {want!r} in {out!r}")
+    # --unscored: banks built whose every true value is <= 0 count as built and not holding a 7-of-9 claim,
+    # and leave the mean regret undefined. 5 ahead and 3 unscored (one missing): not met, where 5 ahead
+    # alone (four missing) is open; a bank of another dataset in the folder, or one of a scored dataset,
+    # is not counted.
+    with tempfile.TemporaryDirectory() as d:
+        tables(d, [(b, *ahead) for b in MUJOCO[:5]])
+        lost = os.path.join(d, "unscored")
+        os.makedirs(lost)
+        for k, b in enumerate(MUJOCO[5:8] + ["pen-cloned", MUJOCO[0]]):
+            with open(os.path.join(lost, f"{k}.json"), "w") as f:
+                f.write('{"dataset": "%s", "candidates": [{"returns": [-5.0, -3.0]}, {"returns": [-9.0]}]}' % b)
+        base = ["/usr/bin/python3", os.path.join(src, "scripts", "paper_table.py"), "--claims", d, "-", "-"]
+        out = subprocess.run(base + ["--unscored", lost], check=True, capture_output=True, text=True).stdout
+        got = [line.split("|")[-2].strip() for line in out.splitlines() if line.startswith("| ")][1:4]
+        note = f"- {MUJOCO[5]}: built, unscored (every candidate's true value <= 0, best -4.0"
+        if got != ["not met", "not met", "undefined (3 bank(s) unscored)"] or not any(
+                line.startswith(note) for line in out.splitlines()) or "(3 unscored)" not in out:
+            failures.append(f"unscored banks: expected not met, not met, undefined and the note, got {out!r}")
+        plain = subprocess.run(base, check=True, capture_output=True, text=True).stdout
+        if "| open (4 of 9 banks not built) |" not in plain:
+            failures.append(f"without --unscored: expected open, got {plain!r}")
+        bad = subprocess.run(base + ["--unscored", os.path.join(d, "nowhere")], capture_output=True, text=True)
+        if bad.returncode == 0 or "expected a folder of bank files" not in bad.stderr:
+            failures.append(f"--unscored on a missing folder: expected a clear error, got {bad.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {9 - len(failures)} of 9 cases as expected")
+    print(f"paper_claims: {10 - len(failures)} of 10 cases as expected")
     return 1 if failures else 0
 
 
