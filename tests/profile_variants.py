@@ -12,6 +12,9 @@ import tomllib
 # (variant, base, the keys the variant changes on purpose)
 VARIANTS = [
     ("configs/banks/door/small-planner.toml", "configs/profiles/small.toml", {"dynamics.max_epochs"}),
+    ("configs/experiments/planner-diagnosis/prior-only.toml", "configs/profiles/small.toml",
+     {"planner.population", "planner.sigma"}),
+    ("configs/experiments/planner-diagnosis/equal-weights.toml", "configs/profiles/small.toml", {"planner.kappa"}),
 ]
 
 
