@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -328,6 +329,17 @@ TEST(BomsRun, ProfileOracleAndNoOracle) {
   EXPECT_FALSE(none.has_oracle);
   EXPECT_FALSE(fs::exists(none.dir + "/oracle.json"));
   EXPECT_TRUE(loop::load_profile("quick").oracle);  // make run shows every pick's regret
+}
+
+// The report's normalized regret is the paper's (100 x regret / best); where the best return is <= 0
+// it is undefined, and the report says "n/a" rather than a number.
+TEST(BomsRun, NormalizedRegretIsUndefinedWithoutAPositiveBest) {
+  EXPECT_EQ(loop::paper_normalized_text(25.0, 500.0), "5.0");
+  EXPECT_EQ(loop::paper_normalized_text(0.0, 500.0), "0.0");
+  EXPECT_EQ(loop::paper_normalized_text(500.0, 500.0), "100.0");
+  EXPECT_EQ(loop::paper_normalized_text(10.0, 0.0), "n/a");
+  EXPECT_EQ(loop::paper_normalized_text(10.0, -92.9), "n/a");
+  EXPECT_EQ(loop::paper_normalized_text(10.0, std::nan("")), "n/a");
 }
 
 TEST(BomsRun, ReproduceCommandKeepsEveryResultChangingOption) {

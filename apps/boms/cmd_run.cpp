@@ -18,16 +18,20 @@ namespace {
 // expectation were its T evaluations the oracle's means (no noise), so it
 // is a lower bound for Random with noisy evaluations.
 void print_oracle(const loop::RunReport& r) {
-  const auto norm = [&](double x) { return r.oracle_best > 0 ? 100.0 * x / r.oracle_best : 0.0; };
+  const auto norm = [&](double x) { return loop::paper_normalized_text(x, r.oracle_best); };
   std::printf("  oracle (every candidate online, not charged): best %.1f, median %.1f, worst %.1f\n",
               r.oracle_best, r.oracle_median, r.oracle_worst);
-  std::printf("  regret of each pick at its oracle mean (normalized): BOMS %.1f (%.1f)", r.regret_boms,
-              norm(r.regret_boms));
+  std::printf("  regret of each pick at its oracle mean (normalized): BOMS %.1f (%s)", r.regret_boms,
+              norm(r.regret_boms).c_str());
   if (r.validation_pick >= 0)
-    std::printf(", Validation %.1f (%.1f), OPE %.1f (%.1f)", r.regret_validation, norm(r.regret_validation),
-                r.regret_ope, norm(r.regret_ope));
-  std::printf("\n  Random with T = %d, were its evaluations noise-free (expected): %.1f (%.1f)\n", r.random_T,
-              r.regret_random, norm(r.regret_random));
+    std::printf(", Validation %.1f (%s), OPE %.1f (%s)", r.regret_validation,
+                norm(r.regret_validation).c_str(), r.regret_ope, norm(r.regret_ope).c_str());
+  std::printf("\n  Random with T = %d, were its evaluations noise-free (expected): %.1f (%s)\n", r.random_T,
+              r.regret_random, norm(r.regret_random).c_str());
+  if (!(r.oracle_best > 0))
+    std::printf(
+        "  (normalized regret n/a: the best oracle mean is <= 0, and the paper's normalization puts 100 "
+        "at a return of 0)\n");
 }
 }  // namespace
 

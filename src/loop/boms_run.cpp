@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -46,6 +47,13 @@ void add_oracle_regrets(RunReport& rep, const RunContext& c, const nlohmann::jso
   if (rep.ope_pick >= 0) rep.regret_ope = rep.oracle_best - mean_of(rep.ope_pick);
 }
 }  // namespace
+
+std::string paper_normalized_text(double regret, double best) {
+  if (!(best > 0)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", 100.0 * regret / best);
+  return buf;
+}
 
 std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T,
                               int K) {

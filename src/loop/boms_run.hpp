@@ -62,6 +62,11 @@ struct RunReport {
 
 RunReport run_boms(const RunOptions& o);
 
+// The paper's normalized regret of a pick, 100 x regret / best (0 at the best
+// candidate, 100 at a return of 0), with one decimal; "n/a" where the best
+// return is <= 0, since the normalization is undefined there.
+std::string paper_normalized_text(double regret, double best);
+
 // The command line that reruns `o` (every option that changes the result;
 // arguments with shell metacharacters single-quoted), for report.md.
 std::string reproduce_command(const RunOptions& o, const std::string& task, const std::string& profile, int T,
