@@ -191,10 +191,18 @@ def unscored_banks(d, scored):
     them. {paper key: best true value}, without banks in SCORED."""
     out = {}
     for path in sorted(glob.glob(os.path.join(d, "*.json")) if d else []):
-        bank = json.load(open(path))
-        key = paper_key(bank["dataset"])
+        try:
+            bank = json.load(open(path))
+            key = paper_key(bank["dataset"])
+            best = max(sum(c["returns"]) / len(c["returns"]) for c in bank["candidates"])
+        except (ValueError, KeyError, TypeError, ZeroDivisionError) as e:
+            sys.exit(f"{path}: expected a bank file (dataset, candidates with their returns), found "
+                     f"{type(e).__name__}: {e}")
+        if best > 0:
+            sys.exit(f"{path}: expected an unscored bank (every candidate's true value <= 0), found a best "
+                     f"true value of {best:.1f}: its bank can be scored, so it belongs with the tables' banks")
         if key in MUJOCO and key not in scored:
-            out[key] = max(sum(c["returns"]) / len(c["returns"]) for c in bank["candidates"])
+            out[key] = best
     return out
 
 

@@ -6,7 +6,8 @@ the +P / -P marks of the kernel-VARIANT tables; pen and door read their own
 folders and are open without them (door also without its Validation
 and OPE rows); the note on independent arms counts their cells' marks, and
 the noise note names the banks whose candidates do not differ (p >= 0.05);
-banks of --unscored count as built and not holding a claim.
+banks of --unscored count as built and not holding a claim, and a bank
+there that can be scored, or a file that is not a bank, is refused.
 
 usage: tests/paper_claims.py SOURCE_DIR"""
 import os
@@ -148,9 +149,19 @@ def main():
         bad = subprocess.run(base + ["--unscored", os.path.join(d, "nowhere")], capture_output=True, text=True)
         if bad.returncode == 0 or "expected a folder of bank files" not in bad.stderr:
             failures.append(f"--unscored on a missing folder: expected a clear error, got {bad.stderr!r}")
+        # A bank that can be scored, or a file that is not a bank, is refused with its path named.
+        for name, text, want in (("scored.json", '{"dataset": "%s", "candidates": [{"returns": [5.0]}]}' % MUJOCO[8],
+                                  "expected an unscored bank"),
+                                 ("broken.json", '{"dataset": "%s"}' % MUJOCO[8], "expected a bank file")):
+            with open(os.path.join(lost, name), "w") as f:
+                f.write(text)
+            bad = subprocess.run(base + ["--unscored", lost], capture_output=True, text=True)
+            if bad.returncode == 0 or want not in bad.stderr or name not in bad.stderr:
+                failures.append(f"--unscored with {name}: expected {want!r} naming the file, got {bad.stderr!r}")
+            os.remove(os.path.join(lost, name))
     for f in failures:
         print("FAIL", f)
-    print(f"paper_claims: {10 - len(failures)} of 10 cases as expected")
+    print(f"paper_claims: {12 - len(failures)} of 12 cases as expected")
     return 1 if failures else 0
 
 
