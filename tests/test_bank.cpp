@@ -89,6 +89,37 @@ TEST(Bank, TrueValuesBestAndNormalization) {
   EXPECT_DOUBLE_EQ(normalized_regret(b, 5.0), 50.0);
 }
 
+// --normalize range: 100 is the worst candidate, so it scores banks whose
+// returns are all negative (costs), where the paper's normalization is
+// undefined and refused; it is invariant to shifting every return.
+TEST(Bank, RangeNormalizationScoresReturnsOfAnySign) {
+  Bank b = three();  // true values 10, 0, 5
+  EXPECT_DOUBLE_EQ(regret_scale(b, Normalization::range), 10.0);
+  EXPECT_DOUBLE_EQ(normalized_regret(b, 10.0, Normalization::range), 100.0);  // the worst
+  Bank costs = three();
+  for (auto& c : costs.candidates)
+    for (double& r : c.returns) r -= 1000;  // true values -990, -1000, -995
+  EXPECT_THROW(normalized_regret(costs, 5.0), InputError);
+  EXPECT_DOUBLE_EQ(normalized_regret(costs, 5.0, Normalization::range), 50.0);
+  TrialOptions o;
+  o.T = 4;
+  o.K = 2;
+  EXPECT_THROW(regret_table_row(costs, "random", o, {1, 4}, 6, 0), InputError);
+  o.normalization = Normalization::range;
+  const auto shifted = regret_table_row(costs, "random", o, {1, 4}, 6, 0);
+  const auto plain = regret_table_row(b, "random", o, {1, 4}, 6, 0);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(shifted[k].mean, plain[k].mean, 1e-9);
+    EXPECT_NEAR(shifted[k].sd, plain[k].sd, 1e-9);
+  }
+  EXPECT_DOUBLE_EQ(regret_table_row(costs, "validation", o, {4}, 2, 0)[0].mean, 100.0);  // the worst
+  Bank same = three();
+  for (auto& c : same.candidates) c.returns = {1, 2, 3};
+  EXPECT_THROW(regret_scale(same, Normalization::range), InputError);
+  EXPECT_EQ(normalization_from_name("range"), Normalization::range);
+  EXPECT_THROW(normalization_from_name("best"), InputError);
+}
+
 TEST(BankTrials, BudgetFreeBaselinesHaveTheirKnownRegretAtEveryT) {
   const Bank b = three();
   TrialOptions o;
@@ -411,6 +442,13 @@ TEST(BankTables, RegretTableHasTheRequestedColumnsAndKnownCells) {
   EXPECT_NE(rt.rewards_csv.find("hand-made,ope,3,25.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(rt.rewards_csv.find("hand-made,random,3,50.0000,0.0000,4"), std::string::npos);
   EXPECT_NE(rt.rewards_csv.find("hand-made,best,0,50.0000"), std::string::npos);
+  // The same picks' scores under --normalize range: the rewards do not depend on it.
+  BenchOptions ro = o;
+  ro.trial.normalization = Normalization::range;
+  const auto rr = bench_tables({r}, ro);
+  EXPECT_EQ(rr.rewards_csv, rt.rewards_csv);
+  EXPECT_NE(rr.regret_md.find("Range-normalized regret"), std::string::npos);
+  EXPECT_EQ(rt.regret_md.find("Range-normalized"), std::string::npos);
   // Curves: every t = 1..T for every bank and method.
   EXPECT_EQ(std::count(t.curves_csv.begin(), t.curves_csv.end(), '\n'), 1 + 2 * 3 * 3);
   EXPECT_NE(t.curves_csv.find("hand-made,validation,2,100.0000,0.0000"), std::string::npos);

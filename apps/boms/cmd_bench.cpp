@@ -24,6 +24,7 @@ struct BenchCli {
   bank::BenchOptions o;
   std::string out;
   std::string select;
+  std::string normalize = "paper";
 };
 
 // --methods are known names; --select is given exactly with boms-custom, whose config it reads.
@@ -51,6 +52,7 @@ void check_methods_and_custom(BenchCli& c) {
 
 void run_bench(BenchCli& c, std::uint64_t seed) {
   check_methods_and_custom(c);
+  c.o.trial.normalization = bank::normalization_from_name(c.normalize);
   c.o.seed = seed;
   std::vector<bank::Bank> banks;
   for (const auto& f : c.banks) banks.push_back(bank::read_bank(f));
@@ -112,6 +114,11 @@ void register_bench(CLI::App& app, const GlobalOptions& g) {
   b->add_option("--select", c->select,
                 "TOML file whose [select] table configures boms-custom (keys as in boms run's "
                 "[select]; its preset key is the base); labelled by the file's name");
+  b->add_option("--normalize", c->normalize,
+                "Regret normalization: paper (100 x regret / best true value, 100 a return of 0; needs a "
+                "positive best) or range (100 x regret / (best - worst), 100 the worst candidate; returns "
+                "of any sign, such as costs; not comparable with the paper's numbers)")
+      ->capture_default_str();
   b->add_option("--out", c->out,
                 "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
   b->callback([c, &g] { run_bench(*c, g.seed); });

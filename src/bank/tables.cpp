@@ -160,12 +160,13 @@ static void rewards_part(const std::vector<Bank>& banks, const BenchOptions& o, 
     const Bank& b = banks[bi];
     if (!b.has_d4rl_scores()) continue;
     const double best = b.candidates[b.best()].true_value();
+    const double scale = regret_scale(b, o.trial.normalization);  // raw regret of a cell of 100
     std::string line = "| " + b.dataset + " (N = " + std::to_string(b.n()) + ") |";
     each_cached(all[bi], o, at, [&](const std::string& m, int T, const RegretCell& cell) {
       RegretCell score = cell;
-      score.mean = b.d4rl_score(best * (1 - cell.mean / 100));
-      score.sd = cell.sd * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
-      score.se = cell.se * best / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+      score.mean = b.d4rl_score(best - cell.mean * scale / 100);
+      score.sd = cell.sd * scale / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
+      score.se = cell.se * scale / 100 * 100 / (b.d4rl_expert - b.d4rl_random);
       line += " " + cell_text(score) + " |";
       t.rewards_csv += b.dataset + "," + m + "," + std::to_string(T) + "," + fmt("%.4f", score.mean) + "," +
                        fmt("%.4f", score.sd) + "," + std::to_string(cell.trials) + "\n";
@@ -333,9 +334,13 @@ int within_one_se_of_best(const Bank& b) {
 
 // The regret table's opening paragraph: what the cells and their marks mean.
 static std::string regret_preamble(const BenchOptions& o) {
-  return "Normalized regret (0: the best candidate; 100: a return of 0), mean +- standard error over " +
-         std::to_string(o.trials) + " trials (trial seeds from --seed " + std::to_string(o.seed) +
-         "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" + o.trial.variant +
+  const bool paper = o.trial.normalization == Normalization::paper;
+  return std::string(paper ? "Normalized regret (0: the best candidate; 100: a return of 0)"
+                           : "Range-normalized regret (0: the best candidate; 100: the worst; --normalize "
+                             "range, not comparable with the paper's normalized regret)") +
+         ", mean +- standard error over " + std::to_string(o.trials) + " trials (trial seeds from --seed " +
+         std::to_string(o.seed) + "), K = " + std::to_string(o.trial.K) + ", BOMS distance '" +
+         o.trial.variant +
          "'. In BOMS cells, +R / -R: ahead of / behind Random at the same T (lower / higher regret by more "
          "than 2 standard errors of the paired difference over the same trial seeds); V: Validation, O: OPE, "
          "B: BOMS (paper preset; in the other BOMS rows)" +

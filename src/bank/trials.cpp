@@ -95,13 +95,33 @@ std::vector<std::string> method_names() {
 }
 bool spends_budget(const std::string& m) { return m != "validation" && m != "ope"; }
 
-double normalized_regret(const Bank& bank, double regret) {
+Normalization normalization_from_name(const std::string& name) {
+  if (name == "paper") return Normalization::paper;
+  if (name == "range") return Normalization::range;
+  throw InputError("--normalize",
+                   "paper (100 x regret / best true value) or range (100 x regret / (best - worst))",
+                   "'" + name + "'");
+}
+
+double regret_scale(const Bank& bank, Normalization n) {
   const double best = bank.candidates[bank.best()].true_value();
-  require(best > 0, "bank " + bank.dataset,
-          "a best candidate with a positive return (the paper's normalization: "
-          "100 is a return of 0)",
-          std::to_string(best));
-  return 100.0 * regret / best;
+  if (n == Normalization::paper) {
+    require(best > 0, "bank " + bank.dataset,
+            "a best candidate with a positive return (the paper's normalization: 100 is a return of 0; "
+            "--normalize range scores returns of any sign)",
+            std::to_string(best));
+    return best;
+  }
+  double worst = best;
+  for (const auto& c : bank.candidates) worst = std::min(worst, c.true_value());
+  require(best > worst, "bank " + bank.dataset,
+          "candidates whose true values differ (--normalize range: 100 is the worst candidate)",
+          "every true value " + std::to_string(best));
+  return best - worst;
+}
+
+double normalized_regret(const Bank& bank, double regret, Normalization n) {
+  return 100.0 * regret / regret_scale(bank, n);
 }
 
 std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o,
@@ -248,8 +268,9 @@ std::vector<RegretCell> pick_cells(const Bank& bank, const std::string& method, 
 std::vector<RegretCell> regret_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,
                                          const std::vector<int>& at, int trials, std::uint64_t seed) {
   const double best = bank.candidates[bank.best()].true_value();
+  const double scale = regret_scale(bank, o.normalization);
   return pick_cells(bank, method, o, at, trials, seed,
-                    [&](int p) { return normalized_regret(bank, best - bank.candidates[p].true_value()); });
+                    [&](int p) { return 100.0 * (best - bank.candidates[p].true_value()) / scale; });
 }
 
 std::vector<RegretCell> success_table_row(const Bank& bank, const std::string& method, const TrialOptions& o,

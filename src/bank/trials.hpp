@@ -3,7 +3,8 @@
 // replacement; a candidate's true value is the mean of all its stored returns.
 // Regret after t evaluations = best true value - true value of the method's
 // recommendation then; normalized as in the paper: 0 is the best candidate,
-// 100 a return of 0 (100 * regret / best true value).
+// 100 a return of 0 (100 * regret / best true value), or, opt-in, by the
+// candidates' range (Normalization::range).
 #pragma once
 
 #include <cstdint>
@@ -24,6 +25,15 @@ namespace boms::bank {
 std::vector<std::string> method_names();
 bool spends_budget(const std::string& method);
 
+// How regret is normalized. paper: 100 * regret / best true value (0 the best
+// candidate, 100 a return of 0; the paper's tables; needs a positive best).
+// range: 100 * regret / (best - worst true value) (0 the best, 100 the worst
+// candidate; defined for returns of any sign, such as costs; needs candidates
+// that differ). Range numbers are not comparable with the paper's.
+enum class Normalization { paper, range };
+Normalization normalization_from_name(
+    const std::string& name);  // "paper" / "range"; InputError naming --normalize
+
 struct TrialOptions {
   int T = 20;                     // evaluations
   int K = 5;                      // stored returns drawn per evaluation
@@ -31,6 +41,7 @@ struct TrialOptions {
   // "boms-custom": BOMS with this configuration (`boms bench --select FILE`), labelled BOMS (custom_label).
   std::shared_ptr<const select::BomsConfig> custom;
   std::string custom_label = "custom";
+  Normalization normalization = Normalization::paper;  // of the regret cells (regret_table_row)
 };
 
 // Regret after each of the T evaluations (t = 1..T), raw units.
@@ -44,7 +55,11 @@ std::vector<double> run_trial(const Bank& bank, const std::string& method, const
 std::vector<int> run_trial_picks(const Bank& bank, const std::string& method, const TrialOptions& o,
                                  std::uint64_t seed, bool* clipped = nullptr, long long* negatives = nullptr);
 
-double normalized_regret(const Bank& bank, double regret);  // 100 * regret / best true value
+// The raw regret that normalizes to 100: the best true value (paper; InputError
+// unless it is > 0) or best - worst (range; InputError unless it is > 0).
+double regret_scale(const Bank& bank, Normalization n = Normalization::paper);
+// 100 * regret / regret_scale(bank, n).
+double normalized_regret(const Bank& bank, double regret, Normalization n = Normalization::paper);
 
 struct RegretCell {
   double mean = 0, sd = 0;  // over the trials that finished, normalized (success_table_row: in percent)
