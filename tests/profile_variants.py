@@ -15,6 +15,9 @@ VARIANTS = [
     ("configs/experiments/planner-diagnosis/prior-only.toml", "configs/profiles/small.toml",
      {"planner.population", "planner.sigma"}),
     ("configs/experiments/planner-diagnosis/equal-weights.toml", "configs/profiles/small.toml", {"planner.kappa"}),
+    ("configs/experiments/planner-diagnosis/filtered-bc.toml", "configs/profiles/small.toml", {"planner.prior_top"}),
+    ("configs/experiments/planner-diagnosis/filtered-bc-prior-only.toml", "configs/profiles/small.toml",
+     {"planner.population", "planner.sigma", "planner.prior_top"}),
 ]
 
 

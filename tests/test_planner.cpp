@@ -83,6 +83,51 @@ TEST(PlannerPrior, TruncatedReturnsStopAtEpisodeEnds) {
   EXPECT_THROW(rl::truncated_returns(d, 0, 0.5), InputError);
 }
 
+// Filtered BC (prior_top): the rows of the best episodes by return, at least one episode.
+TEST(PlannerPrior, TopEpisodeRowsKeepTheBestEpisodes) {
+  const auto d = two_episodes({0, 0, 0, 0, 0}, {1, 2, 4, 8, 16});  // returns 7 and 24
+  EXPECT_EQ(rl::top_episode_rows(d, 1.0), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(rl::top_episode_rows(d, 0.5), (std::vector<std::int64_t>{3, 4}));
+  EXPECT_EQ(rl::top_episode_rows(d, 0.01), (std::vector<std::int64_t>{3, 4}));
+  EXPECT_THROW(rl::top_episode_rows(d, 0.0), InputError);
+  EXPECT_THROW(rl::top_episode_rows(d, 1.5), InputError);
+}
+
+// Data of two behaviors that look alike in the state: half the episodes act
+// +0.8 and are paid 1 a step, half act -0.8 and are paid nothing. Cloned from
+// every row, the prior's first action (no previous action to tell the modes
+// apart) averages them to about 0; cloned from the better half, it acts +0.8.
+TEST(PlannerPrior, FilteredBehaviorCloningFollowsTheBetterEpisodes) {
+  nn::set_threads(1);
+  data::Dataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  for (int e = 0; e < 20; ++e)
+    for (int t = 0; t < 10; ++t) {
+      d.observations.push_back(0.1f * t + 0.01f * e);
+      d.next_observations.push_back(0.1f * (t + 1) + 0.01f * e);
+      d.actions.push_back(e % 2 ? -0.8f : 0.8f);
+      d.rewards.push_back(e % 2 ? 0.0f : 1.0f);
+      d.terminals.push_back(0);
+      d.timeouts.push_back(t == 9);
+    }
+  rl::PlannerConfig cfg;
+  cfg.hidden = {32, 32};
+  cfg.prior_updates = 1500;
+  cfg.prior_batch = 64;
+  cfg.value_horizon = 5;
+  auto first_action = [&](double top) {
+    cfg.prior_top = top;
+    rl::PlannerPriorReport rep;
+    auto p = rl::train_planner_prior(d, cfg, 7, &rep);
+    EXPECT_EQ(rep.bc_rows, top < 1 ? 100 : 200);
+    torch::NoGradGuard ng;
+    return p->prior_action(torch::tensor({{0.05f}}), torch::zeros({1, 1})).item<double>();
+  };
+  EXPECT_NEAR(first_action(1.0), 0.0, 0.3);
+  EXPECT_NEAR(first_action(0.5), 0.8, 0.15);
+}
+
 // Same seed, same actions; another seed, other actions; a batch plans as its
 // rows one by one; act_states gives row k the same action whatever the batch.
 TEST(Planner, DeterministicForASeedAndBatchIndependent) {

@@ -136,6 +136,7 @@ const Fields<PlannerConfig>& planner_fields() {
           .add("prior_updates", &C::prior_updates, at_least(0))
           .add("prior_batch", &C::prior_batch, at_least(1))
           .add("prior_lr", &C::prior_lr, above(0))
+          .add("prior_top", &C::prior_top, between(0, 1, "(]"))
           .add("value_horizon", &C::value_horizon, at_least(1))
           .add("value_gamma", &C::value_gamma, between(0, 1, "(]"))
           .add("fqe_rows", &C::fqe_rows, at_least(1));

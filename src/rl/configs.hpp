@@ -162,6 +162,10 @@ struct PlannerConfig {
   int prior_updates = 20000;
   int prior_batch = 256;
   double prior_lr = 1e-3;
+  // The prior's behavior cloning uses the rows of the best prior_top share of
+  // the data's episodes by return (filtered BC, "%BC"); 1: every row. The
+  // value is fit on every row either way.
+  double prior_top = 1.0;
   int value_horizon = 100;  // V(s) fits sum_{k < value_horizon} gamma^k r_{t+k} of the data
   double value_gamma = 0.99;
   // FQE of a planner plans once on this many sampled dataset rows (their next

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -21,7 +22,9 @@ std::string planner_settings(const PlannerConfig& c) {
          " prior_updates=" + std::to_string(c.prior_updates) +
          " prior_batch=" + std::to_string(c.prior_batch) + " prior_lr=" + std::to_string(c.prior_lr) +
          " value_horizon=" + std::to_string(c.value_horizon) +
-         " value_gamma=" + std::to_string(c.value_gamma) + " fqe_rows=" + std::to_string(c.fqe_rows);
+         " value_gamma=" + std::to_string(c.value_gamma) + " fqe_rows=" + std::to_string(c.fqe_rows) +
+         // named only when set, so that the planners of earlier versions keep their cache keys
+         (c.prior_top < 1 ? " prior_top=" + std::to_string(c.prior_top) : std::string());
 }
 
 PlannerPriorImpl::PlannerPriorImpl(int od, int ad, std::vector<int> h)
@@ -91,6 +94,36 @@ std::vector<double> truncated_returns(const data::Dataset& d, int horizon, doubl
   return g;
 }
 
+std::vector<std::int64_t> top_episode_rows(const data::Dataset& d, double fraction) {
+  require(fraction > 0 && fraction <= 1, "planner prior_top", "a share of episodes in (0, 1]",
+          std::to_string(fraction));
+  const auto n = d.size();
+  const auto cont = continues_previous(d);
+  std::vector<std::pair<std::int64_t, std::int64_t>> episodes;  // [first, end) rows
+  std::vector<double> returns;
+  for (std::int64_t t = 0; t < n; ++t) {
+    if (t == 0 || !cont[t]) {
+      episodes.push_back({t, t});
+      returns.push_back(0.0);
+    }
+    episodes.back().second = t + 1;
+    returns.back() += d.rewards[t];
+  }
+  std::vector<std::size_t> order(episodes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return returns[a] > returns[b]; });
+  const auto keep =
+      std::min(order.size(), static_cast<std::size_t>(std::ceil(fraction * order.size() - 1e-9)));
+  std::vector<char> kept(episodes.size(), 0);
+  for (std::size_t k = 0; k < std::max<std::size_t>(keep, 1); ++k) kept[order[k]] = 1;
+  std::vector<std::int64_t> rows;
+  for (std::size_t e = 0; e < episodes.size(); ++e)
+    if (kept[e])
+      for (std::int64_t t = episodes[e].first; t < episodes[e].second; ++t) rows.push_back(t);
+  return rows;
+}
+
 PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cfg, std::uint64_t seed,
                                  PlannerPriorReport* report) {
   const auto n = d.size();
@@ -116,13 +149,23 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
     p->value_scale.fill_(s);
   }
   auto scaled = target / p->value_scale;
+  // Filtered BC: the prior's minibatches from the best episodes' rows, the value's from every row.
+  const bool filtered = cfg.prior_top < 1;
+  torch::Tensor bc_rows;
+  if (filtered) {
+    const auto rows = top_episode_rows(d, cfg.prior_top);
+    bc_rows = nn::to_device(torch::tensor(rows, torch::kLong));
+  }
   torch::optim::Adam opt(p->parameters(), torch::optim::AdamOptions(cfg.prior_lr));
   double bc_loss = 0, v_loss = 0;
   for (int u = 0; u < cfg.prior_updates; ++u) {
     auto idx = nn::randint(n, {cfg.prior_batch}, gen, obs.device());
     auto o = obs.index_select(0, idx);
-    auto a_hat = p->prior_action(o, prev.index_select(0, idx));
-    auto lb = (a_hat - act.index_select(0, idx)).pow(2).mean();
+    auto bidx =
+        filtered ? bc_rows.index_select(0, nn::randint(bc_rows.size(0), {cfg.prior_batch}, gen, obs.device()))
+                 : idx;
+    auto a_hat = p->prior_action(obs.index_select(0, bidx), prev.index_select(0, bidx));
+    auto lb = (a_hat - act.index_select(0, bidx)).pow(2).mean();
     auto lv = (p->v->forward((o - p->obs_mean) / p->obs_std).squeeze(-1) - scaled.index_select(0, idx))
                   .pow(2)
                   .mean();
@@ -132,7 +175,7 @@ PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cf
     bc_loss = lb.item<double>();
     v_loss = lv.item<double>();
   }
-  if (report) *report = {bc_loss, v_loss, p->value_scale.item<double>(), n};
+  if (report) *report = {bc_loss, v_loss, p->value_scale.item<double>(), n, filtered ? bc_rows.size(0) : n};
   return p;
 }
 

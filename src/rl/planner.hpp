@@ -56,6 +56,7 @@ struct PlannerPriorReport {
   double bc_loss = 0, value_loss = 0;  // final minibatch MSE (value: in units of value_scale^2)
   double value_scale = 1;
   std::int64_t rows = 0;
+  std::int64_t bc_rows = 0;  // the rows the prior's behavior cloning drew from (prior_top)
 };
 
 // Rows whose previous row continues the same episode (next_obs[t-1] == obs[t]),
@@ -66,6 +67,10 @@ std::vector<char> continues_previous(const data::Dataset& d);
 // prior is trained on; zeros at an episode's first row): [N, ad] on the device.
 torch::Tensor previous_actions(const data::Dataset& d);
 std::vector<double> truncated_returns(const data::Dataset& d, int horizon, double gamma);
+// The rows of the best ceil(fraction x episodes) episodes by undiscounted return
+// (episodes as continues_previous splits them; the last may be cut by the
+// file's end), in row order; fraction in (0, 1], 1: every row.
+std::vector<std::int64_t> top_episode_rows(const data::Dataset& d, double fraction);
 
 // Trains the prior and the value on the dataset (its Q-learning view).
 PlannerPrior train_planner_prior(const data::Dataset& d, const PlannerConfig& cfg, std::uint64_t seed,

@@ -148,6 +148,7 @@ std::string PlannerLearner::prior_file(const data::Dataset& d) const {
   text += " u" + std::to_string(cfg_.prior_updates) + " b" + std::to_string(cfg_.prior_batch) + " lr" +
           std::to_string(cfg_.prior_lr) + " vh" + std::to_string(cfg_.value_horizon) + " g" +
           std::to_string(cfg_.value_gamma) + " data " + dataset_key(d);
+  if (cfg_.prior_top < 1) text += " top" + std::to_string(cfg_.prior_top);  // earlier priors keep their names
   return "planner-prior-" + core::hex16(core::fnv1a(text)) + ".pt";
 }
 
@@ -159,8 +160,9 @@ PlannerPrior PlannerLearner::prior_for(const data::Dataset& d) const {
     PlannerPriorReport rep;
     auto p = train_planner_prior(d, cfg_, core::stream_seed(0, core::streams::planner_prior), &rep);
     spdlog::info(
-        "planner prior trained on {} rows ({} updates): BC loss {:.4f}, value loss {:.4f} (scale {:.1f})",
-        rep.rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
+        "planner prior trained on {} rows (its BC on {}; {} updates): BC loss {:.4f}, value loss {:.4f} "
+        "(scale {:.1f})",
+        rep.rows, rep.bc_rows, cfg_.prior_updates, rep.bc_loss, rep.value_loss, rep.value_scale);
     return p;
   };
   PlannerPrior p{nullptr};
