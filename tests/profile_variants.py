@@ -16,6 +16,7 @@ VARIANTS = [
      {"planner.population", "planner.sigma"}),
     ("configs/experiments/planner-diagnosis/equal-weights.toml", "configs/profiles/small.toml", {"planner.kappa"}),
     ("configs/experiments/planner-diagnosis/filtered-bc.toml", "configs/profiles/small.toml", {"planner.prior_top"}),
+    ("configs/banks/halfcheetah/small-filtered-bc.toml", "configs/profiles/small.toml", {"planner.prior_top"}),
     ("configs/experiments/planner-diagnosis/filtered-bc-prior-only.toml", "configs/profiles/small.toml",
      {"planner.population", "planner.sigma", "planner.prior_top"}),
 ]
