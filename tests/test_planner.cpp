@@ -91,6 +91,12 @@ TEST(PlannerPrior, TopEpisodeRowsKeepTheBestEpisodes) {
   EXPECT_EQ(rl::top_episode_rows(d, 0.01), (std::vector<std::int64_t>{3, 4}));
   EXPECT_THROW(rl::top_episode_rows(d, 0.0), InputError);
   EXPECT_THROW(rl::top_episode_rows(d, 1.5), InputError);
+  // The settings text (hashed into policy cache keys) names prior_top only
+  // when it filters, so the planners of earlier versions keep their keys.
+  rl::PlannerConfig c;
+  EXPECT_EQ(rl::planner_settings(c).find("prior_top"), std::string::npos);
+  c.prior_top = 0.25;
+  EXPECT_NE(rl::planner_settings(c).find("prior_top=0.25"), std::string::npos);
 }
 
 // Data of two behaviors that look alike in the state: half the episodes act
