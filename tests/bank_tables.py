@@ -2,7 +2,8 @@
 """BankTables.CommittedTablesRegenerate: the tables committed under
 results/banks/{tables,adroit/tables,metaworld/tables,crn/tables,
 crn/adroit/tables}/ (the v2 banks, and crn/ the v2 banks with shared
-evaluation seeds, each once its folder holds a bank), results/banks/rambo/tables/ and the control
+evaluation seeds, each once its folder holds a bank), the range tables of
+crn/unscored/range-tables/ (scripts/unscored_tables.sh), results/banks/rambo/tables/ and the control
 banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
 metaworld/tables}/ come out of the committed banks again
 (scripts/bank_tables.sh, rambo_tables.sh, mopo_per_candidate_tables.sh,
@@ -61,7 +62,10 @@ def main():
              ("bank_tables.sh", ("results", "banks", "crn", "tables"), ("results", "banks", "crn"),
               ("results", "banks", "crn")),
              ("adroit_tables.sh", ("results", "banks", "crn", "adroit", "tables"), ("results", "banks", "crn", "adroit"),
-              ("results", "banks", "crn", "adroit")))
+              ("results", "banks", "crn", "adroit")),
+             # the banks the paper's normalization cannot score, on the range scale
+             ("unscored_tables.sh", ("results", "banks", "crn", "unscored", "range-tables"), None,
+              ("results", "banks", "crn", "unscored")))
     unknown = (only or set()) - {s for s, *_ in every}
     if unknown:
         sys.exit(f"--scripts: expected some of {', '.join(sorted({s for s, *_ in every}))}, found {', '.join(sorted(unknown))}")
