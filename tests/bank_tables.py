@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """BankTables.CommittedTablesRegenerate: the tables committed under
 results/banks/{tables,adroit/tables,metaworld/tables,crn/tables,
-crn/adroit/tables}/ (the v2 banks, and crn/ the v2 banks with shared
+crn/adroit/tables,crn/metaworld/tables}/ (the v2 banks, and crn/ the v2 banks with shared
 evaluation seeds, each once its folder holds a bank), the range tables of
 crn/unscored/range-tables/ (scripts/unscored_tables.sh), results/banks/rambo/tables/ and the control
 banks' results/banks/mopo-per-candidate/{tables,adroit/tables,
@@ -63,6 +63,8 @@ def main():
               ("results", "banks", "crn")),
              ("adroit_tables.sh", ("results", "banks", "crn", "adroit", "tables"), ("results", "banks", "crn", "adroit"),
               ("results", "banks", "crn", "adroit")),
+             ("door_tables.sh", ("results", "banks", "crn", "metaworld", "tables"), ("results", "banks", "crn", "metaworld"),
+              ("results", "banks", "crn", "metaworld")),
              # the banks the paper's normalization cannot score, on the range scale
              ("unscored_tables.sh", ("results", "banks", "crn", "unscored", "range-tables"), None,
               ("results", "banks", "crn", "unscored")))
