@@ -18,6 +18,17 @@
                                    between groups (one-way ANOVA, ICC(1) with G per
                                    group), and the mean paper distance within groups
                                    over the mean distance between them
+  grouping G BANK... [--variants V,...]
+                                   per bank, a markdown row: the premise (Spearman
+                                   of d(i, j) with |J_i - J_j| over the ordered pairs,
+                                   one-sided permutation p over 1,000 relabellings
+                                   of J) of the ensemble indicator (0 for two
+                                   candidates of one group of G, as above, 1 for
+                                   two groups), and per distance V (default
+                                   paper,weights) the within / between ratio and
+                                   its premise over all pairs, over the pairs of one
+                                   ensemble and over the pairs of two: how much of
+                                   a distance's premise is the ensemble grouping
   summary BANK...                  a markdown row per bank: N, best / median / worst
                                    true value, spread over the best, the largest
                                    episode standard deviation, and the Spearman
@@ -69,6 +80,58 @@ def spearman(x, y):
     rx = np.argsort(np.argsort(x)).astype(float)
     ry = np.argsort(np.argsort(y)).astype(float)
     return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def average_ranks(x):
+    """Ranks 0..n-1 of x, tied values sharing the mean of their ranks (Spearman's convention)."""
+    r = np.empty(len(x))
+    r[np.argsort(x, kind="stable")] = np.arange(len(x))
+    _, inv = np.unique(x, return_inverse=True)
+    return (np.bincount(inv, weights=r) / np.bincount(inv))[inv]
+
+
+def grouping(path, g, variants, shuffles=1000, seed=0):
+    """The premise of each distance split into pairs of one ensemble and pairs of two, beside the
+    premise of the ensemble indicator itself (0 within an ensemble, 1 between): a distance that only
+    tells the ensembles apart has the indicator's premise, and that premise comes from ICC(1)."""
+    b = load(path)
+    J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
+    n = len(J)
+    if g == 0:
+        g = 5 if "-quick-" in path else 10
+    if n % g or n == g:
+        sys.exit(f"{path}: {n} candidates do not split into two or more groups of {g}")
+    lab = np.arange(n) // g
+    off = ~np.eye(n, dtype=bool)
+    same = (lab[:, None] == lab[None, :]) & off
+    diff = lab[:, None] != lab[None, :]
+    rng = np.random.default_rng(seed)
+    perms = [rng.permutation(n) for _ in range(shuffles)]
+
+    def premise(d, mask):  # Spearman over the masked ordered pairs, one-sided permutation p over relabellings of J
+        if np.ptp(d[mask]) == 0:  # a distance constant on these pairs ranks nothing
+            return None
+        rd = average_ranks(d[mask])
+
+        def rho(v):
+            return float(np.corrcoef(rd, average_ranks(np.abs(v[:, None] - v[None, :])[mask]))[0, 1])
+        obs = rho(J)
+        null = np.array([rho(J[p]) for p in perms])
+        return obs, (1 + (null >= obs - 1e-12).sum()) / (1 + shuffles)
+
+    cells = []
+    ind, p = premise(diff.astype(float), off)
+    cells.append(f"{ind:+.3f} (p {p:.2f})")
+    for v in variants:
+        if v not in b["distances"]:
+            sys.exit(f"{path}: no distance '{v}' (it has {', '.join(sorted(b['distances']))})")
+        d = np.array(b["distances"][v], dtype=float)
+        ratio = d[same].mean() / d[diff].mean()
+        parts = [premise(d, m) for m in (off, same, diff)]
+        cells.append(f"{ratio:.2f}; " + " / ".join("-" if x is None else f"{x[0]:+.2f} (p {x[1]:.2f})"
+                                                    for x in parts))
+    name = path.split("/")[-1].removesuffix(".json")
+    print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 def summary(paths):
@@ -131,6 +194,16 @@ def main():
         print("|---|---|---|---|---|")
         for path in a[2:]:
             groups(path, int(a[1]))
+    elif len(a) >= 3 and a[0] == "grouping":
+        variants = ["paper", "weights"]
+        if "--variants" in a:
+            k = a.index("--variants")
+            variants, a = a[k + 1].split(","), a[:k] + a[k + 2:]
+        print("| bank | premise of the ensemble indicator | " +
+              " | ".join(f"{v}: within / between ratio; premise all / within / between pairs" for v in variants) + " |")
+        print("|---|---|" + "---|" * len(variants))
+        for path in a[2:]:
+            grouping(path, int(a[1]), variants)
     elif len(a) == 2 and a[0] == "candidates":
         candidates(a[1])
     elif len(a) >= 2 and a[0] == "summary":

@@ -57,7 +57,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bank_checks import spearman  # noqa: E402
+from bank_checks import average_ranks, spearman  # noqa: E402
 from curve_stats import icc1  # noqa: E402
 
 RETEST_ROW = "test-retest: Spearman of the true values between the two banks (the same policies)"
@@ -289,13 +289,6 @@ def premise_interval(bank, boots=1000, seed=0):
         rhos.append(np.corrcoef(rd, average_ranks(gaps))[0, 1])
     return np.percentile(rhos, 2.5), np.percentile(rhos, 97.5), float(np.median(rhos))
 
-
-def average_ranks(x):
-    """Ranks 0..n-1 of x, tied values sharing the mean of their ranks (Spearman's convention)."""
-    r = np.empty(len(x))
-    r[np.argsort(x, kind="stable")] = np.arange(len(x))
-    _, inv = np.unique(x, return_inverse=True)
-    return (np.bincount(inv, weights=r) / np.bincount(inv))[inv]
 
 
 def same_policies(a, b):

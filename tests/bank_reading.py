@@ -6,7 +6,10 @@ as the true values and OPE's against them, and the bank's row found in the
 tables by its candidate count and best value, not by its name; the picks'
 success rates where the tables hold success.csv; the premise recomputed on
 resampled episodes, a single value where every between-ensemble gap exceeds
-every within-ensemble one whatever the episodes drawn.
+every within-ensemble one whatever the episodes drawn; and scripts/bank_checks.py
+grouping on the same bank (the paper distance is the ensemble indicator plus
+one, a distance that is the return gap ranks every set of pairs perfectly, a
+distance the bank lacks is refused).
 
 usage: tests/bank_reading.py SOURCE_DIR"""
 import json
@@ -99,6 +102,17 @@ def main():
         json.dump(inf, open(os.path.join(d, "inf.json"), "w"))
         inf_refused = subprocess.run(["/usr/bin/python3"] + script + [os.path.join(d, "inf.json")],
                                      capture_output=True, text=True)
+        # bank_checks.py grouping: the paper distance here is the ensemble indicator plus 1 (the indicator's
+        # premise, constant within an ensemble and between two); the return gap itself ranks every set of pairs
+        g = json.load(open(v2))
+        g["distances"]["gap"] = [[abs(x - y) for y in js] for x in js]
+        json.dump(g, open(os.path.join(d, "g.json"), "w"))
+        grouped = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_checks.py"), "grouping",
+                                  "10", os.path.join(d, "g.json"), "--variants", "paper,gap"], check=True,
+                                 capture_output=True, text=True).stdout
+        missing = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_checks.py"), "grouping",
+                                  "10", os.path.join(d, "g.json"), "--variants", "weights"],
+                                 capture_output=True, text=True)
     rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:4]] for line in out.splitlines()
             if line.startswith("| ") and not line.startswith("| reading")}
     retest_rows = [line for line in again.splitlines() if line.startswith(f"| test-retest: Spearman of the true "
@@ -160,9 +174,22 @@ def main():
     if inf_refused.returncode == 0 or f"expected the {n} candidates" not in inf_refused.stderr:
         failures.append(f"--influence of another set: expected a refusal, got {inf_refused.returncode}, "
                         f"{inf_refused.stderr!r}")
+    grow = [[c.strip() for c in line.split("|")[1:-1]] for line in grouped.splitlines() if line.startswith("| g |")]
+    # J within an ensemble spans 1.8 and the gaps between two are about 100: the ratio of the mean gaps
+    gaps = np.abs(np.subtract.outer(js, js))
+    lab = np.arange(len(js)) // 10
+    same = (lab[:, None] == lab[None, :]) & ~np.eye(len(js), dtype=bool)
+    gap_ratio = gaps[same].mean() / gaps[lab[:, None] != lab[None, :]].mean()
+    want_g = [f"{split:+.3f} (p 0.00)", f"0.50; {split:+.2f} (p 0.00) / - / -",
+              f"{gap_ratio:.2f}; +1.00 (p 0.00) / +1.00 (p 0.00) / +1.00 (p 0.00)"]
+    if len(grow) != 1 or grow[0][1:] != want_g:
+        failures.append(f"grouping: expected {want_g}, got {grow}")
+    if missing.returncode == 0 or "no distance 'weights'" not in missing.stderr:
+        failures.append(f"grouping of a distance the bank lacks: expected a refusal, got {missing.returncode}, "
+                        f"{missing.stderr!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 7 - len(failures)} of {len(want) + 7} readings as expected")
+    print(f"bank_reading: {len(want) + 9 - len(failures)} of {len(want) + 9} readings as expected")
     return 1 if failures else 0
 
 
