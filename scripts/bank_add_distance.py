@@ -1,10 +1,20 @@
 #!/usr/bin/env python3
-"""A copy of a bank with one more distance variant: the candidates' pairwise
-action distance from `boms policies influence --out FILE` (its
-`action_distance`), so that `boms bench --kernel NAME` replays BOMS with a
-kernel on the policies' own actions.
+"""A copy of a bank with one more distance variant, so that `boms bench
+--kernel NAME` replays BOMS with it. Either the candidates' pairwise action
+distance from `boms policies influence --out FILE` (its `action_distance`),
+a kernel on the policies' own actions:
 
     /usr/bin/python3 scripts/bank_add_distance.py BANK.json INFLUENCE.json OUT.json [--name action]
+
+or one of the bank's variants plus an ensemble term (docs/RESULTS.md,
+"Which distance sees the ensemble"): d(i, k) / (the mean of d off the
+diagonal) + W for two candidates of different ensembles, the bank's
+candidates taken as contiguous groups of G (the profile's keep_last; the
+bank lists them ensemble seed by seed):
+
+    /usr/bin/python3 scripts/bank_add_distance.py BANK.json OUT.json --ensemble VARIANT,G,W [--name NAME]
+
+(default name VARIANT+ensW; G must divide the candidate count, W >= 0).
 
 The influence file must cover the bank's candidates in the bank's order
 (both follow the candidate manifest): its matrix must be N x N for the
@@ -52,13 +62,43 @@ def checked_matrix(inf, path, n):
     return m
 
 
+def ensemble_matrix(bank, spec, where):
+    """The bank's variant V scaled to a mean off-diagonal distance of 1, plus W between ensembles of G."""
+    parts = spec.split(",")
+    try:
+        variant, g, w = parts[0], int(parts[1]), float(parts[2])
+    except (IndexError, ValueError):
+        fail("--ensemble", "VARIANT,G,W (e.g. paper,10,1)", repr(spec))
+    if len(parts) != 3 or g < 1 or not math.isfinite(w) or w < 0:
+        fail("--ensemble", "VARIANT,G,W with G >= 1 and a finite W >= 0", repr(spec))
+    d = bank["distances"].get(variant)
+    if not isinstance(d, list):
+        fail(where + ": distances", f"a variant '{variant}'", "none (it has " + ", ".join(sorted(bank["distances"])) + ")")
+    n = len(bank["candidates"])
+    if n % g or n == g:
+        fail("--ensemble", f"a group size that splits the {n} candidates into two or more groups", str(g))
+    off = [d[i][k] for i in range(n) for k in range(n) if i != k]
+    scale = sum(off) / len(off)
+    if not scale > 0:
+        fail(f"{where}: distances.{variant}", "a mean off-diagonal distance above 0", repr(scale))
+    return [[0.0 if i == k else d[i][k] / scale + (w if i // g != k // g else 0.0) for k in range(n)]
+            for i in range(n)], f"{variant} / its mean + {w:g} between ensembles of {g} (scripts/bank_add_distance.py)"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("bank")
-    ap.add_argument("influence")
-    ap.add_argument("out")
-    ap.add_argument("--name", default="action", help="the new distance variant's name (default action)")
+    ap.add_argument("paths", nargs="+", metavar="BANK [INFLUENCE] OUT")
+    ap.add_argument("--ensemble", metavar="VARIANT,G,W",
+                    help="add the bank's VARIANT (scaled to mean 1) plus W between ensembles of G, not an influence file")
+    ap.add_argument("--name", help="the new distance variant's name (default action, or VARIANT+ensW)")
     a = ap.parse_args()
+    want = 2 if a.ensemble else 3
+    if len(a.paths) != want:
+        fail("arguments", "BANK OUT with --ensemble, else BANK INFLUENCE OUT", " ".join(a.paths))
+    a.bank, a.out = a.paths[0], a.paths[-1]
+    a.influence = None if a.ensemble else a.paths[1]
+    if a.name is None:
+        a.name = "action" if not a.ensemble else a.ensemble.split(",")[0] + "+ens" + (a.ensemble.split(",") + ["", ""])[2]
     bank = load(a.bank, "a boms-bank/1 bank")
     if not isinstance(bank, dict) or not isinstance(bank.get("candidates"), list) or \
             not isinstance(bank.get("distances"), dict):
@@ -68,13 +108,18 @@ def main():
         fail(a.bank + ": distances", f"no variant named '{a.name}' yet", "one (choose another --name)")
     if os.path.exists(a.out):
         fail(a.out, "a path that does not exist yet (nothing is overwritten)", "an existing file")
-    bank["distances"][a.name] = checked_matrix(load(a.influence, "a policies influence file"), a.influence, n)
+    if a.ensemble:
+        matrix, how = ensemble_matrix(bank, a.ensemble, a.bank)
+    else:
+        matrix = checked_matrix(load(a.influence, "a policies influence file"), a.influence, n)
+        how = f"action_distance of {a.influence} (scripts/bank_add_distance.py)"
+    bank["distances"][a.name] = matrix
     built = bank.setdefault("built_with", {})
     if isinstance(built, dict):
-        built[f"distance_{a.name}"] = f"action_distance of {a.influence} (scripts/bank_add_distance.py)"
+        built[f"distance_{a.name}"] = how
     with open(a.out, "w") as f:
         json.dump(bank, f)
-    print(f"{a.out}: {a.bank} with distance '{a.name}' ({n} x {n}) from {a.influence}")
+    print(f"{a.out}: {a.bank} with distance '{a.name}' ({n} x {n}): {how}")
 
 
 if __name__ == "__main__":

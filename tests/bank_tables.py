@@ -67,7 +67,9 @@ def main():
               ("results", "banks", "crn", "metaworld")),
              # the banks the paper's normalization cannot score, on the range scale
              ("unscored_tables.sh", ("results", "banks", "crn", "unscored", "range-tables"), None,
-              ("results", "banks", "crn", "unscored")))
+              ("results", "banks", "crn", "unscored")),
+             ("ensemble_kernel.sh", ("results", "banks", "crn", "ensemble-kernel"), ("results", "banks", "crn"),
+              ("results", "banks", "crn")))
     unknown = (only or set()) - {s for s, *_ in every}
     if unknown:
         sys.exit(f"--scripts: expected some of {', '.join(sorted({s for s, *_ in every}))}, found {', '.join(sorted(unknown))}")
