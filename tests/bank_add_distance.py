@@ -3,7 +3,9 @@
 variant is the bank's own paper distance replays exactly as the paper
 distance does (`boms bench --kernel NAME` against `--kernel paper`, same
 trial seeds); a matrix of the wrong size, a negative entry, a name the bank
-already holds and an existing output are refused with a clear message.
+already holds and an existing output are refused with a clear message;
+`--ensemble paper,10,W` adds the paper distance over its mean plus W between
+ensembles of 10, and bad group sizes, weights and variants are refused.
 
 usage: tests/bank_add_distance.py BOMS SOURCE_DIR"""
 import json
@@ -61,9 +63,32 @@ def main():
             rc, text = run(["/usr/bin/python3", script, bank, influence(name, matrix), target, "--name", variant])
             if rc == 0 or message not in text:
                 bad.append(f"{name}: not refused with '{message}': {text.strip()}")
+        # --ensemble: the bank's paper distance over its off-diagonal mean, plus W between ensembles of G
+        ens = os.path.join(d, "ens.json")
+        rc, text = run(["/usr/bin/python3", script, bank, ens, "--ensemble", "paper,10,2.5"])
+        if rc != 0:
+            sys.exit(f"--ensemble paper,10,2.5 refused: {text}")
+        got = json.load(open(ens))["distances"].get("paper+ens2.5")
+        mean = sum(paper[i][k] for i in range(n) for k in range(n) if i != k) / (n * (n - 1))
+        want = [[0.0 if i == k else paper[i][k] / mean + (2.5 if i // 10 != k // 10 else 0.0) for k in range(n)]
+                for i in range(n)]
+        if got is None or max(abs(a - b) for r, q in zip(got, want) for a, b in zip(r, q)) > 1e-12:
+            bad.append("--ensemble: the new variant 'paper+ens2.5' is not paper / mean + 2.5 between ensembles")
+        for args, message in ((["--ensemble", "paper,7,1"], "two or more groups"),
+                              (["--ensemble", "paper,10,-1"], "a finite W >= 0"),
+                              (["--ensemble", "paper,10"], "VARIANT,G,W"),
+                              (["--ensemble", "nope,10,1"], "a variant 'nope'")):
+            rc, text = run(["/usr/bin/python3", script, bank, os.path.join(d, "e2.json")] + args)
+            if rc == 0 or message not in text:
+                bad.append(f"{args}: not refused with '{message}': {text.strip()}")
+        rc, text = run(["/usr/bin/python3", script, bank, influence("three", paper), os.path.join(d, "e3.json"),
+                        "--ensemble", "paper,10,1"])
+        if rc == 0 or "BANK OUT with --ensemble" not in text:
+            bad.append(f"--ensemble with an influence file too: not refused: {text.strip()}")
     if bad:
         sys.exit("\n".join(bad))
-    print("bank_add_distance.py: the copy replays as its source; bad matrices, names and outputs refused")
+    print("bank_add_distance.py: the copy replays as its source; the ensemble term as defined; bad matrices, names, "
+          "outputs and ensemble settings refused")
 
 
 if __name__ == "__main__":
