@@ -13,4 +13,4 @@ DIR=${3:-results/banks/crn/unscored}
 OUT=${2:-$DIR/range-tables}
 BANKS=$(ls "$DIR"/*.json)
 "$BOMS" --seed 0 bench --bank $BANKS --methods boms,boms-tuned,boms-independent,random,validation,ope --trials 200 --T 20 --K 5 \
-  --kernel paper --normalize range --out "$OUT" > /dev/null
+  --kernel paper --normalize range --ensemble-size 10 --out "$OUT" > /dev/null

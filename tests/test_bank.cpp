@@ -582,17 +582,23 @@ TEST(BankTrials, AuthorsReplayUsesTheFirstPicksMatrix) {
     EXPECT_EQ(run_trial_picks(same, "boms-authors", o, s), run_trial_picks(rows_only, "boms-authors", o, s));
 }
 
-// How many candidates the stored returns cannot tell from the best: by hand on
-// three candidates, then with a second one within one standard error.
-TEST(BankTables, BanksTableSaysWhetherTheBestIsIdentifiable) {
-  Bank b = three();  // true values 10, 0, 5; standard errors 1 / sqrt(3)
-  EXPECT_EQ(within_one_se_of_best(b), 1);
+// Bench options that replay next to nothing: for the banks table alone.
+static BenchOptions banks_table_only() {
   BenchOptions o;
   o.methods = {"random"};
   o.trials = 2;
   o.trial.T = 2;
   o.trial.K = 2;
   o.shuffles = 0;
+  return o;
+}
+
+// How many candidates the stored returns cannot tell from the best: by hand on
+// three candidates, then with a second one within one standard error.
+TEST(BankTables, BanksTableSaysWhetherTheBestIsIdentifiable) {
+  Bank b = three();  // true values 10, 0, 5; standard errors 1 / sqrt(3)
+  EXPECT_EQ(within_one_se_of_best(b), 1);
+  BenchOptions o = banks_table_only();
   auto t = bench_tables({b}, o);
   // F = 75 (between mean square 150 / 2, within 6 / 6): p = (1 + 2 * 75 / 6)^-3, reliability 1 - 1/75
   EXPECT_NE(
@@ -673,6 +679,53 @@ TEST(BankAnova, SharedEvaluationSeedsAreTestedPaired) {
   EXPECT_LT(paired->p, 1e-6);
   b.candidates[2].returns.pop_back();  // unequal counts: no pairing
   EXPECT_FALSE(candidate_anova(b)->paired);
+}
+
+// ICC(1) by ensemble on six candidates in three ensembles of two, true values
+// {0, 1}, {10, 11}, {20, 21}: between mean square 200 (df 2), within 0.5
+// (df 3), F = 400, ICC = 199.5 / 200.5, p = (1 + 2 F / 3)^(-3/2) (d1 = 2), and
+// the interval from the F quantiles, whose d1 = 2 closed form is
+// d2 / 2 (q^(-2 / d2) - 1); undefined where the groups do not split the
+// candidates, or the true values do not vary within an ensemble.
+TEST(BankAnova, EnsembleIccMatchesItsClosedForm) {
+  Bank b = three();
+  b.candidates.clear();
+  for (double j : {0.0, 1.0, 10.0, 11.0, 20.0, 21.0})
+    b.candidates.push_back({"p.pt", {j - 1, j, j + 1}, 0, 0, {}});
+  const auto r = ensemble_icc(b, 2);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->groups, 3);
+  EXPECT_NEAR(r->f, 400.0, 1e-9);
+  EXPECT_NEAR(r->icc, 199.5 / 200.5, 1e-12);
+  EXPECT_NEAR(r->p, std::pow(1 + 2 * 400.0 / 3, -1.5), 1e-12);
+  const auto q2 = [](double q, double d2) { return d2 / 2 * (std::pow(q, -2 / d2) - 1); };
+  EXPECT_NEAR(f_upper_quantile(0.025, 2, 3), q2(0.025, 3), 1e-9);
+  EXPECT_NEAR(f_upper_tail(f_upper_quantile(0.025, 3, 2), 3, 2), 0.025, 1e-10);
+  const double fl = 400 / q2(0.025, 3), fu = 400 * f_upper_quantile(0.025, 3, 2);
+  EXPECT_NEAR(r->lo, (fl - 1) / (fl + 1), 1e-9);
+  EXPECT_NEAR(r->hi, (fu - 1) / (fu + 1), 1e-9);
+  EXPECT_LT(r->lo, r->icc);
+  EXPECT_GT(r->hi, r->icc);
+  EXPECT_FALSE(ensemble_icc(b, 4));  // 6 candidates do not split into groups of 4
+  EXPECT_FALSE(ensemble_icc(b, 6));  // one group
+  EXPECT_FALSE(ensemble_icc(b, 1));  // no within-ensemble spread to compare with
+  EXPECT_THROW(f_upper_quantile(0, 2, 3), InputError);
+  Bank flat = b;
+  for (int i = 0; i < 6; ++i) flat.candidates[i].returns = {10.0 * (i / 2)};  // equal within each ensemble
+  EXPECT_FALSE(ensemble_icc(flat, 2));
+  // In the banks table: a column and CSV fields only when asked for, "-" where undefined.
+  BenchOptions o = banks_table_only();
+  b.distances.clear();
+  EXPECT_EQ(bench_tables({b}, o).banks_csv.find("icc"), std::string::npos);
+  o.ensemble_size = 2;
+  auto t = bench_tables({b}, o);
+  EXPECT_NE(t.banks_md.find("| +1.00 [+0.92, +1.00], p < 0.001 |"), std::string::npos) << t.banks_md;
+  EXPECT_NE(t.banks_csv.find(",ensemble_size,icc,icc_lo,icc_hi,icc_p\n"), std::string::npos) << t.banks_csv;
+  EXPECT_NE(t.banks_csv.find(",2,0.9950,"), std::string::npos) << t.banks_csv;
+  o.ensemble_size = 4;
+  t = bench_tables({b}, o);
+  EXPECT_NE(t.banks_md.find("| - |\n"), std::string::npos) << t.banks_md;
+  EXPECT_NE(t.banks_csv.find(",4,,,,\n"), std::string::npos) << t.banks_csv;
 }
 
 TEST(BankFile, MissingOrMalformedFieldsAreRefusedNamingTheField) {

@@ -119,6 +119,12 @@ void register_bench(CLI::App& app, const GlobalOptions& g) {
                 "positive best) or range (100 x regret / (best - worst), 100 the worst candidate; returns "
                 "of any sign, such as costs; not comparable with the paper's numbers)")
       ->capture_default_str();
+  b->add_option("--ensemble-size", c->o.ensemble_size,
+                "Candidates per ensemble (the profile's keep_last; a bank lists them ensemble by ensemble): "
+                "the banks table adds ICC(1) of the true values by ensemble, with its 95% interval and p "
+                "(0: no such column)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   b->add_option("--out", c->out,
                 "Folder for regret, rewards and premise tables (.md, .csv) and curves.csv (default: print)");
   b->callback([c, &g] { run_bench(*c, g.seed); });

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -110,6 +111,47 @@ std::optional<CandidateAnova> candidate_anova(const Bank& b) {
   a.p = f_upper_tail(a.f, a.df1, a.df2);
   a.reliability = 1.0 - 1.0 / a.f;
   return a;
+}
+
+double f_upper_quantile(double q, double d1, double d2) {
+  require(q > 0 && q < 1, "F quantile", "a tail probability in (0, 1)", std::to_string(q));
+  require(d1 > 0 && d2 > 0, "F quantile", "degrees of freedom > 0",
+          std::to_string(d1) + ", " + std::to_string(d2));
+  double lo = 0, hi = 1;
+  while (f_upper_tail(hi, d1, d2) > q) hi *= 2;  // the tail falls from 1 at 0 toward 0
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f_upper_tail(mid, d1, d2) > q ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::optional<GroupIcc> ensemble_icc(const Bank& b, int size) {
+  const int n = b.n();
+  if (size < 2 || n % size != 0 || n / size < 2) return std::nullopt;
+  GroupIcc r;
+  r.size = size;
+  r.groups = n / size;
+  std::vector<double> J(n), means(r.groups, 0.0);
+  double grand = 0;
+  for (int i = 0; i < n; ++i) {
+    J[i] = b.candidates[i].true_value();
+    means[i / size] += J[i] / size;
+    grand += J[i] / n;
+  }
+  double ssb = 0, ssw = 0;
+  for (int k = 0; k < r.groups; ++k) ssb += size * (means[k] - grand) * (means[k] - grand);
+  for (int i = 0; i < n; ++i) ssw += (J[i] - means[i / size]) * (J[i] - means[i / size]);
+  const double df1 = r.groups - 1, df2 = n - r.groups;
+  if (!(ssw > 1e-12 * (ssw + ssb))) return std::nullopt;
+  const double msb = ssb / df1, msw = ssw / df2, m = size;
+  r.f = msb / msw;
+  r.icc = (msb - msw) / (msb + (m - 1) * msw);
+  r.p = f_upper_tail(r.f, df1, df2);
+  const double fl = r.f / f_upper_quantile(0.025, df1, df2), fu = r.f * f_upper_quantile(0.025, df2, df1);
+  r.lo = (fl - 1) / (fl + m - 1);
+  r.hi = (fu - 1) / (fu + m - 1);
+  return r;
 }
 
 }  // namespace boms::bank

@@ -39,4 +39,24 @@ bool paired_returns(const Bank& b);
 // two or more returns, or when no candidate's returns vary.
 std::optional<CandidateAnova> candidate_anova(const Bank& b);
 
+// The F distribution's upper quantile: f with P(F(d1, d2) > f) = q, for q in
+// (0, 1) (bisection on f_upper_tail, to a relative 1e-12).
+double f_upper_quantile(double q, double d1, double d2);
+
+// Does the true value follow the ensemble? ICC(1) of the candidates' true
+// values (the means of their stored returns) in contiguous groups of `size`
+// (a bank lists its candidates ensemble seed by seed, `size` = the profile's
+// keep_last): (MSB - MSW) / (MSB + (size - 1) MSW) from the one-way analysis
+// of variance of the true values by group, its 95% interval from the F
+// distribution (Shrout and Fleiss, 1979: F / F_0.975(g - 1, N - g) and
+// F x F_0.975(N - g, g - 1) mapped through (F - 1) / (F + size - 1)), and
+// the F test's one-sided p-value P(F(g - 1, N - g) > F). Undefined (nullopt)
+// unless size >= 2 divides the N candidates into g >= 2 groups and the true
+// values vary within a group.
+struct GroupIcc {
+  double icc = 0, lo = 0, hi = 0, f = 0, p = 1;
+  int groups = 0, size = 0;
+};
+std::optional<GroupIcc> ensemble_icc(const Bank& b, int size);
+
 }  // namespace boms::bank

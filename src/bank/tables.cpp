@@ -259,7 +259,22 @@ double stored_se(const BankCandidate& c) {
   return std::sqrt(ss / (n - 1) / n);
 }
 
-void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
+std::string icc_cell(const Bank& b, int size) {
+  const auto r = ensemble_icc(b, size);
+  if (!r) return "-";
+  return fmt("%+.2f", r->icc) + " [" + fmt("%+.2f", r->lo) + ", " + fmt("%+.2f", r->hi) + "], " +
+         (r->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", r->p));
+}
+
+std::string icc_csv(const Bank& b, int size) {
+  const auto r = ensemble_icc(b, size);
+  return "," + std::to_string(size) + "," +
+         (r ? fmt("%.4f", r->icc) + "," + fmt("%.4f", r->lo) + "," + fmt("%.4f", r->hi) + "," +
+                  fmt("%.4g", r->p)
+            : std::string(",,,"));
+}
+
+void banks_table(const std::vector<Bank>& banks, int ensemble_size, BenchTables& t) {
   t.banks_md =
       "The banks' true values: each candidate's is the mean of its stored returns, with the standard error "
       "of that mean. 'within 1 SE': candidates whose true value is within one standard error of the "
@@ -271,13 +286,24 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
       "and noise for every candidate, is tested two-way, the episodes' effect taken out); 'reliability' of "
       "the true values is 1 - 1/F, the share of their variance that is not "
       "episode noise (at or below 0: the candidates differ no more than noise alone would make them, so no "
-      "method can rank them from this bank).\n\n"
-      "| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE of "
-      "the best | best identifiable | candidates differ: F, p | reliability of the true values |\n"
-      "|---|---|---|---|---|---|---|---|---|\n";
+      "method can rank them from this bank)." +
+      (ensemble_size > 0
+           ? " 'ICC(1) by ensemble': the share of the true values' variance between ensembles (the "
+             "candidates "
+             "in contiguous groups of " +
+                 std::to_string(ensemble_size) +
+                 ", as a bank lists them ensemble by ensemble), with its 95% interval (Shrout and Fleiss, "
+                 "1979) and the F test's one-sided p: does a candidate's return follow its model's ensemble?"
+           : std::string()) +
+      "\n\n| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE "
+      "of "
+      "the best | best identifiable | candidates differ: F, p | reliability of the true values |" +
+      (ensemble_size > 0 ? " ICC(1) by ensemble [95%], p |\n|---|---|---|---|---|---|---|---|---|---|\n"
+                         : "\n|---|---|---|---|---|---|---|---|---|\n");
   t.banks_csv =
       "dataset,n,returns_min,returns_max,best,best_value,best_se,median_value,within_one_se,anova_f,anova_p,"
-      "reliability\n";
+      "reliability" +
+      std::string(ensemble_size > 0 ? ",ensemble_size,icc,icc_lo,icc_hi,icc_p\n" : "\n");
   for (const auto& b : banks) {
     const int best = b.best(), k = within_one_se_of_best(b);
     const auto a = candidate_anova(b);
@@ -300,13 +326,14 @@ void banks_table(const std::vector<Bank>& banks, BenchTables& t) {
                   std::to_string(best) + ": " + fmt("%.1f", c.true_value()) + " +- " +
                   fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) + " | " + std::to_string(k) +
                   " | " + (k == 1 ? "yes" : "no") + " | " + differ + " | " +
-                  (a ? fmt("%+.2f", a->reliability) : "-") + " |\n";
+                  (a ? fmt("%+.2f", a->reliability) : "-") + " |" +
+                  (ensemble_size > 0 ? " " + icc_cell(b, ensemble_size) + " |\n" : "\n");
     t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," +
                    std::to_string(hi) + "," + std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," +
                    fmt("%.4f", stored_se(c)) + "," + fmt("%.4f", median) + "," + std::to_string(k) + "," +
                    (a ? fmt("%.4f", a->f) + "," + fmt("%.4g", a->p) + "," + fmt("%.4f", a->reliability)
                       : std::string(",,")) +
-                   "\n";
+                   (ensemble_size > 0 ? icc_csv(b, ensemble_size) : std::string()) + "\n";
   }
 }
 }  // namespace
@@ -422,7 +449,7 @@ BenchTables bench_tables(const std::vector<Bank>& banks, const BenchOptions& o) 
   rewards_part(banks, o, at, all, head, rule, t);
   success_part(banks, o, at, head, rule, t);
   premise_part(banks, o, t);
-  banks_table(banks, t);
+  banks_table(banks, o.ensemble_size, t);
   return t;
 }
 

@@ -23,6 +23,10 @@ struct BenchOptions {
   // seeds, with BOMS (paper preset) under this distance variant (marks +P / -P):
   // a kernel variant against the paper distance. Not a column of its own.
   std::string against_variant;
+  // > 0: the banks table adds ICC(1) of the true values by contiguous groups
+  // of this many candidates (the ensembles: the profile's keep_last;
+  // bank::ensemble_icc), "-" for a bank it does not divide into two or more.
+  int ensemble_size = 0;
 };
 
 struct BenchTables {
