@@ -259,15 +259,14 @@ double stored_se(const BankCandidate& c) {
   return std::sqrt(ss / (n - 1) / n);
 }
 
-std::string icc_cell(const Bank& b, int size) {
-  const auto r = ensemble_icc(b, size);
+// The banks table's ICC(1) cell and CSV fields (with the group size) of one bank.
+std::string icc_cell(const std::optional<GroupIcc>& r) {
   if (!r) return "-";
   return fmt("%+.2f", r->icc) + " [" + fmt("%+.2f", r->lo) + ", " + fmt("%+.2f", r->hi) + "], " +
          (r->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", r->p));
 }
 
-std::string icc_csv(const Bank& b, int size) {
-  const auto r = ensemble_icc(b, size);
+std::string icc_csv(const std::optional<GroupIcc>& r, int size) {
   return "," + std::to_string(size) + "," +
          (r ? fmt("%.4f", r->icc) + "," + fmt("%.4f", r->lo) + "," + fmt("%.4f", r->hi) + "," +
                   fmt("%.4g", r->p)
@@ -287,17 +286,16 @@ void banks_table(const std::vector<Bank>& banks, int ensemble_size, BenchTables&
       "the true values is 1 - 1/F, the share of their variance that is not "
       "episode noise (at or below 0: the candidates differ no more than noise alone would make them, so no "
       "method can rank them from this bank)." +
-      (ensemble_size > 0
-           ? " 'ICC(1) by ensemble': the share of the true values' variance between ensembles (the "
-             "candidates "
-             "in contiguous groups of " +
-                 std::to_string(ensemble_size) +
-                 ", as a bank lists them ensemble by ensemble), with its 95% interval (Shrout and Fleiss, "
-                 "1979) and the F test's one-sided p: does a candidate's return follow its model's ensemble?"
-           : std::string()) +
-      "\n\n| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | within 1 SE "
-      "of "
-      "the best | best identifiable | candidates differ: F, p | reliability of the true values |" +
+      (ensemble_size > 0 ? " 'ICC(1) by ensemble': the share of the true values' variance between "
+                           "ensembles (the candidates in contiguous groups of " +
+                               std::to_string(ensemble_size) +
+                               ", as a bank lists them ensemble by ensemble), with its 95% interval "
+                               "(Shrout and Fleiss, 1979) and the F test's one-sided p: does a "
+                               "candidate's return follow its model's ensemble?"
+                         : std::string()) +
+      "\n\n| dataset | N | returns per candidate | best (candidate: true value +- SE) | median | "
+      "within 1 SE of the best | best identifiable | candidates differ: F, p | reliability of the true "
+      "values |" +
       (ensemble_size > 0 ? " ICC(1) by ensemble [95%], p |\n|---|---|---|---|---|---|---|---|---|---|\n"
                          : "\n|---|---|---|---|---|---|---|---|---|\n");
   t.banks_csv =
@@ -307,6 +305,7 @@ void banks_table(const std::vector<Bank>& banks, int ensemble_size, BenchTables&
   for (const auto& b : banks) {
     const int best = b.best(), k = within_one_se_of_best(b);
     const auto a = candidate_anova(b);
+    const auto icc = ensemble_icc(b, ensemble_size);  // nullopt when ensemble_size is 0
     const std::string differ = !a ? "-"
                                   : fmt("%.2f, ", a->f) +
                                         (a->p < 0.001 ? std::string("p < 0.001") : fmt("p = %.3f", a->p)) +
@@ -327,13 +326,13 @@ void banks_table(const std::vector<Bank>& banks, int ensemble_size, BenchTables&
                   fmt("%.1f", stored_se(c)) + " | " + fmt("%.1f", median) + " | " + std::to_string(k) +
                   " | " + (k == 1 ? "yes" : "no") + " | " + differ + " | " +
                   (a ? fmt("%+.2f", a->reliability) : "-") + " |" +
-                  (ensemble_size > 0 ? " " + icc_cell(b, ensemble_size) + " |\n" : "\n");
+                  (ensemble_size > 0 ? " " + icc_cell(icc) + " |\n" : "\n");
     t.banks_csv += b.dataset + "," + std::to_string(b.n()) + "," + std::to_string(lo) + "," +
                    std::to_string(hi) + "," + std::to_string(best) + "," + fmt("%.4f", c.true_value()) + "," +
                    fmt("%.4f", stored_se(c)) + "," + fmt("%.4f", median) + "," + std::to_string(k) + "," +
                    (a ? fmt("%.4f", a->f) + "," + fmt("%.4g", a->p) + "," + fmt("%.4f", a->reliability)
                       : std::string(",,")) +
-                   (ensemble_size > 0 ? icc_csv(b, ensemble_size) : std::string()) + "\n";
+                   (ensemble_size > 0 ? icc_csv(icc, ensemble_size) : std::string()) + "\n";
   }
 }
 }  // namespace
