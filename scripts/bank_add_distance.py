@@ -62,8 +62,8 @@ def checked_matrix(inf, path, n):
     return m
 
 
-def ensemble_matrix(bank, spec, where):
-    """The bank's variant V scaled to a mean off-diagonal distance of 1, plus W between ensembles of G."""
+def ensemble_spec(spec):
+    """--ensemble VARIANT,G,W parsed: (variant, G >= 1, finite W >= 0)."""
     parts = spec.split(",")
     try:
         variant, g, w = parts[0], int(parts[1]), float(parts[2])
@@ -71,6 +71,12 @@ def ensemble_matrix(bank, spec, where):
         fail("--ensemble", "VARIANT,G,W (e.g. paper,10,1)", repr(spec))
     if len(parts) != 3 or g < 1 or not math.isfinite(w) or w < 0:
         fail("--ensemble", "VARIANT,G,W with G >= 1 and a finite W >= 0", repr(spec))
+    return variant, g, w
+
+
+def ensemble_matrix(bank, spec, where):
+    """The bank's variant V scaled to a mean off-diagonal distance of 1, plus W between ensembles of G."""
+    variant, g, w = spec
     d = bank["distances"].get(variant)
     if not isinstance(d, list):
         fail(where + ": distances", f"a variant '{variant}'", "none (it has " + ", ".join(sorted(bank["distances"])) + ")")
@@ -97,8 +103,9 @@ def main():
         fail("arguments", "BANK OUT with --ensemble, else BANK INFLUENCE OUT", " ".join(a.paths))
     a.bank, a.out = a.paths[0], a.paths[-1]
     a.influence = None if a.ensemble else a.paths[1]
+    spec = ensemble_spec(a.ensemble) if a.ensemble else None
     if a.name is None:
-        a.name = "action" if not a.ensemble else a.ensemble.split(",")[0] + "+ens" + (a.ensemble.split(",") + ["", ""])[2]
+        a.name = f"{spec[0]}+ens{spec[2]:g}" if spec else "action"
     bank = load(a.bank, "a boms-bank/1 bank")
     if not isinstance(bank, dict) or not isinstance(bank.get("candidates"), list) or \
             not isinstance(bank.get("distances"), dict):
@@ -109,7 +116,7 @@ def main():
     if os.path.exists(a.out):
         fail(a.out, "a path that does not exist yet (nothing is overwritten)", "an existing file")
     if a.ensemble:
-        matrix, how = ensemble_matrix(bank, a.ensemble, a.bank)
+        matrix, how = ensemble_matrix(bank, spec, a.bank)
     else:
         matrix = checked_matrix(load(a.influence, "a policies influence file"), a.influence, n)
         how = f"action_distance of {a.influence} (scripts/bank_add_distance.py)"

@@ -29,6 +29,11 @@
                                    its premise over all pairs, over the pairs of one
                                    ensemble and over the pairs of two: how much of
                                    a distance's premise is the ensemble grouping
+  episodes G BANK [BELOW]           the stored episodes' returns (min, 1 / 5 / 50 / 95%
+                                   points, the share below BELOW, default 0) and,
+                                   where the bank stores successes (pen, door),
+                                   each candidate's success rate (min / median /
+                                   max) and its mean by group of G, as above
   summary BANK...                  a markdown row per bank: N, best / median / worst
                                    true value, spread over the best, the largest
                                    episode standard deviation, and the Spearman
@@ -97,14 +102,8 @@ def grouping(path, g, variants, shuffles=1000, seed=0):
     b = load(path)
     J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
     n = len(J)
-    if g == 0:
-        g = 5 if "-quick-" in path else 10
-    if n % g or n == g:
-        sys.exit(f"{path}: {n} candidates do not split into two or more groups of {g}")
-    lab = np.arange(n) // g
-    off = ~np.eye(n, dtype=bool)
-    same = (lab[:, None] == lab[None, :]) & off
-    diff = lab[:, None] != lab[None, :]
+    _, _, same, diff = ensembles(path, n, g)
+    off = same | diff
     rng = np.random.default_rng(seed)
     perms = [rng.permutation(n) for _ in range(shuffles)]
 
@@ -134,6 +133,22 @@ def grouping(path, g, variants, shuffles=1000, seed=0):
     print(f"| {name} | " + " | ".join(cells) + " |")
 
 
+def episodes(path, g, below):
+    """The stored episodes of a bank: their spread (percentiles, the share below BELOW), and where the bank
+    stores successes, each candidate's success rate (min / median / max) and the mean by ensemble of g."""
+    c = load(path)["candidates"]
+    r = np.array([x for k in c for x in k["returns"]], dtype=float)
+    q = np.percentile(r, [1, 5, 50, 95])
+    print(f"{path}: {len(r)} episodes of {len(c)} candidates; min {r.min():.1f}, 1 / 5 / 50 / 95% "
+          + " / ".join(f"{v:.1f}" for v in q) + f"; {100 * np.mean(r < below):.1f}% below {below:g}")
+    if all(k.get("successes") for k in c):
+        s = np.array([np.mean(k["successes"]) for k in c])
+        g, lab, _, _ = ensembles(path, len(c), g)
+        print(f"success rate by candidate: min {100 * s.min():.1f}%, median {100 * np.median(s):.1f}%, "
+              f"max {100 * s.max():.1f}%; by ensemble of {g}: "
+              + " / ".join(f"{100 * s[lab == k].mean():.1f}%" for k in range(len(c) // g)))
+
+
 def summary(paths):
     print("| bank | N | best | median | worst | spread | max episode sd | Spearman(-MSE, J) | Spearman(FQE, J) |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -160,25 +175,32 @@ def candidates(path):
         print(f"| {i} | {J[i]:.0f} | {np.std(c[i]['returns']):.0f} | {c[i]['holdout_mse']:.4f} | {c[i]['fqe']:.2f} | {pick} |")
 
 
+def ensembles(path, n, g):
+    """Labels of n candidates in contiguous groups of g (g = 0: 5 for banks named *-quick-*, else 10), and
+    the masks of the ordered pairs within one group and between two; exits unless g splits them into two
+    or more groups."""
+    if g == 0:
+        g = 5 if "-quick-" in path else 10
+    if n % g or n == g:
+        sys.exit(f"{path}: {n} candidates do not split into two or more groups of {g}")
+    lab = np.arange(n) // g
+    same = (lab[:, None] == lab[None, :]) & ~np.eye(n, dtype=bool)
+    return g, lab, same, lab[:, None] != lab[None, :]
+
+
 def groups(path, g, variant="paper"):
     b = load(path)
     name = path.split("/")[-1].removesuffix(".json")
-    if g == 0:
-        g = 5 if "-quick-" in name else 10
     J = np.array([np.mean(c["returns"]) for c in b["candidates"]])
     d = np.array(b["distances"][variant])
     n = len(J)
-    if n % g:
-        sys.exit(f"{path}: {n} candidates do not split into groups of {g}")
+    g, lab, same, diff = ensembles(path, n, g)
     k = n // g
-    lab = np.arange(n) // g
     means = np.array([J[lab == i].mean() for i in range(k)])
     msb = g * ((means - J.mean()) ** 2).sum() / (k - 1)
     msw = sum(((J[lab == i] - means[i]) ** 2).sum() for i in range(k)) / (n - k)
     icc = (msb - msw) / (msb + (g - 1) * msw)
-    off = ~np.eye(n, dtype=bool)
-    same = (lab[:, None] == lab[None, :]) & off
-    ratio = d[same].mean() / d[lab[:, None] != lab[None, :]].mean()
+    ratio = d[same].mean() / d[diff].mean()
     print(f"| {name} | {k} x {g} | " + ", ".join(f"{m:.0f}" for m in means) + f" | {icc:+.2f} | {ratio:.2f} |")
 
 
@@ -204,6 +226,8 @@ def main():
         print("|---|---|" + "---|" * len(variants))
         for path in a[2:]:
             grouping(path, int(a[1]), variants)
+    elif len(a) in (3, 4) and a[0] == "episodes":
+        episodes(a[2], int(a[1]), float(a[3]) if len(a) == 4 else 0.0)
     elif len(a) == 2 and a[0] == "candidates":
         candidates(a[1])
     elif len(a) >= 2 and a[0] == "summary":

@@ -9,7 +9,8 @@ resampled episodes, a single value where every between-ensemble gap exceeds
 every within-ensemble one whatever the episodes drawn; and scripts/bank_checks.py
 grouping on the same bank (the paper distance is the ensemble indicator plus
 one, a distance that is the return gap ranks every set of pairs perfectly, a
-distance the bank lacks is refused).
+distance the bank lacks is refused), and bank_checks.py episodes (the episodes'
+spread, each candidate's success rate and its mean by ensemble).
 
 usage: tests/bank_reading.py SOURCE_DIR"""
 import json
@@ -110,6 +111,12 @@ def main():
         grouped = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_checks.py"), "grouping",
                                   "10", os.path.join(d, "g.json"), "--variants", "paper,gap"], check=True,
                                  capture_output=True, text=True).stdout
+        for i, c in enumerate(g["candidates"]):  # the first ensemble always succeeds, the second in 1 of 3
+            c["successes"] = [1, 1, 1] if i < 10 else [1, 0, 0]
+        json.dump(g, open(os.path.join(d, "s.json"), "w"))
+        eps = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_checks.py"), "episodes",
+                              "10", os.path.join(d, "s.json"), "150"], check=True, capture_output=True,
+                             text=True).stdout
         missing = subprocess.run(["/usr/bin/python3", os.path.join(src, "scripts", "bank_checks.py"), "grouping",
                                   "10", os.path.join(d, "g.json"), "--variants", "weights"],
                                  capture_output=True, text=True)
@@ -187,9 +194,14 @@ def main():
     if missing.returncode == 0 or "no distance 'weights'" not in missing.stderr:
         failures.append(f"grouping of a distance the bank lacks: expected a refusal, got {missing.returncode}, "
                         f"{missing.stderr!r}")
+    # returns j - 1, j, j + 1 with j = 100..101.8 and 200..201.8: 60 episodes, half below 150, the least 99
+    want_e = ("60 episodes of 20 candidates; min 99.0", "50.0% below 150",
+              "success rate by candidate: min 33.3%, median 66.7%, max 100.0%; by ensemble of 10: 100.0% / 33.3%")
+    if any(w not in eps for w in want_e):
+        failures.append(f"episodes: expected {want_e} in {eps!r}")
     for f in failures:
         print("FAIL", f)
-    print(f"bank_reading: {len(want) + 9 - len(failures)} of {len(want) + 9} readings as expected")
+    print(f"bank_reading: {len(want) + 10 - len(failures)} of {len(want) + 10} readings as expected")
     return 1 if failures else 0
 
 
