@@ -44,5 +44,13 @@ rm -r "$OUT/banks"
     r=$(grep "^| $row (N = " "$OUT/paper/regret.md" | cut -d'|' -f6-8 | sed 's/ +- [0-9.]*//g; s/ *| */ \/ /g; s/^ *//; s/ *$//')
     echo "$line | $r |"
   done
+  line="| mean over the banks"
+  for k in paper weights paper+ens1 paper+ens4 random; do  # Random's cells are in every folder; take paper's
+    f="$OUT/$k/regret.csv" m=boms
+    [ "$k" = random ] && f="$OUT/paper/regret.csv" m=random
+    line="$line | $(awk -F, -v m=$m '$2 == m && ($3 == 5 || $3 == 10 || $3 == 20) { s[$3] += $4; n[$3]++ }
+      END { printf "%.1f / %.1f / %.1f", s[5] / n[5], s[10] / n[10], s[20] / n[20] }' "$f")"
+  done
+  echo "$line |"
 } > "$OUT/summary.md"
 cat "$OUT/summary.md"
